@@ -1,0 +1,1 @@
+# Google Benchmark programs: speed targets are measured here, never in unit tests.

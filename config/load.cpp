@@ -1,0 +1,70 @@
+#include "config/load.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "config/read_sections.hpp"
+#include "config/validate_rig.hpp"
+
+namespace shake::config {
+
+LoadResult parse_rig_config(const std::string& yaml_text, const std::string& name) {
+  LoadResult result;
+  YamlContext ctx(name);
+  YAML::Node top;
+  try {
+    top = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    ctx.error(e.mark, "", "YAML syntax error: " + e.msg);
+    result.errors = ctx.diagnostics();
+    return result;
+  }
+  RigConfig rig;
+  rig.source_file = name;
+  MapReader reader(ctx, top, "");
+  if (reader.valid()) {
+    read_rig(reader, rig);
+    read_hydraulics(reader, rig.hydraulics);
+    read_actuator_model(reader, rig.actuator);
+    read_tables(reader, rig.tables);
+    read_specimen(reader, rig.specimen);
+    read_sensors(reader, rig.sensors);
+    read_backend(reader, rig.backend);
+    read_servo(reader, rig.servo);
+    read_limits(reader, rig.limits);
+    read_realtime(reader, rig.realtime);
+    read_channels(reader, rig.channels);
+    read_identification(reader, rig.identification);
+    read_iteration(reader, rig.iteration);
+    read_daemon(reader, rig.daemon);
+    reader.finish();
+    // Cross-field checks only mean something once every key was read cleanly.
+    if (!ctx.failed()) validate_rig(top, rig, ctx);
+  }
+  if (ctx.failed()) {
+    result.errors = ctx.diagnostics();
+  } else {
+    result.rig = std::move(rig);
+  }
+  return result;
+}
+
+LoadResult load_rig_config(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    LoadResult result;
+    result.errors.push_back({path, 0, 0, "", "cannot open the file"});
+    return result;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_rig_config(text.str(), path);
+}
+
+RigConfig load_rig_config_or_throw(const std::string& path) {
+  LoadResult r = load_rig_config(path);
+  if (!r.ok()) throw InputError(std::move(r.errors));
+  return std::move(*r.rig);
+}
+
+}  // namespace shake::config

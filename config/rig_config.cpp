@@ -1,0 +1,27 @@
+#include "config/rig_config.hpp"
+
+namespace shake::config {
+
+const char* dof_name(Dof d) {
+  static constexpr const char* kNames[] = {"x", "y", "z", "roll", "pitch", "yaw"};
+  return kNames[static_cast<int>(d)];
+}
+
+int RigConfig::actuator_count() const {
+  int n = 0;
+  for (const auto& t : tables) n += static_cast<int>(t.actuators.size());
+  return n;
+}
+
+int RigConfig::actuator_index(const std::string& actuator_name) const {
+  int index = 0;
+  for (const auto& t : tables) {
+    for (const auto& a : t.actuators) {
+      if (a.name == actuator_name) return index;
+      ++index;
+    }
+  }
+  return -1;
+}
+
+}  // namespace shake::config

@@ -1,0 +1,254 @@
+// Typed configuration of a shaking-table rig, as loaded and validated from YAML (see load.hpp).
+//
+// Units are SI throughout (m, kg, s, Pa, N) except where a name says otherwise (`_g` is in
+// units of standard gravity, `_hz` in hertz, `_lpm` in litres per minute). Every struct here is
+// plain data: the loader fills it and guarantees the documented ranges, so the layers above
+// (plant_sim, hal, control, daemon) may rely on them without re-checking.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace shake::config {
+
+using Vec3 = std::array<double, 3>;
+
+/// Degrees of freedom of a platform, in the order used by every 6-vector in the project.
+enum class Dof : std::uint8_t { X = 0, Y = 1, Z = 2, Roll = 3, Pitch = 4, Yaw = 5 };
+inline constexpr int kDofs = 6;
+const char* dof_name(Dof d);
+
+// ---- hydraulics ---------------------------------------------------------------------------
+
+struct HydraulicsConfig {
+  double supply_pressure_pa = 25e6;     ///< high-pressure supply Ps
+  double low_pressure_pa = 5e6;         ///< low-pressure stage of `hydraulics on`
+  double return_pressure_pa = 0.0;      ///< tank pressure
+  double low_to_high_delay_s = 3.0;     ///< dwell at low pressure before switching to high
+  double pressure_ramp_s = 1.0;         ///< time for the supply to ramp between stages
+  double bulk_modulus_pa = 0.7e9;       ///< effective bulk modulus of oil + hoses
+  double oil_density_kgpm3 = 845.0;
+};
+
+/// Servo valve: second-order spool, critically-centred 4-way orifice.
+struct ValveConfig {
+  double rated_flow_lpm = 400.0;        ///< flow at full opening and the rated pressure drop
+  double rated_pressure_drop_pa = 7e6;  ///< total valve drop (both lands) at rated flow
+  double natural_frequency_hz = 120.0;
+  double damping_ratio = 0.7;
+};
+
+/// Hydraulic cylinder hardware shared by all actuators of the rig.
+struct ActuatorModelConfig {
+  double area_m2 = 0.0075;                   ///< effective piston area (double-rod, symmetric)
+  double hose_volume_m3 = 1.0e-3;            ///< dead volume per chamber (valve block + hoses)
+  double leakage_m3ps_per_pa = 2.0e-12;      ///< cross-piston leakage coefficient
+  double coulomb_friction_n = 500.0;
+  double viscous_friction_nspm = 2.0e3;
+  double friction_smoothing_mps = 1.0e-3;    ///< tanh width of the Coulomb term near v = 0
+  double end_stop_stiffness_npm = 5.0e8;     ///< cushion beyond +-stroke/2
+  double end_stop_damping_nspm = 2.0e6;
+  ValveConfig valve;
+};
+
+/// One actuator: where it acts on the platform and along which line.
+struct ActuatorConfig {
+  std::string name;           ///< unique in the rig, e.g. "T1_Z1"
+  Vec3 position_m{};          ///< attachment point on the platform, table frame, from the COM
+  Vec3 direction{};           ///< unit line of action (normalised by the loader)
+  double stroke_m = 0.25;     ///< full stroke; the piston is centred at rest (+-stroke/2)
+};
+
+struct PlatformConfig {
+  double mass_kg = 4000.0;
+  Vec3 size_m{3.0, 3.0, 0.6};  ///< box whose uniform inertia stands for the platform's
+};
+
+struct TableConfig {
+  std::string name;                       ///< e.g. "T1"
+  Vec3 origin_m{};                        ///< platform COM at rest, global frame
+  PlatformConfig platform;
+  std::vector<ActuatorConfig> actuators;  ///< 8 per table on the shipped rigs (>= 6 required)
+};
+
+/// The specimen: one rigid body spanning both tables on elastic bearings.
+struct SpecimenConfig {
+  double mass_kg = 13000.0;
+  Vec3 size_m{12.0, 2.0, 1.5};          ///< box for the inertia
+  double com_height_m = 1.2;            ///< above the platform COM plane
+  Vec3 bearing_stiffness_npm{};         ///< per bearing, along x, y, z
+  Vec3 bearing_damping_nspm{};          ///< per bearing, along x, y, z
+  std::array<double, 2> bearing_footprint_m{1.5, 1.5};  ///< 4 bearings per table at (+-fx/2, +-fy/2)
+};
+
+// ---- sensors, faults, backend ---------------------------------------------------------------
+
+struct SensorChannelConfig {
+  double range = 0.0;       ///< full-scale (+-range) of the ADC, in the sensor's unit
+  int bits = 16;            ///< ADC resolution over +-range
+  double noise_rms = 0.0;   ///< white noise before quantisation, in the sensor's unit
+};
+
+struct SensorsConfig {
+  SensorChannelConfig displacement{0.2, 16, 5e-6};   ///< LVDT, m
+  SensorChannelConfig pressure{30e6, 16, 2e4};       ///< differential pressure, Pa
+  SensorChannelConfig acceleration{5.0, 16, 2e-3};   ///< accelerometer along the actuator, g
+  int valve_dac_bits = 16;                           ///< over the -1..1 command range
+};
+
+enum class FaultKind : std::uint8_t { SensorDropout, SensorBias, ValveStuck, SupplyLoss };
+enum class SensorKind : std::uint8_t { Displacement, Pressure, Acceleration };
+enum class DropoutMode : std::uint8_t { Stuck, NaN, Zero };
+
+/// A fault injected into the simulated rig at a given time after the backend activates.
+struct FaultEvent {
+  double time_s = 0.0;
+  FaultKind kind = FaultKind::SensorDropout;
+  std::string actuator;                    ///< actuator name (not used by SupplyLoss)
+  SensorKind sensor = SensorKind::Displacement;  ///< SensorDropout / SensorBias
+  DropoutMode mode = DropoutMode::Stuck;   ///< SensorDropout
+  double bias = 0.0;                       ///< SensorBias, in the sensor's unit
+  double pressure_pa = 0.0;                ///< SupplyLoss: supply pressure it falls to
+  int actuator_index = -1;                 ///< resolved by the loader (global index)
+};
+
+struct SimBackendConfig {
+  int substeps = 10;             ///< integrator steps per servo tick
+  std::uint64_t seed = 1;        ///< sensor-noise seed: same seed, bit-identical outputs
+  std::vector<FaultEvent> faults;
+};
+
+struct ComediChannel {
+  std::string device;   ///< e.g. "/dev/comedi0"
+  int subdevice = 0;
+  int channel = 0;
+  int range = 0;        ///< comedi range index
+  double scale = 1.0;   ///< engineering units per volt (inputs) or volts per unit (outputs)
+  double offset = 0.0;  ///< engineering-unit offset
+};
+
+/// Comedi channel map: one entry per actuator for each quantity, in actuator order.
+struct ComediBackendConfig {
+  std::vector<ComediChannel> valve_outputs;
+  std::vector<ComediChannel> displacement_inputs;
+  std::vector<ComediChannel> pressure_inputs;
+  std::vector<ComediChannel> acceleration_inputs;
+  std::optional<ComediChannel> supply_pressure_output;  ///< analogue pressure set-point, if any
+};
+
+enum class BackendKind : std::uint8_t { Sim, Comedi };
+
+struct BackendConfig {
+  BackendKind kind = BackendKind::Sim;
+  SimBackendConfig sim;
+  ComediBackendConfig comedi;
+};
+
+// ---- control ---------------------------------------------------------------------------------
+
+/// Three-variable control gains for one DOF (u in valve units, feedback in SI).
+struct DofGains {
+  double kp = 0.0;      ///< displacement error -> valve, 1/m
+  double kv = 0.0;      ///< velocity feedback, s/m
+  double ka = 0.0;      ///< acceleration feedback, s^2/m
+  double ff_v = 0.0;    ///< command-velocity feed-forward, s/m
+  double ff_a = 0.0;    ///< command-acceleration feed-forward, s^2/m
+};
+
+struct ServoConfig {
+  std::array<DofGains, kDofs> gains{};   ///< per DOF: x y z roll pitch yaw
+  double force_balance_gain = 0.0;       ///< null-space load pressure -> valve, 1/Pa
+  double valve_limit = 1.0;              ///< clamp of the normalised valve command
+  double arm_ramp_s = 1.0;               ///< bumpless ramp from hold to a drive
+  double velocity_filter_hz = 200.0;     ///< differentiator roll-off of the LVDT velocity
+};
+
+struct LimitsConfig {
+  Vec3 displacement_m{0.1, 0.1, 0.08};   ///< peak translation per axis
+  Vec3 velocity_mps{0.6, 0.6, 0.5};
+  Vec3 acceleration_g{1.5, 1.5, 1.2};
+  double rotation_rad = 0.02;
+  double valve_command = 0.95;           ///< predicted peak valve command allowed before a run
+};
+
+struct RealtimeConfig {
+  int priority = 80;               ///< SCHED_FIFO priority of the servo thread (51..98)
+  int cpu = -1;                    ///< CPU to pin the servo thread to; -1 leaves it free
+  bool require = false;            ///< refuse to start without SCHED_FIFO + mlockall
+  int max_consecutive_misses = 5;  ///< this many late ticks in a row latch a fault
+};
+
+/// A controlled (iterated) channel: the acceleration of one table DOF, in g.
+struct ChannelConfig {
+  std::string name;   ///< "X1"
+  int table = 0;      ///< index into RigConfig::tables
+  Dof dof = Dof::X;   ///< translational DOF
+};
+
+struct IdentificationConfig {
+  std::array<double, 2> band_hz{0.1, 20.0};
+  double duration_s = 120.0;
+  double excitation_rms_g = 0.05;     ///< acceleration-equivalent RMS per channel
+  double fade_s = 2.0;                ///< fade in/out of the excitation
+  double noise_duration_s = 10.0;     ///< background-noise run (outputs held)
+  int segment = 4096;                 ///< Welch segment length, samples
+  double overlap = 0.5;               ///< Welch overlap fraction (0..0.9)
+  double coherence_min = 0.8;         ///< multiple coherence gate in band
+  bool refuse_low_coherence = false;  ///< refuse (true) or warn (false) below the gate
+  double rcond = 1e-3;                ///< SVD threshold of the regularised inverse
+  std::uint64_t seed = 7;
+};
+
+enum class IterationMethod : std::uint8_t { Adaptive, Traditional };
+
+struct IterationConfig {
+  IterationMethod method = IterationMethod::Adaptive;
+  std::array<double, 2> band_hz{0.1, 20.0};
+  double gain = 0.5;                  ///< traditional alpha (real)
+  double learning_gain = 0.2;         ///< adaptive learning-run gain (real)
+  double tolerance = 1e-5;            ///< per-line freeze threshold on ||E|| / ||R||
+  double max_alpha = 2.0;             ///< clamp on |alpha_k|
+  double broyden_min_cos = 1e-6;      ///< skip Broyden where |s^H J y| < this * ||s|| ||J y||
+  double noise_floor_factor = 3.0;    ///< lines/responses within this factor of noise are held
+  double lead_s = 1.0;                ///< quiet lead-in/lead-out padding
+  bool scale_to_limits = false;       ///< scale a drive down to the limits instead of refusing
+};
+
+struct DaemonConfig {
+  std::string socket_path = "/run/shaketabled/shaketabled.sock";
+  std::string socket_group;              ///< group owning the socket (mode 0660); empty: none
+  std::string data_dir = "/var/lib/shaketabled";
+  std::vector<std::string> motion_users;   ///< may move the table (root always may)
+  std::vector<std::string> motion_groups;
+  double watchdog_progress_s = 1.0;      ///< RT loop must advance within this to ping systemd
+};
+
+struct RigConfig {
+  std::string source_file;  ///< file it was loaded from
+  std::string name;
+  double fs_hz = 1000.0;
+  double gravity_mps2 = 9.80665;
+  HydraulicsConfig hydraulics;
+  ActuatorModelConfig actuator;
+  std::vector<TableConfig> tables;
+  std::optional<SpecimenConfig> specimen;  ///< absent on the bare rig
+  SensorsConfig sensors;
+  BackendConfig backend;
+  ServoConfig servo;
+  LimitsConfig limits;
+  RealtimeConfig realtime;
+  std::vector<ChannelConfig> channels;
+  IdentificationConfig identification;
+  IterationConfig iteration;
+  DaemonConfig daemon;
+
+  /// Total actuator count over all tables.
+  [[nodiscard]] int actuator_count() const;
+  /// Global actuator index of `name`, or -1.
+  [[nodiscard]] int actuator_index(const std::string& actuator_name) const;
+};
+
+}  // namespace shake::config

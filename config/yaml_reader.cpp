@@ -1,0 +1,244 @@
+#include "config/yaml_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "config/did_you_mean.hpp"
+
+namespace shake::config {
+
+void YamlContext::error(const YAML::Mark& mark, const std::string& key, std::string message) {
+  // yaml-cpp marks are zero-based; an invalid mark is reported without a position.
+  const bool known = mark.line >= 0 && mark.pos >= 0;
+  diagnostics_.push_back({file_, known ? mark.line + 1 : 0, known ? mark.column + 1 : 0, key,
+                          std::move(message)});
+}
+
+void YamlContext::error(const std::string& key, std::string message) {
+  diagnostics_.push_back({file_, 0, 0, key, std::move(message)});
+}
+
+bool Bounds::contains(double v) const {
+  if (!std::isfinite(v)) return false;
+  const bool above = lo_open ? v > lo : v >= lo;
+  const bool below = hi_open ? v < hi : v <= hi;
+  return above && below;
+}
+
+std::string Bounds::describe() const {
+  std::ostringstream s;
+  s.precision(6);
+  if (lo <= -1e300 && hi >= 1e300) return "finite";
+  if (hi >= 1e300) {
+    s << (lo_open ? "> " : ">= ") << lo;
+  } else {
+    s << "in " << (lo_open ? '(' : '[') << lo << ", " << hi << (hi_open ? ')' : ']');
+  }
+  return s.str();
+}
+
+Bounds positive(double hi) { return {0.0, hi, true, false}; }
+Bounds non_negative(double hi) { return {0.0, hi}; }
+Bounds any_finite() { return {-1e300, 1e300}; }
+Bounds in(double lo, double hi) { return {lo, hi}; }
+
+const char* node_kind(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Map: return "a mapping";
+    case YAML::NodeType::Sequence: return "a sequence";
+    case YAML::NodeType::Scalar: return "a scalar";
+    case YAML::NodeType::Null: return "nothing (null)";
+    default: return "an undefined value";
+  }
+}
+
+MapReader::MapReader(YamlContext& ctx, YAML::Node node, std::string path)
+    : ctx_(ctx), node_(std::move(node)), path_(std::move(path)) {
+  valid_ = node_.IsMap();
+  if (!valid_) {
+    ctx_.error(node_.Mark(), path_.empty() ? std::string("(top level)") : path_,
+               std::string("expected a mapping of keys, got ") + node_kind(node_));
+  }
+}
+
+std::string MapReader::path_of(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+bool MapReader::has(const char* key) {
+  known_.emplace_back(key);
+  return valid_ && node_[key].IsDefined() && !node_[key].IsNull();
+}
+
+YAML::Node MapReader::child(const char* key, Need need) {
+  known_.emplace_back(key);
+  if (!valid_) return YAML::Node(YAML::NodeType::Undefined);
+  YAML::Node value = node_[key];
+  if ((!value.IsDefined() || value.IsNull()) && need == Need::Required) {
+    ctx_.error(node_.Mark(), path_of(key), "missing required key");
+  }
+  return value;
+}
+
+bool MapReader::scalar_number(const char* key, const YAML::Node& value, double& out,
+                              const Bounds& bounds) {
+  double v = 0.0;
+  if (!value.IsScalar() || !YAML::convert<double>::decode(value, v)) {
+    ctx_.error(value.Mark(), key, std::string("expected a number, got ") +
+                                      (value.IsScalar() ? "'" + value.Scalar() + "'"
+                                                        : std::string(node_kind(value))));
+    return false;
+  }
+  if (!bounds.contains(v)) {
+    std::ostringstream s;
+    s << "must be " << bounds.describe() << ", got " << value.Scalar();
+    ctx_.error(value.Mark(), key, s.str());
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+bool MapReader::number(const char* key, double& out, const Bounds& bounds, Need need) {
+  const YAML::Node value = child(key, need);
+  if (!value.IsDefined() || value.IsNull()) return false;
+  return scalar_number(path_of(key).c_str(), value, out, bounds);
+}
+
+bool MapReader::integer(const char* key, int& out, long long lo, long long hi, Need need) {
+  const YAML::Node value = child(key, need);
+  if (!value.IsDefined() || value.IsNull()) return false;
+  long long v = 0;
+  if (!value.IsScalar() || !YAML::convert<long long>::decode(value, v)) {
+    ctx_.error(value.Mark(), path_of(key),
+               std::string("expected an integer, got ") +
+                   (value.IsScalar() ? "'" + value.Scalar() + "'" : std::string(node_kind(value))));
+    return false;
+  }
+  if (v < lo || v > hi) {
+    ctx_.error(value.Mark(), path_of(key),
+               "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                   value.Scalar());
+    return false;
+  }
+  out = static_cast<int>(v);
+  return true;
+}
+
+bool MapReader::unsigned64(const char* key, std::uint64_t& out, Need need) {
+  const YAML::Node value = child(key, need);
+  if (!value.IsDefined() || value.IsNull()) return false;
+  unsigned long long v = 0;
+  const bool negative = value.IsScalar() && !value.Scalar().empty() && value.Scalar()[0] == '-';
+  if (!value.IsScalar() || negative || !YAML::convert<unsigned long long>::decode(value, v)) {
+    ctx_.error(value.Mark(), path_of(key), "expected a non-negative integer, got '" +
+                                               (value.IsScalar() ? value.Scalar() : "") + "'");
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+bool MapReader::boolean(const char* key, bool& out, Need need) {
+  const YAML::Node value = child(key, need);
+  if (!value.IsDefined() || value.IsNull()) return false;
+  bool v = false;
+  if (!value.IsScalar() || !YAML::convert<bool>::decode(value, v)) {
+    ctx_.error(value.Mark(), path_of(key), "expected true or false, got '" +
+                                               (value.IsScalar() ? value.Scalar() : "") + "'");
+    return false;
+  }
+  out = v;
+  return true;
+}
+
+bool MapReader::string(const char* key, std::string& out, Need need) {
+  const YAML::Node value = child(key, need);
+  if (!value.IsDefined() || value.IsNull()) return false;
+  if (!value.IsScalar() || value.Scalar().empty()) {
+    ctx_.error(value.Mark(), path_of(key),
+               std::string("expected a non-empty string, got ") + node_kind(value));
+    return false;
+  }
+  out = value.Scalar();
+  return true;
+}
+
+bool MapReader::strings(const char* key, std::vector<std::string>& out, Need need) {
+  const YAML::Node value = child(key, need);
+  if (!value.IsDefined() || value.IsNull()) return false;
+  if (!value.IsSequence()) {
+    ctx_.error(value.Mark(), path_of(key),
+               std::string("expected a list of strings, got ") + node_kind(value));
+    return false;
+  }
+  std::vector<std::string> items;
+  bool ok = true;
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    if (!value[i].IsScalar() || value[i].Scalar().empty()) {
+      ctx_.error(value[i].Mark(), path_of(key) + "[" + std::to_string(i) + "]",
+                 "expected a non-empty string");
+      ok = false;
+    } else {
+      items.push_back(value[i].Scalar());
+    }
+  }
+  if (ok) out = std::move(items);
+  return ok;
+}
+
+bool MapReader::fixed_list(const char* key, double* out, std::size_t n, const Bounds& bounds,
+                           Need need) {
+  const YAML::Node value = child(key, need);
+  if (!value.IsDefined() || value.IsNull()) return false;
+  if (!value.IsSequence() || value.size() != n) {
+    ctx_.error(value.Mark(), path_of(key),
+               "expected a list of " + std::to_string(n) + " numbers, got " +
+                   (value.IsSequence() ? std::to_string(value.size()) + " items"
+                                       : std::string(node_kind(value))));
+    return false;
+  }
+  bool ok = true;
+  std::vector<double> tmp(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string item = path_of(key) + "[" + std::to_string(i) + "]";
+    ok = scalar_number(item.c_str(), value[i], tmp[i], bounds) && ok;
+  }
+  if (ok) std::copy(tmp.begin(), tmp.end(), out);
+  return ok;
+}
+
+bool MapReader::vec3(const char* key, std::array<double, 3>& out, const Bounds& bounds,
+                     Need need) {
+  return fixed_list(key, out.data(), 3, bounds, need);
+}
+
+bool MapReader::pair(const char* key, std::array<double, 2>& out, const Bounds& bounds,
+                     Need need) {
+  return fixed_list(key, out.data(), 2, bounds, need);
+}
+
+void MapReader::report_bad_choice(const char* key, const std::string& text,
+                                  const std::vector<std::string>& names) {
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  std::string message = "'" + text + "' is not one of: " + list;
+  const std::string guess = closest_match(text, names);
+  if (!guess.empty()) message += "; did you mean '" + guess + "'?";
+  ctx_.error(node_[key].Mark(), path_of(key), message);
+}
+
+void MapReader::finish() {
+  if (!valid_) return;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
+    std::string message = "unknown key";
+    const std::string guess = closest_match(key, known_);
+    if (!guess.empty()) message += "; did you mean '" + guess + "'?";
+    ctx_.error(it->first.Mark(), path_of(key), message);
+  }
+}
+
+}  // namespace shake::config

@@ -1,0 +1,113 @@
+// Reading a YAML mapping key by key, with the key path, line and column of every problem.
+//
+// A MapReader wraps one mapping. Each accessor both reads a key and declares it known; finish()
+// then reports the keys nobody asked for, with a "did you mean" for near misses. Errors are
+// collected, not thrown, so one pass reports every problem of a file.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <cstdint>
+#include <initializer_list>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "config/diagnostic.hpp"
+
+namespace shake::config {
+
+class YamlContext {
+ public:
+  explicit YamlContext(std::string file) : file_(std::move(file)) {}
+  void error(const YAML::Mark& mark, const std::string& key, std::string message);
+  void error(const std::string& key, std::string message);  ///< not tied to one place
+  [[nodiscard]] const std::string& file() const { return file_; }
+  [[nodiscard]] const std::vector<Diagnostic>& diagnostics() const { return diagnostics_; }
+  [[nodiscard]] bool failed() const { return !diagnostics_.empty(); }
+
+ private:
+  std::string file_;
+  std::vector<Diagnostic> diagnostics_;
+};
+
+/// Numeric range; open ends exclude the bound.
+struct Bounds {
+  double lo;
+  double hi;
+  bool lo_open = false;
+  bool hi_open = false;
+  [[nodiscard]] bool contains(double v) const;
+  [[nodiscard]] std::string describe() const;
+};
+Bounds positive(double hi = 1e300);   ///< (0, hi]
+Bounds non_negative(double hi = 1e300);  ///< [0, hi]
+Bounds any_finite();
+Bounds in(double lo, double hi);      ///< [lo, hi]
+
+enum class Need : std::uint8_t { Required, Optional };
+
+class MapReader {
+ public:
+  /// `node` must be a mapping; if it is not, that is reported and every read fails quietly.
+  MapReader(YamlContext& ctx, YAML::Node node, std::string path);
+
+  [[nodiscard]] bool valid() const { return valid_; }
+  [[nodiscard]] bool has(const char* key);
+  [[nodiscard]] std::string path_of(const std::string& key) const;
+  [[nodiscard]] const YAML::Node& node() const { return node_; }
+  [[nodiscard]] YamlContext& context() const { return ctx_; }
+
+  /// The value node of `key` (declared known); a missing required key is reported.
+  YAML::Node child(const char* key, Need need);
+
+  // Each returns true when the key was present and valid (then `out` is written).
+  bool number(const char* key, double& out, const Bounds& bounds, Need need = Need::Required);
+  bool integer(const char* key, int& out, long long lo, long long hi, Need need = Need::Required);
+  bool unsigned64(const char* key, std::uint64_t& out, Need need = Need::Required);
+  bool boolean(const char* key, bool& out, Need need = Need::Required);
+  bool string(const char* key, std::string& out, Need need = Need::Required);
+  bool strings(const char* key, std::vector<std::string>& out, Need need = Need::Required);
+  bool vec3(const char* key, std::array<double, 3>& out, const Bounds& bounds,
+            Need need = Need::Required);
+  bool pair(const char* key, std::array<double, 2>& out, const Bounds& bounds,
+            Need need = Need::Required);
+
+  template <class E>
+  bool choice(const char* key, E& out, std::initializer_list<std::pair<const char*, E>> options,
+              Need need = Need::Required) {
+    std::string text;
+    if (!string(key, text, need)) return false;
+    std::vector<std::string> names;
+    for (const auto& [name, value] : options) {
+      if (text == name) {
+        out = value;
+        return true;
+      }
+      names.emplace_back(name);
+    }
+    report_bad_choice(key, text, names);
+    return false;
+  }
+
+  /// Reports keys that no accessor declared. Call once, after all reads.
+  void finish();
+
+ private:
+  void report_bad_choice(const char* key, const std::string& text,
+                         const std::vector<std::string>& names);
+  bool scalar_number(const char* key, const YAML::Node& value, double& out, const Bounds& bounds);
+  bool fixed_list(const char* key, double* out, std::size_t n, const Bounds& bounds, Need need);
+
+  YamlContext& ctx_;
+  YAML::Node node_;
+  std::string path_;
+  bool valid_ = false;
+  std::vector<std::string> known_;
+};
+
+/// Node kind in words, for "expected a mapping, got a sequence".
+const char* node_kind(const YAML::Node& node);
+
+}  // namespace shake::config

@@ -1,0 +1,1 @@
+# shake::control (see README)

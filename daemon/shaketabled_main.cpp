@@ -1,0 +1,48 @@
+// shaketabled: the shaking-table control daemon.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "config/load.hpp"
+#include "config/summary.hpp"
+#include "daemon/options.hpp"
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;  // also: invalid configuration
+
+int check_config(const shake::daemon::Options& options) {
+  const auto result = shake::config::load_rig_config(options.config_path);
+  if (!result.ok()) {
+    std::fprintf(stderr, "%s: invalid configuration (%zu error(s)):\n", options.config_path.c_str(),
+                 result.errors.size());
+    for (const auto& e : result.errors) std::fprintf(stderr, "  %s\n", e.str().c_str());
+    return kExitUsage;
+  }
+  std::fputs(shake::config::describe_rig(*result.rig).c_str(), stdout);
+  std::printf("configuration OK\n");
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  const auto parsed = shake::daemon::parse_options(args);
+  if (parsed.help) {
+    std::fputs(shake::daemon::usage().c_str(), stdout);
+    return kExitOk;
+  }
+  if (!parsed.options) {
+    std::fprintf(stderr, "shaketabled: %s\n%s", parsed.error.c_str(),
+                 shake::daemon::usage().c_str());
+    return kExitUsage;
+  }
+  if (parsed.options->check_config) return check_config(*parsed.options);
+  std::fprintf(stderr,
+               "shaketabled: this build has the configuration check only (--check-config);\n"
+               "the servo daemon is tracked in issue 7\n");
+  return kExitFailure;
+}

@@ -1,0 +1,1 @@
+# shake::hal (see README)

@@ -1,0 +1,1 @@
+# shake::plant_sim (see README)

@@ -1,0 +1,1 @@
+# systemd unit files (shaketabled.service lands with the daemon, issue 7).

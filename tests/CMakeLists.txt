@@ -1,0 +1,22 @@
+# One GoogleTest executable per layer; each test is a CTest test (gtest_discover_tests).
+include(GoogleTest)
+
+# shake_add_test_dir(<folder> <libs...>): tests/<folder>/test_*.cpp -> test_<folder>.
+function(shake_add_test_dir folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${folder} ${sources})
+  target_link_libraries(test_${folder} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock)
+  target_include_directories(test_${folder} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_${folder} PRIVATE
+    SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SHAKE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/${folder}/fixtures"
+    SHAKE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    SHAKE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
+endfunction()
+
+shake_add_test_dir(config shake::config)
+add_subdirectory(cli)

@@ -1,0 +1,9 @@
+# Command-line contracts of the executables, run as real processes.
+add_executable(test_cli test_check_config.cpp)
+target_link_libraries(test_cli PRIVATE GTest::gtest_main shake::build_flags)
+target_compile_definitions(test_cli PRIVATE
+  SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SHAKETABLED="$<TARGET_FILE:shaketabled>"
+  SHAKE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+add_dependencies(test_cli shaketabled)
+gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)

@@ -1,0 +1,164 @@
+// Broken configurations: every message names the file, the line and the key path.
+#include <gtest/gtest.h>
+
+#include "config/config_text.hpp"
+#include "config/did_you_mean.hpp"
+#include "config/load.hpp"
+
+namespace shake::config {
+namespace {
+
+using shake::test::line_of;
+using shake::test::read_text;
+using shake::test::replace_once;
+using shake::test::shipped_config_path;
+
+const std::string kName = "broken.yaml";
+
+std::string sim_text() { return read_text(shipped_config_path("sim.yaml")); }
+
+/// Loads `text` expecting failure; returns the diagnostics.
+std::vector<Diagnostic> errors_of(const std::string& text) {
+  const auto r = parse_rig_config(text, kName);
+  EXPECT_FALSE(r.ok()) << "expected the configuration to be rejected";
+  return r.errors;
+}
+
+/// The one diagnostic for `key`, checked for file, line and message fragment.
+void expect_error(const std::vector<Diagnostic>& errors, const std::string& key, int line,
+                  const std::string& fragment) {
+  for (const auto& e : errors) {
+    if (e.key != key) continue;
+    EXPECT_EQ(e.file, kName);
+    EXPECT_EQ(e.line, line) << e.str();
+    EXPECT_NE(e.message.find(fragment), std::string::npos) << e.str();
+    return;
+  }
+  ADD_FAILURE() << "no error for key '" << key << "'; got:\n" << join(errors);
+}
+
+TEST(ConfigErrors, TypoKeySuggestsTheRightOne) {
+  const std::string text = replace_once(sim_text(), "\ntables:\n", "\ntabels:\n");
+  const auto errors = errors_of(text);
+  expect_error(errors, "tabels", line_of(text, "tabels:"), "did you mean 'tables'?");
+  expect_error(errors, "tables", line_of(text, "rig:"), "missing required key");
+}
+
+TEST(ConfigErrors, NestedTypoCarriesTheFullPath) {
+  const std::string text =
+      replace_once(sim_text(), "  - name: T2\n", "  - name: T2\n    orgin_m: [0, 0, 0]\n");
+  const auto errors = errors_of(text);
+  expect_error(errors, "tables[1].orgin_m", line_of(text, "orgin_m"), "did you mean 'origin_m'?");
+}
+
+TEST(ConfigErrors, WrongType) {
+  const std::string text =
+      replace_once(sim_text(), "supply_pressure_pa: 25.0e6", "supply_pressure_pa: high");
+  expect_error(errors_of(text), "hydraulics.supply_pressure_pa", line_of(text, "high"),
+               "expected a number, got 'high'");
+}
+
+TEST(ConfigErrors, OutOfRangePerActuatorStroke) {
+  const std::string from =
+      "{name: T2_X1, position_m: [-1.5, 1.0, 0.0], direction: [1, 0, 0], stroke_m: 0.25}";
+  const std::string text = replace_once(
+      sim_text(), from,
+      "{name: T2_X1, position_m: [-1.5, 1.0, 0.0], direction: [1, 0, 0], stroke_m: 5}");
+  expect_error(errors_of(text), "tables[1].actuators[4].stroke_m", line_of(text, "stroke_m: 5}"),
+               "must be in (0, 2], got 5");
+}
+
+TEST(ConfigErrors, OutOfRangeRateAndPriority) {
+  std::string text = replace_once(sim_text(), "fs_hz: 1000 ", "fs_hz: 5 ");
+  text = replace_once(text, "priority: 80 ", "priority: 20 ");
+  const auto errors = errors_of(text);
+  expect_error(errors, "rig.fs_hz", line_of(text, "fs_hz: 5"), "must be in [100, 20000]");
+  expect_error(errors, "realtime.priority", line_of(text, "priority: 20"), "[51, 98]");
+}
+
+TEST(ConfigErrors, DuplicateChannelName) {
+  const std::string text = replace_once(sim_text(), "{name: Y2, table: 1, dof: y}",
+                                        "{name: X2, table: 1, dof: y}");
+  expect_error(errors_of(text), "channels[4].name", line_of(text, "{name: X2, table: 1, dof: y}"),
+               "duplicate channel name 'X2'");
+}
+
+TEST(ConfigErrors, ChannelTableOutOfRange) {
+  const std::string text = replace_once(sim_text(), "{name: Z2, table: 1, dof: z}",
+                                        "{name: Z2, table: 2, dof: z}");
+  expect_error(errors_of(text), "channels[5].table", line_of(text, "{name: Z2, table: 2"),
+               "table index 2 out of range");
+}
+
+TEST(ConfigErrors, DuplicateActuatorName) {
+  const std::string text = replace_once(sim_text(), "{name: T2_Y2,", "{name: T2_Y1,");
+  expect_error(errors_of(text), "tables[1].actuators[7].name",
+               line_of(text, "{name: T2_Y1, position_m: [-1.0"), "duplicate actuator name");
+}
+
+TEST(ConfigErrors, MissingSection) {
+  const std::string text =
+      replace_once(sim_text(), "\nlimits:", "\nunused_limits:");
+  const auto errors = errors_of(text);
+  expect_error(errors, "limits", line_of(text, "rig:"), "missing required key");
+  expect_error(errors, "unused_limits", line_of(text, "unused_limits:"), "unknown key");
+}
+
+TEST(ConfigErrors, BadEnumSuggests) {
+  const std::string text = replace_once(sim_text(), "kind: sim\n", "kind: simm\n");
+  expect_error(errors_of(text), "backend.kind", line_of(text, "kind: simm"),
+               "'simm' is not one of: sim, comedi; did you mean 'sim'?");
+}
+
+TEST(ConfigErrors, FaultOnUnknownActuator) {
+  const std::string text = replace_once(
+      sim_text(), "    faults: []",
+      "    faults:\n      - {time_s: 1, kind: sensor_bias, actuator: T1_X9, sensor: pressure, "
+      "bias: 1.0e5}");
+  expect_error(errors_of(text), "backend.sim.faults[0].actuator", line_of(text, "T1_X9"),
+               "did you mean 'T1_X1'?");
+}
+
+TEST(ConfigErrors, EveryErrorIsReportedInOnePass) {
+  std::string text = replace_once(sim_text(), "fs_hz: 1000 ", "fs_hz: fast ");
+  text = replace_once(text, "\nlimits:", "\nlimtis:");
+  text = replace_once(text, "seed: 7", "seed: -7");
+  const auto errors = errors_of(text);
+  EXPECT_GE(errors.size(), 4u) << join(errors);
+}
+
+TEST(ConfigErrors, YamlSyntaxErrorHasItsLine) {
+  const std::string text = replace_once(sim_text(), "  fs_hz: 1000", "  fs_hz: [1000");
+  const auto errors = errors_of(text);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].message.find("YAML syntax error"), std::string::npos);
+  EXPECT_GT(errors[0].line, 0);
+}
+
+TEST(ConfigErrors, MissingFileIsNamed) {
+  const auto r = load_rig_config("/nonexistent/rig.yaml");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.errors[0].str(), "/nonexistent/rig.yaml: cannot open the file");
+}
+
+TEST(ConfigErrors, GeometryThatCannotReachAllDofs) {
+  // All eight of table 2's actuators vertical: no X/Y/yaw authority.
+  std::string text = sim_text();
+  for (const char* name : {"T2_X1", "T2_X2", "T2_Y1", "T2_Y2"}) {
+    const auto at = text.find(std::string("{name: ") + name);
+    const auto dir = text.find("direction: [", at);
+    const auto end = text.find(']', dir);
+    text.replace(dir, end - dir + 1, "direction: [0, 0, 1]");
+  }
+  expect_error(errors_of(text), "tables[1].actuators", line_of(text, "{name: T2_Z1"),
+               "Jacobian rank < 6");
+}
+
+TEST(DidYouMean, SuggestsOnlyNearMisses) {
+  EXPECT_EQ(closest_match("tabels", {"rig", "tables", "channels"}), "tables");
+  EXPECT_EQ(closest_match("zzzzzz", {"rig", "tables", "channels"}), "");
+  EXPECT_EQ(edit_distance("kitten", "sitting"), 3);
+}
+
+}  // namespace
+}  // namespace shake::config

@@ -1,0 +1,103 @@
+// Every shipped configuration loads, and describes the paper's rig.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "config/config_text.hpp"
+#include "config/load.hpp"
+#include "config/summary.hpp"
+
+namespace shake::config {
+namespace {
+
+using shake::test::shipped_config_path;
+
+RigConfig load_ok(const std::string& name) {
+  const auto r = load_rig_config(shipped_config_path(name));
+  EXPECT_TRUE(r.ok()) << join(r.errors);
+  return r.ok() ? *r.rig : RigConfig{};
+}
+
+class ShippedConfig : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ShippedConfig, LoadsWithoutErrors) {
+  const RigConfig rig = load_ok(GetParam());
+  EXPECT_EQ(rig.tables.size(), 2u);
+  EXPECT_EQ(rig.actuator_count(), 16);
+  EXPECT_DOUBLE_EQ(rig.fs_hz, 1000.0);
+  ASSERT_EQ(rig.channels.size(), 6u);
+  const char* names[] = {"X1", "Y1", "Z1", "X2", "Y2", "Z2"};
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(rig.channels[i].name, names[i]);
+}
+
+TEST_P(ShippedConfig, MatchesPaperTable1) {
+  const RigConfig rig = load_ok(GetParam());
+  EXPECT_DOUBLE_EQ(rig.hydraulics.supply_pressure_pa, 25e6);
+  EXPECT_DOUBLE_EQ(rig.hydraulics.oil_density_kgpm3, 845.0);
+  EXPECT_DOUBLE_EQ(rig.actuator.area_m2, 0.0075);
+  EXPECT_DOUBLE_EQ(rig.actuator.valve.rated_flow_lpm, 400.0);
+  EXPECT_DOUBLE_EQ(rig.actuator.valve.natural_frequency_hz, 120.0);
+  for (const auto& t : rig.tables) {
+    EXPECT_DOUBLE_EQ(t.platform.mass_kg, 4000.0);
+    int vertical = 0, along_x = 0, along_y = 0;
+    for (const auto& a : t.actuators) {
+      vertical += std::abs(a.direction[2]) > 0.99;
+      along_x += std::abs(a.direction[0]) > 0.99;
+      along_y += std::abs(a.direction[1]) > 0.99;
+    }
+    EXPECT_EQ(vertical, 4);
+    EXPECT_EQ(along_x, 2);
+    EXPECT_EQ(along_y, 2);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(All, ShippedConfig,
+                         ::testing::Values("sim.yaml", "sim-bare.yaml", "comedi-example.yaml"));
+
+TEST(ShippedConfigs, SimCarriesTheSpecimenAndBareDoesNot) {
+  const RigConfig sim = load_ok("sim.yaml");
+  const RigConfig bare = load_ok("sim-bare.yaml");
+  ASSERT_TRUE(sim.specimen.has_value());
+  EXPECT_DOUBLE_EQ(sim.specimen->mass_kg, 13000.0);
+  EXPECT_FALSE(bare.specimen.has_value());
+  EXPECT_EQ(sim.backend.kind, BackendKind::Sim);
+  EXPECT_EQ(bare.backend.kind, BackendKind::Sim);
+}
+
+TEST(ShippedConfigs, BareIsTheSimRigWithoutItsSpecimen) {
+  // The two files are maintained side by side; any other difference is a mistake.
+  std::string sim = shake::test::read_text(shipped_config_path("sim.yaml"));
+  std::string bare = shake::test::read_text(shipped_config_path("sim-bare.yaml"));
+  const auto cut = [](std::string& s, const std::string& from, const std::string& to) {
+    const auto a = s.find(from), b = s.find(to);
+    ASSERT_NE(a, std::string::npos);
+    ASSERT_NE(b, std::string::npos);
+    s.erase(a, b - a);
+  };
+  cut(sim, "\n# One 13,000 kg specimen", "\nsensors:");
+  cut(bare, "\n# No specimen", "\nsensors:");
+  cut(sim, "rig:\n", "  fs_hz");
+  cut(bare, "rig:\n", "  fs_hz");
+  EXPECT_EQ(sim, bare);
+}
+
+TEST(ShippedConfigs, ComediExampleMapsEveryActuator) {
+  const RigConfig rig = load_ok("comedi-example.yaml");
+  EXPECT_EQ(rig.backend.kind, BackendKind::Comedi);
+  EXPECT_EQ(rig.backend.comedi.valve_outputs.size(), 16u);
+  EXPECT_EQ(rig.backend.comedi.displacement_inputs.size(), 16u);
+  EXPECT_EQ(rig.backend.comedi.pressure_inputs.size(), 16u);
+  EXPECT_EQ(rig.backend.comedi.acceleration_inputs.size(), 16u);
+  EXPECT_TRUE(rig.realtime.require);
+}
+
+TEST(ShippedConfigs, SummaryNamesTablesChannelsBackendAndLimits) {
+  const std::string s = describe_rig(load_ok("sim.yaml"));
+  for (const char* part : {"T1", "T2", "16 in all", "simulated", "1000 Hz", "X1=T1.x",
+                           "Z2=T2.z", "13000 kg", "limits", "4 vertical, 2 along X, 2 along Y"}) {
+    EXPECT_NE(s.find(part), std::string::npos) << "missing '" << part << "' in:\n" << s;
+  }
+}
+
+}  // namespace
+}  // namespace shake::config
