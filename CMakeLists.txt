@@ -68,6 +68,25 @@ if(SHAKE_SANITIZE_THREAD)
 endif()
 set(CMAKE_CXX_EXTENSIONS OFF)
 
+# shake_library(<folder> SOURCES ... [PUBLIC ...] [PRIVATE ...]): the library of one folder,
+# target shake_<folder> with the alias shake::<folder>. A folder whose sources have not landed
+# yet becomes an INTERFACE library, so that the layers above still configure.
+function(shake_library folder)
+  cmake_parse_arguments(arg "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  set(target shake_${folder})
+  if(arg_SOURCES)
+    add_library(${target} ${arg_SOURCES})
+    target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                               $<INSTALL_INTERFACE:include/shaketable>)
+    target_link_libraries(${target} PUBLIC shake::build_flags ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
+  else()
+    add_library(${target} INTERFACE)
+    target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+    target_link_libraries(${target} INTERFACE shake::build_flags ${arg_PUBLIC})
+  endif()
+  add_library(shake::${folder} ALIAS ${target})
+endfunction()
+
 # Libraries, bottom layer first: config -> plant_sim -> hal; config -> control; daemon knows all.
 add_subdirectory(config)
 add_subdirectory(plant_sim)

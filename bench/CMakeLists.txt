@@ -1,1 +1,9 @@
 # Google Benchmark programs: speed targets are measured here, never in unit tests.
+# bench/bench_<name>.cpp -> bench_<name>, linked against every project library.
+file(GLOB benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src IN LISTS benches)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE shake::daemon benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

@@ -1,8 +1,10 @@
-# shake::daemon (library of the daemon's parts) and the executables shaketabled, shakectl.
-add_library(shake_daemon options.cpp)
-add_library(shake::daemon ALIAS shake_daemon)
-target_include_directories(shake_daemon PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(shake_daemon PUBLIC shake::build_flags shake::config)
+# shake::daemon (the daemon's parts: options, real-time runner, ...) and the executables
+# shaketabled and shakectl.
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp)
+shake_library(daemon SOURCES options.cpp ${sources}
+  PUBLIC shake::config shake::hal shake::control Threads::Threads spdlog::spdlog
+         nlohmann_json::nlohmann_json PkgConfig::libsystemd)
 
 add_executable(shaketabled shaketabled_main.cpp)
 target_link_libraries(shaketabled PRIVATE shake::daemon)

@@ -1,1 +1,4 @@
-# shake::hal (see README)
+# shake::hal: the Backend interface, the simulated backend (plant_sim) and the Comedi backend.
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+shake_library(hal SOURCES ${sources} PUBLIC shake::config shake::plant_sim
+              PRIVATE PkgConfig::comedilib)
