@@ -1,0 +1,118 @@
+// The inner loop of all tables: kinematics, three-variable control, force balance.
+//
+// Per table and tick (all fixed-capacity Eigen types, no allocation, no exceptions):
+//   q = P l,  a = P (g * a_acc)                            measured DOF displacement and accel.
+//   v = lowpass(dq/dt)                                     filtered differentiator
+//   u_dof = kp (q_ref - q) + ff_v v_ref + ff_a a_ref - kv v - ka a     per DOF (TVC)
+//   u     = J u_dof - k_fb N p_L                           valve commands, clamped to +-limit
+// J u_dof turns DOF velocity demands into actuator velocity demands (a valve command is, to
+// first order, an actuator velocity). N p_L is the load pressure that produces no platform
+// wrench: the force fight of the redundant actuators, driven to zero by valve commands in the
+// same null space (they compress oil, they move nothing).
+//
+// Modes: Off (valves at null), Hold (position hold at the captured hold pose), Drive (follow
+// the command, faded in from hold over arm_ramp_s: bumpless), FadeOut (the command fades back
+// to hold over arm_ramp_s while it still plays, then Hold), Abort (valve commands ramp to null
+// within abort_ramp_s, then Off).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "config/rig_config.hpp"
+#include "control/servo/rig_command.hpp"
+#include "control/servo/table_kinematics.hpp"
+
+namespace shake::control::servo {
+
+enum class ServoMode : std::uint8_t { Off, Hold, Drive, FadeOut, Abort };
+const char* mode_name(ServoMode m);
+
+/// Gains that may be swapped between ticks (validated and prepared off the RT thread).
+struct ServoGains {
+  std::array<config::DofGains, 6> dof{};
+  double force_balance_gain = 0.0;
+  double valve_limit = 1.0;
+  double ramp_s = 1.0;
+  static ServoGains from_config(const config::ServoConfig& servo);
+};
+
+/// Sensor values of every actuator of the rig, in global actuator order.
+struct SensorView {
+  std::span<const double> displacement_m;
+  std::span<const double> pressure_pa;
+  std::span<const double> acceleration_g;
+};
+
+/// What the controller measured and commanded for one table in the last tick.
+struct TableTelemetry {
+  Vector6 q = Vector6::Zero();      ///< measured DOF displacement
+  Vector6 v = Vector6::Zero();      ///< estimated DOF velocity
+  Vector6 a = Vector6::Zero();      ///< measured DOF acceleration, m/s^2
+  Vector6 q_ref = Vector6::Zero();  ///< reference actually followed (after fades)
+  double internal_pressure_pa = 0;  ///< max |N p_L| over the table's actuators
+};
+
+class ServoController {
+ public:
+  static constexpr double kAbortRampS = 0.05;
+
+  /// Non-RT: precomputes kinematics of every table.
+  explicit ServoController(const config::RigConfig& rig);
+
+  // --- RT-safe: noexcept, no allocation -------------------------------------------------
+  /// Off -> Hold at the measured pose (bumpless: the first output is the same as at null).
+  void arm() noexcept;
+  /// Hold -> Drive, fading the command in from the hold pose.
+  void start_drive() noexcept;
+  /// Drive -> FadeOut -> Hold.
+  void fade_out() noexcept;
+  /// Any -> Abort -> Off: valve commands ramp to null within kAbortRampS.
+  void abort() noexcept;
+  /// Any -> Off at once (valves null).
+  void disarm() noexcept;
+  void set_gains(const ServoGains& gains) noexcept { gains_ = gains; }
+  /// Moves the hold pose of table t (e.g. to re-centre it, reached through a fade).
+  void set_hold(int table, const Vector6& q) noexcept;
+
+  /// One servo tick: estimate, control law, valve commands into `valve` (global order).
+  void tick(const SensorView& sensors, const RigCommand& command, std::span<double> valve) noexcept;
+
+  [[nodiscard]] ServoMode mode() const noexcept { return mode_; }
+  [[nodiscard]] int tables() const noexcept { return tables_; }
+  [[nodiscard]] const TableTelemetry& telemetry(int table) const noexcept {
+    return telemetry_[static_cast<std::size_t>(table)];
+  }
+  /// Fraction of the current fade done (1 when none is running).
+  [[nodiscard]] double fade_progress() const noexcept;
+  [[nodiscard]] const ServoGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] const TableKinematics& kinematics(int table) const noexcept {
+    return kinematics_[static_cast<std::size_t>(table)];
+  }
+
+ private:
+  void estimate(int t, const SensorView& sensors) noexcept;
+  void control(int t, const TableCommand& command, const SensorView& sensors,
+               std::span<double> valve) noexcept;
+  void advance_mode() noexcept;
+  [[nodiscard]] double fade_weight() const noexcept;       ///< raised cosine 0 -> 1
+  [[nodiscard]] double fade_weight_rate() const noexcept;  ///< d/dt of it, 1/s
+
+  int tables_ = 0;
+  double dt_ = 1e-3;
+  double gravity_ = 9.80665;
+  double velocity_alpha_ = 0.0;  ///< pole of the differentiator's low-pass
+  std::array<TableKinematics, kMaxTables> kinematics_{};
+  std::array<int, kMaxTables> offset_{};  ///< first global actuator index of each table
+  std::array<TableTelemetry, kMaxTables> telemetry_{};
+  std::array<Vector6, kMaxTables> hold_{};
+  std::array<Vector6, kMaxTables> previous_q_{};
+  ServoGains gains_;
+  ServoMode mode_ = ServoMode::Off;
+  std::int64_t fade_ticks_ = 0;   ///< ticks since the current fade began
+  std::int64_t fade_length_ = 1;  ///< ticks the current fade lasts
+  bool first_tick_ = true;
+};
+
+}  // namespace shake::control::servo

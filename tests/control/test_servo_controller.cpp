@@ -1,0 +1,145 @@
+// The servo law's modes and algebra, on frozen sensor values (no plant).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <vector>
+
+#include "config/load.hpp"
+#include "control/servo/servo_controller.hpp"
+
+namespace shake::control::servo {
+namespace {
+
+config::RigConfig sim_rig() {
+  return config::load_rig_config_or_throw(std::string(SHAKE_SOURCE_DIR) + "/config/sim.yaml");
+}
+
+struct Sensors {
+  std::vector<double> l = std::vector<double>(16, 0.0);
+  std::vector<double> p = std::vector<double>(16, 0.0);
+  std::vector<double> a = std::vector<double>(16, 0.0);
+  SensorView view() const { return {l, p, a}; }
+};
+
+TEST(ServoController, OffKeepsValvesAtNull) {
+  ServoController servo(sim_rig());
+  Sensors s;
+  s.l[0] = 0.01;
+  std::vector<double> valve(16, 1.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  for (double v : valve) EXPECT_EQ(v, 0.0);
+  EXPECT_EQ(servo.mode(), ServoMode::Off);
+}
+
+TEST(ServoController, ArmingIsBumplessAtAnyPose) {
+  ServoController servo(sim_rig());
+  Sensors s;
+  // Table 1 displaced 5 mm in X (both X actuators extended), at rest.
+  s.l[4] = s.l[5] = 0.005;
+  std::vector<double> valve(16, 0.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  servo.arm();
+  servo.tick(s.view(), RigCommand{}, valve);
+  for (double v : valve) EXPECT_NEAR(v, 0.0, 1e-12);
+  EXPECT_EQ(servo.mode(), ServoMode::Hold);
+}
+
+TEST(ServoController, HoldPullsTheTableBackAlongTheRightActuators) {
+  auto rig = sim_rig();
+  ServoController servo(rig);
+  Sensors s;
+  std::vector<double> valve(16, 0.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  servo.arm();
+  s.l[4] = s.l[5] = 0.001;  // table 1 drifted +1 mm in X
+  servo.tick(s.view(), RigCommand{}, valve);
+  const double kp = rig.servo.gains[0].kp;
+  EXPECT_NEAR(valve[4], -kp * 0.001, 1e-6);
+  EXPECT_NEAR(valve[5], -kp * 0.001, 1e-6);
+  for (int i : {0, 1, 2, 3, 6, 7}) EXPECT_NEAR(valve[static_cast<std::size_t>(i)], 0.0, 1e-9);
+}
+
+TEST(ServoController, ForceBalanceOpposesTheInternalPressure) {
+  auto rig = sim_rig();
+  ServoController servo(rig);
+  Sensors s;
+  std::vector<double> valve(16, 0.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  servo.arm();
+  // A load-pressure pattern that makes no platform wrench: a column of the projector N.
+  const auto& n = servo.kinematics(0).internal;
+  ActuatorVector fight = n.col(0) * 1e6;  // a load-pressure pattern that makes no wrench
+  for (int i = 0; i < 8; ++i) s.p[static_cast<std::size_t>(i)] = fight(i);
+  servo.tick(s.view(), RigCommand{}, valve);
+  double dot = 0.0;
+  for (int i = 0; i < 8; ++i) dot += valve[static_cast<std::size_t>(i)] * fight(i);
+  EXPECT_LT(dot, 0.0) << "the correction must reduce the fight";
+  // And it moves nothing: the command lies in the null space, J^T u = 0.
+  ActuatorVector u(8);
+  for (int i = 0; i < 8; ++i) u(i) = valve[static_cast<std::size_t>(i)];
+  EXPECT_LT((servo.kinematics(0).jacobian.transpose() * u).norm(), 1e-9);
+  EXPECT_NEAR(servo.telemetry(0).internal_pressure_pa, fight.cwiseAbs().maxCoeff(), 1e-3);
+}
+
+TEST(ServoController, DriveFadesInFromHoldAndOutAgain) {
+  auto rig = sim_rig();
+  rig.servo.arm_ramp_s = 0.1;
+  ServoController servo(rig);
+  Sensors s;
+  std::vector<double> valve(16, 0.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  servo.arm();
+  RigCommand cmd{};
+  cmd[0].q(0) = 0.02;
+  servo.start_drive();
+  servo.tick(s.view(), cmd, valve);
+  EXPECT_NEAR(servo.telemetry(0).q_ref(0), 0.0, 1e-9) << "fade starts at the hold pose";
+  for (int i = 0; i < 50; ++i) servo.tick(s.view(), cmd, valve);
+  EXPECT_NEAR(servo.telemetry(0).q_ref(0), 0.01, 5e-4) << "half way: half the offset";
+  for (int i = 0; i < 60; ++i) servo.tick(s.view(), cmd, valve);
+  EXPECT_DOUBLE_EQ(servo.telemetry(0).q_ref(0), 0.02);
+  servo.fade_out();
+  for (int i = 0; i < 101; ++i) servo.tick(s.view(), cmd, valve);
+  EXPECT_EQ(servo.mode(), ServoMode::Hold);
+  EXPECT_NEAR(servo.telemetry(0).q_ref(0), 0.0, 1e-12);
+}
+
+TEST(ServoController, AbortRampsValvesToNullThenOff) {
+  ServoController servo(sim_rig());
+  Sensors s;
+  std::vector<double> valve(16, 0.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  servo.arm();
+  s.l[4] = s.l[5] = 0.01;
+  servo.tick(s.view(), RigCommand{}, valve);
+  const double before = std::abs(valve[4]);
+  ASSERT_GT(before, 0.0);
+  servo.abort();
+  servo.tick(s.view(), RigCommand{}, valve);
+  double previous = std::abs(valve[4]);
+  EXPECT_LE(previous, before);
+  const int ramp_ticks = static_cast<int>(ServoController::kAbortRampS * 1000);
+  for (int i = 0; i < ramp_ticks; ++i) {
+    servo.tick(s.view(), RigCommand{}, valve);
+    EXPECT_LE(std::abs(valve[4]), previous + 1e-15);
+    previous = std::abs(valve[4]);
+  }
+  EXPECT_EQ(servo.mode(), ServoMode::Off);
+  servo.tick(s.view(), RigCommand{}, valve);
+  EXPECT_EQ(valve[4], 0.0);
+}
+
+TEST(ServoController, ClampsToTheValveLimit) {
+  ServoController servo(sim_rig());
+  Sensors s;
+  std::vector<double> valve(16, 0.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  servo.arm();
+  s.l[4] = s.l[5] = 1.0;  // absurd error
+  servo.tick(s.view(), RigCommand{}, valve);
+  EXPECT_DOUBLE_EQ(valve[4], -1.0);
+  EXPECT_DOUBLE_EQ(valve[5], -1.0);
+}
+
+}  // namespace
+}  // namespace shake::control::servo
