@@ -1,0 +1,50 @@
+// Timed fault events of the simulated rig (config backend.sim.faults).
+//
+// Times count from the moment the fault clock starts (the HAL starts it when the backend
+// activates). Events fire once, in time order, and stay in force:
+//   sensor_dropout  the channel reads its last value (stuck), NaN, or zero from then on;
+//   sensor_bias     adds `bias` (sensor unit) before the ADC;
+//   valve_stuck     the spool freezes where it is;
+//   supply_loss     the supply falls (at the configured ramp rate) to `pressure_pa` and stays
+//                   at or below it whatever target is set.
+#pragma once
+
+#include <array>
+#include <limits>
+#include <vector>
+
+#include "config/rig_config.hpp"
+
+namespace shake::plant {
+
+struct SensorFault {
+  bool dropout = false;
+  config::DropoutMode mode = config::DropoutMode::Stuck;
+  double bias = 0;
+};
+
+/// Faults in force now. Sized once; indexing by actuator and config::SensorKind.
+struct FaultState {
+  std::vector<std::array<SensorFault, 3>> sensors;  ///< [actuator][Displacement/Pressure/Accel]
+  std::vector<unsigned char> spool_stuck;           ///< per actuator
+  double supply_ceiling_pa = std::numeric_limits<double>::infinity();
+
+  explicit FaultState(int actuators = 0);
+  [[nodiscard]] SensorFault& sensor(int actuator, config::SensorKind kind) {
+    return sensors[static_cast<std::size_t>(actuator)][static_cast<std::size_t>(kind)];
+  }
+};
+
+class FaultSchedule {
+ public:
+  explicit FaultSchedule(std::vector<config::FaultEvent> events);
+  /// Applies every event with time_s <= t not applied yet. RT-safe (no allocation).
+  void apply_due(double t, FaultState& state);
+  [[nodiscard]] std::size_t fired() const { return next_; }
+
+ private:
+  std::vector<config::FaultEvent> events_;  // sorted by time
+  std::size_t next_ = 0;
+};
+
+}  // namespace shake::plant

@@ -1,0 +1,85 @@
+#include "plant_sim/rig_model.hpp"
+
+#include "plant_sim/actuator_geometry.hpp"
+
+namespace shake::plant {
+
+namespace {
+
+using ConstVec6Map = Eigen::Map<const Vec6>;
+using Vec6Map = Eigen::Map<Vec6>;
+
+void add_bearings(const RigParams& p, const Eigen::VectorXd& x, Eigen::VectorXd& dx) {
+  const Eigen::Index s = p.body_index(p.specimen_body());
+  const ConstVec6Map qs(x.data() + s), vs(x.data() + s + 6);
+  Vec6Map ws(dx.data() + s + 6);
+  for (const BearingParams& b : p.bearings) {
+    const Eigen::Index t = p.body_index(b.table);
+    const Vec3 f =
+        bearing_force(b, ConstVec6Map(x.data() + t), ConstVec6Map(x.data() + t + 6), qs, vs);
+    ws += wrench_of(f, b.on_specimen);
+    Vec6Map(dx.data() + t + 6) -= wrench_of(f, b.on_platform);
+  }
+}
+
+}  // namespace
+
+double actuator_elongation(const RigParams& p, const Eigen::VectorXd& x, int i) {
+  const MountedActuator& a = p.actuators[static_cast<std::size_t>(i)];
+  return a.jacobian.dot(x.segment<6>(p.body_index(a.table)));
+}
+
+double actuator_velocity(const RigParams& p, const Eigen::VectorXd& x, int i) {
+  const MountedActuator& a = p.actuators[static_cast<std::size_t>(i)];
+  return a.jacobian.dot(x.segment<6>(p.body_index(a.table) + 6));
+}
+
+void rig_derivative(const RigParams& p, const RigInputs& in, const Eigen::VectorXd& x,
+                    Eigen::VectorXd& dx) {
+  const double ps = x[RigParams::supply_index()];
+  dx[RigParams::supply_index()] = supply_derivative(p.supply, ps, in.supply_target_pa);
+
+  // Kinematics and gravity; the velocity slots then accumulate wrenches.
+  for (int b = 0; b < p.body_count(); ++b) {
+    const Eigen::Index k = p.body_index(b);
+    Vec6Map(dx.data() + k) = ConstVec6Map(x.data() + k + 6);
+    Vec6Map(dx.data() + k + 6).setZero();
+    dx[k + 8] = -p.bodies[static_cast<std::size_t>(b)].mass_kg * p.gravity_mps2;
+  }
+
+  const double* xa = x.data() + RigParams::actuator_index(0);
+  double* da = dx.data() + RigParams::actuator_index(0);
+  for (int i = 0; i < p.actuator_count(); ++i, xa += 4, da += 4) {
+    const auto u = static_cast<std::size_t>(i);
+    const MountedActuator& a = p.actuators[u];
+    const Eigen::Index body = p.body_index(a.table);
+    const ActuatorState s{{xa[0], xa[1]}, xa[2], xa[3]};
+    ActuatorInputs ai;
+    ai.xp = a.jacobian.dot(ConstVec6Map(x.data() + body));
+    ai.vp = a.jacobian.dot(ConstVec6Map(x.data() + body + 6));
+    ai.command = in.valve[u];
+    ai.supply_pa = ps;
+    ai.tank_pa = p.supply.tank_pa;
+    ai.spool_stuck = in.spool_stuck[u] != 0;
+    const ActuatorRates r = actuator_derivative(a.params, s, ai);
+    da[0] = r.spool.position;
+    da[1] = r.spool.rate;
+    da[2] = r.pa;
+    da[3] = r.pb;
+    Vec6Map(dx.data() + body + 6) += a.jacobian * r.force_n;
+  }
+
+  if (p.has_specimen) add_bearings(p, x, dx);
+
+  for (int b = 0; b < p.body_count(); ++b) {
+    const Eigen::Index k = p.body_index(b);
+    if (p.hold_platforms && b < p.tables) {
+      dx.segment<12>(k).setZero();
+      continue;
+    }
+    Vec6Map w(dx.data() + k + 6);
+    w = w.cwiseProduct(p.inverse_mass[static_cast<std::size_t>(b)]);
+  }
+}
+
+}  // namespace shake::plant
