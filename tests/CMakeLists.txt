@@ -18,10 +18,17 @@ function(shake_add_test_dir folder)
   gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()
 
+# tests/support: the no-allocation guard (replaces the global allocation functions of every
+# binary that links it; counting only happens while a guard is armed).
+add_library(shake_test_support OBJECT support/no_alloc_guard.cpp)
+add_library(shake::test_support ALIAS shake_test_support)
+target_include_directories(shake_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(shake_test_support PUBLIC shake::build_flags GTest::gtest)
+
 shake_add_test_dir(config shake::config)
 shake_add_test_dir(plant_sim shake::plant_sim)
-shake_add_test_dir(hal shake::hal)
-shake_add_test_dir(control shake::control)
-shake_add_test_dir(daemon shake::daemon)
-shake_add_test_dir(integration shake::daemon)
+shake_add_test_dir(hal shake::hal shake::test_support)
+shake_add_test_dir(control shake::control shake::test_support)
+shake_add_test_dir(daemon shake::daemon shake::test_support)
+shake_add_test_dir(integration shake::daemon shake::test_support)
 add_subdirectory(cli)

@@ -1,0 +1,225 @@
+// Replacement global allocation functions that count per thread while armed.
+#include "support/no_alloc_guard.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <new>
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SHAKE_INTERPOSE_MALLOC 0
+#else
+#define SHAKE_INTERPOSE_MALLOC 1
+#endif
+
+namespace {
+
+// Plain thread_locals (no constructor), so reading them inside malloc can never recurse.
+thread_local std::size_t t_armed = 0;
+thread_local std::size_t t_allocations = 0;
+thread_local std::size_t t_deallocations = 0;
+
+inline void note_allocation() noexcept {
+  if (t_armed > 0) ++t_allocations;
+}
+inline void note_deallocation(const void* p) noexcept {
+  if (p != nullptr && t_armed > 0) ++t_deallocations;
+}
+
+// With malloc interposed, operator new is counted once, in malloc; otherwise here.
+inline void note_new() noexcept {
+  if (!SHAKE_INTERPOSE_MALLOC) note_allocation();
+}
+inline void note_delete(const void* p) noexcept {
+  if (!SHAKE_INTERPOSE_MALLOC) note_deallocation(p);
+}
+
+void* allocate(std::size_t n, std::size_t alignment) {
+  note_new();
+  if (n == 0) n = 1;
+  if (alignment < sizeof(void*)) alignment = sizeof(void*);
+  for (;;) {
+    void* p = nullptr;
+    if (alignment <= alignof(std::max_align_t)) {
+      p = std::malloc(n);
+    } else if (posix_memalign(&p, alignment, n) != 0) {
+      p = nullptr;
+    }
+    if (p != nullptr) return p;
+    const std::new_handler handler = std::get_new_handler();
+    if (handler == nullptr) throw std::bad_alloc();
+    handler();
+  }
+}
+
+void* allocate_nothrow(std::size_t n, std::size_t alignment) noexcept {
+  try {
+    return allocate(n, alignment);
+  } catch (...) {
+    return nullptr;
+  }
+}
+
+void release(void* p) noexcept {
+  note_delete(p);
+  std::free(p);
+}
+
+constexpr std::size_t kDefault = alignof(std::max_align_t);
+std::size_t al(std::align_val_t a) {
+  return static_cast<std::size_t>(a);
+}
+
+}  // namespace
+
+// ---- operator new / delete: every replaceable overload ---------------------------------------
+void* operator new(std::size_t n) {
+  return allocate(n, kDefault);
+}
+void* operator new[](std::size_t n) {
+  return allocate(n, kDefault);
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  return allocate_nothrow(n, kDefault);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  return allocate_nothrow(n, kDefault);
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  return allocate(n, al(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return allocate(n, al(a));
+}
+void* operator new(std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return allocate_nothrow(n, al(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a, const std::nothrow_t&) noexcept {
+  return allocate_nothrow(n, al(a));
+}
+void operator delete(void* p) noexcept {
+  release(p);
+}
+void operator delete[](void* p) noexcept {
+  release(p);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  release(p);
+}
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
+  release(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  release(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  release(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  release(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  release(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  release(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  release(p);
+}
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept {
+  release(p);
+}
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept {
+  release(p);
+}
+
+// ---- the C allocator: glibc's own implementation stays underneath (__libc_*) -----------------
+#if SHAKE_INTERPOSE_MALLOC
+extern "C" {
+void* __libc_malloc(std::size_t n);
+void* __libc_calloc(std::size_t n, std::size_t size);
+void* __libc_realloc(void* p, std::size_t n);
+void* __libc_memalign(std::size_t alignment, std::size_t n);
+void __libc_free(void* p);
+
+void* malloc(std::size_t n) noexcept {
+  note_allocation();
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t size) noexcept {
+  note_allocation();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) noexcept {
+  note_allocation();
+  return __libc_realloc(p, n);
+}
+void free(void* p) noexcept {
+  note_deallocation(p);
+  __libc_free(p);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t n) noexcept {
+  note_allocation();
+  return __libc_memalign(alignment, n);
+}
+void* memalign(std::size_t alignment, std::size_t n) noexcept {
+  note_allocation();
+  return __libc_memalign(alignment, n);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t n) noexcept {
+  if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0) return EINVAL;
+  note_allocation();
+  void* p = __libc_memalign(alignment, n);
+  if (p == nullptr) return ENOMEM;
+  *out = p;
+  return 0;
+}
+}
+#endif
+
+namespace shake::test {
+
+AllocationProbe::AllocationProbe() noexcept
+    : alloc_start_(t_allocations), free_start_(t_deallocations) {
+  ++t_armed;
+}
+
+AllocationProbe::~AllocationProbe() {
+  disarm();
+}
+
+void AllocationProbe::disarm() noexcept {
+  if (!armed_) return;
+  alloc_end_ = t_allocations;
+  free_end_ = t_deallocations;
+  --t_armed;
+  armed_ = false;
+}
+
+std::size_t AllocationProbe::allocations() const noexcept {
+  return (armed_ ? t_allocations : alloc_end_) - alloc_start_;
+}
+
+std::size_t AllocationProbe::deallocations() const noexcept {
+  return (armed_ ? t_deallocations : free_end_) - free_start_;
+}
+
+NoAllocGuard::NoAllocGuard(const char* what, const char* file, int line) noexcept
+    : what_(what), file_(file), line_(line) {}
+
+NoAllocGuard::~NoAllocGuard() {
+  probe_.disarm();  // before reporting: gtest allocates
+  if (probe_.allocations() > 0 || probe_.deallocations() > 0) {
+    ADD_FAILURE_AT(file_, line_) << what_ << ": " << probe_.allocations()
+                                 << " heap allocation(s) and " << probe_.deallocations()
+                                 << " deallocation(s) while the no-allocation guard was armed";
+  }
+}
+
+bool counts_c_allocator() noexcept {
+  return SHAKE_INTERPOSE_MALLOC != 0;
+}
+
+}  // namespace shake::test
