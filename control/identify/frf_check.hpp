@@ -1,0 +1,19 @@
+// Does an FRF (from this test, a previous one, or another specimen) fit the rig?
+//
+// Channels (outputs and inputs, names and order) and the sampling rate must match the rig;
+// the FRF's grid must cover the iteration band. The rig description is not compared: an FRF
+// from another specimen on the same tables is a normal starting point.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "config/rig_config.hpp"
+#include "control/identify/frf.hpp"
+
+namespace shake::control {
+
+/// Every mismatch, one readable sentence each; empty when the FRF fits.
+std::vector<std::string> check_frf_against_rig(const Frf& frf, const config::RigConfig& rig);
+
+}  // namespace shake::control
