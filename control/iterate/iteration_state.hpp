@@ -1,0 +1,65 @@
+// The complete state of a drive-iteration campaign, as plain data.
+//
+// Everything the spectral core (spectral_iteration.hpp) needs to continue a campaign lives here,
+// so that state_file.hpp can write it to disk and read it back after a daemon restart. Spectra
+// are channels x lines in the units of RealFft::forward (unnormalised DFT of the time signal).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "config/rig_config.hpp"
+#include "control/signal/spectra.hpp"
+
+namespace shake::control::iterate {
+
+/// What the next table run is for. A learning run probes the plant with a small step; a control
+/// run plays the corrected drive. The traditional method only has control runs.
+enum class RunKind : std::uint8_t { Learning = 0, Control = 1 };
+const char* run_kind_name(RunKind kind);
+
+/// How alpha_k of a line was obtained in the last learning run (Eq. 68 and its safeguards).
+enum class GainSource : std::uint8_t {
+  None = 0,           ///< no learning run yet, or the line is inactive / frozen
+  Nominal = 1,        ///< traditional method: the fixed real gain
+  Measured = 2,       ///< Eq. 68 from the learning response
+  Clamped = 3,        ///< Eq. 68, then |alpha_k| cut to max_alpha
+  NoiseFallback = 4,  ///< learning response at the noise level: alpha_k = learning gain
+};
+
+/// What the Broyden step (Eq. 61) did at a line after the last control run.
+enum class BroydenOutcome : std::uint8_t {
+  None = 0,               ///< no update attempted (first run, traditional, inactive, frozen)
+  Updated = 1,            ///< J_k+1 = J_k + (s - J y)(s^H J) / (s^H J y)
+  SkippedDegenerate = 2,  ///< |s^H J y| < broyden_min_cos ||s|| ||J y||, or s = 0
+  SkippedNoise = 3,       ///< ||y|| at the noise level: the secant pair would teach J noise
+};
+
+using LineFlags = Eigen::Array<std::uint8_t, Eigen::Dynamic, 1>;
+
+struct IterationState {
+  config::IterationMethod method = config::IterationMethod::Adaptive;
+  RunKind next_kind = RunKind::Control;  ///< kind of the run whose drive is `planned`
+  int iteration = 0;                     ///< k of the planned drive (D_k or Dh_k)
+  int learning_runs = 0;                 ///< table runs recorded, by kind
+  int control_runs = 0;
+  bool has_response = false;  ///< `response` holds C_k of `drive` (false before the first run)
+
+  Spectra reference;       ///< R
+  Spectra noise_floor;     ///< expected |N| of a run's background noise per channel and line
+  Spectra drive;           ///< D_k: the last control drive played (before the first run: D0)
+  Spectra response;        ///< C_k: its measured response
+  Spectra planned;         ///< the drive to play next (D_k, Dh_k), before any limit scaling
+  LineMatrices impedance;  ///< J_k per line (J0 for the traditional method)
+  Eigen::VectorXcd alpha;  ///< alpha_k per line, the last gain used
+  LineFlags active;        ///< 1: the line is iterated (in band, reference above noise)
+  LineFlags frozen;        ///< 1: ||E|| / ||R|| fell below the tolerance; the line is held
+  Eigen::Array<GainSource, Eigen::Dynamic, 1> gain_source;
+  Eigen::Array<BroydenOutcome, Eigen::Dynamic, 1> broyden;
+
+  [[nodiscard]] Eigen::Index channels() const { return reference.rows(); }
+  [[nodiscard]] Eigen::Index lines() const { return reference.cols(); }
+  [[nodiscard]] int table_runs() const { return learning_runs + control_runs; }
+};
+
+}  // namespace shake::control::iterate
