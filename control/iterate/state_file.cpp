@@ -1,0 +1,242 @@
+#include "control/iterate/state_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "config/diagnostic.hpp"
+
+namespace shake::control::iterate {
+
+namespace {
+
+constexpr char kMagic[8] = {'S', 'H', 'K', 'I', 'T', 'E', 'R', '\0'};
+constexpr std::uint32_t kByteOrderMark = 0x01020304u;
+
+std::uint64_t fnv1a(const char* data, std::size_t size) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i = 0; i < size; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+class Writer {
+ public:
+  template <class T>
+  void pod(const T& value) {
+    raw(&value, sizeof(T));
+  }
+  void raw(const void* data, std::size_t size) {
+    const char* p = static_cast<const char*>(data);
+    bytes_.insert(bytes_.end(), p, p + size);
+  }
+  void spectra(const Spectra& x) {
+    raw(x.data(), sizeof(cplx) * static_cast<std::size_t>(x.size()));
+  }
+  template <class Array>
+  void bytes(const Array& a) {
+    raw(a.data(), sizeof(typename Array::Scalar) * static_cast<std::size_t>(a.size()));
+  }
+  std::vector<char>& data() { return bytes_; }
+
+ private:
+  std::vector<char> bytes_;
+};
+
+class Reader {
+ public:
+  Reader(const std::vector<char>& bytes, std::string path)
+      : bytes_(bytes), path_(std::move(path)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& message) const {
+    throw config::InputError(config::Diagnostic{path_, 0, 0, field, message});
+  }
+  void raw(void* out, std::size_t size, const std::string& field) {
+    if (size > end_ - pos_) {
+      fail(field, "file is truncated (needs " + std::to_string(pos_ + size) + " bytes, has " +
+                      std::to_string(end_) + ")");
+    }
+    std::memcpy(out, bytes_.data() + pos_, size);
+    pos_ += size;
+  }
+  template <class T>
+  T pod(const std::string& field) {
+    T value{};
+    raw(&value, sizeof(T), field);
+    return value;
+  }
+  void spectra(Spectra& x, Eigen::Index rows, Eigen::Index cols, const std::string& field) {
+    x.resize(rows, cols);
+    raw(x.data(), sizeof(cplx) * static_cast<std::size_t>(x.size()), field);
+  }
+  template <class Array>
+  void bytes(Array& a, Eigen::Index n, const std::string& field) {
+    a.resize(n);
+    raw(a.data(), sizeof(typename Array::Scalar) * static_cast<std::size_t>(n), field);
+  }
+  void set_end(std::size_t end) { end_ = end; }
+  [[nodiscard]] std::size_t position() const { return pos_; }
+
+ private:
+  const std::vector<char>& bytes_;
+  std::string path_;
+  std::size_t pos_ = 0;
+  std::size_t end_ = 0;
+};
+
+void write_all(int fd, const std::vector<char>& bytes, const std::string& path) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::system_error(errno, std::generic_category(), "writing " + path);
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+template <class Enum>
+void check_enum(Reader& in, const Eigen::Array<Enum, Eigen::Dynamic, 1>& a, int max,
+                const std::string& field) {
+  for (Eigen::Index l = 0; l < a.size(); ++l) {
+    if (static_cast<int>(a[l]) > max) in.fail(field, "invalid value at line " + std::to_string(l));
+  }
+}
+
+}  // namespace
+
+void save_state(const IterationState& st, const std::string& path) {
+  Writer out;
+  out.raw(kMagic, sizeof(kMagic));
+  out.pod(static_cast<std::uint32_t>(kStateFileVersion));
+  out.pod(kByteOrderMark);
+  out.pod(static_cast<std::uint8_t>(st.method));
+  out.pod(static_cast<std::uint8_t>(st.next_kind));
+  out.pod(static_cast<std::uint8_t>(st.has_response ? 1 : 0));
+  out.pod(static_cast<std::uint8_t>(st.noise_floor.size() != 0 ? 1 : 0));
+  out.pod(static_cast<std::int32_t>(st.iteration));
+  out.pod(static_cast<std::int32_t>(st.learning_runs));
+  out.pod(static_cast<std::int32_t>(st.control_runs));
+  out.pod(static_cast<std::int64_t>(st.channels()));
+  out.pod(static_cast<std::int64_t>(st.lines()));
+  out.spectra(st.reference);
+  if (st.noise_floor.size() != 0) out.spectra(st.noise_floor);
+  out.spectra(st.drive);
+  out.spectra(st.response);
+  out.spectra(st.planned);
+  out.spectra(st.impedance.data());
+  out.bytes(st.alpha);
+  out.bytes(st.active);
+  out.bytes(st.frozen);
+  out.bytes(st.gain_source);
+  out.bytes(st.broyden);
+  out.pod(fnv1a(out.data().data(), out.data().size()));
+
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::system_error(errno, std::generic_category(), "creating " + tmp);
+  try {
+    write_all(fd, out.data(), tmp);
+    if (::fsync(fd) != 0) throw std::system_error(errno, std::generic_category(), "fsync " + tmp);
+  } catch (...) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw;
+  }
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::system_error(err, std::generic_category(), "closing " + tmp);
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::system_error(err, std::generic_category(), "renaming " + tmp + " to " + path);
+  }
+}
+
+IterationState load_state(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) {
+    throw config::InputError(
+        config::Diagnostic{path, 0, 0, "", "cannot open: " + std::string(std::strerror(errno))});
+  }
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(file)),
+                                std::istreambuf_iterator<char>());
+  Reader in(bytes, path);
+  in.set_end(bytes.size());
+
+  char magic[sizeof(kMagic)];
+  in.raw(magic, sizeof(magic), "magic");
+  if (std::memcmp(magic, kMagic, sizeof(kMagic)) != 0) {
+    in.fail("magic", "not an iteration state file");
+  }
+  const auto version = in.pod<std::uint32_t>("version");
+  if (version != kStateFileVersion) {
+    in.fail("version", "version " + std::to_string(version) +
+                           " is not supported (this build reads " +
+                           std::to_string(kStateFileVersion) + ")");
+  }
+  if (in.pod<std::uint32_t>("byte_order") != kByteOrderMark) {
+    in.fail("byte_order", "written on a machine of the other byte order");
+  }
+  constexpr std::size_t kChecksum = sizeof(std::uint64_t);
+  if (bytes.size() < in.position() + kChecksum) in.fail("checksum", "file is truncated");
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, bytes.data() + bytes.size() - kChecksum, kChecksum);
+  if (stored != fnv1a(bytes.data(), bytes.size() - kChecksum)) {
+    in.fail("checksum", "checksum mismatch: the file is corrupt or truncated");
+  }
+  in.set_end(bytes.size() - kChecksum);
+
+  IterationState st;
+  const auto method = in.pod<std::uint8_t>("method");
+  const auto kind = in.pod<std::uint8_t>("next_kind");
+  const auto has_response = in.pod<std::uint8_t>("has_response");
+  const auto has_noise = in.pod<std::uint8_t>("noise_floor");
+  if (method > 1) in.fail("method", "unknown iteration method " + std::to_string(method));
+  if (kind > 1) in.fail("next_kind", "unknown run kind " + std::to_string(kind));
+  st.method = static_cast<config::IterationMethod>(method);
+  st.next_kind = static_cast<RunKind>(kind);
+  st.has_response = has_response != 0;
+  st.iteration = in.pod<std::int32_t>("iteration");
+  st.learning_runs = in.pod<std::int32_t>("learning_runs");
+  st.control_runs = in.pod<std::int32_t>("control_runs");
+  const auto n = in.pod<std::int64_t>("channels");
+  const auto lines = in.pod<std::int64_t>("lines");
+  if (n < 1 || n > 64) in.fail("channels", "channel count " + std::to_string(n) + " out of range");
+  if (lines < 1 || lines > (std::int64_t{1} << 26)) {
+    in.fail("lines", "line count " + std::to_string(lines) + " out of range");
+  }
+  in.spectra(st.reference, n, lines, "reference");
+  if (has_noise != 0) in.spectra(st.noise_floor, n, lines, "noise_floor");
+  in.spectra(st.drive, n, lines, "drive");
+  in.spectra(st.response, n, lines, "response");
+  in.spectra(st.planned, n, lines, "planned");
+  st.impedance = LineMatrices(n, n, lines);
+  in.raw(st.impedance.data().data(), sizeof(cplx) * static_cast<std::size_t>(n * n * lines),
+         "impedance");
+  in.bytes(st.alpha, lines, "alpha");
+  in.bytes(st.active, lines, "active");
+  in.bytes(st.frozen, lines, "frozen");
+  in.bytes(st.gain_source, lines, "gain_source");
+  in.bytes(st.broyden, lines, "broyden");
+  check_enum(in, st.gain_source, static_cast<int>(GainSource::NoiseFallback), "gain_source");
+  check_enum(in, st.broyden, static_cast<int>(BroydenOutcome::SkippedNoise), "broyden");
+  if (in.position() != bytes.size() - kChecksum) {
+    in.fail("checksum", "unexpected data after the last field");
+  }
+  return st;
+}
+
+}  // namespace shake::control::iterate

@@ -1,0 +1,37 @@
+#include "control/metrics/run_metrics.hpp"
+
+#include <stdexcept>
+#include <string>
+
+#include "control/metrics/response_spectrum.hpp"
+
+namespace shake::control::metrics {
+
+RunMetrics evaluate_run(const Eigen::Ref<const Eigen::MatrixXd>& target,
+                        const Eigen::Ref<const Eigen::MatrixXd>& achieved, double fs_hz,
+                        const MetricsSettings& settings) {
+  if (target.rows() != achieved.rows() || target.cols() != achieved.cols()) {
+    throw std::invalid_argument("run metrics: target is " + std::to_string(target.rows()) + " x " +
+                                std::to_string(target.cols()) + ", achieved " +
+                                std::to_string(achieved.rows()) + " x " +
+                                std::to_string(achieved.cols()));
+  }
+  RunMetrics m;
+  m.periods_s = log_periods(settings.period_min_s, settings.period_max_s, settings.periods);
+  m.psa_target.resize(m.periods_s.size(), target.cols());
+  m.psa_achieved.resize(m.periods_s.size(), target.cols());
+  for (Eigen::Index c = 0; c < target.cols(); ++c) {
+    ChannelMetrics ch;
+    ch.error = tracking_error(target.col(c), achieved.col(c));
+    m.psa_target.col(c) =
+        pseudo_acceleration_spectrum(target.col(c), fs_hz, m.periods_s, settings.damping);
+    m.psa_achieved.col(c) =
+        pseudo_acceleration_spectrum(achieved.col(c), fs_hz, m.periods_s, settings.damping);
+    ch.spectrum_share_outside =
+        share_outside(m.psa_target.col(c), m.psa_achieved.col(c), settings.spectrum_band);
+    m.channels.push_back(ch);
+  }
+  return m;
+}
+
+}  // namespace shake::control::metrics
