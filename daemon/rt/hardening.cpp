@@ -1,9 +1,11 @@
 #include "daemon/rt/hardening.hpp"
 
 #include <fcntl.h>
+#include <linux/capability.h>
 #include <malloc.h>
 #include <sys/mman.h>
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -41,7 +43,26 @@ void raise_memlock_limit(RtReport& report) {
   if (lim.rlim_max != lim.rlim_cur) setrlimit(RLIMIT_MEMLOCK, &want);
 }
 
+// CAP_IPC_LOCK lets mlockall ignore RLIMIT_MEMLOCK (capget, to need no libcap).
+bool has_ipc_lock() {
+  __user_cap_header_struct header{_LINUX_CAPABILITY_VERSION_3, 0};
+  __user_cap_data_struct data[_LINUX_CAPABILITY_U32S_3]{};
+  if (syscall(SYS_capget, &header, data) != 0) return false;
+  return (data[CAP_IPC_LOCK / 32].effective & (1U << (CAP_IPC_LOCK % 32))) != 0;
+}
+
 void lock_memory(RtReport& report, bool required) {
+  // With a finite RLIMIT_MEMLOCK (and no CAP_IPC_LOCK), MCL_FUTURE turns every later mapping beyond
+  // the limit (heap growth, the servo thread's stack) into an allocation failure: better not to
+  // lock at all.
+  rlimit lim{};
+  if (getrlimit(RLIMIT_MEMLOCK, &lim) == 0 && lim.rlim_cur != RLIM_INFINITY && !has_ipc_lock()) {
+    report.fail(required, "mlockall skipped: RLIMIT_MEMLOCK is " +
+                              std::to_string(lim.rlim_cur >> 10U) +
+                              " KiB, too small to lock all future memory (set "
+                              "LimitMEMLOCK=infinity in the unit, or grant CAP_IPC_LOCK)");
+    return;
+  }
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
     report.granted.emplace_back("mlockall(MCL_CURRENT|MCL_FUTURE)");
     return;

@@ -77,12 +77,13 @@ RtReport RtThread::start(const RtThreadOptions& options, std::function<void()> b
   pinned_ = cpu >= 0;
   pthread_setname_np(thread_, options.name.substr(0, 15).c_str());
 
-  sched_param granted{};
-  if (pthread_getschedparam(thread_, &policy_, &granted) == 0) priority_ = granted.sched_priority;
+  // With PTHREAD_EXPLICIT_SCHED glibc applies the policy before the thread runs and fails the
+  // create otherwise, so success means granted. (Reading it back with pthread_getschedparam
+  // fails with ESRCH once a short body has already returned.)
+  policy_ = fifo ? SCHED_FIFO : SCHED_OTHER;
+  priority_ = fifo ? options.priority : 0;
   if (policy_ == SCHED_FIFO) {
     report.granted.push_back("servo thread SCHED_FIFO priority " + std::to_string(priority_));
-  } else if (fifo) {  // created as FIFO but not running as such: should not happen
-    report.warnings.emplace_back("servo thread runs SCHED_OTHER: latency is not bounded");
   }
   if (pinned_) report.granted.push_back("servo thread pinned to CPU " + std::to_string(cpu));
   return report;
