@@ -15,12 +15,9 @@ inline config::RigConfig shipped_rig(const std::string& name) {
   return config::load_rig_config_or_throw(std::string(SHAKE_SOURCE_DIR) + "/config/" + name);
 }
 
-/// Frequency of a decaying oscillation from its interpolated upward zero crossings about the
-/// signal's mean (first to last crossing).
-inline double zero_crossing_frequency(const std::vector<double>& y, double dt) {
-  double mean = 0;
-  for (double v : y) mean += v;
-  mean /= static_cast<double>(y.size());
+/// Frequency of an oscillation from its interpolated upward crossings of `mean` (first to last);
+/// a decaying one must be given its final value (its crossings of it are evenly spaced).
+inline double zero_crossing_frequency(const std::vector<double>& y, double dt, double mean = 0.0) {
   double first = -1, last = -1;
   int crossings = 0;
   for (std::size_t i = 1; i < y.size(); ++i) {

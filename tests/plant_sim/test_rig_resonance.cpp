@@ -1,0 +1,65 @@
+// Open-loop valve -> table acceleration of the whole rig: the X oil-column resonance of the
+// bare tables at sqrt(k_h / m), and lower (inside the 0.1-20 Hz band) with the 13 t specimen.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "plant_sim/plant.hpp"
+#include "plant_sim/plant_test_support.hpp"
+
+namespace shake::plant {
+namespace {
+
+// Table-1 X acceleration amplitude when all four X valves of both tables move in phase.
+double x_response(const config::RigConfig& rig, double f) {
+  Plant plant(rig, {.initial_supply_pa = 25e6});
+  plant.set_supply_target(25e6);
+  std::vector<int> along_x;
+  for (int i = 0; i < plant.actuator_count(); ++i) {
+    if (plant.params().actuators[static_cast<std::size_t>(i)].jacobian[0] > 0.99)
+      along_x.push_back(i);
+  }
+  std::vector<double> u(16, 0.0), accel;
+  for (int k = 0; k < 1500; ++k) {
+    const double c = 0.02 * std::sin(2.0 * std::numbers::pi * f * k * plant.tick_s());
+    for (int i : along_x) u[static_cast<std::size_t>(i)] = c;
+    plant.step(u);
+    accel.push_back(plant.acceleration(0)[0]);
+  }
+  return test::amplitude_at(accel, plant.tick_s(), f);
+}
+
+double x_resonance(const config::RigConfig& rig) {
+  return test::peak_frequency([&](double f) { return x_response(rig, f); }, 5.0, 30.0, 1.0, 0.2);
+}
+
+TEST(RigResonance, BareXResonanceIsTheOilColumnOfTwoActuatorsOnThePlatform) {
+  const config::RigConfig rig = test::shipped_rig("sim-bare.yaml");
+  const Plant plant(rig);
+  const double k_h = plant.params().actuators[4].params.hydraulic_stiffness(0.0);
+  const double f_h =
+      std::sqrt(2.0 * k_h / rig.tables[0].platform.mass_kg) / (2.0 * std::numbers::pi);
+  EXPECT_NEAR(f_h, 22.7, 0.1);
+  EXPECT_NEAR(x_resonance(rig), f_h, 0.05 * f_h);
+}
+
+TEST(RigResonance, SpecimenLowersTheXResonanceIntoTheBand) {
+  const config::RigConfig loaded = test::shipped_rig("sim.yaml");
+  const double f_loaded = x_resonance(loaded);
+  const double f_bare = x_resonance(test::shipped_rig("sim-bare.yaml"));
+  EXPECT_LT(f_loaded, 0.8 * f_bare);
+  EXPECT_LE(f_loaded, 20.0);
+  EXPECT_GE(f_loaded, 5.0);
+  // 2-DOF estimate: platform on 2 k_h, half the specimen on 4 bearings (pitch coupling ignored).
+  const double m1 = loaded.tables[0].platform.mass_kg, m2 = 0.5 * loaded.specimen->mass_kg;
+  const double k1 = 2.0 * Plant(loaded).params().actuators[4].params.hydraulic_stiffness(0.0);
+  const double k2 = 4.0 * loaded.specimen->bearing_stiffness_npm[0];
+  const double b = (k1 + k2) / m1 + k2 / m2, c = k1 * k2 / (m1 * m2);
+  const double f_2dof = std::sqrt(0.5 * (b - std::sqrt(b * b - 4 * c))) / (2.0 * std::numbers::pi);
+  EXPECT_NEAR(f_loaded, f_2dof, 0.15 * f_2dof) << "2-DOF estimate " << f_2dof;
+}
+
+}  // namespace
+}  // namespace shake::plant
