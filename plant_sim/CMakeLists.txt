@@ -1,4 +1,3 @@
-#shake::plant_sim : nonlinear hydraulic model of both tables, actuators, specimen and sensors.
-file(GLOB sources CONFIGURE_DEPENDS ${
-  CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# shake::plant_sim: nonlinear hydraulic model of both tables, actuators, specimen and sensors.
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 shake_library(plant_sim SOURCES ${sources} PUBLIC shake::config Eigen3::Eigen)
