@@ -1,7 +1,8 @@
 # shake::daemon (the daemon's parts: options, real-time runner, ...) and the executables
 # shaketabled and shakectl.
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/station/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cpp)
 shake_library(daemon SOURCES options.cpp ${sources}
   PUBLIC shake::config shake::hal shake::control Threads::Threads spdlog::spdlog
          nlohmann_json::nlohmann_json PkgConfig::libsystemd)

@@ -1,0 +1,345 @@
+#include "daemon/jobs/campaign.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "config/diagnostic.hpp"
+#include "control/identify/frf_check.hpp"
+#include "control/identify/frf_csv.hpp"
+#include "control/identify/frf_interpolate.hpp"
+#include "control/identify/impedance.hpp"
+#include "control/iterate/drive_iterator.hpp"
+#include "control/metrics/run_metrics.hpp"
+#include "control/reference/reference_csv.hpp"
+#include "daemon/jobs/atomic_file.hpp"
+#include "daemon/jobs/identify_job.hpp"
+
+namespace shake::daemon {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kSchema = "shaketable.campaign.v1";
+// A control run whose mean relative RMSE exceeds this multiple of D0's is divergence: stop
+// before the drive grows into the limits.
+constexpr double kDivergenceFactor = 5.0;
+
+const char* method_name(config::IterationMethod m) {
+  return m == config::IterationMethod::Adaptive ? "adaptive" : "traditional";
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw config::InputError(config::Diagnostic{path, 0, 0, "", "cannot open the file"});
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void save_frf_atomically(const std::string& path, const control::Frf& frf) {
+  const std::string tmp = path + ".tmp";
+  control::save_frf_csv(tmp, frf);
+  fs::rename(tmp, path);
+}
+
+/// The six-channel reference from a `t_s,<channel>` CSV written by write_signals_csv.
+control::Reference load_reference_file(const std::string& path) {
+  const control::RecordSet records = control::load_reference_csv(path);
+  control::Reference ref;
+  if (records.empty()) return ref;
+  ref.fs_hz = 1.0 / records[0].dt_s;
+  ref.g.resize(records[0].g.size(), static_cast<Eigen::Index>(records.size()));
+  for (std::size_t c = 0; c < records.size(); ++c) {
+    ref.channels.push_back(records[c].channel);
+    ref.g.col(static_cast<Eigen::Index>(c)) = records[c].g;
+  }
+  return ref;
+}
+
+double mean_of(const json& values) {
+  double sum = 0;
+  for (const auto& v : values) sum += v.get<double>();
+  return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+}
+
+}  // namespace
+
+struct Campaign::Context {
+  CampaignSpec spec;
+  config::RigConfig rig;  ///< with the campaign's method and gains
+  control::Frf frf;
+  std::string frf_source;  ///< identified | file
+  control::NoiseFloor noise;
+  json summary;
+  std::string path(const std::string& name) const {
+    return (fs::path(spec.out_dir) / name).string();
+  }
+  void write_summary() const {
+    write_file_atomically(path("summary.json"), summary.dump(2) + "\n");
+  }
+};
+
+Campaign::Campaign(const config::RigConfig& rig, TablePlayer& player, CampaignEvents events)
+    : rig_(rig), player_(player), events_(std::move(events)) {}
+
+namespace {
+
+json spec_to_json(const CampaignSpec& s) {
+  json j = {{"reference_source", s.reference_source},
+            {"method", method_name(s.method)},
+            {"iterations", s.iterations}};
+  if (s.frf_path) j["frf_path"] = *s.frf_path;
+  if (s.save_frf) j["save_frf"] = *s.save_frf;
+  if (s.gain) j["gain"] = *s.gain;
+  if (s.learning_gain) j["learning_gain"] = *s.learning_gain;
+  return j;
+}
+
+CampaignSpec spec_from_json(const json& j, const std::string& out_dir) {
+  CampaignSpec s;
+  s.out_dir = out_dir;
+  s.reference_source = j.at("reference_source").get<std::string>();
+  s.method = j.at("method") == "adaptive" ? config::IterationMethod::Adaptive
+                                          : config::IterationMethod::Traditional;
+  s.iterations = j.at("iterations").get<int>();
+  if (j.contains("frf_path")) s.frf_path = j["frf_path"].get<std::string>();
+  if (j.contains("gain")) s.gain = j["gain"].get<double>();
+  if (j.contains("learning_gain")) s.learning_gain = j["learning_gain"].get<double>();
+  return s;
+}
+
+config::RigConfig with_campaign_settings(config::RigConfig rig, const CampaignSpec& s) {
+  rig.iteration.method = s.method;
+  if (s.gain) rig.iteration.gain = *s.gain;
+  if (s.learning_gain) rig.iteration.learning_gain = *s.learning_gain;
+  return rig;
+}
+
+json new_summary(const config::RigConfig& rig, const CampaignSpec& s, const std::string& frf_source,
+                 const std::string& frf_path) {
+  json channels = json::array();
+  for (const auto& c : rig.channels) channels.push_back(c.name);
+  return {{"schema", kSchema},
+          {"channels", channels},
+          {"fs_hz", rig.fs_hz},
+          {"method", method_name(s.method)},
+          {"gain", rig.iteration.gain},
+          {"learning_gain", rig.iteration.learning_gain},
+          {"frf", {{"source", frf_source}, {"path", frf_path}}},
+          {"reference",
+           {{"source", s.reference_source},
+            {"samples", s.reference.g.rows()},
+            {"duration_s", s.reference.duration_s()}}},
+          {"requested_iterations", s.iterations},
+          {"iterations", json::array()},
+          {"result", "running"}};
+}
+
+}  // namespace
+
+CampaignOutcome Campaign::run(const CampaignSpec& spec) {
+  Context ctx;
+  ctx.spec = spec;
+  ctx.rig = with_campaign_settings(rig_, spec);
+  fs::create_directories(spec.out_dir);
+  if (fs::exists(ctx.path("summary.json"))) {
+    throw std::runtime_error(spec.out_dir +
+                             " already holds a campaign (summary.json): use a new "
+                             "folder, or --resume to continue it");
+  }
+  if (spec.reference.channels != channel_names(rig_)) {
+    throw std::runtime_error("the reference's channels do not match the rig's channels");
+  }
+  write_file_atomically(ctx.path("campaign.json"), spec_to_json(spec).dump(2) + "\n");
+  write_signals_csv(ctx.path("reference.csv"), spec.reference.channels, spec.reference.fs_hz,
+                    spec.reference.g);
+
+  const auto stage = [&](const std::string& name, double f) {
+    if (events_) events_("progress", {{"stage", name}, {"fraction", f}});
+  };
+  if (spec.frf_path) {
+    ctx.frf = control::load_frf_csv(*spec.frf_path);
+    if (const auto problems = control::check_frf_against_rig(ctx.frf, rig_); !problems.empty()) {
+      std::string all;
+      for (const auto& p : problems) all += (all.empty() ? "" : "; ") + p;
+      throw std::runtime_error(*spec.frf_path + ": FRF does not fit the rig: " + all);
+    }
+    ctx.frf_source = "file";
+    ctx.summary = new_summary(ctx.rig, spec, ctx.frf_source, fs::absolute(*spec.frf_path).string());
+    ctx.write_summary();
+    RunOutcome outcome = RunOutcome::Pending;
+    NoiseRun noise = measure_noise(rig_, player_, stage, outcome);
+    if (outcome != RunOutcome::Completed) {
+      ctx.summary["result"] = outcome == RunOutcome::Faulted ? "fault" : "aborted";
+      ctx.write_summary();
+      return {ctx.summary["result"], "noise run ended early", spec.out_dir, ctx.summary};
+    }
+    write_signals_csv(ctx.path("noise_response.csv"), channel_names(rig_), rig_.fs_hz,
+                      noise.response_g);
+    ctx.noise = noise.floor;
+  } else {
+    ctx.frf_source = "identified";
+    ctx.summary = new_summary(ctx.rig, spec, ctx.frf_source, ctx.path("frf.csv"));
+    ctx.write_summary();
+    IdentifyResult id = identify_rig(rig_, player_, stage);
+    if (id.outcome != RunOutcome::Completed || !id.gate.passed) {
+      const bool fault = id.outcome == RunOutcome::Faulted || !id.gate.passed;
+      ctx.summary["result"] = fault ? "fault" : "aborted";
+      ctx.summary["reason"] = id.gate.passed ? "identification ended early" : id.gate.message();
+      ctx.write_summary();
+      return {ctx.summary["result"], ctx.summary["reason"], spec.out_dir, ctx.summary};
+    }
+    write_signals_csv(ctx.path("noise_response.csv"), channel_names(rig_), rig_.fs_hz,
+                      id.noise.response_g);
+    write_signals_csv(ctx.path("identify_drive.csv"), channel_names(rig_), rig_.fs_hz,
+                      id.excitation.displacement_m);
+    write_signals_csv(ctx.path("identify_response.csv"), channel_names(rig_), rig_.fs_hz,
+                      id.response_g);
+    ctx.frf = std::move(id.frf);
+    ctx.noise = std::move(id.noise.floor);
+    if (!id.gate.findings.empty()) ctx.summary["identification_warnings"] = id.gate.findings;
+    if (spec.save_frf) control::save_frf_csv(*spec.save_frf, ctx.frf);
+  }
+  save_frf_atomically(ctx.path("frf.csv"), ctx.frf);
+  return iterate(ctx);
+}
+
+CampaignOutcome Campaign::resume(const std::string& out_dir) {
+  Context ctx;
+  const fs::path dir(out_dir);
+  if (!fs::exists(dir / "campaign.json") || !fs::exists(dir / "summary.json")) {
+    throw std::runtime_error(out_dir +
+                             " holds no campaign to resume (campaign.json, "
+                             "summary.json)");
+  }
+  ctx.spec = spec_from_json(json::parse(read_text((dir / "campaign.json").string())), out_dir);
+  ctx.rig = with_campaign_settings(rig_, ctx.spec);
+  ctx.summary = json::parse(read_text((dir / "summary.json").string()));
+  if (ctx.summary.value("schema", "") != kSchema) {
+    throw std::runtime_error((dir / "summary.json").string() + ": not a " + kSchema + " summary");
+  }
+  if (!fs::exists(dir / "frf.csv") || !fs::exists(dir / "noise_response.csv")) {
+    throw std::runtime_error(out_dir +
+                             ": the campaign died before its FRF was complete; start "
+                             "a new one");
+  }
+  ctx.spec.reference = load_reference_file((dir / "reference.csv").string());
+  ctx.frf = control::load_frf_csv((dir / "frf.csv").string());
+  ctx.frf_source = ctx.summary["frf"].value("source", "file");
+  const control::Reference quiet = load_reference_file((dir / "noise_response.csv").string());
+  ctx.noise = noise_floor_of(rig_, quiet.g);
+  ctx.summary["result"] = "running";
+  ctx.summary["resumed"] = ctx.summary.value("resumed", 0) + 1;
+  return iterate(ctx);
+}
+
+CampaignOutcome Campaign::iterate(Context& ctx) {
+  const auto& ref = ctx.spec.reference;
+  const Eigen::Index n = ref.g.rows();
+  const double fs_hz = ctx.rig.fs_hz;
+  const control::LineMatrices h_run = control::interpolate_frf(ctx.frf, n, fs_hz);
+  const control::LineMatrices j0 = control::regularised_inverse(
+      h_run, ctx.rig.identification.rcond, ctx.rig.iteration.band_hz, control::run_grid(n, fs_hz));
+  control::iterate::DriveIterator it(ctx.rig, ref.g, j0, noise_spectrum_for_run(ctx.noise, n));
+  if (fs::exists(ctx.path("state.bin"))) it.load_state(ctx.path("state.bin"));
+
+  // Entries of control runs the state does not hold (killed between summary and state) go.
+  {
+    const int recorded =
+        it.next_kind() == control::iterate::RunKind::Control ? it.iteration() : it.iteration() + 1;
+    json kept = json::array();
+    for (const auto& e : ctx.summary["iterations"]) {
+      if (e["k"].get<int>() < recorded) kept.push_back(e);
+    }
+    ctx.summary["iterations"] = kept;
+  }
+
+  CampaignOutcome out;
+  out.out_dir = ctx.spec.out_dir;
+  const std::vector<std::string> channels = channel_names(ctx.rig);
+  for (;;) {
+    const bool control_run = it.next_kind() == control::iterate::RunKind::Control;
+    if (control_run && it.iteration() > ctx.spec.iterations) {
+      out.result = "completed";
+      break;
+    }
+    const control::iterate::RunPlan& plan = it.next_run();
+    const int k = plan.iteration;
+    if (plan.refused) {
+      const auto& iters = ctx.summary["iterations"];
+      const bool worse = iters.size() >= 2 &&
+                         mean_of(iters.back()["rmse_rel"]) > mean_of(iters.front()["rmse_rel"]);
+      out.result = worse ? "diverged" : "aborted";
+      out.reason = plan.refusal;
+      break;
+    }
+    const std::string name = (control_run ? "iter_" : "learn_") + std::to_string(k);
+    if (events_) events_("run", {{"kind", control_run ? "control" : "learning"}, {"k", k}});
+    const PlayResult r =
+        player_.play(control_run ? RunKind::Control : RunKind::Learning, plan.drive, [&](double f) {
+          if (events_) events_("progress", {{"stage", name}, {"fraction", f}});
+        });
+    if (r.outcome != RunOutcome::Completed) {
+      out.result = r.outcome == RunOutcome::Faulted ? "fault" : "aborted";
+      out.reason = std::string("run ") + name + " " + run_outcome_name(r.outcome);
+      break;
+    }
+    write_signals_csv(ctx.path(name + "_drive.csv"), channels, fs_hz, plan.drive);
+    write_signals_csv(ctx.path(name + "_response.csv"), channels, fs_hz, r.response_g);
+    it.record_response(r.response_g);
+
+    if (control_run) {
+      const auto m = control::metrics::evaluate_run(ref.g, r.response_g, fs_hz);
+      json entry = {{"k", k}, {"table_runs", it.table_runs()}};
+      json abs = json::array(), rel = json::array(), peak = json::array(), outside = json::array();
+      for (const auto& c : m.channels) {
+        abs.push_back(c.error.rmse_abs);
+        rel.push_back(c.error.rmse_rel);
+        peak.push_back(c.error.peak_error_rel);
+        outside.push_back(c.spectrum_share_outside);
+      }
+      entry["rmse_abs_g"] = abs;
+      entry["rmse_rel"] = rel;
+      entry["peak_err_rel"] = peak;
+      entry["psa_share_outside_10pct"] = outside;
+      entry["drive_scale"] = plan.scale;
+      ctx.summary["iterations"].push_back(entry);
+      ctx.write_summary();
+      if (events_) events_("iteration", entry);
+    }
+    it.save_state(ctx.path("state.bin"));
+
+    if (control_run && ctx.summary["iterations"].size() >= 2) {
+      const auto& iters = ctx.summary["iterations"];
+      if (mean_of(iters.back()["rmse_rel"]) >
+          kDivergenceFactor * mean_of(iters.front()["rmse_rel"])) {
+        out.result = "diverged";
+        out.reason = "relative RMSE grew more than " + std::to_string(kDivergenceFactor) +
+                     " times that of D0";
+        break;
+      }
+    }
+    if (control_run) {
+      const auto& core = it.core();
+      bool all_frozen = (core.active() > 0).any();
+      for (Eigen::Index l = 0; l < core.active().size(); ++l) {
+        if (core.active()(l) && !core.frozen()(l)) all_frozen = false;
+      }
+      if (all_frozen) {
+        out.result = "converged";
+        break;
+      }
+    }
+  }
+  ctx.summary["result"] = out.result;
+  if (!out.reason.empty()) ctx.summary["reason"] = out.reason;
+  ctx.write_summary();
+  out.summary = ctx.summary;
+  return out;
+}
+
+}  // namespace shake::daemon

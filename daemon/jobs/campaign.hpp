@@ -1,0 +1,70 @@
+// A campaign: reference -> FRF (identified on the rig, or from a file) -> N drive iterations,
+// written into a campaign folder (a contract: tests and reports read it).
+//
+//   summary.json         shaketable.campaign.v1: channels, fs, method, gains, FRF source, one
+//                        entry per control iteration (k = 0 is the response to D0 = J0 R) with
+//                        cumulative table runs, RMSE (abs g, rel fraction), peak error; result
+//   reference.csv        the conditioned reference, t_s,<channel>...
+//   noise_response.csv   background-noise run (table holding still)
+//   identify_drive.csv, identify_response.csv   the excitation run (identified FRF only)
+//   frf.csv              the Welch-grid FRF used (identified, or a copy of the file given)
+//   iter_<k>_drive.csv, iter_<k>_response.csv   control runs
+//   learn_<k>_drive.csv, learn_<k>_response.csv adaptive learning runs
+//   campaign.json        what was asked (for --resume);  state.bin  the iterator state
+// Every file is written atomically after its run, so a SIGKILL loses at most the run in
+// progress; resume() continues from the last completed run.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "config/rig_config.hpp"
+#include "control/reference/reference.hpp"
+#include "daemon/jobs/table_player.hpp"
+
+namespace shake::daemon {
+
+struct CampaignSpec {
+  std::string out_dir;                  ///< absolute path of the campaign folder
+  control::Reference reference;         ///< conditioned, padded, at the rig's fs (g)
+  std::string reference_source;         ///< where it came from (file or "synthetic")
+  std::optional<std::string> frf_path;  ///< use this FRF instead of identifying
+  std::optional<std::string> save_frf;  ///< also write the identified FRF here
+  config::IterationMethod method = config::IterationMethod::Adaptive;
+  int iterations = 5;                   ///< control iterations after D0 (k = 0..N)
+  std::optional<double> gain;           ///< traditional alpha (default: config)
+  std::optional<double> learning_gain;  ///< adaptive learning gain (default: config)
+};
+
+/// Events while a campaign runs: {"stage": ...} progress, {"iteration": k, ...} results.
+using CampaignEvents = std::function<void(const std::string& kind, nlohmann::json body)>;
+
+struct CampaignOutcome {
+  std::string result;  ///< completed | converged | diverged | aborted | fault
+  std::string reason;  ///< for anything but completed/converged
+  std::string out_dir;
+  nlohmann::json summary;
+};
+
+class Campaign {
+ public:
+  Campaign(const config::RigConfig& rig, TablePlayer& player, CampaignEvents events = {});
+
+  /// A new campaign into spec.out_dir (created; must not hold a campaign already).
+  CampaignOutcome run(const CampaignSpec& spec);
+  /// Continues the campaign in `out_dir` from its last completed run.
+  CampaignOutcome resume(const std::string& out_dir);
+
+ private:
+  struct Context;
+  CampaignOutcome iterate(Context& ctx);
+
+  const config::RigConfig& rig_;
+  TablePlayer& player_;
+  CampaignEvents events_;
+};
+
+}  // namespace shake::daemon

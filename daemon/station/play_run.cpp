@@ -1,0 +1,46 @@
+#include "daemon/station/play_run.hpp"
+
+namespace shake::daemon {
+
+const char* run_kind_name(RunKind k) {
+  switch (k) {
+    case RunKind::Play:
+      return "play";
+    case RunKind::Identification:
+      return "identification";
+    case RunKind::Noise:
+      return "noise";
+    case RunKind::Learning:
+      return "learning";
+    case RunKind::Control:
+      return "control";
+  }
+  return "?";
+}
+
+const char* run_outcome_name(RunOutcome o) {
+  switch (o) {
+    case RunOutcome::Pending:
+      return "pending";
+    case RunOutcome::Completed:
+      return "completed";
+    case RunOutcome::Stopped:
+      return "stopped";
+    case RunOutcome::Aborted:
+      return "aborted";
+    case RunOutcome::Faulted:
+      return "fault";
+  }
+  return "?";
+}
+
+PlayRun::PlayRun(std::uint32_t run_id, RunKind run_kind, Eigen::MatrixXd drive_signal,
+                 const config::RigConfig& rig)
+    : id(run_id),
+      kind(run_kind),
+      drive_m(std::move(drive_signal)),
+      drive(drive_m, rig.channels, static_cast<int>(rig.tables.size()), rig.fs_hz),
+      response_g(Eigen::MatrixXd::Zero(drive_m.rows(), drive_m.cols())),
+      feedback_m(Eigen::MatrixXd::Zero(drive_m.rows(), drive_m.cols())) {}
+
+}  // namespace shake::daemon

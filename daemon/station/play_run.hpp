@@ -1,0 +1,45 @@
+// One table run handed to the servo thread: an immutable drive and its preallocated record.
+//
+// The learning thread builds it completely (drive checked against the limits, response
+// buffers allocated), then publishes it to the RT thread with a command. The RT thread is the
+// only writer of the response buffers; it publishes how many samples are valid through
+// `progress` (release) and the end of the run through `outcome`. The learning thread owns the
+// object and frees it only after the outcome is final.
+#pragma once
+
+#include <Eigen/Core>
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "control/servo/drive_buffer.hpp"
+
+namespace shake::daemon {
+
+enum class RunKind : std::uint8_t { Play, Identification, Noise, Learning, Control };
+const char* run_kind_name(RunKind k);
+
+enum class RunOutcome : std::uint8_t { Pending, Completed, Stopped, Aborted, Faulted };
+const char* run_outcome_name(RunOutcome o);
+
+struct PlayRun {
+  PlayRun(std::uint32_t run_id, RunKind run_kind, Eigen::MatrixXd drive_m,
+          const config::RigConfig& rig);
+
+  const std::uint32_t id;
+  const RunKind kind;
+  const Eigen::MatrixXd drive_m;            ///< samples x channels, as played
+  const control::servo::DriveBuffer drive;  ///< the same, per table DOF, with derivatives
+  Eigen::MatrixXd response_g;               ///< samples x channels: table acceleration, g
+  Eigen::MatrixXd feedback_m;               ///< samples x channels: table displacement, m
+  std::atomic<std::int64_t> progress{0};    ///< samples recorded so far
+  std::atomic<RunOutcome> outcome{RunOutcome::Pending};
+
+  [[nodiscard]] std::int64_t samples() const { return drive.samples(); }
+  [[nodiscard]] bool finished() const {
+    return outcome.load(std::memory_order_acquire) != RunOutcome::Pending;
+  }
+};
+
+}  // namespace shake::daemon

@@ -1,0 +1,110 @@
+// The servo thread's tick body: read -> safety checks -> control law -> write -> record.
+//
+// ServoStation is what the RT runner calls every period. Everything it touches is allocated
+// in the constructor; the tick is noexcept and calls nothing but the backend's read/write.
+// Non-RT threads talk to it only through lock-free structures:
+//   post()      supervisor -> RT commands (SPSC ring; one producer: the daemon core)
+//   samples()   RT -> recorder/monitor records (SPSC ring; one consumer)
+//   status()    RT -> anyone: relaxed atomics, each field consistent on its own
+// In virtual time the station blocks (futex wait on an atomic) at the start of a tick while
+// nothing is happening (no run, no fade, no pressure ramp, no keep-alive), so an idle
+// simulated daemon does not burn a core and simulated time stands still.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include "config/rig_config.hpp"
+#include "control/servo/servo_controller.hpp"
+#include "daemon/rt/periodic_loop.hpp"
+#include "daemon/rt/spsc_ring.hpp"
+#include "daemon/station/station_types.hpp"
+#include "hal/backend.hpp"
+
+namespace shake::daemon {
+
+using StationCommandRing = rt::SpscRing<StationCommand, 64>;
+using SampleRing = rt::SpscRing<SampleRecord, 8192>;
+
+struct StationStatus {
+  std::uint64_t tick = 0;
+  double time_s = 0;
+  control::servo::ServoMode servo_mode = control::servo::ServoMode::Off;
+  FaultCode fault = FaultCode::None;
+  int fault_actuator = -1;
+  double supply_pressure_pa = 0;
+  std::uint32_t run_id = 0;
+  std::int64_t run_index = 0;
+  double max_internal_pressure_pa = 0;
+  std::uint64_t ticks_with_commands = 0;
+};
+
+class ServoStation {
+ public:
+  ServoStation(const config::RigConfig& rig, hal::Backend& backend, bool virtual_time);
+  ServoStation(const ServoStation&) = delete;
+  ServoStation& operator=(const ServoStation&) = delete;
+
+  /// The tick body. \note real-time safe.
+  void operator()(const rt::TickInfo& info) noexcept;
+
+  /// Supervisor (single producer): queue a command for the next tick. False when full.
+  bool post(const StationCommand& command) noexcept;
+  /// Supervisor: wake a virtual-time station for shutdown (it then never blocks again).
+  void release() noexcept;
+
+  [[nodiscard]] StationStatus status() const noexcept;
+  [[nodiscard]] SampleRing& samples() noexcept { return samples_; }
+  /// Commands executed so far (the supervisor waits on this to know a command took effect).
+  [[nodiscard]] std::uint64_t commands_done() const noexcept {
+    return commands_done_.load(std::memory_order_acquire);
+  }
+
+ private:
+  void apply(const StationCommand& command) noexcept;
+  [[nodiscard]] FaultCode check_sensors(int& actuator) const noexcept;
+  void latch_fault(FaultCode code, int actuator) noexcept;
+  void record_run_sample() noexcept;
+  void push_sample(std::uint64_t tick) noexcept;
+  void publish_status(std::uint64_t tick) noexcept;
+  [[nodiscard]] bool busy(std::uint64_t tick) const noexcept;
+  void wait_while_idle(std::uint64_t tick) noexcept;
+
+  const config::RigConfig& rig_;
+  hal::Backend& backend_;
+  const bool virtual_time_;
+  control::servo::ServoController servo_;
+  hal::SensorFrame sensors_{};
+  hal::CommandFrame command_{};
+  control::servo::RigCommand rig_command_{};
+  std::array<double, hal::kMaxActuators> half_stroke_{};
+  std::array<int, kMaxChannels> channel_table_{};
+  std::array<int, kMaxChannels> channel_dof_{};
+  int channels_ = 0;
+  int actuators_ = 0;
+
+  PlayRun* run_ = nullptr;  // RT thread only
+  std::int64_t run_index_ = 0;
+  FaultCode fault_ = FaultCode::None;
+  int fault_actuator_ = -1;
+  std::uint64_t keep_alive_until_ = 0;
+
+  StationCommandRing commands_;
+  SampleRing samples_;
+  std::atomic<std::uint32_t> wake_{0};
+  std::atomic<bool> released_{false};
+  std::atomic<std::uint64_t> commands_done_{0};
+
+  // status, published every tick
+  std::atomic<std::uint64_t> st_tick_{0};
+  std::atomic<double> st_time_{0};
+  std::atomic<std::uint8_t> st_mode_{0};
+  std::atomic<std::uint8_t> st_fault_{0};
+  std::atomic<int> st_fault_actuator_{-1};
+  std::atomic<double> st_supply_{0};
+  std::atomic<std::uint32_t> st_run_id_{0};
+  std::atomic<std::int64_t> st_run_index_{0};
+  std::atomic<double> st_internal_{0};
+};
+
+}  // namespace shake::daemon

@@ -1,0 +1,62 @@
+// What crosses between the servo thread and the rest of the daemon: commands in, sample
+// records and status out. All trivially copyable, so they travel through SpscRing.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "control/servo/servo_controller.hpp"
+#include "hal/frames.hpp"
+
+namespace shake::daemon {
+
+inline constexpr int kMaxChannels = 8;
+class PlayRun;
+
+enum class StationCommandKind : std::uint8_t {
+  Arm,        ///< Off -> Hold at the measured pose
+  Disarm,     ///< -> Off (valves null at once)
+  StartRun,   ///< Hold -> play `run` (faded in from hold)
+  Stop,       ///< fade the run out to hold; the run ends as Stopped
+  Abort,      ///< valves ramp to null now; the run ends as Aborted
+  SetGains,   ///< swap in `gains` between two ticks
+  Reset,      ///< clear the latched fault (valves stay null until Arm)
+  KeepAlive,  ///< virtual time: keep ticking until tick `until_tick`
+};
+
+struct StationCommand {
+  StationCommandKind kind = StationCommandKind::Arm;
+  PlayRun* run = nullptr;
+  control::servo::ServoGains gains{};
+  std::uint64_t until_tick = 0;
+};
+
+enum class FaultCode : std::uint8_t {
+  None,
+  SensorInvalid,  ///< a reading is NaN or infinite
+  StrokeLimit,    ///< an actuator is near its end of stroke
+  SupplyLoss,     ///< supply pressure collapsed under servo control
+  Io,             ///< the backend reported an I/O error
+  Deadline,       ///< too many consecutive missed periods
+};
+const char* fault_name(FaultCode code);
+
+/// One tick as recorded for monitors and recorders (floats keep the ring small).
+struct SampleRecord {
+  std::uint64_t tick = 0;
+  double time_s = 0;
+  std::uint32_t run_id = 0;     ///< 0: no run
+  std::int64_t run_index = -1;  ///< sample index within the run
+  std::uint8_t servo_mode = 0;
+  std::uint8_t fault = 0;
+  float supply_pressure_pa = 0;
+  std::array<float, hal::kMaxActuators> displacement_m{};
+  std::array<float, hal::kMaxActuators> pressure_pa{};
+  std::array<float, hal::kMaxActuators> acceleration_g{};
+  std::array<float, hal::kMaxActuators> valve{};
+  std::array<float, kMaxChannels> drive_m{};     ///< reference followed (after fades)
+  std::array<float, kMaxChannels> feedback_m{};  ///< measured table DOF displacement
+  std::array<float, kMaxChannels> response_g{};  ///< measured table DOF acceleration
+};
+
+}  // namespace shake::daemon
