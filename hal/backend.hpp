@@ -1,0 +1,99 @@
+// hal::Backend: the boundary between the control software and the rig's I/O.
+//
+// Lifecycle (after ros2_control), and what each state means physically:
+//   Unconfigured  nothing bound; read()/write() fail and touch no hardware.
+//   Inactive      channels bound, sensors readable; write() holds every valve at null
+//                 (whatever the frame says), so the actuators hold position on trapped oil.
+//   Active        outputs live: write() sends the commanded valve openings.
+//   Error         an I/O failure or an exception in the backend; outputs are forced to null
+//                 where the hardware still allows it and read()/write() report Error.
+//                 configure() again is the way out.
+//
+//   Unconfigured --configure--> Inactive --activate--> Active --deactivate--> Inactive
+//   any --(failure in read/write)--> Error --configure--> Inactive
+//
+// Threading: configure/activate/deactivate are NOT real-time safe (they allocate, open devices)
+// and must not run concurrently with read()/write(). read()/write() are real-time safe: no
+// allocation, no locks, no exceptions escape. set_supply_pressure_target() and state() are
+// real-time safe and may be called from any thread (atomics). Exceptions stop here: the public
+// methods catch them and turn them into an error message (and the Error state on the RT path).
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/rig_config.hpp"
+#include "hal/frames.hpp"
+
+namespace shake::hal {
+
+enum class State { Unconfigured, Inactive, Active, Error };
+enum class IoStatus { Ok, Error };
+
+const char* state_name(State s);
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  Backend() = default;
+  Backend(const Backend&) = delete;
+  Backend& operator=(const Backend&) = delete;
+
+  /// Binds every channel for `rig`. Non-RT. From Unconfigured, Inactive or Error; success ->
+  /// Inactive (nullopt), failure -> Unconfigured with the message (also in last_error()).
+  std::optional<std::string> configure(const config::RigConfig& rig);
+  /// Inactive -> Active: outputs go live. Non-RT.
+  std::optional<std::string> activate();
+  /// Active -> Inactive: valves to null. Non-RT.
+  std::optional<std::string> deactivate();
+
+  /// Supply-pressure set-point for the pump / unloading valve, Pa. RT-safe, any thread.
+  void set_supply_pressure_target(double pa) {
+    supply_target_pa_.store(pa, std::memory_order_relaxed);
+  }
+  [[nodiscard]] double supply_pressure_target() const {
+    return supply_target_pa_.load(std::memory_order_relaxed);
+  }
+
+  /// RT-safe, any thread.
+  [[nodiscard]] State state() const { return state_.load(std::memory_order_acquire); }
+  /// Actuator names in frame order, bound at configure. Non-RT (read it before activating).
+  [[nodiscard]] const std::vector<std::string>& actuator_names() const { return names_; }
+  /// The last failure, empty if none. Non-RT.
+  [[nodiscard]] std::string last_error() const;
+
+  /// Samples every sensor into `frame`. RT-safe. Ok in Inactive and Active.
+  IoStatus read(SensorFrame& frame) noexcept;
+  /// Sends the valve commands (null unless Active). RT-safe. The frame must carry exactly
+  /// actuator_names().size() entries; otherwise the valves get null and Error is returned.
+  IoStatus write(const CommandFrame& frame) noexcept;
+
+ protected:
+  // Implementations; they may throw (non-RT ones) and return false with last_error set.
+  virtual std::optional<std::string> do_configure(const config::RigConfig& rig,
+                                                  std::vector<std::string>& names) = 0;
+  virtual void do_release() = 0;  ///< undo configure (close devices)
+  virtual std::optional<std::string> do_activate() { return std::nullopt; }
+  /// Valves to null now (deactivate, error). Must not throw.
+  virtual void do_hold_null() noexcept = 0;
+  virtual IoStatus do_read(SensorFrame& frame) = 0;
+  /// `valve` has names().size() entries; null already applied unless Active.
+  virtual IoStatus do_write(const std::array<double, kMaxActuators>& valve, int count) = 0;
+
+  /// RT path: latch Error with a message (fixed buffer, no allocation).
+  void fail_rt(const char* message) noexcept;
+
+ private:
+  std::atomic<State> state_{State::Unconfigured};
+  std::atomic<double> supply_target_pa_{0.0};
+  std::vector<std::string> names_;
+  std::string error_;
+  std::array<char, 256> rt_error_{};
+  std::atomic<bool> rt_error_set_{false};
+  std::array<double, kMaxActuators> null_valves_{};
+};
+
+}  // namespace shake::hal

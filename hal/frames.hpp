@@ -1,0 +1,33 @@
+// The frames that cross the HAL every servo tick, in engineering units.
+//
+// Sized at compile time (kMaxActuators) so that the real-time loop never allocates; `actuators`
+// says how many leading entries are valid. SensorFrame: displacement is the LVDT reading of
+// the piston from mid-stroke (m), pressure the differential pA - pB (Pa), acceleration the
+// accelerometer along the actuator axis (g, gravity removed by the conditioning unit), supply
+// the measured supply pressure (Pa; NaN where the rig has no supply transducer).
+// CommandFrame: normalised valve commands, -1..1 = full spool opening either way.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace shake::hal {
+
+inline constexpr int kMaxActuators = 32;
+
+struct SensorFrame {
+  std::uint64_t tick = 0;
+  double time_s = 0;
+  int actuators = 0;                                   // valid entries below
+  std::array<double, kMaxActuators> displacement_m{};  // LVDT, piston from centre
+  std::array<double, kMaxActuators> pressure_pa{};     // differential pA - pB
+  std::array<double, kMaxActuators> acceleration_g{};  // along the actuator axis
+  double supply_pressure_pa = 0;                       // measured supply
+};
+
+struct CommandFrame {
+  int actuators = 0;
+  std::array<double, kMaxActuators> valve{};  // -1..1
+};
+
+}  // namespace shake::hal
