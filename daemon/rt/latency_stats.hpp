@@ -47,6 +47,10 @@ class LatencyStats {
   /// A consistent view (any thread, not real-time: copies both histograms).
   [[nodiscard]] LatencySnapshot snapshot() const;
 
+  /// Copies of the raw histograms (any thread, not real-time), e.g. to print them.
+  void copy_wakeup_histogram(Histogram::Counts& out) const noexcept { wakeup_hist_.copy_to(out); }
+  void copy_compute_histogram(Histogram::Counts& out) const noexcept { compute_hist_.copy_to(out); }
+
   [[nodiscard]] std::uint64_t ticks() const noexcept {
     return scalars_.ticks.load(std::memory_order_relaxed);
   }

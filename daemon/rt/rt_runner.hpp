@@ -83,6 +83,7 @@ class RtRunner {
   void wait() { thread_.join(); }
 
   [[nodiscard]] LatencySnapshot status() const { return stats_->snapshot(); }
+  [[nodiscard]] const LatencyStats& stats() const { return *stats_; }
   [[nodiscard]] bool faulted() const { return loop_.faulted(); }
   void clear_fault() { loop_.clear_fault(); }
   [[nodiscard]] std::uint64_t progress() const { return loop_.progress(); }
