@@ -1,0 +1,183 @@
+#include "control/reference/at2_loader.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <optional>
+#include <vector>
+
+#include "config/diagnostic.hpp"
+#include "control/signal/csv_table.hpp"
+
+namespace shake::control {
+namespace {
+
+using config::Diagnostic;
+using config::InputError;
+
+struct Line {
+  std::string_view text;
+  int number = 0;
+};
+
+/// Lines without their CR / CR CR / LF terminators.
+std::vector<Line> split_lines(std::string_view text) {
+  std::vector<Line> lines;
+  int number = 0;
+  while (!text.empty()) {
+    const std::size_t eol = text.find('\n');
+    std::string_view line = text.substr(0, eol);
+    while (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back({line, ++number});
+    text = eol == std::string_view::npos ? std::string_view{} : text.substr(eol + 1);
+  }
+  return lines;
+}
+
+std::string upper(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return out;
+}
+
+/// Whitespace/comma separated tokens with their column (1-based).
+std::vector<std::pair<std::string_view, int>> tokens(std::string_view line) {
+  std::vector<std::pair<std::string_view, int>> out;
+  std::size_t i = 0;
+  const auto sep = [](char c) { return c == ' ' || c == '\t' || c == ','; };
+  while (i < line.size()) {
+    while (i < line.size() && sep(line[i])) ++i;
+    const std::size_t start = i;
+    while (i < line.size() && !sep(line[i])) ++i;
+    if (i > start) out.emplace_back(line.substr(start, i - start), static_cast<int>(start) + 1);
+  }
+  return out;
+}
+
+/// The number after `key` and an optional '=' in an upper-cased line, e.g. `DT= .01000`.
+std::optional<double> value_after(const std::string& line, const std::string& key) {
+  const std::size_t at = line.find(key);
+  if (at == std::string::npos) return std::nullopt;
+  std::size_t i = at + key.size();
+  while (i < line.size() && (line[i] == ' ' || line[i] == '=')) ++i;
+  std::size_t j = i;
+  while (j < line.size() && (std::isdigit(static_cast<unsigned char>(line[j])) || line[j] == '.' ||
+                             line[j] == '-' || line[j] == '+' || line[j] == 'E')) {
+    ++j;
+  }
+  double v = 0.0;
+  if (!parse_double(std::string_view(line).substr(i, j - i), v)) return std::nullopt;
+  return v;
+}
+
+/// NPTS and DT from the header line, in either the `NPTS=, DT=` or the `n dt NPTS, DT` form.
+bool parse_npts_dt(std::string_view text, double& npts, double& dt) {
+  const std::string line = upper(text);
+  if (line.find("NPTS") == std::string::npos) return false;
+  const auto n = value_after(line, "NPTS");
+  const auto d = value_after(line, "DT");
+  if (n && d) {
+    npts = *n, dt = *d;
+    return true;
+  }
+  const auto t = tokens(text);  // NGA-West1: the two numbers come first
+  return t.size() >= 2 && parse_double(t[0].first, npts) && parse_double(t[1].first, dt);
+}
+
+/// Factor from the file's units to g, or 0 when the units are not known.
+double to_g(const std::string& units) {
+  if (units == "G") return 1.0;
+  if (units == "CM/S/S" || units == "CM/SEC/SEC" || units == "CM/S^2" || units == "CM/S2" ||
+      units == "GAL" || units == "CM/SEC2") {
+    return 1.0 / 980.665;
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+GroundMotion load_at2(const std::string& path) {
+  return parse_at2(read_text_file(path), path);
+}
+
+GroundMotion parse_at2(const std::string& text, const std::string& name) {
+  const auto lines = split_lines(text);
+  const auto blank = [](const Line& l) { return trim(l.text).empty(); };
+  if (std::all_of(lines.begin(), lines.end(), blank)) {
+    throw InputError(Diagnostic{name, 1, 0, "", "the file is empty"});
+  }
+  GroundMotion m;
+  m.file = name;
+  if (lines.size() > 1) m.title = std::string(trim(lines[1].text));
+  // The NPTS/DT line is line 4 in every dialect; accept it anywhere in the first 10 lines.
+  std::size_t header = lines.size();
+  double npts = 0.0;
+  for (std::size_t i = 0; i < std::min<std::size_t>(lines.size(), 10); ++i) {
+    if (parse_npts_dt(lines[i].text, npts, m.dt_s)) {
+      header = i;
+      break;
+    }
+    const std::string u = upper(lines[i].text);
+    const std::size_t at = u.find("UNITS OF");
+    if (at != std::string::npos) {
+      // First word after UNITS OF, without trailing punctuation: "G. FILTER POINTS: ..." -> G
+      const auto words = tokens(std::string_view(u).substr(at + 8));
+      if (!words.empty()) {
+        std::string_view w = words.front().first;
+        while (!w.empty() && (w.back() == '.' || w.back() == ';')) w.remove_suffix(1);
+        m.units = std::string(w);
+      }
+    }
+  }
+  if (header == lines.size()) {
+    throw InputError(Diagnostic{name, std::min<int>(static_cast<int>(lines.size()), 10), 0, "NPTS",
+                                "no 'NPTS=..., DT=...' (or 'n dt NPTS, DT') line in the header"});
+  }
+  const int hline = lines[header].number;
+  if (!(npts >= 1.0) || npts != static_cast<double>(static_cast<long>(npts)) || npts > 1e8) {
+    throw InputError(Diagnostic{name, hline, 0, "NPTS", "NPTS must be a positive integer"});
+  }
+  if (!(m.dt_s > 0.0)) throw InputError(Diagnostic{name, hline, 0, "DT", "DT must be positive"});
+  m.npts = static_cast<int>(npts);
+  if (m.units.empty()) m.units = "G";
+  const double factor = to_g(m.units);
+  if (factor == 0.0) {
+    throw InputError(
+        Diagnostic{name, 0, 0, "units", "unknown units '" + m.units + "' (expected G or CM/S/S)"});
+  }
+  m.g.resize(m.npts);
+  int count = 0, last_line = hline;
+  for (std::size_t i = header + 1; i < lines.size(); ++i) {
+    for (const auto& [tok, column] : tokens(lines[i].text)) {
+      double v = 0.0;
+      if (!parse_double(tok, v)) {
+        throw InputError(Diagnostic{name, lines[i].number, column, "",
+                                    "'" + std::string(tok) + "' is not a number"});
+      }
+      if (count == m.npts) {
+        throw InputError(Diagnostic{name, lines[i].number, column, "NPTS",
+                                    "more values than NPTS = " + std::to_string(m.npts) +
+                                        " (line " + std::to_string(hline) + ")"});
+      }
+      m.g[count++] = v * factor;
+    }
+    if (!blank(lines[i])) last_line = lines[i].number;
+  }
+  if (count < m.npts) {
+    throw InputError(Diagnostic{name, last_line, 0, "NPTS",
+                                "truncated: NPTS = " + std::to_string(m.npts) + " (line " +
+                                    std::to_string(hline) + ") but the data ends after " +
+                                    std::to_string(count) + " values"});
+  }
+  return m;
+}
+
+Record to_record(const GroundMotion& motion) {
+  Record r;
+  r.source = motion.file;
+  r.dt_s = motion.dt_s;
+  r.units = motion.units;
+  r.g = motion.g;
+  return r;
+}
+
+}  // namespace shake::control

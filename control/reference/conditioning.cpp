@@ -1,0 +1,89 @@
+#include "control/reference/conditioning.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "control/reference/baseline.hpp"
+#include "control/signal/band_pass.hpp"
+#include "control/signal/integrate.hpp"
+#include "control/signal/resample.hpp"
+#include "control/signal/taper.hpp"
+
+namespace shake::control {
+namespace {
+
+Eigen::Index samples(double seconds, double fs_hz) {
+  return static_cast<Eigen::Index>(std::llround(seconds * fs_hz));
+}
+
+/// Steps 1-4 for one record: its motion at fs, tapered.
+Eigen::VectorXd prepare(const Record& r, const ConditioningSpec& spec) {
+  if (!(r.dt_s > 0.0) || r.g.size() < 2) {
+    throw std::invalid_argument("condition: record " + r.source + " has no samples or no dt");
+  }
+  TimeSignals a = r.g * r.scale;
+  detrend(a);
+  const double fs_in = std::sqrt(spec.similitude_scale) / r.dt_s;
+  if (std::abs(fs_in - spec.fs_hz) > 1e-9 * spec.fs_hz) a = resample(a, fs_in, spec.fs_hz);
+  cosine_taper(a, samples(spec.taper_s, spec.fs_hz));
+  return a.col(0);
+}
+
+}  // namespace
+
+Conditioned condition(const RecordSet& records, const ConditioningSpec& spec) {
+  if (records.empty()) throw std::invalid_argument("condition: no records");
+  if (!(spec.similitude_scale > 0.0)) throw std::invalid_argument("condition: scale must be > 0");
+  const auto m = static_cast<Eigen::Index>(records.size());
+  std::vector<Eigen::VectorXd> motion;
+  Conditioned out;
+  Eigen::Index longest = 0;
+  for (const auto& r : records) {
+    motion.push_back(prepare(r, spec));
+    const Eigen::Index delay = samples(r.delay_s, spec.fs_hz);
+    longest = std::max(longest, delay + motion.back().size());
+    out.channels.push_back({r.channel, (r.g * r.scale).cwiseAbs().maxCoeff()});
+  }
+  const Eigen::Index lead = samples(spec.lead_s, spec.fs_hz);
+  TimeSignals a = TimeSignals::Zero(lead + longest + lead, m);
+  for (Eigen::Index c = 0; c < m; ++c) {
+    const Eigen::Index delay = samples(records[static_cast<std::size_t>(c)].delay_s, spec.fs_hz);
+    a.col(c).segment(lead + delay, motion[static_cast<std::size_t>(c)].size()) =
+        motion[static_cast<std::size_t>(c)];
+  }
+  a = band_pass(a, spec.fs_hz, {spec.band_hz[0], spec.band_hz[1]});
+  baseline_correct(a, 1.0 / spec.fs_hz);
+  for (Eigen::Index c = 0; c < m; ++c) {
+    auto& summary = out.channels[static_cast<std::size_t>(c)];
+    const double peak = a.col(c).cwiseAbs().maxCoeff();
+    const auto i = static_cast<std::size_t>(c);
+    if (i < spec.target_peak_g.size() && spec.target_peak_g[i] > 0.0 && peak > 0.0) {
+      summary.scale = spec.target_peak_g[i] / peak;
+      a.col(c) *= summary.scale;
+    }
+    summary.peak_g = a.col(c).cwiseAbs().maxCoeff();
+  }
+  out.reference.fs_hz = spec.fs_hz;
+  for (const auto& r : records) out.reference.channels.push_back(r.channel);
+  out.reference.g = std::move(a);
+  const auto vd = peak_velocity_displacement(out.reference);
+  for (std::size_t c = 0; c < vd.size(); ++c) {
+    out.channels[c].pgv_mps = vd[c][0];
+    out.channels[c].pgd_m = vd[c][1];
+  }
+  return out;
+}
+
+std::vector<std::array<double, 2>> peak_velocity_displacement(const Reference& reference,
+                                                              double gravity_mps2) {
+  const double dt = 1.0 / reference.fs_hz;
+  const TimeSignals v = integrate(reference.g * gravity_mps2, dt);
+  const TimeSignals d = integrate(v, dt);
+  std::vector<std::array<double, 2>> out;
+  for (Eigen::Index c = 0; c < v.cols(); ++c)
+    out.push_back({v.col(c).cwiseAbs().maxCoeff(), d.col(c).cwiseAbs().maxCoeff()});
+  return out;
+}
+
+}  // namespace shake::control

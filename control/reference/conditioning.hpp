@@ -1,0 +1,54 @@
+// Conditioning of raw records into a reference the rig can play (DESIGN.md data flow):
+//
+//   1. scale (Record::scale), mean and linear trend removed (baseline.hpp)
+//   2. similitude time scaling of a 1:S specimen: dt' = dt / sqrt(S) (Froude, accelerations
+//      unchanged)
+//   3. band-limited resampling to fs (windowed sinc, resample.hpp)
+//   4. cosine taper of `taper_s` at both ends of the motion
+//   5. wave-passage delay (Record::delay_s) and lead-in/lead-out of `lead_s` quiet, every
+//      channel padded to the longest
+//   6. zero-phase band-pass to the control band (band_pass.hpp)
+//   7. baseline correction so that velocity and displacement end at zero
+//   8. scaling to a target peak per channel (g)
+// The result is accelerations in g, samples x channels at fs, starting and ending at rest.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "control/reference/reference.hpp"
+
+namespace shake::control {
+
+struct ConditioningSpec {
+  double fs_hz = 1000.0;
+  std::array<double, 2> band_hz{0.1, 20.0};
+  double similitude_scale = 1.0;      ///< S of a 1:S specimen; time shrinks by sqrt(S)
+  std::vector<double> target_peak_g;  ///< per record; empty or <= 0: keep the peak
+  double taper_s = 1.0;
+  double lead_s = 1.0;  ///< quiet before and after (>= 1 s recommended)
+};
+
+struct ChannelSummary {
+  std::string channel;
+  double raw_peak_g = 0.0;  ///< as loaded (times Record::scale)
+  double peak_g = 0.0;      ///< after conditioning
+  double scale = 1.0;       ///< factor of step 8
+  double pgv_mps = 0.0;     ///< by integration of the conditioned record
+  double pgd_m = 0.0;
+};
+
+struct Conditioned {
+  Reference reference;
+  std::vector<ChannelSummary> channels;
+};
+
+Conditioned condition(const RecordSet& records, const ConditioningSpec& spec);
+
+/// Peak |v| (m/s) and |d| (m) of every channel of an acceleration reference (g), by the
+/// trapezoidal rule from rest.
+std::vector<std::array<double, 2>> peak_velocity_displacement(const Reference& reference,
+                                                              double gravity_mps2 = 9.80665);
+
+}  // namespace shake::control

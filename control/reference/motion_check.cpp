@@ -1,0 +1,106 @@
+#include "control/reference/motion_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "control/signal/band_pass.hpp"
+#include "control/signal/integrate.hpp"
+
+namespace shake::control {
+namespace {
+
+struct Peaks {
+  double a = 0.0, v = 0.0, d = 0.0;
+};
+
+Peaks peaks_of(const TimeSignals& a_g, double fs_hz, double gravity) {
+  const TimeSignals v = integrate(a_g * gravity, 1.0 / fs_hz);
+  const TimeSignals d = integrate(v, 1.0 / fs_hz);
+  return {a_g.cwiseAbs().maxCoeff(), v.cwiseAbs().maxCoeff(), d.cwiseAbs().maxCoeff()};
+}
+
+double ratio_of(const Peaks& p, const ChannelFit& f) {
+  return std::max({p.a / f.limit_g, p.v / f.limit_velocity_mps, p.d / f.limit_displacement_m});
+}
+
+const config::ChannelConfig& find_channel(const config::RigConfig& rig, const std::string& name) {
+  for (const auto& c : rig.channels)
+    if (c.name == name) return c;
+  throw std::invalid_argument("check_motion: channel " + name + " is not a channel of the rig");
+}
+
+}  // namespace
+
+bool MotionCheck::fits() const {
+  return std::all_of(channels.begin(), channels.end(),
+                     [](const ChannelFit& c) { return c.fits(); });
+}
+
+std::string MotionCheck::report() const {
+  std::string out;
+  char line[400];
+  for (const auto& c : channels) {
+    std::snprintf(line, sizeof line,
+                  "%s: peak %.3f g / %.3f m/s / %.4f m (limits %.2f g / %.2f m/s / %.3f m)",
+                  c.channel.c_str(), c.peak_g, c.peak_velocity_mps, c.peak_displacement_m,
+                  c.limit_g, c.limit_velocity_mps, c.limit_displacement_m);
+    out += line;
+    if (c.fits()) {
+      std::snprintf(line, sizeof line, ": fits (%.0f %% of the tightest limit)\n",
+                    100.0 * c.worst_ratio);
+      out += line;
+      continue;
+    }
+    std::snprintf(line, sizeof line, ": does NOT fit, %.0f %% over; fits with a peak of %.3f g",
+                  100.0 * (c.worst_ratio - 1.0), c.fitting_peak_g);
+    out += line;
+    if (c.fitting_high_pass_hz > 0.0) {
+      std::snprintf(line, sizeof line, " or a high-pass at %.2f Hz", c.fitting_high_pass_hz);
+      out += line;
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+MotionCheck check_motion(const Reference& reference, const config::RigConfig& rig,
+                         std::array<double, 2> band_hz) {
+  MotionCheck check;
+  const double fs = reference.fs_hz, gravity = rig.gravity_mps2;
+  for (std::size_t c = 0; c < reference.channels.size(); ++c) {
+    const auto& channel = find_channel(rig, reference.channels[c]);
+    const auto axis = static_cast<std::size_t>(channel.dof);
+    ChannelFit fit;
+    fit.channel = channel.name;
+    fit.limit_g = rig.limits.acceleration_g[axis];
+    fit.limit_velocity_mps = rig.limits.velocity_mps[axis];
+    fit.limit_displacement_m = rig.limits.displacement_m[axis];
+    const TimeSignals a = reference.g.col(static_cast<Eigen::Index>(c));
+    const Peaks p = peaks_of(a, fs, gravity);
+    fit.peak_g = p.a, fit.peak_velocity_mps = p.v, fit.peak_displacement_m = p.d;
+    fit.worst_ratio = ratio_of(p, fit);
+    fit.fitting_peak_g = fit.worst_ratio > 0.0 ? p.a / std::max(fit.worst_ratio, 1.0) : 0.0;
+    const bool stroke_binds =
+        p.d / fit.limit_displacement_m > 1.0 || p.v / fit.limit_velocity_mps > 1.0;
+    if (!fit.fits() && stroke_binds && p.a <= fit.limit_g) {
+      // Bisection on the high-pass corner: the lowest one at which the channel fits.
+      const auto fits_at = [&](double hp) {
+        return ratio_of(peaks_of(band_pass(a, fs, {hp, band_hz[1]}), fs, gravity), fit) <= 1.0;
+      };
+      double lo = std::max(band_hz[0], 0.01), hi = 0.5 * band_hz[1];
+      if (fits_at(hi)) {
+        for (int i = 0; i < 20 && hi - lo > 0.005; ++i) {
+          const double mid = std::sqrt(lo * hi);  // geometric: corners spread over decades
+          (fits_at(mid) ? hi : lo) = mid;
+        }
+        fit.fitting_high_pass_hz = hi;
+      }
+    }
+    check.channels.push_back(fit);
+  }
+  return check;
+}
+
+}  // namespace shake::control

@@ -1,0 +1,92 @@
+#include "control/reference/reference_csv.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+
+#include "config/diagnostic.hpp"
+#include "control/signal/csv_table.hpp"
+
+namespace shake::control {
+namespace {
+
+using config::Diagnostic;
+using config::InputError;
+
+}  // namespace
+
+RecordSet load_reference_csv(const std::string& path, std::optional<double> dt_s) {
+  return parse_reference_csv(read_text_file(path), path, dt_s);
+}
+
+RecordSet parse_reference_csv(const std::string& text, const std::string& name,
+                              std::optional<double> dt_s) {
+  const CsvTable t = parse_csv_table(text, name);
+  const int time_col = t.column("t_s");
+  double dt = 0.0;
+  if (const auto* m = t.find_meta("dt_s")) {
+    if (!parse_double(m->value, dt) || !(dt > 0.0)) {
+      throw InputError(
+          Diagnostic{name, m->line, 0, "dt_s", "'" + m->value + "' is not a positive number"});
+    }
+  }
+  if (dt_s) dt = *dt_s;
+  const Eigen::Index n = t.values.rows();
+  if (time_col >= 0) {
+    if (n < 2)
+      throw InputError(Diagnostic{name, t.header_line, 0, "t_s", "need at least two samples"});
+    const auto time = t.values.col(time_col);
+    dt = (time[n - 1] - time[0]) / static_cast<double>(n - 1);
+    if (!(dt > 0.0))
+      throw InputError(Diagnostic{name, t.row_lines[1], 0, "t_s", "time must increase"});
+    for (Eigen::Index i = 1; i < n; ++i) {
+      const double step = time[i] - time[i - 1];
+      if (std::abs(step - dt) > 1e-3 * dt) {
+        throw InputError(Diagnostic{name, t.row_lines[static_cast<std::size_t>(i)], 0, "t_s",
+                                    "samples are not uniformly spaced (step " +
+                                        std::to_string(step) + " s, expected " +
+                                        std::to_string(dt) + " s)"});
+      }
+    }
+  } else if (!(dt > 0.0)) {
+    throw InputError(Diagnostic{name, t.header_line, 0, "t_s",
+                                "no t_s column: give the sample interval as '# dt_s: ...'"});
+  }
+  RecordSet records;
+  for (std::size_t c = 0; c < t.header.size(); ++c) {
+    if (static_cast<int>(c) == time_col) continue;
+    Record r;
+    r.channel = t.header[c];
+    r.source = name + ":" + t.header[c];
+    r.dt_s = dt;
+    r.g = t.values.col(static_cast<Eigen::Index>(c));
+    records.push_back(std::move(r));
+  }
+  if (records.empty()) {
+    throw InputError(
+        Diagnostic{name, t.header_line, 0, "header", "no channel columns besides t_s"});
+  }
+  return records;
+}
+
+void write_reference_csv(const std::string& path, const Reference& reference) {
+  std::string out = "t_s";
+  for (const auto& c : reference.channels) out += "," + c;
+  out += '\n';
+  char buf[32];
+  for (Eigen::Index t = 0; t < reference.g.rows(); ++t) {
+    const double time = static_cast<double>(t) / reference.fs_hz;
+    out.append(buf, std::to_chars(buf, buf + sizeof buf, time).ptr);
+    for (Eigen::Index c = 0; c < reference.g.cols(); ++c) {
+      out += ',';
+      out.append(buf, std::to_chars(buf, buf + sizeof buf, reference.g(t, c)).ptr);
+    }
+    out += '\n';
+  }
+  std::ofstream file(path, std::ios::binary | std::ios::trunc);
+  if (!file || !file.write(out.data(), static_cast<std::streamsize>(out.size()))) {
+    throw InputError(Diagnostic{path, 0, 0, "", "cannot write the file"});
+  }
+}
+
+}  // namespace shake::control
