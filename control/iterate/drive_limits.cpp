@@ -16,10 +16,12 @@ Eigen::Vector3d vec(const config::Vec3& v) {
   return {v[0], v[1], v[2]};
 }
 
-/// Largest |x_i| and its index.
+/// Largest |x_i| and its first index. Two passes: Eigen's indexed maxCoeff is not vectorised.
 std::pair<double, Eigen::Index> peak_of(const Eigen::Ref<const Eigen::VectorXd>& x) {
+  if (x.size() == 0) return {0.0, 0};
+  const double peak = x.cwiseAbs().maxCoeff();
   Eigen::Index at = 0;
-  const double peak = x.size() > 0 ? x.cwiseAbs().maxCoeff(&at) : 0.0;
+  while (at + 1 < x.size() && std::abs(x[at]) != peak) ++at;
   return {peak, at};
 }
 

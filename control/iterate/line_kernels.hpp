@@ -80,12 +80,15 @@ MatMap<N> block(LineMatrices& j, Eigen::Index l) {
 template <int N>
 BroydenOutcome broyden_update(MatMap<N>& J, const Vec<N>& s, const Vec<N>& y, double y_noise,
                               double min_cos) {
-  if (!(y.norm() > y_noise)) return BroydenOutcome::SkippedNoise;
+  if (!(y.squaredNorm() > y_noise * y_noise)) return BroydenOutcome::SkippedNoise;
   Vec<N> jy;
   jy.noalias() = J * y;
   const cplx den = s.dot(jy);  // s^H J y
-  const double size = s.norm() * jy.norm();
-  if (!(size > 0.0) || !(std::abs(den) > min_cos * size)) return BroydenOutcome::SkippedDegenerate;
+  // |den| > min_cos ||s|| ||J y||, squared: std::abs of a complex is a slow hypot.
+  const double size2 = s.squaredNorm() * jy.squaredNorm();
+  if (!(size2 > 0.0) || !(std::norm(den) > min_cos * min_cos * size2)) {
+    return BroydenOutcome::SkippedDegenerate;
+  }
   Eigen::Matrix<cplx, 1, N, Eigen::RowMajor, 1, (N == Eigen::Dynamic ? kMaxChannels : N)> sj;
   sj.noalias() = s.adjoint() * J;
   const Vec<N> u = (s - jy) / den;
@@ -158,9 +161,9 @@ void after_learning_run(IterationState& st, const Spectra& c_learn, const LineSc
     if (dd > dc_noise * dc_noise && dd > 0.0) {
       ak = set.gain * dc.dot(e) / dd;  // alpha (dC^H E) / (dC^H dC)
       source = GainSource::Measured;
-      const double mag = std::abs(ak);
-      if (mag > set.max_alpha) {
-        ak *= set.max_alpha / mag;
+      const double mag2 = std::norm(ak);
+      if (mag2 > set.max_alpha * set.max_alpha) {
+        ak *= set.max_alpha / std::sqrt(mag2);
         source = GainSource::Clamped;
       }
     }
