@@ -73,6 +73,11 @@ void DriveIterator::record_response(const TimeSignals& response) {
   plan_.reset();
 }
 
+void DriveIterator::set_scale_to_limits(bool scale) {
+  settings_.scale_to_limits = scale;
+  plan_.reset();
+}
+
 void DriveIterator::save_state(const std::string& path) const {
   iterate::save_state(core_.state(), path);
 }

@@ -48,6 +48,10 @@ class DriveIterator {
   /// wrong shape or non-finite samples (nothing changes then).
   void record_response(const TimeSignals& response);
 
+  /// The operator's choice for the next runs: scale a drive that exceeds a limit down to fit
+  /// (true) or refuse it (false). Re-plans the pending run.
+  void set_scale_to_limits(bool scale);
+
   [[nodiscard]] const SpectralIteration& core() const { return core_; }
   [[nodiscard]] RunKind next_kind() const { return core_.next_kind(); }
   [[nodiscard]] int iteration() const { return core_.iteration(); }

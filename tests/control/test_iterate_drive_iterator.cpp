@@ -149,6 +149,9 @@ TEST(IterateDriveIterator, ADriveBeyondTheLimitsIsRefusedOrScaled) {
     EXPECT_NE(plan.refusal.find("acceleration"), std::string::npos) << plan.refusal;
     EXPECT_THROW(it.record_response(rig.respond(plan.drive)), std::logic_error);
     EXPECT_EQ(it.table_runs(), 0);
+    it.set_scale_to_limits(true);  // the operator asks for scaling: the same run re-planned
+    EXPECT_FALSE(it.next_run().refused);
+    EXPECT_LT(it.next_run().scale, 1.0);
   }
   cfg.iteration.scale_to_limits = true;
   DriveIterator it(cfg, r, impedance(rig.h, 1.0));
