@@ -6,11 +6,20 @@ namespace shake::daemon::rt {
 
 namespace {
 
+// Seqlock without fences (which TSan cannot model): the writer marks the sequence odd, then
+// publishes every field with a release store; the reader loads every field with acquire. A
+// reader that sees any new field therefore also sees the odd (or a later) sequence on its
+// second read and retries.
 constexpr auto kRelaxed = std::memory_order_relaxed;
+constexpr auto kAcquire = std::memory_order_acquire;
 
 template <class A, class V>
 void put(A& a, V v) noexcept {
-  a.store(v, kRelaxed);
+  a.store(v, std::memory_order_release);
+}
+template <class A>
+auto get(const A& a) noexcept {
+  return a.load(kAcquire);
 }
 
 }  // namespace
@@ -22,7 +31,6 @@ std::uint64_t LatencyStats::record_tick(std::int64_t wakeup_ns, std::int64_t com
 
   const std::uint64_t s = seq_.load(kRelaxed);
   seq_.store(s + 1, kRelaxed);
-  std::atomic_thread_fence(std::memory_order_release);
 
   Scalars& sc = scalars_;
   const std::uint64_t n = sc.ticks.load(kRelaxed);
@@ -49,19 +57,18 @@ LatencySnapshot LatencyStats::snapshot() const {
   std::int64_t sum_compute = 0;
   const Scalars& sc = scalars_;
   for (;;) {
-    const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
+    const std::uint64_t s1 = seq_.load(kAcquire);
     if ((s1 & 1U) != 0) continue;  // writer mid-update: a few ns, retry
-    out.ticks = sc.ticks.load(kRelaxed);
-    out.missed = sc.missed.load(kRelaxed);
-    out.consecutive_missed = sc.consecutive.load(kRelaxed);
-    out.max_consecutive_missed = sc.max_consecutive.load(kRelaxed);
-    sum_wake = sc.wakeup.sum.load(kRelaxed);
-    out.wakeup.min_ns = sc.wakeup.min.load(kRelaxed);
-    out.wakeup.max_ns = sc.wakeup.max.load(kRelaxed);
-    sum_compute = sc.compute.sum.load(kRelaxed);
-    out.compute.min_ns = sc.compute.min.load(kRelaxed);
-    out.compute.max_ns = sc.compute.max.load(kRelaxed);
-    std::atomic_thread_fence(std::memory_order_acquire);
+    out.ticks = get(sc.ticks);
+    out.missed = get(sc.missed);
+    out.consecutive_missed = get(sc.consecutive);
+    out.max_consecutive_missed = get(sc.max_consecutive);
+    sum_wake = get(sc.wakeup.sum);
+    out.wakeup.min_ns = get(sc.wakeup.min);
+    out.wakeup.max_ns = get(sc.wakeup.max);
+    sum_compute = get(sc.compute.sum);
+    out.compute.min_ns = get(sc.compute.min);
+    out.compute.max_ns = get(sc.compute.max);
     if (seq_.load(kRelaxed) == s1) break;
   }
   out.wakeup.count = out.ticks;

@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/rt/latency_json.hpp"
 #include "daemon/rt/latency_stats.hpp"
 
 namespace {
@@ -110,6 +111,21 @@ TEST(LatencyStats, SnapshotsTakenDuringWritesAreConsistent) {
   }
   writer.join();
   EXPECT_EQ(stats->snapshot().ticks, 300'000U);
+}
+
+TEST(LatencyStats, StatusJsonReportsMicroseconds) {
+  auto stats = std::make_unique<LatencyStats>();
+  stats->record_tick(12'000, 30'000, 0);
+  stats->record_tick(40'000, 50'500, 2);
+  const auto j = shake::daemon::rt::to_json(stats->snapshot(), true);
+  EXPECT_EQ(j.at("ticks"), 2);
+  EXPECT_EQ(j.at("missed"), 2);
+  EXPECT_EQ(j.at("consecutive_missed"), 2);
+  EXPECT_DOUBLE_EQ(j.at("wakeup_us").at("min").get<double>(), 12.0);
+  EXPECT_DOUBLE_EQ(j.at("wakeup_us").at("avg").get<double>(), 26.0);
+  EXPECT_DOUBLE_EQ(j.at("wakeup_us").at("p99").get<double>(), 40.0);
+  EXPECT_DOUBLE_EQ(j.at("compute_us").at("max").get<double>(), 50.5);
+  EXPECT_EQ(j.at("fault"), true);
 }
 
 }  // namespace
