@@ -53,6 +53,8 @@ Conditioned condition(const RecordSet& records, const ConditioningSpec& spec) {
         motion[static_cast<std::size_t>(c)];
   }
   a = band_pass(a, spec.fs_hz, {spec.band_hz[0], spec.band_hz[1]});
+  // The high-pass edge rings into the quiet lead regions; ramp them to exactly 0 at the ends.
+  cosine_taper(a, lead);
   baseline_correct(a, 1.0 / spec.fs_hz);
   for (Eigen::Index c = 0; c < m; ++c) {
     auto& summary = out.channels[static_cast<std::size_t>(c)];

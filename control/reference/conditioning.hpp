@@ -8,7 +8,8 @@
 //   5. wave-passage delay (Record::delay_s) and lead-in/lead-out of `lead_s` quiet, every
 //      channel padded to the longest
 //   6. zero-phase band-pass to the control band (band_pass.hpp)
-//   7. baseline correction so that velocity and displacement end at zero
+//   7. lead regions ramped to 0 at the very ends (filter ringing), then baseline
+//      correction: velocity and displacement end at zero, no displacement drift
 //   8. scaling to a target peak per channel (g)
 // The result is accelerations in g, samples x channels at fs, starting and ending at rest.
 #pragma once

@@ -36,7 +36,7 @@ RecordSet parse_reference_csv(const std::string& text, const std::string& name,
     if (n < 2)
       throw InputError(Diagnostic{name, t.header_line, 0, "t_s", "need at least two samples"});
     const auto time = t.values.col(time_col);
-    dt = (time[n - 1] - time[0]) / static_cast<double>(n - 1);
+    dt = time[1] - time[0];
     if (!(dt > 0.0))
       throw InputError(Diagnostic{name, t.row_lines[1], 0, "t_s", "time must increase"});
     for (Eigen::Index i = 1; i < n; ++i) {

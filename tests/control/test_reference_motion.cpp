@@ -1,0 +1,138 @@
+// The stroke/velocity/acceleration check, and the synthetic earthquake of the demo.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "config/load.hpp"
+#include "control/reference/conditioning.hpp"
+#include "control/reference/motion_check.hpp"
+#include "control/reference/synthetic_earthquake.hpp"
+#include "control/signal/welch.hpp"
+#include "signal_test_util.hpp"
+
+namespace {
+
+using namespace shake::control;
+
+const shake::config::RigConfig& sim_rig() {
+  static const auto rig =
+      shake::config::load_rig_config_or_throw(SHAKE_SOURCE_DIR "/config/sim.yaml");
+  return rig;
+}
+
+/// A conditioned single-sine reference on channel `name`: a = A sin(w t). The taper is long
+/// against the period, so the ramps leave no velocity offset and d = A g / w^2 in between.
+Reference sine_reference(const std::string& name, double f_hz, double amplitude_g) {
+  Record r;
+  r.channel = name;
+  r.dt_s = 0.001;
+  r.g = shake::test::sine(30000, 1000.0, f_hz, amplitude_g);
+  ConditioningSpec spec;
+  spec.taper_s = 5.0;
+  return condition({r}, spec).reference;
+}
+
+TEST(ReferenceMotionCheck, SinePeaksMatchTheClosedForm) {
+  const double f = 1.0, amp = 0.3, w = 2.0 * std::numbers::pi * f, g = 9.80665;
+  const MotionCheck check = check_motion(sine_reference("X1", f, amp), sim_rig(), {0.1, 20.0});
+  ASSERT_EQ(check.channels.size(), 1u);
+  const ChannelFit& c = check.channels[0];
+  EXPECT_NEAR(c.peak_g, amp, 0.005 * amp);
+  EXPECT_NEAR(c.peak_velocity_mps, amp * g / w, 0.02 * amp * g / w);
+  // The ends (tapers, drift removal) leave a few per cent on the stroke.
+  EXPECT_NEAR(c.peak_displacement_m, amp * g / (w * w), 0.05 * amp * g / (w * w));
+  EXPECT_TRUE(check.fits()) << check.report();  // 7.5 cm of 10 cm
+  EXPECT_NE(check.report().find("X1: peak 0.300 g"), std::string::npos) << check.report();
+}
+
+TEST(ReferenceMotionCheck, TooMuchStrokeSaysByHowMuchAndWhatWouldFit) {
+  // 0.3 g at 0.5 Hz needs 0.30 m of stroke: three times the 0.10 m limit.
+  const Reference ref = sine_reference("Y1", 0.5, 0.3);
+  const MotionCheck check = check_motion(ref, sim_rig(), {0.1, 20.0});
+  const ChannelFit& c = check.channels[0];
+  ASSERT_FALSE(check.fits());
+  EXPECT_NEAR(c.worst_ratio, c.peak_displacement_m / 0.10, 1e-12);
+  EXPECT_GT(c.worst_ratio, 2.5);
+  // The lower peak fits exactly at the limit.
+  EXPECT_NEAR(c.fitting_peak_g, c.peak_g / c.worst_ratio, 1e-12);
+  Reference lower = ref;
+  lower.g *= c.fitting_peak_g / c.peak_g;
+  EXPECT_NEAR(check_motion(lower, sim_rig(), {0.1, 20.0}).channels[0].worst_ratio, 1.0, 1e-9);
+  // A 0.5 Hz sine only fits once the high-pass removes it: the suggestion is above 0.5 Hz.
+  EXPECT_GT(c.fitting_high_pass_hz, 0.5);
+  const std::string report = check.report();
+  EXPECT_NE(report.find("Y1:"), std::string::npos);
+  EXPECT_NE(report.find("does NOT fit"), std::string::npos) << report;
+  EXPECT_NE(report.find("or a high-pass at"), std::string::npos) << report;
+}
+
+TEST(ReferenceMotionCheck, HighPassSuggestionActuallyFits) {
+  // 0.05 g at 0.25 Hz (0.2 m of stroke) under a 0.2 g 4 Hz motion that fits on its own.
+  Record r;
+  r.channel = "X2";
+  r.dt_s = 0.001;
+  r.g = shake::test::sine(40000, 1000.0, 0.25, 0.05) + shake::test::sine(40000, 1000.0, 4.0, 0.2);
+  const Reference ref = condition({r}, ConditioningSpec{}).reference;
+  const ChannelFit c = check_motion(ref, sim_rig(), {0.1, 20.0}).channels[0];
+  ASSERT_FALSE(c.fits());
+  ASSERT_GT(c.fitting_high_pass_hz, 0.25);
+  ASSERT_LT(c.fitting_high_pass_hz, 4.0);
+  ConditioningSpec higher;
+  higher.band_hz = {c.fitting_high_pass_hz, 20.0};
+  const Reference filtered = condition({r}, higher).reference;
+  EXPECT_TRUE(check_motion(filtered, sim_rig(), {0.1, 20.0}).fits());
+}
+
+TEST(ReferenceSynthetic, DemoReferenceHasSixChannelsPeaksQuietEndsAndFitsTheShippedRig) {
+  const SyntheticSpec spec;
+  const Reference ref = synthetic_earthquake(spec, 42);
+  EXPECT_EQ(ref.channels, (std::vector<std::string>{"X1", "Y1", "Z1", "X2", "Y2", "Z2"}));
+  EXPECT_EQ(ref.fs_hz, 1000.0);
+  EXPECT_GE(ref.duration_s(), 20.0 + 2.0);
+  for (Eigen::Index c = 0; c < 6; ++c) {
+    const double target = (c % 3 == 2) ? 0.4 * 2.0 / 3.0 : 0.4;
+    const double peak = ref.g.col(c).cwiseAbs().maxCoeff();
+    EXPECT_LE(peak, target + 1e-12);
+    EXPECT_GT(peak, 0.95 * target);
+    // >= 1 s quiet at both ends (filter ringing and the slow drift correction only, < 0.5 %
+    // of the peak), exactly at rest at the ends.
+    EXPECT_LT(ref.g.col(c).head(1000).cwiseAbs().maxCoeff(), 5e-3 * target) << c;
+    EXPECT_LT(ref.g.col(c).tail(1000).cwiseAbs().maxCoeff(), 5e-3 * target) << c;
+    EXPECT_LT(std::abs(ref.g(0, c)), 1e-9);
+  }
+  const MotionCheck check = check_motion(ref, sim_rig(), spec.band_hz);
+  EXPECT_TRUE(check.fits()) << check.report();
+}
+
+TEST(ReferenceSynthetic, TableTwoIsTableOneDelayedByTheWavePassage) {
+  const SyntheticSpec spec;
+  const Reference ref = synthetic_earthquake(spec, 5);
+  const auto delay = static_cast<Eigen::Index>(spec.wave_passage_delay_s * 1000.0);
+  const Eigen::Index n = ref.g.rows() - delay;
+  for (Eigen::Index c = 0; c < 3; ++c) {
+    const double err =
+        (ref.g.col(c + 3).segment(delay, n) - ref.g.col(c).head(n)).cwiseAbs().maxCoeff();
+    EXPECT_LT(err, 0.01 * ref.g.col(c).cwiseAbs().maxCoeff()) << c;
+  }
+}
+
+TEST(ReferenceSynthetic, SeededAndBandLimited) {
+  const SyntheticSpec spec;
+  const Reference a = synthetic_earthquake(spec, 9), b = synthetic_earthquake(spec, 9);
+  EXPECT_EQ(a.g, b.g);
+  EXPECT_NE(synthetic_earthquake(spec, 10).g, a.g);
+  const Eigen::MatrixXd psd = welch_psd(a.g, 1000.0, {4096, 0.5});
+  double total = 0.0, above = 0.0;
+  for (Eigen::Index k = 0; k < psd.cols(); ++k) {
+    total += psd(0, k);
+    if (static_cast<double>(k) * 1000.0 / 4096.0 > 26.0) above += psd(0, k);
+  }
+  EXPECT_LT(above, 1e-8 * total);
+  // Horizontal RMS of an earthquake-like record at 0.4 g peak: ~0.05-0.15 g over the motion.
+  const double rms = std::sqrt(a.g.col(0).segment(1500, 20000).squaredNorm() / 20000.0);
+  EXPECT_GT(rms, 0.05);
+  EXPECT_LT(rms, 0.2);
+}
+
+}  // namespace
