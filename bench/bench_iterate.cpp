@@ -2,7 +2,8 @@
 // paper's case, 6 channels x 24,000 samples (20 s plus padding at 1 kHz, 12,001 lines).
 // Target: <= 2 ms on one core (a plain numpy version of the same update takes about 20 ms).
 //
-//   BM_AdaptiveUpdateSpectral    the per-line math only (SpectralIteration)
+//   BM_AdaptiveUpdateSpectral    the per-line math only (SpectralIteration), 12,001 lines
+//                                (the target) and 1,000 lines (cache-resident, per-line cost)
 //   BM_AdaptiveUpdateTimeDomain  what the learning thread does per iteration (DriveIterator):
 //                                FFT of both responses, the math, inverse FFT of both drives
 //                                and the pre-run limit checks
@@ -36,14 +37,15 @@ bool in_band(Eigen::Index l) {
 }
 
 struct Problem {
-  LineMatrices h{kChannels, kChannels, kLines};
-  LineMatrices j0{kChannels, kChannels, kLines};
-  Spectra reference = Spectra::Zero(kChannels, kLines);
+  Eigen::Index lines;
+  LineMatrices h{kChannels, kChannels, lines};
+  LineMatrices j0{kChannels, kChannels, lines};
+  Spectra reference = Spectra::Zero(kChannels, lines);
 
-  Problem() {
+  explicit Problem(Eigen::Index n_lines) : lines(n_lines) {
     std::mt19937_64 rng(42);
     std::normal_distribution<double> g(0.0, 1.0);
-    for (Eigen::Index l = 0; l < kLines; ++l) {
+    for (Eigen::Index l = 0; l < lines; ++l) {
       // Every line is iterated, as in the worst case of a broadband reference.
       Eigen::MatrixXcd m(kChannels, kChannels);
       for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = 0.2 * cplx(g(rng), g(rng));
@@ -53,15 +55,16 @@ struct Problem {
     }
   }
   [[nodiscard]] Spectra respond(const Spectra& d) const {
-    Spectra c(kChannels, kLines);
-    for (Eigen::Index l = 0; l < kLines; ++l) c.col(l).noalias() = h[l] * d.col(l);
+    Spectra c(kChannels, lines);
+    for (Eigen::Index l = 0; l < lines; ++l) c.col(l).noalias() = h[l] * d.col(l);
     return c;
   }
 };
 
-const Problem& problem() {
-  static const Problem p;
-  return p;
+const Problem& problem(Eigen::Index lines = kLines) {
+  static const Problem full(kLines);
+  static const Problem small(1000);
+  return lines == kLines ? full : small;
 }
 
 shake::config::IterationConfig settings(shake::config::IterationMethod method) {
@@ -72,7 +75,7 @@ shake::config::IterationConfig settings(shake::config::IterationMethod method) {
 }
 
 void BM_AdaptiveUpdateSpectral(benchmark::State& state) {
-  const Problem& p = problem();
+  const Problem& p = problem(state.range(0));
   SpectralIteration it(p.reference, p.j0, settings(shake::config::IterationMethod::Adaptive));
   it.record_response(p.respond(it.planned_drive()));
   for (auto _ : state) {
@@ -86,9 +89,14 @@ void BM_AdaptiveUpdateSpectral(benchmark::State& state) {
     it.record_response(c_control);  // Broyden, freeze test, next learning drive
     benchmark::DoNotOptimize(it.planned_drive().data());
   }
-  state.counters["lines"] = static_cast<double>(kLines);
+  state.SetItemsProcessed(state.iterations() * p.lines);  // lines per second
 }
-BENCHMARK(BM_AdaptiveUpdateSpectral)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+// 12,001 lines: the paper's case, data from memory. 1,000 lines: in cache, the arithmetic alone.
+BENCHMARK(BM_AdaptiveUpdateSpectral)
+    ->Arg(kLines)
+    ->Arg(1000)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 /// A circular linear rig in the time domain: drive (m) -> FFT -> H -> inverse FFT -> response.
 struct TimeDomainRig {

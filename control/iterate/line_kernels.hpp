@@ -76,6 +76,12 @@ MatMap<N> block(LineMatrices& j, Eigen::Index l) {
   return MatMap<N>(j.data().data() + l * n * n, n, n);
 }
 
+/// a * b in registers. A complex scalar that Eigen broadcasts is first stored as two halves and
+/// reloaded whole, a store-forwarding stall per use; per-element products avoid it.
+inline cplx mul(cplx a, cplx b) {
+  return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+}
+
 /// Eq. 61 with its safeguards; J is left unchanged unless the outcome is Updated.
 template <int N>
 BroydenOutcome broyden_update(MatMap<N>& J, const Vec<N>& s, const Vec<N>& y, double y_noise,
@@ -91,8 +97,14 @@ BroydenOutcome broyden_update(MatMap<N>& J, const Vec<N>& s, const Vec<N>& y, do
   }
   Eigen::Matrix<cplx, 1, N, Eigen::RowMajor, 1, (N == Eigen::Dynamic ? kMaxChannels : N)> sj;
   sj.noalias() = s.adjoint() * J;
-  const Vec<N> u = (s - jy) / den;
-  J.noalias() += u * sj;
+  // One reciprocal instead of n complex divisions (each a slow __divdc3 call).
+  const cplx inv_den = std::conj(den) / std::norm(den);
+  Vec<N> u(s.size());
+  for (Eigen::Index i = 0; i < s.size(); ++i) u[i] = mul(s[i] - jy[i], inv_den);
+  for (Eigen::Index j = 0; j < s.size(); ++j) {
+    const cplx c = sj[j];
+    for (Eigen::Index i = 0; i < s.size(); ++i) J(i, j) += mul(u[i], c);
+  }
   return BroydenOutcome::Updated;
 }
 
@@ -169,7 +181,8 @@ void after_learning_run(IterationState& st, const Spectra& c_learn, const LineSc
     }
     st.alpha[l] = ak;
     st.gain_source[l] = source;
-    P.noalias() = D + (ak / set.gain) * sh;
+    const cplx step = ak / set.gain;
+    for (Eigen::Index i = 0; i < sh.size(); ++i) P[i] = D[i] + mul(step, sh[i]);
   }
 }
 
