@@ -17,7 +17,11 @@
 // chambers well pressurised; the fault tests only lower the supply).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include "config/rig_config.hpp"
+
+#include "plant_sim/orifice.hpp"
 #include "plant_sim/valve_model.hpp"
 
 namespace shake::plant {
@@ -38,8 +42,14 @@ struct ActuatorParams {
   static ActuatorParams from_config(const config::RigConfig& rig, double stroke_m);
   /// Oil-column stiffness at piston position xp: beta A^2 (1/VA + 1/VB), N/m.
   [[nodiscard]] double hydraulic_stiffness(double xp = 0.0) const;
-  [[nodiscard]] double chamber_volume_a(double xp) const;
-  [[nodiscard]] double chamber_volume_b(double xp) const;
+  // A piston driven far into its cushion must not make a volume vanish: a tenth of the dead
+  // volume is the floor (the cushion force has long stopped it by then).
+  [[nodiscard]] double chamber_volume_a(double xp) const {
+    return std::max(dead_volume_m3 + area_m2 * (0.5 * stroke_m + xp), 0.1 * dead_volume_m3);
+  }
+  [[nodiscard]] double chamber_volume_b(double xp) const {
+    return std::max(dead_volume_m3 + area_m2 * (0.5 * stroke_m - xp), 0.1 * dead_volume_m3);
+  }
 };
 
 struct ActuatorState {
@@ -65,7 +75,30 @@ struct ActuatorInputs {
   bool spool_stuck = false;
 };
 
-ActuatorRates actuator_derivative(const ActuatorParams& p, const ActuatorState& s,
-                                  const ActuatorInputs& in);
+// Inline: it runs 16 times per derivative evaluation, 4 evaluations per RK4 step.
+inline ActuatorRates actuator_derivative(const ActuatorParams& p, const ActuatorState& s,
+                                         const ActuatorInputs& in) {
+  ActuatorRates r;
+  r.spool = valve_derivative(p.valve, s.spool, in.command, in.spool_stuck);
+
+  const double opening = saturate_unit(s.spool.position);
+  const ChamberFlows q = chamber_flows(p.valve.land_coeff, opening, in.supply_pa, in.tank_pa, s.pa,
+                                       s.pb, p.valve.laminar_dp_pa);
+  const double leak = p.leakage_m3ps_per_pa * (s.pa - s.pb);
+  const double piston_flow = p.area_m2 * in.vp;
+  r.pa = p.bulk_modulus_pa / p.chamber_volume_a(in.xp) * (q.into_a - piston_flow - leak);
+  r.pb = p.bulk_modulus_pa / p.chamber_volume_b(in.xp) * (q.into_b + piston_flow + leak);
+
+  const double vs = p.friction_smoothing_mps;
+  const double friction =
+      p.coulomb_n * in.vp / std::sqrt(in.vp * in.vp + vs * vs) + p.viscous_nspm * in.vp;
+  double stop = 0;
+  const double penetration = std::abs(in.xp) - 0.5 * p.stroke_m;
+  if (penetration > 0) {
+    stop = -std::copysign(p.stop_stiffness_npm * penetration, in.xp) - p.stop_damping_nspm * in.vp;
+  }
+  r.force_n = p.area_m2 * (s.pa - s.pb) - friction + stop;
+  return r;
+}
 
 }  // namespace shake::plant

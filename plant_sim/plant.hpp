@@ -7,6 +7,14 @@
 // the trapped chamber pressures of a rig last run at its nominal supply, the supply itself at
 // `initial_supply_pa` (0: hydraulics off) and the target equal to it.
 // Construction allocates everything; step(), sample() and the setters never allocate.
+//
+// Substeps (config backend.sim.substeps, 3 on the shipped rigs): the fastest modes of the rig
+// are below ~400 rad/s (spool 754 rad/s), so RK4 at h = 1/3 ms is accurate: halving the step
+// changes a 1 s response by < 0.1 % even for a bang-bang drive into the end stops
+// (tests/plant_sim/test_substeps.cpp). The stiffest corner is the laminar patch of the orifice
+// law (valve open, chamber pressure within 0.2 MPa of supply or tank, smallest chamber):
+// |lambda| <= ~7000 1/s, so |lambda h| = 2.3 stays inside RK4's real-axis limit 2.78 at 3
+// substeps but not at 2. 10 substeps cost about 2x the 10 us per tick budget (bench_plant).
 #pragma once
 
 #include <Eigen/Core>

@@ -10,16 +10,19 @@ using ConstVec6Map = Eigen::Map<const Vec6>;
 using Vec6Map = Eigen::Map<Vec6>;
 
 void add_bearings(const RigParams& p, const Eigen::VectorXd& x, Eigen::VectorXd& dx) {
+  const SpecimenCoupling& c = p.coupling;
   const Eigen::Index s = p.body_index(p.specimen_body());
   const ConstVec6Map qs(x.data() + s), vs(x.data() + s + 6);
-  Vec6Map ws(dx.data() + s + 6);
-  for (const BearingParams& b : p.bearings) {
-    const Eigen::Index t = p.body_index(b.table);
-    const Vec3 f =
-        bearing_force(b, ConstVec6Map(x.data() + t), ConstVec6Map(x.data() + t + 6), qs, vs);
-    ws += wrench_of(f, b.on_specimen);
-    Vec6Map(dx.data() + t + 6) -= wrench_of(f, b.on_platform);
+  Vec6 ws = c.preload - c.k_ss * qs - c.c_ss * vs;
+  for (const TableCoupling& t : c.tables) {
+    const Eigen::Index k = p.body_index(t.table);
+    const ConstVec6Map qt(x.data() + k), vt(x.data() + k + 6);
+    ws.noalias() += t.a * qt + t.b * vt;
+    Vec6Map wt(dx.data() + k + 6);
+    wt += t.preload - t.k_tt * qt - t.c_tt * vt;
+    wt.noalias() += t.a.transpose() * qs + t.b.transpose() * vs;
   }
+  Vec6Map(dx.data() + s + 6) += ws;
 }
 
 }  // namespace

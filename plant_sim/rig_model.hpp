@@ -6,7 +6,8 @@
 //     x[body(b) .. body(b) + 11]   body b: q (6), v (6); bodies = the platforms, then the specimen
 // Governing equations: supply_model.hpp (Ps), actuator_model.hpp (spool, pA, pB, force),
 // rigid_body.hpp (each body M q'' = w), actuator_geometry.hpp (elongation J q, wrench J^T F),
-// bearing_model.hpp (specimen <-> platform coupling). Per platform
+// bearing_model.hpp (specimen <-> platform coupling, evaluated through bearing_coupling.hpp).
+// Per platform
 //     M_p q_p'' = sum_i J_i^T F_i - sum_bearings [F_b; b x F_b] + [0, 0, -m_p g, 0, 0, 0]
 // and for the specimen
 //     M_s q_s'' = sum_bearings [F_b; r x F_b] + [0, 0, -m_s g, 0, 0, 0].
@@ -23,6 +24,7 @@
 
 #include "config/rig_config.hpp"
 #include "plant_sim/actuator_model.hpp"
+#include "plant_sim/bearing_coupling.hpp"
 #include "plant_sim/bearing_model.hpp"
 #include "plant_sim/rigid_body.hpp"
 #include "plant_sim/supply_model.hpp"
@@ -41,7 +43,8 @@ struct RigParams {
   std::vector<MountedActuator> actuators;
   std::vector<RigidBodyParams> bodies;  ///< platforms, then the specimen if any
   std::vector<Vec6> inverse_mass;       ///< per body
-  std::vector<BearingParams> bearings;
+  std::vector<BearingParams> bearings;  ///< per bearing (the model, and static equilibrium)
+  SpecimenCoupling coupling;            ///< the same bearings summed (rebuild after editing them)
   int tables = 0;
   bool has_specimen = false;
   bool hold_platforms = false;

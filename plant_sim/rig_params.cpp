@@ -61,6 +61,7 @@ RigParams RigParams::from_config(const config::RigConfig& rig) {
   if (rig.specimen) add_specimen(rig, p);
   for (const auto& b : p.bodies) p.inverse_mass.push_back(b.inverse_mass());
   set_bearing_preloads(p);
+  p.coupling = couple_bearings(p.bearings, p.tables);
   return p;
 }
 
