@@ -7,3 +7,8 @@ foreach(src IN LISTS benches)
   target_link_libraries(${name} PRIVATE shake::daemon benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# Tuning aid: closed-loop displacement response of each DOF for a config's servo gains.
+add_executable(tune_servo tune_servo.cpp)
+target_link_libraries(tune_servo PRIVATE shake::daemon)
+target_compile_definitions(tune_servo PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

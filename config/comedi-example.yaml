@@ -152,10 +152,10 @@ backend:
     supply_pressure_output: {device: /dev/comedi2, subdevice: 1, channel: 0, range: 0, scale: 4.0e-7}  # V per Pa to the HPU
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
-  gains:
-    x:     {kp: 25.0, kv: 0.0, ka: 0.004, ff_v: 0.6, ff_a: 0.002}
-    y:     {kp: 25.0, kv: 0.0, ka: 0.004, ff_v: 0.6, ff_a: 0.002}
-    z:     {kp: 25.0, kv: 0.0, ka: 0.003, ff_v: 0.6, ff_a: 0.002}
+  gains:                         # tuned on sim.yaml, specimen on (README "Servo tuning")
+    x:     {kp: 20.0, ka: 0.018, ff_v: 0.6, ff_a: 0.018}
+    y:     {kp: 20.0, ka: 0.018, ff_v: 0.6, ff_a: 0.018}
+    z:     {kp: 20.0, ka: 0.008, ff_v: 0.6, ff_a: 0.008}
     roll:  {kp: 20.0}
     pitch: {kp: 20.0}
     yaw:   {kp: 20.0}

@@ -74,10 +74,10 @@ backend:
     faults: []                   # e.g. {time_s: 5, kind: sensor_dropout, actuator: T1_X1, sensor: displacement, mode: nan}
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
-  gains:
-    x:     {kp: 25.0, kv: 0.0, ka: 0.004, ff_v: 0.6, ff_a: 0.002}
-    y:     {kp: 25.0, kv: 0.0, ka: 0.004, ff_v: 0.6, ff_a: 0.002}
-    z:     {kp: 25.0, kv: 0.0, ka: 0.003, ff_v: 0.6, ff_a: 0.002}
+  gains:                         # tuned on sim.yaml, specimen on (README "Servo tuning")
+    x:     {kp: 20.0, ka: 0.018, ff_v: 0.6, ff_a: 0.018}
+    y:     {kp: 20.0, ka: 0.018, ff_v: 0.6, ff_a: 0.018}
+    z:     {kp: 20.0, ka: 0.008, ff_v: 0.6, ff_a: 0.008}
     roll:  {kp: 20.0}
     pitch: {kp: 20.0}
     yaw:   {kp: 20.0}

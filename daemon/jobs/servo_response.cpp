@@ -1,0 +1,114 @@
+#include "daemon/jobs/servo_response.hpp"
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <stdexcept>
+
+#include "control/servo/servo_controller.hpp"
+#include "hal/sim_backend.hpp"
+
+namespace shake::daemon {
+
+namespace {
+
+struct SimLoop {
+  explicit SimLoop(const config::RigConfig& rig) : servo(rig) {
+    if (auto e = backend.configure(rig)) throw std::runtime_error(*e);
+    if (auto e = backend.activate()) throw std::runtime_error(*e);
+    sensors.actuators = command.actuators = rig.actuator_count();
+    backend.set_supply_pressure_target(rig.hydraulics.supply_pressure_pa);
+  }
+  void tick(const control::servo::RigCommand& cmd) {
+    backend.read(sensors);
+    const auto n = static_cast<std::size_t>(command.actuators);
+    servo.tick({std::span<const double>(sensors.displacement_m.data(), n),
+                std::span<const double>(sensors.pressure_pa.data(), n),
+                std::span<const double>(sensors.acceleration_g.data(), n)},
+               cmd, std::span<double>(command.valve.data(), n));
+    backend.write(command);
+  }
+  hal::SimBackend backend;
+  control::servo::ServoController servo;
+  hal::SensorFrame sensors;
+  hal::CommandFrame command;
+};
+
+}  // namespace
+
+std::vector<SineResponse> measure_dof_response(const config::RigConfig& rig,
+                                               const DofResponseSpec& spec) {
+  std::vector<SineResponse> out;
+  const double dt = 1.0 / rig.fs_hz;
+  const auto t = static_cast<std::size_t>(spec.table);
+  const int d = static_cast<int>(spec.dof);
+  for (double f : spec.f_hz) {
+    SimLoop loop(rig);
+    control::servo::RigCommand cmd{};
+    // Pressurise with the servo holding, then enter Drive and let its fade-in finish.
+    loop.servo.arm();
+    for (int i = 0; i < static_cast<int>(2.0 * rig.fs_hz); ++i) loop.tick(cmd);
+    loop.servo.start_drive();
+    for (int i = 0; i < static_cast<int>((rig.servo.arm_ramp_s + 0.2) * rig.fs_hz); ++i)
+      loop.tick(cmd);
+
+    const double w = 2 * std::numbers::pi * f;
+    const double period = 1.0 / f;
+    const double ramp_s = spec.ramp_cycles * period;
+    const double start_s = ramp_s + period;
+    const double end_s = start_s + spec.measure_cycles * period;
+    const auto ticks = static_cast<int>(std::ceil(end_s / dt));
+    std::complex<double> measured = 0, commanded = 0;
+    const double q0 = loop.servo.telemetry(spec.table).q(d);
+    for (int i = 0; i < ticks; ++i) {
+      const double time = i * dt;
+      // Raised-cosine envelope and its derivatives, so the feed-forward sees a smooth start.
+      double e = 1, de = 0, dde = 0;
+      if (time < ramp_s) {
+        const double s = std::numbers::pi * time / ramp_s;
+        e = 0.5 * (1 - std::cos(s));
+        de = 0.5 * std::numbers::pi / ramp_s * std::sin(s);
+        dde = 0.5 * std::pow(std::numbers::pi / ramp_s, 2) * std::cos(s);
+      }
+      const double sn = std::sin(w * time), cs = std::cos(w * time);
+      for (std::size_t k = 0; k < static_cast<std::size_t>(loop.servo.tables()); ++k) {
+        if (!spec.all_tables && k != t) continue;
+        cmd[k].q(d) = spec.amplitude_m * e * sn;
+        cmd[k].v(d) = spec.amplitude_m * (de * sn + e * w * cs);
+        cmd[k].a(d) = spec.amplitude_m * (dde * sn + 2 * de * w * cs - e * w * w * sn);
+      }
+      loop.tick(cmd);
+      if (time >= start_s) {
+        const std::complex<double> phasor = std::polar(1.0, -w * time);
+        measured += (loop.servo.telemetry(spec.table).q(d) - q0) * phasor;
+        commanded += cmd[t].q(d) * phasor;
+      }
+    }
+    const std::complex<double> h = measured / commanded;
+    out.push_back({f, std::abs(h), std::arg(h) * 180.0 / std::numbers::pi});
+  }
+  return out;
+}
+
+BandwidthFigures bandwidth_of(const std::vector<SineResponse>& response) {
+  BandwidthFigures b;
+  if (response.empty()) return b;
+  const double ref = response.front().gain;
+  const double threshold = ref / std::sqrt(2.0);
+  double peak = ref;
+  b.bandwidth_hz = response.back().f_hz;  // not reached within the measured range
+  for (std::size_t i = 0; i < response.size(); ++i) {
+    peak = std::max(peak, response[i].gain);
+    if (i > 0 && response[i].gain < threshold) {
+      const auto& a = response[i - 1];
+      const auto& c = response[i];
+      const double s = (a.gain - threshold) / (a.gain - c.gain);
+      b.bandwidth_hz = a.f_hz + s * (c.f_hz - a.f_hz);
+      break;
+    }
+  }
+  b.peaking_db = 20 * std::log10(peak / ref);
+  return b;
+}
+
+}  // namespace shake::daemon
