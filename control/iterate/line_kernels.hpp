@@ -84,10 +84,22 @@ inline cplx mul(cplx a, cplx b) {
 
 /// Eq. 61 with its safeguards; J is left unchanged unless the outcome is Updated.
 template <int N>
+using RowVec =
+    Eigen::Matrix<cplx, 1, N, Eigen::RowMajor, 1, (N == Eigen::Dynamic ? kMaxChannels : N)>;
+
+/// Scratch vectors of one pass, made once per pass: constructing a fixed-size vector of
+/// std::complex zero-fills it, which costs as much as the arithmetic of a line.
+template <int N>
+struct Scratch {
+  explicit Scratch(Eigen::Index n) : a(n), b(n), c(n), d(n), e(n), f(n), row(n) {}
+  Vec<N> a, b, c, d, e, f;
+  RowVec<N> row;
+};
+
+template <int N>
 BroydenOutcome broyden_update(MatMap<N>& J, const Vec<N>& s, const Vec<N>& y, double y_noise,
-                              double min_cos) {
+                              double min_cos, Vec<N>& jy, RowVec<N>& sj, Vec<N>& u) {
   if (!(y.squaredNorm() > y_noise * y_noise)) return BroydenOutcome::SkippedNoise;
-  Vec<N> jy;
   jy.noalias() = J * y;
   const cplx den = s.dot(jy);  // s^H J y
   // |den| > min_cos ||s|| ||J y||, squared: std::abs of a complex is a slow hypot.
@@ -95,11 +107,9 @@ BroydenOutcome broyden_update(MatMap<N>& J, const Vec<N>& s, const Vec<N>& y, do
   if (!(size2 > 0.0) || !(std::norm(den) > min_cos * min_cos * size2)) {
     return BroydenOutcome::SkippedDegenerate;
   }
-  Eigen::Matrix<cplx, 1, N, Eigen::RowMajor, 1, (N == Eigen::Dynamic ? kMaxChannels : N)> sj;
   sj.noalias() = s.adjoint() * J;
   // One reciprocal instead of n complex divisions (each a slow __divdc3 call).
   const cplx inv_den = std::conj(den) / std::norm(den);
-  Vec<N> u(s.size());
   for (Eigen::Index i = 0; i < s.size(); ++i) u[i] = mul(s[i] - jy[i], inv_den);
   for (Eigen::Index j = 0; j < s.size(); ++j) {
     const cplx c = sj[j];
@@ -114,6 +124,13 @@ template <int N>
 void after_control_run(IterationState& st, const Spectra& c_new, const LineScales& scales,
                        const StepSettings& set) {
   const double tol2 = set.tolerance * set.tolerance;
+  Scratch<N> w(st.channels());
+  Vec<N>& dn = w.a;
+  Vec<N>& s = w.b;
+  Vec<N>& y = w.c;
+  Vec<N>& e = w.d;
+  Vec<N>& jv = w.e;  // J y, then J e
+  Vec<N>& u = w.f;
   for (Eigen::Index l = 0; l < st.lines(); ++l) {
     auto P = col<N>(st.planned, l);
     auto D = col<N>(st.drive, l);
@@ -121,26 +138,25 @@ void after_control_run(IterationState& st, const Spectra& c_new, const LineScale
     const auto R = col<N>(static_cast<const Spectra&>(st.reference), l);
     const auto Cn = col<N>(c_new, l);
     auto J = block<N>(st.impedance, l);
-    const Vec<N> dn = set.scale * P;
+    dn = set.scale * P;
     const bool live = st.active[l] != 0 && st.frozen[l] == 0;
     BroydenOutcome outcome = BroydenOutcome::None;
     if (live && set.broyden && st.has_response) {
-      const Vec<N> s = dn - D;
-      const Vec<N> y = Cn - C;
+      s = dn - D;
+      y = Cn - C;
       const double y_noise = set.noise_factor * std::sqrt(2.0) * scales.noise_norm[l];
-      outcome = broyden_update<N>(J, s, y, y_noise, set.min_cos);
+      outcome = broyden_update<N>(J, s, y, y_noise, set.min_cos, jv, w.row, u);
     }
     st.broyden[l] = outcome;
-    const Vec<N> e = R - Cn;
+    e = R - Cn;
     if (live && e.squaredNorm() < tol2 * scales.reference_norm[l] * scales.reference_norm[l]) {
       st.frozen[l] = 1;
     }
     D = dn;
     C = Cn;
     if (st.active[l] != 0 && st.frozen[l] == 0) {
-      Vec<N> je;
-      je.noalias() = J * e;
-      P = dn + set.gain * je;
+      jv.noalias() = J * e;
+      P = dn + set.gain * jv;
     } else {
       P = dn;
     }
@@ -152,6 +168,10 @@ void after_control_run(IterationState& st, const Spectra& c_new, const LineScale
 template <int N>
 void after_learning_run(IterationState& st, const Spectra& c_learn, const LineScales& scales,
                         const StepSettings& set) {
+  Scratch<N> w(st.channels());
+  Vec<N>& sh = w.a;
+  Vec<N>& dc = w.b;
+  Vec<N>& e = w.c;
   for (Eigen::Index l = 0; l < st.lines(); ++l) {
     auto P = col<N>(st.planned, l);
     const auto D = col<N>(static_cast<const Spectra&>(st.drive), l);
@@ -163,9 +183,9 @@ void after_learning_run(IterationState& st, const Spectra& c_learn, const LineSc
     const auto C = col<N>(static_cast<const Spectra&>(st.response), l);
     const auto R = col<N>(static_cast<const Spectra&>(st.reference), l);
     const auto Ch = col<N>(c_learn, l);
-    const Vec<N> sh = set.scale * P - D;
-    const Vec<N> dc = Ch - C;
-    const Vec<N> e = R - C;
+    sh = set.scale * P - D;
+    dc = Ch - C;
+    e = R - C;
     const double dd = dc.squaredNorm();
     const double dc_noise = set.noise_factor * std::sqrt(2.0) * scales.noise_norm[l];
     cplx ak = set.gain;
