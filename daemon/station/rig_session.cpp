@@ -95,7 +95,8 @@ void RigSession::run_for(double seconds) {
   StationCommand keep{StationCommandKind::KeepAlive};
   keep.until_tick = until;
   post(keep);
-  wait_rig_time(seconds + 1.0, [&] { return status().tick >= until; });
+  // status().tick is the index of the last tick run; the station goes idle after tick until-1.
+  wait_rig_time(seconds + 1.0, [&] { return status().tick + 1 >= until; });
 }
 
 std::optional<std::string> RigSession::hydraulics_on() {

@@ -1,0 +1,112 @@
+// The servo thread on the simulated rig in virtual time: hydraulics, a play, stop, faults.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+
+#include "daemon/jobs/session_player.hpp"
+#include "daemon/station/rig_session.hpp"
+#include "sim_servo_loop.hpp"
+
+namespace shake::daemon {
+namespace {
+
+/// A sine with quiet ends on `channel` and `also` (-1: none).
+Eigen::MatrixXd sine_drive(const config::RigConfig& rig, double seconds, double amp_m, double f_hz,
+                           int channel, int also = -1) {
+  const auto n = static_cast<Eigen::Index>(seconds * rig.fs_hz);
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n, static_cast<Eigen::Index>(rig.channels.size()));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / rig.fs_hz;
+    const double env = std::pow(std::sin(std::numbers::pi * t / seconds), 2);  // quiet ends
+    d(i, channel) = amp_m * env * std::sin(2 * std::numbers::pi * f_hz * t);
+    if (also >= 0) d(i, also) = d(i, channel);
+  }
+  return d;
+}
+
+TEST(RigSession, HydraulicsOnThenAPlayRecordsTheResponse) {
+  const auto rig = test::shipped_rig();
+  RigSession session(rig, /*virtual_time=*/true);
+  ASSERT_TRUE(session.start().ok());
+  ASSERT_FALSE(session.hydraulics_on().has_value());
+  EXPECT_EQ(session.hydraulics(), HydraulicsState::High);
+  EXPECT_GT(session.status().supply_pressure_pa, 0.95 * rig.hydraulics.supply_pressure_pa);
+  EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Hold);
+
+  SessionPlayer player(session);
+  const double amp = 0.01, f = 2.0;
+  const Eigen::MatrixXd drive = sine_drive(rig, 4.0, amp, f, 0, 3);  // X1 and X2 in phase
+  double last_progress = 0;
+  const PlayResult r = player.play(RunKind::Play, drive, [&](double p) { last_progress = p; });
+  ASSERT_EQ(r.outcome, RunOutcome::Completed);
+  EXPECT_DOUBLE_EQ(last_progress, 1.0);
+  EXPECT_EQ(r.samples_played, drive.rows());
+  // The recorded displacement follows the drive; the acceleration is its second derivative.
+  const double err = (r.feedback_m.col(0) - drive.col(0)).cwiseAbs().maxCoeff();
+  EXPECT_LT(err, 0.1 * amp);
+  // At the drive frequency the measured acceleration is -w^2 times the measured displacement.
+  const double w = 2 * std::numbers::pi * f;
+  std::complex<double> acc = 0, disp = 0;
+  for (Eigen::Index i = 0; i < drive.rows(); ++i) {
+    const std::complex<double> p = std::polar(1.0, -w * static_cast<double>(i) / rig.fs_hz);
+    acc += r.response_g(i, 0) * rig.gravity_mps2 * p;
+    disp += r.feedback_m(i, 0) * p;
+  }
+  EXPECT_NEAR(std::abs(acc / disp), w * w, 0.05 * w * w);
+  EXPECT_NEAR(std::abs(std::arg(-acc / disp)), 0.0, 0.05);
+  session.shutdown();
+  EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Off);
+}
+
+TEST(RigSession, AnIdleVirtualTimeDaemonDoesNotAdvanceTime) {
+  RigSession session(test::shipped_rig(), true);
+  ASSERT_TRUE(session.start().ok());
+  const auto before = session.status().tick;
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_LE(session.status().tick, before + 1);
+}
+
+TEST(RigSession, StopFadesARunOutAndTheTableHolds) {
+  const auto rig = test::shipped_rig();
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  ASSERT_FALSE(session.hydraulics_on().has_value());
+  PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 1), rig);
+  std::thread stopper([&] {
+    while (run.progress.load() < 3000) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    session.stop();
+  });
+  EXPECT_EQ(session.play(run), RunOutcome::Stopped);
+  stopper.join();
+  EXPECT_LT(run.progress.load(), run.samples());
+  EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Hold);
+}
+
+TEST(RigSession, MotionNeedsPressureAndASensorFaultLatches) {
+  auto rig = test::shipped_rig();
+  config::FaultEvent nan;
+  nan.time_s = 6.5;  // after the hydraulics come up (about 5.5 s of rig time)
+  nan.kind = config::FaultKind::SensorDropout;
+  nan.actuator = "T1_X1";
+  nan.actuator_index = rig.actuator_index("T1_X1");
+  nan.sensor = config::SensorKind::Displacement;
+  nan.mode = config::DropoutMode::NaN;
+  rig.backend.sim.faults.push_back(nan);
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  // Without pressure the servo is off: a run is refused by the station.
+  PlayRun early(1, RunKind::Play, sine_drive(rig, 2.0, 0.01, 1.0, 0), rig);
+  EXPECT_EQ(session.play(early), RunOutcome::Aborted);
+  ASSERT_FALSE(session.hydraulics_on().has_value());
+  PlayRun run(2, RunKind::Play, sine_drive(rig, 5.0, 0.01, 1.0, 0), rig);
+  EXPECT_EQ(session.play(run), RunOutcome::Faulted);
+  const auto s = session.status();
+  EXPECT_EQ(s.fault, FaultCode::SensorInvalid);
+  EXPECT_EQ(s.fault_actuator, rig.actuator_index("T1_X1"));
+  EXPECT_EQ(s.servo_mode, control::servo::ServoMode::Off);
+}
+
+}  // namespace
+}  // namespace shake::daemon
