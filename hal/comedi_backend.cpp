@@ -95,6 +95,8 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
     const std::string where = rig.source_file + ": backend.comedi.supply_pressure_output";
     if (auto e = bind_one(where, *m.supply_pressure_output, supply_)) return e;
   }
+  period_s_ = 1.0 / rig.fs_hz;
+  reads_ = 0;
   do_hold_null();
   return std::nullopt;
 }
@@ -121,7 +123,8 @@ IoStatus ComediBackend::do_read(SensorFrame& frame) {
     ok = read_input(acceleration_[i], frame.acceleration_g[i]) && ok;
   }
   frame.supply_pressure_pa = std::numeric_limits<double>::quiet_NaN();
-  ++frame.tick;
+  frame.tick = reads_++;  // nominal time on the servo grid; the daemon's clock has the real one
+  frame.time_s = static_cast<double>(frame.tick) * period_s_;
   return ok ? IoStatus::Ok : IoStatus::Error;
 }
 

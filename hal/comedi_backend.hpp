@@ -13,6 +13,7 @@
 // supply set-point goes to supply_pressure_output when the map has one.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -56,6 +57,8 @@ class ComediBackend final : public Backend {
   std::vector<Bound> valves_, displacement_, pressure_, acceleration_;
   Bound supply_;
   bool has_supply_output_ = false;
+  double period_s_ = 1e-3;
+  std::uint64_t reads_ = 0;
 };
 
 }  // namespace shake::hal
