@@ -383,3 +383,40 @@ TEST(IterateAdaptive, BadResponsesAreRejectedAndChangeNothing) {
 
 }  // namespace
 }  // namespace shake::control::iterate
+
+namespace shake::control::iterate {
+namespace {
+
+// The kernels are specialised for 1..6 channels and bounded-dynamic above: both paths must give
+// the closed-form result (one channel, and nine channels through the dynamic path).
+TEST(IterateAdaptive, FixedAndDynamicChannelCountsAgreeWithTheClosedForm) {
+  for (const Eigen::Index n : {Eigen::Index{1}, Eigen::Index{9}}) {
+    std::mt19937_64 rng(40 + static_cast<std::uint64_t>(n));
+    testing::LinearPlant plant{testing::random_near_identity(n, 50, rng, 0.3)};
+    LineMatrices j0 = testing::inverse(plant.h);
+    j0.data() *= std::polar(0.5, 150.0 * std::numbers::pi / 180.0);
+    const Spectra r = testing::random_spectra(n, 50, rng);
+    config::IterationConfig s;
+    s.tolerance = 0.0;
+    s.max_alpha = 2.5;
+    SpectralIteration it(r, j0, s);
+    it.record_response(plant.respond(it.planned_drive()));
+    for (int k = 0; k < 2; ++k) {
+      const Spectra d_before = it.drive();
+      const Spectra c_before = it.response();
+      it.record_response(plant.respond(it.planned_drive()));
+      it.record_response(plant.respond(it.planned_drive()));
+      for (Eigen::Index l = 0; l < 50; ++l) {
+        if (it.state().broyden[l] != BroydenOutcome::Updated) continue;
+        const Eigen::VectorXcd mapped =
+            it.impedance()[l] * (it.response().col(l) - c_before.col(l));
+        const Eigen::VectorXcd step = it.drive().col(l) - d_before.col(l);
+        EXPECT_LT((mapped - step).norm(), 1e-11 * step.norm()) << "n " << n << " line " << l;
+      }
+    }
+    EXPECT_LT(it.error().norm(), 1e-8 * r.norm()) << "n " << n;
+  }
+}
+
+}  // namespace
+}  // namespace shake::control::iterate
