@@ -118,6 +118,19 @@ TEST(Sensors, ConverterQuantisesClipsAndKeepsZeroExact) {
   EXPECT_DOUBLE_EQ(c.quantise(0.7 * c.step()), c.step());
 }
 
+TEST(Sensors, ValveCommandsPassTheDacGrid) {
+  const config::RigConfig rig = test::shipped_rig("sim-bare.yaml");
+  Plant plant(rig);
+  std::vector<double> u(16, 0.0);
+  u[0] = 0.123456789;
+  u[1] = 1.7;  // beyond full opening: clipped
+  plant.step(u);
+  const double q = std::ldexp(1.0, -(rig.sensors.valve_dac_bits - 1));
+  EXPECT_DOUBLE_EQ(plant.applied_valve()[0], std::nearbyint(0.123456789 / q) * q);
+  EXPECT_DOUBLE_EQ(plant.applied_valve()[1], 1.0 - q);
+  EXPECT_EQ(plant.applied_valve()[2], 0.0);
+}
+
 TEST(Sensors, NoiseSourceIsStandardNormal) {
   NoiseSource n(42);
   double s = 0, s2 = 0;
