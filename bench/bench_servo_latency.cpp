@@ -4,14 +4,18 @@
 // the quantity is a latency distribution over wall time, not a per-iteration cost.
 //
 //   bench_servo_latency [--seconds S] [--priority P] [--interval US] [--cpu N] [--require]
-//                       [--load sim|none] [--histfile PATH] [--compare CYCLICTEST_HISTFILE]
+//                       [--load sim|none] [--config RIG.yaml] [--histfile PATH]
+//                       [--compare CYCLICTEST_HISTFILE]
 //
 // --seconds defaults to 10 (or $SHAKE_BENCH_SECONDS). --load sim (default) runs the real tick
 // of the simulated backend: sensors of the plant -> servo law (Hold) -> plant step with the
-// shipped rig config/sim.yaml; --load none measures the bare loop, as cyclictest does.
-// Side by side (one after the other, same histogram range of 10 ms):
+// shipped rig config/sim.yaml (or --config); --load none measures the bare loop, as cyclictest
+// does. Side by side (one after the other, same histogram range of 10 ms):
 //   cyclictest -m -p80 -i1000 -q -D 10 -h 10000 --histfile=/tmp/cyclictest.hist
 //   bench_servo_latency --seconds 10 --priority 80 --compare /tmp/cyclictest.hist
+// or at the same time on different CPUs, so both see the same background load:
+//   cyclictest -m -p80 -i1000 -q -D 10 -a 0 -h 10000 --histfile=/tmp/cyclictest.hist &
+//   bench_servo_latency --seconds 10 --cpu 1 --histfile /tmp/servo.hist; wait
 // cyclictest prints no percentile itself; its p99 is taken from that histogram file with the
 // same nearest-rank rule as ours (overflows count, a rank among them reports Max).
 #include <sys/syscall.h>
@@ -49,6 +53,7 @@ struct Args {
   std::string load = "sim";
   std::string histfile;
   std::string compare;
+  std::string config = std::string(SHAKE_SOURCE_DIR) + "/config/sim.yaml";
 };
 
 std::optional<Args> parse(int argc, char** argv) {
@@ -71,6 +76,8 @@ std::optional<Args> parse(int argc, char** argv) {
       a.load = argv[++i];
     } else if (k == "--histfile" && has_value) {
       a.histfile = argv[++i];
+    } else if (k == "--config" && has_value) {
+      a.config = argv[++i];
     } else if (k == "--compare" && has_value) {
       a.compare = argv[++i];
     } else {
@@ -210,8 +217,7 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<SimLoad> load;
   if (args->load == "sim") {
-    const std::string path = std::string(SHAKE_SOURCE_DIR) + "/config/sim.yaml";
-    const auto rig = shake::config::load_rig_config(path);
+    const auto rig = shake::config::load_rig_config(args->config);
     if (!rig.ok()) {
       for (const auto& e : rig.errors) std::fprintf(stderr, "%s\n", e.str().c_str());
       return 1;
