@@ -28,7 +28,7 @@ struct RunnerOptions {
   LoopTiming timing;
   bool virtual_time = false;
   std::uint64_t max_ticks = 0;  ///< 0: until stop()
-  HardeningOptions hardening;
+  HardeningOptions hardening;   ///< its `require` is implied by realtime.require
 
   /// From the rig: realtime section, fs_hz; `virtual_time` for the simulated backend.
   static RunnerOptions from_rig(const config::RigConfig& rig, bool virtual_time) {
@@ -36,7 +36,6 @@ struct RunnerOptions {
     o.realtime = rig.realtime;
     o.timing = loop_timing(rig);
     o.virtual_time = virtual_time;
-    o.hardening.require = rig.realtime.require;
     return o;
   }
 };
@@ -60,7 +59,9 @@ class RtRunner {
     RtReport report;
     const bool real = !options_.virtual_time;
     if (real) {
-      report.merge(harden_process(options_.hardening));
+      HardeningOptions hardening = options_.hardening;
+      hardening.require = hardening.require || options_.realtime.require;
+      report.merge(harden_process(hardening));
       if (!report.ok()) return report;
       dma_.emplace(report);
     }
