@@ -60,5 +60,10 @@ int main(int argc, char** argv) {
     const auto b = shake::daemon::bandwidth_of(r);
     std::printf("\n  bandwidth %.1f Hz, peaking %.2f dB\n", b.bandwidth_hz, b.peaking_db);
   }
+  const auto hf = shake::daemon::high_frequency_ratio(rig);
+  std::printf(
+      "large-signal check (0.4 g multi-sine): acceleration above 40 Hz / below: "
+      "x %.3f  y %.3f  z %.3f\n",
+      hf[0], hf[1], hf[2]);
   return 0;
 }

@@ -183,6 +183,7 @@ void read_servo(MapReader& top, ServoConfig& s) {
     m.number("valve_limit", s.valve_limit, positive(1.0), kOpt);
     m.number("arm_ramp_s", s.arm_ramp_s, in(0.0, 60.0), kOpt);
     m.number("velocity_filter_hz", s.velocity_filter_hz, in(1.0, 1000.0), kOpt);
+    m.number("acceleration_filter_hz", s.acceleration_filter_hz, in(1.0, 1000.0), kOpt);
   });
 }
 

@@ -164,6 +164,7 @@ struct ServoConfig {
   double valve_limit = 1.0;              ///< clamp of the normalised valve command
   double arm_ramp_s = 1.0;               ///< bumpless ramp from hold to a drive
   double velocity_filter_hz = 200.0;     ///< differentiator roll-off of the LVDT velocity
+  double acceleration_filter_hz = 40.0;  ///< low-pass of the acceleration feedback
 };
 
 struct LimitsConfig {

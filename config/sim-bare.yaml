@@ -75,9 +75,9 @@ backend:
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
   gains:                         # tuned on sim.yaml, specimen on (README "Servo tuning")
-    x:     {kp: 20.0, ka: 0.018, ff_v: 0.6, ff_a: 0.018}
-    y:     {kp: 20.0, ka: 0.018, ff_v: 0.6, ff_a: 0.018}
-    z:     {kp: 20.0, ka: 0.008, ff_v: 0.6, ff_a: 0.008}
+    x:     {kp: 12.0, ka: 0.011, ff_v: 0.6, ff_a: 0.011}
+    y:     {kp: 12.0, ka: 0.014, ff_v: 0.6, ff_a: 0.014}
+    z:     {kp: 15.0, ka: 0.008, ff_v: 0.6, ff_a: 0.008}
     roll:  {kp: 20.0}
     pitch: {kp: 20.0}
     yaw:   {kp: 20.0}
@@ -85,6 +85,7 @@ servo:                           # three-variable control per DOF (valve units p
   valve_limit: 1.0
   arm_ramp_s: 1.0
   velocity_filter_hz: 200
+  acceleration_filter_hz: 250     # low-pass of the acceleration feedback
 
 limits:                          # peaks a drive may reach, checked before every run
   displacement_m: [0.10, 0.10, 0.08]

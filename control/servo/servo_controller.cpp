@@ -36,6 +36,8 @@ ServoController::ServoController(const config::RigConfig& rig)
       dt_(1.0 / rig.fs_hz),
       gravity_(rig.gravity_mps2),
       velocity_alpha_(std::exp(-2.0 * std::numbers::pi * rig.servo.velocity_filter_hz / rig.fs_hz)),
+      acceleration_alpha_(
+          std::exp(-2.0 * std::numbers::pi * rig.servo.acceleration_filter_hz / rig.fs_hz)),
       gains_(ServoGains::from_config(rig.servo)) {
   int offset = 0;
   for (int t = 0; t < tables_; ++t) {
@@ -45,6 +47,7 @@ ServoController::ServoController(const config::RigConfig& rig)
     offset += kinematics_[ti].actuators;
     hold_[ti].setZero();
     previous_q_[ti].setZero();
+    a_feedback_[ti].setZero();
   }
 }
 
@@ -123,6 +126,7 @@ void ServoController::estimate(int t, const SensorView& sensors) noexcept {
   if (first_tick_) previous_q_[ti] = tel.q;
   const Vector6 raw_v = (tel.q - previous_q_[ti]) / dt_;
   tel.v = velocity_alpha_ * tel.v + (1.0 - velocity_alpha_) * raw_v;
+  a_feedback_[ti] = acceleration_alpha_ * a_feedback_[ti] + (1.0 - acceleration_alpha_) * tel.a;
   previous_q_[ti] = tel.q;
 }
 
@@ -150,7 +154,7 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
   for (int d = 0; d < 6; ++d) {
     const auto& g = gains_.dof[static_cast<std::size_t>(d)];
     u_dof(d) = g.kp * (q_ref(d) - tel.q(d)) + g.ff_v * v_ref(d) + g.ff_a * a_ref(d) -
-               g.kv * tel.v(d) - g.ka * tel.a(d);
+               g.kv * tel.v(d) - g.ka * a_feedback_[ti](d);
   }
 
   const auto offset = static_cast<std::size_t>(offset_[ti]);

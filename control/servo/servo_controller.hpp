@@ -3,7 +3,10 @@
 // Per table and tick (all fixed-capacity Eigen types, no allocation, no exceptions):
 //   q = P l,  a = P (g * a_acc)                            measured DOF displacement and accel.
 //   v = lowpass(dq/dt)                                     filtered differentiator
-//   u_dof = kp (q_ref - q) + ff_v v_ref + ff_a a_ref - kv v - ka a     per DOF (TVC)
+//   u_dof = kp (q_ref - q) + ff_v v_ref + ff_a a_ref - kv v - ka lowpass(a)   per DOF (TVC)
+// The acceleration feedback is low-passed: unfiltered, its loop through valve, oil column and
+// the platform alone (the specimen decouples at high frequency) has a gain near 1 at ~100 Hz
+// with more than 180 degrees of lag, and large drives set it ringing.
 //   u     = J u_dof - k_fb N p_L                           valve commands, clamped to +-limit
 // J u_dof turns DOF velocity demands into actuator velocity demands (a valve command is, to
 // first order, an actuator velocity). N p_L is the load pressure that produces no platform
@@ -102,7 +105,9 @@ class ServoController {
   int tables_ = 0;
   double dt_ = 1e-3;
   double gravity_ = 9.80665;
-  double velocity_alpha_ = 0.0;  ///< pole of the differentiator's low-pass
+  double velocity_alpha_ = 0.0;      ///< pole of the differentiator's low-pass
+  double acceleration_alpha_ = 0.0;  ///< pole of the acceleration feedback's low-pass
+  std::array<Vector6, kMaxTables> a_feedback_{};
   std::array<TableKinematics, kMaxTables> kinematics_{};
   std::array<int, kMaxTables> offset_{};  ///< first global actuator index of each table
   std::array<TableTelemetry, kMaxTables> telemetry_{};

@@ -112,3 +112,59 @@ BandwidthFigures bandwidth_of(const std::vector<SineResponse>& response) {
 }
 
 }  // namespace shake::daemon
+
+#include "control/signal/fft.hpp"
+
+namespace shake::daemon {
+
+std::array<double, 3> high_frequency_ratio(const config::RigConfig& rig, double peak_g,
+                                           double seconds) {
+  SimLoop loop(rig);
+  control::servo::RigCommand cmd{};
+  loop.servo.arm();
+  for (int i = 0; i < static_cast<int>(2.0 * rig.fs_hz); ++i) loop.tick(cmd);
+  loop.servo.start_drive();
+  for (int i = 0; i < static_cast<int>((rig.servo.arm_ramp_s + 0.2) * rig.fs_hz); ++i)
+    loop.tick(cmd);
+  const auto n = static_cast<Eigen::Index>(seconds * rig.fs_hz);
+  Eigen::MatrixXd acc(n, 3);
+  const double freqs[] = {1.0, 3.0, 7.0};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / rig.fs_hz;
+    const double env = std::pow(std::sin(std::numbers::pi * t / seconds), 2);
+    for (int d = 0; d < 3; ++d) {
+      double q = 0, v = 0, a = 0;
+      for (double f : freqs) {
+        const double w = 2 * std::numbers::pi * f;
+        const double amp = peak_g * rig.gravity_mps2 / (3 * w * w);  // each sine a third of it
+        q += amp * env * std::sin(w * t);
+        v += amp * env * w * std::cos(w * t);
+        a -= amp * env * w * w * std::sin(w * t);
+      }
+      for (std::size_t k = 0; k < static_cast<std::size_t>(loop.servo.tables()); ++k) {
+        // Tables in anti-phase: the specimen's bearings are worked hardest.
+        const double sign = k % 2 == 0 ? 1.0 : -1.0;
+        cmd[k].q(d) = sign * q;
+        cmd[k].v(d) = sign * v;
+        cmd[k].a(d) = sign * a;
+      }
+    }
+    loop.tick(cmd);
+    acc.row(i) = loop.servo.telemetry(0).a.head<3>().transpose();
+  }
+  control::RealFft fft(n, 3);
+  control::Spectra spectrum;
+  fft.forward(acc, spectrum);
+  std::array<double, 3> ratio{};
+  for (int d = 0; d < 3; ++d) {
+    double low = 0, high = 0;
+    for (Eigen::Index l = 1; l < spectrum.cols(); ++l) {
+      const double f = static_cast<double>(l) * rig.fs_hz / static_cast<double>(n);
+      (f > 40 ? high : low) += std::norm(spectrum(d, l));
+    }
+    ratio[static_cast<std::size_t>(d)] = std::sqrt(high / low);
+  }
+  return ratio;
+}
+
+}  // namespace shake::daemon

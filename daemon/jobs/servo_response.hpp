@@ -6,6 +6,7 @@
 // the peaking the largest |H| over it, in dB. Runs in virtual time on a private SimBackend.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "config/rig_config.hpp"
@@ -39,4 +40,12 @@ struct BandwidthFigures {
 };
 BandwidthFigures bandwidth_of(const std::vector<SineResponse>& response);
 
+}  // namespace shake::daemon
+
+namespace shake::daemon {
+/// Large-signal check of the inner loop: the tables play an anti-phase multi-sine (1, 3, 7 Hz)
+/// in x, y and z at `peak_g`; returns, per DOF x y z of table 1, the RMS of the measured
+/// acceleration above 40 Hz over the RMS below (a ringing loop shows up as a large ratio).
+std::array<double, 3> high_frequency_ratio(const config::RigConfig& rig, double peak_g = 0.4,
+                                           double seconds = 8.0);
 }  // namespace shake::daemon
