@@ -12,3 +12,9 @@ target_link_libraries(shaketabled PRIVATE shake::daemon)
 
 include(GNUInstallDirs)
 install(TARGETS shaketabled RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+
+# shakectl: `shakectl <group> <verb>`, one file per command group in shakectl/.
+file(GLOB shakectl_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shakectl/*.cpp)
+add_executable(shakectl ${shakectl_sources})
+target_link_libraries(shakectl PRIVATE shake::control nlohmann_json::nlohmann_json)
+install(TARGETS shakectl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

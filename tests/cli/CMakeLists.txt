@@ -1,9 +1,12 @@
 # Command-line contracts of the executables, run as real processes.
-add_executable(test_cli test_check_config.cpp)
+file(GLOB shakectl_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_shakectl_*.cpp)
+add_executable(test_cli test_check_config.cpp ${shakectl_tests})
 target_link_libraries(test_cli PRIVATE GTest::gtest_main shake::build_flags)
 target_compile_definitions(test_cli PRIVATE
   SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SHAKETABLED="$<TARGET_FILE:shaketabled>"
+  SHAKECTL="$<TARGET_FILE:shakectl>"
+  SHAKE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   SHAKE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
-add_dependencies(test_cli shaketabled)
+add_dependencies(test_cli shaketabled shakectl)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)

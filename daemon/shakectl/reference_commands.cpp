@@ -1,0 +1,198 @@
+// `shakectl reference ...`: offline loading, inspection and conditioning of references.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+
+#include "config/diagnostic.hpp"
+#include "config/load.hpp"
+#include "control/reference/at2_loader.hpp"
+#include "control/reference/channel_map.hpp"
+#include "control/reference/conditioning.hpp"
+#include "control/reference/motion_check.hpp"
+#include "control/reference/reference_csv.hpp"
+#include "control/reference/synthetic_earthquake.hpp"
+#include "control/signal/csv_table.hpp"
+#include "daemon/shakectl/arguments.hpp"
+#include "daemon/shakectl/command_group.hpp"
+
+namespace shake::daemon::shakectl {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: shakectl reference <verb> ...\n"
+    "  info FILE... [--json] [--band LO:HI]\n"
+    "      npts, dt, duration, units and peak of each AT2 / CSV file, and pgv / pgd after\n"
+    "      conditioning (detrend, taper, band-pass, baseline) at the file's own rate\n"
+    "  build --config RIG.yaml --out REF.csv SOURCE [options]\n"
+    "      SOURCE: --map MAP.yaml | --channel CH=FILE[*SCALE][@DELAY] ... | --csv REF.csv\n"
+    "              | --synthetic [--seed N]\n"
+    "      options: --band LO:HI (default: the rig's iteration band)  --scale S (similitude\n"
+    "               1:S, time / sqrt(S))  --peak-g P (every channel)  --peak CH=P (one)\n"
+    "               --lead-s S  --taper-s S  --force (write even if it does not fit)\n"
+    "      writes the conditioned reference (t_s, one column per rig channel, g at fs) and\n"
+    "      checks stroke, velocity and acceleration against the rig's limits\n";
+
+bool is_csv(const std::string& f) {
+  const auto ext = std::filesystem::path(f).extension().string();
+  return ext == ".csv" || ext == ".CSV";
+}
+
+int info(const std::vector<std::string>& args) {
+  const Arguments a(args, {"band"}, {"json"});
+  if (a.positionals().empty()) throw UsageError("reference info needs at least one FILE");
+  const auto band = a.band("band").value_or(std::array<double, 2>{0.1, 20.0});
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& file : a.positionals()) {
+    control::RecordSet records;
+    if (is_csv(file)) {
+      records = control::load_reference_csv(file);
+    } else {
+      records.push_back(control::to_record(control::load_at2(file)));
+      records.back().channel = std::filesystem::path(file).filename().string();
+    }
+    for (const auto& r : records) {
+      control::ConditioningSpec spec;
+      spec.fs_hz = 1.0 / r.dt_s;
+      spec.band_hz = {band[0], std::min(band[1], 0.4 * spec.fs_hz)};
+      const auto c = control::condition({r}, spec);
+      const auto& s = c.channels[0];
+      const auto n = r.g.size();
+      out.push_back({{"file", file},
+                     {"channel", r.channel},
+                     {"npts", n},
+                     {"dt_s", r.dt_s},
+                     {"duration_s", static_cast<double>(n) * r.dt_s},
+                     {"units", r.units},
+                     {"peak_g", s.raw_peak_g},
+                     {"conditioned_band_hz", spec.band_hz},
+                     {"pgv_mps", s.pgv_mps},
+                     {"pgd_m", s.pgd_m}});
+    }
+  }
+  if (a.flag("json")) {
+    std::printf("%s\n", out.dump(2).c_str());
+    return kExitOk;
+  }
+  for (const auto& e : out) {
+    std::printf(
+        "%s [%s]: npts %d, dt %g s, duration %.2f s, units %s, peak %.4f g; "
+        "after conditioning (%g-%g Hz): pgv %.3f m/s, pgd %.3f m\n",
+        e["file"].get<std::string>().c_str(), e["channel"].get<std::string>().c_str(),
+        e["npts"].get<int>(), e["dt_s"].get<double>(), e["duration_s"].get<double>(),
+        e["units"].get<std::string>().c_str(), e["peak_g"].get<double>(),
+        e["conditioned_band_hz"][0].get<double>(), e["conditioned_band_hz"][1].get<double>(),
+        e["pgv_mps"].get<double>(), e["pgd_m"].get<double>());
+  }
+  return kExitOk;
+}
+
+std::vector<std::string> channel_names(const config::RigConfig& rig) {
+  std::vector<std::string> names;
+  for (const auto& c : rig.channels) names.push_back(c.name);
+  return names;
+}
+
+/// Target peaks per rig channel from --peak-g and --peak CH=P (0: keep).
+std::vector<double> target_peaks(const Arguments& a, const std::vector<std::string>& names) {
+  std::vector<double> peaks(names.size(), a.number("peak-g").value_or(0.0));
+  for (const auto& p : a.values("peak")) {
+    const auto eq = p.find('=');
+    double v = 0.0;
+    const std::string ch = p.substr(0, eq);
+    const auto it = std::find(names.begin(), names.end(), ch);
+    if (eq == std::string::npos || it == names.end() ||
+        !control::parse_double(p.substr(eq + 1), v) || v < 0.0) {
+      throw UsageError("--peak '" + p + "': expected CHANNEL=PEAK_G with a channel of the rig");
+    }
+    peaks[static_cast<std::size_t>(it - names.begin())] = v;
+  }
+  return peaks;
+}
+
+int build(const std::vector<std::string>& args) {
+  const Arguments a(args,
+                    {"config", "out", "map", "channel", "csv", "seed", "band", "scale", "peak-g",
+                     "peak", "lead-s", "taper-s"},
+                    {"synthetic", "force"});
+  if (!a.value("config") || !a.value("out"))
+    throw UsageError("reference build needs --config and --out");
+  const int sources =
+      int(a.has("map")) + int(a.has("channel")) + int(a.has("csv")) + int(a.flag("synthetic"));
+  if (sources != 1) throw UsageError("give exactly one of --map, --channel, --csv, --synthetic");
+  const auto rig = config::load_rig_config_or_throw(*a.value("config"));
+  const auto names = channel_names(rig);
+  control::ConditioningSpec spec;
+  spec.fs_hz = rig.fs_hz;
+  spec.band_hz = a.band("band").value_or(rig.iteration.band_hz);
+  spec.similitude_scale = a.number("scale").value_or(1.0);
+  spec.lead_s = a.number("lead-s").value_or(std::max(rig.iteration.lead_s, 1.0));
+  spec.taper_s = a.number("taper-s").value_or(1.0);
+  spec.target_peak_g = target_peaks(a, names);
+  control::Reference ref;
+  if (a.flag("synthetic")) {
+    if (names != std::vector<std::string>{"X1", "Y1", "Z1", "X2", "Y2", "Z2"}) {
+      throw UsageError("--synthetic needs the channels X1 Y1 Z1 X2 Y2 Z2");
+    }
+    control::SyntheticSpec s;
+    s.fs_hz = rig.fs_hz;
+    s.band_hz = spec.band_hz;
+    s.lead_s = spec.lead_s;
+    if (a.has("peak-g")) s.peak_g = *a.number("peak-g");
+    ref = control::synthetic_earthquake(s,
+                                        static_cast<std::uint64_t>(a.number("seed").value_or(1.0)));
+  } else {
+    control::RecordSet records;
+    if (a.has("map")) {
+      records = control::assemble_records(control::load_channel_map(*a.value("map")), names);
+    } else if (a.has("csv")) {
+      records = control::records_from_csv(*a.value("csv"), names);
+    } else {
+      std::vector<control::ChannelSource> list;
+      for (const auto& c : a.values("channel")) list.push_back(control::parse_channel_argument(c));
+      records = control::assemble_records(list, names);
+    }
+    ref = control::condition(records, spec).reference;
+  }
+  const auto check = control::check_motion(ref, rig, spec.band_hz);
+  std::fputs(check.report().c_str(), stdout);
+  if (!check.fits() && !a.flag("force")) {
+    std::fprintf(stderr,
+                 "shakectl: the reference does not fit the table; nothing written "
+                 "(--force writes it anyway)\n");
+    return kExitFailure;
+  }
+  control::write_reference_csv(*a.value("out"), ref);
+  std::printf("wrote %s: %zu channels, %lld samples at %g Hz (%.2f s)\n", a.value("out")->c_str(),
+              ref.channels.size(), static_cast<long long>(ref.g.rows()), ref.fs_hz,
+              ref.duration_s());
+  return check.fits() ? kExitOk : kExitFailure;
+}
+
+int run(const std::vector<std::string>& args) {
+  try {
+    if (args[0] == "info") return info({args.begin() + 1, args.end()});
+    if (args[0] == "build") return build({args.begin() + 1, args.end()});
+    throw UsageError("unknown verb 'reference " + args[0] + "'");
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "shakectl: %s\n%s", e.what(), kUsage);
+  } catch (const config::InputError& e) {
+    std::fprintf(stderr, "shakectl: %s\n", e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "shakectl: %s\n", e.what());
+  }
+  return kExitUsage;
+}
+
+}  // namespace
+
+const CommandGroup& reference_group() {
+  static const CommandGroup group{"reference", "reference motions: info, build (offline)", kUsage,
+                                  &run};
+  return group;
+}
+
+}  // namespace shake::daemon::shakectl

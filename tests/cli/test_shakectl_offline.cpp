@@ -1,0 +1,128 @@
+// shakectl's offline groups run as real processes: reference info/build and frf perturb/check.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "run_process.hpp"
+
+namespace {
+
+using shake::test::run_process;
+
+const std::string kMotions = SHAKE_SHARED_DIR "/data/ground_motions/";
+const std::string kRig = SHAKE_SOURCE_DIR "/config/sim.yaml";
+
+std::string ctl(const std::string& args) {
+  return std::string(SHAKECTL) + " " + args;
+}
+
+std::string temp(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("shakectl_" + name)).string();
+}
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(ShakectlDispatch, UnknownGroupAndVerbAreUsageErrors) {
+  auto r = run_process(ctl("frobnicate"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown command group 'frobnicate'"), std::string::npos) << r.output;
+  r = run_process(ctl("reference explode"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown verb 'reference explode'"), std::string::npos) << r.output;
+  r = run_process(ctl("--help"));
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.output.find("reference"), std::string::npos);
+}
+
+TEST(ShakectlReference, InfoPrintsNptsDtDurationUnitsAndPeaks) {
+  const auto r = run_process(ctl("reference info " + kMotions + "kobe1995_NIS090.AT2 " + kMotions +
+                                 "northridge1994_ARL360.at2"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("npts 4096, dt 0.01 s, duration 40.96 s, units G, peak 0.5027 g"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("npts 2000, dt 0.02 s, duration 40.00 s, units G, peak 0.3081 g"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("pgv"), std::string::npos);
+}
+
+TEST(ShakectlReference, InfoJsonAndABadFileNamingItsLine) {
+  auto r = run_process(ctl("reference info --json " + kMotions + "elcentro1940_RSN6_ELC180.AT2"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"npts\": 5372"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"pgd_m\""), std::string::npos) << r.output;
+  const std::string bad = temp("bad.AT2");
+  std::ofstream(bad) << "T\nE\nUNITS OF G\nNPTS= 4, DT= .01\n0.1 0.2 zap 0.4\n";
+  r = run_process(ctl("reference info " + bad));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find(bad + ":5:9: 'zap' is not a number"), std::string::npos) << r.output;
+}
+
+TEST(ShakectlReference, BuildSyntheticWritesASixChannelReferenceThatFits) {
+  const std::string out = temp("synthetic.csv");
+  const auto r =
+      run_process(ctl("reference build --config " + kRig + " --synthetic --seed 42 --out " + out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("X1: peak 0.400 g"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("wrote " + out + ": 6 channels"), std::string::npos) << r.output;
+  const std::string text = read(out);
+  EXPECT_EQ(text.rfind("t_s,X1,Y1,Z1,X2,Y2,Z2\n", 0), 0u);
+  std::filesystem::remove(out);
+}
+
+TEST(ShakectlReference, BuildFromAt2FilesThatDoNotFitSaysWhatWouldAndWritesNothing) {
+  const std::string out = temp("toolarge.csv");
+  std::filesystem::remove(out);
+  std::string channels;
+  for (const char* ch : {"X1", "Y1", "Z1", "X2", "Y2", "Z2"})
+    channels +=
+        std::string(" --channel ") + ch + "=" + kMotions + "lomaprieta1989_RSN753_CLS000.AT2";
+  const auto r = run_process(
+      ctl("reference build --config " + kRig + channels + " --peak-g 1.2 --out " + out));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("does NOT fit"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("fits with a peak of"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("nothing written"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(ShakectlReference, BuildNamesAMissingChannel) {
+  const auto r = run_process(ctl("reference build --config " + kRig + " --channel X1=" + kMotions +
+                                 "kobe1995_NIS090.AT2 --out " + temp("x.csv")));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("channel Y1 has no source"), std::string::npos) << r.output;
+}
+
+TEST(ShakectlFrf, PerturbRotatesThePhaseAndCheckComparesWithTheRig) {
+  const std::string in = temp("frf_in.csv"), out = temp("frf_out.csv");
+  std::ofstream(in)
+      << "# fs_hz: 1000\n# segment: 4\n# band_hz: 0.1 20\n# outputs: X1\n# inputs: X1\n"
+         "f_hz,H_X1_X1_re,H_X1_X1_im,coh_X1\n0,1,0,1\n10,1,0,1\n250,1,0,1\n500,1,0,1\n";
+  auto r = run_process(
+      ctl("frf perturb " + in + " " + out + " --phase-deg 90 --band 5:100 --gain-db 0"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string text = read(out);
+  // At 10 Hz (inside the band) 1 + 0i became 0 + 1i; at 250 Hz it is untouched.
+  EXPECT_NE(text.find("\n10,6.123233995736766e-17,1,1\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\n250,1,0,1\n"), std::string::npos) << text;
+  r = run_process(ctl("frf check " + out + " --config " + kRig));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("outputs [X1] differ from the rig's channels [X1 Y1 Z1 X2 Y2 Z2]"),
+            std::string::npos)
+      << r.output;
+  r = run_process(ctl("frf perturb " + in + " " + out + " --band 5:100"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("needs --phase-deg and --band"), std::string::npos) << r.output;
+  std::filesystem::remove(in);
+  std::filesystem::remove(out);
+}
+
+}  // namespace
