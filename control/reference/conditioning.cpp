@@ -17,17 +17,44 @@ Eigen::Index samples(double seconds, double fs_hz) {
   return static_cast<Eigen::Index>(std::llround(seconds * fs_hz));
 }
 
-/// Steps 1-4 for one record: its motion at fs, tapered.
-Eigen::VectorXd prepare(const Record& r, const ConditioningSpec& spec) {
-  if (!(r.dt_s > 0.0) || r.g.size() < 2) {
-    throw std::invalid_argument("condition: record " + r.source + " has no samples or no dt");
+/// Steps 1-4 for records that share dt and length, as one multi-channel block (the resampling
+/// kernel is then evaluated once for all of them).
+TimeSignals prepare(const RecordSet& group, const ConditioningSpec& spec) {
+  const Record& first = group.front();
+  if (!(first.dt_s > 0.0) || first.g.size() < 2) {
+    throw std::invalid_argument("condition: record " + first.source + " has no samples or no dt");
   }
-  TimeSignals a = r.g * r.scale;
+  TimeSignals a(first.g.size(), static_cast<Eigen::Index>(group.size()));
+  for (std::size_t c = 0; c < group.size(); ++c)
+    a.col(static_cast<Eigen::Index>(c)) = group[c].g * group[c].scale;
   detrend(a);
-  const double fs_in = std::sqrt(spec.similitude_scale) / r.dt_s;
+  const double fs_in = std::sqrt(spec.similitude_scale) / first.dt_s;
   if (std::abs(fs_in - spec.fs_hz) > 1e-9 * spec.fs_hz) a = resample(a, fs_in, spec.fs_hz);
   cosine_taper(a, samples(spec.taper_s, spec.fs_hz));
-  return a.col(0);
+  return a;
+}
+
+/// Motion of every record at fs, tapered, batching records of equal dt and length.
+std::vector<Eigen::VectorXd> prepare_all(const RecordSet& records, const ConditioningSpec& spec) {
+  std::vector<Eigen::VectorXd> motion(records.size());
+  std::vector<bool> done(records.size(), false);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    if (done[i]) continue;
+    RecordSet group;
+    std::vector<std::size_t> members;
+    for (std::size_t j = i; j < records.size(); ++j) {
+      if (!done[j] && records[j].dt_s == records[i].dt_s &&
+          records[j].g.size() == records[i].g.size()) {
+        group.push_back(records[j]);
+        members.push_back(j);
+        done[j] = true;
+      }
+    }
+    const TimeSignals a = prepare(group, spec);
+    for (std::size_t k = 0; k < members.size(); ++k)
+      motion[members[k]] = a.col(static_cast<Eigen::Index>(k));
+  }
+  return motion;
 }
 
 }  // namespace
@@ -36,13 +63,12 @@ Conditioned condition(const RecordSet& records, const ConditioningSpec& spec) {
   if (records.empty()) throw std::invalid_argument("condition: no records");
   if (!(spec.similitude_scale > 0.0)) throw std::invalid_argument("condition: scale must be > 0");
   const auto m = static_cast<Eigen::Index>(records.size());
-  std::vector<Eigen::VectorXd> motion;
+  const std::vector<Eigen::VectorXd> motion = prepare_all(records, spec);
   Conditioned out;
   Eigen::Index longest = 0;
-  for (const auto& r : records) {
-    motion.push_back(prepare(r, spec));
-    const Eigen::Index delay = samples(r.delay_s, spec.fs_hz);
-    longest = std::max(longest, delay + motion.back().size());
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const Record& r = records[i];
+    longest = std::max(longest, samples(r.delay_s, spec.fs_hz) + motion[i].size());
     out.channels.push_back({r.channel, (r.g * r.scale).cwiseAbs().maxCoeff()});
   }
   const Eigen::Index lead = samples(spec.lead_s, spec.fs_hz);

@@ -28,22 +28,27 @@ TimeSignals band_pass(const TimeSignals& x, double fs_hz, const BandPassSpec& sp
   const double ring_s = lo_w > 0.0 ? 1.0 / lo_w : static_cast<double>(x.rows()) / fs_hz;
   const auto pad = static_cast<Eigen::Index>(std::ceil(ring_s * fs_hz));
   const Eigen::Index n = fast_fft_length(x.rows() + pad);
-  RealFft fft(n, x.cols());
-  TimeSignals padded = TimeSignals::Zero(n, x.cols());
-  padded.topRows(x.rows()) = x;
-  Spectra X;
-  fft.forward(padded, X);
-  for (Eigen::Index k = 0; k < X.cols(); ++k) {
-    const double f = line_frequency_hz(k, n, fs_hz);
-    const bool no_high_pass = spec.lo_hz <= 0.0;
-    const bool no_low_pass = spec.hi_hz >= 0.5 * fs_hz;
-    const double g =
-        band_gain(f, no_high_pass ? -1.0 : spec.lo_hz, no_low_pass ? 1e300 : spec.hi_hz,
-                  no_high_pass ? 0.0 : lo_w, no_low_pass ? 0.0 : hi_w);
-    X.col(k) *= g;
+  // One single-channel plan reused per column: contiguous spectra, cache-friendly.
+  RealFft fft(n, 1);
+  Eigen::VectorXd gain(fft.lines());
+  const bool no_high_pass = spec.lo_hz <= 0.0;
+  const bool no_low_pass = spec.hi_hz >= 0.5 * fs_hz;
+  for (Eigen::Index k = 0; k < gain.size(); ++k) {
+    gain[k] = band_gain(line_frequency_hz(k, n, fs_hz), no_high_pass ? -1.0 : spec.lo_hz,
+                        no_low_pass ? 1e300 : spec.hi_hz, no_high_pass ? 0.0 : lo_w,
+                        no_low_pass ? 0.0 : hi_w);
   }
-  fft.inverse(X, padded);
-  return padded.topRows(x.rows());
+  TimeSignals column = TimeSignals::Zero(n, 1), out(x.rows(), x.cols());
+  Spectra X;
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    column.topRows(x.rows()) = x.col(c);
+    column.bottomRows(n - x.rows()).setZero();
+    fft.forward(column, X);
+    X.row(0).array() *= gain.transpose().array();
+    fft.inverse(X, column);
+    out.col(c) = column.topRows(x.rows());
+  }
+  return out;
 }
 
 }  // namespace shake::control
