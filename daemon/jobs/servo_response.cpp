@@ -6,35 +6,9 @@
 #include <stdexcept>
 
 #include "control/servo/servo_controller.hpp"
-#include "hal/sim_backend.hpp"
+#include "daemon/jobs/sim_servo_loop.hpp"
 
 namespace shake::daemon {
-
-namespace {
-
-struct SimLoop {
-  explicit SimLoop(const config::RigConfig& rig) : servo(rig) {
-    if (auto e = backend.configure(rig)) throw std::runtime_error(*e);
-    if (auto e = backend.activate()) throw std::runtime_error(*e);
-    sensors.actuators = command.actuators = rig.actuator_count();
-    backend.set_supply_pressure_target(rig.hydraulics.supply_pressure_pa);
-  }
-  void tick(const control::servo::RigCommand& cmd) {
-    backend.read(sensors);
-    const auto n = static_cast<std::size_t>(command.actuators);
-    servo.tick({std::span<const double>(sensors.displacement_m.data(), n),
-                std::span<const double>(sensors.pressure_pa.data(), n),
-                std::span<const double>(sensors.acceleration_g.data(), n)},
-               cmd, std::span<double>(command.valve.data(), n));
-    backend.write(command);
-  }
-  hal::SimBackend backend;
-  control::servo::ServoController servo;
-  hal::SensorFrame sensors;
-  hal::CommandFrame command;
-};
-
-}  // namespace
 
 std::vector<SineResponse> measure_dof_response(const config::RigConfig& rig,
                                                const DofResponseSpec& spec) {
@@ -43,14 +17,9 @@ std::vector<SineResponse> measure_dof_response(const config::RigConfig& rig,
   const auto t = static_cast<std::size_t>(spec.table);
   const int d = static_cast<int>(spec.dof);
   for (double f : spec.f_hz) {
-    SimLoop loop(rig);
+    SimServoLoop loop(rig);
+    loop.pressurise_and_drive();
     control::servo::RigCommand cmd{};
-    // Pressurise with the servo holding, then enter Drive and let its fade-in finish.
-    loop.servo.arm();
-    for (int i = 0; i < static_cast<int>(2.0 * rig.fs_hz); ++i) loop.tick(cmd);
-    loop.servo.start_drive();
-    for (int i = 0; i < static_cast<int>((rig.servo.arm_ramp_s + 0.2) * rig.fs_hz); ++i)
-      loop.tick(cmd);
 
     const double w = 2 * std::numbers::pi * f;
     const double period = 1.0 / f;
@@ -119,13 +88,9 @@ namespace shake::daemon {
 
 std::array<double, 3> high_frequency_ratio(const config::RigConfig& rig, double peak_g,
                                            double seconds) {
-  SimLoop loop(rig);
+  SimServoLoop loop(rig);
+  loop.pressurise_and_drive();
   control::servo::RigCommand cmd{};
-  loop.servo.arm();
-  for (int i = 0; i < static_cast<int>(2.0 * rig.fs_hz); ++i) loop.tick(cmd);
-  loop.servo.start_drive();
-  for (int i = 0; i < static_cast<int>((rig.servo.arm_ramp_s + 0.2) * rig.fs_hz); ++i)
-    loop.tick(cmd);
   const auto n = static_cast<Eigen::Index>(seconds * rig.fs_hz);
   Eigen::MatrixXd acc(n, 3);
   const double freqs[] = {1.0, 3.0, 7.0};
