@@ -12,9 +12,9 @@ namespace shake::config {
 
 struct Diagnostic {
   std::string file;
-  int line = 0;      ///< 1-based; 0 when the problem is not at one place in the file
-  int column = 0;    ///< 1-based; 0 when unknown
-  std::string key;   ///< key path such as `tables[1].actuators[3].stroke_m`; may be empty
+  int line = 0;     ///< 1-based; 0 when the problem is not at one place in the file
+  int column = 0;   ///< 1-based; 0 when unknown
+  std::string key;  ///< key path such as `tables[1].actuators[3].stroke_m`; may be empty
   std::string message;
 
   /// `file:line:column: key: message`, leaving out the parts that are unknown.

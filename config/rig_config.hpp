@@ -24,12 +24,12 @@ const char* dof_name(Dof d);
 // ---- hydraulics ---------------------------------------------------------------------------
 
 struct HydraulicsConfig {
-  double supply_pressure_pa = 25e6;     ///< high-pressure supply Ps
-  double low_pressure_pa = 5e6;         ///< low-pressure stage of `hydraulics on`
-  double return_pressure_pa = 0.0;      ///< tank pressure
-  double low_to_high_delay_s = 3.0;     ///< dwell at low pressure before switching to high
-  double pressure_ramp_s = 1.0;         ///< time for the supply to ramp between stages
-  double bulk_modulus_pa = 0.7e9;       ///< effective bulk modulus of oil + hoses
+  double supply_pressure_pa = 25e6;  ///< high-pressure supply Ps
+  double low_pressure_pa = 5e6;      ///< low-pressure stage of `hydraulics on`
+  double return_pressure_pa = 0.0;   ///< tank pressure
+  double low_to_high_delay_s = 3.0;  ///< dwell at low pressure before switching to high
+  double pressure_ramp_s = 1.0;      ///< time for the supply to ramp between stages
+  double bulk_modulus_pa = 0.7e9;    ///< effective bulk modulus of oil + hoses
   double oil_density_kgpm3 = 845.0;
 };
 
@@ -43,23 +43,23 @@ struct ValveConfig {
 
 /// Hydraulic cylinder hardware shared by all actuators of the rig.
 struct ActuatorModelConfig {
-  double area_m2 = 0.0075;                   ///< effective piston area (double-rod, symmetric)
-  double hose_volume_m3 = 1.0e-3;            ///< dead volume per chamber (valve block + hoses)
-  double leakage_m3ps_per_pa = 2.0e-12;      ///< cross-piston leakage coefficient
+  double area_m2 = 0.0075;               ///< effective piston area (double-rod, symmetric)
+  double hose_volume_m3 = 1.0e-3;        ///< dead volume per chamber (valve block + hoses)
+  double leakage_m3ps_per_pa = 2.0e-12;  ///< cross-piston leakage coefficient
   double coulomb_friction_n = 500.0;
   double viscous_friction_nspm = 2.0e3;
-  double friction_smoothing_mps = 1.0e-3;    ///< tanh width of the Coulomb term near v = 0
-  double end_stop_stiffness_npm = 5.0e8;     ///< cushion beyond +-stroke/2
+  double friction_smoothing_mps = 1.0e-3;  ///< tanh width of the Coulomb term near v = 0
+  double end_stop_stiffness_npm = 5.0e8;   ///< cushion beyond +-stroke/2
   double end_stop_damping_nspm = 2.0e6;
   ValveConfig valve;
 };
 
 /// One actuator: where it acts on the platform and along which line.
 struct ActuatorConfig {
-  std::string name;           ///< unique in the rig, e.g. "T1_Z1"
-  Vec3 position_m{};          ///< attachment point on the platform, table frame, from the COM
-  Vec3 direction{};           ///< unit line of action (normalised by the loader)
-  double stroke_m = 0.25;     ///< full stroke; the piston is centred at rest (+-stroke/2)
+  std::string name;        ///< unique in the rig, e.g. "T1_Z1"
+  Vec3 position_m{};       ///< attachment point on the platform, table frame, from the COM
+  Vec3 direction{};        ///< unit line of action (normalised by the loader)
+  double stroke_m = 0.25;  ///< full stroke; the piston is centred at rest (+-stroke/2)
 };
 
 struct PlatformConfig {
@@ -68,8 +68,8 @@ struct PlatformConfig {
 };
 
 struct TableConfig {
-  std::string name;                       ///< e.g. "T1"
-  Vec3 origin_m{};                        ///< platform COM at rest, global frame
+  std::string name;  ///< e.g. "T1"
+  Vec3 origin_m{};   ///< platform COM at rest, global frame
   PlatformConfig platform;
   std::vector<ActuatorConfig> actuators;  ///< 8 per table on the shipped rigs (>= 6 required)
 };
@@ -77,26 +77,27 @@ struct TableConfig {
 /// The specimen: one rigid body spanning both tables on elastic bearings.
 struct SpecimenConfig {
   double mass_kg = 13000.0;
-  Vec3 size_m{12.0, 2.0, 1.5};          ///< box for the inertia
-  double com_height_m = 1.2;            ///< above the platform COM plane
-  Vec3 bearing_stiffness_npm{};         ///< per bearing, along x, y, z
-  Vec3 bearing_damping_nspm{};          ///< per bearing, along x, y, z
-  std::array<double, 2> bearing_footprint_m{1.5, 1.5};  ///< 4 bearings per table at (+-fx/2, +-fy/2)
+  Vec3 size_m{12.0, 2.0, 1.5};   ///< box for the inertia
+  double com_height_m = 1.2;     ///< above the platform COM plane
+  Vec3 bearing_stiffness_npm{};  ///< per bearing, along x, y, z
+  Vec3 bearing_damping_nspm{};   ///< per bearing, along x, y, z
+  std::array<double, 2> bearing_footprint_m{1.5,
+                                            1.5};  ///< 4 bearings per table at (+-fx/2, +-fy/2)
 };
 
 // ---- sensors, faults, backend ---------------------------------------------------------------
 
 struct SensorChannelConfig {
-  double range = 0.0;       ///< full-scale (+-range) of the ADC, in the sensor's unit
-  int bits = 16;            ///< ADC resolution over +-range
-  double noise_rms = 0.0;   ///< white noise before quantisation, in the sensor's unit
+  double range = 0.0;      ///< full-scale (+-range) of the ADC, in the sensor's unit
+  int bits = 16;           ///< ADC resolution over +-range
+  double noise_rms = 0.0;  ///< white noise before quantisation, in the sensor's unit
 };
 
 struct SensorsConfig {
-  SensorChannelConfig displacement{0.2, 16, 5e-6};   ///< LVDT, m
-  SensorChannelConfig pressure{30e6, 16, 2e4};       ///< differential pressure, Pa
-  SensorChannelConfig acceleration{5.0, 16, 2e-3};   ///< accelerometer along the actuator, g
-  int valve_dac_bits = 16;                           ///< over the -1..1 command range
+  SensorChannelConfig displacement{0.2, 16, 5e-6};  ///< LVDT, m
+  SensorChannelConfig pressure{30e6, 16, 2e4};      ///< differential pressure, Pa
+  SensorChannelConfig acceleration{5.0, 16, 2e-3};  ///< accelerometer along the actuator, g
+  int valve_dac_bits = 16;                          ///< over the -1..1 command range
 };
 
 enum class FaultKind : std::uint8_t { SensorDropout, SensorBias, ValveStuck, SupplyLoss };
@@ -107,22 +108,22 @@ enum class DropoutMode : std::uint8_t { Stuck, NaN, Zero };
 struct FaultEvent {
   double time_s = 0.0;
   FaultKind kind = FaultKind::SensorDropout;
-  std::string actuator;                    ///< actuator name (not used by SupplyLoss)
+  std::string actuator;                          ///< actuator name (not used by SupplyLoss)
   SensorKind sensor = SensorKind::Displacement;  ///< SensorDropout / SensorBias
-  DropoutMode mode = DropoutMode::Stuck;   ///< SensorDropout
-  double bias = 0.0;                       ///< SensorBias, in the sensor's unit
-  double pressure_pa = 0.0;                ///< SupplyLoss: supply pressure it falls to
-  int actuator_index = -1;                 ///< resolved by the loader (global index)
+  DropoutMode mode = DropoutMode::Stuck;         ///< SensorDropout
+  double bias = 0.0;                             ///< SensorBias, in the sensor's unit
+  double pressure_pa = 0.0;                      ///< SupplyLoss: supply pressure it falls to
+  int actuator_index = -1;                       ///< resolved by the loader (global index)
 };
 
 struct SimBackendConfig {
-  int substeps = 10;             ///< integrator steps per servo tick
-  std::uint64_t seed = 1;        ///< sensor-noise seed: same seed, bit-identical outputs
+  int substeps = 10;       ///< integrator steps per servo tick
+  std::uint64_t seed = 1;  ///< sensor-noise seed: same seed, bit-identical outputs
   std::vector<FaultEvent> faults;
 };
 
 struct ComediChannel {
-  std::string device;   ///< e.g. "/dev/comedi0"
+  std::string device;  ///< e.g. "/dev/comedi0"
   int subdevice = 0;
   int channel = 0;
   int range = 0;        ///< comedi range index
@@ -151,11 +152,11 @@ struct BackendConfig {
 
 /// Three-variable control gains for one DOF (u in valve units, feedback in SI).
 struct DofGains {
-  double kp = 0.0;      ///< displacement error -> valve, 1/m
-  double kv = 0.0;      ///< velocity feedback, s/m
-  double ka = 0.0;      ///< acceleration feedback, s^2/m
-  double ff_v = 0.0;    ///< command-velocity feed-forward, s/m
-  double ff_a = 0.0;    ///< command-acceleration feed-forward, s^2/m
+  double kp = 0.0;    ///< displacement error -> valve, 1/m
+  double kv = 0.0;    ///< velocity feedback, s/m
+  double ka = 0.0;    ///< acceleration feedback, s^2/m
+  double ff_v = 0.0;  ///< command-velocity feed-forward, s/m
+  double ff_a = 0.0;  ///< command-acceleration feed-forward, s^2/m
 };
 
 struct ServoConfig {
@@ -168,11 +169,11 @@ struct ServoConfig {
 };
 
 struct LimitsConfig {
-  Vec3 displacement_m{0.1, 0.1, 0.08};   ///< peak translation per axis
+  Vec3 displacement_m{0.1, 0.1, 0.08};  ///< peak translation per axis
   Vec3 velocity_mps{0.6, 0.6, 0.5};
   Vec3 acceleration_g{1.5, 1.5, 1.2};
   double rotation_rad = 0.02;
-  double valve_command = 0.95;           ///< predicted peak valve command allowed before a run
+  double valve_command = 0.95;  ///< predicted peak valve command allowed before a run
 };
 
 struct RealtimeConfig {
@@ -184,9 +185,9 @@ struct RealtimeConfig {
 
 /// A controlled (iterated) channel: the acceleration of one table DOF, in g.
 struct ChannelConfig {
-  std::string name;   ///< "X1"
-  int table = 0;      ///< index into RigConfig::tables
-  Dof dof = Dof::X;   ///< translational DOF
+  std::string name;  ///< "X1"
+  int table = 0;     ///< index into RigConfig::tables
+  Dof dof = Dof::X;  ///< translational DOF
 };
 
 struct IdentificationConfig {
@@ -208,23 +209,23 @@ enum class IterationMethod : std::uint8_t { Adaptive, Traditional };
 struct IterationConfig {
   IterationMethod method = IterationMethod::Adaptive;
   std::array<double, 2> band_hz{0.1, 20.0};
-  double gain = 0.5;                  ///< traditional alpha (real)
-  double learning_gain = 0.2;         ///< adaptive learning-run gain (real)
-  double tolerance = 1e-5;            ///< per-line freeze threshold on ||E|| / ||R||
-  double max_alpha = 2.0;             ///< clamp on |alpha_k|
-  double broyden_min_cos = 1e-6;      ///< skip Broyden where |s^H J y| < this * ||s|| ||J y||
-  double noise_floor_factor = 3.0;    ///< lines/responses within this factor of noise are held
-  double lead_s = 1.0;                ///< quiet lead-in/lead-out padding
-  bool scale_to_limits = false;       ///< scale a drive down to the limits instead of refusing
+  double gain = 0.5;                ///< traditional alpha (real)
+  double learning_gain = 0.2;       ///< adaptive learning-run gain (real)
+  double tolerance = 1e-5;          ///< per-line freeze threshold on ||E|| / ||R||
+  double max_alpha = 2.0;           ///< clamp on |alpha_k|
+  double broyden_min_cos = 1e-6;    ///< skip Broyden where |s^H J y| < this * ||s|| ||J y||
+  double noise_floor_factor = 3.0;  ///< lines/responses within this factor of noise are held
+  double lead_s = 1.0;              ///< quiet lead-in/lead-out padding
+  bool scale_to_limits = false;     ///< scale a drive down to the limits instead of refusing
 };
 
 struct DaemonConfig {
   std::string socket_path = "/run/shaketabled/shaketabled.sock";
-  std::string socket_group;              ///< group owning the socket (mode 0660); empty: none
+  std::string socket_group;  ///< group owning the socket (mode 0660); empty: none
   std::string data_dir = "/var/lib/shaketabled";
-  std::vector<std::string> motion_users;   ///< may move the table (root always may)
+  std::vector<std::string> motion_users;  ///< may move the table (root always may)
   std::vector<std::string> motion_groups;
-  double watchdog_progress_s = 1.0;      ///< RT loop must advance within this to ping systemd
+  double watchdog_progress_s = 1.0;  ///< RT loop must advance within this to ping systemd
 };
 
 struct RigConfig {

@@ -44,21 +44,26 @@ std::string describe_rig(const RigConfig& rig) {
     int vertical = 0, along_x = 0, along_y = 0, other = 0;
     for (const auto& a : t.actuators) {
       const std::string label = axis_label(a);
-      if (label == "vertical") ++vertical;
-      else if (label == "along X") ++along_x;
-      else if (label == "along Y") ++along_y;
-      else ++other;
+      if (label == "vertical")
+        ++vertical;
+      else if (label == "along X")
+        ++along_x;
+      else if (label == "along Y")
+        ++along_y;
+      else
+        ++other;
     }
-    out += format("table      %s: platform %.0f kg at (%.2f, %.2f, %.2f) m, %zu actuators "
-                  "(%d vertical, %d along X, %d along Y, %d inclined)\n",
-                  t.name.c_str(), t.platform.mass_kg, t.origin_m[0], t.origin_m[1], t.origin_m[2],
-                  t.actuators.size(), vertical, along_x, along_y, other);
+    out += format(
+        "table      %s: platform %.0f kg at (%.2f, %.2f, %.2f) m, %zu actuators "
+        "(%d vertical, %d along X, %d along Y, %d inclined)\n",
+        t.name.c_str(), t.platform.mass_kg, t.origin_m[0], t.origin_m[1], t.origin_m[2],
+        t.actuators.size(), vertical, along_x, along_y, other);
   }
   if (rig.specimen) {
-    out += format("specimen   %.0f kg on %zu bearings (k = %.3g/%.3g/%.3g N/m each)\n",
-                  rig.specimen->mass_kg, 4 * rig.tables.size(),
-                  rig.specimen->bearing_stiffness_npm[0], rig.specimen->bearing_stiffness_npm[1],
-                  rig.specimen->bearing_stiffness_npm[2]);
+    out +=
+        format("specimen   %.0f kg on %zu bearings (k = %.3g/%.3g/%.3g N/m each)\n",
+               rig.specimen->mass_kg, 4 * rig.tables.size(), rig.specimen->bearing_stiffness_npm[0],
+               rig.specimen->bearing_stiffness_npm[1], rig.specimen->bearing_stiffness_npm[2]);
   } else {
     out += "specimen   none (bare tables)\n";
   }
@@ -69,11 +74,12 @@ std::string describe_rig(const RigConfig& rig) {
   }
   out += "\n";
   const auto& l = rig.limits;
-  out += format("limits     displacement %.3f/%.3f/%.3f m, velocity %.2f/%.2f/%.2f m/s, "
-                "acceleration %.2f/%.2f/%.2f g, rotation %.3f rad, valve %.2f\n",
-                l.displacement_m[0], l.displacement_m[1], l.displacement_m[2], l.velocity_mps[0],
-                l.velocity_mps[1], l.velocity_mps[2], l.acceleration_g[0], l.acceleration_g[1],
-                l.acceleration_g[2], l.rotation_rad, l.valve_command);
+  out += format(
+      "limits     displacement %.3f/%.3f/%.3f m, velocity %.2f/%.2f/%.2f m/s, "
+      "acceleration %.2f/%.2f/%.2f g, rotation %.3f rad, valve %.2f\n",
+      l.displacement_m[0], l.displacement_m[1], l.displacement_m[2], l.velocity_mps[0],
+      l.velocity_mps[1], l.velocity_mps[2], l.acceleration_g[0], l.acceleration_g[1],
+      l.acceleration_g[2], l.rotation_rad, l.valve_command);
   out += format("realtime   SCHED_FIFO %d, cpu %d, %s\n", rig.realtime.priority, rig.realtime.cpu,
                 rig.realtime.require ? "required" : "best effort");
   return out;

@@ -30,7 +30,9 @@ YAML::Mark mark_at(const YAML::Node& top, std::initializer_list<Step> path) {
   return mark;
 }
 
-std::string indexed(const std::string& base, int i) { return base + "[" + std::to_string(i) + "]"; }
+std::string indexed(const std::string& base, int i) {
+  return base + "[" + std::to_string(i) + "]";
+}
 
 void check_unique_names(const YAML::Node& top, const RigConfig& rig, YamlContext& ctx) {
   std::map<std::string, std::string> tables;

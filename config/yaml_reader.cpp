@@ -11,8 +11,8 @@ namespace shake::config {
 void YamlContext::error(const YAML::Mark& mark, const std::string& key, std::string message) {
   // yaml-cpp marks are zero-based; an invalid mark is reported without a position.
   const bool known = mark.line >= 0 && mark.pos >= 0;
-  diagnostics_.push_back({file_, known ? mark.line + 1 : 0, known ? mark.column + 1 : 0, key,
-                          std::move(message)});
+  diagnostics_.push_back(
+      {file_, known ? mark.line + 1 : 0, known ? mark.column + 1 : 0, key, std::move(message)});
 }
 
 void YamlContext::error(const std::string& key, std::string message) {
@@ -38,18 +38,31 @@ std::string Bounds::describe() const {
   return s.str();
 }
 
-Bounds positive(double hi) { return {0.0, hi, true, false}; }
-Bounds non_negative(double hi) { return {0.0, hi}; }
-Bounds any_finite() { return {-1e300, 1e300}; }
-Bounds in(double lo, double hi) { return {lo, hi}; }
+Bounds positive(double hi) {
+  return {0.0, hi, true, false};
+}
+Bounds non_negative(double hi) {
+  return {0.0, hi};
+}
+Bounds any_finite() {
+  return {-1e300, 1e300};
+}
+Bounds in(double lo, double hi) {
+  return {lo, hi};
+}
 
 const char* node_kind(const YAML::Node& node) {
   switch (node.Type()) {
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Sequence: return "a sequence";
-    case YAML::NodeType::Scalar: return "a scalar";
-    case YAML::NodeType::Null: return "nothing (null)";
-    default: return "an undefined value";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Sequence:
+      return "a sequence";
+    case YAML::NodeType::Scalar:
+      return "a scalar";
+    case YAML::NodeType::Null:
+      return "nothing (null)";
+    default:
+      return "an undefined value";
   }
 }
 
@@ -85,9 +98,9 @@ bool MapReader::scalar_number(const char* key, const YAML::Node& value, double& 
                               const Bounds& bounds) {
   double v = 0.0;
   if (!value.IsScalar() || !YAML::convert<double>::decode(value, v)) {
-    ctx_.error(value.Mark(), key, std::string("expected a number, got ") +
-                                      (value.IsScalar() ? "'" + value.Scalar() + "'"
-                                                        : std::string(node_kind(value))));
+    ctx_.error(value.Mark(), key,
+               std::string("expected a number, got ") +
+                   (value.IsScalar() ? "'" + value.Scalar() + "'" : std::string(node_kind(value))));
     return false;
   }
   if (!bounds.contains(v)) {
@@ -132,8 +145,9 @@ bool MapReader::unsigned64(const char* key, std::uint64_t& out, Need need) {
   unsigned long long v = 0;
   const bool negative = value.IsScalar() && !value.Scalar().empty() && value.Scalar()[0] == '-';
   if (!value.IsScalar() || negative || !YAML::convert<unsigned long long>::decode(value, v)) {
-    ctx_.error(value.Mark(), path_of(key), "expected a non-negative integer, got '" +
-                                               (value.IsScalar() ? value.Scalar() : "") + "'");
+    ctx_.error(
+        value.Mark(), path_of(key),
+        "expected a non-negative integer, got '" + (value.IsScalar() ? value.Scalar() : "") + "'");
     return false;
   }
   out = v;
@@ -145,8 +159,8 @@ bool MapReader::boolean(const char* key, bool& out, Need need) {
   if (!value.IsDefined() || value.IsNull()) return false;
   bool v = false;
   if (!value.IsScalar() || !YAML::convert<bool>::decode(value, v)) {
-    ctx_.error(value.Mark(), path_of(key), "expected true or false, got '" +
-                                               (value.IsScalar() ? value.Scalar() : "") + "'");
+    ctx_.error(value.Mark(), path_of(key),
+               "expected true or false, got '" + (value.IsScalar() ? value.Scalar() : "") + "'");
     return false;
   }
   out = v;
@@ -209,13 +223,11 @@ bool MapReader::fixed_list(const char* key, double* out, std::size_t n, const Bo
   return ok;
 }
 
-bool MapReader::vec3(const char* key, std::array<double, 3>& out, const Bounds& bounds,
-                     Need need) {
+bool MapReader::vec3(const char* key, std::array<double, 3>& out, const Bounds& bounds, Need need) {
   return fixed_list(key, out.data(), 3, bounds, need);
 }
 
-bool MapReader::pair(const char* key, std::array<double, 2>& out, const Bounds& bounds,
-                     Need need) {
+bool MapReader::pair(const char* key, std::array<double, 2>& out, const Bounds& bounds, Need need) {
   return fixed_list(key, out.data(), 2, bounds, need);
 }
 

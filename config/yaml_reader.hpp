@@ -41,10 +41,10 @@ struct Bounds {
   [[nodiscard]] bool contains(double v) const;
   [[nodiscard]] std::string describe() const;
 };
-Bounds positive(double hi = 1e300);   ///< (0, hi]
+Bounds positive(double hi = 1e300);      ///< (0, hi]
 Bounds non_negative(double hi = 1e300);  ///< [0, hi]
 Bounds any_finite();
-Bounds in(double lo, double hi);      ///< [lo, hi]
+Bounds in(double lo, double hi);  ///< [lo, hi]
 
 enum class Need : std::uint8_t { Required, Optional };
 

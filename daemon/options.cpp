@@ -12,8 +12,7 @@ std::string usage() {
 ParsedOptions parse_options(const std::vector<std::string>& args) {
   ParsedOptions parsed;
   Options o;
-  static constexpr std::array<const char*, 5> kLevels = {"trace", "debug", "info", "warn",
-                                                         "error"};
+  static constexpr std::array<const char*, 5> kLevels = {"trace", "debug", "info", "warn", "error"};
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     const auto value = [&](std::string& out) {

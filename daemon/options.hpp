@@ -18,7 +18,7 @@ struct Options {
 
 struct ParsedOptions {
   std::optional<Options> options;
-  std::string error;      ///< set when the command line is wrong
+  std::string error;  ///< set when the command line is wrong
   bool help = false;
 };
 

@@ -20,7 +20,10 @@ class LineMatrices {
  public:
   LineMatrices() = default;
   LineMatrices(Eigen::Index rows, Eigen::Index cols, Eigen::Index lines)
-      : rows_(rows), cols_(cols), lines_(lines), data_(Eigen::MatrixXcd::Zero(rows, cols * lines)) {}
+      : rows_(rows),
+        cols_(cols),
+        lines_(lines),
+        data_(Eigen::MatrixXcd::Zero(rows, cols * lines)) {}
 
   [[nodiscard]] Eigen::Index rows() const { return rows_; }
   [[nodiscard]] Eigen::Index cols() const { return cols_; }

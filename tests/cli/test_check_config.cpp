@@ -7,10 +7,13 @@ namespace {
 
 using shake::test::run_process;
 
-std::string daemon(const std::string& args) { return std::string(SHAKETABLED) + " " + args; }
+std::string daemon(const std::string& args) {
+  return std::string(SHAKETABLED) + " " + args;
+}
 
 TEST(CheckConfig, ShippedSimConfigPrintsSummaryAndExitsZero) {
-  const auto r = run_process(daemon("--config " SHAKE_SOURCE_DIR "/config/sim.yaml --check-config"));
+  const auto r =
+      run_process(daemon("--config " SHAKE_SOURCE_DIR "/config/sim.yaml --check-config"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("configuration OK"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("16 in all"), std::string::npos) << r.output;

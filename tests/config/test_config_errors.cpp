@@ -15,7 +15,9 @@ using shake::test::shipped_config_path;
 
 const std::string kName = "broken.yaml";
 
-std::string sim_text() { return read_text(shipped_config_path("sim.yaml")); }
+std::string sim_text() {
+  return read_text(shipped_config_path("sim.yaml"));
+}
 
 /// Loads `text` expecting failure; returns the diagnostics.
 std::vector<Diagnostic> errors_of(const std::string& text) {
@@ -77,15 +79,15 @@ TEST(ConfigErrors, OutOfRangeRateAndPriority) {
 }
 
 TEST(ConfigErrors, DuplicateChannelName) {
-  const std::string text = replace_once(sim_text(), "{name: Y2, table: 1, dof: y}",
-                                        "{name: X2, table: 1, dof: y}");
+  const std::string text =
+      replace_once(sim_text(), "{name: Y2, table: 1, dof: y}", "{name: X2, table: 1, dof: y}");
   expect_error(errors_of(text), "channels[4].name", line_of(text, "{name: X2, table: 1, dof: y}"),
                "duplicate channel name 'X2'");
 }
 
 TEST(ConfigErrors, ChannelTableOutOfRange) {
-  const std::string text = replace_once(sim_text(), "{name: Z2, table: 1, dof: z}",
-                                        "{name: Z2, table: 2, dof: z}");
+  const std::string text =
+      replace_once(sim_text(), "{name: Z2, table: 1, dof: z}", "{name: Z2, table: 2, dof: z}");
   expect_error(errors_of(text), "channels[5].table", line_of(text, "{name: Z2, table: 2"),
                "table index 2 out of range");
 }
@@ -97,8 +99,7 @@ TEST(ConfigErrors, DuplicateActuatorName) {
 }
 
 TEST(ConfigErrors, MissingSection) {
-  const std::string text =
-      replace_once(sim_text(), "\nlimits:", "\nunused_limits:");
+  const std::string text = replace_once(sim_text(), "\nlimits:", "\nunused_limits:");
   const auto errors = errors_of(text);
   expect_error(errors, "limits", line_of(text, "rig:"), "missing required key");
   expect_error(errors, "unused_limits", line_of(text, "unused_limits:"), "unknown key");

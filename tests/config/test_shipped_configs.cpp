@@ -93,8 +93,8 @@ TEST(ShippedConfigs, ComediExampleMapsEveryActuator) {
 
 TEST(ShippedConfigs, SummaryNamesTablesChannelsBackendAndLimits) {
   const std::string s = describe_rig(load_ok("sim.yaml"));
-  for (const char* part : {"T1", "T2", "16 in all", "simulated", "1000 Hz", "X1=T1.x",
-                           "Z2=T2.z", "13000 kg", "limits", "4 vertical, 2 along X, 2 along Y"}) {
+  for (const char* part : {"T1", "T2", "16 in all", "simulated", "1000 Hz", "X1=T1.x", "Z2=T2.z",
+                           "13000 kg", "limits", "4 vertical, 2 along X, 2 along Y"}) {
     EXPECT_NE(s.find(part), std::string::npos) << "missing '" << part << "' in:\n" << s;
   }
 }

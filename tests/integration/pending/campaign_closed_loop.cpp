@@ -57,7 +57,9 @@ class ClosedLoop : public ::testing::Test {
     delete rig_;
     fs::remove_all(dir_);
   }
-  static std::string frf_path(const std::string& name) { return (dir_ / (name + ".frf.csv")).string(); }
+  static std::string frf_path(const std::string& name) {
+    return (dir_ / (name + ".frf.csv")).string();
+  }
 
   static CampaignOutcome campaign(const std::string& label, config::IterationMethod method,
                                   int iterations, const std::string& frf,
@@ -99,8 +101,8 @@ class ClosedLoop : public ::testing::Test {
 };
 
 TEST_F(ClosedLoop, AdaptiveWithAnAccurateFrfReaches5PercentIn2Iterations) {
-  const auto o = campaign("adaptive-accurate", config::IterationMethod::Adaptive, 3,
-                          frf_path("sim.yaml"));
+  const auto o =
+      campaign("adaptive-accurate", config::IterationMethod::Adaptive, 3, frf_path("sim.yaml"));
   ASSERT_GE(o.summary["iterations"].size(), 3u) << o.reason;
   EXPECT_LE(worst(o, 2), 0.05);
   EXPECT_LE(worst(o, std::min<std::size_t>(3, o.summary["iterations"].size() - 1)), 0.05);
@@ -124,8 +126,8 @@ TEST_F(ClosedLoop, BareTableFrfTraditionalDoesNotConvergeAdaptiveDoes) {
   EXPECT_GE(worst(trad, it.size() - 1), worst(trad, 1) * 0.999)
       << "traditional alpha 0.1 on the bare-table FRF must not converge";
 
-  const auto adaptive = campaign("adaptive-bare", config::IterationMethod::Adaptive, 15,
-                                 frf_path("sim-bare.yaml"));
+  const auto adaptive =
+      campaign("adaptive-bare", config::IterationMethod::Adaptive, 15, frf_path("sim-bare.yaml"));
   const auto& a = adaptive.summary["iterations"];
   ASSERT_GE(a.size(), 6u) << adaptive.reason;
   EXPECT_LE(worst(adaptive, 5), 0.15);
@@ -144,8 +146,8 @@ TEST_F(ClosedLoop, FrfPerturbedBy180DegreesAdaptiveStillConverges) {
   const auto perturbed = control::perturb_frf(control::load_frf_csv(frf_path("sim.yaml")), p);
   const std::string path = (dir_ / "perturbed.frf.csv").string();
   control::save_frf_csv(path, perturbed);
-  const auto trad = campaign("traditional-perturbed-0.1", config::IterationMethod::Traditional,
-                             10, path, 0.1);
+  const auto trad =
+      campaign("traditional-perturbed-0.1", config::IterationMethod::Traditional, 10, path, 0.1);
   const auto& t = trad.summary["iterations"];
   ASSERT_GE(t.size(), 2u);
   EXPECT_GE(worst(trad, t.size() - 1), worst(trad, 1) * 0.999);
