@@ -1,0 +1,96 @@
+// A whole campaign on the simulated bare tables through the real servo thread: identify,
+// iterate with the adaptive method, and the campaign folder as issue 7 specifies it.
+// This checks the folder contract only. The RMSE figures it prints are not good yet: with the
+// gains tuned for the loaded rig, the bare tables ring at high frequency under large drives
+// (see the issue 6 note). Convergence on the rig is what tests/integration/pending/ will check.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "control/reference/synthetic_earthquake.hpp"
+#include "daemon/jobs/campaign.hpp"
+#include "daemon/jobs/session_player.hpp"
+#include "daemon/station/rig_session.hpp"
+#include "sim_servo_loop.hpp"
+
+namespace shake::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(CampaignOnBareTables, AnAdaptiveCampaignWritesTheCampaignFolder) {
+  const auto rig = test::shipped_rig("sim-bare.yaml");
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  ASSERT_FALSE(session.hydraulics_on().has_value());
+  SessionPlayer player(session);
+  const fs::path out = fs::temp_directory_path() / ("shake-campaign-" + std::to_string(getpid()));
+  fs::remove_all(out);
+
+  CampaignSpec spec;
+  spec.out_dir = out.string();
+  spec.reference = control::synthetic_earthquake({}, 1);
+  spec.reference_source = "synthetic seed 1";
+  spec.method = config::IterationMethod::Adaptive;
+  spec.iterations = 3;
+  int events = 0;
+  Campaign campaign(rig, player, [&](const std::string&, nlohmann::json) { ++events; });
+  const CampaignOutcome o = campaign.run(spec);
+  EXPECT_TRUE(o.result == "completed" || o.result == "converged") << o.result << ": " << o.reason;
+  EXPECT_GT(events, 0);
+
+  for (const char* f : {"summary.json", "reference.csv", "noise_response.csv", "identify_drive.csv",
+                        "identify_response.csv", "frf.csv", "iter_0_drive.csv",
+                        "iter_0_response.csv", "learn_0_drive.csv", "learn_0_response.csv",
+                        "iter_3_response.csv", "state.bin", "campaign.json"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  std::ifstream in(out / "summary.json");
+  const auto s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["schema"], "shaketable.campaign.v1");
+  EXPECT_EQ(s["channels"], nlohmann::json({"X1", "Y1", "Z1", "X2", "Y2", "Z2"}));
+  EXPECT_EQ(s["fs_hz"], 1000.0);
+  EXPECT_EQ(s["method"], "adaptive");
+  EXPECT_EQ(s["frf"]["source"], "identified");
+  EXPECT_EQ(s["result"], o.result);
+  const auto& it = s["iterations"];
+  ASSERT_EQ(it.size(), 4u);
+  for (std::size_t k = 0; k < it.size(); ++k) {
+    EXPECT_EQ(it[k]["k"], k);
+    // D0 is one control run; each adaptive iteration adds a learning and a control run.
+    EXPECT_EQ(it[k]["table_runs"], 1 + 2 * static_cast<int>(k));
+    EXPECT_EQ(it[k]["rmse_rel"].size(), 6u);
+    EXPECT_EQ(it[k]["rmse_abs_g"].size(), 6u);
+    EXPECT_EQ(it[k]["peak_err_rel"].size(), 6u);
+  }
+  std::printf("bare tables, adaptive: worst-channel relative RMSE per iteration:");
+  for (std::size_t k = 0; k < it.size(); ++k) {
+    double worst = 0;
+    for (const auto& v : it[k]["rmse_rel"]) worst = std::max(worst, v.get<double>());
+    std::printf(" k%zu %.1f %%", k, 100 * worst);
+  }
+  std::printf("\n");
+  fs::remove_all(out);
+}
+
+TEST(CampaignOnBareTables, RefusesAFolderThatHoldsACampaign) {
+  const auto rig = test::shipped_rig("sim-bare.yaml");
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  SessionPlayer player(session);
+  const fs::path out = fs::temp_directory_path() / ("shake-campaign-x-" + std::to_string(getpid()));
+  fs::create_directories(out);
+  std::ofstream(out / "summary.json") << "{}";
+  CampaignSpec spec;
+  spec.out_dir = out.string();
+  spec.reference = control::synthetic_earthquake({}, 1);
+  Campaign campaign(rig, player);
+  EXPECT_THROW(campaign.run(spec), std::runtime_error);
+  EXPECT_EQ(session.status().tick, 0u) << "nothing moved";
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace shake::daemon
