@@ -19,6 +19,16 @@ struct CommandGroup {
   int (*run)(const std::vector<std::string>& args);
 };
 
+struct Verb {
+  const char* name;
+  int (*run)(const std::vector<std::string>& args);  ///< arguments after the verb
+};
+
+/// Runs the verb args[0] of `group` among `verbs`; turns usage errors, bad input files and
+/// any other failure into a message on stderr and kExitUsage.
+int dispatch_verbs(const char* group, const char* usage, const std::vector<Verb>& verbs,
+                   const std::vector<std::string>& args);
+
 /// Offline commands on reference files (no daemon needed).
 const CommandGroup& reference_group();
 /// Offline commands on FRF files (no daemon needed).

@@ -55,18 +55,7 @@ int check(const std::vector<std::string>& args) {
 }
 
 int run(const std::vector<std::string>& args) {
-  try {
-    if (args[0] == "perturb") return perturb({args.begin() + 1, args.end()});
-    if (args[0] == "check") return check({args.begin() + 1, args.end()});
-    throw UsageError("unknown verb 'frf " + args[0] + "'");
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "shakectl: %s\n%s", e.what(), kUsage);
-  } catch (const config::InputError& e) {
-    std::fprintf(stderr, "shakectl: %s\n", e.what());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "shakectl: %s\n", e.what());
-  }
-  return kExitUsage;
+  return dispatch_verbs("frf", kUsage, {{"perturb", &perturb}, {"check", &check}}, args);
 }
 
 }  // namespace

@@ -173,18 +173,7 @@ int build(const std::vector<std::string>& args) {
 }
 
 int run(const std::vector<std::string>& args) {
-  try {
-    if (args[0] == "info") return info({args.begin() + 1, args.end()});
-    if (args[0] == "build") return build({args.begin() + 1, args.end()});
-    throw UsageError("unknown verb 'reference " + args[0] + "'");
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "shakectl: %s\n%s", e.what(), kUsage);
-  } catch (const config::InputError& e) {
-    std::fprintf(stderr, "shakectl: %s\n", e.what());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "shakectl: %s\n", e.what());
-  }
-  return kExitUsage;
+  return dispatch_verbs("reference", kUsage, {{"info", &info}, {"build", &build}}, args);
 }
 
 }  // namespace
