@@ -2,8 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "config/diagnostic.hpp"
 #include "control/identify/frf_check.hpp"
@@ -13,6 +11,7 @@
 #include "control/iterate/drive_iterator.hpp"
 #include "control/metrics/run_metrics.hpp"
 #include "control/reference/reference_csv.hpp"
+#include "control/signal/csv_table.hpp"
 #include "daemon/jobs/atomic_file.hpp"
 #include "daemon/jobs/identify_job.hpp"
 
@@ -32,12 +31,14 @@ const char* method_name(config::IterationMethod m) {
   return m == config::IterationMethod::Adaptive ? "adaptive" : "traditional";
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw config::InputError(config::Diagnostic{path, 0, 0, "", "cannot open the file"});
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+/// A JSON file of the campaign folder; a damaged one is an error naming the file.
+json read_json_file(const std::string& path) {
+  try {
+    return json::parse(control::read_text_file(path));
+  } catch (const json::parse_error& e) {
+    throw config::InputError(
+        config::Diagnostic{path, 0, 0, "", std::string("not valid JSON: ") + e.what()});
+  }
 }
 
 void save_frf_atomically(const std::string& path, const control::Frf& frf) {
@@ -216,9 +217,9 @@ CampaignOutcome Campaign::resume(const std::string& out_dir) {
                              " holds no campaign to resume (campaign.json, "
                              "summary.json)");
   }
-  ctx.spec = spec_from_json(json::parse(read_text((dir / "campaign.json").string())), out_dir);
+  ctx.spec = spec_from_json(read_json_file((dir / "campaign.json").string()), out_dir);
   ctx.rig = with_campaign_settings(rig_, ctx.spec);
-  ctx.summary = json::parse(read_text((dir / "summary.json").string()));
+  ctx.summary = read_json_file((dir / "summary.json").string());
   if (ctx.summary.value("schema", "") != kSchema) {
     throw std::runtime_error((dir / "summary.json").string() + ": not a " + kSchema + " summary");
   }

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "control/servo/servo_controller.hpp"
+#include "control/signal/fft.hpp"
 #include "daemon/jobs/sim_servo_loop.hpp"
 
 namespace shake::daemon {
@@ -79,12 +80,6 @@ BandwidthFigures bandwidth_of(const std::vector<SineResponse>& response) {
   b.peaking_db = 20 * std::log10(peak / ref);
   return b;
 }
-
-}  // namespace shake::daemon
-
-#include "control/signal/fft.hpp"
-
-namespace shake::daemon {
 
 std::array<double, 3> high_frequency_ratio(const config::RigConfig& rig, double peak_g,
                                            double seconds) {

@@ -40,9 +40,6 @@ struct BandwidthFigures {
 };
 BandwidthFigures bandwidth_of(const std::vector<SineResponse>& response);
 
-}  // namespace shake::daemon
-
-namespace shake::daemon {
 /// Large-signal check of the inner loop: the tables play an anti-phase multi-sine (1, 3, 7 Hz)
 /// in x, y and z at `peak_g`; returns, per DOF x y z of table 1, the RMS of the measured
 /// acceleration above 40 Hz over the RMS below (a ringing loop shows up as a large ratio).

@@ -38,7 +38,7 @@ struct Rule {
   const char* needs;  ///< what the operator has to do first, for the refusal message
 };
 
-constexpr std::array<Rule, 16> kRules = {{
+constexpr std::array<Rule, 15> kRules = {{
     {"status", kAny, ""},
     {"subscribe", kAny, ""},
     {"monitor", kAny, ""},
@@ -54,7 +54,6 @@ constexpr std::array<Rule, 16> kRules = {{
     {"save-frf", kIdle | kArmed | kBusy, "reset the fault first"},
     {"load-frf", kIdle | kArmed, "not while a job runs"},
     {"load-reference", kIdle | kArmed, "not while a job runs"},
-    {"shutdown", kAny, ""},
 }};
 
 }  // namespace

@@ -83,7 +83,7 @@ bool RigSession::wait_rig_time(double seconds, const std::function<bool()>& done
   while (!done()) {
     if (status().time_s - start >= seconds) return done();
     const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - wall_start;
-    if (wall.count() > wall_limit && (virtual_time_ || wall.count() > seconds + 5)) return false;
+    if (wall.count() > wall_limit) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return true;

@@ -11,7 +11,7 @@
 namespace shake::daemon {
 
 inline constexpr int kMaxChannels = 8;
-class PlayRun;
+struct PlayRun;
 
 enum class StationCommandKind : std::uint8_t {
   Arm,        ///< Off -> Hold at the measured pose

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "config/diagnostic.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
 #include "daemon/jobs/campaign.hpp"
 #include "daemon/jobs/session_player.hpp"
@@ -88,6 +89,27 @@ TEST(CampaignOnBareTables, RefusesAFolderThatHoldsACampaign) {
   spec.reference = control::synthetic_earthquake({}, 1);
   Campaign campaign(rig, player);
   EXPECT_THROW(campaign.run(spec), std::runtime_error);
+  EXPECT_EQ(session.status().tick, 0u) << "nothing moved";
+  fs::remove_all(out);
+}
+
+TEST(CampaignOnBareTables, ResumeOfADamagedFolderNamesTheFile) {
+  const auto rig = test::shipped_rig("sim-bare.yaml");
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  SessionPlayer player(session);
+  const fs::path out = fs::temp_directory_path() / ("shake-campaign-d-" + std::to_string(getpid()));
+  fs::create_directories(out);
+  std::ofstream(out / "campaign.json") << R"({"reference_source": "x", "method": "adaptive",)";
+  std::ofstream(out / "summary.json") << "{}";
+  Campaign campaign(rig, player);
+  try {
+    campaign.resume(out.string());
+    ADD_FAILURE() << "expected an error";
+  } catch (const config::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("campaign.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not valid JSON"), std::string::npos) << e.what();
+  }
   EXPECT_EQ(session.status().tick, 0u) << "nothing moved";
   fs::remove_all(out);
 }
