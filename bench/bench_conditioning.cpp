@@ -1,6 +1,12 @@
 // Conditioning of a 60 s, 6-channel reference to 1 kHz (target <= 50 ms): detrend, resample,
 // taper, pad, band-pass, baseline correction, scale to peak.
+//
+// Each case runs twice: with glibc's default allocator, whose large blocks are fresh mmap()s that
+// fault in page by page on every call (expensive on a VM), and with the allocator as shaketabled
+// sets it up at start (daemon/rt/hardening.cpp: M_MMAP_MAX 0, no trimming), where the heap is
+// reused. The second is what the daemon's learning thread sees.
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <random>
 
@@ -26,7 +32,14 @@ RecordSet records(double dt) {
   return set;
 }
 
-void condition_bench(benchmark::State& state, double dt) {
+enum class Heap { GlibcDefault, AsDaemon };
+
+void condition_bench(benchmark::State& state, double dt, Heap heap) {
+  if (heap == Heap::AsDaemon) {
+    // As shaketabled's tune_malloc(); process-wide, so these cases are registered last.
+    mallopt(M_TRIM_THRESHOLD, -1);
+    mallopt(M_MMAP_MAX, 0);
+  }
   const RecordSet set = records(dt);
   ConditioningSpec spec;
   spec.target_peak_g = std::vector<double>(6, 0.4);
@@ -36,22 +49,20 @@ void condition_bench(benchmark::State& state, double dt) {
   }
 }
 
-/// Records already at the loop rate (no resampling).
-void BM_Condition_60s_6ch_from_1kHz(benchmark::State& state) {
-  condition_bench(state, 0.001);
-}
-/// AT2-like records at 200 Hz (dt 0.005), resampled to 1 kHz.
-void BM_Condition_60s_6ch_from_200Hz(benchmark::State& state) {
-  condition_bench(state, 0.005);
-}
-/// AT2-like records at 100 Hz (dt 0.01), resampled to 1 kHz.
-void BM_Condition_60s_6ch_from_100Hz(benchmark::State& state) {
-  condition_bench(state, 0.01);
-}
-
-BENCHMARK(BM_Condition_60s_6ch_from_1kHz)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Condition_60s_6ch_from_200Hz)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Condition_60s_6ch_from_100Hz)->Unit(benchmark::kMillisecond);
+/// Records already at the loop rate (no resampling); AT2-like records at 200 Hz and 100 Hz,
+/// resampled to 1 kHz.
+BENCHMARK_CAPTURE(condition_bench, 60s_6ch_from_1kHz, 0.001, Heap::GlibcDefault)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(condition_bench, 60s_6ch_from_200Hz, 0.005, Heap::GlibcDefault)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(condition_bench, 60s_6ch_from_100Hz, 0.01, Heap::GlibcDefault)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(condition_bench, 60s_6ch_from_1kHz_daemon_heap, 0.001, Heap::AsDaemon)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(condition_bench, 60s_6ch_from_200Hz_daemon_heap, 0.005, Heap::AsDaemon)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(condition_bench, 60s_6ch_from_100Hz_daemon_heap, 0.01, Heap::AsDaemon)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -31,7 +31,7 @@ Eigen::MatrixXd drift_basis(Eigen::Index n) {
   Eigen::MatrixXd b(n, kDriftTerms);
   for (Eigen::Index t = 0; t < n; ++t) {
     const double tau = static_cast<double>(t) / static_cast<double>(n - 1);
-    const double x = 2.0 * tau - 1.0, w = std::pow(tau * (1.0 - tau), 3);
+    const double x = 2.0 * tau - 1.0, q = tau * (1.0 - tau), w = q * q * q;
     double l0 = 1.0, l1 = x;
     b(t, 0) = w;
     if (kDriftTerms > 1) b(t, 1) = w * x;
@@ -49,12 +49,27 @@ void remove_displacement_drift(TimeSignals& a, double dt_s) {
   if (n < 4 * kDriftTerms) return;
   const Eigen::MatrixXd b = drift_basis(n);
   const Eigen::LDLT<Eigen::MatrixXd> normal(b.transpose() * b);
-  const TimeSignals d = integrate(integrate(a, dt_s), dt_s);
-  const Eigen::MatrixXd p = b * normal.solve(b.transpose() * d);  // n x channels
-  // a -= P'' (central differences; P'' is 0 at both ends by construction).
+  // b' d accumulated while d streams by: the displacement itself is never stored.
+  Eigen::MatrixXd btd = Eigen::MatrixXd::Zero(kDriftTerms, a.cols());
+  for_each_integral(a, dt_s, [&](Eigen::Index t, const auto&, const auto& d) {
+    btd.noalias() += b.row(t).transpose() * d;
+  });
+  const Eigen::MatrixXd coeff = normal.solve(btd);  // kDriftTerms x channels
+  // a -= P'' with P = b coeff, by central differences of b (P'' is 0 at both ends).
   const double inv_dt2 = 1.0 / (dt_s * dt_s);
-  a.middleRows(1, n - 2) -=
-      (p.bottomRows(n - 2) - 2.0 * p.middleRows(1, n - 2) + p.topRows(n - 2)) * inv_dt2;
+  const Eigen::MatrixXd b2 =
+      (b.bottomRows(n - 2) - 2.0 * b.middleRows(1, n - 2) + b.topRows(n - 2)) * inv_dt2;
+  a.middleRows(1, n - 2).noalias() -= b2 * coeff;
+}
+
+/// v(T) and d(T) of every column (rows 0 and 1).
+Eigen::MatrixXd end_values(const TimeSignals& a, double dt_s) {
+  Eigen::MatrixXd ends(2, a.cols());
+  const Eigen::Index last = a.rows() - 1;
+  for_each_integral(a, dt_s, [&](Eigen::Index t, const auto& v, const auto& d) {
+    if (t == last) ends << v, d;
+  });
+  return ends;
 }
 
 }  // namespace
@@ -69,17 +84,10 @@ void baseline_correct(TimeSignals& a, double dt_s) {
     phi(t, 0) = s * s;
     phi(t, 1) = s * s * (tau - 0.5);
   }
-  const TimeSignals phi_v = integrate(phi, dt_s);
-  const TimeSignals phi_d = integrate(phi_v, dt_s);
-  Eigen::Matrix2d m;
-  m << phi_v(n - 1, 0), phi_v(n - 1, 1), phi_d(n - 1, 0), phi_d(n - 1, 1);
-  const Eigen::Matrix2d inv = m.inverse();
-  const TimeSignals v = integrate(a, dt_s);
-  const TimeSignals d = integrate(v, dt_s);
-  for (Eigen::Index c = 0; c < a.cols(); ++c) {
-    const Eigen::Vector2d coeff = inv * Eigen::Vector2d(v(n - 1, c), d(n - 1, c));
-    a.col(c) -= phi * coeff;
-  }
+  const Eigen::MatrixXd phi_ends = end_values(phi, dt_s);  // [v; d] x [phi0, phi1]
+  const Eigen::Matrix2d inv = Eigen::Matrix2d(phi_ends).inverse();
+  const Eigen::MatrixXd coeff = inv * end_values(a, dt_s);  // 2 x channels
+  a.noalias() -= phi * coeff;
   remove_displacement_drift(a, dt_s);
 }
 

@@ -19,14 +19,14 @@ Eigen::Index samples(double seconds, double fs_hz) {
 
 /// Steps 1-4 for records that share dt and length, as one multi-channel block (the resampling
 /// kernel is then evaluated once for all of them).
-TimeSignals prepare(const RecordSet& group, const ConditioningSpec& spec) {
-  const Record& first = group.front();
+TimeSignals prepare(const std::vector<const Record*>& group, const ConditioningSpec& spec) {
+  const Record& first = *group.front();
   if (!(first.dt_s > 0.0) || first.g.size() < 2) {
     throw std::invalid_argument("condition: record " + first.source + " has no samples or no dt");
   }
   TimeSignals a(first.g.size(), static_cast<Eigen::Index>(group.size()));
   for (std::size_t c = 0; c < group.size(); ++c)
-    a.col(static_cast<Eigen::Index>(c)) = group[c].g * group[c].scale;
+    a.col(static_cast<Eigen::Index>(c)) = group[c]->g * group[c]->scale;
   detrend(a);
   const double fs_in = std::sqrt(spec.similitude_scale) / first.dt_s;
   if (std::abs(fs_in - spec.fs_hz) > 1e-9 * spec.fs_hz) a = resample(a, fs_in, spec.fs_hz);
@@ -40,12 +40,12 @@ std::vector<Eigen::VectorXd> prepare_all(const RecordSet& records, const Conditi
   std::vector<bool> done(records.size(), false);
   for (std::size_t i = 0; i < records.size(); ++i) {
     if (done[i]) continue;
-    RecordSet group;
+    std::vector<const Record*> group;  // records are large: point, don't copy
     std::vector<std::size_t> members;
     for (std::size_t j = i; j < records.size(); ++j) {
       if (!done[j] && records[j].dt_s == records[i].dt_s &&
           records[j].g.size() == records[i].g.size()) {
-        group.push_back(records[j]);
+        group.push_back(&records[j]);
         members.push_back(j);
         done[j] = true;
       }
@@ -105,12 +105,16 @@ Conditioned condition(const RecordSet& records, const ConditioningSpec& spec) {
 
 std::vector<std::array<double, 2>> peak_velocity_displacement(const Reference& reference,
                                                               double gravity_mps2) {
-  const double dt = 1.0 / reference.fs_hz;
-  const TimeSignals v = integrate(reference.g * gravity_mps2, dt);
-  const TimeSignals d = integrate(v, dt);
+  const Eigen::Index m = reference.g.cols();
+  Eigen::RowVectorXd v_peak = Eigen::RowVectorXd::Zero(m), d_peak = v_peak;
+  for_each_integral(reference.g, 1.0 / reference.fs_hz,
+                    [&](Eigen::Index, const auto& v, const auto& d) {
+                      v_peak = v_peak.cwiseMax(v.cwiseAbs());
+                      d_peak = d_peak.cwiseMax(d.cwiseAbs());
+                    });
   std::vector<std::array<double, 2>> out;
-  for (Eigen::Index c = 0; c < v.cols(); ++c)
-    out.push_back({v.col(c).cwiseAbs().maxCoeff(), d.col(c).cwiseAbs().maxCoeff()});
+  for (Eigen::Index c = 0; c < m; ++c)
+    out.push_back({gravity_mps2 * v_peak[c], gravity_mps2 * d_peak[c]});
   return out;
 }
 

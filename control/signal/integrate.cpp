@@ -4,14 +4,13 @@ namespace shake::control {
 
 TimeSignals integrate(const TimeSignals& x, double dt_s) {
   TimeSignals y(x.rows(), x.cols());
-  for (Eigen::Index c = 0; c < x.cols(); ++c) {
-    double sum = 0.0;
-    if (x.rows() > 0) y(0, c) = 0.0;
-    for (Eigen::Index t = 1; t < x.rows(); ++t) {
-      sum += 0.5 * (x(t - 1, c) + x(t, c)) * dt_s;
-      y(t, c) = sum;
-    }
-  }
+  if (x.rows() == 0) return y;
+  // Row by row: the channels' running sums are independent chains the CPU overlaps, where a
+  // column at a time waits on one add per sample.
+  const double h = 0.5 * dt_s;
+  y.row(0).setZero();
+  for (Eigen::Index t = 1; t < x.rows(); ++t)
+    y.row(t) = y.row(t - 1) + h * (x.row(t - 1) + x.row(t));
   return y;
 }
 

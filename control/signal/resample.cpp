@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -45,6 +46,16 @@ double lookup(const std::vector<double>& table, double u) {
   return table[i] + frac * (table[i + 1] - table[i]);
 }
 
+/// Smallest P with P * fs_in / fs_out a whole number, if there is one of a few thousand.
+std::optional<Eigen::Index> repeat_period(double in_per_out) {
+  constexpr Eigen::Index kMaxPeriod = 4096;
+  for (Eigen::Index p = 1; p <= kMaxPeriod; ++p) {
+    const double step = static_cast<double>(p) * in_per_out;
+    if (std::abs(step - std::round(step)) < 1e-9 * std::max(1.0, step)) return p;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 Eigen::Index resampled_length(Eigen::Index n, double fs_in_hz, double fs_out_hz) {
@@ -68,22 +79,50 @@ TimeSignals resample(const TimeSignals& x, double fs_in_hz, double fs_out_hz,
   const double fc = o.cutoff * 0.5 * std::min(fs_in_hz, fs_out_hz);
   const double u_per_sample = 2.0 * fc / fs_in_hz;  // kernel argument step per input sample
   const double half_samples = o.zero_crossings / u_per_sample;
-  std::vector<double> w;
-  for (Eigen::Index j = 0; j < n_out; ++j) {
-    const double center = static_cast<double>(j) * fs_in_hz / fs_out_hz;  // in input samples
+  // Weights of the output at `center` (in input samples): first tap, taps, their sum.
+  struct Taps {
+    Eigen::Index first = 0;
+    std::vector<double> w;
+    double sum = 0.0;
+  };
+  const auto taps_at = [&](double center, Taps& taps) {
     const auto i0 = static_cast<Eigen::Index>(std::ceil(center - half_samples));
     const auto i1 = static_cast<Eigen::Index>(std::floor(center + half_samples));
-    w.resize(static_cast<std::size_t>(i1 - i0 + 1));
-    double sum = 0.0;
+    taps.first = i0;
+    taps.w.resize(static_cast<std::size_t>(i1 - i0 + 1));
+    taps.sum = 0.0;
     for (Eigen::Index i = i0; i <= i1; ++i) {
       const double h = lookup(table, (center - static_cast<double>(i)) * u_per_sample);
-      w[static_cast<std::size_t>(i - i0)] = h;
-      sum += h;
+      taps.w[static_cast<std::size_t>(i - i0)] = h;
+      taps.sum += h;
     }
+  };
+  const auto apply = [&](Eigen::Index j, const Taps& taps, Eigen::Index shift) {
+    const Eigen::Index i0 = taps.first + shift;
+    const Eigen::Index i1 = i0 + static_cast<Eigen::Index>(taps.w.size()) - 1;
     const Eigen::Index lo = std::max<Eigen::Index>(i0, 0), hi = std::min(i1, n_in - 1);
-    if (lo > hi || sum == 0.0) continue;
-    const Eigen::Map<const Eigen::VectorXd> wv(w.data() + (lo - i0), hi - lo + 1);
-    y.row(j) = (wv.transpose() * x.middleRows(lo, hi - lo + 1)) / sum;
+    if (lo > hi || taps.sum == 0.0) return;
+    const Eigen::Map<const Eigen::VectorXd> wv(taps.w.data() + (lo - i0), hi - lo + 1);
+    y.row(j) = (wv.transpose() * x.middleRows(lo, hi - lo + 1)) / taps.sum;
+  };
+  const double in_per_out = fs_in_hz / fs_out_hz;
+  // When fs_out / fs_in is a ratio of small integers (AT2 rates to the loop rate), the output
+  // times repeat their offset from the input grid every `period` outputs: the weights of one
+  // period are computed once and reused, shifted by a whole number of input samples.
+  if (const auto period = repeat_period(in_per_out)) {
+    std::vector<Taps> phase(static_cast<std::size_t>(*period));
+    for (Eigen::Index p = 0; p < *period; ++p)
+      taps_at(static_cast<double>(p) * in_per_out, phase[static_cast<std::size_t>(p)]);
+    const auto step = static_cast<Eigen::Index>(
+        std::llround(static_cast<double>(*period) * in_per_out));  // input samples per period
+    for (Eigen::Index j = 0; j < n_out; ++j)
+      apply(j, phase[static_cast<std::size_t>(j % *period)], (j / *period) * step);
+  } else {
+    Taps taps;
+    for (Eigen::Index j = 0; j < n_out; ++j) {
+      taps_at(static_cast<double>(j) * in_per_out, taps);
+      apply(j, taps, 0);
+    }
   }
   return y;
 }

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "control/signal/band_pass.hpp"
+#include "control/signal/integrate.hpp"
 #include "control/signal/resample.hpp"
 #include "control/signal/taper.hpp"
 #include "signal_test_util.hpp"
@@ -60,6 +61,19 @@ TEST(SignalResample, NonIntegerRatioOfSimilitudeScalingIsExactInBand) {
             2e-3);
 }
 
+TEST(SignalResample, WeightsReusedPerPhaseMatchWeightsComputedPerSample) {
+  // 100 -> 1000 Hz repeats every 10 outputs (weights cached per phase); a rate 1e-7 off has
+  // no short period (weights per sample). Over the first 2000 outputs the two time grids
+  // differ by at most 2e-4 input samples, so the outputs must agree closely.
+  TimeSignals x(400, 2);
+  x.col(0) = sine(400, 100.0, 7.0, 0.5, 0.2);
+  x.col(1) = sine(400, 100.0, 23.0, 0.3, 1.0);
+  const TimeSignals cached = resample(x, 100.0, 1000.0);
+  const TimeSignals direct = resample(x, 100.0, 1000.0 * (1.0 + 1e-7));
+  ASSERT_EQ(cached.rows(), direct.rows());
+  EXPECT_LT((cached - direct).cwiseAbs().maxCoeff(), 1e-3);
+}
+
 TEST(SignalResample, DecimationAttenuatesContentAboveTheNewNyquist) {
   const double fs_in = 1000.0, fs_out = 100.0;
   const Eigen::Index n = 20000;
@@ -72,6 +86,29 @@ TEST(SignalResample, DecimationAttenuatesContentAboveTheNewNyquist) {
   EXPECT_LT(max_abs(yk.col(0).segment(100, m) - sine(yk.rows(), fs_out, 10.0, 1.0).segment(100, m)),
             2e-3);
   EXPECT_LT(max_abs(ya.col(0).segment(100, m)), 1e-3);  // better than -60 dB
+}
+
+TEST(SignalIntegrate, ClosedFormForAPolynomialAndStreamingEqualsCumulative) {
+  // a = 1 + t: trapezoid is exact for a linear integrand: v = t + t^2 / 2.
+  const double dt = 1e-3;
+  const Eigen::Index n = 3001;
+  TimeSignals a(n, 2);
+  for (Eigen::Index t = 0; t < n; ++t) {
+    a(t, 0) = 1.0 + static_cast<double>(t) * dt;
+    a(t, 1) = std::sin(0.01 * static_cast<double>(t));
+  }
+  const TimeSignals v = integrate(a, dt), d = integrate(v, dt);
+  const double T = static_cast<double>(n - 1) * dt;
+  EXPECT_NEAR(v(n - 1, 0), T + 0.5 * T * T, 1e-12);
+  Eigen::Index visited = 0;
+  double worst = 0.0;
+  for_each_integral(a, dt, [&](Eigen::Index t, const auto& vt, const auto& dt_row) {
+    worst = std::max(
+        {worst, (vt - v.row(t)).cwiseAbs().maxCoeff(), (dt_row - d.row(t)).cwiseAbs().maxCoeff()});
+    ++visited;
+  });
+  EXPECT_EQ(visited, n);
+  EXPECT_LT(worst, 1e-12);
 }
 
 TEST(SignalTaper, RampsBothEndsToZeroAndLeavesTheMiddle) {
