@@ -138,13 +138,18 @@ namespace shake {
 namespace {
 
 TEST(ServoOnRig, LargeDrivesDoNotSetTheLoopRinging) {
-  // Regression: with more acceleration feedback (ka 0.018) the loop through valve, oil column
-  // and platform rang at ~100 Hz under earthquake-size drives (0.20 here, 2 g in a campaign).
-  const auto ratio = daemon::high_frequency_ratio(test::shipped_rig());
-  for (int d = 0; d < 3; ++d) {
-    std::printf("%s: acceleration above 40 Hz / below %.3f\n",
-                config::dof_name(static_cast<config::Dof>(d)), ratio[static_cast<std::size_t>(d)]);
-    EXPECT_LT(ratio[static_cast<std::size_t>(d)], 0.12);
+  // Regressions: with more acceleration feedback (ka 0.018) the loop through valve, oil column
+  // and platform rang at ~100 Hz under earthquake-size drives (0.20 here, 2 g in a campaign);
+  // with rotation kp 20 the bare platform (small inertia: high rotational oil-column modes)
+  // rang at 50-100 Hz at any amplitude (ratio 2.5-3.4). One gain set serves both rigs.
+  for (const char* config : {"sim.yaml", "sim-bare.yaml"}) {
+    const auto ratio = daemon::high_frequency_ratio(test::shipped_rig(config));
+    for (int d = 0; d < 3; ++d) {
+      std::printf("%s %s: acceleration above 40 Hz / below %.3f\n", config,
+                  config::dof_name(static_cast<config::Dof>(d)),
+                  ratio[static_cast<std::size_t>(d)]);
+      EXPECT_LT(ratio[static_cast<std::size_t>(d)], 0.12) << config;
+    }
   }
 }
 

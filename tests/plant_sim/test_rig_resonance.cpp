@@ -1,5 +1,6 @@
 // Open-loop valve -> table acceleration of the whole rig: the X oil-column resonance of the
-// bare tables at sqrt(k_h / m), and lower (inside the 0.1-20 Hz band) with the 13 t specimen.
+// bare tables at sqrt(k_h / m); with the 13 t specimen on its elastomeric bearings, the two
+// roots of platform-on-oil-column plus specimen-on-bearings, the lower one inside the band.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,8 +32,22 @@ double x_response(const config::RigConfig& rig, double f) {
   return test::amplitude_at(accel, plant.tick_s(), f);
 }
 
-double x_resonance(const config::RigConfig& rig) {
-  return test::peak_frequency([&](double f) { return x_response(rig, f); }, 5.0, 30.0, 1.0, 0.2);
+double x_resonance(const config::RigConfig& rig, double lo_hz = 5.0, double hi_hz = 30.0) {
+  return test::peak_frequency([&](double f) { return x_response(rig, f); }, lo_hz, hi_hz, 1.0, 0.2);
+}
+
+/// The first local maximum of valve -> table velocity (acceleration / f) above lo_hz: the
+/// lowest resonance, which the acceleration's rise with f would hide from a plain peak search.
+double lowest_x_resonance(const config::RigConfig& rig, double lo_hz, double hi_hz) {
+  const double step = 0.25;
+  double previous = 0.0, before = 0.0;
+  for (double f = lo_hz; f <= hi_hz; f += step) {
+    const double velocity = x_response(rig, f) / f;
+    if (f > lo_hz + step && previous > before && previous > velocity) return f - step;
+    before = previous;
+    previous = velocity;
+  }
+  return hi_hz;
 }
 
 TEST(RigResonance, BareXResonanceIsTheOilColumnOfTwoActuatorsOnThePlatform) {
@@ -45,20 +60,27 @@ TEST(RigResonance, BareXResonanceIsTheOilColumnOfTwoActuatorsOnThePlatform) {
   EXPECT_NEAR(x_resonance(rig), f_h, 0.05 * f_h);
 }
 
-TEST(RigResonance, SpecimenLowersTheXResonanceIntoTheBand) {
-  const config::RigConfig loaded = test::shipped_rig("sim.yaml");
-  const double f_loaded = x_resonance(loaded);
-  const double f_bare = x_resonance(test::shipped_rig("sim-bare.yaml"));
-  EXPECT_LT(f_loaded, 0.8 * f_bare);
-  EXPECT_LE(f_loaded, 20.0);
-  EXPECT_GE(f_loaded, 5.0);
+TEST(RigResonance, SpecimenAddsTheLoadedModeInsideTheBandBelowTheOilColumn) {
   // 2-DOF estimate: platform on 2 k_h, half the specimen on 4 bearings (pitch coupling ignored).
+  const config::RigConfig loaded = test::shipped_rig("sim.yaml");
   const double m1 = loaded.tables[0].platform.mass_kg, m2 = 0.5 * loaded.specimen->mass_kg;
   const double k1 = 2.0 * Plant(loaded).params().actuators[4].params.hydraulic_stiffness(0.0);
   const double k2 = 4.0 * loaded.specimen->bearing_stiffness_npm[0];
   const double b = (k1 + k2) / m1 + k2 / m2, c = k1 * k2 / (m1 * m2);
-  const double f_2dof = std::sqrt(0.5 * (b - std::sqrt(b * b - 4 * c))) / (2.0 * std::numbers::pi);
-  EXPECT_NEAR(f_loaded, f_2dof, 0.15 * f_2dof) << "2-DOF estimate " << f_2dof;
+  const auto root_hz = [&](double sign) {
+    return std::sqrt(0.5 * (b + sign * std::sqrt(b * b - 4 * c))) / (2.0 * std::numbers::pi);
+  };
+  const double f_low = root_hz(-1.0), f_high = root_hz(+1.0);
+  // The loaded mode: table and specimen in phase on the oil column, in the band.
+  const double f_loaded = lowest_x_resonance(loaded, 2.0, 15.0);
+  const double f_bare = x_resonance(test::shipped_rig("sim-bare.yaml"));
+  EXPECT_LT(f_loaded, 0.8 * f_bare);
+  EXPECT_LE(f_loaded, 20.0);
+  EXPECT_GE(f_loaded, 2.0);
+  EXPECT_NEAR(f_loaded, f_low, 0.15 * f_low) << "2-DOF estimate " << f_low;
+  // The platform against the oil column and the bearings, the specimen nearly still.
+  const double f_platform = x_resonance(loaded, 15.0, 35.0);
+  EXPECT_NEAR(f_platform, f_high, 0.1 * f_high) << "2-DOF estimate " << f_high;
 }
 
 }  // namespace

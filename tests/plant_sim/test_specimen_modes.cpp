@@ -104,7 +104,8 @@ TEST(SpecimenModes, HorizontalModeCouplesWithPitchThroughTheBearingHeight) {
   offset[4] = 1e-3 * shape[1];
   const FreeVibration v = release(rig, offset, 0.5);
   EXPECT_NEAR(test::zero_crossing_frequency(v.x, 1e-3), fd, 0.01 * fd);
-  EXPECT_GT(fd, 10.0);  // well inside the 0.1-20 Hz band's upper part
+  EXPECT_GT(fd, 1.0);  // inside the 0.1-20 Hz band (elastomeric bearings)
+  EXPECT_LT(fd, 20.0);
   EXPECT_LT(fd,
             std::sqrt(8 * s.bearing_stiffness_npm[0] / s.mass_kg) / kTwoPi);  // pitch softens it
 }
