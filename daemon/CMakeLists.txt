@@ -2,7 +2,7 @@
 # shaketabled and shakectl.
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/station/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 shake_library(daemon SOURCES options.cpp ${sources}
   PUBLIC shake::config shake::hal shake::control Threads::Threads spdlog::spdlog
          nlohmann_json::nlohmann_json PkgConfig::libsystemd)

@@ -5,12 +5,12 @@
 
 #include "config/load.hpp"
 #include "config/summary.hpp"
+#include "daemon/core/daemon_main.hpp"
 #include "daemon/options.hpp"
 
 namespace {
 
 constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;  // also: invalid configuration
 
 int check_config(const shake::daemon::Options& options) {
@@ -41,8 +41,5 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
   if (parsed.options->check_config) return check_config(*parsed.options);
-  std::fprintf(stderr,
-               "shaketabled: this build has the configuration check only (--check-config);\n"
-               "the servo daemon is tracked in issue 7\n");
-  return kExitFailure;
+  return shake::daemon::run_daemon(*parsed.options);
 }

@@ -29,7 +29,7 @@ constexpr const char* kUsage =
     "      conditioning (detrend, taper, band-pass, baseline) at the file's own rate\n"
     "  build --config RIG.yaml --out REF.csv SOURCE [options]\n"
     "      SOURCE: --map MAP.yaml | --channel CH=FILE[*SCALE][@DELAY] ... | --csv REF.csv\n"
-    "              | --synthetic [--seed N]\n"
+    "              | --synthetic [--seed N] [--duration-s S]\n"
     "      options: --band LO:HI (default: the rig's iteration band)  --scale S (similitude\n"
     "               1:S, time / sqrt(S))  --peak-g P (every channel)  --peak CH=P (one)\n"
     "               --lead-s S  --taper-s S  --force (write even if it does not fit)\n"
@@ -116,7 +116,7 @@ std::vector<double> target_peaks(const Arguments& a, const std::vector<std::stri
 int build(const std::vector<std::string>& args) {
   const Arguments a(args,
                     {"config", "out", "map", "channel", "csv", "seed", "band", "scale", "peak-g",
-                     "peak", "lead-s", "taper-s"},
+                     "peak", "lead-s", "taper-s", "duration-s"},
                     {"synthetic", "force"});
   if (!a.value("config") || !a.value("out"))
     throw UsageError("reference build needs --config and --out");
@@ -142,6 +142,15 @@ int build(const std::vector<std::string>& args) {
     s.band_hz = spec.band_hz;
     s.lead_s = spec.lead_s;
     if (a.has("peak-g")) s.peak_g = *a.number("peak-g");
+    if (a.has("duration-s")) {
+      // A short record keeps the shape of the default one: rise, strong motion, decay.
+      const double d = *a.number("duration-s");
+      if (!(d >= 2.0 && d <= 600.0)) throw UsageError("--duration-s must be in [2, 600]");
+      const control::SyntheticSpec defaults;
+      s.rise_s = defaults.rise_s * d / defaults.duration_s;
+      s.strong_until_s = defaults.strong_until_s * d / defaults.duration_s;
+      s.duration_s = d;
+    }
     ref = control::synthetic_earthquake(s,
                                         static_cast<std::uint64_t>(a.number("seed").value_or(1.0)));
   } else {

@@ -1,0 +1,89 @@
+#include "daemon/core/daemon_main.hpp"
+
+#include <spdlog/spdlog.h>
+#include <systemd/sd-daemon.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <memory>
+#include <thread>
+
+#include "config/load.hpp"
+#include "daemon/core/daemon_core.hpp"
+#include "daemon/core/logging.hpp"
+#include "daemon/core/supervisor.hpp"
+#include "daemon/core/telemetry.hpp"
+#include "daemon/lib/socket_server.hpp"
+#include "daemon/station/rig_session.hpp"
+
+namespace shake::daemon {
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;
+constexpr int kExitConfig = 2;
+
+}  // namespace
+
+int run_daemon(const Options& options) {
+  setup_logging(options.log_level);
+  const auto loaded = config::load_rig_config(options.config_path);
+  if (!loaded.ok()) {
+    for (const auto& e : loaded.errors) spdlog::error("{}", e.str());
+    spdlog::error("{}: invalid configuration", options.config_path);
+    return kExitConfig;
+  }
+  config::RigConfig rig = *loaded.rig;
+  if (options.socket_path) rig.daemon.socket_path = *options.socket_path;
+  if (options.data_dir) rig.daemon.data_dir = *options.data_dir;
+  try {
+    const int signal_fd = block_termination_signals();  // before any thread starts
+    std::filesystem::create_directories(rig.daemon.data_dir);
+    RigSession session(rig, options.virtual_time);
+    DaemonCore core(session, rig.daemon.data_dir);
+    SocketServer server(
+        rig.daemon.socket_path, rig.daemon.socket_group,
+        [&core](ConnectionId c, const PeerCredentials& p, const Request& r) {
+          return core.handle(c, p, r);
+        },
+        [&core](ConnectionId c) { core.on_close(c); });
+    Telemetry telemetry(session, server);
+    core.attach(server, telemetry);
+
+    const rt::RtReport report = session.start();
+    rt::log_report(report);
+    if (!report.ok()) {
+      spdlog::error("servo thread not started: {}", report.refusal);
+      return kExitFailure;
+    }
+    telemetry.start();
+    std::thread socket_thread([&server] { server.run(); });
+    spdlog::info("shaketabled: rig '{}', {} backend{}, socket {}, data {}", rig.name,
+                 rig.backend.kind == config::BackendKind::Sim ? "simulated" : "Comedi",
+                 options.virtual_time ? " in virtual time" : "", rig.daemon.socket_path,
+                 rig.daemon.data_dir);
+    sd_notify(0, "READY=1\nSTATUS=servo thread running; hydraulics off");
+
+    Supervisor supervisor(signal_fd, session, core);
+    const int signo = supervisor.run();
+    spdlog::info("{}: shutting down (runs ramp down, valves to null, hydraulics off)",
+                 signo == SIGINT ? "SIGINT" : "SIGTERM");
+    sd_notify(0, "STOPPING=1");
+    core.shutdown();
+    telemetry.stop();
+    spdlog::info(
+        "servo thread stopped: valves at null (last |valve command| max {:.6f}), "
+        "hydraulics off, {} sample records ({} dropped)",
+        telemetry.last_max_valve(), telemetry.records(), telemetry.gaps());
+    server.stop();
+    socket_thread.join();
+    close(signal_fd);
+    spdlog::info("shaketabled stopped");
+    return kExitOk;
+  } catch (const std::exception& e) {
+    spdlog::error("shaketabled: {}", e.what());
+    return kExitFailure;
+  }
+}
+
+}  // namespace shake::daemon

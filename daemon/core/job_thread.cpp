@@ -1,0 +1,69 @@
+#include "daemon/core/job_thread.hpp"
+
+#include <spdlog/spdlog.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace shake::daemon {
+
+JobThread::JobThread() : thread_([this] { loop(); }) {}
+
+JobThread::~JobThread() {
+  {
+    const std::lock_guard lock(mutex_);
+    quit_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+bool JobThread::try_start(const std::string& name, std::function<void()> job) {
+  {
+    const std::lock_guard lock(mutex_);
+    if (name_ || quit_) return false;
+    name_ = name;
+    job_ = std::move(job);
+  }
+  cv_.notify_all();
+  return true;
+}
+
+std::optional<std::string> JobThread::current() const {
+  const std::lock_guard lock(mutex_);
+  return name_;
+}
+
+void JobThread::wait_idle() {
+  std::unique_lock lock(mutex_);
+  cv_.wait(lock, [&] { return !name_.has_value(); });
+}
+
+void JobThread::loop() {
+  // Below the socket thread and far below the SCHED_FIFO servo thread: a long FFT or a file
+  // write never competes with either. (setpriority on a thread id acts on that thread only.)
+  if (setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 5) != 0) {
+    spdlog::warn("job thread: setpriority: {}", std::strerror(errno));
+  }
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    cv_.wait(lock, [&] { return quit_ || job_ != nullptr; });
+    if (job_ == nullptr) return;
+    auto job = std::move(job_);
+    job_ = nullptr;
+    const std::string name = *name_;
+    lock.unlock();
+    try {
+      job();
+    } catch (const std::exception& e) {
+      spdlog::error("job '{}' failed: {}", name, e.what());
+    }
+    lock.lock();
+    name_.reset();
+    cv_.notify_all();
+  }
+}
+
+}  // namespace shake::daemon

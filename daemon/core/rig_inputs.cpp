@@ -1,0 +1,96 @@
+#include "daemon/core/rig_inputs.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <stdexcept>
+
+#include "control/identify/frf_check.hpp"
+#include "control/identify/frf_csv.hpp"
+#include "control/reference/channel_map.hpp"
+#include "control/reference/conditioning.hpp"
+#include "control/reference/motion_check.hpp"
+#include "control/reference/reference_csv.hpp"
+
+namespace shake::daemon {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::string> rig_channels(const config::RigConfig& rig) {
+  std::vector<std::string> names;
+  for (const auto& c : rig.channels) names.push_back(c.name);
+  return names;
+}
+
+void require_file(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) {
+    throw std::runtime_error(path + ": " +
+                             (fs::exists(path, ec) ? "not a regular file" : "no such file"));
+  }
+}
+
+}  // namespace
+
+LoadedReference load_rig_reference(const config::RigConfig& rig, const std::string& path,
+                                   const std::optional<std::string>& channel) {
+  require_file(path);
+  const auto names = rig_channels(rig);
+  const auto ext = fs::path(path).extension().string();
+  const bool csv = ext == ".csv" || ext == ".CSV";
+  control::RecordSet records;
+  LoadedReference out;
+  if (csv) {
+    if (channel) throw std::runtime_error(path + ": 'channel' is for an AT2 file, not a CSV");
+    records = control::records_from_csv(path, names);
+    out.source = path;
+  } else {
+    if (!channel) {
+      throw std::runtime_error(path + ": an AT2 file needs 'channel' (one of the rig's channels)");
+    }
+    if (std::find(names.begin(), names.end(), *channel) == names.end()) {
+      throw std::runtime_error("channel '" + *channel + "' is not a channel of the rig");
+    }
+    std::vector<control::ChannelSource> sources;
+    for (const auto& n : names) {
+      control::ChannelSource s;
+      s.channel = n;
+      if (n == *channel) s.file = path;
+      sources.push_back(s);
+    }
+    records = control::assemble_records(sources, names);
+    out.source = path + " -> " + *channel;
+  }
+  control::ConditioningSpec spec;
+  spec.fs_hz = rig.fs_hz;
+  spec.band_hz = rig.iteration.band_hz;
+  spec.lead_s = std::max(rig.iteration.lead_s, 1.0);
+  out.reference = control::condition(records, spec).reference;
+  const auto check = control::check_motion(out.reference, rig, spec.band_hz);
+  out.fits = check.fits();
+  out.fit_report = check.report();
+  return out;
+}
+
+control::Frf load_rig_frf(const config::RigConfig& rig, const std::string& path) {
+  require_file(path);
+  control::Frf frf = control::load_frf_csv(path);
+  if (const auto problems = control::check_frf_against_rig(frf, rig); !problems.empty()) {
+    std::string all;
+    for (const auto& p : problems) all += (all.empty() ? "" : "; ") + p;
+    throw std::runtime_error(path + ": FRF does not fit the rig: " + all);
+  }
+  return frf;
+}
+
+Eigen::MatrixXd load_drive_csv(const std::string& path) {
+  const control::RecordSet records = control::load_reference_csv(path);
+  if (records.empty()) throw std::runtime_error(path + ": no channels");
+  Eigen::MatrixXd d(records[0].g.size(), static_cast<Eigen::Index>(records.size()));
+  for (std::size_t c = 0; c < records.size(); ++c) {
+    d.col(static_cast<Eigen::Index>(c)) = records[c].g;
+  }
+  return d;
+}
+
+}  // namespace shake::daemon

@@ -1,0 +1,33 @@
+// Files an operator hands the daemon, loaded and checked against the rig before anything
+// changes: references (CSV t_s,<channel>... or an AT2 for one channel, conditioned as the
+// offline `shakectl reference build` does) and FRF files. Errors throw std::runtime_error
+// (config::InputError for a bad file) whose text names the file and, where known, the line.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "config/rig_config.hpp"
+#include "control/identify/frf.hpp"
+#include "control/reference/reference.hpp"
+
+namespace shake::daemon {
+
+struct LoadedReference {
+  control::Reference reference;  ///< conditioned, at the rig's fs, the rig's channels (g)
+  std::string source;            ///< the file (and channel)
+  bool fits = true;              ///< stroke, velocity, acceleration within the limits
+  std::string fit_report;        ///< one line per channel
+};
+
+/// A CSV maps its columns onto the rig's channels; an AT2 drives `channel` (others quiet).
+LoadedReference load_rig_reference(const config::RigConfig& rig, const std::string& path,
+                                   const std::optional<std::string>& channel);
+
+/// An FRF CSV that fits the rig's channels and band.
+control::Frf load_rig_frf(const config::RigConfig& rig, const std::string& path);
+
+/// The drive (samples x channels, m) of a `t_s,<channel>...` CSV of the campaign folder.
+Eigen::MatrixXd load_drive_csv(const std::string& path);
+
+}  // namespace shake::daemon

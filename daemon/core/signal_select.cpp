@@ -1,0 +1,66 @@
+#include "daemon/core/signal_select.hpp"
+
+namespace shake::daemon {
+
+double SignalRef::value(const SampleRecord& r) const {
+  switch (kind) {
+    case Kind::Displacement:
+      return r.displacement_m[index];
+    case Kind::Pressure:
+      return r.pressure_pa[index];
+    case Kind::Acceleration:
+      return r.acceleration_g[index];
+    case Kind::Valve:
+      return r.valve[index];
+    case Kind::Drive:
+      return r.drive_m[index];
+    case Kind::Feedback:
+      return r.feedback_m[index];
+    case Kind::Response:
+      return r.response_g[index];
+    case Kind::Error:
+      return static_cast<double>(r.drive_m[index]) - static_cast<double>(r.feedback_m[index]);
+    case Kind::Supply:
+      return r.supply_pressure_pa;
+    case Kind::ServoMode:
+      return r.servo_mode;
+    case Kind::RunIndex:
+      return static_cast<double>(r.run_index);
+  }
+  return 0.0;
+}
+
+SignalLookup find_signal(const config::RigConfig& rig, const std::string& name) {
+  using K = SignalRef::Kind;
+  if (name == "supply_pressure") return {SignalRef{K::Supply, 0}, ""};
+  if (name == "servo_mode") return {SignalRef{K::ServoMode, 0}, ""};
+  if (name == "run_index") return {SignalRef{K::RunIndex, 0}, ""};
+  const auto dot = name.rfind('.');
+  const std::string owner = name.substr(0, dot);
+  const std::string what = dot == std::string::npos ? "" : name.substr(dot + 1);
+  const int actuator = rig.actuator_index(owner);
+  if (dot != std::string::npos && actuator >= 0) {
+    const auto i = static_cast<std::size_t>(actuator);
+    if (what == "displacement") return {SignalRef{K::Displacement, i}, ""};
+    if (what == "pressure") return {SignalRef{K::Pressure, i}, ""};
+    if (what == "acceleration") return {SignalRef{K::Acceleration, i}, ""};
+    if (what == "valve") return {SignalRef{K::Valve, i}, ""};
+    return {std::nullopt, "signal '" + name +
+                              "': an actuator has .displacement, .pressure, .acceleration, .valve"};
+  }
+  for (std::size_t c = 0; c < rig.channels.size(); ++c) {
+    if (dot == std::string::npos || rig.channels[c].name != owner) continue;
+    if (what == "drive") return {SignalRef{K::Drive, c}, ""};
+    if (what == "feedback") return {SignalRef{K::Feedback, c}, ""};
+    if (what == "response") return {SignalRef{K::Response, c}, ""};
+    if (what == "error") return {SignalRef{K::Error, c}, ""};
+    return {std::nullopt,
+            "signal '" + name + "': a channel has .drive, .feedback, .response, .error"};
+  }
+  return {std::nullopt, "unknown signal '" + name +
+                            "': <actuator>.displacement|pressure|acceleration|valve, "
+                            "<channel>.drive|feedback|response|error, supply_pressure, "
+                            "servo_mode, run_index"};
+}
+
+}  // namespace shake::daemon

@@ -1,0 +1,44 @@
+// Names of the live signals `monitor` can stream, resolved once to an index into a
+// SampleRecord so that the fan-out does no string work per sample.
+//
+//   <actuator>.displacement (m)  .pressure (Pa, load)  .acceleration (g)  .valve (command)
+//   <channel>.drive (m)  .feedback (m)  .response (g)  .error (drive - feedback, m)
+//   supply_pressure (Pa)  servo_mode  run_index
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/rig_config.hpp"
+#include "daemon/station/station_types.hpp"
+
+namespace shake::daemon {
+
+struct SignalRef {
+  enum class Kind : std::uint8_t {
+    Displacement,
+    Pressure,
+    Acceleration,
+    Valve,
+    Drive,
+    Feedback,
+    Response,
+    Error,
+    Supply,
+    ServoMode,
+    RunIndex
+  };
+  Kind kind = Kind::Supply;
+  std::size_t index = 0;
+  [[nodiscard]] double value(const SampleRecord& r) const;
+};
+
+/// The reference of `name`, or an error naming it and what exists.
+struct SignalLookup {
+  std::optional<SignalRef> ref;
+  std::string error;
+};
+SignalLookup find_signal(const config::RigConfig& rig, const std::string& name);
+
+}  // namespace shake::daemon

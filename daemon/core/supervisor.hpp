@@ -1,0 +1,42 @@
+// The supervisor thread: waits on a signalfd for SIGTERM/SIGINT (blocked in every thread, so
+// no work happens in a handler), publishes state changes every 50 ms, and pings the systemd
+// watchdog only while the servo loop makes progress.
+//
+// Watchdog: WATCHDOG=1 is sent at half the unit's WatchdogSec when the RT thread's tick
+// counter advanced within daemon.watchdog_progress_s. In virtual time an idle station sleeps
+// by design (simulated time stands still); it counts as progressing while it is idle-waiting
+// for work, so only a servo thread that is stuck inside a tick stops the pings.
+#pragma once
+
+#include <atomic>
+#include <csignal>
+#include <cstdint>
+#include <functional>
+
+#include "daemon/core/daemon_core.hpp"
+#include "daemon/station/rig_session.hpp"
+
+namespace shake::daemon {
+
+/// Blocks SIGTERM and SIGINT in the calling thread (call before any thread starts, so that
+/// every thread inherits the mask) and returns a signalfd for them; throws on failure.
+int block_termination_signals();
+
+class Supervisor {
+ public:
+  Supervisor(int signal_fd, RigSession& session, DaemonCore& core);
+  /// Runs until SIGTERM/SIGINT; returns the signal's number.
+  int run();
+
+ private:
+  bool rt_progressing();
+
+  int signal_fd_;
+  RigSession& session_;
+  DaemonCore& core_;
+  std::uint64_t watchdog_usec_ = 0;
+  std::uint64_t last_progress_ = 0;
+  double last_progress_time_ = 0;
+};
+
+}  // namespace shake::daemon

@@ -1,0 +1,225 @@
+#include "daemon/shakectl/socket_commands.hpp"
+
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <set>
+
+#include "daemon/shakectl/arguments.hpp"
+#include "daemon/shakectl/command_group.hpp"
+#include "daemon/shakectl/daemon_client.hpp"
+#include "daemon/shakectl/socket_requests.hpp"
+
+namespace shake::daemon::shakectl {
+namespace {
+
+using nlohmann::json;
+
+const std::set<std::string>& commands() {
+  static const std::set<std::string> names = {"status",   "subscribe", "hydraulics",    "monitor",
+                                              "set",      "identify",  "play",          "iterate",
+                                              "campaign", "stop",      "abort",         "reset",
+                                              "save-frf", "load-frf",  "load-reference"};
+  return names;
+}
+
+bool runs_long(const std::string& cmd) {
+  return cmd == "identify" || cmd == "play" || cmd == "iterate" || cmd == "campaign";
+}
+
+std::string scalar(const json& v) {
+  return v.is_string() ? v.get<std::string>() : v.dump();
+}
+
+double worst(const json& values) {
+  double w = 0;
+  for (const auto& v : values) w = std::max(w, v.get<double>());
+  return w;
+}
+
+void print_status(const json& r) {
+  std::printf("state:       %s\n", r["state"].get<std::string>().c_str());
+  std::printf("hydraulics:  %s (supply %.2f MPa)\n", r["hydraulics"].get<std::string>().c_str(),
+              r["supply_pressure_mpa"].get<double>());
+  std::printf("servo:       %s\n", r["servo_mode"].get<std::string>().c_str());
+  std::printf("job:         %s\n", r["job"].is_null() ? "none" : scalar(r["job"]).c_str());
+  if (!r["fault"].is_null()) std::printf("fault:       %s\n", scalar(r["fault"]).c_str());
+  if (!r["run"].is_null()) {
+    std::printf("run:         %s at sample %s\n", scalar(r["run"]["id"]).c_str(),
+                scalar(r["run"]["index"]).c_str());
+  }
+  std::printf("rig time:    %.3f s (tick %s)%s\n", r["time_s"].get<double>(),
+              scalar(r["tick"]).c_str(), r["virtual_time"].get<bool>() ? ", virtual time" : "");
+  const auto& loop = r["loop"];
+  std::printf("servo loop:  %s ticks, %s missed, wake-up max %s us\n",
+              scalar(loop["ticks"]).c_str(), scalar(loop["missed"]).c_str(),
+              scalar(loop["wakeup_us"]["max"]).c_str());
+  for (const char* k : {"reference", "frf", "drive"}) {
+    std::printf("%-12s %s\n", (std::string(k) + ":").c_str(),
+                r[k].is_null() ? "none" : r[k].dump().c_str());
+  }
+}
+
+void print_human(const std::string& cmd, const json& r) {
+  if (cmd == "status") return print_status(r);
+  if (cmd == "campaign" || cmd == "iterate") {
+    std::printf("%s %s: %s iteration(s) in %s", cmd.c_str(), r["result"].get<std::string>().c_str(),
+                scalar(r["iterations"]).c_str(), r["out"].get<std::string>().c_str());
+    if (r.contains("worst_rmse_rel")) {
+      std::printf(" (worst relative RMSE %.1f %%)", 100 * r["worst_rmse_rel"].get<double>());
+    }
+    std::printf("\n");
+    return;
+  }
+  std::printf("%s: ok", cmd.c_str());
+  for (auto it = r.begin(); it != r.end(); ++it) {
+    if (it.key() == "id" || it.key() == "ok") continue;
+    std::printf("  %s=%s", it.key().c_str(), scalar(it.value()).c_str());
+  }
+  std::printf("\n");
+}
+
+void print_error(const json& r) {
+  const auto& e = r["error"];
+  std::fprintf(stderr, "shakectl: %s: %s\n", e.value("code", "error").c_str(),
+               e.value("message", "").c_str());
+  if (r.contains("out")) std::fprintf(stderr, "campaign folder: %s\n", scalar(r["out"]).c_str());
+}
+
+/// A progress line on stderr (a terminal): stage and a bar of the run's fraction.
+void draw_progress(const json& e) {
+  const double f = std::clamp(e.value("fraction", 0.0), 0.0, 1.0);
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(f * kWidth);
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar.resize(kWidth, ' ');
+  std::fprintf(stderr, "\r%-14s [%s] %3d %%", e.value("stage", "").c_str(), bar.c_str(),
+               static_cast<int>(100 * f));
+  std::fflush(stderr);
+}
+
+/// Prints events of a subscribed connection; true when `line` was the reply to `id`.
+bool show_line(const std::string& line, int id, bool bar, json& reply) {
+  json j = json::parse(line, nullptr, false);
+  if (j.is_discarded()) return false;
+  if (j.contains("ok") && j.value("id", json()) == json(id)) {
+    reply = j;
+    return true;
+  }
+  if (!j.contains("event")) return false;
+  const std::string kind = j["event"];
+  if (bar && kind == "progress") {
+    draw_progress(j);
+  } else if (bar && kind == "iteration") {
+    std::fprintf(stderr, "\riteration %d: %d table runs, worst relative RMSE %.1f %%%20s\n",
+                 j["k"].get<int>(), j["table_runs"].get<int>(), 100 * worst(j["rmse_rel"]), "");
+  }
+  return false;
+}
+
+int finish(const std::string& cmd, const GlobalOptions& o, const json& reply,
+           const std::string& raw) {
+  if (o.json) {
+    std::printf("%s\n", raw.c_str());
+  } else if (reply.value("ok", false)) {
+    print_human(cmd, reply);
+  } else {
+    print_error(reply);
+  }
+  return reply.value("ok", false) ? kExitOk : kExitFailure;
+}
+
+/// subscribe and monitor: the reply, then lines until the stream ends or the daemon goes.
+int stream(DaemonClient& client, const std::string& cmd, const GlobalOptions& o) {
+  bool replied = false;
+  while (auto line = client.read_line()) {
+    json j = json::parse(*line, nullptr, false);
+    if (o.json) {
+      std::printf("%s\n", line->c_str());
+    } else if (!replied && j.contains("ok")) {
+      if (!j.value("ok", false)) {
+        print_error(j);
+        return kExitFailure;
+      }
+      print_human(cmd, j);
+    } else if (j.value("event", "") == "sample") {
+      std::printf("%.3f", j["t_s"].get<double>());
+      for (const auto& v : j["values"]) std::printf(" %.6g", v.get<double>());
+      std::printf("\n");
+    } else {
+      std::printf("%s\n", line->c_str());
+    }
+    std::fflush(stdout);
+    if (!replied && j.contains("ok")) {
+      replied = true;
+      if (!j.value("ok", false)) return kExitFailure;
+    }
+    if (j.value("event", "") == "monitor_end") return kExitOk;
+  }
+  return replied && cmd == "subscribe" ? kExitOk : kExitNoDaemon;
+}
+
+}  // namespace
+
+bool is_socket_command(const std::string& name) {
+  return commands().count(name) > 0;
+}
+
+const char* socket_usage() {
+  return "daemon commands (over the socket; --socket PATH, default "
+         "/run/shaketabled/shaketabled.sock; --json prints the raw reply):\n"
+         "  status | subscribe | stop | abort | reset | play\n"
+         "  hydraulics on|off\n"
+         "  monitor SIGNAL... [--rate HZ] [--duration S]\n"
+         "  set PATH VALUE                    e.g. set servo.gains.x.kp 40\n"
+         "  identify [--save-frf FILE]\n"
+         "  iterate --iterations N [--method adaptive|traditional] [--gain A] [--learning-gain A]\n"
+         "  campaign --reference FILE [--frf FILE | --identify] [--save-frf FILE]\n"
+         "           --method adaptive|traditional --iterations N [--gain A] [--learning-gain A]\n"
+         "           --out DIR\n"
+         "  campaign --resume DIR\n"
+         "  save-frf FILE | load-frf FILE | load-reference FILE [--channel CH]\n"
+         "exit status: 0 ok, 1 the daemon refused, 2 usage, 3 cannot connect\n";
+}
+
+int run_socket_command(const GlobalOptions& o, const std::vector<std::string>& args) {
+  const std::string cmd = args.at(0);
+  json request;
+  try {
+    request = build_request(args);
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "shakectl: %s\n%s", e.what(), socket_usage());
+    return kExitUsage;
+  }
+  DaemonClient client;
+  if (auto error = client.connect(o.socket)) {
+    std::fprintf(stderr, "shakectl: %s\n", error->c_str());
+    return kExitNoDaemon;
+  }
+  constexpr int kId = 1;
+  request["id"] = kId;
+  if (cmd == "subscribe" || cmd == "monitor") {
+    if (!client.send_line(request.dump())) return kExitNoDaemon;
+    return stream(client, cmd, o);
+  }
+  const bool bar = runs_long(cmd) && isatty(STDERR_FILENO) == 1;
+  if (bar) {
+    // Progress comes as events: subscribe this connection first (its reply has id 0).
+    if (!client.send_line(json{{"id", 0}, {"cmd", "subscribe"}}.dump())) return kExitNoDaemon;
+  }
+  if (!client.send_line(request.dump())) return kExitNoDaemon;
+  json reply;
+  while (auto line = client.read_line()) {
+    if (show_line(*line, kId, bar, reply)) {
+      if (bar) std::fprintf(stderr, "\n");
+      return finish(cmd, o, reply, *line);
+    }
+  }
+  std::fprintf(stderr, "shakectl: the daemon closed the connection before replying\n");
+  return kExitNoDaemon;
+}
+
+}  // namespace shake::daemon::shakectl
