@@ -1,0 +1,95 @@
+// Ending the daemon: SIGTERM during a run ramps it down and exits 0 with the valves at null;
+// SIGKILL mid-campaign loses at most the run in progress, and `campaign --resume` finishes
+// with every completed iteration intact.
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "daemon_process.hpp"
+
+namespace shake::test {
+namespace {
+
+TEST(DaemonShutdown, SigtermDuringARunExitsZeroWithValvesAtNull) {
+  DaemonProcess d;
+  const std::string ref = d.make_reference(4.0);
+  UnixClient c(d.socket());
+  UnixClient events(d.socket());
+  ASSERT_EQ(request(events, {{"cmd", "subscribe"}})["ok"], true);
+  ASSERT_EQ(request(c, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
+  const fs::path out = d.dir() / "camp";
+  c.send_line(json{{"id", 1},
+                   {"cmd", "campaign"},
+                   {"reference", ref},
+                   {"identify", true},
+                   {"method", "adaptive"},
+                   {"iterations", 5},
+                   {"out", out.string()}}
+                  .dump());
+  // Into the first control run, half-way.
+  ASSERT_TRUE(wait_event(events, [](const json& e) {
+    return e["event"] == "progress" && e["stage"] == "iter_0" && e["fraction"] > 0.5;
+  }));
+  EXPECT_EQ(d.stop(SIGTERM), 0) << d.log();
+  const std::string log = d.log();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m, std::regex("last \\|valve command\\| max ([0-9.]+)")))
+      << log;
+  EXPECT_EQ(std::stod(m[1]), 0.0) << "valves at null";
+  EXPECT_NE(log.find("SIGTERM: shutting down"), std::string::npos);
+  EXPECT_NE(log.find("hydraulics off"), std::string::npos);
+  const json s = json::parse(read_file(out / "summary.json"));
+  EXPECT_EQ(s["result"], "aborted") << s.dump();
+  EXPECT_NE(s["reason"].get<std::string>().find("stopped"), std::string::npos)
+      << "ramped down (stop), not cut: " << s["reason"];
+}
+
+TEST(DaemonShutdown, SigkillMidCampaignThenResumeKeepsEveryCompletedIteration) {
+  DaemonProcess d;
+  const std::string ref = d.make_reference(3.0);
+  const fs::path out = d.dir() / "camp";
+  {
+    UnixClient c(d.socket());
+    UnixClient events(d.socket());
+    ASSERT_EQ(request(events, {{"cmd", "subscribe"}})["ok"], true);
+    ASSERT_EQ(request(c, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
+    c.send_line(json{{"id", 1},
+                     {"cmd", "campaign"},
+                     {"reference", ref},
+                     {"identify", true},
+                     {"method", "adaptive"},
+                     {"iterations", 3},
+                     {"out", out.string()}}
+                    .dump());
+    ASSERT_TRUE(wait_event(events, [](const json& e) {
+      return e["event"] == "progress" && e["stage"] == "iter_2" && e["fraction"] > 0.3;
+    }));
+    EXPECT_EQ(d.stop(SIGKILL), 128 + SIGKILL);
+  }
+  const json before = json::parse(read_file(out / "summary.json"));
+  ASSERT_EQ(before["iterations"].size(), 2u) << "k = 0, 1 completed; k = 2 was playing";
+  EXPECT_EQ(before["result"], "running");
+  const std::string drive0 = read_file(out / "iter_0_drive.csv");
+  const std::string response1 = read_file(out / "iter_1_response.csv");
+  EXPECT_FALSE(fs::exists(out / "iter_2_response.csv")) << "the run in progress is lost";
+
+  d.start();
+  ASSERT_EQ(d.ctl("hydraulics on").exit_code, 0);
+  const auto r = d.ctl("campaign --resume camp");
+  ASSERT_EQ(r.exit_code, 0) << r.output << d.log();
+  const json after = json::parse(read_file(out / "summary.json"));
+  ASSERT_EQ(after["iterations"].size(), 4u);
+  EXPECT_EQ(after["resumed"], 1);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(after["iterations"][k], before["iterations"][k]) << "iteration " << k << " intact";
+  }
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(after["iterations"][k]["k"], k);
+  EXPECT_EQ(after["iterations"][3]["table_runs"], 7);
+  EXPECT_EQ(read_file(out / "iter_0_drive.csv"), drive0);
+  EXPECT_EQ(read_file(out / "iter_1_response.csv"), response1);
+  EXPECT_TRUE(fs::exists(out / "iter_3_response.csv"));
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+}  // namespace
+}  // namespace shake::test
