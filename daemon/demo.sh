@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the simulated rig: installs missing packages, builds, checks the shipped
 # configuration of the two-table rig, then measures the closed-loop response of its servo
-# loop on the simulated plant (virtual time: about ten seconds).
+# loop on the simulated plant (virtual time: about ten seconds), and finally starts the daemon
+# and runs a short campaign through shakectl.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$root/.ci/build.sh"
@@ -10,3 +11,32 @@ build="${SHAKE_BUILD_DIR:-$root/build}"
 echo
 echo "Servo loop on the simulated rig (both tables in phase, specimen on):"
 "$build/bench/tune_servo" --config "$root/config/sim.yaml"
+
+echo
+echo "The daemon on the simulated rig (virtual time): hydraulics on, a short adaptive campaign"
+echo "on a synthetic earthquake through shakectl, the campaign summary, a clean shutdown:"
+work=$(mktemp -d /tmp/shaketable-demo.XXXXXX)
+# The shipped rig, with the socket group left out (this machine need not have the group
+# 'shaketable') and this user allowed to move the (simulated) table.
+sed -e '/socket_group:/d' -e "s/motion_users: \[\]/motion_users: [$(id -un)]/" \
+  "$root/config/sim.yaml" > "$work/rig.yaml"
+"$build/daemon/shaketabled" --config "$work/rig.yaml" --socket "$work/shaketabled.sock" \
+  --data-dir "$work/data" --virtual-time --log-level warn &
+daemon=$!
+trap 'kill "$daemon" 2>/dev/null || true' EXIT
+ctl() { "$build/daemon/shakectl" --socket "$work/shaketabled.sock" "$@"; }
+for _ in $(seq 100); do
+  [[ -S "$work/shaketabled.sock" ]] && break
+  kill -0 "$daemon" 2>/dev/null || { echo "shaketabled did not start" >&2; exit 1; }
+  sleep 0.05
+done
+"$build/daemon/shakectl" reference build --config "$work/rig.yaml" --synthetic --seed 1 \
+  --duration-s 8 --out "$work/ref.csv" > /dev/null
+ctl hydraulics on
+ctl campaign --reference "$work/ref.csv" --identify --method adaptive --iterations 3 \
+  --out "$work/campaign" || true   # the reply says how it ended; the summary below too
+ctl status
+"$build/daemon/shakectl" results show "$work/campaign"
+kill -TERM "$daemon"
+wait "$daemon" && echo "shaketabled stopped cleanly (exit 0); campaign folder: $work/campaign"
+trap - EXIT

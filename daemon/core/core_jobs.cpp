@@ -40,6 +40,10 @@ std::optional<double> number_of(const json& args, const char* key) {
   return args[key].get<double>();
 }
 
+bool flag_of(const json& args, const char* key) {
+  return args.contains(key) && args[key].is_boolean() && args[key].get<bool>();
+}
+
 std::optional<std::string> string_of(const json& args, const char* key) {
   if (!args.contains(key) || args[key].is_null()) return std::nullopt;
   return args[key].get<std::string>();
@@ -208,7 +212,7 @@ DaemonCore::Reply DaemonCore::iterate(ConnectionId conn, const Request& r) {
 
 DaemonCore::Reply DaemonCore::campaign(ConnectionId conn, const Request& r) {
   const std::string out = r.args["out"].get<std::string>();
-  const bool resume = r.args.value("resume", false);
+  const bool resume = flag_of(r.args, "resume");
   if (!fs::path(out).is_absolute()) {
     return reply_error(r.id, "bad_value", "out must be an absolute path, got '" + out + "'");
   }
@@ -245,7 +249,7 @@ DaemonCore::Reply DaemonCore::campaign(ConnectionId conn, const Request& r) {
     return reply_error(r.id, "bad_value", *why);
   }
   const auto frf = string_of(r.args, "frf");
-  const bool identify = r.args.value("identify", false);
+  const bool identify = flag_of(r.args, "identify");
   if (frf && identify) return reply_error(r.id, "bad_field", "give 'frf' or 'identify', not both");
   spec.save_frf = string_of(r.args, "save_frf");
   if (spec.save_frf && frf) {

@@ -142,7 +142,9 @@ DaemonCore::Reply DaemonCore::monitor(ConnectionId conn, const Request& r) {
   MonitorRequest m;
   m.connection = conn;
   const double fs = session_.rig().fs_hz;
-  const double rate = r.args.value("rate_hz", 50.0);
+  const auto rate_field = r.args.find("rate_hz");
+  const double rate =
+      rate_field == r.args.end() || rate_field->is_null() ? 50.0 : rate_field->get<double>();
   if (!(rate > 0.0) || rate > fs) {
     return reply_error(r.id, "bad_value",
                        "rate_hz must be in (0, " + std::to_string(static_cast<int>(fs)) + "]");
@@ -243,7 +245,8 @@ DaemonCore::Reply DaemonCore::load_reference(const Request& r) {
                          {"channels", loaded.reference.channels},
                          {"samples", loaded.reference.g.rows()},
                          {"fs_hz", loaded.reference.fs_hz},
-                         {"duration_s", loaded.reference.duration_s()}});
+                         {"duration_s", loaded.reference.duration_s()},
+                         {"conditioned", loaded.conditioned_here ? "here" : "already"}});
 }
 
 DaemonCore::Reply DaemonCore::stop(const Request& r) {

@@ -1,6 +1,7 @@
 #include "daemon/core/rig_inputs.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
@@ -30,6 +31,35 @@ void require_file(const std::string& path) {
   }
 }
 
+/// A CSV with exactly the rig's channels, in order, at the rig's rate is a conditioned
+/// reference already (what `shakectl reference build` and the campaign folder write): taken
+/// as it is, so that the campaign tracks exactly the file the operator checked.
+std::optional<control::Reference> as_conditioned(const control::RecordSet& records,
+                                                 const std::vector<std::string>& names,
+                                                 double fs_hz) {
+  if (records.size() != names.size()) return std::nullopt;
+  for (std::size_t c = 0; c < records.size(); ++c) {
+    if (records[c].channel != names[c] || std::abs(records[c].dt_s * fs_hz - 1.0) > 1e-6) {
+      return std::nullopt;
+    }
+  }
+  control::Reference ref;
+  ref.fs_hz = fs_hz;
+  ref.channels = names;
+  ref.g.resize(records[0].g.size(), static_cast<Eigen::Index>(records.size()));
+  for (std::size_t c = 0; c < records.size(); ++c) {
+    ref.g.col(static_cast<Eigen::Index>(c)) = records[c].g;
+  }
+  return ref;
+}
+
+LoadedReference checked(LoadedReference out, const config::RigConfig& rig) {
+  const auto check = control::check_motion(out.reference, rig, rig.iteration.band_hz);
+  out.fits = check.fits();
+  out.fit_report = check.report();
+  return out;
+}
+
 }  // namespace
 
 LoadedReference load_rig_reference(const config::RigConfig& rig, const std::string& path,
@@ -42,6 +72,12 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
   LoadedReference out;
   if (csv) {
     if (channel) throw std::runtime_error(path + ": 'channel' is for an AT2 file, not a CSV");
+    if (auto ready = as_conditioned(control::load_reference_csv(path), names, rig.fs_hz)) {
+      out.reference = std::move(*ready);
+      out.source = path;
+      out.conditioned_here = false;
+      return checked(std::move(out), rig);
+    }
     records = control::records_from_csv(path, names);
     out.source = path;
   } else {
@@ -66,10 +102,7 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
   spec.band_hz = rig.iteration.band_hz;
   spec.lead_s = std::max(rig.iteration.lead_s, 1.0);
   out.reference = control::condition(records, spec).reference;
-  const auto check = control::check_motion(out.reference, rig, spec.band_hz);
-  out.fits = check.fits();
-  out.fit_report = check.report();
-  return out;
+  return checked(std::move(out), rig);
 }
 
 control::Frf load_rig_frf(const config::RigConfig& rig, const std::string& path) {

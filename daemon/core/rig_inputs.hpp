@@ -1,6 +1,9 @@
 // Files an operator hands the daemon, loaded and checked against the rig before anything
-// changes: references (CSV t_s,<channel>... or an AT2 for one channel, conditioned as the
-// offline `shakectl reference build` does) and FRF files. Errors throw std::runtime_error
+// changes: references and FRF files. A reference CSV with exactly the rig's channels at the
+// rig's rate is taken as conditioned already (`shakectl reference build` writes such files);
+// any other CSV (columns mapped by name, any rate) and an AT2 for one channel are conditioned
+// as the offline `shakectl reference build` does. Every reference is checked against the
+// stroke, velocity and acceleration limits. Errors throw std::runtime_error
 // (config::InputError for a bad file) whose text names the file and, where known, the line.
 #pragma once
 
@@ -16,6 +19,7 @@ namespace shake::daemon {
 struct LoadedReference {
   control::Reference reference;  ///< conditioned, at the rig's fs, the rig's channels (g)
   std::string source;            ///< the file (and channel)
+  bool conditioned_here = true;  ///< false: the file was a conditioned reference already
   bool fits = true;              ///< stroke, velocity, acceleration within the limits
   std::string fit_report;        ///< one line per channel
 };

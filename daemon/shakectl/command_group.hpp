@@ -33,5 +33,7 @@ int dispatch_verbs(const char* group, const char* usage, const std::vector<Verb>
 const CommandGroup& reference_group();
 /// Offline commands on FRF files (no daemon needed).
 const CommandGroup& frf_group();
+/// Offline reading of campaign folders.
+const CommandGroup& results_group();
 
 }  // namespace shake::daemon::shakectl

@@ -15,7 +15,7 @@ namespace {
 using namespace shake::daemon::shakectl;
 
 std::vector<const CommandGroup*> groups() {
-  return {&reference_group(), &frf_group()};
+  return {&reference_group(), &frf_group(), &results_group()};
 }
 
 void print_usage(FILE* out) {

@@ -91,6 +91,14 @@ TEST(DaemonBadInput, BadFilesAreNamedAndChangeNothing) {
   r = request(c, {{"cmd", "load-frf"}, {"path", missing}});
   EXPECT_EQ(error_code(r), "bad_file");
 
+  // A reference that does not fit the table (3 g peaks, the limits are 1.5 g).
+  const std::string big = (d.dir() / "big.csv").string();
+  run_process(std::string(SHAKECTL) + " reference build --config " + d.rig() +
+              " --synthetic --duration-s 3 --peak-g 3 --force --out " + big);
+  r = request(c, {{"cmd", "load-reference"}, {"path", big}});
+  EXPECT_EQ(error_code(r), "bad_file");
+  EXPECT_NE(error_message(r).find("does not fit"), std::string::npos) << r.dump();
+
   EXPECT_EQ(error_code(request(c, {{"cmd", "save-frf"}, {"path", missing}})), "no_frf");
   expect_nothing_moved(c);
 

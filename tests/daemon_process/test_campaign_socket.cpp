@@ -2,6 +2,7 @@
 // or socat would send them) and with shakectl; the campaign folder contract.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 
 #include "daemon_process.hpp"
@@ -138,6 +139,15 @@ TEST(DaemonCampaign, AWholeCampaignWithShakectl) {
   EXPECT_TRUE(fs::exists(d.dir() / "saved_frf.csv"));
   EXPECT_EQ(json::parse(read_file(d.dir() / "camp" / "summary.json"))["gain"], 0.5);
 
+  // The folder read back offline.
+  const auto shown =
+      run_process(std::string(SHAKECTL) + " results show " + (d.dir() / "camp").string());
+  EXPECT_EQ(shown.exit_code, 0) << shown.output;
+  EXPECT_NE(shown.output.find("traditional, FRF identified, result completed"), std::string::npos)
+      << shown.output;
+  EXPECT_NE(shown.output.find("\n   2          3 "), std::string::npos) << shown.output;
+  EXPECT_EQ(run_process(std::string(SHAKECTL) + " results show " + d.dir().string()).exit_code, 2);
+
   // The identified FRF from the file, straight into the next campaign.
   const auto again = d.ctl(
       "--json campaign --reference ref.csv --frf saved_frf.csv --method adaptive --iterations 1 "
@@ -146,6 +156,16 @@ TEST(DaemonCampaign, AWholeCampaignWithShakectl) {
   const json reply = json::parse(again.output);
   EXPECT_EQ(reply["ok"], true);
   expect_campaign_folder(d.dir() / "camp2", "adaptive", 1, "file");
+
+  // A reference from `reference build` is used as it is (not conditioned twice).
+  const auto loaded = d.ctl("--json load-reference ref.csv");
+  ASSERT_EQ(loaded.exit_code, 0) << loaded.output;
+  EXPECT_EQ(json::parse(loaded.output)["conditioned"], "already");
+  const auto rows = [](const std::string& text) {
+    return std::count(text.begin(), text.end(), '\n');
+  };
+  EXPECT_EQ(rows(read_file(d.dir() / "camp" / "reference.csv")),
+            rows(read_file(d.dir() / "ref.csv")));
 
   // The last drive is the current one: play it once.
   const auto play = d.ctl("play");
@@ -157,6 +177,25 @@ TEST(DaemonCampaign, AWholeCampaignWithShakectl) {
   EXPECT_EQ(s["last_job"]["job"], "play");
   EXPECT_EQ(d.ctl("hydraulics off").exit_code, 0);
   EXPECT_EQ(json::parse(d.ctl("--json status").output)["state"], "idle");
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+TEST(DaemonCampaign, ShakectlDrawsAProgressBarOnATerminal) {
+  if (run_process("command -v script").exit_code != 0) GTEST_SKIP() << "needs script(1)";
+  DaemonProcess d;
+  d.make_reference();
+  ASSERT_EQ(d.ctl("hydraulics on").exit_code, 0);
+  // script(1) gives shakectl a pseudo-terminal; stderr then carries the bar.
+  const auto r = run_process("cd " + d.dir().string() + " && script -qec '" + SHAKECTL +
+                             " --socket " + d.socket() +
+                             " campaign --reference ref.csv --identify --method traditional"
+                             " --iterations 1 --out camp' /dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find('\r'), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("excitation"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("100 %"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("iteration 1: 2 table runs"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("campaign completed"), std::string::npos) << r.output;
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
