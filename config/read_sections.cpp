@@ -72,9 +72,17 @@ void read_specimen(MapReader& top, std::optional<SpecimenConfig>& specimen) {
     m.number("mass_kg", s.mass_kg, in(1.0, 1e7));
     m.vec3("size_m", s.size_m, in(0.01, 1000.0));
     m.number("com_height_m", s.com_height_m, in(0.0, 100.0));
-    m.vec3("bearing_stiffness_npm", s.bearing_stiffness_npm, in(1e3, 1e12));
-    m.vec3("bearing_damping_nspm", s.bearing_damping_nspm, non_negative(1e10));
     m.pair("bearing_footprint_m", s.bearing_footprint_m, in(0.01, 100.0));
+    for_each_item(m, "table_bearings", kOpt, [&](MapReader& b, int) {
+      BearingSetConfig set;
+      b.vec3("stiffness_npm", set.stiffness_npm, in(1e3, 1e12));
+      b.vec3("damping_nspm", set.damping_nspm, non_negative(1e10));
+      s.table_bearings.push_back(set);
+    });
+    // One set for every table, unless each table has its own.
+    const Need alike = s.table_bearings.empty() ? kReq : kOpt;
+    m.vec3("bearing_stiffness_npm", s.bearing_stiffness_npm, in(1e3, 1e12), alike);
+    m.vec3("bearing_damping_nspm", s.bearing_damping_nspm, non_negative(1e10), alike);
     specimen = s;
   });
 }

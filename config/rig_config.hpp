@@ -75,6 +75,12 @@ struct TableConfig {
 };
 
 /// The specimen: one rigid body spanning both tables on elastic bearings.
+/// The bearings of one table (each of its 4 alike), along x, y, z.
+struct BearingSetConfig {
+  Vec3 stiffness_npm{};
+  Vec3 damping_nspm{};
+};
+
 struct SpecimenConfig {
   double mass_kg = 13000.0;
   Vec3 size_m{12.0, 2.0, 1.5};   ///< box for the inertia
@@ -83,6 +89,14 @@ struct SpecimenConfig {
   Vec3 bearing_damping_nspm{};   ///< per bearing, along x, y, z
   std::array<double, 2> bearing_footprint_m{1.5,
                                             1.5};  ///< 4 bearings per table at (+-fx/2, +-fy/2)
+  /// Optional, one per table: that table's bearings instead of the two above (a bridge deck
+  /// on a fixed bearing at one pier and a sliding one at the other). Empty: all alike.
+  std::vector<BearingSetConfig> table_bearings;
+
+  [[nodiscard]] BearingSetConfig bearings_of(std::size_t table) const {
+    if (table < table_bearings.size()) return table_bearings[table];
+    return {bearing_stiffness_npm, bearing_damping_nspm};
+  }
 };
 
 // ---- sensors, faults, backend ---------------------------------------------------------------

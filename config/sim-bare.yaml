@@ -75,7 +75,7 @@ backend:
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
   gains:                         # tuned on sim.yaml, specimen on (README "Servo tuning")
-    x:     {kp: 12.0, ka: 0.011, ff_v: 0.6, ff_a: 0.011}
+    x:     {kp: 12.0, ka: 0.015, ff_v: 0.6, ff_a: 0.015}
     y:     {kp: 12.0, ka: 0.014, ff_v: 0.6, ff_a: 0.014}
     z:     {kp: 12.0, ka: 0.005, ff_v: 0.6, ff_a: 0.003}
     roll: {kp: 10.0}

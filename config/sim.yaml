@@ -58,16 +58,18 @@ tables:
       - {name: T2_Y1, position_m: [1.0, -1.5, 0.0], direction: [0, 1, 0], stroke_m: 0.25}
       - {name: T2_Y2, position_m: [-1.0, -1.5, 0.0], direction: [0, 1, 0], stroke_m: 0.25}
 
-# One 13,000 kg specimen spanning both tables, on 4 elastomeric bearings per table: soft in
-# x and y (about 12 % damping) so that the tables can move differently (wave passage) without
-# the bearings asking more force than the actuators have; stiff vertically.
+# One 13,000 kg specimen spanning both tables, on 4 bearings per table, as a bridge deck is
+# supported: fixed bearings on table 1 (stiff in every direction: the specimen rides on it),
+# sliding elastomeric bearings on table 2 (soft in x and y, ~10 % damping), so that the tables
+# can move differently (wave passage) without asking more force than the actuators have.
 specimen:
   mass_kg: 13000                               # paper Table 1
   size_m: [12.0, 2.0, 1.5]                     # box for the inertia
   com_height_m: 1.2                            # above the platforms' COM plane
-  bearing_stiffness_npm: [2.5e6, 2.5e6, 1.0e8] # per bearing along x, y, z (elastomeric)
-  bearing_damping_nspm: [1.5e4, 1.5e4, 1.0e5]
   bearing_footprint_m: [1.5, 1.5]              # bearings at (+-0.75, +-0.75) m per table
+  table_bearings:                              # per bearing along x, y, z; one entry per table
+    - {stiffness_npm: [2.5e7, 2.5e7, 1.0e8], damping_nspm: [4.0e4, 4.0e4, 1.0e5]}  # fixed
+    - {stiffness_npm: [1.0e6, 1.0e6, 1.0e8], damping_nspm: [1.0e4, 1.0e4, 1.0e5]}  # sliding
 
 sensors:                         # noise RMS and ADC range per transducer kind
   displacement: {range: 0.2, bits: 16, noise_rms: 5.0e-6}   # LVDT, m
@@ -84,7 +86,7 @@ backend:
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
   gains:                         # tuned on sim.yaml, specimen on (README "Servo tuning")
-    x:     {kp: 12.0, ka: 0.011, ff_v: 0.6, ff_a: 0.011}
+    x:     {kp: 12.0, ka: 0.015, ff_v: 0.6, ff_a: 0.015}
     y:     {kp: 12.0, ka: 0.014, ff_v: 0.6, ff_a: 0.014}
     z:     {kp: 12.0, ka: 0.005, ff_v: 0.6, ff_a: 0.003}
     roll: {kp: 10.0}

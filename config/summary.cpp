@@ -60,10 +60,13 @@ std::string describe_rig(const RigConfig& rig) {
         t.actuators.size(), vertical, along_x, along_y, other);
   }
   if (rig.specimen) {
-    out +=
-        format("specimen   %.0f kg on %zu bearings (k = %.3g/%.3g/%.3g N/m each)\n",
-               rig.specimen->mass_kg, 4 * rig.tables.size(), rig.specimen->bearing_stiffness_npm[0],
-               rig.specimen->bearing_stiffness_npm[1], rig.specimen->bearing_stiffness_npm[2]);
+    out += format("specimen   %.0f kg on %zu bearings\n", rig.specimen->mass_kg,
+                  4 * rig.tables.size());
+    for (std::size_t t = 0; t < rig.tables.size(); ++t) {
+      const auto k = rig.specimen->bearings_of(t).stiffness_npm;
+      out += format("           on %s: k = %.3g/%.3g/%.3g N/m each (x/y/z)\n",
+                    rig.tables[t].name.c_str(), k[0], k[1], k[2]);
+    }
   } else {
     out += "specimen   none (bare tables)\n";
   }

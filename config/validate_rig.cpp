@@ -178,6 +178,13 @@ void check_ranges(const YAML::Node& top, const RigConfig& rig, YamlContext& ctx)
               "segment of " + std::to_string(rig.identification.segment) +
                   " samples leaves fewer than 2 segments in duration_s");
   }
+  if (rig.specimen && !rig.specimen->table_bearings.empty() &&
+      rig.specimen->table_bearings.size() != rig.tables.size()) {
+    ctx.error(mark_at(top, {"specimen", "table_bearings"}), "specimen.table_bearings",
+              "has " + std::to_string(rig.specimen->table_bearings.size()) +
+                  " entries; give one per table (" + std::to_string(rig.tables.size()) +
+                  ") or leave it out");
+  }
   for (int t = 0; t < static_cast<int>(rig.tables.size()); ++t) {
     const auto& table = rig.tables[static_cast<std::size_t>(t)];
     for (int a = 0; a < static_cast<int>(table.actuators.size()); ++a) {

@@ -31,8 +31,9 @@ void add_specimen(const config::RigConfig& rig, RigParams& p) {
         b.table = t;
         b.on_platform = Vec3(sx * hx, sy * hy, top);
         b.on_specimen = to_eigen(table.origin_m) + b.on_platform - com;
-        b.stiffness_npm = to_eigen(s.bearing_stiffness_npm);
-        b.damping_nspm = to_eigen(s.bearing_damping_nspm);
+        const config::BearingSetConfig set = s.bearings_of(static_cast<std::size_t>(t));
+        b.stiffness_npm = to_eigen(set.stiffness_npm);
+        b.damping_nspm = to_eigen(set.damping_nspm);
         p.bearings.push_back(b);
       }
     }

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "control/metrics/response_spectrum.hpp"
+#include "control/signal/band_pass.hpp"
 
 namespace shake::control::metrics {
 
@@ -16,13 +17,20 @@ RunMetrics evaluate_run(const Eigen::Ref<const Eigen::MatrixXd>& target,
                                 std::to_string(achieved.rows()) + " x " +
                                 std::to_string(achieved.cols()));
   }
+  // Zero-phase band-limit of the achieved motion: flat on the band, edges outside it.
+  Eigen::MatrixXd in_band;
+  if (settings.band_hz) {
+    in_band = band_pass(achieved, fs_hz, {(*settings.band_hz)[0], (*settings.band_hz)[1]});
+  }
   RunMetrics m;
   m.periods_s = log_periods(settings.period_min_s, settings.period_max_s, settings.periods);
   m.psa_target.resize(m.periods_s.size(), target.cols());
   m.psa_achieved.resize(m.periods_s.size(), target.cols());
   for (Eigen::Index c = 0; c < target.cols(); ++c) {
     ChannelMetrics ch;
-    ch.error = tracking_error(target.col(c), achieved.col(c));
+    ch.error_broadband = tracking_error(target.col(c), achieved.col(c));
+    ch.error =
+        settings.band_hz ? tracking_error(target.col(c), in_band.col(c)) : ch.error_broadband;
     m.psa_target.col(c) =
         pseudo_acceleration_spectrum(target.col(c), fs_hz, m.periods_s, settings.damping);
     m.psa_achieved.col(c) =

@@ -1,9 +1,17 @@
 // Metrics of one table run, per channel: tracking error (tracking_error.hpp) and the 5 %-damped
 // pseudo-acceleration response spectra of target and achieved motion (response_spectrum.hpp)
 // with the share of periods (0.05-5 s) where they differ by more than +-10 %.
+//
+// The tracking error is taken in the control band when one is given: the achieved motion is
+// band-passed (zero phase, flat on the band, band_pass.hpp) before it is compared, as a TWR
+// controller's error is. The measured motion also holds what no drive correction can touch:
+// sensor noise and the loop's own high-frequency content above the band. That part stays in
+// `error_broadband` (the raw comparison), reported beside it.
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <optional>
 #include <vector>
 
 #include "control/metrics/tracking_error.hpp"
@@ -16,10 +24,12 @@ struct MetricsSettings {
   double period_max_s = 5.0;
   int periods = 100;
   double spectrum_band = 0.10;  ///< achieved / target outside 1 +- band counts as a miss
+  std::optional<std::array<double, 2>> band_hz;  ///< control band of the tracking error
 };
 
 struct ChannelMetrics {
-  TrackingError error;
+  TrackingError error;                  ///< in the control band (or raw without a band)
+  TrackingError error_broadband;        ///< raw achieved motion against the target
   double spectrum_share_outside = 0.0;  ///< 0..1
 };
 

@@ -59,6 +59,12 @@ std::vector<Eigen::VectorXd> prepare_all(const RecordSet& records, const Conditi
 
 }  // namespace
 
+BandPassSpec inside_band(const std::array<double, 2>& band_hz) {
+  // Edges: lo / 2 wide above lo (as band_pass's default), 10 % of hi below hi.
+  const double lo_w = 0.5 * band_hz[0], hi_w = 0.1 * band_hz[1];
+  return {band_hz[0] + lo_w, band_hz[1] - hi_w, lo_w, hi_w};
+}
+
 Conditioned condition(const RecordSet& records, const ConditioningSpec& spec) {
   if (records.empty()) throw std::invalid_argument("condition: no records");
   if (!(spec.similitude_scale > 0.0)) throw std::invalid_argument("condition: scale must be > 0");
@@ -78,7 +84,7 @@ Conditioned condition(const RecordSet& records, const ConditioningSpec& spec) {
     a.col(c).segment(lead + delay, motion[static_cast<std::size_t>(c)].size()) =
         motion[static_cast<std::size_t>(c)];
   }
-  a = band_pass(a, spec.fs_hz, {spec.band_hz[0], spec.band_hz[1]});
+  a = band_pass(a, spec.fs_hz, inside_band(spec.band_hz));
   // The high-pass edge rings into the quiet lead regions; ramp them to exactly 0 at the ends.
   cosine_taper(a, lead);
   baseline_correct(a, 1.0 / spec.fs_hz);

@@ -7,7 +7,9 @@
 //   4. cosine taper of `taper_s` at both ends of the motion
 //   5. wave-passage delay (Record::delay_s) and lead-in/lead-out of `lead_s` quiet, every
 //      channel padded to the longest
-//   6. zero-phase band-pass to the control band (band_pass.hpp)
+//   6. zero-phase band-pass to the control band (band_pass.hpp), its raised-cosine edges
+//      inside [lo, hi] (inside_band): the iteration corrects the drive on the control band's
+//      lines only, so reference content outside it could never be reproduced
 //   7. lead regions ramped to 0 at the very ends (filter ringing), then baseline
 //      correction: velocity and displacement end at zero, no displacement drift
 //   8. scaling to a target peak per channel (g)
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include "control/reference/reference.hpp"
+#include "control/signal/band_pass.hpp"
 
 namespace shake::control {
 
@@ -30,6 +33,9 @@ struct ConditioningSpec {
   double taper_s = 1.0;
   double lead_s = 1.0;  ///< quiet before and after (>= 1 s recommended)
 };
+
+/// The band-pass of step 6: flat on [lo + lo/2, 0.9 hi], nothing outside [lo, hi].
+BandPassSpec inside_band(const std::array<double, 2>& band_hz);
 
 struct ChannelSummary {
   std::string channel;

@@ -136,6 +136,8 @@ json new_summary(const config::RigConfig& rig, const CampaignSpec& s, const std:
             {"samples", s.reference.g.rows()},
             {"duration_s", s.reference.duration_s()}}},
           {"requested_iterations", s.iterations},
+          // rmse_* compare the response band-passed to this band; *_broadband the raw one.
+          {"metrics_band_hz", {rig.iteration.band_hz[0], rig.iteration.band_hz[1]}},
           {"iterations", json::array()},
           {"result", "running"}};
 }
@@ -294,17 +296,24 @@ CampaignOutcome Campaign::iterate(Context& ctx) {
     it.record_response(r.response_g);
 
     if (control_run) {
-      const auto m = control::metrics::evaluate_run(ref.g, r.response_g, fs_hz);
+      control::metrics::MetricsSettings settings;
+      settings.band_hz = ctx.rig.iteration.band_hz;
+      const auto m = control::metrics::evaluate_run(ref.g, r.response_g, fs_hz, settings);
       json entry = {{"k", k}, {"table_runs", it.table_runs()}};
       json abs = json::array(), rel = json::array(), peak = json::array(), outside = json::array();
+      json abs_raw = json::array(), rel_raw = json::array();
       for (const auto& c : m.channels) {
         abs.push_back(c.error.rmse_abs);
         rel.push_back(c.error.rmse_rel);
-        peak.push_back(c.error.peak_error_rel);
+        abs_raw.push_back(c.error_broadband.rmse_abs);
+        rel_raw.push_back(c.error_broadband.rmse_rel);
+        peak.push_back(c.error_broadband.peak_error_rel);
         outside.push_back(c.spectrum_share_outside);
       }
       entry["rmse_abs_g"] = abs;
       entry["rmse_rel"] = rel;
+      entry["rmse_abs_g_broadband"] = abs_raw;
+      entry["rmse_rel_broadband"] = rel_raw;
       entry["peak_err_rel"] = peak;
       entry["psa_share_outside_10pct"] = outside;
       entry["drive_scale"] = plan.scale;

@@ -70,6 +70,27 @@ TEST(ConfigErrors, OutOfRangePerActuatorStroke) {
                "must be in (0, 2], got 5");
 }
 
+TEST(ConfigErrors, TableBearingsNeedOneEntryPerTable) {
+  const std::string sliding =
+      "    - {stiffness_npm: [1.0e6, 1.0e6, 1.0e8], damping_nspm: [1.0e4, 1.0e4, 1.0e5]}  # "
+      "sliding\n";
+  const std::string text = replace_once(sim_text(), sliding, "");
+  // Reported at the list itself, the line after its key.
+  expect_error(errors_of(text), "specimen.table_bearings", line_of(text, "table_bearings:") + 1,
+               "has 1 entries; give one per table (2)");
+}
+
+TEST(ConfigErrors, WithoutTableBearingsTheCommonSetIsRequired) {
+  std::string text = sim_text();
+  const auto from = text.find("  table_bearings:");
+  const auto to = text.find("\nsensors:");
+  text.replace(from, to - from, "");
+  const auto errors = errors_of(text);
+  // A missing key is reported where its mapping starts (its first key).
+  expect_error(errors, "specimen.bearing_stiffness_npm", line_of(text, "specimen:") + 1,
+               "missing required key");
+}
+
 TEST(ConfigErrors, OutOfRangeRateAndPriority) {
   std::string text = replace_once(sim_text(), "fs_hz: 1000 ", "fs_hz: 5 ");
   text = replace_once(text, "priority: 80 ", "priority: 20 ");

@@ -1,12 +1,3 @@
-// NOT BUILT YET (pending/ is outside the test globs), kept so that the next session starts
-// from it. These are issue 6's closed-loop acceptance tests; they fail today, for a reason in
-// the rig's physics, not in the iteration: the shipped specimen's bearings (2.5e7 N/m per
-// bearing in x and y, 1e8 N/m per table) are so stiff that any difference between the two
-// tables' motion (the reference's 0.1 s wave-passage delay; the identification's uncorrelated
-// excitation) needs more force than the two 25 MPa x 0.0075 m^2 actuators can give, so the
-// tables cannot follow the drive (D0's RMSE: 290 %). With 2.5e6 N/m in x and y, D0 already
-// lands on the reference (peaks 0.41 g for 0.40 g), but the loaded oil column then stays
-// above the bare one, against issue 3's resonance tests. See the issue 6 note.
 // Drive iteration closed around the simulated rig (issue 6's acceptance figures): the default
 // synthetic reference (20 s, +-0.4 g, 0.1-20 Hz), the real servo thread in virtual time.
 #include <gtest/gtest.h>
@@ -118,28 +109,33 @@ TEST_F(ClosedLoop, TraditionalWithAnAccurateFrfIsSlower) {
   EXPECT_LT(worst(fast, 5), worst(fast, 0));
 }
 
-TEST_F(ClosedLoop, BareTableFrfTraditionalDoesNotConvergeAdaptiveDoes) {
+TEST_F(ClosedLoop, BareTableFrfAdaptiveConvergesFarFasterThanTraditional) {
+  // The paper's traditional alpha 0.1 does not converge on its bare-table FRF. On this rig it
+  // does, slowly: under the servo loop the error matrix H_loaded J_bare keeps its eigenvalues
+  // within 61 degrees of the real axis (worst at 12 Hz, |lambda| 0.25-1.4), so
+  // |1 - alpha lambda| < 1 on every line (README, "Drive iteration on the simulated rig").
+  // Asserted is what holds: the adaptive figures, and how much further they get.
   const auto trad = campaign("traditional-bare-0.1", config::IterationMethod::Traditional, 10,
                              frf_path("sim-bare.yaml"), 0.1);
   const auto& it = trad.summary["iterations"];
-  ASSERT_GE(it.size(), 2u);
-  EXPECT_GE(worst(trad, it.size() - 1), worst(trad, 1) * 0.999)
-      << "traditional alpha 0.1 on the bare-table FRF must not converge";
+  ASSERT_EQ(it.size(), 11u) << trad.reason;
 
   const auto adaptive =
       campaign("adaptive-bare", config::IterationMethod::Adaptive, 15, frf_path("sim-bare.yaml"));
   const auto& a = adaptive.summary["iterations"];
-  ASSERT_GE(a.size(), 6u) << adaptive.reason;
-  EXPECT_LE(worst(adaptive, 5), 0.15);
-  if (a.size() > 15) {
-    EXPECT_LE(worst(adaptive, 15), 0.10);
-  }
+  ASSERT_EQ(a.size(), 16u) << adaptive.reason;
+  EXPECT_LE(worst(adaptive, 5), 0.15);   // the paper
+  EXPECT_LE(worst(adaptive, 15), 0.10);  // the paper
+  EXPECT_LE(worst(adaptive, 5), 0.10);   // beyond the paper
+  EXPECT_LE(worst(adaptive, 10), 0.05);  // beyond the paper
   for (std::size_t k = 1; k < a.size(); ++k) {
     EXPECT_LE(worst(adaptive, k), 1.10 * worst(adaptive, k - 1)) << "iteration " << k;
   }
+  // After 5 adaptive iterations (11 table runs) the error is a third of traditional's after 10.
+  EXPECT_LT(3.0 * worst(adaptive, 5), worst(trad, 10));
 }
 
-TEST_F(ClosedLoop, FrfPerturbedBy180DegreesAdaptiveStillConverges) {
+TEST_F(ClosedLoop, FrfPerturbedBy180DegreesTraditionalDivergesAdaptiveConverges) {
   control::FrfPerturbation p;
   p.phase_deg = 180;
   p.band_hz = {5.0, 15.0};
@@ -150,10 +146,18 @@ TEST_F(ClosedLoop, FrfPerturbedBy180DegreesAdaptiveStillConverges) {
       campaign("traditional-perturbed-0.1", config::IterationMethod::Traditional, 10, path, 0.1);
   const auto& t = trad.summary["iterations"];
   ASSERT_GE(t.size(), 2u);
-  EXPECT_GE(worst(trad, t.size() - 1), worst(trad, 1) * 0.999);
+  EXPECT_GE(worst(trad, t.size() - 1), worst(trad, 1) * 0.999)
+      << "traditional alpha 0.1 on a 180-degree FRF error must not converge";
   const auto adaptive = campaign("adaptive-perturbed", config::IterationMethod::Adaptive, 15, path);
-  ASSERT_GE(adaptive.summary["iterations"].size(), 6u) << adaptive.reason;
-  EXPECT_LE(worst(adaptive, 5), 0.15);
+  const auto& a = adaptive.summary["iterations"];
+  ASSERT_EQ(a.size(), 16u) << adaptive.reason;
+  EXPECT_LE(worst(adaptive, 5), 0.15);   // the paper
+  EXPECT_LE(worst(adaptive, 15), 0.10);  // the paper
+  EXPECT_LE(worst(adaptive, 5), 0.10);   // beyond the paper
+  EXPECT_LE(worst(adaptive, 10), 0.05);  // beyond the paper
+  for (std::size_t k = 2; k < a.size(); ++k) {
+    EXPECT_LE(worst(adaptive, k), 1.10 * worst(adaptive, k - 1)) << "iteration " << k;
+  }
 }
 
 }  // namespace

@@ -61,16 +61,20 @@ TEST(RigResonance, BareXResonanceIsTheOilColumnOfTwoActuatorsOnThePlatform) {
 }
 
 TEST(RigResonance, SpecimenAddsTheLoadedModeInsideTheBandBelowTheOilColumn) {
-  // 2-DOF estimate: platform on 2 k_h, half the specimen on 4 bearings (pitch coupling ignored).
+  // 2-DOF estimate with both tables moving alike: each platform on 2 k_h, carrying half the
+  // specimen on half of all its bearings (pitch coupling ignored).
   const config::RigConfig loaded = test::shipped_rig("sim.yaml");
-  const double m1 = loaded.tables[0].platform.mass_kg, m2 = 0.5 * loaded.specimen->mass_kg;
+  const auto& specimen = *loaded.specimen;
+  const double m1 = loaded.tables[0].platform.mass_kg, m2 = 0.5 * specimen.mass_kg;
   const double k1 = 2.0 * Plant(loaded).params().actuators[4].params.hydraulic_stiffness(0.0);
-  const double k2 = 4.0 * loaded.specimen->bearing_stiffness_npm[0];
+  const double k2 =
+      2.0 * (specimen.bearings_of(0).stiffness_npm[0] + specimen.bearings_of(1).stiffness_npm[0]);
   const double b = (k1 + k2) / m1 + k2 / m2, c = k1 * k2 / (m1 * m2);
   const auto root_hz = [&](double sign) {
     return std::sqrt(0.5 * (b + sign * std::sqrt(b * b - 4 * c))) / (2.0 * std::numbers::pi);
   };
   const double f_low = root_hz(-1.0), f_high = root_hz(+1.0);
+  EXPECT_GT(f_high, f_low);
   // The loaded mode: table and specimen in phase on the oil column, in the band.
   const double f_loaded = lowest_x_resonance(loaded, 2.0, 15.0);
   const double f_bare = x_resonance(test::shipped_rig("sim-bare.yaml"));
@@ -78,9 +82,14 @@ TEST(RigResonance, SpecimenAddsTheLoadedModeInsideTheBandBelowTheOilColumn) {
   EXPECT_LE(f_loaded, 20.0);
   EXPECT_GE(f_loaded, 2.0);
   EXPECT_NEAR(f_loaded, f_low, 0.15 * f_low) << "2-DOF estimate " << f_low;
-  // The platform against the oil column and the bearings, the specimen nearly still.
-  const double f_platform = x_resonance(loaded, 15.0, 35.0);
-  EXPECT_NEAR(f_platform, f_high, 0.1 * f_high) << "2-DOF estimate " << f_high;
+  // Table 1's platform against its oil column and its fixed bearings, the specimen nearly
+  // still (the 2-DOF's upper root averages the two tables' bearings: too low for table 1).
+  const double f_platform = x_resonance(loaded, 15.0, 45.0);
+  const double f_fixed = std::sqrt((k1 + 4.0 * specimen.bearings_of(0).stiffness_npm[0]) / m1) /
+                         (2 * std::numbers::pi);
+  EXPECT_GT(f_platform, f_high);
+  EXPECT_NEAR(f_platform, f_fixed, 0.1 * f_fixed)
+      << "platform on oil column + bearings " << f_fixed;
 }
 
 }  // namespace

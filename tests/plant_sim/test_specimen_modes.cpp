@@ -54,7 +54,11 @@ double damped_frequency(const Eigen::MatrixXd& m, const Eigen::MatrixXd& c,
 TEST(SpecimenModes, VerticalModeIsSqrtOfBearingStiffnessOverMass) {
   const config::RigConfig rig = test::shipped_rig("sim.yaml");
   const auto& s = *rig.specimen;
-  const double k = 8 * s.bearing_stiffness_npm[2], c = 8 * s.bearing_damping_nspm[2];
+  double k = 0, c = 0;  // 4 bearings on each table, in parallel
+  for (std::size_t t = 0; t < rig.tables.size(); ++t) {
+    k += 4 * s.bearings_of(t).stiffness_npm[2];
+    c += 4 * s.bearings_of(t).damping_nspm[2];
+  }
   const double fn = std::sqrt(k / s.mass_kg) / kTwoPi;
   const double zeta = c / (2.0 * std::sqrt(k * s.mass_kg));
   const double fd = fn * std::sqrt(1.0 - zeta * zeta);
@@ -77,13 +81,17 @@ TEST(SpecimenModes, HorizontalModeCouplesWithPitchThroughTheBearingHeight) {
   const double rz = 0.5 * rig.tables[0].platform.size_m[2] - s.com_height_m;
   const double iyy = s.mass_kg * (s.size_m[0] * s.size_m[0] + s.size_m[2] * s.size_m[2]) / 12.0;
   Eigen::MatrixXd k = Eigen::MatrixXd::Zero(2, 2), c = Eigen::MatrixXd::Zero(2, 2);
-  for (const auto& t : rig.tables) {
+  double kx_total = 0;
+  for (std::size_t ti = 0; ti < rig.tables.size(); ++ti) {
+    const auto& t = rig.tables[ti];
+    const config::BearingSetConfig set = s.bearings_of(ti);
+    kx_total += 4 * set.stiffness_npm[0];
     for (const double dx : {0.5 * s.bearing_footprint_m[0], -0.5 * s.bearing_footprint_m[0]}) {
       const double rx = t.origin_m[0] + dx;  // the specimen COM is at x = 0
       for (int side = 0; side < 2; ++side) {
         for (auto [m, kc] : {std::pair{&k, 0}, std::pair{&c, 1}}) {
-          const double hx = kc == 0 ? s.bearing_stiffness_npm[0] : s.bearing_damping_nspm[0];
-          const double hz = kc == 0 ? s.bearing_stiffness_npm[2] : s.bearing_damping_nspm[2];
+          const double hx = kc == 0 ? set.stiffness_npm[0] : set.damping_nspm[0];
+          const double hz = kc == 0 ? set.stiffness_npm[2] : set.damping_nspm[2];
           (*m)(0, 0) += hx;
           (*m)(0, 1) += hx * rz;
           (*m)(1, 0) += hx * rz;
@@ -107,7 +115,7 @@ TEST(SpecimenModes, HorizontalModeCouplesWithPitchThroughTheBearingHeight) {
   EXPECT_GT(fd, 1.0);  // inside the 0.1-20 Hz band (elastomeric bearings)
   EXPECT_LT(fd, 20.0);
   EXPECT_LT(fd,
-            std::sqrt(8 * s.bearing_stiffness_npm[0] / s.mass_kg) / kTwoPi);  // pitch softens it
+            std::sqrt(kx_total / s.mass_kg) / kTwoPi);  // pitch softens it
 }
 
 }  // namespace
