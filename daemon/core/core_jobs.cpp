@@ -83,10 +83,14 @@ DaemonCore::Reply DaemonCore::start_job(ConnectionId conn, const json& id, const
       const std::lock_guard lock(mutex_);
       last_job_ = {{"job", name}, {"reply", reply}};
     }
-    server_->send_reply(conn, line);
+    // Subscribers see the state the job left before its end and its reply.
+    jobs_.mark_ending();
+    poll();
     events_.publish("job", {{"job", name}, {"reply", reply}});
+    server_->send_reply(conn, line);
   });
   if (!started) return reply_error(id, "busy", "'" + name + "' refused: a job is running");
+  poll();
   return std::nullopt;
 }
 

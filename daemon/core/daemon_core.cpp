@@ -32,7 +32,7 @@ DaemonState DaemonCore::state() const {
   const StationStatus st = session_.status();
   if (st.fault != FaultCode::None) return DaemonState::Fault;
   const auto job = jobs_.current();
-  if (job && *job != "hydraulics" && *job != "reset") {
+  if (job && !jobs_.ending() && *job != "hydraulics" && *job != "reset") {
     return st.run_id != 0 ? DaemonState::Running : DaemonState::Computing;
   }
   if (session_.hydraulics() == HydraulicsState::High &&

@@ -26,6 +26,7 @@ bool JobThread::try_start(const std::string& name, std::function<void()> job) {
     if (name_ || quit_) return false;
     name_ = name;
     job_ = std::move(job);
+    ending_ = false;
   }
   cv_.notify_all();
   return true;

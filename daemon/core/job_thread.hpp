@@ -4,6 +4,7 @@
 // refused (try_start returns false); nothing queues behind it.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -26,6 +27,10 @@ class JobThread {
   /// Name of the job running, if any.
   [[nodiscard]] std::optional<std::string> current() const;
   [[nodiscard]] bool busy() const { return current().has_value(); }
+  /// Job thread: the job's work is done (it only reports from here on).
+  void mark_ending() { ending_ = true; }
+  /// True between mark_ending() and the start of the next job.
+  [[nodiscard]] bool ending() const { return ending_.load(); }
   /// Blocks until no job runs.
   void wait_idle();
 
@@ -37,6 +42,7 @@ class JobThread {
   std::optional<std::string> name_;
   std::function<void()> job_;
   bool quit_ = false;
+  std::atomic<bool> ending_{false};
   std::thread thread_;
 };
 
