@@ -55,7 +55,14 @@ inline std::string test_rig_text(const std::string& extra_daemon_lines = "") {
 
 class DaemonProcess {
  public:
-  explicit DaemonProcess(const std::string& rig_text = test_rig_text()) {
+  struct Launch {
+    bool virtual_time = true;
+    std::vector<std::pair<std::string, std::string>> env;  ///< set in the daemon only
+  };
+
+  explicit DaemonProcess(const std::string& rig_text = test_rig_text())
+      : DaemonProcess(rig_text, Launch{}) {}
+  DaemonProcess(const std::string& rig_text, Launch launch) : launch_(std::move(launch)) {
     char tmpl[] = "/tmp/shake-daemon-XXXXXX";
     dir_ = mkdtemp(tmpl);
     chmod(dir_.c_str(), 0755);
@@ -79,9 +86,14 @@ class DaemonProcess {
       const int log = open((dir_ / "daemon.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       dup2(log, 1);
       dup2(log, 2);
-      execl(SHAKETABLED, SHAKETABLED, "--config", (dir_ / "rig.yaml").c_str(), "--socket",
-            socket().c_str(), "--data-dir", (dir_ / "data").c_str(), "--virtual-time",
-            static_cast<char*>(nullptr));
+      for (const auto& [key, value] : launch_.env) setenv(key.c_str(), value.c_str(), 1);
+      const std::string rig_file = (dir_ / "rig.yaml").string(), sock = socket(),
+                        data = (dir_ / "data").string();
+      std::vector<const char*> argv = {SHAKETABLED,  "--config",   rig_file.c_str(), "--socket",
+                                       sock.c_str(), "--data-dir", data.c_str()};
+      if (launch_.virtual_time) argv.push_back("--virtual-time");
+      argv.push_back(nullptr);
+      execv(SHAKETABLED, const_cast<char* const*>(argv.data()));
       _exit(127);
     }
     for (int i = 0; i < 200; ++i) {
@@ -128,6 +140,7 @@ class DaemonProcess {
   }
 
  private:
+  Launch launch_;
   fs::path dir_;
   pid_t pid_ = -1;
 };
