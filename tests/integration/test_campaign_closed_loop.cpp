@@ -70,10 +70,10 @@ class ClosedLoop : public ::testing::Test {
     return out;
   }
 
-  /// Worst channel's relative RMSE at control iteration k.
-  static double worst(const CampaignOutcome& o, std::size_t k) {
+  /// Worst channel's relative RMSE at control iteration k (in the control band, or raw).
+  static double worst(const CampaignOutcome& o, std::size_t k, const char* key = "rmse_rel") {
     double w = 0;
-    for (const auto& v : o.summary["iterations"][k]["rmse_rel"]) w = std::max(w, v.get<double>());
+    for (const auto& v : o.summary["iterations"][k][key]) w = std::max(w, v.get<double>());
     return w;
   }
   static void print(const std::string& label, const CampaignOutcome& o) {
@@ -82,7 +82,8 @@ class ClosedLoop : public ::testing::Test {
       std::printf(" k%zu:%.1f%%(%d)", k, 100 * worst(o, k),
                   o.summary["iterations"][k]["table_runs"].get<int>());
     }
-    std::printf("\n");
+    const std::size_t last = o.summary["iterations"].size() - 1;
+    std::printf("  broadband at k%zu: %.1f%%\n", last, 100 * worst(o, last, "rmse_rel_broadband"));
   }
 
   static inline fs::path dir_;
