@@ -52,5 +52,30 @@ TEST(MetricsTrackingError, RunMetricsPerChannel) {
   EXPECT_THROW(evaluate_run(target, achieved.leftCols(1), 1000.0), std::invalid_argument);
 }
 
+TEST(MetricsTrackingError, InTheControlBandOnlyInBandDifferencesCount) {
+  // Achieved = target + 1 % in-band scale error + a 60 Hz ripple above the band, both starting
+  // and ending at rest as a run does: in the band only the 1 % counts; broadband the ripple
+  // adds to it.
+  const Eigen::Index n = 20000;  // 20 s at 1 kHz
+  Eigen::MatrixXd target(n, 1), ripple(n, 1);
+  const Eigen::VectorXd two_hz = sine_periods(n, 40, 0.3), sixty_hz = sine_periods(n, 1200, 0.03);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double s = std::sin(std::numbers::pi * static_cast<double>(i) / static_cast<double>(n));
+    target(i, 0) = s * s * two_hz[i];
+    ripple(i, 0) = s * s * sixty_hz[i];
+  }
+  const Eigen::MatrixXd achieved = 1.01 * target + ripple;
+  MetricsSettings settings;
+  settings.band_hz = std::array<double, 2>{0.1, 20.0};
+  const RunMetrics m = evaluate_run(target, achieved, 1000.0, settings);
+  EXPECT_NEAR(m.channels[0].error.rmse_rel, 0.01, 1e-4);
+  const double raw = (achieved - target).norm() / target.norm();
+  EXPECT_GT(raw, 0.05);
+  EXPECT_NEAR(m.channels[0].error_broadband.rmse_rel, raw, 1e-12);
+  // Without a band both are the raw comparison.
+  const RunMetrics plain = evaluate_run(target, achieved, 1000.0);
+  EXPECT_DOUBLE_EQ(plain.channels[0].error.rmse_rel, plain.channels[0].error_broadband.rmse_rel);
+}
+
 }  // namespace
 }  // namespace shake::control::metrics

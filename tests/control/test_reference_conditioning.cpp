@@ -66,13 +66,13 @@ TEST(ReferenceConditioning, ElCentroToTargetPeakBandLimitedAndAtRestAtBothEnds) 
   EXPECT_LT(std::abs(v(v.rows() - 1, 0)), 1e-6);
   EXPECT_LT(std::abs(d(d.rows() - 1, 0)), 1e-6);
   EXPECT_NEAR(c.channels[0].pgv_mps, v.col(0).cwiseAbs().maxCoeff(), 1e-12);
-  // Band-limited: energy above 25 Hz and below 0.05 Hz is negligible.
+  // Band-limited inside the control band (inside_band): energy above its 20 Hz is negligible.
   const Eigen::MatrixXd psd = welch_psd(ref.g, 1000.0, {16384, 0.5});
   const double df = 1000.0 / 16384.0;
   double total = 0.0, above = 0.0;
   for (Eigen::Index k = 0; k < psd.cols(); ++k) {
     total += psd(0, k);
-    if (static_cast<double>(k) * df > 25.0) above += psd(0, k);
+    if (static_cast<double>(k) * df > 20.0) above += psd(0, k);
   }
   EXPECT_LT(above, 1e-8 * total);
 }
