@@ -6,6 +6,7 @@
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <thread>
 
 #include "config/diagnostic.hpp"
 #include "control/identify/frf_csv.hpp"
@@ -339,9 +340,21 @@ DaemonCore::Job DaemonCore::campaign_job(const json& id, CampaignSpec spec, bool
 DaemonCore::Reply DaemonCore::reset(ConnectionId conn, const Request& r) {
   const json id = r.id;
   return start_job(conn, id, "reset", [this, id] {
+    const StationStatus before = session_.status();
     session_.reset();
-    spdlog::info("reset: fault cleared, valves at null, pressure off");
-    return reply_ok(id, {{"state", state_name(state())}});
+    // The servo thread checks the sensors every tick: a fault whose cause is still there
+    // latches again at once.
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const StationStatus after = session_.status();
+    if (after.fault != FaultCode::None) {
+      const std::string why =
+          std::string("the fault persists: ") + fault_name(after.fault) +
+          (after.fault_actuator >= 0 ? " at actuator " + std::to_string(after.fault_actuator) : "");
+      spdlog::error("reset: {}", why);
+      return reply_error(id, "reset_failed", why + " (valves at null, pressure off)");
+    }
+    spdlog::info("reset: {} cleared, valves at null, pressure off", fault_name(before.fault));
+    return reply_ok(id, {{"state", state_name(state())}, {"cleared", fault_name(before.fault)}});
   });
 }
 

@@ -1,0 +1,100 @@
+// Ending a job from the socket (stop), and a fault latched by the servo thread during a
+// campaign: the fault event, the fault state and its guard, a reset that cannot clear it.
+#include <gtest/gtest.h>
+
+#include "daemon_process.hpp"
+
+namespace shake::test {
+namespace {
+
+json start_campaign(UnixClient& c, const DaemonProcess& d, const std::string& ref, int iterations) {
+  const json r = request(c, {{"cmd", "hydraulics"}, {"state", "on"}});
+  EXPECT_EQ(r["ok"], true) << r.dump();
+  c.send_line(json{{"id", "camp"},
+                   {"cmd", "campaign"},
+                   {"reference", ref},
+                   {"identify", true},
+                   {"method", "adaptive"},
+                   {"iterations", iterations},
+                   {"out", (d.dir() / "camp").string()}}
+                  .dump());
+  return r;
+}
+
+TEST(DaemonRunControl, StopEndsTheCampaignAfterARampDownAndTheTableHolds) {
+  DaemonProcess d;
+  const std::string ref = d.make_reference(4.0);
+  UnixClient c(d.socket());
+  UnixClient op(d.socket());
+  UnixClient events(d.socket());
+  ASSERT_EQ(request(events, {{"cmd", "subscribe"}})["ok"], true);
+  start_campaign(c, d, ref, 4);
+  ASSERT_TRUE(wait_event(events, [](const json& e) {
+    return e["event"] == "progress" && e["stage"] == "iter_0" && e["fraction"] > 0.3;
+  }));
+  const json stop = request(op, {{"cmd", "stop"}});
+  EXPECT_EQ(stop["ok"], true) << stop.dump();
+  EXPECT_EQ(stop["stopping"], "campaign");
+  const auto line = c.read_line(std::chrono::seconds(30));
+  ASSERT_TRUE(line);
+  const json r = json::parse(*line);
+  EXPECT_EQ(r["id"], "camp");
+  EXPECT_EQ(error_code(r), "campaign_aborted") << r.dump();
+  EXPECT_EQ(r["result"], "aborted");
+  const json s = request(op, {{"cmd", "status"}});
+  EXPECT_EQ(s["state"], "armed") << "stopped, not aborted: the servo holds";
+  EXPECT_EQ(s["servo_mode"], "hold");
+  EXPECT_EQ(json::parse(read_file(d.dir() / "camp" / "summary.json"))["result"], "aborted");
+  EXPECT_FALSE(fs::exists(d.dir() / "camp" / "iter_1_drive.csv")) << "no run after the stop";
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+TEST(DaemonRunControl, AFaultLatchesAndResetSaysWhenItsCauseRemains) {
+  // A displacement transducer drops out (NaN) 3 s of rig time into the campaign.
+  std::string rig = test_rig_text();
+  const std::string from = "faults: []";
+  const auto at = rig.find(from);
+  ASSERT_NE(at, std::string::npos) << "the bare rig's faults list";
+  rig.replace(at, from.size(),
+              "faults: [{time_s: 9, kind: sensor_dropout, actuator: T1_X1, sensor: displacement, "
+              "mode: nan}]");
+  DaemonProcess d(rig);
+  const std::string ref = d.make_reference(3.0);
+  UnixClient c(d.socket());
+  UnixClient op(d.socket());
+  UnixClient events(d.socket());
+  ASSERT_EQ(request(events, {{"cmd", "subscribe"}})["ok"], true);
+  start_campaign(c, d, ref, 2);
+  json fault;
+  ASSERT_TRUE(wait_event(events, [&](const json& e) {
+    fault = e;
+    return e["event"] == "fault";
+  })) << d.log();
+  EXPECT_EQ(fault["fault"], "sensor_invalid") << fault.dump();
+  const auto line = c.read_line(std::chrono::seconds(30));
+  ASSERT_TRUE(line);
+  EXPECT_EQ(error_code(json::parse(*line)), "campaign_fault") << *line;
+  json s = request(op, {{"cmd", "status"}});
+  EXPECT_EQ(s["state"], "fault");
+  EXPECT_EQ(s["fault"], "sensor_invalid");
+  const json play = request(op, {{"cmd", "play"}});
+  EXPECT_EQ(error_code(play), "wrong_state");
+  EXPECT_NE(error_message(play).find("fault"), std::string::npos) << play.dump();
+  EXPECT_EQ(error_code(request(op, {{"cmd", "set"}, {"path", "servo.gains.x.kp"}, {"value", 1}})),
+            "wrong_state");
+  // The transducer stays dead (NaN): reset puts valves at null and the pressure off, but the
+  // fault latches again and says so.
+  const json reset = request(op, {{"cmd", "reset"}});
+  EXPECT_EQ(error_code(reset), "reset_failed") << reset.dump();
+  EXPECT_NE(error_message(reset).find("sensor_invalid"), std::string::npos) << reset.dump();
+  s = request(op, {{"cmd", "status"}});
+  EXPECT_EQ(s["state"], "fault");
+  EXPECT_EQ(s["hydraulics"], "off");
+  EXPECT_EQ(s["servo_mode"], "off");
+  EXPECT_EQ(error_code(request(op, {{"cmd", "hydraulics"}, {"state", "on"}})), "hydraulics_failed");
+  EXPECT_NE(d.log().find("fault latched: sensor_invalid"), std::string::npos) << d.log();
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+}  // namespace
+}  // namespace shake::test
