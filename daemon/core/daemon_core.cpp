@@ -135,6 +135,7 @@ DaemonCore::Reply DaemonCore::status(const Request& r) const {
 
 DaemonCore::Reply DaemonCore::subscribe(ConnectionId conn, const Request& r) {
   events_.subscribe(conn);
+  server_->set_streaming(conn, true);
   return reply_ok(r.id, {{"subscribed", true}, {"state", state_name(state())}});
 }
 
@@ -170,6 +171,7 @@ DaemonCore::Reply DaemonCore::monitor(ConnectionId conn, const Request& r) {
   // The reply goes out before the first sample: both are queued on this connection in order.
   std::string reply = reply_ok(r.id, body);
   server_->send(conn, reply);
+  server_->set_streaming(conn, true);
   telemetry_->add_monitor(std::move(m));
   return std::string();
 }

@@ -106,6 +106,7 @@ void Telemetry::flush_monitors(bool final_pass) {
       alive = server_.send(m.request.connection, std::move(m.batch));
       m.batch.clear();
     }
+    if (done && alive) server_.set_streaming(m.request.connection, false);
     it = (done || !alive) ? monitors_.erase(it) : std::next(it);
   }
 }

@@ -9,6 +9,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -141,6 +142,17 @@ bool SocketServer::send_reply(ConnectionId id, std::string line) {
   }
   wake();
   return true;
+}
+
+void SocketServer::set_streaming(ConnectionId id, bool streaming) {
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = connections_.find(id);
+    if (it == connections_.end()) return;
+    auto& n = it->second->streams;
+    n = streaming ? n + 1 : std::max(0, n - 1);
+  }
+  wake();
 }
 
 void SocketServer::send_all(const std::vector<ConnectionId>& ids, const std::string& line) {
@@ -281,7 +293,7 @@ void SocketServer::run() {
       bool done = c->closing;
       if (c->read_closed) {
         const std::lock_guard lock(mutex_);
-        done = done || (c->out.empty() && c->pending_replies <= 0);
+        done = done || (c->out.empty() && c->pending_replies <= 0 && c->streams == 0);
       }
       if (done) closed.push_back(ids[i]);
     }

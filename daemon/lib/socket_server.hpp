@@ -59,6 +59,10 @@ class SocketServer {
   bool send(ConnectionId id, std::string line);
   /// Any thread: the deferred reply to a request whose handler returned nothing.
   bool send_reply(ConnectionId id, std::string line);
+  /// Any thread: a streaming connection (subscribe, monitor) stays open after the client
+  /// shut its sending side (e.g. `socat` at the end of its input), until its streams end
+  /// (each true is matched by a false; a subscription lasts until the client goes).
+  void set_streaming(ConnectionId id, bool streaming);
   /// Any thread: queue `line` for every connection in `ids`.
   void send_all(const std::vector<ConnectionId>& ids, const std::string& line);
   [[nodiscard]] const std::string& path() const { return path_; }
@@ -71,6 +75,7 @@ class SocketServer {
     std::string out;           ///< guarded by mutex_
     int pending_replies = 0;   ///< deferred replies still owed (guarded by mutex_)
     bool read_closed = false;  ///< the client shut its sending side; answer, then close
+    int streams = 0;           ///< open streams keep a read-closed connection (mutex_)
     bool closing = false;
   };
 

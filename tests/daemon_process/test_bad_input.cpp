@@ -127,5 +127,28 @@ TEST(DaemonBadInput, BadFilesAreNamedAndChangeNothing) {
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
+TEST(DaemonStreams, ASubscriptionOutlivesTheClientsEndOfInput) {
+  // `echo '{"cmd":"subscribe"}' | socat -t 600 - UNIX-CONNECT:...` shuts its sending side
+  // after the line; the event stream must go on.
+  DaemonProcess d;
+  UnixClient events(d.socket());
+  ASSERT_EQ(request(events, {{"cmd", "subscribe"}})["ok"], true);
+  events.shutdown_write();
+  UnixClient c(d.socket());
+  ASSERT_EQ(request(c, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
+  EXPECT_TRUE(wait_event(
+      events, [](const json& e) { return e["event"] == "state" && e["state"] == "armed"; },
+      std::chrono::seconds(10)));
+  // A plain request on a half-closed connection still gets its reply, then the close.
+  UnixClient once(d.socket());
+  once.send_line(R"({"id": 9, "cmd": "status"})");
+  once.shutdown_write();
+  const auto reply = once.read_line();
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(json::parse(*reply)["id"], 9);
+  EXPECT_FALSE(once.read_line(std::chrono::seconds(2))) << "closed after the reply";
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
 }  // namespace
 }  // namespace shake::test
