@@ -84,11 +84,13 @@ DaemonCore::Reply DaemonCore::start_job(ConnectionId conn, const json& id, const
       const std::lock_guard lock(mutex_);
       last_job_ = {{"job", name}, {"reply", reply}};
     }
-    // Subscribers see the state the job left before its end and its reply.
-    jobs_.mark_ending();
-    poll();
-    events_.publish("job", {{"job", name}, {"reply", reply}});
-    server_->send_reply(conn, line);
+    // Once the job no longer counts as running: subscribers see the state it left before its
+    // end event, and the client may start the next job as soon as it has the reply.
+    return JobThread::Then([this, conn, name, line, reply] {
+      poll();
+      events_.publish("job", {{"job", name}, {"reply", reply}});
+      server_->send_reply(conn, line);
+    });
   });
   if (!started) return reply_error(id, "busy", "'" + name + "' refused: a job is running");
   poll();

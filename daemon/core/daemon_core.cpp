@@ -32,7 +32,7 @@ DaemonState DaemonCore::state() const {
   const StationStatus st = session_.status();
   if (st.fault != FaultCode::None) return DaemonState::Fault;
   const auto job = jobs_.current();
-  if (job && !jobs_.ending() && *job != "hydraulics" && *job != "reset") {
+  if (job && *job != "hydraulics" && *job != "reset") {
     return st.run_id != 0 ? DaemonState::Running : DaemonState::Computing;
   }
   if (session_.hydraulics() == HydraulicsState::High &&
@@ -267,7 +267,10 @@ DaemonCore::Reply DaemonCore::abort(const Request& r) {
   if (job) {
     off_after_job_ = true;  // the job thread turns the pressure off once the job ended
   } else {
-    jobs_.try_start("hydraulics", [this] { session_.hydraulics_off(); });
+    jobs_.try_start("hydraulics", [this] {
+      session_.hydraulics_off();
+      return JobThread::Then{};
+    });
   }
   return reply_ok(r.id, {{"aborted", job ? json(*job) : json(nullptr)}});
 }

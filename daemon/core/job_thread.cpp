@@ -20,13 +20,12 @@ JobThread::~JobThread() {
   thread_.join();
 }
 
-bool JobThread::try_start(const std::string& name, std::function<void()> job) {
+bool JobThread::try_start(const std::string& name, std::function<Then()> job) {
   {
     const std::lock_guard lock(mutex_);
     if (name_ || quit_) return false;
     name_ = name;
     job_ = std::move(job);
-    ending_ = false;
   }
   cv_.notify_all();
   return true;
@@ -56,14 +55,20 @@ void JobThread::loop() {
     job_ = nullptr;
     const std::string name = *name_;
     lock.unlock();
+    Then then;
     try {
-      job();
+      then = job();
     } catch (const std::exception& e) {
       spdlog::error("job '{}' failed: {}", name, e.what());
     }
     lock.lock();
     name_.reset();
     cv_.notify_all();
+    if (then) {
+      lock.unlock();
+      then();
+      lock.lock();
+    }
   }
 }
 

@@ -4,7 +4,6 @@
 // refused (try_start returns false); nothing queues behind it.
 #pragma once
 
-#include <atomic>
 #include <condition_variable>
 #include <functional>
 #include <mutex>
@@ -22,15 +21,14 @@ class JobThread {
   JobThread(const JobThread&) = delete;
   JobThread& operator=(const JobThread&) = delete;
 
+  /// What a job hands back: run on the job thread once the job no longer counts as running
+  /// (its reply, so that a client may start the next job as soon as it has the reply).
+  using Then = std::function<void()>;
   /// Runs `job` on the job thread unless one is running. Any thread.
-  bool try_start(const std::string& name, std::function<void()> job);
+  bool try_start(const std::string& name, std::function<Then()> job);
   /// Name of the job running, if any.
   [[nodiscard]] std::optional<std::string> current() const;
   [[nodiscard]] bool busy() const { return current().has_value(); }
-  /// Job thread: the job's work is done (it only reports from here on).
-  void mark_ending() { ending_ = true; }
-  /// True between mark_ending() and the start of the next job.
-  [[nodiscard]] bool ending() const { return ending_.load(); }
   /// Blocks until no job runs.
   void wait_idle();
 
@@ -40,9 +38,8 @@ class JobThread {
   mutable std::mutex mutex_;
   std::condition_variable cv_;
   std::optional<std::string> name_;
-  std::function<void()> job_;
+  std::function<Then()> job_;
   bool quit_ = false;
-  std::atomic<bool> ending_{false};
   std::thread thread_;
 };
 

@@ -68,6 +68,20 @@ TEST(DaemonStateGuard, MotionBeforeHydraulicsOnIsRefusedNamingTheState) {
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
+TEST(DaemonStateGuard, TheNextJobMayStartAsSoonAsTheReplyOfTheLastArrives) {
+  // Regression: the reply used to go out while the job thread still counted the job as
+  // running, so an immediate next command could get `busy`.
+  DaemonProcess d;
+  UnixClient c(d.socket());
+  for (int i = 0; i < 5; ++i) {
+    const json on = request(c, {{"cmd", "hydraulics"}, {"state", "on"}});
+    ASSERT_EQ(on["ok"], true) << i << ": " << on.dump();
+    const json off = request(c, {{"cmd", "hydraulics"}, {"state", "off"}});
+    ASSERT_EQ(off["ok"], true) << i << ": " << off.dump();
+  }
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
 TEST(DaemonStateGuard, StatusFromASecondClientWhileACampaignRuns) {
   DaemonProcess d;
   const std::string ref = d.make_reference(4.0);
