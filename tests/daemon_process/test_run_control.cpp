@@ -49,6 +49,42 @@ TEST(DaemonRunControl, StopEndsTheCampaignAfterARampDownAndTheTableHolds) {
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
+TEST(DaemonRunControl, IdentifyThenIterateTheLoadedReferenceThenPlayTheDrive) {
+  DaemonProcess d;
+  const std::string ref = d.make_reference(3.0);
+  UnixClient c(d.socket());
+  ASSERT_EQ(request(c, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
+  const std::string saved = (d.dir() / "id_frf.csv").string();
+  const json id = request(c, {{"cmd", "identify"}, {"save_frf", saved}});
+  ASSERT_EQ(id["ok"], true) << id.dump();
+  EXPECT_GT(id["lines"].get<int>(), 100);
+  EXPECT_TRUE(fs::exists(saved));
+  json s = request(c, {{"cmd", "status"}});
+  EXPECT_EQ(s["frf"]["source"], "identified");
+  EXPECT_EQ(request(c, {{"cmd", "load-reference"}, {"path", ref}})["ok"], true);
+  const json it = request(c, {{"cmd", "iterate"}, {"iterations", 1}, {"method", "traditional"}});
+  ASSERT_EQ(it["ok"], true) << it.dump();
+  const fs::path out = it["out"].get<std::string>();
+  EXPECT_EQ(out.parent_path(), d.dir() / "data") << "iterate writes into the data folder";
+  const json summary = json::parse(read_file(out / "summary.json"));
+  EXPECT_EQ(summary["frf"]["source"], "file");
+  EXPECT_EQ(summary["iterations"].size(), 2u);
+  EXPECT_EQ(summary["method"], "traditional");
+
+  // The last control drive is the current one; play runs it once and records the response.
+  s = request(c, {{"cmd", "status"}});
+  EXPECT_EQ(s["drive"]["source"], (out / "iter_1_drive.csv").string());
+  const json play = request(c, {{"cmd", "play"}});
+  ASSERT_EQ(play["ok"], true) << play.dump();
+  EXPECT_TRUE(fs::exists(play["response"].get<std::string>()));
+  EXPECT_EQ(play["samples"], summary["reference"]["samples"]);
+  // save-frf writes the current FRF where asked.
+  const std::string again = (d.dir() / "again.csv").string();
+  EXPECT_EQ(request(c, {{"cmd", "save-frf"}, {"path", again}})["ok"], true);
+  EXPECT_TRUE(fs::exists(again));
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
 TEST(DaemonRunControl, AFaultLatchesAndResetSaysWhenItsCauseRemains) {
   // A displacement transducer drops out (NaN) 3 s of rig time into the campaign.
   std::string rig = test_rig_text();

@@ -100,7 +100,11 @@ TEST(DaemonStateGuard, StatusFromASecondClientWhileACampaignRuns) {
   std::set<std::string> seen;
   int statuses = 0;
   double slowest_s = 0;
-  bool refused_second = false, refused_off = false;
+  bool refused_second = false, refused_off = false, set_while_running = false;
+  const double kp_z =
+      request(b, {{"cmd", "set"}, {"path", "servo.gains.z.kp"}, {"value", 12.0}})["old"];
+  ASSERT_EQ(request(b, {{"cmd", "set"}, {"path", "servo.gains.z.kp"}, {"value", kp_z}})["ok"],
+            true);
   std::optional<std::string> reply;
   while (!reply) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -110,6 +114,11 @@ TEST(DaemonStateGuard, StatusFromASecondClientWhileACampaignRuns) {
     ASSERT_EQ(s["ok"], true) << s.dump();
     ++statuses;
     seen.insert(s["state"].get<std::string>());
+    if (s["state"] == "running" && !set_while_running) {
+      // Gains are swapped in between two ticks while a run plays (same value: same figures).
+      const json set = request(b, {{"cmd", "set"}, {"path", "servo.gains.z.kp"}, {"value", kp_z}});
+      set_while_running = set["ok"] == true && set["applies"] == "now";
+    }
     if (s["job"] == "campaign" && !refused_second) {
       const json r = request(b, {{"cmd", "campaign"},
                                  {"reference", ref},
@@ -131,6 +140,7 @@ TEST(DaemonStateGuard, StatusFromASecondClientWhileACampaignRuns) {
   EXPECT_TRUE(seen.count("computing"));
   EXPECT_LT(slowest_s, 1.0) << "the socket thread never waits for a run";
   EXPECT_TRUE(refused_second);
+  EXPECT_TRUE(set_while_running);
   EXPECT_TRUE(refused_off);
   EXPECT_FALSE(fs::exists(d.dir() / "camp2"));
   EXPECT_EQ(d.stop(), 0) << d.log();
