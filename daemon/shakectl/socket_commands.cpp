@@ -169,7 +169,7 @@ bool is_socket_command(const std::string& name) {
 }
 
 const char* socket_usage() {
-  return "daemon commands (over the socket; --socket PATH, default "
+  return "daemon commands, over the socket (--socket PATH, default\n"
          "/run/shaketabled/shaketabled.sock; --json prints the raw reply):\n"
          "  status | subscribe | stop | abort | reset | play\n"
          "  hydraulics on|off\n"
