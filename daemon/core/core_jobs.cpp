@@ -226,8 +226,8 @@ DaemonCore::Reply DaemonCore::campaign(ConnectionId conn, const Request& r) {
   CampaignSpec spec;
   spec.out_dir = out;
   if (resume) {
-    for (const char* key : {"reference", "frf", "identify", "save_frf", "method", "iterations",
-                            "gain", "learning_gain"}) {
+    for (const char* key : {"reference", "channel", "frf", "identify", "save_frf", "method",
+                            "iterations", "gain", "learning_gain"}) {
       if (r.args.contains(key) && !r.args[key].is_null()) {
         return reply_error(r.id, "bad_field",
                            std::string("'") + key +
@@ -271,7 +271,7 @@ DaemonCore::Reply DaemonCore::campaign(ConnectionId conn, const Request& r) {
   try {
     const std::lock_guard lock(mutex_);
     spec.method = method_of(r.args, rig_);
-    LoadedReference loaded = load_rig_reference(rig_, *reference, std::nullopt);
+    LoadedReference loaded = load_rig_reference(rig_, *reference, string_of(r.args, "channel"));
     if (!loaded.fits) {
       return reply_error(
           r.id, "bad_file",

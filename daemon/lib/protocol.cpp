@@ -126,6 +126,7 @@ const std::vector<CommandSpec>& command_specs() {
       {"campaign",
        true,
        {{"reference", FT::String, false, {}, "reference file (AT2 or CSV); not with resume"},
+        {"channel", FT::String, false, {}, "channel an AT2 reference drives"},
         {"frf", FT::String, false, {}, "FRF CSV file to use instead of identifying"},
         {"identify", FT::Boolean, false, {}, "identify the FRF on the rig first"},
         {"save_frf", FT::String, false, {}, "write the identified FRF here"},

@@ -177,7 +177,7 @@ const char* socket_usage() {
          "  set PATH VALUE                    e.g. set servo.gains.x.kp 40\n"
          "  identify [--save-frf FILE]\n"
          "  iterate --iterations N [--method adaptive|traditional] [--gain A] [--learning-gain A]\n"
-         "  campaign --reference FILE [--frf FILE | --identify] [--save-frf FILE]\n"
+         "  campaign --reference FILE [--channel CH] [--frf FILE | --identify] [--save-frf FILE]\n"
          "           --method adaptive|traditional --iterations N [--gain A] [--learning-gain A]\n"
          "           --out DIR\n"
          "  campaign --resume DIR\n"

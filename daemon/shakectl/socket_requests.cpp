@@ -40,14 +40,14 @@ void method_and_gains(const Arguments& a, json& r) {
 
 json campaign(const std::vector<std::string>& args) {
   const Arguments a(args,
-                    {"reference", "frf", "save-frf", "method", "iterations", "gain",
+                    {"reference", "channel", "frf", "save-frf", "method", "iterations", "gain",
                      "learning-gain", "out", "resume"},
                     {"identify"});
   no_positionals(a, "campaign");
   json r = {{"cmd", "campaign"}};
   if (const auto dir = a.value("resume")) {
-    if (a.has("reference") || a.has("out") || a.has("frf") || a.flag("identify") ||
-        a.has("iterations") || a.has("method")) {
+    if (a.has("reference") || a.has("channel") || a.has("out") || a.has("frf") ||
+        a.flag("identify") || a.has("iterations") || a.has("method")) {
       throw UsageError("campaign --resume DIR takes no other option");
     }
     r["out"] = absolute(*dir);
@@ -60,6 +60,7 @@ json campaign(const std::vector<std::string>& args) {
   if (a.has("frf") && a.flag("identify")) throw UsageError("give --frf FILE or --identify");
   r["reference"] = absolute(*a.value("reference"));
   r["out"] = absolute(*a.value("out"));
+  if (a.has("channel")) r["channel"] = *a.value("channel");
   if (a.has("frf")) r["frf"] = absolute(*a.value("frf"));
   if (a.flag("identify")) r["identify"] = true;
   if (a.has("save-frf")) r["save_frf"] = absolute(*a.value("save-frf"));

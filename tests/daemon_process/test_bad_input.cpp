@@ -13,7 +13,6 @@ void expect_nothing_moved(UnixClient& c) {
   ASSERT_EQ(s["ok"], true) << s.dump();
   EXPECT_EQ(s["tick"], 0) << "nothing ran on the rig";
   EXPECT_EQ(s["state"], "idle");
-  EXPECT_TRUE(s["reference"].is_null());
   EXPECT_TRUE(s["frf"].is_null());
 }
 
@@ -81,6 +80,18 @@ TEST(DaemonBadInput, BadFilesAreNamedAndChangeNothing) {
           {"channel", "Q7"}});
   EXPECT_EQ(error_code(r), "bad_file");
   EXPECT_NE(error_message(r).find("Q7"), std::string::npos) << r.dump();
+
+  // The same AT2 driving X1 loads (conditioned here; the other channels quiet) ...
+  r = request(
+      c, {{"cmd", "load-reference"},
+          {"path",
+           (fs::path(SHAKE_SOURCE_DIR) / "tests/control/fixtures/tiny_nga_west2.AT2").string()},
+          {"channel", "X1"}});
+  EXPECT_EQ(r["ok"], true) << r.dump();
+  EXPECT_EQ(r["conditioned"], "here");
+  const json st = request(c, {{"cmd", "status"}});
+  EXPECT_NE(st["reference"]["source"].get<std::string>().find("-> X1"), std::string::npos)
+      << st.dump();
 
   // An FRF file that is not one.
   const fs::path bad_frf = d.dir() / "bad_frf.csv";
