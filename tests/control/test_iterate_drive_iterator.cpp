@@ -12,6 +12,7 @@
 #include "control/iterate/drive_iterator.hpp"
 #include "control/metrics/tracking_error.hpp"
 #include "control/signal/fft.hpp"
+#include "support/shipped_rig.hpp"
 
 namespace shake::control::iterate {
 namespace {
@@ -80,9 +81,7 @@ struct CircularRig {
   }
 };
 
-config::RigConfig shipped_rig() {
-  return config::load_rig_config_or_throw(SHAKE_SOURCE_DIR "/config/sim.yaml");
-}
+using test::shipped_rig;
 
 double worst_relative_rmse(const TimeSignals& r, const TimeSignals& c) {
   double worst = 0.0;

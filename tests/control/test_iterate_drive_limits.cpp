@@ -6,15 +6,14 @@
 
 #include "config/load.hpp"
 #include "control/iterate/drive_limits.hpp"
+#include "support/shipped_rig.hpp"
 
 namespace shake::control::iterate {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-config::RigConfig shipped_rig() {
-  return config::load_rig_config_or_throw(SHAKE_SOURCE_DIR "/config/sim.yaml");
-}
+using test::shipped_rig;
 
 /// A sine of amplitude a at f on channel `channel` (0 = X1), over whole periods at 1 kHz.
 TimeSignals sine_drive(Eigen::Index channel, double a, double f_hz, Eigen::Index samples = 4000) {

@@ -6,14 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "config/load.hpp"
 #include "config/rig_config.hpp"
+#include "support/shipped_rig.hpp"
 
 namespace shake::test {
-
-inline config::RigConfig shipped_rig(const std::string& name) {
-  return config::load_rig_config_or_throw(std::string(SHAKE_SOURCE_DIR) + "/config/" + name);
-}
 
 /// Frequency of an oscillation from its interpolated upward crossings of `mean` (first to last);
 /// a decaying one must be given its final value (its crossings of it are evenly spaced).
