@@ -11,7 +11,11 @@ Telemetry::Telemetry(RigSession& session, SocketServer& server)
     : session_(session), server_(server) {}
 
 Telemetry::~Telemetry() {
-  stop();
+  try {
+    stop();
+  } catch (const std::exception& e) {
+    spdlog::error("telemetry: {}", e.what());
+  }
 }
 
 void Telemetry::start() {

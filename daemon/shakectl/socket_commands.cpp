@@ -186,7 +186,7 @@ const char* socket_usage() {
 }
 
 int run_socket_command(const GlobalOptions& o, const std::vector<std::string>& args) {
-  const std::string cmd = args.at(0);
+  const std::string& cmd = args.at(0);
   json request;
   try {
     request = build_request(args);

@@ -81,7 +81,7 @@ json one_path(const std::string& cmd, const std::vector<std::string>& args) {
 }  // namespace
 
 json build_request(const std::vector<std::string>& args) {
-  const std::string cmd = args.at(0);
+  const std::string& cmd = args.at(0);
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (cmd == "campaign") return campaign(rest);
   if (cmd == "save-frf" || cmd == "load-frf" || cmd == "load-reference") {

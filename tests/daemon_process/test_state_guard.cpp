@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <pwd.h>
 
+#include <cstdio>
+
 #include "daemon_process.hpp"
 
 namespace shake::test {
@@ -139,6 +141,7 @@ TEST(DaemonStateGuard, StatusFromASecondClientWhileACampaignRuns) {
   EXPECT_TRUE(seen.count("running")) << "status answered while a run played";
   EXPECT_TRUE(seen.count("computing"));
   EXPECT_LT(slowest_s, 1.0) << "the socket thread never waits for a run";
+  std::printf("status during a campaign: %d replies, slowest %.1f ms\n", statuses, 1e3 * slowest_s);
   EXPECT_TRUE(refused_second);
   EXPECT_TRUE(set_while_running);
   EXPECT_TRUE(refused_off);
