@@ -266,7 +266,9 @@ CampaignOutcome Campaign::iterate(Context& ctx) {
   const std::vector<std::string> channels = channel_names(ctx.rig);
   for (;;) {
     const bool control_run = it.next_kind() == control::iterate::RunKind::Control;
-    if (control_run && it.iteration() > ctx.spec.iterations) {
+    // A learning run k only serves control run k + 1: none after the last control run.
+    const int leads_to = control_run ? it.iteration() : it.iteration() + 1;
+    if (leads_to > ctx.spec.iterations) {
       out.result = "completed";
       break;
     }

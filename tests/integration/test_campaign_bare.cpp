@@ -48,6 +48,9 @@ TEST(CampaignOnBareTables, AnAdaptiveCampaignWritesTheCampaignFolder) {
                         "iter_3_response.csv", "state.bin", "campaign.json"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
+  // The last control run ends the campaign: no learning run after it (a wasted table run).
+  EXPECT_TRUE(fs::exists(out / "learn_2_drive.csv"));
+  EXPECT_FALSE(fs::exists(out / "learn_3_drive.csv"));
   std::ifstream in(out / "summary.json");
   const auto s = nlohmann::json::parse(in);
   EXPECT_EQ(s["schema"], "shaketable.campaign.v1");
