@@ -39,4 +39,15 @@ TEST(CheckConfig, MissingFileExitsTwo) {
   EXPECT_NE(r.output.find("/nonexistent.yaml: cannot open the file"), std::string::npos);
 }
 
+TEST(CheckConfig, VirtualTimeIsRefusedWithComediBeforeAnythingStarts) {
+  // Virtual time on real hardware would move valves on a clock that is not the rig's.
+  const std::string dir = ::testing::TempDir();
+  const auto r = run_process(daemon("--config " SHAKE_SOURCE_DIR
+                                    "/config/comedi-example.yaml --virtual-time --socket " +
+                                    dir + "/vt.sock --data-dir " + dir + "/vt-data"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("--virtual-time needs the simulated backend"), std::string::npos)
+      << r.output;
+}
+
 }  // namespace
