@@ -76,6 +76,19 @@ class ClosedLoop : public ::testing::Test {
     for (const auto& v : o.summary["iterations"][k][key]) w = std::max(w, v.get<double>());
     return w;
   }
+  /// Issue 6's figures for an adaptive campaign of 15 iterations on a badly wrong FRF.
+  static void expect_large_error_figures(const CampaignOutcome& adaptive) {
+    const auto& a = adaptive.summary["iterations"];
+    ASSERT_EQ(a.size(), 16u) << adaptive.reason;
+    EXPECT_LE(worst(adaptive, 5), 0.15);   // the paper
+    EXPECT_LE(worst(adaptive, 15), 0.10);  // the paper
+    EXPECT_LE(worst(adaptive, 5), 0.10);   // beyond the paper
+    EXPECT_LE(worst(adaptive, 10), 0.05);  // beyond the paper
+    for (std::size_t k = 1; k < a.size(); ++k) {
+      EXPECT_LE(worst(adaptive, k), 1.10 * worst(adaptive, k - 1)) << "iteration " << k;
+    }
+  }
+
   static void print(const std::string& label, const CampaignOutcome& o) {
     std::printf("%-28s result %-9s", label.c_str(), o.result.c_str());
     for (std::size_t k = 0; k < o.summary["iterations"].size(); ++k) {
@@ -123,15 +136,7 @@ TEST_F(ClosedLoop, BareTableFrfAdaptiveConvergesFarFasterThanTraditional) {
 
   const auto adaptive =
       campaign("adaptive-bare", config::IterationMethod::Adaptive, 15, frf_path("sim-bare.yaml"));
-  const auto& a = adaptive.summary["iterations"];
-  ASSERT_EQ(a.size(), 16u) << adaptive.reason;
-  EXPECT_LE(worst(adaptive, 5), 0.15);   // the paper
-  EXPECT_LE(worst(adaptive, 15), 0.10);  // the paper
-  EXPECT_LE(worst(adaptive, 5), 0.10);   // beyond the paper
-  EXPECT_LE(worst(adaptive, 10), 0.05);  // beyond the paper
-  for (std::size_t k = 1; k < a.size(); ++k) {
-    EXPECT_LE(worst(adaptive, k), 1.10 * worst(adaptive, k - 1)) << "iteration " << k;
-  }
+  expect_large_error_figures(adaptive);
   // After 5 adaptive iterations (11 table runs) the error is a third of traditional's after 10.
   EXPECT_LT(3.0 * worst(adaptive, 5), worst(trad, 10));
 }
@@ -150,15 +155,7 @@ TEST_F(ClosedLoop, FrfPerturbedBy180DegreesTraditionalDivergesAdaptiveConverges)
   EXPECT_GE(worst(trad, t.size() - 1), worst(trad, 1) * 0.999)
       << "traditional alpha 0.1 on a 180-degree FRF error must not converge";
   const auto adaptive = campaign("adaptive-perturbed", config::IterationMethod::Adaptive, 15, path);
-  const auto& a = adaptive.summary["iterations"];
-  ASSERT_EQ(a.size(), 16u) << adaptive.reason;
-  EXPECT_LE(worst(adaptive, 5), 0.15);   // the paper
-  EXPECT_LE(worst(adaptive, 15), 0.10);  // the paper
-  EXPECT_LE(worst(adaptive, 5), 0.10);   // beyond the paper
-  EXPECT_LE(worst(adaptive, 10), 0.05);  // beyond the paper
-  for (std::size_t k = 2; k < a.size(); ++k) {
-    EXPECT_LE(worst(adaptive, k), 1.10 * worst(adaptive, k - 1)) << "iteration " << k;
-  }
+  expect_large_error_figures(adaptive);
 }
 
 }  // namespace
