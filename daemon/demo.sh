@@ -33,10 +33,20 @@ done
 "$build/daemon/shakectl" reference build --config "$work/rig.yaml" --synthetic --seed 1 \
   --duration-s 8 --out "$work/ref.csv" > /dev/null
 ctl hydraulics on
+# The reply says how the campaign ended; show status and the summary either way, then fail
+# the demo if the campaign did not complete.
+campaign=0
 ctl campaign --reference "$work/ref.csv" --identify --method adaptive --iterations 3 \
-  --out "$work/campaign" || true   # the reply says how it ended; the summary below too
+  --out "$work/campaign" || campaign=$?
 ctl status
-"$build/daemon/shakectl" results show "$work/campaign"
+[[ -f "$work/campaign/summary.json" ]] && "$build/daemon/shakectl" results show "$work/campaign"
 kill -TERM "$daemon"
-wait "$daemon" && echo "shaketabled stopped cleanly (exit 0); campaign folder: $work/campaign"
+status=0
+wait "$daemon" || status=$?
 trap - EXIT
+if ((status != 0)); then
+  echo "shaketabled exited with $status after SIGTERM" >&2
+  exit 1
+fi
+echo "shaketabled stopped cleanly (exit 0); campaign folder: $work/campaign"
+exit "$campaign"
