@@ -89,9 +89,9 @@ servo:                           # three-variable control per DOF (valve units p
     x:     {kp: 12.0, ka: 0.015, ff_v: 0.6, ff_a: 0.015}
     y:     {kp: 12.0, ka: 0.014, ff_v: 0.6, ff_a: 0.014}
     z:     {kp: 12.0, ka: 0.005, ff_v: 0.6, ff_a: 0.003}
-    roll: {kp: 10.0}
-    pitch: {kp: 10.0}
-    yaw: {kp: 10.0}
+    roll: {kp: 5.0}
+    pitch: {kp: 5.0}
+    yaw: {kp: 5.0}
   force_balance_gain: 2.0e-8     # valve per Pa of null-space load pressure
   valve_limit: 1.0
   arm_ramp_s: 1.0

@@ -1,8 +1,7 @@
 // A whole campaign on the simulated bare tables through the real servo thread: identify,
 // iterate with the adaptive method, and the campaign folder as issue 7 specifies it.
-// This checks the folder contract only. The RMSE figures it prints are not good yet: with the
-// gains tuned for the loaded rig, the bare tables ring at high frequency under large drives
-// (see the issue 6 note). Convergence on the rig is what tests/integration/pending/ will check.
+// Regression: with rotation kp 10 the bare platforms rang at 30-500 Hz under earthquake drives
+// (their rotational oil-column modes are high) and the campaign went 35 % -> 56 % -> 46 %.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -76,6 +75,9 @@ TEST(CampaignOnBareTables, AnAdaptiveCampaignWritesTheCampaignFolder) {
     std::printf(" k%zu %.1f %%", k, 100 * worst);
   }
   std::printf("\n");
+  double last = 0;
+  for (const auto& v : it[3]["rmse_rel"]) last = std::max(last, v.get<double>());
+  EXPECT_LE(last, 0.05) << "the bare tables must converge as the loaded rig does";
   fs::remove_all(out);
 }
 

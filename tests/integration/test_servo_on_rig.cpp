@@ -141,7 +141,8 @@ TEST(ServoOnRig, LargeDrivesDoNotSetTheLoopRinging) {
   // Regressions: with more acceleration feedback (ka 0.018) the loop through valve, oil column
   // and platform rang at ~100 Hz under earthquake-size drives (0.20 here, 2 g in a campaign);
   // with rotation kp 20 the bare platform (small inertia: high rotational oil-column modes)
-  // rang at 50-100 Hz at any amplitude (ratio 2.5-3.4). One gain set serves both rigs.
+  // rang at 50-100 Hz at any amplitude (ratio 2.5-3.4), and with kp 10 still under earthquake
+  // drives (test_campaign_bare). One gain set serves both rigs.
   for (const char* config : {"sim.yaml", "sim-bare.yaml"}) {
     const auto ratio = daemon::high_frequency_ratio(test::shipped_rig(config));
     for (int d = 0; d < 3; ++d) {
