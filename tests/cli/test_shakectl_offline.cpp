@@ -125,4 +125,54 @@ TEST(ShakectlFrf, PerturbRotatesThePhaseAndCheckComparesWithTheRig) {
   std::filesystem::remove(out);
 }
 
+TEST(ShakectlFrf, CompareSaysWhetherTraditionalIterationConvergesOnTheModel) {
+  // One channel, H = 1 at every line; the model is H rotated by 60 or 120 degrees, so the
+  // error H J0 = exp(-j phase) and traditional alpha 0.1 moves the error by
+  // |1 - 0.1 exp(-j phase)|: 0.954 at 60 degrees (converges, ln 10 / -ln 0.954 = 49
+  // iterations a decade), 1.054 at 120 (diverges).
+  const std::string actual = temp("frf_actual.csv"), model = temp("frf_model.csv");
+  const std::string lines = temp("frf_lines.csv");
+  std::ofstream(actual)
+      << "# fs_hz: 1000\n# segment: 4\n# band_hz: 0.1 20\n# outputs: X1\n# inputs: X1\n"
+         "f_hz,H_X1_X1_re,H_X1_X1_im,coh_X1\n0,1,0,1\n10,1,0,1\n250,1,0,1\n500,1,0,1\n";
+  auto r = run_process(ctl("frf perturb " + actual + " " + model +
+                           " --phase-deg 60 --band 5:100 --edge-hz 1"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_process(ctl("frf compare " + actual + " " + model + " --out " + lines));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("traditional alpha 0.1, 0.1-20 Hz, 1 lines"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("converges on every line: slowest radius 0.954 at 10.00 Hz (about 49 "
+                          "iterations per decade of error); largest phase error 60.0 deg"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(read(lines).find("f_hz,max_phase_deg,min_gain,max_gain,radius,norm\n10,60"),
+            std::string::npos)
+      << read(lines);
+
+  r = run_process(ctl("frf perturb " + actual + " " + model +
+                      " --phase-deg 120 --band 5:100 --edge-hz 1"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_process(ctl("frf compare " + actual + " " + model + " --band 0:300"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("diverges on 1 of 3 lines: worst radius 1.054 at 10.00 Hz"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("(beyond 90 deg no alpha > 0 converges there)"), std::string::npos);
+  // A gain of 0 judges nothing: a usage error.
+  r = run_process(ctl("frf compare " + actual + " " + model + " --gain 0"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("needs --gain > 0"), std::string::npos) << r.output;
+
+  // FRFs of other channels cannot be compared: the message names the model file.
+  std::ofstream(model)
+      << "# fs_hz: 1000\n# segment: 4\n# band_hz: 0.1 20\n# outputs: Y1\n# inputs: Y1\n"
+         "f_hz,H_Y1_Y1_re,H_Y1_Y1_im,coh_Y1\n0,1,0,1\n10,1,0,1\n250,1,0,1\n500,1,0,1\n";
+  r = run_process(ctl("frf compare " + actual + " " + model));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(model + ": outputs: its outputs differ from those of " + actual),
+            std::string::npos)
+      << r.output;
+  for (const auto& f : {actual, model, lines}) std::filesystem::remove(f);
+}
+
 }  // namespace

@@ -2,10 +2,12 @@
 // synthetic reference (20 s, +-0.4 g, 0.1-20 Hz), the real servo thread in virtual time.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "control/identify/frf_csv.hpp"
+#include "control/identify/frf_model_error.hpp"
 #include "control/identify/frf_perturb.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
 #include "daemon/jobs/campaign.hpp"
@@ -124,15 +126,26 @@ TEST_F(ClosedLoop, TraditionalWithAnAccurateFrfIsSlower) {
 }
 
 TEST_F(ClosedLoop, BareTableFrfAdaptiveConvergesFarFasterThanTraditional) {
-  // The paper's traditional alpha 0.1 does not converge on its bare-table FRF. On this rig it
-  // does, slowly: under the servo loop the error matrix H_loaded J_bare keeps its eigenvalues
-  // within 61 degrees of the real axis (worst at 12 Hz, |lambda| 0.25-1.4), so
-  // |1 - alpha lambda| < 1 on every line (README, "Drive iteration on the simulated rig").
-  // Asserted is what holds: the adaptive figures, and how much further they get.
+  // The paper's traditional alpha 0.1 does not converge on its large-error FRF. With the
+  // bare-table FRF on this rig it does, slowly, and Eq. 13 says why: under the servo loop the
+  // error matrix H_loaded J_bare keeps its eigenvalues within 61 degrees of the real axis
+  // (worst at 12 Hz), so |1 - alpha lambda| < 1 on every line (README, "Drive iteration on
+  // the simulated rig"). Asserted is what holds: the prediction, the measured convergence
+  // that agrees with it, the adaptive figures, and how much further they get.
+  const control::ModelError predicted =
+      control::model_error(control::load_frf_csv(frf_path("sim.yaml")),
+                           control::load_frf_csv(frf_path("sim-bare.yaml")),
+                           {.alpha = 0.1, .band_hz = rig_->iteration.band_hz});
+  std::printf("bare-table FRF model error: phase <= %.1f deg, radius <= %.3f\n",
+              predicted.max_phase_deg.maxCoeff(), predicted.radius.maxCoeff());
+  EXPECT_EQ(predicted.diverging_lines(), 0);
+  EXPECT_LT(predicted.max_phase_deg.maxCoeff(), 90.0);
+
   const auto trad = campaign("traditional-bare-0.1", config::IterationMethod::Traditional, 10,
                              frf_path("sim-bare.yaml"), 0.1);
   const auto& it = trad.summary["iterations"];
   ASSERT_EQ(it.size(), 11u) << trad.reason;
+  EXPECT_LT(worst(trad, 10), worst(trad, 1)) << "Eq. 13 predicts convergence here";
 
   const auto adaptive =
       campaign("adaptive-bare", config::IterationMethod::Adaptive, 15, frf_path("sim-bare.yaml"));
@@ -151,9 +164,19 @@ TEST_F(ClosedLoop, FrfPerturbedBy180DegreesTraditionalDivergesAdaptiveConverges)
   const auto trad =
       campaign("traditional-perturbed-0.1", config::IterationMethod::Traditional, 10, path, 0.1);
   const auto& t = trad.summary["iterations"];
-  ASSERT_GE(t.size(), 2u);
-  EXPECT_GE(worst(trad, t.size() - 1), worst(trad, 1) * 0.999)
+  ASSERT_EQ(t.size(), 11u) << trad.reason;
+  EXPECT_GE(worst(trad, 10), worst(trad, 1) * 0.999)
       << "traditional alpha 0.1 on a 180-degree FRF error must not converge";
+  // Eq. 13 predicts the growth: on the rotated lines H J0 = -I, so the error grows by
+  // |1 + alpha| = 1.1 per iteration, and those lines soon carry all of it.
+  const control::ModelError predicted = control::model_error(
+      control::load_frf_csv(frf_path("sim.yaml")), perturbed, {.alpha = 0.1, .band_hz = {0.1, 20}});
+  EXPECT_GT(predicted.diverging_lines(), 0);
+  EXPECT_NEAR(predicted.radius.maxCoeff(), 1.1, 1e-6);
+  const double growth = worst(trad, 10) / worst(trad, 0);
+  std::printf("traditional on the 180-degree error: grew %.2fx in 10 iterations, Eq. 13: %.2fx\n",
+              growth, std::pow(1.1, 10));
+  EXPECT_NEAR(growth, std::pow(1.1, 10), 0.1 * std::pow(1.1, 10));
   const auto adaptive = campaign("adaptive-perturbed", config::IterationMethod::Adaptive, 15, path);
   expect_large_error_figures(adaptive);
 }
