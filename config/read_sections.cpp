@@ -102,8 +102,9 @@ void read_fault(MapReader& f, FaultEvent& e) {
            {{"sensor_dropout", FaultKind::SensorDropout},
             {"sensor_bias", FaultKind::SensorBias},
             {"valve_stuck", FaultKind::ValveStuck},
-            {"supply_loss", FaultKind::SupplyLoss}});
-  const bool needs_actuator = e.kind != FaultKind::SupplyLoss;
+            {"supply_loss", FaultKind::SupplyLoss},
+            {"io_hang", FaultKind::IoHang}});
+  const bool needs_actuator = e.kind != FaultKind::SupplyLoss && e.kind != FaultKind::IoHang;
   f.string("actuator", e.actuator, needs_actuator ? kReq : kOpt);
   const bool sensor_fault = e.kind == FaultKind::SensorDropout || e.kind == FaultKind::SensorBias;
   f.choice("sensor", e.sensor,
@@ -117,6 +118,7 @@ void read_fault(MapReader& f, FaultEvent& e) {
   f.number("bias", e.bias, any_finite(), e.kind == FaultKind::SensorBias ? kReq : kOpt);
   f.number("pressure_pa", e.pressure_pa, non_negative(42e6),
            e.kind == FaultKind::SupplyLoss ? kReq : kOpt);
+  f.number("duration_s", e.duration_s, in(0.001, 600.0), e.kind == FaultKind::IoHang ? kReq : kOpt);
 }
 
 void read_comedi_channel(MapReader& c, ComediChannel& ch) {

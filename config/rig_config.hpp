@@ -114,7 +114,7 @@ struct SensorsConfig {
   int valve_dac_bits = 16;                          ///< over the -1..1 command range
 };
 
-enum class FaultKind : std::uint8_t { SensorDropout, SensorBias, ValveStuck, SupplyLoss };
+enum class FaultKind : std::uint8_t { SensorDropout, SensorBias, ValveStuck, SupplyLoss, IoHang };
 enum class SensorKind : std::uint8_t { Displacement, Pressure, Acceleration };
 enum class DropoutMode : std::uint8_t { Stuck, NaN, Zero };
 
@@ -127,6 +127,7 @@ struct FaultEvent {
   DropoutMode mode = DropoutMode::Stuck;         ///< SensorDropout
   double bias = 0.0;                             ///< SensorBias, in the sensor's unit
   double pressure_pa = 0.0;                      ///< SupplyLoss: supply pressure it falls to
+  double duration_s = 0.0;                       ///< IoHang: wall-clock time the read blocks
   int actuator_index = -1;                       ///< resolved by the loader (global index)
 };
 

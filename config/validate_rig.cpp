@@ -129,7 +129,7 @@ void check_faults(const YAML::Node& top, RigConfig& rig, YamlContext& ctx) {
   auto& faults = rig.backend.sim.faults;
   for (int f = 0; f < static_cast<int>(faults.size()); ++f) {
     auto& e = faults[static_cast<std::size_t>(f)];
-    if (e.kind == FaultKind::SupplyLoss) continue;
+    if (e.kind == FaultKind::SupplyLoss || e.kind == FaultKind::IoHang) continue;
     e.actuator_index = rig.actuator_index(e.actuator);
     if (e.actuator_index < 0) {
       std::string message = "no actuator named '" + e.actuator + "'";

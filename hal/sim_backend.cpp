@@ -1,5 +1,8 @@
 #include "hal/sim_backend.hpp"
 
+#include <time.h>
+
+#include <cerrno>
 #include <span>
 
 namespace shake::hal {
@@ -34,6 +37,13 @@ std::optional<std::string> SimBackend::do_activate() {
 }
 
 IoStatus SimBackend::do_read(SensorFrame& frame) {
+  if (const double hang = plant_->take_io_hang_s(); hang > 0.0) {
+    // The io_hang fault: this read blocks as a hung driver's would.
+    const auto ns = static_cast<long long>(hang * 1e9);
+    timespec t{static_cast<time_t>(ns / 1000000000LL), static_cast<long>(ns % 1000000000LL)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, 0, &t, &t) == EINTR) {
+    }
+  }
   const auto n = static_cast<std::size_t>(plant_->actuator_count());
   plant::SensorOutputs out{std::span<double>(frame.displacement_m.data(), n),
                            std::span<double>(frame.pressure_pa.data(), n),

@@ -35,6 +35,9 @@ void FaultSchedule::apply_due(double t, FaultState& state) {
       case config::FaultKind::SupplyLoss:
         state.supply_ceiling_pa = std::min(state.supply_ceiling_pa, e.pressure_pa);
         break;
+      case config::FaultKind::IoHang:
+        state.io_hang_s += e.duration_s;
+        break;
     }
   }
 }

@@ -6,7 +6,10 @@
 //   sensor_bias     adds `bias` (sensor unit) before the ADC;
 //   valve_stuck     the spool freezes where it is;
 //   supply_loss     the supply falls (at the configured ramp rate) to `pressure_pa` and stays
-//                   at or below it whatever target is set.
+//                   at or below it whatever target is set;
+//   io_hang         once: the next sensor read blocks for `duration_s` of wall-clock time, as
+//                   a hung DAQ driver does (the plant stands still meanwhile); tests the
+//                   servo loop's miss fault and the systemd watchdog.
 #pragma once
 
 #include <array>
@@ -28,6 +31,7 @@ struct FaultState {
   std::vector<std::array<SensorFault, 3>> sensors;  ///< [actuator][Displacement/Pressure/Accel]
   std::vector<unsigned char> spool_stuck;           ///< per actuator
   double supply_ceiling_pa = std::numeric_limits<double>::infinity();
+  double io_hang_s = 0;  ///< pending hang of the next read (taken by the HAL)
 
   explicit FaultState(int actuators = 0);
   [[nodiscard]] SensorFault& sensor(int actuator, config::SensorKind kind) {

@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "config/rig_config.hpp"
@@ -72,6 +73,8 @@ class Plant {
   }
   [[nodiscard]] double supply_pressure() const { return x_[RigParams::supply_index()]; }
   [[nodiscard]] const FaultState& faults() const { return faults_; }
+  /// The pending io_hang fault's duration (s, wall clock), cleared by the call.
+  double take_io_hang_s() { return std::exchange(faults_.io_hang_s, 0.0); }
   [[nodiscard]] std::span<const double> applied_valve() const { return valve_; }
 
  private:

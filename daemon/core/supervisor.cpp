@@ -34,25 +34,12 @@ int block_termination_signals() {
 }
 
 Supervisor::Supervisor(int signal_fd, RigSession& session, DaemonCore& core)
-    : signal_fd_(signal_fd), session_(session), core_(core) {
+    : signal_fd_(signal_fd),
+      session_(session),
+      core_(core),
+      gate_(session.rig().daemon.watchdog_progress_s, session.progress_ticks(), monotonic_s()) {
   std::uint64_t usec = 0;
   if (sd_watchdog_enabled(0, &usec) > 0) watchdog_usec_ = usec;
-  last_progress_ = session_.progress_ticks();
-  last_progress_time_ = monotonic_s();
-}
-
-bool Supervisor::rt_progressing() {
-  const std::uint64_t now_ticks = session_.progress_ticks();
-  const double now = monotonic_s();
-  if (now_ticks != last_progress_) {
-    last_progress_ = now_ticks;
-    last_progress_time_ = now;
-    return true;
-  }
-  // Virtual time: the station sleeps between jobs; a sleeping station with no run and no
-  // servo motion is waiting for work, not stuck.
-  if (session_.virtual_time() && session_.status().run_id == 0) return true;
-  return now - last_progress_time_ <= session_.rig().daemon.watchdog_progress_s;
 }
 
 int Supervisor::run() {
@@ -72,7 +59,8 @@ int Supervisor::run() {
     if (watchdog_usec_ == 0) continue;
     const double now = monotonic_s();
     if (now - last_ping < static_cast<double>(watchdog_usec_) / 2e6) continue;
-    if (rt_progressing()) {
+    const bool idle_virtual = session_.virtual_time() && session_.status().run_id == 0;
+    if (gate_.may_ping(session_.progress_ticks(), now, idle_virtual)) {
       sd_notify(0, "WATCHDOG=1");
       last_ping = now;
       warned = false;

@@ -3,9 +3,7 @@
 // watchdog only while the servo loop makes progress.
 //
 // Watchdog: WATCHDOG=1 is sent at half the unit's WatchdogSec when the RT thread's tick
-// counter advanced within daemon.watchdog_progress_s. In virtual time an idle station sleeps
-// by design (simulated time stands still); it counts as progressing while it is idle-waiting
-// for work, so only a servo thread that is stuck inside a tick stops the pings.
+// counter advanced within daemon.watchdog_progress_s (watchdog_gate.hpp says when exactly).
 #pragma once
 
 #include <atomic>
@@ -14,6 +12,7 @@
 #include <functional>
 
 #include "daemon/core/daemon_core.hpp"
+#include "daemon/core/watchdog_gate.hpp"
 #include "daemon/station/rig_session.hpp"
 
 namespace shake::daemon {
@@ -29,14 +28,11 @@ class Supervisor {
   int run();
 
  private:
-  bool rt_progressing();
-
   int signal_fd_;
   RigSession& session_;
   DaemonCore& core_;
   std::uint64_t watchdog_usec_ = 0;
-  std::uint64_t last_progress_ = 0;
-  double last_progress_time_ = 0;
+  WatchdogGate gate_;
 };
 
 }  // namespace shake::daemon

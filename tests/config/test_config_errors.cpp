@@ -141,6 +141,17 @@ TEST(ConfigErrors, FaultOnUnknownActuator) {
                "did you mean 'T1_X1'?");
 }
 
+TEST(ConfigErrors, AnIoHangNeedsItsDurationAndNoActuator) {
+  const std::string text =
+      replace_once(sim_text(), "    faults: []", "    faults:\n      - {time_s: 1, kind: io_hang}");
+  expect_error(errors_of(text), "backend.sim.faults[0].duration_s", line_of(text, "io_hang"),
+               "missing required key");
+  const std::string ok = replace_once(sim_text(), "    faults: []",
+                                      "    faults:\n      - {time_s: 1, kind: io_hang, duration_s: 2}");
+  const auto parsed = parse_rig_config(ok, kName);
+  ASSERT_TRUE(parsed.ok()) << join(parsed.errors);
+}
+
 TEST(ConfigErrors, EveryErrorIsReportedInOnePass) {
   std::string text = replace_once(sim_text(), "fs_hz: 1000 ", "fs_hz: fast ");
   text = replace_once(text, "\nlimits:", "\nlimtis:");

@@ -1,6 +1,7 @@
 // SimBackend lifecycle and I/O: one plant tick per read/write cycle, null valves unless Active.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
@@ -122,6 +123,38 @@ TEST(SimBackend, SameSeedSameFrames) {
     a.write(command(16, 0.0));
     b.write(command(16, 0.0));
   }
+}
+
+TEST(SimBackend, AnIoHangBlocksOneReadOnTheWallClockAndThePlantWaits) {
+  config::RigConfig r = rig("sim-bare.yaml");
+  config::FaultEvent hang;
+  hang.time_s = 0.05;
+  hang.kind = config::FaultKind::IoHang;
+  hang.duration_s = 0.2;
+  r.backend.sim.faults.push_back(hang);
+  SimBackend b;
+  ASSERT_FALSE(b.configure(r).has_value()) << b.last_error();
+  ASSERT_FALSE(b.activate().has_value());
+  SensorFrame f;
+  double longest = 0;
+  int long_reads = 0;
+  std::uint64_t tick_after = 0;
+  for (int k = 0; k < 200; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    ASSERT_EQ(b.read(f), IoStatus::Ok);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (s >= 0.2) {
+      ++long_reads;
+      tick_after = f.tick;
+    }
+    longest = std::max(longest, s);
+    ASSERT_EQ(b.write(command(16, 0.0)), IoStatus::Ok);
+  }
+  EXPECT_EQ(long_reads, 1) << "the hang fires once";
+  EXPECT_GE(longest, 0.2);
+  // The fault fires in the step that takes the plant past 50 ms (tick 50 -> 51) and the next
+  // read blocks; the plant does not advance while it does (one tick per read/write cycle).
+  EXPECT_EQ(tick_after, 51u);
 }
 
 TEST(MakeBackend, PicksTheBackendNamedByTheConfig) {
