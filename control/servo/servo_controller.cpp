@@ -48,14 +48,21 @@ ServoController::ServoController(const config::RigConfig& rig)
     hold_[ti].setZero();
     previous_q_[ti].setZero();
     a_feedback_[ti].setZero();
+    last_valve_[ti] = ActuatorVector::Zero(kinematics_[ti].actuators);
+    abort_from_[ti] = last_valve_[ti];
   }
 }
 
 void ServoController::arm() noexcept {
   for (int t = 0; t < tables_; ++t) {
     const auto ti = static_cast<std::size_t>(t);
-    hold_[ti] = telemetry_[ti].q;
+    auto& tel = telemetry_[ti];
+    hold_[ti] = tel.q;
+    // Restart the estimator from the measured state: the table is held still when armed.
+    tel.v.setZero();
+    a_feedback_[ti] = tel.a.allFinite() ? tel.a : Vector6::Zero();
   }
+  first_tick_ = true;
   mode_ = ServoMode::Hold;
 }
 
@@ -78,6 +85,7 @@ void ServoController::fade_out() noexcept {
 
 void ServoController::abort() noexcept {
   if (mode_ == ServoMode::Off) return;
+  if (mode_ != ServoMode::Abort) abort_from_ = last_valve_;  // a second abort keeps ramping
   mode_ = ServoMode::Abort;
   fade_ticks_ = 0;
   fade_length_ = std::max<std::int64_t>(1, std::llround(kAbortRampS / dt_));
@@ -123,6 +131,7 @@ void ServoController::estimate(int t, const SensorView& sensors) noexcept {
   auto& tel = telemetry_[ti];
   tel.q.noalias() = k.lsq * l;
   tel.a.noalias() = gravity_ * (k.lsq * acc);
+  if (!tel.q.allFinite() || !tel.a.allFinite()) return;  // keep the filters finite
   if (first_tick_) previous_q_[ti] = tel.q;
   const Vector6 raw_v = (tel.q - previous_q_[ti]) / dt_;
   tel.v = velocity_alpha_ * tel.v + (1.0 - velocity_alpha_) * raw_v;
@@ -136,6 +145,20 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
   const auto& k = kinematics_[ti];
   auto& tel = telemetry_[ti];
   const Vector6& hold = hold_[ti];
+  const auto offset = static_cast<std::size_t>(offset_[ti]);
+  const auto n = static_cast<std::size_t>(k.actuators);
+  const double limit = gains_.valve_limit;
+
+  if (mode_ == ServoMode::Abort) {  // open loop: every valve command ramps to null together
+    const double scale = 1.0 - fade_weight();
+    for (std::size_t i = 0; i < n; ++i) {
+      valve[offset + i] =
+          std::clamp(scale * abort_from_[ti](static_cast<Eigen::Index>(i)), -limit, limit);
+      last_valve_[ti](static_cast<Eigen::Index>(i)) = valve[offset + i];
+    }
+    tel.q_ref = tel.q;
+    return;
+  }
 
   // Reference followed this tick: hold, the command, or a raised-cosine blend of the two.
   Vector6 q_ref = hold, v_ref = Vector6::Zero(), a_ref = Vector6::Zero();
@@ -143,9 +166,9 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
     const bool in = mode_ == ServoMode::Drive;
     const double w = in ? fade_weight() : 1.0 - fade_weight();
     const double w_rate = in ? fade_weight_rate() : -fade_weight_rate();
-    const Vector6 offset = command.q - hold;
-    q_ref = hold + w * offset;
-    v_ref = w * command.v + w_rate * offset;
+    const Vector6 to_command = command.q - hold;
+    q_ref = hold + w * to_command;
+    v_ref = w * command.v + w_rate * to_command;
     a_ref = w * command.a;
   }
   tel.q_ref = q_ref;
@@ -157,19 +180,15 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
                g.kv * tel.v(d) - g.ka * a_feedback_[ti](d);
   }
 
-  const auto offset = static_cast<std::size_t>(offset_[ti]);
-  const auto n = static_cast<std::size_t>(k.actuators);
   const Eigen::Map<const ActuatorVector> p_load(sensors.pressure_pa.subspan(offset, n).data(),
                                                 k.actuators);
   const ActuatorVector internal = k.internal * p_load;
   tel.internal_pressure_pa = internal.cwiseAbs().maxCoeff();
   const ActuatorVector u = k.jacobian * u_dof - gains_.force_balance_gain * internal;
 
-  double scale = 1.0;  // Abort: every valve command ramps to null together
-  if (mode_ == ServoMode::Abort) scale = 1.0 - fade_weight();
-  const double limit = gains_.valve_limit;
   for (std::size_t i = 0; i < n; ++i) {
-    valve[offset + i] = std::clamp(scale * u(static_cast<Eigen::Index>(i)), -limit, limit);
+    valve[offset + i] = std::clamp(u(static_cast<Eigen::Index>(i)), -limit, limit);
+    last_valve_[ti](static_cast<Eigen::Index>(i)) = valve[offset + i];
   }
 }
 
@@ -188,8 +207,10 @@ void ServoController::tick(const SensorView& sensors, const RigCommand& command,
   first_tick_ = false;
   if (mode_ == ServoMode::Off) {
     std::fill(valve.begin(), valve.end(), 0.0);
-    for (int t = 0; t < tables_; ++t)
+    for (int t = 0; t < tables_; ++t) {
       telemetry_[static_cast<std::size_t>(t)].q_ref = hold_[static_cast<std::size_t>(t)];
+      last_valve_[static_cast<std::size_t>(t)].setZero();
+    }
     return;
   }
   for (int t = 0; t < tables_; ++t)

@@ -15,8 +15,14 @@
 //
 // Modes: Off (valves at null), Hold (position hold at the captured hold pose), Drive (follow
 // the command, faded in from hold over arm_ramp_s: bumpless), FadeOut (the command fades back
-// to hold over arm_ramp_s while it still plays, then Hold), Abort (valve commands ramp to null
-// within abort_ramp_s, then Off).
+// to hold over arm_ramp_s while it still plays, then Hold), Abort (the last valve commands
+// ramp open-loop to null within kAbortRampS, then Off). Abort does not close the loop on any
+// reference: falling back to the hold pose would command kp (hold - q) at once, a jump that
+// reverses a moving table; ramping what the valves were doing only decelerates it.
+//
+// The estimator's filters skip a tick whose measurement is not finite (the station faults on
+// it), and arming restarts them from the measured state, so one bad sample never outlives a
+// reset.
 #pragma once
 
 #include <array>
@@ -113,6 +119,8 @@ class ServoController {
   std::array<TableTelemetry, kMaxTables> telemetry_{};
   std::array<Vector6, kMaxTables> hold_{};
   std::array<Vector6, kMaxTables> previous_q_{};
+  std::array<ActuatorVector, kMaxTables> last_valve_{};   ///< each table's last output
+  std::array<ActuatorVector, kMaxTables> abort_from_{};   ///< what Abort ramps to null
   ServoGains gains_;
   ServoMode mode_ = ServoMode::Off;
   std::int64_t fade_ticks_ = 0;   ///< ticks since the current fade began

@@ -23,6 +23,8 @@ const char* fault_name(FaultCode code) {
       return "io_error";
     case FaultCode::Deadline:
       return "deadline";
+    case FaultCode::ControlInvalid:
+      return "control_invalid";
   }
   return "?";
 }
@@ -83,10 +85,7 @@ void ServoStation::apply(const StationCommand& c) noexcept {
       if (fault_ == FaultCode::None && servo_.mode() == ServoMode::Off) servo_.arm();
       break;
     case StationCommandKind::Disarm:
-      if (run_ != nullptr) {
-        run_->outcome.store(RunOutcome::Aborted, std::memory_order_release);
-        run_ = nullptr;
-      }
+      if (run_ != nullptr) end_run(RunOutcome::Aborted);
       servo_.disarm();
       break;
     case StationCommandKind::StartRun:
@@ -100,17 +99,14 @@ void ServoStation::apply(const StationCommand& c) noexcept {
       servo_.start_drive();
       break;
     case StationCommandKind::Stop:
-      if (run_ != nullptr) {
-        run_->outcome.store(RunOutcome::Stopped, std::memory_order_release);
-        run_ = nullptr;
-      }
+      // The drive keeps playing while the servo fades it back to hold (record_run_sample ends
+      // the run then): dropping it at once would freeze the command mid-motion and feed
+      // forward one sample's velocity and acceleration for the whole fade.
+      if (run_ != nullptr) stopping_ = true;
       servo_.fade_out();
       break;
     case StationCommandKind::Abort:
-      if (run_ != nullptr) {
-        run_->outcome.store(RunOutcome::Aborted, std::memory_order_release);
-        run_ = nullptr;
-      }
+      if (run_ != nullptr) end_run(RunOutcome::Aborted);
       servo_.abort();
       break;
     case StationCommandKind::SetGains:
@@ -151,17 +147,21 @@ void ServoStation::latch_fault(FaultCode code, int actuator) noexcept {
   if (fault_ != FaultCode::None) return;
   fault_ = code;
   fault_actuator_ = actuator;
-  if (run_ != nullptr) {
-    run_->outcome.store(RunOutcome::Faulted, std::memory_order_release);
-    run_ = nullptr;
-  }
-  // With readings that cannot be trusted the control law cannot either: null at once.
-  // Otherwise ramp the valves to null, which stops the table without a hydraulic shock.
-  if (code == FaultCode::SensorInvalid || code == FaultCode::Io) {
+  if (run_ != nullptr) end_run(RunOutcome::Faulted);
+  // With readings (or a control law) that cannot be trusted, null at once. Otherwise ramp
+  // the last valve commands to null: the table decelerates instead of reversing.
+  if (code == FaultCode::SensorInvalid || code == FaultCode::Io ||
+      code == FaultCode::ControlInvalid) {
     servo_.disarm();
   } else {
     servo_.abort();
   }
+}
+
+void ServoStation::end_run(RunOutcome outcome) noexcept {
+  run_->outcome.store(outcome, std::memory_order_release);
+  run_ = nullptr;
+  stopping_ = false;
 }
 
 void ServoStation::record_run_sample() noexcept {
@@ -176,9 +176,11 @@ void ServoStation::record_run_sample() noexcept {
   ++run_index_;
   run_->progress.store(run_index_, std::memory_order_release);
   if (run_index_ >= run_->samples()) {
-    run_->outcome.store(RunOutcome::Completed, std::memory_order_release);
-    run_ = nullptr;
-    servo_.fade_out();
+    const bool stopped = stopping_;
+    end_run(stopped ? RunOutcome::Stopped : RunOutcome::Completed);
+    if (!stopped) servo_.fade_out();
+  } else if (stopping_ && servo_.mode() != ServoMode::FadeOut) {
+    end_run(RunOutcome::Stopped);  // faded back to hold
   }
 }
 
@@ -265,7 +267,12 @@ void ServoStation::operator()(const rt::TickInfo& info) noexcept {
                               static_cast<std::size_t>(actuators_))};
   const std::span<double> valve(command_.valve.data(), static_cast<std::size_t>(actuators_));
   servo_.tick(view, rig_command_, valve);
-  for (double& v : valve) v = std::isfinite(v) ? v : 0.0;
+  for (int i = 0; i < actuators_; ++i) {
+    if (std::isfinite(valve[static_cast<std::size_t>(i)])) continue;
+    std::fill(valve.begin(), valve.end(), 0.0);
+    latch_fault(FaultCode::ControlInvalid, i);
+    break;
+  }
   if (backend_.write(command_) != hal::IoStatus::Ok) latch_fault(FaultCode::Io, -1);
 
   if (run_ != nullptr) record_run_sample();

@@ -18,6 +18,7 @@
 #include "control/servo/servo_controller.hpp"
 #include "daemon/rt/periodic_loop.hpp"
 #include "daemon/rt/spsc_ring.hpp"
+#include "daemon/station/play_run.hpp"
 #include "daemon/station/station_types.hpp"
 #include "hal/backend.hpp"
 
@@ -64,6 +65,8 @@ class ServoStation {
   void apply(const StationCommand& command) noexcept;
   [[nodiscard]] FaultCode check_sensors(int& actuator) const noexcept;
   void latch_fault(FaultCode code, int actuator) noexcept;
+  /// Publishes the run's outcome and lets go of it (the owner may free it from then on).
+  void end_run(RunOutcome outcome) noexcept;
   void record_run_sample() noexcept;
   void push_sample(std::uint64_t tick) noexcept;
   void publish_status(std::uint64_t tick) noexcept;
@@ -85,6 +88,7 @@ class ServoStation {
 
   PlayRun* run_ = nullptr;  // RT thread only
   std::int64_t run_index_ = 0;
+  bool stopping_ = false;  // Stop received: the run plays on through the servo's fade-out
   FaultCode fault_ = FaultCode::None;
   int fault_actuator_ = -1;
   std::uint64_t keep_alive_until_ = 0;

@@ -38,6 +38,7 @@ enum class FaultCode : std::uint8_t {
   SupplyLoss,     ///< supply pressure collapsed under servo control
   Io,             ///< the backend reported an I/O error
   Deadline,       ///< too many consecutive missed periods
+  ControlInvalid, ///< the control law produced a non-finite valve command
 };
 const char* fault_name(FaultCode code);
 

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "config/load.hpp"
@@ -127,6 +129,60 @@ TEST(ServoController, AbortRampsValvesToNullThenOff) {
   EXPECT_EQ(servo.mode(), ServoMode::Off);
   servo.tick(s.view(), RigCommand{}, valve);
   EXPECT_EQ(valve[4], 0.0);
+}
+
+TEST(ServoController, AbortOfAMovingTableRampsWhatTheValvesDidWithoutAJump) {
+  // Table 1 follows a command 50 mm out at 0.2 m/s. Aborting must not fall back to the arm
+  // pose (kp x -50 mm = -0.6 valve at once, reversing the table): it ramps the last command.
+  auto rig = sim_rig();
+  rig.servo.arm_ramp_s = 0.01;
+  ServoController servo(rig);
+  Sensors s;
+  std::vector<double> valve(16, 0.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  servo.arm();
+  RigCommand cmd{};
+  cmd[0].q(0) = 0.05;
+  cmd[0].v(0) = 0.2;
+  servo.start_drive();
+  for (int i = 0; i < 20; ++i) {
+    s.l[4] = s.l[5] = 0.05 + 0.2e-3 * i;  // the table moves with the command
+    cmd[0].q(0) = s.l[4];
+    servo.tick(s.view(), cmd, valve);
+  }
+  ASSERT_EQ(servo.mode(), ServoMode::Drive);
+  const double before = valve[4];
+  ASSERT_GT(before, 0.05);
+  servo.abort();
+  double previous = before;
+  const int ramp_ticks = static_cast<int>(ServoController::kAbortRampS * 1000);
+  for (int i = 0; i < ramp_ticks; ++i) {
+    servo.tick(s.view(), cmd, valve);
+    EXPECT_GE(valve[4], 0.0) << "tick " << i << ": the command reversed";
+    EXPECT_LE(valve[4], previous + 1e-15) << "tick " << i;
+    EXPECT_LE(previous - valve[4], 2.5 * before / ramp_ticks) << "tick " << i << ": a jump";
+    previous = valve[4];
+  }
+  EXPECT_EQ(servo.mode(), ServoMode::Off);
+}
+
+TEST(ServoController, OneNonFiniteSampleDoesNotOutliveArming) {
+  ServoController servo(sim_rig());
+  Sensors s;
+  std::vector<double> valve(16, 0.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  s.l[0] = std::numeric_limits<double>::quiet_NaN();  // one bad displacement sample
+  s.a[4] = std::numeric_limits<double>::quiet_NaN();  // and a bad accelerometer one
+  servo.tick(s.view(), RigCommand{}, valve);
+  s.l[0] = 0.0;
+  s.a[4] = 0.0;
+  for (int i = 0; i < 10; ++i) servo.tick(s.view(), RigCommand{}, valve);
+  EXPECT_TRUE(servo.telemetry(0).v.allFinite());
+  servo.arm();
+  s.l[4] = s.l[5] = 0.001;
+  servo.tick(s.view(), RigCommand{}, valve);
+  for (double v : valve) ASSERT_TRUE(std::isfinite(v));
+  EXPECT_LT(valve[4], 0.0) << "the hold pulls the table back: the loop works";
 }
 
 TEST(ServoController, ClampsToTheValveLimit) {

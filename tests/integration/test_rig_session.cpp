@@ -1,8 +1,12 @@
 // The servo thread on the simulated rig in virtual time: hydraulics, a play, stop, faults.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
+#include <thread>
+#include <vector>
 #include <complex>
+#include <limits>
 #include <numbers>
 
 #include "daemon/jobs/session_player.hpp"
@@ -82,6 +86,78 @@ TEST(RigSession, StopFadesARunOutAndTheTableHolds) {
   stopper.join();
   EXPECT_LT(run.progress.load(), run.samples());
   EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Hold);
+}
+
+TEST(RigSession, AStopMidMotionKeepsPlayingTheDriveWhileItFadesToHold) {
+  // Stopped at full motion (10 mm at 1 Hz, 63 mm/s): the drive plays on under the fade, so
+  // the table follows a smooth reference back to hold. (Dropping the drive at once froze the
+  // command mid-motion: its feed-forward of one sample's velocity pushed the table ~3 mm off
+  // the fading reference for the whole ramp.)
+  const auto rig = test::shipped_rig();
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  ASSERT_FALSE(session.hydraulics_on().has_value());
+  PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 0), rig);
+  std::vector<SampleRecord> records;
+  std::atomic<bool> done{false};
+  std::thread drain([&] {
+    rt::Sequenced<SampleRecord> r;
+    while (!done.load()) {
+      while (session.samples().pop(r)) records.push_back(r.value);
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    while (session.samples().pop(r)) records.push_back(r.value);
+  });
+  std::thread stopper([&] {
+    while (run.progress.load() < 9900) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    session.stop();
+  });
+  EXPECT_EQ(session.play(run), RunOutcome::Stopped);
+  stopper.join();
+  done = true;
+  drain.join();
+
+  const auto fade = static_cast<std::uint8_t>(control::servo::ServoMode::FadeOut);
+  const auto drive = static_cast<std::uint8_t>(control::servo::ServoMode::Drive);
+  std::size_t first_fade = records.size();
+  for (std::size_t i = 1; i < records.size(); ++i) {
+    if (records[i].servo_mode == fade && records[i - 1].servo_mode == drive) {
+      first_fade = i;
+      break;
+    }
+  }
+  ASSERT_LT(first_fade, records.size()) << "no fade-out recorded";
+  ASSERT_GT(first_fade, 1000u);
+  double before = 0, during = 0;
+  std::size_t fade_ticks = 0;
+  for (std::size_t i = first_fade - 1000; i < first_fade; ++i)
+    before = std::max(before, double(std::abs(records[i].feedback_m[0] - records[i].drive_m[0])));
+  for (std::size_t i = first_fade; i < records.size() && records[i].servo_mode == fade; ++i) {
+    during = std::max(during, double(std::abs(records[i].feedback_m[0] - records[i].drive_m[0])));
+    EXPECT_EQ(records[i].run_id, 1u) << "the run plays on through the fade";
+    ++fade_ticks;
+  }
+  std::printf("tracking error: %.3f mm before the stop, %.3f mm during the fade (%zu ticks)\n",
+              1e3 * before, 1e3 * during, fade_ticks);
+  EXPECT_NEAR(static_cast<double>(fade_ticks), rig.servo.arm_ramp_s * rig.fs_hz, 2.0);
+  EXPECT_LE(during, 1.5 * before + 2e-4);
+  EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Hold);
+  EXPECT_LT(std::abs(records.back().feedback_m[0]), 5e-4f) << "back at hold";
+}
+
+TEST(RigSession, ANonFiniteValveCommandLatchesAFaultInsteadOfAQuietNull) {
+  // A control law gone non-finite (here a NaN gain, which the loader and `set` refuse) must
+  // not be turned into null valves behind an "armed" status: it latches control_invalid.
+  auto rig = test::shipped_rig();
+  rig.servo.gains[0].kp = std::numeric_limits<double>::quiet_NaN();
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  const auto error = session.hydraulics_on();
+  ASSERT_TRUE(error.has_value());
+  EXPECT_NE(error->find("control_invalid"), std::string::npos) << *error;
+  const auto s = session.status();
+  EXPECT_EQ(s.fault, FaultCode::ControlInvalid);
+  EXPECT_EQ(s.servo_mode, control::servo::ServoMode::Off);
 }
 
 TEST(RigSession, MotionNeedsPressureAndASensorFaultLatches) {
