@@ -153,6 +153,7 @@ backend:
       - {device: /dev/comedi2, subdevice: 0, channel: 45, range: 0, scale: 0.5}   # T2_X2
       - {device: /dev/comedi2, subdevice: 0, channel: 46, range: 0, scale: 0.5}   # T2_Y1
       - {device: /dev/comedi2, subdevice: 0, channel: 47, range: 0, scale: 0.5}   # T2_Y2
+    supply_pressure_input: {device: /dev/comedi2, subdevice: 0, channel: 48, range: 0, scale: 3.0e6}  # Pa per V, HPU pressure line
     supply_pressure_output: {device: /dev/comedi2, subdevice: 1, channel: 0, range: 0, scale: 4.0e-7}  # V per Pa to the HPU
 
 servo:                           # three-variable control per DOF (valve units per SI unit)

@@ -166,6 +166,10 @@ void read_backend(MapReader& top, BackendConfig& b) {
       read_comedi_list(c, "displacement_inputs", b.comedi.displacement_inputs, kReq);
       read_comedi_list(c, "pressure_inputs", b.comedi.pressure_inputs, kReq);
       read_comedi_list(c, "acceleration_inputs", b.comedi.acceleration_inputs, kReq);
+      // Required: without it no supply loss could latch and `hydraulics on` could not see
+      // whether the pressure came up.
+      with_section(c, "supply_pressure_input", kReq,
+                   [&](MapReader& s) { read_comedi_channel(s, b.comedi.supply_pressure_input); });
       with_section(c, "supply_pressure_output", kOpt, [&](MapReader& s) {
         ComediChannel ch;
         read_comedi_channel(s, ch);

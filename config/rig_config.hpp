@@ -152,6 +152,7 @@ struct ComediBackendConfig {
   std::vector<ComediChannel> displacement_inputs;
   std::vector<ComediChannel> pressure_inputs;
   std::vector<ComediChannel> acceleration_inputs;
+  ComediChannel supply_pressure_input;                  ///< supply transducer (Pa per volt)
   std::optional<ComediChannel> supply_pressure_output;  ///< analogue pressure set-point, if any
 };
 

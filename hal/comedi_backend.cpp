@@ -90,6 +90,9 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   if (auto e = bind(rig, "pressure_inputs", m.pressure_inputs, names, pressure_)) return e;
   if (auto e = bind(rig, "acceleration_inputs", m.acceleration_inputs, names, acceleration_))
     return e;
+  if (auto e = bind_one(rig.source_file + ": backend.comedi.supply_pressure_input",
+                        m.supply_pressure_input, supply_input_))
+    return e;
   has_supply_output_ = m.supply_pressure_output.has_value();
   if (has_supply_output_) {
     const std::string where = rig.source_file + ": backend.comedi.supply_pressure_output";
@@ -122,7 +125,7 @@ IoStatus ComediBackend::do_read(SensorFrame& frame) {
     ok = read_input(pressure_[i], frame.pressure_pa[i]) && ok;
     ok = read_input(acceleration_[i], frame.acceleration_g[i]) && ok;
   }
-  frame.supply_pressure_pa = std::numeric_limits<double>::quiet_NaN();
+  ok = read_input(supply_input_, frame.supply_pressure_pa) && ok;
   frame.tick = reads_++;  // nominal time on the servo grid; the daemon's clock has the real one
   frame.time_s = static_cast<double>(frame.tick) * period_s_;
   return ok ? IoStatus::Ok : IoStatus::Error;

@@ -9,8 +9,8 @@
 //             (scale: volts per unit; offset: a null-bias correction in command units)
 // Inputs are read single-ended (AREF_GROUND). A raw value at either end of the range reads
 // NaN (comedilib's default out-of-range behaviour), so a saturated transducer cannot pass
-// for a valid reading. The channel map has no supply transducer: supply_pressure_pa is NaN; the
-// supply set-point goes to supply_pressure_output when the map has one.
+// for a valid reading. The supply transducer (supply_pressure_input, required) gives
+// supply_pressure_pa; the supply set-point goes to supply_pressure_output when the map has one.
 #pragma once
 
 #include <cstdint>
@@ -55,7 +55,8 @@ class ComediBackend final : public Backend {
 
   std::map<std::string, comedi_t*> devices_;
   std::vector<Bound> valves_, displacement_, pressure_, acceleration_;
-  Bound supply_;
+  Bound supply_;        // set-point output (if has_supply_output_)
+  Bound supply_input_;  // supply transducer
   bool has_supply_output_ = false;
   double period_s_ = 1e-3;
   std::uint64_t reads_ = 0;

@@ -31,9 +31,9 @@ ModelError model_error(const Frf& actual, const Frf& model, const ModelErrorOpti
           "its outputs differ from those of " + actual_name);
   require(actual.inputs == model.inputs, model_name, "inputs",
           "its inputs differ from those of " + actual_name);
-  require(same_grid(actual.f_hz, model.f_hz), model_name, "f_hz",
-          "its frequency lines differ from those of " + actual_name +
-              " (same fs and segment needed)");
+  require(
+      same_grid(actual.f_hz, model.f_hz), model_name, "f_hz",
+      "its frequency lines differ from those of " + actual_name + " (same fs and segment needed)");
 
   std::vector<Eigen::Index> lines;
   for (Eigen::Index l = 0; l < actual.f_hz.size(); ++l)
@@ -45,8 +45,8 @@ ModelError model_error(const Frf& actual, const Frf& model, const ModelErrorOpti
   const auto n = static_cast<Eigen::Index>(lines.size());
   ModelError out;
   out.alpha = options.alpha;
-  for (Eigen::VectorXd* v : {&out.f_hz, &out.max_phase_deg, &out.min_gain, &out.max_gain,
-                             &out.radius, &out.norm})
+  for (Eigen::VectorXd* v :
+       {&out.f_hz, &out.max_phase_deg, &out.min_gain, &out.max_gain, &out.radius, &out.norm})
     v->resize(n);
   const Eigen::Index m = actual.h.rows();
   const Eigen::MatrixXcd identity = Eigen::MatrixXcd::Identity(m, m);

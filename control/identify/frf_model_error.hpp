@@ -18,19 +18,19 @@
 namespace shake::control {
 
 struct ModelErrorOptions {
-  double alpha = 0.1;                      ///< traditional learning gain to judge
+  double alpha = 0.1;                        ///< traditional learning gain to judge
   std::array<double, 2> band_hz{0.1, 20.0};  ///< lines compared
-  double rcond = 1e-3;                     ///< as in the iteration settings
+  double rcond = 1e-3;                       ///< as in the iteration settings
 };
 
 /// Per line in the band (line l of every vector is f_hz[l]).
 struct ModelError {
   double alpha = 0.0;
   Eigen::VectorXd f_hz;
-  Eigen::VectorXd max_phase_deg;  ///< largest |arg lambda| over the eigenvalues of H J0
+  Eigen::VectorXd max_phase_deg;       ///< largest |arg lambda| over the eigenvalues of H J0
   Eigen::VectorXd min_gain, max_gain;  ///< smallest and largest |lambda|
-  Eigen::VectorXd radius;         ///< spectral radius of I - alpha H J0 (< 1: converges)
-  Eigen::VectorXd norm;           ///< ||I - alpha H J0||_2 (< 1: the paper's condition)
+  Eigen::VectorXd radius;              ///< spectral radius of I - alpha H J0 (< 1: converges)
+  Eigen::VectorXd norm;                ///< ||I - alpha H J0||_2 (< 1: the paper's condition)
 
   /// Lines where the iteration grows the error (radius 1 exactly: a direction left uncorrected).
   [[nodiscard]] Eigen::Index diverging_lines() const {

@@ -119,8 +119,8 @@ class ServoController {
   std::array<TableTelemetry, kMaxTables> telemetry_{};
   std::array<Vector6, kMaxTables> hold_{};
   std::array<Vector6, kMaxTables> previous_q_{};
-  std::array<ActuatorVector, kMaxTables> last_valve_{};   ///< each table's last output
-  std::array<ActuatorVector, kMaxTables> abort_from_{};   ///< what Abort ramps to null
+  std::array<ActuatorVector, kMaxTables> last_valve_{};  ///< each table's last output
+  std::array<ActuatorVector, kMaxTables> abort_from_{};  ///< what Abort ramps to null
   ServoGains gains_;
   ServoMode mode_ = ServoMode::Off;
   std::int64_t fade_ticks_ = 0;   ///< ticks since the current fade began

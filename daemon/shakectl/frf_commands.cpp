@@ -76,8 +76,7 @@ void write_lines(const std::string& path, const control::ModelError& m) {
 
 // One row per `width` Hz of the band: worst phase, gain range, worst radius and norm.
 void print_rows(const control::ModelError& m, double width) {
-  std::printf("  %-13s %9s %13s %8s %8s\n", "band Hz", "phase deg", "|lambda|", "radius",
-              "norm");
+  std::printf("  %-13s %9s %13s %8s %8s\n", "band Hz", "phase deg", "|lambda|", "radius", "norm");
   Eigen::Index l = 0;
   while (l < m.f_hz.size()) {
     const double lo = m.f_hz[l];
@@ -132,19 +131,20 @@ int compare(const std::vector<std::string>& args) {
   const Eigen::Index diverging = m.diverging_lines();
   if (diverging == 0) {
     // ||E|| falls by the radius per iteration: a decade takes ln(10) / -ln(radius).
-    std::printf("converges on every line: slowest radius %.3f at %.2f Hz (about %.0f "
-                "iterations per decade of error); largest phase error %.1f deg at %.2f Hz\n",
-                m.radius[worst], m.f_hz[worst], std::log(10.0) / -std::log(m.radius[worst]),
-                m.max_phase_deg[phase_line], m.f_hz[phase_line]);
+    std::printf(
+        "converges on every line: slowest radius %.3f at %.2f Hz (about %.0f "
+        "iterations per decade of error); largest phase error %.1f deg at %.2f Hz\n",
+        m.radius[worst], m.f_hz[worst], std::log(10.0) / -std::log(m.radius[worst]),
+        m.max_phase_deg[phase_line], m.f_hz[phase_line]);
     return kExitOk;
   }
-  std::printf("diverges on %td of %td lines: worst radius %.3f at %.2f Hz; largest phase error "
-              "%.1f deg at %.2f Hz%s\n",
-              diverging, m.f_hz.size(), m.radius[worst], m.f_hz[worst],
-              m.max_phase_deg[phase_line], m.f_hz[phase_line],
-              m.max_phase_deg[phase_line] > 90.0
-                  ? " (beyond 90 deg no alpha > 0 converges there)"
-                  : " (a smaller alpha converges)");
+  std::printf(
+      "diverges on %td of %td lines: worst radius %.3f at %.2f Hz; largest phase error "
+      "%.1f deg at %.2f Hz%s\n",
+      diverging, m.f_hz.size(), m.radius[worst], m.f_hz[worst], m.max_phase_deg[phase_line],
+      m.f_hz[phase_line],
+      m.max_phase_deg[phase_line] > 90.0 ? " (beyond 90 deg no alpha > 0 converges there)"
+                                         : " (a smaller alpha converges)");
   return kExitFailure;
 }
 
@@ -156,7 +156,8 @@ int run(const std::vector<std::string>& args) {
 }  // namespace
 
 const CommandGroup& frf_group() {
-  static const CommandGroup group{"frf", "FRF files: perturb, check, compare (offline)", kUsage, &run};
+  static const CommandGroup group{"frf", "FRF files: perturb, check, compare (offline)", kUsage,
+                                  &run};
   return group;
 }
 

@@ -107,7 +107,7 @@ std::optional<std::string> RigSession::hydraulics_on() {
   backend_->set_supply_pressure_target(h.low_pressure_pa);
   hydraulics_ = HydraulicsState::Low;
   run_for(h.pressure_ramp_s + h.low_to_high_delay_s);
-  if (status().supply_pressure_pa < 0.9 * h.low_pressure_pa) {
+  if (!(status().supply_pressure_pa >= 0.9 * h.low_pressure_pa)) {  // NaN: not reached
     backend_->set_supply_pressure_target(0);
     hydraulics_ = HydraulicsState::Off;
     return "low pressure not reached: supply at " +
@@ -122,7 +122,7 @@ std::optional<std::string> RigSession::hydraulics_on() {
     hydraulics_ = HydraulicsState::Off;
     return std::string("fault while pressurising: ") + fault_name(status().fault);
   }
-  if (status().supply_pressure_pa < 0.95 * h.supply_pressure_pa) {
+  if (!(status().supply_pressure_pa >= 0.95 * h.supply_pressure_pa)) {
     hydraulics_off();
     return "high pressure not reached: supply at " +
            std::to_string(status().supply_pressure_pa / 1e6) + " MPa";

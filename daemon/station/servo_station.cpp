@@ -136,8 +136,9 @@ FaultCode ServoStation::check_sensors(int& actuator) const noexcept {
     }
   }
   actuator = -1;
+  // Written so that an unreadable (NaN) supply pressure counts as lost, not as fine.
   if (servo_.mode() != ServoMode::Off &&
-      sensors_.supply_pressure_pa < kSupplyLossFraction * rig_.hydraulics.low_pressure_pa) {
+      !(sensors_.supply_pressure_pa >= kSupplyLossFraction * rig_.hydraulics.low_pressure_pa)) {
     return FaultCode::SupplyLoss;
   }
   return FaultCode::None;

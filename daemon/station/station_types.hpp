@@ -33,12 +33,12 @@ struct StationCommand {
 
 enum class FaultCode : std::uint8_t {
   None,
-  SensorInvalid,  ///< a reading is NaN or infinite
-  StrokeLimit,    ///< an actuator is near its end of stroke
-  SupplyLoss,     ///< supply pressure collapsed under servo control
-  Io,             ///< the backend reported an I/O error
-  Deadline,       ///< too many consecutive missed periods
-  ControlInvalid, ///< the control law produced a non-finite valve command
+  SensorInvalid,   ///< a reading is NaN or infinite
+  StrokeLimit,     ///< an actuator is near its end of stroke
+  SupplyLoss,      ///< supply pressure collapsed under servo control
+  Io,              ///< the backend reported an I/O error
+  Deadline,        ///< too many consecutive missed periods
+  ControlInvalid,  ///< the control law produced a non-finite valve command
 };
 const char* fault_name(FaultCode code);
 

@@ -135,8 +135,8 @@ TEST(ShakectlFrf, CompareSaysWhetherTraditionalIterationConvergesOnTheModel) {
   std::ofstream(actual)
       << "# fs_hz: 1000\n# segment: 4\n# band_hz: 0.1 20\n# outputs: X1\n# inputs: X1\n"
          "f_hz,H_X1_X1_re,H_X1_X1_im,coh_X1\n0,1,0,1\n10,1,0,1\n250,1,0,1\n500,1,0,1\n";
-  auto r = run_process(ctl("frf perturb " + actual + " " + model +
-                           " --phase-deg 60 --band 5:100 --edge-hz 1"));
+  auto r = run_process(
+      ctl("frf perturb " + actual + " " + model + " --phase-deg 60 --band 5:100 --edge-hz 1"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = run_process(ctl("frf compare " + actual + " " + model + " --out " + lines));
   EXPECT_EQ(r.exit_code, 0) << r.output;
@@ -150,12 +150,13 @@ TEST(ShakectlFrf, CompareSaysWhetherTraditionalIterationConvergesOnTheModel) {
             std::string::npos)
       << read(lines);
 
-  r = run_process(ctl("frf perturb " + actual + " " + model +
-                      " --phase-deg 120 --band 5:100 --edge-hz 1"));
+  r = run_process(
+      ctl("frf perturb " + actual + " " + model + " --phase-deg 120 --band 5:100 --edge-hz 1"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = run_process(ctl("frf compare " + actual + " " + model + " --band 0:300"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("diverges on 1 of 3 lines: worst radius 1.054 at 10.00 Hz"), std::string::npos)
+  EXPECT_NE(r.output.find("diverges on 1 of 3 lines: worst radius 1.054 at 10.00 Hz"),
+            std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("(beyond 90 deg no alpha > 0 converges there)"), std::string::npos);
   // A gain of 0 judges nothing: a usage error.

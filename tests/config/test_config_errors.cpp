@@ -146,10 +146,21 @@ TEST(ConfigErrors, AnIoHangNeedsItsDurationAndNoActuator) {
       replace_once(sim_text(), "    faults: []", "    faults:\n      - {time_s: 1, kind: io_hang}");
   expect_error(errors_of(text), "backend.sim.faults[0].duration_s", line_of(text, "io_hang"),
                "missing required key");
-  const std::string ok = replace_once(sim_text(), "    faults: []",
-                                      "    faults:\n      - {time_s: 1, kind: io_hang, duration_s: 2}");
+  const std::string ok =
+      replace_once(sim_text(), "    faults: []",
+                   "    faults:\n      - {time_s: 1, kind: io_hang, duration_s: 2}");
   const auto parsed = parse_rig_config(ok, kName);
   ASSERT_TRUE(parsed.ok()) << join(parsed.errors);
+}
+
+TEST(ConfigErrors, AComediRigNeedsItsSupplyTransducer) {
+  // Without it no supply loss could latch and `hydraulics on` could not see the pressure.
+  std::string text = read_text(shipped_config_path("comedi-example.yaml"));
+  const auto at = text.find("    supply_pressure_input:");
+  ASSERT_NE(at, std::string::npos);
+  text.erase(at, text.find('\n', at) + 1 - at);
+  expect_error(errors_of(text), "backend.comedi.supply_pressure_input",
+               line_of(text, "valve_outputs:"), "missing required key");
 }
 
 TEST(ConfigErrors, EveryErrorIsReportedInOnePass) {

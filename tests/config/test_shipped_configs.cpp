@@ -88,6 +88,7 @@ TEST(ShippedConfigs, ComediExampleMapsEveryActuator) {
   EXPECT_EQ(rig.backend.comedi.displacement_inputs.size(), 16u);
   EXPECT_EQ(rig.backend.comedi.pressure_inputs.size(), 16u);
   EXPECT_EQ(rig.backend.comedi.acceleration_inputs.size(), 16u);
+  EXPECT_EQ(rig.backend.comedi.supply_pressure_input.channel, 48);
   EXPECT_TRUE(rig.realtime.require);
 }
 

@@ -95,8 +95,8 @@ TEST(DaemonSystemd, AHungServoLoopStopsTheWatchdogAndLatchesTheDeadlineFault) {
   ASSERT_TRUE(notify.bound());
   std::string rig = test_rig_text();
   for (const auto& [from, to] :
-       {std::pair<std::string, std::string>{"faults: []",
-                                            "faults: [{time_s: 1.0, kind: io_hang, duration_s: 2.0}]"},
+       {std::pair<std::string, std::string>{
+            "faults: []", "faults: [{time_s: 1.0, kind: io_hang, duration_s: 2.0}]"},
         {"watchdog_progress_s: 1.0", "watchdog_progress_s: 0.3"}}) {
     const auto at = rig.find(from);
     ASSERT_NE(at, std::string::npos) << from;

@@ -132,10 +132,9 @@ TEST_F(ClosedLoop, BareTableFrfAdaptiveConvergesFarFasterThanTraditional) {
   // (worst at 12 Hz), so |1 - alpha lambda| < 1 on every line (README, "Drive iteration on
   // the simulated rig"). Asserted is what holds: the prediction, the measured convergence
   // that agrees with it, the adaptive figures, and how much further they get.
-  const control::ModelError predicted =
-      control::model_error(control::load_frf_csv(frf_path("sim.yaml")),
-                           control::load_frf_csv(frf_path("sim-bare.yaml")),
-                           {.alpha = 0.1, .band_hz = rig_->iteration.band_hz});
+  const control::ModelError predicted = control::model_error(
+      control::load_frf_csv(frf_path("sim.yaml")), control::load_frf_csv(frf_path("sim-bare.yaml")),
+      {.alpha = 0.1, .band_hz = rig_->iteration.band_hz});
   std::printf("bare-table FRF model error: phase <= %.1f deg, radius <= %.3f\n",
               predicted.max_phase_deg.maxCoeff(), predicted.radius.maxCoeff());
   EXPECT_EQ(predicted.diverging_lines(), 0);

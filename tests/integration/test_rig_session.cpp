@@ -3,11 +3,11 @@
 
 #include <atomic>
 #include <cmath>
-#include <thread>
-#include <vector>
 #include <complex>
 #include <limits>
 #include <numbers>
+#include <thread>
+#include <vector>
 
 #include "daemon/jobs/session_player.hpp"
 #include "daemon/station/rig_session.hpp"
