@@ -196,7 +196,7 @@ struct RealtimeConfig {
   int priority = 80;               ///< SCHED_FIFO priority of the servo thread (51..98)
   int cpu = -1;                    ///< CPU to pin the servo thread to; -1 leaves it free
   bool require = false;            ///< refuse to start without SCHED_FIFO + mlockall
-  int max_consecutive_misses = 5;  ///< this many late ticks in a row latch a fault
+  int max_consecutive_misses = 5;  ///< this many missed periods in a row latch a fault
 };
 
 /// A controlled (iterated) channel: the acceleration of one table DOF, in g.

@@ -8,7 +8,7 @@
 // point already in the past, counts each as a missed period and stays on the original grid.
 // max_consecutive_misses missed periods with no on-time tick in between latch the fault flag;
 // the loop keeps running so that the body (which sees TickInfo::faulted) can hold the valves
-// safe, and a supervisor can clear the flag after recovery.
+// safe, and `reset` clears the flag (RigSession::reset) once the valves are at null.
 //
 // Nothing here allocates, locks or throws; the body must be noexcept. Log through the optional
 // event ring, never from the RT thread itself.

@@ -173,6 +173,7 @@ void RigSession::abort() {
 
 void RigSession::reset() {
   hydraulics_off();
+  runner_->clear_fault();  // the loop's miss flag, or a deadline fault would latch again at once
   post({StationCommandKind::Reset});
 }
 

@@ -160,6 +160,31 @@ TEST(RigSession, ANonFiniteValveCommandLatchesAFaultInsteadOfAQuietNull) {
   EXPECT_EQ(s.servo_mode, control::servo::ServoMode::Off);
 }
 
+TEST(RigSession, ADeadlineFaultLatchesOnAHungReadAndResetClearsIt) {
+  // On the real clock a 0.1 s DAQ hang (io_hang) misses ~100 periods: the deadline fault.
+  // Reset must clear the loop's miss flag too, or the fault latches again on the next tick.
+  auto rig = test::shipped_rig("sim-bare.yaml");
+  config::FaultEvent hang;
+  hang.time_s = 0.05;
+  hang.kind = config::FaultKind::IoHang;
+  hang.duration_s = 0.1;
+  rig.backend.sim.faults.push_back(hang);
+  RigSession session(rig, /*virtual_time=*/false);
+  ASSERT_TRUE(session.start().ok());
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (session.status().fault == FaultCode::None && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_EQ(session.status().fault, FaultCode::Deadline);
+  session.reset();
+  bool cleared = false;
+  const auto wait = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (!cleared && std::chrono::steady_clock::now() < wait) {
+    cleared = session.status().fault == FaultCode::None;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_TRUE(cleared) << "reset never cleared the deadline fault";
+}
+
 TEST(RigSession, MotionNeedsPressureAndASensorFaultLatches) {
   auto rig = test::shipped_rig();
   config::FaultEvent nan;
