@@ -10,6 +10,7 @@
 
 #include "config/diagnostic.hpp"
 #include "control/identify/frf_csv.hpp"
+#include "control/iterate/drive_limits.hpp"
 #include "daemon/core/daemon_core.hpp"
 #include "daemon/core/rig_inputs.hpp"
 #include "daemon/jobs/atomic_file.hpp"
@@ -171,6 +172,14 @@ DaemonCore::Reply DaemonCore::play(ConnectionId conn, const Request& r) {
       return reply_error(id, "no_drive", "no drive to play: run iterate or campaign first");
     }
     drive = *drive_;
+    // The same pre-run check as every iteration's run, against the limits as they are now
+    // (`set limits.*` may have tightened them since the drive was made).
+    const control::iterate::LimitReport limits = control::iterate::DriveLimits(rig_).check(drive);
+    if (!limits.ok()) {
+      return reply_error(id, "limits_exceeded",
+                         "the drive " + drive_source_ + " exceeds the rig's limits: " +
+                             limits.describe() + "; nothing was played");
+    }
   }
   const int serial = ++job_serial_;
   return start_job(conn, id, "play", [this, id, drive, serial] {

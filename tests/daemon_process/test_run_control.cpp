@@ -74,6 +74,20 @@ TEST(DaemonRunControl, IdentifyThenIterateTheLoadedReferenceThenPlayTheDrive) {
   // The last control drive is the current one; play runs it once and records the response.
   s = request(c, {{"cmd", "status"}});
   EXPECT_EQ(s["drive"]["source"], (out / "iter_1_drive.csv").string());
+  // Limits tightened after the drive was made: play refuses it and moves nothing.
+  const json old_limit =
+      request(c, {{"cmd", "set"}, {"path", "limits.displacement_m.x"}, {"value", 1e-4}});
+  ASSERT_EQ(old_limit["ok"], true) << old_limit.dump();
+  const auto tick_before = request(c, {{"cmd", "status"}})["run"];
+  const json refused = request(c, {{"cmd", "play"}});
+  EXPECT_EQ(error_code(refused), "limits_exceeded") << refused.dump();
+  EXPECT_NE(error_message(refused).find("X1 displacement"), std::string::npos) << refused.dump();
+  EXPECT_NE(error_message(refused).find("iter_1_drive.csv"), std::string::npos);
+  EXPECT_EQ(request(c, {{"cmd", "status"}})["run"], tick_before) << "no run was started";
+  ASSERT_EQ(request(c, {{"cmd", "set"},
+                        {"path", "limits.displacement_m.x"},
+                        {"value", old_limit["old"]}})["ok"],
+            true);
   const json play = request(c, {{"cmd", "play"}});
   ASSERT_EQ(play["ok"], true) << play.dump();
   EXPECT_TRUE(fs::exists(play["response"].get<std::string>()));
