@@ -6,6 +6,7 @@
 #include <string>
 
 #include "config/did_you_mean.hpp"
+#include "config/stroke_check.hpp"
 
 namespace shake::config {
 namespace {
@@ -185,21 +186,12 @@ void check_ranges(const YAML::Node& top, const RigConfig& rig, YamlContext& ctx)
                   " entries; give one per table (" + std::to_string(rig.tables.size()) +
                   ") or leave it out");
   }
-  for (int t = 0; t < static_cast<int>(rig.tables.size()); ++t) {
-    const auto& table = rig.tables[static_cast<std::size_t>(t)];
-    for (int a = 0; a < static_cast<int>(table.actuators.size()); ++a) {
-      const auto& act = table.actuators[static_cast<std::size_t>(a)];
-      const double axis_limit = std::abs(act.direction[0]) * rig.limits.displacement_m[0] +
-                                std::abs(act.direction[1]) * rig.limits.displacement_m[1] +
-                                std::abs(act.direction[2]) * rig.limits.displacement_m[2];
-      if (axis_limit > act.stroke_m / 2) {
-        ctx.error(mark_at(top, {"tables", t, "actuators", a, "stroke_m"}),
-                  indexed(indexed("tables", t) + ".actuators", a) + ".stroke_m",
-                  "half stroke (" + std::to_string(act.stroke_m / 2) +
-                      " m) is less than the displacement limit along this actuator (" +
-                      std::to_string(axis_limit) + " m)");
-      }
-    }
+  for (const StrokeConflict& c : stroke_conflicts(rig)) {
+    ctx.error(mark_at(top, {"tables", c.table, "actuators", c.actuator, "stroke_m"}),
+              indexed(indexed("tables", c.table) + ".actuators", c.actuator) + ".stroke_m",
+              "half stroke (" + std::to_string(c.half_stroke_m) +
+                  " m) is less than the displacement limit along this actuator (" +
+                  std::to_string(c.limit_m) + " m)");
   }
 }
 

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <vector>
 
+#include "config/stroke_check.hpp"
+
 namespace shake::daemon {
 namespace {
 
@@ -101,6 +103,19 @@ SettingChange apply_setting(config::RigConfig& rig, const std::string& path, dou
   }
   change.old_value = *field;
   *field = value;
+  // The loader's cross-check, for a displacement limit set at run time: a drive within the
+  // limits must never reach an end stop.
+  if (const auto conflicts = config::stroke_conflicts(rig); !conflicts.empty()) {
+    *field = change.old_value;
+    const auto& c = conflicts.front();
+    std::ostringstream s;
+    s << path << " = " << value << " m would let a drive move "
+      << rig.tables[static_cast<std::size_t>(c.table)]
+             .actuators[static_cast<std::size_t>(c.actuator)]
+             .name
+      << " " << c.limit_m << " m, beyond its half stroke of " << c.half_stroke_m << " m";
+    change.error = s.str();
+  }
   return change;
 }
 

@@ -32,6 +32,20 @@ TEST(ServoSettings, LimitsAreNotServoSettings) {
   EXPECT_EQ(rig.limits.displacement_m[2], 0.05);
 }
 
+TEST(ServoSettings, ADisplacementLimitBeyondAnActuatorsHalfStrokeIsRefused) {
+  // The loader's stroke cross-check holds for `set` too: 0.25 m strokes, so +-0.125 m along
+  // the X actuators at most.
+  auto rig = bare_rig();
+  const double before = rig.limits.displacement_m[0];
+  const SettingChange c = apply_setting(rig, "limits.displacement_m.x", 0.2);
+  EXPECT_NE(c.error.find("limits.displacement_m.x = 0.2 m would let a drive move T1_X1 0.2 m, "
+                         "beyond its half stroke of 0.125 m"),
+            std::string::npos)
+      << c.error;
+  EXPECT_EQ(rig.limits.displacement_m[0], before) << "nothing changed";
+  EXPECT_TRUE(apply_setting(rig, "limits.displacement_m.x", 0.12).error.empty());
+}
+
 TEST(ServoSettings, RefusesUnknownPathsAndValuesOutOfRangeWithoutChangingAnything) {
   auto rig = bare_rig();
   const auto kp = rig.servo.gains[0].kp;
