@@ -199,6 +199,13 @@ struct RealtimeConfig {
   int max_consecutive_misses = 5;  ///< this many missed periods in a row latch a fault
 };
 
+/// What the servo thread is sized for (its buffers are fixed at compile time; the loader
+/// refuses a rig beyond them rather than let the excess be silently ignored).
+inline constexpr int kMaxRigTables = 4;
+inline constexpr int kMaxRigChannels = 8;
+inline constexpr int kMaxRigActuators = 32;
+inline constexpr int kMaxTableActuators = 16;
+
 /// A controlled (iterated) channel: the acceleration of one table DOF, in g.
 struct ChannelConfig {
   std::string name;  ///< "X1"

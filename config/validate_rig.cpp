@@ -66,9 +66,10 @@ void check_geometry(const YAML::Node& top, RigConfig& rig, YamlContext& ctx) {
                     std::to_string(table.actuators.size()));
       continue;
     }
-    if (table.actuators.size() > 16) {
+    if (table.actuators.size() > kMaxTableActuators) {
       ctx.error(mark_at(top, {"tables", t, "actuators"}), tpath + ".actuators",
-                "at most 16 actuators per table are supported, got " +
+                "at most " + std::to_string(kMaxTableActuators) +
+                    " actuators per table are supported, got " +
                     std::to_string(table.actuators.size()));
       continue;
     }
@@ -199,8 +200,23 @@ void check_ranges(const YAML::Node& top, const RigConfig& rig, YamlContext& ctx)
 
 void validate_rig(const YAML::Node& top, RigConfig& rig, YamlContext& ctx) {
   if (rig.tables.empty()) ctx.error(mark_at(top, {"tables"}), "tables", "needs at least one table");
+  if (rig.tables.size() > kMaxRigTables) {
+    ctx.error(mark_at(top, {"tables"}), "tables",
+              "at most " + std::to_string(kMaxRigTables) + " tables are supported, got " +
+                  std::to_string(rig.tables.size()));
+  }
+  if (rig.actuator_count() > kMaxRigActuators) {
+    ctx.error(mark_at(top, {"tables"}), "tables",
+              "at most " + std::to_string(kMaxRigActuators) +
+                  " actuators in all are supported, got " + std::to_string(rig.actuator_count()));
+  }
   if (rig.channels.empty()) {
     ctx.error(mark_at(top, {"channels"}), "channels", "needs at least one controlled channel");
+  }
+  if (rig.channels.size() > kMaxRigChannels) {
+    ctx.error(mark_at(top, {"channels"}), "channels",
+              "at most " + std::to_string(kMaxRigChannels) +
+                  " controlled channels are supported, got " + std::to_string(rig.channels.size()));
   }
   check_unique_names(top, rig, ctx);
   check_geometry(top, rig, ctx);

@@ -11,9 +11,11 @@
 #include <array>
 #include <cstdint>
 
+#include "config/rig_config.hpp"
+
 namespace shake::hal {
 
-inline constexpr int kMaxActuators = 32;
+inline constexpr int kMaxActuators = config::kMaxRigActuators;
 
 struct SensorFrame {
   std::uint64_t tick = 0;

@@ -16,8 +16,8 @@
 
 namespace shake::control::servo {
 
-inline constexpr int kMaxTableActuators = 16;
-inline constexpr int kMaxTables = 4;
+inline constexpr int kMaxTableActuators = config::kMaxTableActuators;
+inline constexpr int kMaxTables = config::kMaxRigTables;
 
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 /// Per-actuator vectors and matrices of one table: dynamic rows, fixed capacity (no heap).

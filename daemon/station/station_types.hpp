@@ -10,7 +10,7 @@
 
 namespace shake::daemon {
 
-inline constexpr int kMaxChannels = 8;
+inline constexpr int kMaxChannels = config::kMaxRigChannels;
 struct PlayRun;
 
 enum class StationCommandKind : std::uint8_t {

@@ -163,6 +163,17 @@ TEST(ConfigErrors, AComediRigNeedsItsSupplyTransducer) {
                line_of(text, "valve_outputs:"), "missing required key");
 }
 
+TEST(ConfigErrors, MoreChannelsThanTheServoThreadRecordsAreRefused) {
+  // The servo thread records 8 channels; a ninth would read zeros and the iteration would
+  // grow its drive for ever.
+  const std::string text =
+      replace_once(sim_text(), "  - {name: Z2, table: 1, dof: z}\n",
+                   "  - {name: Z2, table: 1, dof: z}\n  - {name: XA, table: 0, dof: x}\n"
+                   "  - {name: YA, table: 0, dof: y}\n  - {name: ZA, table: 0, dof: z}\n");
+  expect_error(errors_of(text), "channels", line_of(text, "{name: X1"),
+               "at most 8 controlled channels are supported, got 9");
+}
+
 TEST(ConfigErrors, EveryErrorIsReportedInOnePass) {
   std::string text = replace_once(sim_text(), "fs_hz: 1000 ", "fs_hz: fast ");
   text = replace_once(text, "\nlimits:", "\nlimtis:");
