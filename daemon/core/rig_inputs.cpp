@@ -85,7 +85,10 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
       throw std::runtime_error(path + ": an AT2 file needs 'channel' (one of the rig's channels)");
     }
     if (std::find(names.begin(), names.end(), *channel) == names.end()) {
-      throw std::runtime_error("channel '" + *channel + "' is not a channel of the rig");
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : " ") + n;
+      throw std::runtime_error(path + ": channel '" + *channel + "' is not one of the rig's [" +
+                               list + "]");
     }
     std::vector<control::ChannelSource> sources;
     for (const auto& n : names) {

@@ -22,6 +22,24 @@ using nlohmann::json;
 
 namespace {
 
+std::string bracketed(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : " ") + n;
+  return "[" + out + "]";
+}
+
+}  // namespace
+
+void Campaign::require_rig_channels(const std::vector<std::string>& channels,
+                                    const std::string& source) const {
+  if (channels != channel_names(rig_)) {
+    throw std::runtime_error(source + ": its channels " + bracketed(channels) +
+                             " do not match the rig's " + bracketed(channel_names(rig_)));
+  }
+}
+
+namespace {
+
 constexpr const char* kSchema = "shaketable.campaign.v1";
 // A control run whose mean relative RMSE exceeds this multiple of D0's is divergence: stop
 // before the drive grows into the limits.
@@ -154,9 +172,7 @@ CampaignOutcome Campaign::run(const CampaignSpec& spec) {
                              " already holds a campaign (summary.json): use a new "
                              "folder, or --resume to continue it");
   }
-  if (spec.reference.channels != channel_names(rig_)) {
-    throw std::runtime_error("the reference's channels do not match the rig's channels");
-  }
+  require_rig_channels(spec.reference.channels, spec.reference_source);
   write_file_atomically(ctx.path("campaign.json"), spec_to_json(spec).dump(2) + "\n");
   write_signals_csv(ctx.path("reference.csv"), spec.reference.channels, spec.reference.fs_hz,
                     spec.reference.g);
@@ -231,7 +247,11 @@ CampaignOutcome Campaign::resume(const std::string& out_dir) {
                              "a new one");
   }
   ctx.spec.reference = load_reference_file((dir / "reference.csv").string());
+  require_rig_channels(ctx.spec.reference.channels, (dir / "reference.csv").string());
   ctx.frf = control::load_frf_csv((dir / "frf.csv").string());
+  if (const auto problems = control::check_frf_against_rig(ctx.frf, rig_); !problems.empty()) {
+    throw std::runtime_error((dir / "frf.csv").string() + ": " + problems.front());
+  }
   ctx.frf_source = ctx.summary["frf"].value("source", "file");
   const control::Reference quiet = load_reference_file((dir / "noise_response.csv").string());
   ctx.noise = noise_floor_of(rig_, quiet.g);

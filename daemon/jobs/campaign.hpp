@@ -61,6 +61,9 @@ class Campaign {
  private:
   struct Context;
   CampaignOutcome iterate(Context& ctx);
+  /// Throws, naming `source` and both channel lists, unless `channels` are the rig's.
+  void require_rig_channels(const std::vector<std::string>& channels,
+                            const std::string& source) const;
 
   const config::RigConfig& rig_;
   TablePlayer& player_;

@@ -10,6 +10,7 @@
 
 #include <pthread.h>
 
+#include <atomic>
 #include <functional>
 #include <string>
 
@@ -48,7 +49,7 @@ class RtThread {
 
   std::function<void()> body_;
   pthread_t thread_{};
-  bool started_ = false;
+  std::atomic<bool> started_{false};  // read by posting threads while join() writes it
   bool pinned_ = false;
   int policy_ = SCHED_OTHER;
   int priority_ = 0;

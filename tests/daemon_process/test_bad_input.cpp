@@ -79,7 +79,10 @@ TEST(DaemonBadInput, BadFilesAreNamedAndChangeNothing) {
            (fs::path(SHAKE_SOURCE_DIR) / "tests/control/fixtures/tiny_nga_west2.AT2").string()},
           {"channel", "Q7"}});
   EXPECT_EQ(error_code(r), "bad_file");
-  EXPECT_NE(error_message(r).find("Q7"), std::string::npos) << r.dump();
+  EXPECT_NE(error_message(r).find("tiny_nga_west2.AT2: channel 'Q7' is not one of the rig's "
+                                  "[X1 Y1 Z1 X2 Y2 Z2]"),
+            std::string::npos)
+      << r.dump();
 
   // The same AT2 driving X1 loads (conditioned here; the other channels quiet) ...
   r = request(

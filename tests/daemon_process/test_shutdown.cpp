@@ -3,6 +3,7 @@
 // with every completed iteration intact.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <regex>
 
 #include "daemon_process.hpp"
@@ -88,6 +89,21 @@ TEST(DaemonShutdown, SigkillMidCampaignThenResumeKeepsEveryCompletedIteration) {
   EXPECT_EQ(read_file(out / "iter_0_drive.csv"), drive0);
   EXPECT_EQ(read_file(out / "iter_1_response.csv"), response1);
   EXPECT_TRUE(fs::exists(out / "iter_3_response.csv"));
+
+  // A campaign folder whose reference no longer has the rig's channels is refused by name.
+  const fs::path copy = out.parent_path() / "camp-copy";
+  fs::copy(out, copy);
+  std::string tampered = read_file(copy / "reference.csv");
+  const auto header = tampered.find("X1,Y1,Z1,X2,Y2,Z2");
+  ASSERT_NE(header, std::string::npos);
+  tampered.replace(header, 17, "X1,Y1,Z1,X2,Y2,Q2");
+  std::ofstream(copy / "reference.csv") << tampered;
+  const auto refused = d.ctl("campaign --resume camp-copy");
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.output.find("reference.csv: its channels [X1 Y1 Z1 X2 Y2 Q2] do not match the "
+                                "rig's [X1 Y1 Z1 X2 Y2 Z2]"),
+            std::string::npos)
+      << refused.output;
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
