@@ -32,9 +32,14 @@ struct ModelError {
   Eigen::VectorXd radius;              ///< spectral radius of I - alpha H J0 (< 1: converges)
   Eigen::VectorXd norm;                ///< ||I - alpha H J0||_2 (< 1: the paper's condition)
 
-  /// Lines where the iteration grows the error (radius 1 exactly: a direction left uncorrected).
+  /// Lines where the iteration grows the error.
   [[nodiscard]] Eigen::Index diverging_lines() const {
     return (radius.array() > 1.0 + 1e-12).count();
+  }
+  /// Lines where it neither grows nor shrinks some direction (radius 1: rcond dropped it
+  /// from J0, so the iteration never corrects it).
+  [[nodiscard]] Eigen::Index uncorrected_lines() const {
+    return ((radius.array() - 1.0).abs() <= 1e-12).count();
   }
 };
 

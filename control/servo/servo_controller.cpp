@@ -54,15 +54,19 @@ ServoController::ServoController(const config::RigConfig& rig)
 }
 
 void ServoController::arm() noexcept {
+  // No hold pose to capture from a measurement that is not finite: stay Off.
+  for (int t = 0; t < tables_; ++t)
+    if (!telemetry_[static_cast<std::size_t>(t)].q.allFinite()) return;
   for (int t = 0; t < tables_; ++t) {
     const auto ti = static_cast<std::size_t>(t);
     auto& tel = telemetry_[ti];
     hold_[ti] = tel.q;
-    // Restart the estimator from the measured state: the table is held still when armed.
-    tel.v.setZero();
-    a_feedback_[ti] = tel.a.allFinite() ? tel.a : Vector6::Zero();
+    // The filters ran through the Off ticks and are kept (bumpless); a state that is not
+    // finite is restarted rather than carried into the control law.
+    if (!tel.v.allFinite()) tel.v.setZero();
+    if (!a_feedback_[ti].allFinite()) a_feedback_[ti].setZero();
+    if (!previous_q_[ti].allFinite()) first_tick_ = true;
   }
-  first_tick_ = true;
   mode_ = ServoMode::Hold;
 }
 
@@ -75,17 +79,21 @@ void ServoController::start_drive() noexcept {
 
 void ServoController::fade_out() noexcept {
   if (mode_ != ServoMode::Drive) return;
-  // Continue from the current blend so that a fade-out during the fade-in does not jump.
-  const double w = fade_weight();
+  // Continue from the current blend so that a fade-out during the fade-in does not jump: the
+  // raised cosine is symmetric, f(1 - s) = 1 - f(s), so the fade-out starts at 1 - s.
+  const double s =
+      std::clamp(static_cast<double>(fade_ticks_) / static_cast<double>(fade_length_), 0.0, 1.0);
   mode_ = ServoMode::FadeOut;
   fade_length_ = std::max<std::int64_t>(1, std::llround(gains_.ramp_s / dt_));
   fade_ticks_ =
-      static_cast<std::int64_t>(std::llround((1.0 - w) * static_cast<double>(fade_length_)));
+      static_cast<std::int64_t>(std::llround((1.0 - s) * static_cast<double>(fade_length_)));
 }
 
 void ServoController::abort() noexcept {
-  if (mode_ == ServoMode::Off) return;
-  if (mode_ != ServoMode::Abort) abort_from_ = last_valve_;  // a second abort keeps ramping
+  // A second abort (operator, then a fault the coasting table trips) must not restart the
+  // ramp from the full command: it keeps ramping.
+  if (mode_ == ServoMode::Off || mode_ == ServoMode::Abort) return;
+  abort_from_ = last_valve_;
   mode_ = ServoMode::Abort;
   fade_ticks_ = 0;
   fade_length_ = std::max<std::int64_t>(1, std::llround(kAbortRampS / dt_));

@@ -29,7 +29,7 @@ constexpr const char* kUsage =
     "      the model FRF's error against the actual one (eigenvalues of H J0) and whether\n"
     "      traditional iteration with alpha A (default 0.1) converges on every line;\n"
     "      --config takes band and rcond from the rig's iteration and identification keys;\n"
-    "      exit 0 converges, 1 diverges somewhere\n";
+    "      exit 0 converges on every line, 1 when a line diverges or is left uncorrected\n";
 
 int perturb(const std::vector<std::string>& args) {
   const Arguments a(args, {"phase-deg", "band", "gain-db", "edge-hz"}, {});
@@ -129,6 +129,14 @@ int compare(const std::vector<std::string>& args) {
   Eigen::Index phase_line = 0;
   m.max_phase_deg.maxCoeff(&phase_line);
   const Eigen::Index diverging = m.diverging_lines();
+  const Eigen::Index uncorrected = m.uncorrected_lines();
+  if (diverging == 0 && uncorrected > 0) {
+    std::printf(
+        "does not converge on %td of %td lines: rcond %g leaves a direction of the "
+        "model uncorrected there (radius 1); largest phase error %.1f deg at %.2f Hz\n",
+        uncorrected, m.f_hz.size(), o.rcond, m.max_phase_deg[phase_line], m.f_hz[phase_line]);
+    return kExitFailure;
+  }
   if (diverging == 0) {
     // ||E|| falls by the radius per iteration: a decade takes ln(10) / -ln(radius).
     std::printf(

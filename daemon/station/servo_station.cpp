@@ -86,7 +86,9 @@ void ServoStation::apply(const StationCommand& c) noexcept {
       break;
     case StationCommandKind::Disarm:
       if (run_ != nullptr) end_run(RunOutcome::Aborted);
-      servo_.disarm();
+      // An abort ramp in progress finishes (50 ms, to Off): `abort` then `hydraulics off`
+      // must not snap the valves shut. Faults that need null at once disarm directly.
+      if (servo_.mode() != ServoMode::Abort) servo_.disarm();
       break;
     case StationCommandKind::StartRun:
       if (c.run == nullptr) break;

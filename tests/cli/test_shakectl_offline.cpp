@@ -159,6 +159,16 @@ TEST(ShakectlFrf, CompareSaysWhetherTraditionalIterationConvergesOnTheModel) {
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("(beyond 90 deg no alpha > 0 converges there)"), std::string::npos);
+  // A model with a zero line: rcond drops it from J0, so that line is never corrected.
+  std::ofstream(model)
+      << "# fs_hz: 1000\n# segment: 4\n# band_hz: 0.1 20\n# outputs: X1\n# inputs: X1\n"
+         "f_hz,H_X1_X1_re,H_X1_X1_im,coh_X1\n0,1,0,1\n10,0,0,1\n250,1,0,1\n500,1,0,1\n";
+  r = run_process(ctl("frf compare " + actual + " " + model + " --band 0:300"));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("does not converge on 1 of 3 lines: rcond 0.001 leaves a direction"),
+            std::string::npos)
+      << r.output;
+
   // A gain of 0 judges nothing: a usage error.
   r = run_process(ctl("frf compare " + actual + " " + model + " --gain 0"));
   EXPECT_EQ(r.exit_code, 2) << r.output;

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 #include "config/load.hpp"
@@ -106,6 +107,31 @@ TEST(ServoController, DriveFadesInFromHoldAndOutAgain) {
   EXPECT_NEAR(servo.telemetry(0).q_ref(0), 0.0, 1e-12);
 }
 
+TEST(ServoController, AStopDuringTheFadeInContinuesFromTheSameBlend) {
+  auto rig = sim_rig();
+  rig.servo.arm_ramp_s = 0.1;
+  ServoController servo(rig);
+  Sensors s;
+  std::vector<double> valve(16, 0.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  servo.arm();
+  RigCommand cmd{};
+  cmd[0].q(0) = 0.02;
+  for (int stop_at : {30, 75}) {
+    servo.disarm();
+    servo.tick(s.view(), RigCommand{}, valve);
+    servo.arm();
+    servo.start_drive();
+    for (int i = 0; i <= stop_at; ++i) servo.tick(s.view(), cmd, valve);
+    const double before = servo.telemetry(0).q_ref(0);
+    servo.fade_out();
+    servo.tick(s.view(), cmd, valve);
+    // One tick of a 100-tick raised cosine moves the blend by at most pi/200 of the offset.
+    EXPECT_NEAR(servo.telemetry(0).q_ref(0), before, 0.02 * std::numbers::pi / 200 + 1e-12)
+        << "stopped at tick " << stop_at;
+  }
+}
+
 TEST(ServoController, AbortRampsValvesToNullThenOff) {
   ServoController servo(sim_rig());
   Sensors s;
@@ -157,6 +183,7 @@ TEST(ServoController, AbortOfAMovingTableRampsWhatTheValvesDidWithoutAJump) {
   double previous = before;
   const int ramp_ticks = static_cast<int>(ServoController::kAbortRampS * 1000);
   for (int i = 0; i < ramp_ticks; ++i) {
+    if (i == ramp_ticks / 2) servo.abort();  // a second abort keeps ramping, never restarts
     servo.tick(s.view(), cmd, valve);
     EXPECT_GE(valve[4], 0.0) << "tick " << i << ": the command reversed";
     EXPECT_LE(valve[4], previous + 1e-15) << "tick " << i;

@@ -138,6 +138,7 @@ TEST_F(ClosedLoop, BareTableFrfAdaptiveConvergesFarFasterThanTraditional) {
   std::printf("bare-table FRF model error: phase <= %.1f deg, radius <= %.3f\n",
               predicted.max_phase_deg.maxCoeff(), predicted.radius.maxCoeff());
   EXPECT_EQ(predicted.diverging_lines(), 0);
+  EXPECT_EQ(predicted.uncorrected_lines(), 0);
   EXPECT_LT(predicted.max_phase_deg.maxCoeff(), 90.0);
 
   const auto trad = campaign("traditional-bare-0.1", config::IterationMethod::Traditional, 10,

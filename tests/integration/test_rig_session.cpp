@@ -145,6 +145,51 @@ TEST(RigSession, AStopMidMotionKeepsPlayingTheDriveWhileItFadesToHold) {
   EXPECT_LT(std::abs(records.back().feedback_m[0]), 5e-4f) << "back at hold";
 }
 
+TEST(RigSession, AbortThenHydraulicsOffLetsTheValveRampFinish) {
+  // `abort` with no job runs `hydraulics off` at once: its disarm must not cut the 50 ms ramp.
+  const auto rig = test::shipped_rig();
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  ASSERT_FALSE(session.hydraulics_on().has_value());
+  PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 0), rig);
+  std::vector<SampleRecord> records;
+  std::atomic<bool> done{false};
+  std::thread drain([&] {
+    rt::Sequenced<SampleRecord> r;
+    while (!done.load()) {
+      while (session.samples().pop(r)) records.push_back(r.value);
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    while (session.samples().pop(r)) records.push_back(r.value);
+  });
+  std::thread aborter([&] {
+    while (run.progress.load() < 9900) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    session.abort();
+    session.hydraulics_off();
+  });
+  EXPECT_EQ(session.play(run), RunOutcome::Aborted);
+  aborter.join();
+  done = true;
+  drain.join();
+  const auto abort_mode = static_cast<std::uint8_t>(control::servo::ServoMode::Abort);
+  std::size_t first = records.size();
+  for (std::size_t i = 0; i < records.size(); ++i)
+    if (records[i].servo_mode == abort_mode) {
+      first = i;
+      break;
+    }
+  ASSERT_LT(first, records.size());
+  ASSERT_GT(first, 0u);
+  std::size_t ramp = 0;
+  for (std::size_t i = first; i < records.size() && records[i].servo_mode == abort_mode; ++i)
+    ++ramp;
+  EXPECT_GE(ramp, 49u) << "the abort ramp was cut short";
+  const float before = std::abs(records[first - 1].valve[4]);
+  for (std::size_t i = first; i < first + ramp; ++i)
+    EXPECT_LE(std::abs(records[i].valve[4]), before + 1e-6f) << "tick " << i - first;
+  EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Off);
+}
+
 TEST(RigSession, ANonFiniteValveCommandLatchesAFaultInsteadOfAQuietNull) {
   // A control law gone non-finite (here a NaN gain, which the loader and `set` refuse) must
   // not be turned into null valves behind an "armed" status: it latches control_invalid.
