@@ -101,11 +101,19 @@ TEST(ShakectlReference, BuildNamesAMissingChannel) {
   EXPECT_NE(r.output.find("channel Y1 has no source"), std::string::npos) << r.output;
 }
 
+/// A one-channel FRF file on 4 lines (0, 10, 250, 500 Hz), H = 1 except `h10` at 10 Hz.
+void write_one_channel_frf(const std::string& path, const std::string& channel = "X1",
+                           const std::string& h10 = "1,0") {
+  const std::string c = channel;
+  std::ofstream(path) << "# fs_hz: 1000\n# segment: 4\n# band_hz: 0.1 20\n# outputs: " << c
+                      << "\n# inputs: " << c << "\nf_hz,H_" << c << "_" << c << "_re,H_" << c << "_"
+                      << c << "_im,coh_" << c << "\n0,1,0,1\n10," << h10
+                      << ",1\n250,1,0,1\n500,1,0,1\n";
+}
+
 TEST(ShakectlFrf, PerturbRotatesThePhaseAndCheckComparesWithTheRig) {
   const std::string in = temp("frf_in.csv"), out = temp("frf_out.csv");
-  std::ofstream(in)
-      << "# fs_hz: 1000\n# segment: 4\n# band_hz: 0.1 20\n# outputs: X1\n# inputs: X1\n"
-         "f_hz,H_X1_X1_re,H_X1_X1_im,coh_X1\n0,1,0,1\n10,1,0,1\n250,1,0,1\n500,1,0,1\n";
+  write_one_channel_frf(in);
   auto r = run_process(
       ctl("frf perturb " + in + " " + out + " --phase-deg 90 --band 5:100 --gain-db 0"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -132,9 +140,7 @@ TEST(ShakectlFrf, CompareSaysWhetherTraditionalIterationConvergesOnTheModel) {
   // iterations a decade), 1.054 at 120 (diverges).
   const std::string actual = temp("frf_actual.csv"), model = temp("frf_model.csv");
   const std::string lines = temp("frf_lines.csv");
-  std::ofstream(actual)
-      << "# fs_hz: 1000\n# segment: 4\n# band_hz: 0.1 20\n# outputs: X1\n# inputs: X1\n"
-         "f_hz,H_X1_X1_re,H_X1_X1_im,coh_X1\n0,1,0,1\n10,1,0,1\n250,1,0,1\n500,1,0,1\n";
+  write_one_channel_frf(actual);
   auto r = run_process(
       ctl("frf perturb " + actual + " " + model + " --phase-deg 60 --band 5:100 --edge-hz 1"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -160,9 +166,7 @@ TEST(ShakectlFrf, CompareSaysWhetherTraditionalIterationConvergesOnTheModel) {
       << r.output;
   EXPECT_NE(r.output.find("(beyond 90 deg no alpha > 0 converges there)"), std::string::npos);
   // A model with a zero line: rcond drops it from J0, so that line is never corrected.
-  std::ofstream(model)
-      << "# fs_hz: 1000\n# segment: 4\n# band_hz: 0.1 20\n# outputs: X1\n# inputs: X1\n"
-         "f_hz,H_X1_X1_re,H_X1_X1_im,coh_X1\n0,1,0,1\n10,0,0,1\n250,1,0,1\n500,1,0,1\n";
+  write_one_channel_frf(model, "X1", "0,0");
   r = run_process(ctl("frf compare " + actual + " " + model + " --band 0:300"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("does not converge on 1 of 3 lines: rcond 0.001 leaves a direction"),
@@ -175,9 +179,7 @@ TEST(ShakectlFrf, CompareSaysWhetherTraditionalIterationConvergesOnTheModel) {
   EXPECT_NE(r.output.find("needs --gain > 0"), std::string::npos) << r.output;
 
   // FRFs of other channels cannot be compared: the message names the model file.
-  std::ofstream(model)
-      << "# fs_hz: 1000\n# segment: 4\n# band_hz: 0.1 20\n# outputs: Y1\n# inputs: Y1\n"
-         "f_hz,H_Y1_Y1_re,H_Y1_Y1_im,coh_Y1\n0,1,0,1\n10,1,0,1\n250,1,0,1\n500,1,0,1\n";
+  write_one_channel_frf(model, "Y1");
   r = run_process(ctl("frf compare " + actual + " " + model));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find(model + ": outputs: its outputs differ from those of " + actual),

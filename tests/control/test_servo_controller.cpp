@@ -24,6 +24,22 @@ struct Sensors {
   SensorView view() const { return {l, p, a}; }
 };
 
+/// A controller on sim.yaml with the given fade ramp, one tick at rest, then armed.
+struct ArmedServo {
+  Sensors s;
+  std::vector<double> valve = std::vector<double>(16, 0.0);
+  ServoController servo;
+  explicit ArmedServo(double ramp_s) : servo(with_ramp(ramp_s)) {
+    servo.tick(s.view(), RigCommand{}, valve);
+    servo.arm();
+  }
+  static config::RigConfig with_ramp(double ramp_s) {
+    auto rig = sim_rig();
+    rig.servo.arm_ramp_s = ramp_s;
+    return rig;
+  }
+};
+
 TEST(ServoController, OffKeepsValvesAtNull) {
   ServoController servo(sim_rig());
   Sensors s;
@@ -85,13 +101,8 @@ TEST(ServoController, ForceBalanceOpposesTheInternalPressure) {
 }
 
 TEST(ServoController, DriveFadesInFromHoldAndOutAgain) {
-  auto rig = sim_rig();
-  rig.servo.arm_ramp_s = 0.1;
-  ServoController servo(rig);
-  Sensors s;
-  std::vector<double> valve(16, 0.0);
-  servo.tick(s.view(), RigCommand{}, valve);
-  servo.arm();
+  ArmedServo a(0.1);
+  auto& [s, valve, servo] = a;
   RigCommand cmd{};
   cmd[0].q(0) = 0.02;
   servo.start_drive();
@@ -108,13 +119,8 @@ TEST(ServoController, DriveFadesInFromHoldAndOutAgain) {
 }
 
 TEST(ServoController, AStopDuringTheFadeInContinuesFromTheSameBlend) {
-  auto rig = sim_rig();
-  rig.servo.arm_ramp_s = 0.1;
-  ServoController servo(rig);
-  Sensors s;
-  std::vector<double> valve(16, 0.0);
-  servo.tick(s.view(), RigCommand{}, valve);
-  servo.arm();
+  ArmedServo a(0.1);
+  auto& [s, valve, servo] = a;
   RigCommand cmd{};
   cmd[0].q(0) = 0.02;
   for (int stop_at : {30, 75}) {
@@ -160,13 +166,8 @@ TEST(ServoController, AbortRampsValvesToNullThenOff) {
 TEST(ServoController, AbortOfAMovingTableRampsWhatTheValvesDidWithoutAJump) {
   // Table 1 follows a command 50 mm out at 0.2 m/s. Aborting must not fall back to the arm
   // pose (kp x -50 mm = -0.6 valve at once, reversing the table): it ramps the last command.
-  auto rig = sim_rig();
-  rig.servo.arm_ramp_s = 0.01;
-  ServoController servo(rig);
-  Sensors s;
-  std::vector<double> valve(16, 0.0);
-  servo.tick(s.view(), RigCommand{}, valve);
-  servo.arm();
+  ArmedServo a(0.01);
+  auto& [s, valve, servo] = a;
   RigCommand cmd{};
   cmd[0].q(0) = 0.05;
   cmd[0].v(0) = 0.2;

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <complex>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <thread>
@@ -28,6 +29,35 @@ Eigen::MatrixXd sine_drive(const config::RigConfig& rig, double seconds, double 
     if (also >= 0) d(i, also) = d(i, channel);
   }
   return d;
+}
+
+/// Plays `run`, calls `action` once its progress reaches `at`, and returns the outcome and
+/// every sample record of the play (drained while it plays: the ring holds only 8 s).
+struct RecordedPlay {
+  RunOutcome outcome = RunOutcome::Pending;
+  std::vector<SampleRecord> records;
+};
+RecordedPlay play_recording(RigSession& session, PlayRun& run, std::int64_t at,
+                            const std::function<void()>& action) {
+  RecordedPlay out;
+  std::atomic<bool> done{false};
+  std::thread drain([&] {
+    rt::Sequenced<SampleRecord> r;
+    while (!done.load()) {
+      while (session.samples().pop(r)) out.records.push_back(r.value);
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    while (session.samples().pop(r)) out.records.push_back(r.value);
+  });
+  std::thread trigger([&] {
+    while (run.progress.load() < at) std::this_thread::sleep_for(std::chrono::microseconds(100));
+    action();
+  });
+  out.outcome = session.play(run);
+  trigger.join();
+  done = true;
+  drain.join();
+  return out;
 }
 
 TEST(RigSession, HydraulicsOnThenAPlayRecordsTheResponse) {
@@ -98,24 +128,9 @@ TEST(RigSession, AStopMidMotionKeepsPlayingTheDriveWhileItFadesToHold) {
   ASSERT_TRUE(session.start().ok());
   ASSERT_FALSE(session.hydraulics_on().has_value());
   PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 0), rig);
-  std::vector<SampleRecord> records;
-  std::atomic<bool> done{false};
-  std::thread drain([&] {
-    rt::Sequenced<SampleRecord> r;
-    while (!done.load()) {
-      while (session.samples().pop(r)) records.push_back(r.value);
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-    while (session.samples().pop(r)) records.push_back(r.value);
-  });
-  std::thread stopper([&] {
-    while (run.progress.load() < 9900) std::this_thread::sleep_for(std::chrono::microseconds(100));
-    session.stop();
-  });
-  EXPECT_EQ(session.play(run), RunOutcome::Stopped);
-  stopper.join();
-  done = true;
-  drain.join();
+  const RecordedPlay play = play_recording(session, run, 9900, [&] { session.stop(); });
+  EXPECT_EQ(play.outcome, RunOutcome::Stopped);
+  const auto& records = play.records;
 
   const auto fade = static_cast<std::uint8_t>(control::servo::ServoMode::FadeOut);
   const auto drive = static_cast<std::uint8_t>(control::servo::ServoMode::Drive);
@@ -152,25 +167,12 @@ TEST(RigSession, AbortThenHydraulicsOffLetsTheValveRampFinish) {
   ASSERT_TRUE(session.start().ok());
   ASSERT_FALSE(session.hydraulics_on().has_value());
   PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 0), rig);
-  std::vector<SampleRecord> records;
-  std::atomic<bool> done{false};
-  std::thread drain([&] {
-    rt::Sequenced<SampleRecord> r;
-    while (!done.load()) {
-      while (session.samples().pop(r)) records.push_back(r.value);
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
-    }
-    while (session.samples().pop(r)) records.push_back(r.value);
-  });
-  std::thread aborter([&] {
-    while (run.progress.load() < 9900) std::this_thread::sleep_for(std::chrono::microseconds(100));
+  const RecordedPlay play = play_recording(session, run, 9900, [&] {
     session.abort();
     session.hydraulics_off();
   });
-  EXPECT_EQ(session.play(run), RunOutcome::Aborted);
-  aborter.join();
-  done = true;
-  drain.join();
+  EXPECT_EQ(play.outcome, RunOutcome::Aborted);
+  const auto& records = play.records;
   const auto abort_mode = static_cast<std::uint8_t>(control::servo::ServoMode::Abort);
   std::size_t first = records.size();
   for (std::size_t i = 0; i < records.size(); ++i)
