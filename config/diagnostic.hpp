@@ -35,4 +35,7 @@ class InputError : public std::runtime_error {
 /// Joins diagnostics one per line.
 std::string join(const std::vector<Diagnostic>& diagnostics);
 
+/// `[X1 Y1 Z1]`: a list of names (channels, actuators) as messages show it.
+std::string name_list(const std::vector<std::string>& names);
+
 }  // namespace shake::config

@@ -2,29 +2,22 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+
+#include "config/diagnostic.hpp"
 
 namespace shake::control {
-namespace {
-
-std::string list(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : " ") + n;
-  return "[" + out + "]";
-}
-
-}  // namespace
-
 std::vector<std::string> check_frf_against_rig(const Frf& frf, const config::RigConfig& rig) {
   std::vector<std::string> problems;
   std::vector<std::string> channels;
   for (const auto& c : rig.channels) channels.push_back(c.name);
   if (frf.outputs != channels) {
-    problems.push_back("outputs " + list(frf.outputs) + " differ from the rig's channels " +
-                       list(channels));
+    problems.push_back("outputs " + config::name_list(frf.outputs) +
+                       " differ from the rig's channels " + config::name_list(channels));
   }
   if (frf.inputs != channels) {
-    problems.push_back("inputs " + list(frf.inputs) + " differ from the rig's channels " +
-                       list(channels));
+    problems.push_back("inputs " + config::name_list(frf.inputs) +
+                       " differ from the rig's channels " + config::name_list(channels));
   }
   char text[200];
   if (std::abs(frf.fs_hz - rig.fs_hz) > 1e-9 * rig.fs_hz) {
@@ -40,6 +33,14 @@ std::vector<std::string> check_frf_against_rig(const Frf& frf, const config::Rig
     problems.emplace_back(text);
   }
   return problems;
+}
+
+void require_frf_fits_rig(const Frf& frf, const config::RigConfig& rig, const std::string& name) {
+  const auto problems = check_frf_against_rig(frf, rig);
+  if (problems.empty()) return;
+  std::string all;
+  for (const auto& p : problems) all += (all.empty() ? "" : "; ") + p;
+  throw std::runtime_error(name + ": FRF does not fit the rig: " + all);
 }
 
 }  // namespace shake::control

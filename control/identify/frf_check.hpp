@@ -16,4 +16,7 @@ namespace shake::control {
 /// Every mismatch, one readable sentence each; empty when the FRF fits.
 std::vector<std::string> check_frf_against_rig(const Frf& frf, const config::RigConfig& rig);
 
+/// Throws std::runtime_error "<name>: FRF does not fit the rig: <every mismatch>" unless it fits.
+void require_frf_fits_rig(const Frf& frf, const config::RigConfig& rig, const std::string& name);
+
 }  // namespace shake::control

@@ -49,7 +49,6 @@ ServoController::ServoController(const config::RigConfig& rig)
     previous_q_[ti].setZero();
     a_feedback_[ti].setZero();
     last_valve_[ti] = ActuatorVector::Zero(kinematics_[ti].actuators);
-    abort_from_[ti] = last_valve_[ti];
   }
 }
 
@@ -57,15 +56,11 @@ void ServoController::arm() noexcept {
   // No hold pose to capture from a measurement that is not finite: stay Off.
   for (int t = 0; t < tables_; ++t)
     if (!telemetry_[static_cast<std::size_t>(t)].q.allFinite()) return;
+  // The filters ran through the Off ticks (bumpless) and estimate() keeps them finite.
   for (int t = 0; t < tables_; ++t) {
     const auto ti = static_cast<std::size_t>(t);
-    auto& tel = telemetry_[ti];
-    hold_[ti] = tel.q;
-    // The filters ran through the Off ticks and are kept (bumpless); a state that is not
-    // finite is restarted rather than carried into the control law.
-    if (!tel.v.allFinite()) tel.v.setZero();
-    if (!a_feedback_[ti].allFinite()) a_feedback_[ti].setZero();
-    if (!previous_q_[ti].allFinite()) first_tick_ = true;
+    hold_[ti] = telemetry_[ti].q;
+    last_valve_[ti].setZero();  // what an abort right after arming would ramp: the null of Off
   }
   mode_ = ServoMode::Hold;
 }
@@ -93,7 +88,6 @@ void ServoController::abort() noexcept {
   // A second abort (operator, then a fault the coasting table trips) must not restart the
   // ramp from the full command: it keeps ramping.
   if (mode_ == ServoMode::Off || mode_ == ServoMode::Abort) return;
-  abort_from_ = last_valve_;
   mode_ = ServoMode::Abort;
   fade_ticks_ = 0;
   fade_length_ = std::max<std::int64_t>(1, std::llround(kAbortRampS / dt_));
@@ -161,8 +155,7 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
     const double scale = 1.0 - fade_weight();
     for (std::size_t i = 0; i < n; ++i) {
       valve[offset + i] =
-          std::clamp(scale * abort_from_[ti](static_cast<Eigen::Index>(i)), -limit, limit);
-      last_valve_[ti](static_cast<Eigen::Index>(i)) = valve[offset + i];
+          std::clamp(scale * last_valve_[ti](static_cast<Eigen::Index>(i)), -limit, limit);
     }
     tel.q_ref = tel.q;
     return;
@@ -215,10 +208,8 @@ void ServoController::tick(const SensorView& sensors, const RigCommand& command,
   first_tick_ = false;
   if (mode_ == ServoMode::Off) {
     std::fill(valve.begin(), valve.end(), 0.0);
-    for (int t = 0; t < tables_; ++t) {
+    for (int t = 0; t < tables_; ++t)
       telemetry_[static_cast<std::size_t>(t)].q_ref = hold_[static_cast<std::size_t>(t)];
-      last_valve_[static_cast<std::size_t>(t)].setZero();
-    }
     return;
   }
   for (int t = 0; t < tables_; ++t)

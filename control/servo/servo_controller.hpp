@@ -21,8 +21,7 @@
 // reverses a moving table; ramping what the valves were doing only decelerates it.
 //
 // The estimator's filters skip a tick whose measurement is not finite (the station faults on
-// it), and arming restarts them from the measured state, so one bad sample never outlives a
-// reset.
+// it), so one bad sample never outlives a reset; arming refuses a pose that is not finite.
 #pragma once
 
 #include <array>
@@ -119,8 +118,8 @@ class ServoController {
   std::array<TableTelemetry, kMaxTables> telemetry_{};
   std::array<Vector6, kMaxTables> hold_{};
   std::array<Vector6, kMaxTables> previous_q_{};
-  std::array<ActuatorVector, kMaxTables> last_valve_{};  ///< each table's last output
-  std::array<ActuatorVector, kMaxTables> abort_from_{};  ///< what Abort ramps to null
+  /// Last closed-loop output (0 at arm): what Abort ramps to null (it is not updated then).
+  std::array<ActuatorVector, kMaxTables> last_valve_{};
   ServoGains gains_;
   ServoMode mode_ = ServoMode::Off;
   std::int64_t fade_ticks_ = 0;   ///< ticks since the current fade began

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "config/diagnostic.hpp"
 #include "control/identify/frf_check.hpp"
 #include "control/identify/frf_csv.hpp"
 #include "control/reference/channel_map.hpp"
@@ -85,10 +86,8 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
       throw std::runtime_error(path + ": an AT2 file needs 'channel' (one of the rig's channels)");
     }
     if (std::find(names.begin(), names.end(), *channel) == names.end()) {
-      std::string list;
-      for (const auto& n : names) list += (list.empty() ? "" : " ") + n;
-      throw std::runtime_error(path + ": channel '" + *channel + "' is not one of the rig's [" +
-                               list + "]");
+      throw std::runtime_error(path + ": channel '" + *channel + "' is not one of the rig's " +
+                               config::name_list(names));
     }
     std::vector<control::ChannelSource> sources;
     for (const auto& n : names) {
@@ -111,11 +110,7 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
 control::Frf load_rig_frf(const config::RigConfig& rig, const std::string& path) {
   require_file(path);
   control::Frf frf = control::load_frf_csv(path);
-  if (const auto problems = control::check_frf_against_rig(frf, rig); !problems.empty()) {
-    std::string all;
-    for (const auto& p : problems) all += (all.empty() ? "" : "; ") + p;
-    throw std::runtime_error(path + ": FRF does not fit the rig: " + all);
-  }
+  control::require_frf_fits_rig(frf, rig, path);
   return frf;
 }
 

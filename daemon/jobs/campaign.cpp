@@ -20,21 +20,11 @@ namespace shake::daemon {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
-
-std::string bracketed(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : " ") + n;
-  return "[" + out + "]";
-}
-
-}  // namespace
-
 void Campaign::require_rig_channels(const std::vector<std::string>& channels,
                                     const std::string& source) const {
   if (channels != channel_names(rig_)) {
-    throw std::runtime_error(source + ": its channels " + bracketed(channels) +
-                             " do not match the rig's " + bracketed(channel_names(rig_)));
+    throw std::runtime_error(source + ": its channels " + config::name_list(channels) +
+                             " do not match the rig's " + config::name_list(channel_names(rig_)));
   }
 }
 
@@ -182,11 +172,7 @@ CampaignOutcome Campaign::run(const CampaignSpec& spec) {
   };
   if (spec.frf_path) {
     ctx.frf = control::load_frf_csv(*spec.frf_path);
-    if (const auto problems = control::check_frf_against_rig(ctx.frf, rig_); !problems.empty()) {
-      std::string all;
-      for (const auto& p : problems) all += (all.empty() ? "" : "; ") + p;
-      throw std::runtime_error(*spec.frf_path + ": FRF does not fit the rig: " + all);
-    }
+    control::require_frf_fits_rig(ctx.frf, rig_, *spec.frf_path);
     ctx.frf_source = "file";
     ctx.summary = new_summary(ctx.rig, spec, ctx.frf_source, fs::absolute(*spec.frf_path).string());
     ctx.write_summary();
@@ -249,9 +235,7 @@ CampaignOutcome Campaign::resume(const std::string& out_dir) {
   ctx.spec.reference = load_reference_file((dir / "reference.csv").string());
   require_rig_channels(ctx.spec.reference.channels, (dir / "reference.csv").string());
   ctx.frf = control::load_frf_csv((dir / "frf.csv").string());
-  if (const auto problems = control::check_frf_against_rig(ctx.frf, rig_); !problems.empty()) {
-    throw std::runtime_error((dir / "frf.csv").string() + ": " + problems.front());
-  }
+  control::require_frf_fits_rig(ctx.frf, rig_, (dir / "frf.csv").string());
   ctx.frf_source = ctx.summary["frf"].value("source", "file");
   const control::Reference quiet = load_reference_file((dir / "noise_response.csv").string());
   ctx.noise = noise_floor_of(rig_, quiet.g);

@@ -104,7 +104,6 @@ void ServoStation::apply(const StationCommand& c) noexcept {
       // The drive keeps playing while the servo fades it back to hold (record_run_sample ends
       // the run then): dropping it at once would freeze the command mid-motion and feed
       // forward one sample's velocity and acceleration for the whole fade.
-      if (run_ != nullptr) stopping_ = true;
       servo_.fade_out();
       break;
     case StationCommandKind::Abort:
@@ -164,7 +163,13 @@ void ServoStation::latch_fault(FaultCode code, int actuator) noexcept {
 void ServoStation::end_run(RunOutcome outcome) noexcept {
   run_->outcome.store(outcome, std::memory_order_release);
   run_ = nullptr;
-  stopping_ = false;
+}
+
+bool ServoStation::stopping() const noexcept {
+  // A run plays in Drive; only a stop fades it out (or leaves it in Hold once faded), since a
+  // run that ends, aborts or faults is let go at once.
+  const ServoMode m = servo_.mode();
+  return run_ != nullptr && (m == ServoMode::FadeOut || m == ServoMode::Hold);
 }
 
 void ServoStation::record_run_sample() noexcept {
@@ -179,10 +184,10 @@ void ServoStation::record_run_sample() noexcept {
   ++run_index_;
   run_->progress.store(run_index_, std::memory_order_release);
   if (run_index_ >= run_->samples()) {
-    const bool stopped = stopping_;
+    const bool stopped = stopping();
     end_run(stopped ? RunOutcome::Stopped : RunOutcome::Completed);
     if (!stopped) servo_.fade_out();
-  } else if (stopping_ && servo_.mode() != ServoMode::FadeOut) {
+  } else if (stopping() && servo_.mode() == ServoMode::Hold) {
     end_run(RunOutcome::Stopped);  // faded back to hold
   }
 }

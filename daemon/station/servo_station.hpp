@@ -67,6 +67,8 @@ class ServoStation {
   void latch_fault(FaultCode code, int actuator) noexcept;
   /// Publishes the run's outcome and lets go of it (the owner may free it from then on).
   void end_run(RunOutcome outcome) noexcept;
+  /// A stop was received: the run plays on through the servo's fade-out.
+  [[nodiscard]] bool stopping() const noexcept;
   void record_run_sample() noexcept;
   void push_sample(std::uint64_t tick) noexcept;
   void publish_status(std::uint64_t tick) noexcept;
@@ -88,7 +90,6 @@ class ServoStation {
 
   PlayRun* run_ = nullptr;  // RT thread only
   std::int64_t run_index_ = 0;
-  bool stopping_ = false;  // Stop received: the run plays on through the servo's fade-out
   FaultCode fault_ = FaultCode::None;
   int fault_actuator_ = -1;
   std::uint64_t keep_alive_until_ = 0;
