@@ -143,17 +143,20 @@ TEST(RigSession, AStopMidMotionKeepsPlayingTheDriveWhileItFadesToHold) {
   }
   ASSERT_LT(first_fade, records.size()) << "no fade-out recorded";
   ASSERT_GT(first_fade, 1000u);
+  // Durations in servo ticks, not records: under load the drain may miss a few records (the
+  // ring drops rather than make the servo thread wait).
   double before = 0, during = 0;
-  std::size_t fade_ticks = 0;
+  std::uint64_t last_fade_tick = records[first_fade].tick;
   for (std::size_t i = first_fade - 1000; i < first_fade; ++i)
     before = std::max(before, double(std::abs(records[i].feedback_m[0] - records[i].drive_m[0])));
   for (std::size_t i = first_fade; i < records.size() && records[i].servo_mode == fade; ++i) {
     during = std::max(during, double(std::abs(records[i].feedback_m[0] - records[i].drive_m[0])));
     EXPECT_EQ(records[i].run_id, 1u) << "the run plays on through the fade";
-    ++fade_ticks;
+    last_fade_tick = records[i].tick;
   }
-  std::printf("tracking error: %.3f mm before the stop, %.3f mm during the fade (%zu ticks)\n",
-              1e3 * before, 1e3 * during, fade_ticks);
+  const std::uint64_t fade_ticks = last_fade_tick - records[first_fade].tick + 1;
+  std::printf("tracking error: %.3f mm before the stop, %.3f mm during the fade (%llu ticks)\n",
+              1e3 * before, 1e3 * during, static_cast<unsigned long long>(fade_ticks));
   EXPECT_NEAR(static_cast<double>(fade_ticks), rig.servo.arm_ramp_s * rig.fs_hz, 2.0);
   EXPECT_LE(during, 1.5 * before + 2e-4);
   EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Hold);
@@ -182,12 +185,13 @@ TEST(RigSession, AbortThenHydraulicsOffLetsTheValveRampFinish) {
     }
   ASSERT_LT(first, records.size());
   ASSERT_GT(first, 0u);
-  std::size_t ramp = 0;
-  for (std::size_t i = first; i < records.size() && records[i].servo_mode == abort_mode; ++i)
-    ++ramp;
+  // In servo ticks, not records (the drain may miss a few under load).
+  std::size_t end = first;
+  while (end < records.size() && records[end].servo_mode == abort_mode) ++end;
+  const std::uint64_t ramp = records[end - 1].tick - records[first].tick + 1;
   EXPECT_GE(ramp, 49u) << "the abort ramp was cut short";
   const float before = std::abs(records[first - 1].valve[4]);
-  for (std::size_t i = first; i < first + ramp; ++i)
+  for (std::size_t i = first; i < end; ++i)
     EXPECT_LE(std::abs(records[i].valve[4]), before + 1e-6f) << "tick " << i - first;
   EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Off);
 }
