@@ -13,7 +13,7 @@ function(shake_add_test_dir folder)
   target_compile_definitions(test_${folder} PRIVATE
     SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SHAKE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/${folder}/fixtures"
-    SHAKE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+    SHAKE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     SHAKE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()

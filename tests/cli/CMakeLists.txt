@@ -6,7 +6,7 @@ target_compile_definitions(test_cli PRIVATE
   SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SHAKETABLED="$<TARGET_FILE:shaketabled>"
   SHAKECTL="$<TARGET_FILE:shakectl>"
-  SHAKE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  SHAKE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   SHAKE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(test_cli shaketabled shakectl)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)

@@ -11,7 +11,7 @@ namespace {
 
 using shake::test::run_process;
 
-const std::string kMotions = SHAKE_SHARED_DIR "/data/ground_motions/";
+const std::string kMotions = SHAKE_DATA_DIR "/ground_motions/";
 const std::string kRig = SHAKE_SOURCE_DIR "/config/sim.yaml";
 
 std::string ctl(const std::string& args) {

@@ -16,7 +16,7 @@ namespace {
 
 using namespace shake::control;
 
-const std::string kDir = SHAKE_SHARED_DIR "/data/ground_motions";
+const std::string kDir = SHAKE_DATA_DIR "/ground_motions";
 
 struct Expected {
   int npts = 0;

@@ -18,7 +18,7 @@ namespace {
 
 using namespace shake::control;
 
-const std::string kDir = SHAKE_SHARED_DIR "/data/ground_motions";
+const std::string kDir = SHAKE_DATA_DIR "/ground_motions";
 
 Record sine_record(double dt, double seconds, double f_hz, double amplitude) {
   Record r;
