@@ -24,4 +24,11 @@ int RigConfig::actuator_index(const std::string& actuator_name) const {
   return -1;
 }
 
+std::vector<std::string> channel_names(const RigConfig& rig) {
+  std::vector<std::string> names;
+  names.reserve(rig.channels.size());
+  for (const auto& c : rig.channels) names.push_back(c.name);
+  return names;
+}
+
 }  // namespace shake::config

@@ -276,4 +276,7 @@ struct RigConfig {
   [[nodiscard]] int actuator_index(const std::string& actuator_name) const;
 };
 
+/// The iterated channels' names, in config order (the columns of every drive and response).
+std::vector<std::string> channel_names(const RigConfig& rig);
+
 }  // namespace shake::config

@@ -9,14 +9,15 @@
 #include <cstdint>
 
 #include "config/rig_config.hpp"
+#include "control/servo/run_kind.hpp"
 #include "control/signal/spectra.hpp"
 
 namespace shake::control::iterate {
 
-/// What the next table run is for. A learning run probes the plant with a small step; a control
-/// run plays the corrected drive. The traditional method only has control runs.
-enum class RunKind : std::uint8_t { Learning = 0, Control = 1 };
-const char* run_kind_name(RunKind kind);
+/// What the next table run is for (control/servo/run_kind.hpp): a learning run probes the plant
+/// with a small step, a control run plays the corrected drive. The traditional method only has
+/// control runs; the other kinds never occur here.
+using control::RunKind;
 
 /// How alpha_k of a line was obtained in the last learning run (Eq. 68 and its safeguards).
 enum class GainSource : std::uint8_t {

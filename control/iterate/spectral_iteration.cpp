@@ -47,10 +47,6 @@ detail::StepSettings step_settings(const config::IterationConfig& s, double scal
 
 }  // namespace
 
-const char* run_kind_name(RunKind kind) {
-  return kind == RunKind::Learning ? "learning" : "control";
-}
-
 void validate_settings(const config::IterationConfig& s) {
   require(s.gain > 0.0 && s.gain <= 2.0, "iteration.gain must lie in (0, 2]");
   require(s.learning_gain > 0.0 && s.learning_gain <= 1.0,

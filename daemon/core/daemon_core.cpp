@@ -2,25 +2,31 @@
 
 #include <spdlog/spdlog.h>
 
-#include <cmath>
 #include <filesystem>
 
 #include "control/identify/frf_csv.hpp"
 #include "daemon/core/permissions.hpp"
-#include "daemon/core/rig_inputs.hpp"
-#include "daemon/core/servo_settings.hpp"
-#include "daemon/core/signal_select.hpp"
-#include "daemon/rt/latency_json.hpp"
+#include "daemon/protocol/replies.hpp"
 
 namespace shake::daemon {
 namespace fs = std::filesystem;
+using nlohmann::json;
+using protocol::ErrorCode;
+
+FileIdentity DaemonCore::Caller::identity() const {
+  FileIdentity who;
+  if (peer == nullptr) return PeerRights::daemon();
+  who.uid = peer->uid;
+  who.gid = peer->gid;
+  who.groups = peer->gids;
+  who.user = peer->user;
+  return who;
+}
 
 DaemonCore::DaemonCore(RigSession& session, std::string data_dir)
-    : session_(session),
-      data_dir_(std::move(data_dir)),
-      session_player_(session),
-      player_(session_player_, cancel_),
-      rig_(session.rig()) {}
+    : session_(session), data_dir_(std::move(data_dir)) {
+  current_.rig = std::make_shared<const config::RigConfig>(session.rig());
+}
 
 void DaemonCore::attach(SocketServer& server, Telemetry& telemetry) {
   server_ = &server;
@@ -28,12 +34,29 @@ void DaemonCore::attach(SocketServer& server, Telemetry& telemetry) {
   events_.attach(&server);
 }
 
+DaemonCore::Current DaemonCore::current() const {
+  const std::lock_guard lock(mutex_);
+  return current_;
+}
+
+std::string DaemonCore::data_path(const std::string& name) const {
+  return (fs::path(data_dir_) / name).string();
+}
+
 DaemonState DaemonCore::state() const {
   const StationStatus st = session_.status();
   if (st.fault != FaultCode::None) return DaemonState::Fault;
-  const auto job = jobs_.current();
-  if (job && *job != "hydraulics" && *job != "reset") {
-    return st.run_id != 0 ? DaemonState::Running : DaemonState::Computing;
+  if (const auto job = jobs_.current()) {
+    switch (*job) {
+      case JobKind::HydraulicsOn:
+        return DaemonState::Pressurising;
+      case JobKind::HydraulicsOff:
+      case JobKind::Reset:
+        return DaemonState::Depressurising;
+      default:
+        if (plays_runs(*job)) return st.run_id != 0 ? DaemonState::Running : DaemonState::Computing;
+        break;
+    }
   }
   if (session_.hydraulics() == HydraulicsState::High &&
       st.servo_mode != control::servo::ServoMode::Off) {
@@ -44,58 +67,65 @@ DaemonState DaemonCore::state() const {
 
 void DaemonCore::poll() {
   const DaemonState s = state();
-  const FaultCode fault = session_.status().fault;
+  const StationStatus st = session_.status();
   bool state_changed = false;
   bool new_fault = false;
   {
     const std::lock_guard lock(mutex_);
     state_changed = s != published_state_;
-    new_fault = fault != FaultCode::None && fault != published_fault_;
+    new_fault = st.fault != FaultCode::None && st.fault != published_fault_;
     published_state_ = s;
-    published_fault_ = fault;
+    published_fault_ = st.fault;
   }
   if (state_changed) {
-    spdlog::info("state: {}", state_name(s));
-    events_.publish("state", {{"state", state_name(s)}});
+    spdlog::info("state: {}", protocol::state_name(s));
+    events_.publish("state", {{"state", protocol::state_name(s)}});
   }
   if (new_fault) {
-    const StationStatus st = session_.status();
-    std::string where =
+    const std::string where =
         st.fault_actuator >= 0 ? " at actuator " + std::to_string(st.fault_actuator) : "";
-    spdlog::error("fault latched: {}{}", fault_name(fault), where);
-    events_.publish("fault", {{"fault", fault_name(fault)}, {"actuator", st.fault_actuator}});
+    spdlog::error("fault latched: {}{}", fault_name(st.fault), where);
+    events_.publish("fault", {{"fault", fault_name(st.fault)}, {"actuator", st.fault_actuator}});
   }
 }
 
 std::optional<std::string> DaemonCore::handle(ConnectionId conn, const PeerCredentials& peer,
-                                              const Request& r) {
-  if (r.spec->moves_table) {
-    const bool allowed = may_move(peer, rig_.daemon);
-    spdlog::info("'{}' from {}{}", r.cmd, peer.describe(), allowed ? "" : ": permission denied");
-    if (!allowed) {
-      return reply_error(r.id, "permission_denied",
-                         "'" + r.cmd + "' moves the table: user " + peer.user +
-                             " is not in daemon.motion_users and none of its groups is in "
-                             "daemon.motion_groups");
-    }
+                                              std::string_view line) {
+  protocol::ParseResult parsed = protocol::parse_request(line);
+  if (const auto* e = std::get_if<protocol::Error>(&parsed.result)) {
+    return protocol::reply_error(parsed.id, *e);
   }
-  if (auto why = refusal(state(), r.cmd)) return reply_error(r.id, "wrong_state", *why);
-  if (r.cmd == "status") return status(r);
-  if (r.cmd == "subscribe") return subscribe(conn, r);
-  if (r.cmd == "monitor") return monitor(conn, r);
-  if (r.cmd == "set") return set(r);
-  if (r.cmd == "save-frf") return save_frf(r);
-  if (r.cmd == "load-frf") return load_frf(r);
-  if (r.cmd == "load-reference") return load_reference(r);
-  if (r.cmd == "stop") return stop(r);
-  if (r.cmd == "abort") return abort(r);
-  if (r.cmd == "hydraulics") return hydraulics(conn, r);
-  if (r.cmd == "identify") return identify(conn, r);
-  if (r.cmd == "play") return play(conn, r);
-  if (r.cmd == "iterate") return iterate(conn, r);
-  if (r.cmd == "campaign") return campaign(conn, r);
-  if (r.cmd == "reset") return reset(conn, r);
-  return reply_error(r.id, "unknown_command", "'" + r.cmd + "' has no handler");
+  const auto& r = std::get<protocol::ParsedRequest>(parsed.result);
+  const Caller caller{conn, r.id, &peer};
+  const char* name = r.spec->name;
+  if (r.spec->access == protocol::Access::MotionUsers) {
+    const bool allowed = may_move(peer, current().rig->daemon);
+    spdlog::info("'{}' from {}{}", name, peer.describe(), allowed ? "" : ": permission denied");
+    if (!allowed) {
+      return protocol::reply_error(
+          r.id, {ErrorCode::PermissionDenied,
+                 "'" + std::string(name) + "' " +
+                     (r.spec->moves_table ? "moves the table" : "decides what the table plays") +
+                     ": user " + peer.user +
+                     " is not in daemon.motion_users and none of its groups is in "
+                     "daemon.motion_groups"});
+    }
+  } else if (r.spec->id == protocol::Command::Stop || r.spec->id == protocol::Command::Abort) {
+    spdlog::warn("'{}' from {}", name, peer.describe());
+  }
+  if (auto refused = protocol::state_refusal(r, state())) {
+    return protocol::reply_error(r.id, *refused);
+  }
+  try {
+    return dispatch(caller, r.request);
+  } catch (const std::exception& e) {
+    spdlog::error("'{}': {}", name, e.what());
+    return protocol::reply_error(r.id, {ErrorCode::Internal, e.what()});
+  }
+}
+
+DaemonCore::Reply DaemonCore::dispatch(const Caller& c, const protocol::Request& request) {
+  return std::visit([&](const auto& typed) { return on(c, typed); }, request);
 }
 
 void DaemonCore::on_close(ConnectionId conn) {
@@ -103,194 +133,121 @@ void DaemonCore::on_close(ConnectionId conn) {
   if (telemetry_ != nullptr) telemetry_->remove(conn);
 }
 
-DaemonCore::Reply DaemonCore::status(const Request& r) const {
-  const StationStatus st = session_.status();
-  const auto job = jobs_.current();
-  json body = {
-      {"state", state_name(state())},
-      {"hydraulics", hydraulics_name(session_.hydraulics())},
-      {"job", job ? json(*job) : json(nullptr)},
-      {"fault", st.fault == FaultCode::None ? json(nullptr) : json(fault_name(st.fault))},
-      {"servo_mode", control::servo::mode_name(st.servo_mode)},
-      {"rig", session_.rig().name},
-      {"virtual_time", session_.virtual_time()},
-      {"tick", st.tick},
-      {"time_s", st.time_s},
-      {"supply_pressure_mpa", st.supply_pressure_pa / 1e6},
-      {"run", st.run_id == 0 ? json(nullptr) : json{{"id", st.run_id}, {"index", st.run_index}}},
-      {"loop", rt::to_json(session_.latency(), st.fault == FaultCode::Deadline)}};
-  if (telemetry_ != nullptr) {
-    body["samples"] = {{"records", telemetry_->records()}, {"gaps", telemetry_->gaps()}};
+DaemonCore::Reply DaemonCore::start(JobThread& thread, JobKind kind, const Caller& c, Work work) {
+  const char* name = job_name(kind);
+  if (shutting_down_) {
+    return protocol::reply_error(c.id, {ErrorCode::ShuttingDown, "the daemon is shutting down"});
   }
-  const std::lock_guard lock(mutex_);
-  body["reference"] = reference_ ? json{{"source", reference_source_},
-                                        {"samples", reference_->g.rows()},
-                                        {"duration_s", reference_->duration_s()}}
-                                 : json(nullptr);
-  body["frf"] = frf_ ? json{{"source", frf_source_}, {"lines", frf_->f_hz.size()}} : json(nullptr);
-  body["drive"] = drive_ ? json{{"source", drive_source_}} : json(nullptr);
-  body["last_job"] = last_job_;
-  return reply_ok(r.id, body);
-}
-
-DaemonCore::Reply DaemonCore::subscribe(ConnectionId conn, const Request& r) {
-  events_.subscribe(conn);
-  server_->set_streaming(conn, true);
-  return reply_ok(r.id, {{"subscribed", true}, {"state", state_name(state())}});
-}
-
-DaemonCore::Reply DaemonCore::monitor(ConnectionId conn, const Request& r) {
-  MonitorRequest m;
-  m.connection = conn;
-  const double fs = session_.rig().fs_hz;
-  const auto rate_field = r.args.find("rate_hz");
-  const double rate =
-      rate_field == r.args.end() || rate_field->is_null() ? 50.0 : rate_field->get<double>();
-  if (!(rate > 0.0) || rate > fs) {
-    return reply_error(r.id, "bad_value",
-                       "rate_hz must be in (0, " + std::to_string(static_cast<int>(fs)) + "]");
+  if (const auto running = thread.current()) {
+    return protocol::reply_error(
+        c.id, {ErrorCode::Busy, std::string("'") + name + "' refused: the job '" +
+                                    job_name(*running) + "' is running"});
   }
-  if (r.args.contains("duration_s") && !r.args["duration_s"].is_null()) {
-    const double d = r.args["duration_s"].get<double>();
-    if (!(d > 0.0) || !std::isfinite(d))
-      return reply_error(r.id, "bad_value", "duration_s must be > 0");
-    m.duration_s = d;
-  }
-  for (const auto& name : r.args["signals"]) {
-    const auto found = find_signal(session_.rig(), name.get<std::string>());
-    if (!found.ref) return reply_error(r.id, "bad_value", found.error);
-    m.names.push_back(name.get<std::string>());
-    m.signals.push_back(*found.ref);
-  }
-  if (m.signals.empty())
-    return reply_error(r.id, "bad_value", "signals must name at least one signal");
-  m.decimation = static_cast<std::uint64_t>(std::max(1.0, std::round(fs / rate)));
-  json body = {{"signals", m.names},
-               {"rate_hz", fs / static_cast<double>(m.decimation)},
-               {"decimation", m.decimation}};
-  // The reply goes out before the first sample: both are queued on this connection in order.
-  std::string reply = reply_ok(r.id, body);
-  server_->send(conn, reply);
-  server_->set_streaming(conn, true);
-  telemetry_->add_monitor(std::move(m));
-  return std::string();
-}
-
-DaemonCore::Reply DaemonCore::set(const Request& r) {
-  const std::string path = r.args["path"].get<std::string>();
-  const double value = r.args["value"].get<double>();
-  const std::lock_guard lock(mutex_);
-  config::RigConfig next = rig_;
-  const SettingChange change = apply_setting(next, path, value);
-  if (!change.error.empty()) return reply_error(r.id, "bad_value", change.error);
-  // Prepared here, off the RT thread; the servo thread swaps it in between two ticks.
-  if (change.servo) session_.set_gains(control::servo::ServoGains::from_config(next.servo));
-  rig_ = std::move(next);
-  spdlog::info("set {} = {} (was {})", path, value, change.old_value);
-  return reply_ok(r.id, {{"path", path},
-                         {"value", value},
-                         {"old", change.old_value},
-                         {"applies", change.servo ? "now" : "to the next run"}});
-}
-
-DaemonCore::Reply DaemonCore::save_frf(const Request& r) {
-  const std::string path = r.args["path"].get<std::string>();
-  const std::lock_guard lock(mutex_);
-  if (!frf_) return reply_error(r.id, "no_frf", "no FRF: identify, or load-frf first");
-  try {
-    const std::string tmp = path + ".tmp";
-    control::save_frf_csv(tmp, *frf_);
-    fs::rename(tmp, path);
-  } catch (const std::exception& e) {
-    return reply_error(r.id, "bad_file", path + ": " + e.what());
-  }
-  return reply_ok(r.id, {{"path", path}});
-}
-
-DaemonCore::Reply DaemonCore::load_frf(const Request& r) {
-  const std::string path = r.args["path"].get<std::string>();
-  control::Frf frf;
-  try {
-    const std::lock_guard lock(mutex_);
-    frf = load_rig_frf(rig_, path);
-  } catch (const std::exception& e) {
-    return reply_error(r.id, "bad_file", e.what());
-  }
-  const std::lock_guard lock(mutex_);
-  frf_ = std::move(frf);
-  frf_source_ = path;
-  save_current_frf();
-  return reply_ok(r.id, {{"path", path}, {"lines", frf_->f_hz.size()}, {"outputs", frf_->outputs}});
-}
-
-DaemonCore::Reply DaemonCore::load_reference(const Request& r) {
-  const std::string path = r.args["path"].get<std::string>();
-  std::optional<std::string> channel;
-  if (r.args.contains("channel") && !r.args["channel"].is_null()) {
-    channel = r.args["channel"].get<std::string>();
-  }
-  LoadedReference loaded;
-  try {
-    const std::lock_guard lock(mutex_);
-    loaded = load_rig_reference(rig_, path, channel);
-  } catch (const std::exception& e) {
-    return reply_error(r.id, "bad_file", e.what());
-  }
-  if (!loaded.fits) {
-    return reply_error(r.id, "bad_file",
-                       path + ": the reference does not fit the table:\n" + loaded.fit_report);
-  }
-  const std::lock_guard lock(mutex_);
-  reference_ = loaded.reference;
-  reference_source_ = loaded.source;
-  return reply_ok(r.id, {{"source", loaded.source},
-                         {"channels", loaded.reference.channels},
-                         {"samples", loaded.reference.g.rows()},
-                         {"fs_hz", loaded.reference.fs_hz},
-                         {"duration_s", loaded.reference.duration_s()},
-                         {"conditioned", loaded.conditioned_here ? "here" : "already"}});
-}
-
-DaemonCore::Reply DaemonCore::stop(const Request& r) {
-  const auto job = jobs_.current();
-  cancel_ = RunOutcome::Stopped;
-  if (session_.status().run_id != 0) session_.stop();
-  spdlog::info("stop: ending {} with a ramp-down", job.value_or("the run"));
-  return reply_ok(r.id, {{"stopping", job ? json(*job) : json(nullptr)}});
-}
-
-DaemonCore::Reply DaemonCore::abort(const Request& r) {
-  const auto job = jobs_.current();
-  cancel_ = RunOutcome::Aborted;
-  session_.abort();
-  spdlog::warn("abort: valves ramp to null{}", job ? ", ending " + *job : "");
-  if (job) {
-    off_after_job_ = true;  // the job thread turns the pressure off once the job ended
-  } else {
-    jobs_.try_start("hydraulics", [this] {
-      session_.hydraulics_off();
-      return JobThread::Then{};
+  // Taken now, on the socket thread: a stop acknowledged from here on reaches every run of it.
+  const RunTicket ticket = session_.ticket();
+  const bool on_job_thread = &thread == &jobs_;
+  const ConnectionId conn = c.conn;
+  const json id = c.id;
+  const bool started = thread.try_start(kind, [this, ticket, on_job_thread, conn, id, name,
+                                               work = std::move(work)] {
+    JobResult result;
+    try {
+      result = work(ticket);
+    } catch (const std::exception& e) {
+      spdlog::error("{}: {}", name, e.what());
+      result = JobFailed{{ErrorCode::JobFailed, e.what()}};
+    }
+    if (on_job_thread) depressurise_after_job();
+    const std::string line = reply_line(id, result);
+    const json summary = reply_summary(result);
+    {
+      const std::lock_guard lock(mutex_);
+      last_job_ = {{"job", name}, {"reply", summary}};
+    }
+    // Once the job no longer counts as running: subscribers see the state it left before its
+    // end event, and the client may start the next job as soon as it has the reply.
+    return JobThread::Then([this, on_job_thread, conn, name, line, summary, result] {
+      poll();
+      events_.publish("job", {{"job", name}, {"reply", summary}});
+      if (conn != 0) server_->send_reply(conn, line);
+      if (!on_job_thread) return;
+      // An abort that came after the job's own check: depressurise now, as a job of its own
+      // (the followers of `hydraulics off` get their reply when it ends).
+      if (off_after_job_.exchange(false)) {
+        start(jobs_, JobKind::HydraulicsOff, Caller{}, [this](const RunTicket&) {
+          session_.hydraulics_off();
+          return JobResult{HydraulicsOffDone{}};
+        });
+      } else {
+        answer_followers(result);
+      }
     });
+  });
+  if (!started) {
+    return protocol::reply_error(
+        c.id, {ErrorCode::Busy, std::string("'") + name + "' refused: a job is running"});
   }
-  return reply_ok(r.id, {{"aborted", job ? json(*job) : json(nullptr)}});
+  poll();
+  return std::nullopt;
 }
 
-void DaemonCore::save_current_frf() {
+void DaemonCore::depressurise_after_job() {
+  if (!off_after_job_.exchange(false)) return;
+  jobs_.relabel(JobKind::HydraulicsOff);
+  session_.hydraulics_off();
+  spdlog::info("valves at null, pressure off");
+}
+
+void DaemonCore::answer_followers(const JobResult& result) {
+  std::vector<std::pair<ConnectionId, json>> waiting;
+  {
+    const std::lock_guard lock(mutex_);
+    waiting.swap(followers_);
+  }
+  if (waiting.empty()) return;
+  HydraulicsOffDone off;
+  if (const auto* h = std::get_if<HydraulicsOffDone>(&result); h == nullptr) {
+    off.cancelled = std::visit(
+        [](const auto& r) -> std::string {
+          using T = std::decay_t<decltype(r)>;
+          if constexpr (std::is_same_v<T, HydraulicsOnDone>) return "hydraulics on";
+          return "the job";
+        },
+        result);
+  }
+  for (const auto& [conn, id] : waiting) server_->send_reply(conn, reply_line(id, off));
+}
+
+void DaemonCore::publish_job_event(JobKind job, const std::string& kind, json body) {
+  if (kind == "iteration") {
+    double worst = 0;
+    for (const auto& v : body["rmse_rel"]) worst = std::max(worst, v.get<double>());
+    spdlog::info("{}: iteration {} done, {} table runs, worst relative RMSE {:.1f} %",
+                 job_name(job), body["k"].get<int>(), body["table_runs"].get<int>(), 100 * worst);
+  } else if (kind == "run") {
+    spdlog::info("{}: {} run {}", job_name(job), body["kind"].get<std::string>(),
+                 body["k"].get<int>());
+  }
+  body["job"] = job_name(job);
+  events_.publish(kind, std::move(body));
+}
+
+void DaemonCore::save_current_frf(const control::Frf& frf) {
   // The iteration jobs take the FRF as a file; keep the current one in the data folder.
+  const PeerRights daemon_rights(PeerRights::daemon());
   fs::create_directories(data_dir_);
-  const std::string path = (fs::path(data_dir_) / "current_frf.csv").string();
-  control::save_frf_csv(path + ".tmp", *frf_);
+  const std::string path = data_path("current_frf.csv");
+  control::save_frf_csv(path + ".tmp", frf);
   fs::rename(path + ".tmp", path);
 }
 
 void DaemonCore::shutdown() {
   shutting_down_ = true;
-  cancel_ = RunOutcome::Stopped;
-  if (session_.status().run_id != 0) {
-    spdlog::info("shutdown: ramping the run down");
-    session_.stop();
-  }
+  if (session_.status().run_id != 0) spdlog::info("shutdown: ramping the run down");
+  session_.request_stop();
+  if (jobs_.current() == JobKind::HydraulicsOn) session_.cut_supply();
   jobs_.wait_idle();
+  files_.wait_idle();
   session_.shutdown();
 }
 

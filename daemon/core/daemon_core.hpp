@@ -1,12 +1,17 @@
-// The daemon core: the operator commands of protocol.hpp on top of one RigSession.
+// The daemon core: the operator commands of the protocol (daemon/protocol) on one RigSession.
 //
-// handle() runs on the socket thread and never waits for a run: it checks permission (motion
-// commands), the state guard (daemon_state.hpp) and the request's files, then either answers
-// at once or hands the work to the one job thread, whose result comes back as the deferred
-// reply. The state is derived, not stored: Fault when the servo thread latched one; Running
-// / Computing while a job that moves the table is between or inside runs; Armed at high
-// pressure with the servo holding; Idle otherwise. State changes and faults are published to
-// subscribers by poll() (the supervisor calls it every few tens of milliseconds).
+// handle() runs on the socket thread and never waits on the servo, job or file thread: it
+// parses the line into a typed request, checks who may send it and in which states
+// (command_table.hpp), then either answers at once (status, set, stop, abort, ...) or hands
+// the work to a worker (job thread: hydraulics, identify, play, iterate, campaign, reset; file
+// thread: load-frf, load-reference, save-frf), whose typed result becomes the deferred reply.
+// Stop and abort are counters the servo thread reads (never a wait), so that they work at
+// every moment; a job's runs carry the ticket taken when it was accepted.
+//
+// The state is derived, not stored: Fault when the servo thread latched one; the job running
+// says pressurising, depressurising, running or computing; Armed at high pressure with the
+// servo holding; Idle otherwise. poll() (the supervisor, every few tens of milliseconds)
+// publishes state changes and faults to subscribers.
 #pragma once
 
 #include <atomic>
@@ -15,20 +20,25 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "config/rig_config.hpp"
 #include "control/identify/frf.hpp"
 #include "control/reference/reference.hpp"
-#include "daemon/core/cancellable_player.hpp"
 #include "daemon/core/event_hub.hpp"
+#include "daemon/core/job_results.hpp"
 #include "daemon/core/job_thread.hpp"
+#include "daemon/core/peer_rights.hpp"
 #include "daemon/core/telemetry.hpp"
 #include "daemon/jobs/campaign.hpp"
-#include "daemon/lib/daemon_state.hpp"
 #include "daemon/lib/socket_server.hpp"
+#include "daemon/protocol/parse_request.hpp"
 #include "daemon/station/rig_session.hpp"
 
 namespace shake::daemon {
+
+using protocol::DaemonState;
 
 class DaemonCore {
  public:
@@ -37,71 +47,97 @@ class DaemonCore {
   DaemonCore& operator=(const DaemonCore&) = delete;
 
   void attach(SocketServer& server, Telemetry& telemetry);
-  /// The socket server's handler (socket thread).
+  /// The socket server's handler (socket thread): one framed UTF-8 line. The reply line, or
+  /// nothing when the reply comes later.
   std::optional<std::string> handle(ConnectionId conn, const PeerCredentials& peer,
-                                    const Request& request);
+                                    std::string_view line);
   void on_close(ConnectionId conn);
 
   [[nodiscard]] DaemonState state() const;
   /// Publishes state changes and newly latched faults (supervisor thread).
   void poll();
-  /// SIGTERM: ramp any run down, let the job end, valves to null, pressure off.
+  /// SIGTERM: ramp any run down, let the jobs end, valves to null, pressure off.
   void shutdown();
 
  private:
   using Reply = std::optional<std::string>;
-  using Job = std::function<std::string()>;  ///< returns the reply line
+  /// Who asked, where the answer goes.
+  struct Caller {
+    ConnectionId conn = 0;  ///< 0: nobody waits for the reply
+    nlohmann::json id;
+    const PeerCredentials* peer = nullptr;
+    [[nodiscard]] FileIdentity identity() const;
+  };
+  using Work = std::function<JobResult(const RunTicket&)>;
 
-  // immediate commands (daemon_core.cpp)
-  Reply status(const Request& r) const;
-  Reply subscribe(ConnectionId conn, const Request& r);
-  Reply monitor(ConnectionId conn, const Request& r);
-  Reply set(const Request& r);
-  Reply save_frf(const Request& r);
-  Reply load_frf(const Request& r);
-  Reply load_reference(const Request& r);
-  Reply stop(const Request& r);
-  Reply abort(const Request& r);
-  // job commands (core_jobs.cpp)
-  Reply hydraulics(ConnectionId conn, const Request& r);
-  Reply identify(ConnectionId conn, const Request& r);
-  Reply play(ConnectionId conn, const Request& r);
-  Reply iterate(ConnectionId conn, const Request& r);
-  Reply campaign(ConnectionId conn, const Request& r);
-  Reply reset(ConnectionId conn, const Request& r);
-  /// Runs `job` on the job thread; its reply goes to `conn`. Refuses when a job runs.
-  Reply start_job(ConnectionId conn, const json& id, const std::string& name, Job job);
-  /// A campaign on the job thread (new or resumed), with the drive and FRF kept after.
-  Job campaign_job(const json& id, CampaignSpec spec, bool resume);
-  void publish_job_event(const std::string& job, const std::string& kind, json body);
-  void save_current_frf();
+  /// What operators loaded or the last job made (shared, immutable once published).
+  struct Current {
+    std::shared_ptr<const config::RigConfig> rig;  ///< with the operator's `set` changes
+    std::shared_ptr<const control::Reference> reference;
+    std::string reference_source;
+    std::shared_ptr<const control::Frf> frf;
+    std::string frf_source;
+    std::shared_ptr<const Eigen::MatrixXd> drive;
+    std::string drive_source;
+  };
+
+  Reply dispatch(const Caller& c, const protocol::Request& request);
+  // immediate (immediate_commands.cpp)
+  Reply on(const Caller& c, const protocol::StatusRequest& r);
+  Reply on(const Caller& c, const protocol::SubscribeRequest& r);
+  Reply on(const Caller& c, const protocol::MonitorRequest& r);
+  Reply on(const Caller& c, const protocol::SetRequest& r);
+  Reply on(const Caller& c, const protocol::StopRequest& r);
+  Reply on(const Caller& c, const protocol::AbortRequest& r);
+  // files (file_commands.cpp)
+  Reply on(const Caller& c, const protocol::SaveFrfRequest& r);
+  Reply on(const Caller& c, const protocol::LoadFrfRequest& r);
+  Reply on(const Caller& c, const protocol::LoadReferenceRequest& r);
+  // jobs (job_commands.cpp)
+  Reply on(const Caller& c, const protocol::HydraulicsRequest& r);
+  Reply on(const Caller& c, const protocol::IdentifyRequest& r);
+  Reply on(const Caller& c, const protocol::PlayRequest& r);
+  Reply on(const Caller& c, const protocol::IterateRequest& r);
+  Reply on(const Caller& c, const protocol::CampaignRequest& r);
+  Reply on(const Caller& c, const protocol::ResetRequest& r);
+
+  /// Runs `work` on `thread` (the job or file thread) with the ticket of this moment; its
+  /// result is the reply to `c`. Refuses with `busy` when that thread has a job.
+  Reply start(JobThread& thread, JobKind kind, const Caller& c, Work work);
+  /// A campaign on the job thread: new (files of `request` read here), resumed, or of the
+  /// loaded reference (`iterate`: `spec` complete, `request` without a reference). Keeps the
+  /// last control drive and the campaign's FRF as the current ones.
+  JobResult run_campaign(CampaignSpec spec, const protocol::CampaignRequest& request,
+                         const RunTicket& ticket);
+  /// Depressurise now from the job thread (after an abort or `hydraulics off` during a job).
+  void depressurise_after_job();
+  void answer_followers(const JobResult& result);
+  void publish_job_event(JobKind job, const std::string& kind, nlohmann::json body);
+  /// The FRF in use as data_dir/current_frf.csv (with the daemon's rights).
+  void save_current_frf(const control::Frf& frf);
+  [[nodiscard]] Current current() const;
+  [[nodiscard]] std::string data_path(const std::string& name) const;
 
   RigSession& session_;
   std::string data_dir_;
   SocketServer* server_ = nullptr;
   Telemetry* telemetry_ = nullptr;
   EventHub events_;
-  SessionPlayer session_player_;
-  std::atomic<RunOutcome> cancel_{RunOutcome::Pending};
-  CancellablePlayer player_;
-  std::atomic<bool> off_after_job_{false};  ///< abort: pressure off once the job ended
+  std::atomic<bool> off_after_job_{false};  ///< abort / hydraulics off: depressurise at the end
   std::atomic<bool> shutting_down_{false};
+  std::atomic<int> serial_{0};
 
-  mutable std::mutex mutex_;  ///< everything below
-  config::RigConfig rig_;     ///< with the operator's `set` changes
-  std::optional<control::Reference> reference_;
-  std::string reference_source_;
-  std::optional<control::Frf> frf_;
-  std::string frf_source_;
-  std::optional<Eigen::MatrixXd> drive_;
-  std::string drive_source_;
-  json last_job_;
+  mutable std::mutex mutex_;  ///< everything below; held only to copy or swap, never for work
+  Current current_;
+  nlohmann::json last_job_;
+  /// `hydraulics off` requests waiting for the running job to end (connection, request id).
+  std::vector<std::pair<ConnectionId, nlohmann::json>> followers_;
   DaemonState published_state_ = DaemonState::Idle;
   FaultCode published_fault_ = FaultCode::None;
-  int job_serial_ = 0;
 
-  // the job thread last, so that it is joined before the members its jobs use go
-  JobThread jobs_;
+  // the worker threads last, so that they are joined before the members their jobs use go
+  JobThread files_{"file"};
+  JobThread jobs_{"job"};
 };
 
 }  // namespace shake::daemon

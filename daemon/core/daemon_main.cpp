@@ -43,8 +43,8 @@ int run_daemon(const Options& options) {
     DaemonCore core(session, rig.daemon.data_dir);
     SocketServer server(
         rig.daemon.socket_path, rig.daemon.socket_group,
-        [&core](ConnectionId c, const PeerCredentials& p, const Request& r) {
-          return core.handle(c, p, r);
+        [&core](ConnectionId c, const PeerCredentials& p, std::string_view line) {
+          return core.handle(c, p, line);
         },
         [&core](ConnectionId c) { core.on_close(c); });
     Telemetry telemetry(session, server);

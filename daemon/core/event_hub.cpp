@@ -2,6 +2,8 @@
 
 #include <vector>
 
+#include "daemon/protocol/replies.hpp"
+
 namespace shake::daemon {
 
 void EventHub::subscribe(ConnectionId id) {
@@ -19,14 +21,14 @@ std::size_t EventHub::subscribers() const {
   return ids_.size();
 }
 
-void EventHub::publish(const std::string& kind, json body) {
+void EventHub::publish(const std::string& kind, nlohmann::json body) {
   std::vector<ConnectionId> ids;
   {
     const std::lock_guard lock(mutex_);
     ids.assign(ids_.begin(), ids_.end());
   }
   if (ids.empty() || server_ == nullptr) return;
-  server_->send_all(ids, event_line(kind, std::move(body)));
+  server_->send_all(ids, protocol::event_line(kind, std::move(body)));
 }
 
 }  // namespace shake::daemon

@@ -7,7 +7,8 @@
 #include <set>
 #include <string>
 
-#include "daemon/lib/protocol.hpp"
+#include <nlohmann/json.hpp>
+
 #include "daemon/lib/socket_server.hpp"
 
 namespace shake::daemon {
@@ -18,7 +19,7 @@ class EventHub {
   void subscribe(ConnectionId id);
   void unsubscribe(ConnectionId id);
   /// {"event": kind, ...body} to every subscriber.
-  void publish(const std::string& kind, json body);
+  void publish(const std::string& kind, nlohmann::json body);
   [[nodiscard]] std::size_t subscribers() const;
 
  private:

@@ -9,7 +9,7 @@
 
 namespace shake::daemon {
 
-JobThread::JobThread() : thread_([this] { loop(); }) {}
+JobThread::JobThread(const char* name) : thread_name_(name), thread_([this] { loop(); }) {}
 
 JobThread::~JobThread() {
   {
@@ -20,32 +20,37 @@ JobThread::~JobThread() {
   thread_.join();
 }
 
-bool JobThread::try_start(const std::string& name, std::function<Then()> job) {
+bool JobThread::try_start(JobKind kind, std::function<Then()> job) {
   {
     const std::lock_guard lock(mutex_);
-    if (name_ || quit_) return false;
-    name_ = name;
+    if (kind_ || quit_) return false;
+    kind_ = kind;
     job_ = std::move(job);
   }
   cv_.notify_all();
   return true;
 }
 
-std::optional<std::string> JobThread::current() const {
+std::optional<JobKind> JobThread::current() const {
   const std::lock_guard lock(mutex_);
-  return name_;
+  return kind_;
+}
+
+void JobThread::relabel(JobKind kind) {
+  const std::lock_guard lock(mutex_);
+  if (kind_) kind_ = kind;
 }
 
 void JobThread::wait_idle() {
   std::unique_lock lock(mutex_);
-  cv_.wait(lock, [&] { return !name_.has_value(); });
+  cv_.wait(lock, [&] { return !kind_.has_value(); });
 }
 
 void JobThread::loop() {
   // Below the socket thread and far below the SCHED_FIFO servo thread: a long FFT or a file
   // write never competes with either. (setpriority on a thread id acts on that thread only.)
   if (setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), 5) != 0) {
-    spdlog::warn("job thread: setpriority: {}", std::strerror(errno));
+    spdlog::warn("{} thread: setpriority: {}", thread_name_, std::strerror(errno));
   }
   std::unique_lock lock(mutex_);
   for (;;) {
@@ -53,7 +58,7 @@ void JobThread::loop() {
     if (job_ == nullptr) return;
     auto job = std::move(job_);
     job_ = nullptr;
-    const std::string name = *name_;
+    const char* name = job_name(*kind_);
     lock.unlock();
     Then then;
     try {
@@ -62,7 +67,7 @@ void JobThread::loop() {
       spdlog::error("job '{}' failed: {}", name, e.what());
     }
     lock.lock();
-    name_.reset();
+    kind_.reset();
     cv_.notify_all();
     if (then) {
       lock.unlock();

@@ -18,12 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::vector<std::string> rig_channels(const config::RigConfig& rig) {
-  std::vector<std::string> names;
-  for (const auto& c : rig.channels) names.push_back(c.name);
-  return names;
-}
-
 void require_file(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
@@ -66,7 +60,7 @@ LoadedReference checked(LoadedReference out, const config::RigConfig& rig) {
 LoadedReference load_rig_reference(const config::RigConfig& rig, const std::string& path,
                                    const std::optional<std::string>& channel) {
   require_file(path);
-  const auto names = rig_channels(rig);
+  const auto names = config::channel_names(rig);
   const auto ext = fs::path(path).extension().string();
   const bool csv = ext == ".csv" || ext == ".CSV";
   control::RecordSet records;

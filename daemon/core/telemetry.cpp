@@ -5,7 +5,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "daemon/protocol/replies.hpp"
+
 namespace shake::daemon {
+
+using nlohmann::json;
+using protocol::event_line;
 
 Telemetry::Telemetry(RigSession& session, SocketServer& server)
     : session_(session), server_(server) {}

@@ -22,15 +22,15 @@ using nlohmann::json;
 
 void Campaign::require_rig_channels(const std::vector<std::string>& channels,
                                     const std::string& source) const {
-  if (channels != channel_names(rig_)) {
+  if (channels != config::channel_names(rig_)) {
     throw std::runtime_error(source + ": its channels " + config::name_list(channels) +
-                             " do not match the rig's " + config::name_list(channel_names(rig_)));
+                             " do not match the rig's " +
+                             config::name_list(config::channel_names(rig_)));
   }
 }
 
 namespace {
 
-constexpr const char* kSchema = "shaketable.campaign.v1";
 // A control run whose mean relative RMSE exceeds this multiple of D0's is divergence: stop
 // before the drive grows into the limits.
 constexpr double kDivergenceFactor = 5.0;
@@ -69,10 +69,8 @@ control::Reference load_reference_file(const std::string& path) {
   return ref;
 }
 
-double mean_of(const json& values) {
-  double sum = 0;
-  for (const auto& v : values) sum += v.get<double>();
-  return values.empty() ? 0.0 : sum / static_cast<double>(values.size());
+CampaignResult result_of(RunOutcome o) {
+  return o == RunOutcome::Faulted ? CampaignResult::Fault : CampaignResult::Aborted;
 }
 
 }  // namespace
@@ -81,14 +79,23 @@ struct Campaign::Context {
   CampaignSpec spec;
   config::RigConfig rig;  ///< with the campaign's method and gains
   control::Frf frf;
-  std::string frf_source;  ///< identified | file
   control::NoiseFloor noise;
-  json summary;
+  CampaignSummary summary;
   std::string path(const std::string& name) const {
     return (fs::path(spec.out_dir) / name).string();
   }
   void write_summary() const {
-    write_file_atomically(path("summary.json"), summary.dump(2) + "\n");
+    write_file_atomically(path("summary.json"), to_json(summary).dump(2) + "\n");
+  }
+  /// Keeps the samples of a run that did not complete, and lists it in the summary.
+  void keep_interrupted(const std::string& name, RunOutcome outcome, std::int64_t samples,
+                        const Eigen::MatrixXd& response_g) {
+    if (samples <= 0) return;
+    const std::string outcome_name = run_outcome_name(outcome);
+    const std::string file = name + "_response_" + outcome_name + ".csv";
+    write_signals_csv(path(file), config::channel_names(rig), rig.fs_hz,
+                      response_g.topRows(samples));
+    summary.interrupted_runs.push_back({name, outcome_name, samples, file});
   }
 };
 
@@ -109,15 +116,20 @@ json spec_to_json(const CampaignSpec& s) {
 }
 
 CampaignSpec spec_from_json(const json& j, const std::string& out_dir) {
+  const std::string path = (fs::path(out_dir) / "campaign.json").string();
   CampaignSpec s;
   s.out_dir = out_dir;
-  s.reference_source = j.at("reference_source").get<std::string>();
-  s.method = j.at("method") == "adaptive" ? config::IterationMethod::Adaptive
-                                          : config::IterationMethod::Traditional;
-  s.iterations = j.at("iterations").get<int>();
-  if (j.contains("frf_path")) s.frf_path = j["frf_path"].get<std::string>();
-  if (j.contains("gain")) s.gain = j["gain"].get<double>();
-  if (j.contains("learning_gain")) s.learning_gain = j["learning_gain"].get<double>();
+  try {
+    s.reference_source = j.at("reference_source").get<std::string>();
+    s.method = j.at("method") == "adaptive" ? config::IterationMethod::Adaptive
+                                            : config::IterationMethod::Traditional;
+    s.iterations = j.at("iterations").get<int>();
+    if (j.contains("frf_path")) s.frf_path = j["frf_path"].get<std::string>();
+    if (j.contains("gain")) s.gain = j["gain"].get<double>();
+    if (j.contains("learning_gain")) s.learning_gain = j["learning_gain"].get<double>();
+  } catch (const json::exception& e) {
+    throw config::InputError(config::Diagnostic{path, 0, 0, "", e.what()});
+  }
   return s;
 }
 
@@ -128,29 +140,49 @@ config::RigConfig with_campaign_settings(config::RigConfig rig, const CampaignSp
   return rig;
 }
 
-json new_summary(const config::RigConfig& rig, const CampaignSpec& s, const std::string& frf_source,
-                 const std::string& frf_path) {
-  json channels = json::array();
-  for (const auto& c : rig.channels) channels.push_back(c.name);
-  return {{"schema", kSchema},
-          {"channels", channels},
-          {"fs_hz", rig.fs_hz},
-          {"method", method_name(s.method)},
-          {"gain", rig.iteration.gain},
-          {"learning_gain", rig.iteration.learning_gain},
-          {"frf", {{"source", frf_source}, {"path", frf_path}}},
-          {"reference",
-           {{"source", s.reference_source},
-            {"samples", s.reference.g.rows()},
-            {"duration_s", s.reference.duration_s()}}},
-          {"requested_iterations", s.iterations},
-          // rmse_* compare the response band-passed to this band; *_broadband the raw one.
-          {"metrics_band_hz", {rig.iteration.band_hz[0], rig.iteration.band_hz[1]}},
-          {"iterations", json::array()},
-          {"result", "running"}};
+CampaignSummary new_summary(const config::RigConfig& rig, const CampaignSpec& s,
+                            const std::string& frf_source, const std::string& frf_path) {
+  CampaignSummary out;
+  out.channels = config::channel_names(rig);
+  out.fs_hz = rig.fs_hz;
+  out.method = s.method;
+  out.gain = rig.iteration.gain;
+  out.learning_gain = rig.iteration.learning_gain;
+  out.frf_source = frf_source;
+  out.frf_path = frf_path;
+  out.reference_source = s.reference_source;
+  out.reference_samples = s.reference.g.rows();
+  out.reference_duration_s = s.reference.duration_s();
+  out.requested_iterations = s.iterations;
+  out.metrics_band_hz = rig.iteration.band_hz;
+  return out;
+}
+
+IterationEntry entry_of(int k, int table_runs, double drive_scale,
+                        const control::metrics::RunMetrics& m) {
+  IterationEntry e;
+  e.k = k;
+  e.table_runs = table_runs;
+  e.drive_scale = drive_scale;
+  for (const auto& c : m.channels) {
+    e.rmse_abs_g.push_back(c.error.rmse_abs);
+    e.rmse_rel.push_back(c.error.rmse_rel);
+    e.rmse_abs_g_broadband.push_back(c.error_broadband.rmse_abs);
+    e.rmse_rel_broadband.push_back(c.error_broadband.rmse_rel);
+    e.peak_err_rel.push_back(c.error_broadband.peak_error_rel);
+    e.psa_share_outside_10pct.push_back(c.spectrum_share_outside);
+  }
+  return e;
 }
 
 }  // namespace
+
+CampaignOutcome Campaign::finish(Context& ctx, CampaignResult result, std::string reason) const {
+  ctx.summary.result = result;
+  ctx.summary.reason = std::move(reason);
+  ctx.write_summary();
+  return {result, ctx.summary.reason, ctx.spec.out_dir, ctx.summary};
+}
 
 CampaignOutcome Campaign::run(const CampaignSpec& spec) {
   Context ctx;
@@ -170,43 +202,38 @@ CampaignOutcome Campaign::run(const CampaignSpec& spec) {
   const auto stage = [&](const std::string& name, double f) {
     if (events_) events_("progress", {{"stage", name}, {"fraction", f}});
   };
+  const auto channels = config::channel_names(rig_);
   if (spec.frf_path) {
     ctx.frf = control::load_frf_csv(*spec.frf_path);
     control::require_frf_fits_rig(ctx.frf, rig_, *spec.frf_path);
-    ctx.frf_source = "file";
-    ctx.summary = new_summary(ctx.rig, spec, ctx.frf_source, fs::absolute(*spec.frf_path).string());
+    ctx.summary = new_summary(ctx.rig, spec, "file", fs::absolute(*spec.frf_path).string());
     ctx.write_summary();
     RunOutcome outcome = RunOutcome::Pending;
-    NoiseRun noise = measure_noise(rig_, player_, stage, outcome);
+    std::int64_t played = 0;
+    NoiseRun noise = measure_noise(rig_, player_, stage, outcome, &played);
     if (outcome != RunOutcome::Completed) {
-      ctx.summary["result"] = outcome == RunOutcome::Faulted ? "fault" : "aborted";
-      ctx.write_summary();
-      return {ctx.summary["result"], "noise run ended early", spec.out_dir, ctx.summary};
+      ctx.keep_interrupted("noise", outcome, played, noise.response_g);
+      return finish(ctx, result_of(outcome), "noise run ended early");
     }
-    write_signals_csv(ctx.path("noise_response.csv"), channel_names(rig_), rig_.fs_hz,
-                      noise.response_g);
+    write_signals_csv(ctx.path("noise_response.csv"), channels, rig_.fs_hz, noise.response_g);
     ctx.noise = noise.floor;
   } else {
-    ctx.frf_source = "identified";
-    ctx.summary = new_summary(ctx.rig, spec, ctx.frf_source, ctx.path("frf.csv"));
+    ctx.summary = new_summary(ctx.rig, spec, "identified", ctx.path("frf.csv"));
     ctx.write_summary();
     IdentifyResult id = identify_rig(rig_, player_, stage);
-    if (id.outcome != RunOutcome::Completed || !id.gate.passed) {
-      const bool fault = id.outcome == RunOutcome::Faulted || !id.gate.passed;
-      ctx.summary["result"] = fault ? "fault" : "aborted";
-      ctx.summary["reason"] = id.gate.passed ? "identification ended early" : id.gate.message();
-      ctx.write_summary();
-      return {ctx.summary["result"], ctx.summary["reason"], spec.out_dir, ctx.summary};
+    if (id.outcome != RunOutcome::Completed) {
+      ctx.keep_interrupted(id.interrupted_stage == "noise" ? "noise" : "identify", id.outcome,
+                           id.interrupted_samples, id.interrupted_response_g);
+      return finish(ctx, result_of(id.outcome), "identification ended early");
     }
-    write_signals_csv(ctx.path("noise_response.csv"), channel_names(rig_), rig_.fs_hz,
-                      id.noise.response_g);
-    write_signals_csv(ctx.path("identify_drive.csv"), channel_names(rig_), rig_.fs_hz,
+    if (!id.gate.passed) return finish(ctx, CampaignResult::Fault, id.gate.message());
+    write_signals_csv(ctx.path("noise_response.csv"), channels, rig_.fs_hz, id.noise.response_g);
+    write_signals_csv(ctx.path("identify_drive.csv"), channels, rig_.fs_hz,
                       id.excitation.displacement_m);
-    write_signals_csv(ctx.path("identify_response.csv"), channel_names(rig_), rig_.fs_hz,
-                      id.response_g);
+    write_signals_csv(ctx.path("identify_response.csv"), channels, rig_.fs_hz, id.response_g);
     ctx.frf = std::move(id.frf);
     ctx.noise = std::move(id.noise.floor);
-    if (!id.gate.findings.empty()) ctx.summary["identification_warnings"] = id.gate.findings;
+    ctx.summary.identification_warnings = id.gate.findings;
     if (spec.save_frf) control::save_frf_csv(*spec.save_frf, ctx.frf);
   }
   save_frf_atomically(ctx.path("frf.csv"), ctx.frf);
@@ -223,10 +250,8 @@ CampaignOutcome Campaign::resume(const std::string& out_dir) {
   }
   ctx.spec = spec_from_json(read_json_file((dir / "campaign.json").string()), out_dir);
   ctx.rig = with_campaign_settings(rig_, ctx.spec);
-  ctx.summary = read_json_file((dir / "summary.json").string());
-  if (ctx.summary.value("schema", "") != kSchema) {
-    throw std::runtime_error((dir / "summary.json").string() + ": not a " + kSchema + " summary");
-  }
+  const std::string summary_path = (dir / "summary.json").string();
+  ctx.summary = summary_from_json(read_json_file(summary_path), summary_path);
   if (!fs::exists(dir / "frf.csv") || !fs::exists(dir / "noise_response.csv")) {
     throw std::runtime_error(out_dir +
                              ": the campaign died before its FRF was complete; start "
@@ -236,11 +261,11 @@ CampaignOutcome Campaign::resume(const std::string& out_dir) {
   require_rig_channels(ctx.spec.reference.channels, (dir / "reference.csv").string());
   ctx.frf = control::load_frf_csv((dir / "frf.csv").string());
   control::require_frf_fits_rig(ctx.frf, rig_, (dir / "frf.csv").string());
-  ctx.frf_source = ctx.summary["frf"].value("source", "file");
   const control::Reference quiet = load_reference_file((dir / "noise_response.csv").string());
   ctx.noise = noise_floor_of(rig_, quiet.g);
-  ctx.summary["result"] = "running";
-  ctx.summary["resumed"] = ctx.summary.value("resumed", 0) + 1;
+  ctx.summary.result = CampaignResult::Running;
+  ctx.summary.reason.clear();
+  ctx.summary.resumed += 1;
   return iterate(ctx);
 }
 
@@ -257,45 +282,35 @@ CampaignOutcome Campaign::iterate(Context& ctx) {
   // Entries of control runs the state does not hold (killed between summary and state) go.
   {
     const int recorded =
-        it.next_kind() == control::iterate::RunKind::Control ? it.iteration() : it.iteration() + 1;
-    json kept = json::array();
-    for (const auto& e : ctx.summary["iterations"]) {
-      if (e["k"].get<int>() < recorded) kept.push_back(e);
-    }
-    ctx.summary["iterations"] = kept;
+        it.next_kind() == control::RunKind::Control ? it.iteration() : it.iteration() + 1;
+    auto& iters = ctx.summary.iterations;
+    std::erase_if(iters, [&](const IterationEntry& e) { return e.k >= recorded; });
   }
 
-  CampaignOutcome out;
-  out.out_dir = ctx.spec.out_dir;
-  const std::vector<std::string> channels = channel_names(ctx.rig);
+  const std::vector<std::string> channels = config::channel_names(ctx.rig);
+  const auto& iters = ctx.summary.iterations;
   for (;;) {
-    const bool control_run = it.next_kind() == control::iterate::RunKind::Control;
+    const bool control_run = it.next_kind() == control::RunKind::Control;
     // A learning run k only serves control run k + 1: none after the last control run.
     const int leads_to = control_run ? it.iteration() : it.iteration() + 1;
-    if (leads_to > ctx.spec.iterations) {
-      out.result = "completed";
-      break;
-    }
+    if (leads_to > ctx.spec.iterations) return finish(ctx, CampaignResult::Completed, "");
     const control::iterate::RunPlan& plan = it.next_run();
     const int k = plan.iteration;
     if (plan.refused) {
-      const auto& iters = ctx.summary["iterations"];
-      const bool worse = iters.size() >= 2 &&
-                         mean_of(iters.back()["rmse_rel"]) > mean_of(iters.front()["rmse_rel"]);
-      out.result = worse ? "diverged" : "aborted";
-      out.reason = plan.refusal;
-      break;
+      const bool worse =
+          iters.size() >= 2 && iters.back().mean_rmse_rel() > iters.front().mean_rmse_rel();
+      return finish(ctx, worse ? CampaignResult::Diverged : CampaignResult::Aborted,
+                    plan.refusal);
     }
     const std::string name = (control_run ? "iter_" : "learn_") + std::to_string(k);
     if (events_) events_("run", {{"kind", control_run ? "control" : "learning"}, {"k", k}});
-    const PlayResult r =
-        player_.play(control_run ? RunKind::Control : RunKind::Learning, plan.drive, [&](double f) {
-          if (events_) events_("progress", {{"stage", name}, {"fraction", f}});
-        });
+    const PlayResult r = player_.play(plan.kind, plan.drive, [&](double f) {
+      if (events_) events_("progress", {{"stage", name}, {"fraction", f}});
+    });
     if (r.outcome != RunOutcome::Completed) {
-      out.result = r.outcome == RunOutcome::Faulted ? "fault" : "aborted";
-      out.reason = std::string("run ") + name + " " + run_outcome_name(r.outcome);
-      break;
+      ctx.keep_interrupted(name, r.outcome, r.samples_played, r.response_g);
+      return finish(ctx, result_of(r.outcome),
+                    std::string("run ") + name + " " + run_outcome_name(r.outcome));
     }
     write_signals_csv(ctx.path(name + "_drive.csv"), channels, fs_hz, plan.drive);
     write_signals_csv(ctx.path(name + "_response.csv"), channels, fs_hz, r.response_g);
@@ -305,39 +320,17 @@ CampaignOutcome Campaign::iterate(Context& ctx) {
       control::metrics::MetricsSettings settings;
       settings.band_hz = ctx.rig.iteration.band_hz;
       const auto m = control::metrics::evaluate_run(ref.g, r.response_g, fs_hz, settings);
-      json entry = {{"k", k}, {"table_runs", it.table_runs()}};
-      json abs = json::array(), rel = json::array(), peak = json::array(), outside = json::array();
-      json abs_raw = json::array(), rel_raw = json::array();
-      for (const auto& c : m.channels) {
-        abs.push_back(c.error.rmse_abs);
-        rel.push_back(c.error.rmse_rel);
-        abs_raw.push_back(c.error_broadband.rmse_abs);
-        rel_raw.push_back(c.error_broadband.rmse_rel);
-        peak.push_back(c.error_broadband.peak_error_rel);
-        outside.push_back(c.spectrum_share_outside);
-      }
-      entry["rmse_abs_g"] = abs;
-      entry["rmse_rel"] = rel;
-      entry["rmse_abs_g_broadband"] = abs_raw;
-      entry["rmse_rel_broadband"] = rel_raw;
-      entry["peak_err_rel"] = peak;
-      entry["psa_share_outside_10pct"] = outside;
-      entry["drive_scale"] = plan.scale;
-      ctx.summary["iterations"].push_back(entry);
+      ctx.summary.iterations.push_back(entry_of(k, it.table_runs(), plan.scale, m));
       ctx.write_summary();
-      if (events_) events_("iteration", entry);
+      if (events_) events_("iteration", to_json(iters.back()));
     }
     it.save_state(ctx.path("state.bin"));
 
-    if (control_run && ctx.summary["iterations"].size() >= 2) {
-      const auto& iters = ctx.summary["iterations"];
-      if (mean_of(iters.back()["rmse_rel"]) >
-          kDivergenceFactor * mean_of(iters.front()["rmse_rel"])) {
-        out.result = "diverged";
-        out.reason = "relative RMSE grew more than " + std::to_string(kDivergenceFactor) +
-                     " times that of D0";
-        break;
-      }
+    if (control_run && iters.size() >= 2 &&
+        iters.back().mean_rmse_rel() > kDivergenceFactor * iters.front().mean_rmse_rel()) {
+      return finish(ctx, CampaignResult::Diverged,
+                    "relative RMSE grew more than " + std::to_string(kDivergenceFactor) +
+                        " times that of D0");
     }
     if (control_run) {
       const auto& core = it.core();
@@ -345,17 +338,9 @@ CampaignOutcome Campaign::iterate(Context& ctx) {
       for (Eigen::Index l = 0; l < core.active().size(); ++l) {
         if (core.active()(l) && !core.frozen()(l)) all_frozen = false;
       }
-      if (all_frozen) {
-        out.result = "converged";
-        break;
-      }
+      if (all_frozen) return finish(ctx, CampaignResult::Converged, "");
     }
   }
-  ctx.summary["result"] = out.result;
-  if (!out.reason.empty()) ctx.summary["reason"] = out.reason;
-  ctx.write_summary();
-  out.summary = ctx.summary;
-  return out;
 }
 
 }  // namespace shake::daemon

@@ -10,6 +10,8 @@
 //   frf.csv              the Welch-grid FRF used (identified, or a copy of the file given)
 //   iter_<k>_drive.csv, iter_<k>_response.csv   control runs
 //   learn_<k>_drive.csv, learn_<k>_response.csv adaptive learning runs
+//   <run>_response_<outcome>.csv  a run that was stopped, aborted or faulted: its samples up
+//                        to the end (listed in summary.json's interrupted_runs)
 //   campaign.json        what was asked (for --resume);  state.bin  the iterator state
 // Every file is written atomically after its run, so a SIGKILL loses at most the run in
 // progress; resume() continues from the last completed run.
@@ -23,6 +25,7 @@
 
 #include "config/rig_config.hpp"
 #include "control/reference/reference.hpp"
+#include "daemon/jobs/campaign_summary.hpp"
 #include "daemon/jobs/table_player.hpp"
 
 namespace shake::daemon {
@@ -43,10 +46,10 @@ struct CampaignSpec {
 using CampaignEvents = std::function<void(const std::string& kind, nlohmann::json body)>;
 
 struct CampaignOutcome {
-  std::string result;  ///< completed | converged | diverged | aborted | fault
+  CampaignResult result = CampaignResult::Running;
   std::string reason;  ///< for anything but completed/converged
   std::string out_dir;
-  nlohmann::json summary;
+  CampaignSummary summary;
 };
 
 class Campaign {
@@ -61,6 +64,8 @@ class Campaign {
  private:
   struct Context;
   CampaignOutcome iterate(Context& ctx);
+  /// Ends the campaign with `result` (summary written); the outcome to return.
+  CampaignOutcome finish(Context& ctx, CampaignResult result, std::string reason) const;
   /// Throws, naming `source` and both channel lists, unless `channels` are the rig's.
   void require_rig_channels(const std::vector<std::string>& channels,
                             const std::string& source) const;

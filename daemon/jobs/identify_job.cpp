@@ -8,12 +8,6 @@
 
 namespace shake::daemon {
 
-std::vector<std::string> channel_names(const config::RigConfig& rig) {
-  std::vector<std::string> names;
-  for (const auto& c : rig.channels) names.push_back(c.name);
-  return names;
-}
-
 namespace {
 control::WelchOptions welch_of(const config::RigConfig& rig) {
   control::WelchOptions w;
@@ -27,11 +21,12 @@ control::NoiseFloor noise_floor_of(const config::RigConfig& rig, const Eigen::Ma
   control::WelchOptions w = welch_of(rig);
   // A short quiet record still gets a floor: shorten the segment to fit at least 2 of them.
   while (w.segment > 64 && quiet_g.rows() < 2 * w.segment) w.segment /= 2;
-  return control::measure_noise_floor(quiet_g, rig.fs_hz, w, channel_names(rig));
+  return control::measure_noise_floor(quiet_g, rig.fs_hz, w, config::channel_names(rig));
 }
 
 NoiseRun measure_noise(const config::RigConfig& rig, TablePlayer& player,
-                       const StageProgress& progress, RunOutcome& outcome) {
+                       const StageProgress& progress, RunOutcome& outcome,
+                       std::int64_t* samples_played) {
   const auto samples = static_cast<Eigen::Index>(
       std::llround(std::max(rig.identification.noise_duration_s, 1.0) * rig.fs_hz));
   const Eigen::MatrixXd still =
@@ -40,6 +35,7 @@ NoiseRun measure_noise(const config::RigConfig& rig, TablePlayer& player,
     if (progress) progress("noise", f);
   });
   outcome = r.outcome;
+  if (samples_played != nullptr) *samples_played = r.samples_played;
   NoiseRun run;
   run.response_g = std::move(r.response_g);
   if (outcome == RunOutcome::Completed) run.floor = noise_floor_of(rig, run.response_g);
@@ -69,7 +65,7 @@ control::Spectra noise_spectrum_for_run(const control::NoiseFloor& floor, Eigen:
 control::Frf estimate_rig_frf(const config::RigConfig& rig, const Eigen::MatrixXd& drive_m,
                               const Eigen::MatrixXd& response_g) {
   control::H1Spec spec;
-  spec.inputs = channel_names(rig);
+  spec.inputs = config::channel_names(rig);
   spec.outputs = spec.inputs;
   spec.fs_hz = rig.fs_hz;
   spec.welch = welch_of(rig);
@@ -81,15 +77,26 @@ control::Frf estimate_rig_frf(const config::RigConfig& rig, const Eigen::MatrixX
 IdentifyResult identify_rig(const config::RigConfig& rig, TablePlayer& player,
                             const StageProgress& progress) {
   IdentifyResult result;
-  result.noise = measure_noise(rig, player, progress, result.outcome);
-  if (result.outcome != RunOutcome::Completed) return result;
+  std::int64_t played = 0;
+  result.noise = measure_noise(rig, player, progress, result.outcome, &played);
+  if (result.outcome != RunOutcome::Completed) {
+    result.interrupted_stage = "noise";
+    result.interrupted_samples = played;
+    result.interrupted_response_g = result.noise.response_g.topRows(played);
+    return result;
+  }
   result.excitation = control::make_excitation(control::excitation_spec_from_rig(rig));
   PlayResult r =
       player.play(RunKind::Identification, result.excitation.displacement_m, [&](double f) {
         if (progress) progress("excitation", f);
       });
   result.outcome = r.outcome;
-  if (result.outcome != RunOutcome::Completed) return result;
+  if (result.outcome != RunOutcome::Completed) {
+    result.interrupted_stage = "excitation";
+    result.interrupted_samples = r.samples_played;
+    result.interrupted_response_g = r.response_g.topRows(r.samples_played);
+    return result;
+  }
   result.response_g = std::move(r.response_g);
   result.frf = estimate_rig_frf(rig, result.excitation.displacement_m, result.response_g);
   control::CoherenceGateSpec gate;

@@ -21,6 +21,10 @@ struct NoiseRun {
 
 struct IdentifyResult {
   RunOutcome outcome = RunOutcome::Pending;  ///< Completed, or why it ended early
+  /// When a run ended early: which (noise, excitation) and its samples up to the end.
+  std::string interrupted_stage;
+  std::int64_t interrupted_samples = 0;
+  Eigen::MatrixXd interrupted_response_g;
   NoiseRun noise;
   control::Excitation excitation;
   Eigen::MatrixXd response_g;  ///< of the excitation run
@@ -34,7 +38,8 @@ using StageProgress = std::function<void(const std::string& stage, double fracti
 
 /// The background-noise record: the table holds still for identification.noise_duration_s.
 NoiseRun measure_noise(const config::RigConfig& rig, TablePlayer& player,
-                       const StageProgress& progress, RunOutcome& outcome);
+                       const StageProgress& progress, RunOutcome& outcome,
+                       std::int64_t* samples_played = nullptr);
 
 /// Noise floor (Welch PSD) from a quiet record, with the rig's Welch settings.
 control::NoiseFloor noise_floor_of(const config::RigConfig& rig, const Eigen::MatrixXd& quiet_g);
@@ -50,7 +55,5 @@ IdentifyResult identify_rig(const config::RigConfig& rig, TablePlayer& player,
 /// H1 of a recorded excitation run with the rig's Welch settings and channel names.
 control::Frf estimate_rig_frf(const config::RigConfig& rig, const Eigen::MatrixXd& drive_m,
                               const Eigen::MatrixXd& response_g);
-
-std::vector<std::string> channel_names(const config::RigConfig& rig);
 
 }  // namespace shake::daemon

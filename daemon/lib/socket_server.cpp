@@ -14,6 +14,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "daemon/protocol/replies.hpp"
+
 namespace shake::daemon {
 namespace {
 
@@ -29,6 +31,13 @@ PeerCredentials credentials_of(int fd) {
     p.pid = cred.pid;
     p.uid = cred.uid;
     p.gid = cred.gid;
+  }
+  // The peer process's own supplementary groups (what its open() would be checked with).
+  std::vector<gid_t> peer_groups(256);
+  socklen_t glen = static_cast<socklen_t>(peer_groups.size() * sizeof(gid_t));
+  if (getsockopt(fd, SOL_SOCKET, SO_PEERGROUPS, peer_groups.data(), &glen) == 0) {
+    peer_groups.resize(glen / sizeof(gid_t));
+    p.gids = peer_groups;
   }
   std::vector<char> buffer(16384);
   passwd pw{};
@@ -179,24 +188,23 @@ void SocketServer::accept_clients() {
 }
 
 void SocketServer::handle_line(ConnectionId id, Connection& c, const FramedLine& line) {
+  using protocol::Error;
+  using protocol::ErrorCode;
   std::optional<std::string> reply;
   if (line.oversized) {
-    reply = reply_error(nullptr, "line_too_long",
-                        "request lines are limited to " + std::to_string(kMaxLineBytes) + " bytes");
+    reply = protocol::reply_error(
+        nullptr, Error{ErrorCode::LineTooLong, "request lines are limited to " +
+                                                   std::to_string(kMaxLineBytes) + " bytes"});
   } else if (line.text.empty()) {
     return;  // blank lines are keep-alives
   } else if (!is_valid_utf8(line.text)) {
-    reply = reply_error(nullptr, "invalid_utf8", "the line is not valid UTF-8");
+    reply = protocol::reply_error(nullptr,
+                                  Error{ErrorCode::InvalidUtf8, "the line is not valid UTF-8"});
   } else {
-    ParsedRequest parsed = parse_request(line.text);
-    if (const auto* error = std::get_if<ProtocolError>(&parsed.result)) {
-      reply = reply_error(parsed.id, error->code, error->message);
-    } else {
-      try {
-        reply = handler_(id, c.peer, std::get<Request>(parsed.result));
-      } catch (const std::exception& e) {
-        reply = reply_error(parsed.id, "internal", e.what());
-      }
+    try {
+      reply = handler_(id, c.peer, line.text);
+    } catch (const std::exception& e) {
+      reply = protocol::reply_error(nullptr, Error{ErrorCode::Internal, e.what()});
     }
   }
   const std::lock_guard lock(mutex_);

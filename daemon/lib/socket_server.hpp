@@ -1,8 +1,8 @@
 // The operator socket: a Unix stream socket serving JSON lines to many clients at once.
 //
 // One thread (run()) polls the listening socket, every connection and a wake-up pipe. Lines
-// are framed (line_framer.hpp), validated (protocol.hpp) and handed to the handler with the
-// peer's credentials (SO_PEERCRED). The handler may answer at once or later: any thread may
+// are framed (line_framer.hpp), checked for size and UTF-8, and handed to the handler with
+// the peer's credentials (SO_PEERCRED, SO_PEERGROUPS), which parses them (daemon/protocol). The handler may answer at once or later: any thread may
 // queue output for a connection with send(); the poll thread writes it out. A client that
 // disconnects just disappears; nothing it sent half-way has any effect.
 #pragma once
@@ -17,10 +17,10 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "daemon/lib/line_framer.hpp"
-#include "daemon/lib/protocol.hpp"
 
 namespace shake::daemon {
 
@@ -30,6 +30,7 @@ struct PeerCredentials {
   gid_t gid = 0;
   std::string user;                 ///< login name of uid, or the number
   std::vector<std::string> groups;  ///< primary and supplementary group names
+  std::vector<gid_t> gids;          ///< the peer process's supplementary groups
   [[nodiscard]] std::string describe() const;
 };
 
@@ -37,10 +38,10 @@ using ConnectionId = std::uint64_t;
 
 class SocketServer {
  public:
-  /// Called on the poll thread for each valid request. Return a reply line to send at once,
-  /// or nothing when the reply will come later through send().
+  /// Called on the poll thread for each framed, valid UTF-8 line. Return a reply line to send
+  /// at once, or nothing when the reply will come later through send_reply().
   using Handler = std::function<std::optional<std::string>(ConnectionId, const PeerCredentials&,
-                                                           const Request&)>;
+                                                           std::string_view)>;
   /// Called on the poll thread when a connection closes.
   using CloseHandler = std::function<void(ConnectionId)>;
 

@@ -90,11 +90,6 @@ int info(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-std::vector<std::string> channel_names(const config::RigConfig& rig) {
-  std::vector<std::string> names;
-  for (const auto& c : rig.channels) names.push_back(c.name);
-  return names;
-}
 
 /// Target peaks per rig channel from --peak-g and --peak CH=P (0: keep).
 std::vector<double> target_peaks(const Arguments& a, const std::vector<std::string>& names) {
@@ -124,7 +119,7 @@ int build(const std::vector<std::string>& args) {
       int(a.has("map")) + int(a.has("channel")) + int(a.has("csv")) + int(a.flag("synthetic"));
   if (sources != 1) throw UsageError("give exactly one of --map, --channel, --csv, --synthetic");
   const auto rig = config::load_rig_config_or_throw(*a.value("config"));
-  const auto names = channel_names(rig);
+  const auto names = config::channel_names(rig);
   control::ConditioningSpec spec;
   spec.fs_hz = rig.fs_hz;
   spec.band_hz = a.band("band").value_or(rig.iteration.band_hz);

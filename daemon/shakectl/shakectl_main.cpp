@@ -1,13 +1,18 @@
 // shakectl: the operator's command-line tool.
-//   shakectl [--socket PATH] [--json] COMMAND ...   the daemon's commands over its socket
-//   shakectl <group> <verb> [arguments]             offline groups (reference, frf): files only
+//   shakectl [--socket PATH] [--json] COMMAND ...   the daemon's commands over its socket,
+//                                                   one per command of the protocol's table
+//   shakectl <group> <verb> [arguments]             offline groups (reference, frf, results)
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <vector>
 
+#include "config/did_you_mean.hpp"
 #include "daemon/shakectl/command_group.hpp"
 #include "daemon/shakectl/daemon_client.hpp"
+#include "daemon/shakectl/socket_cli.hpp"
 #include "daemon/shakectl/socket_commands.hpp"
 
 namespace {
@@ -18,48 +23,71 @@ std::vector<const CommandGroup*> groups() {
   return {&reference_group(), &frf_group(), &results_group()};
 }
 
-void print_usage(FILE* out) {
-  std::fputs(
-      "usage: shakectl [--socket PATH] [--json] COMMAND ...\n"
-      "       shakectl <group> <verb> [arguments]   (shakectl <group> --help)\n\n",
-      out);
-  std::fputs(socket_usage(), out);
-  std::fputs("\noffline groups (no daemon needed):\n", out);
-  for (const auto* g : groups()) std::fprintf(out, "  %-10s %s\n", g->name, g->summary);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> args(argv + 1, argv + argc);
+  CLI::App app{"shakectl: the operator's tool for shaketabled.\n"
+               "Daemon commands go over its socket; exit status: 0 ok, 1 the daemon refused (or "
+               "the campaign did not complete), 2 usage, 3 cannot connect.",
+               "shakectl"};
   GlobalOptions options{kDefaultSocket, false};
-  while (!args.empty() && (args[0] == "--socket" || args[0] == "--json")) {
-    if (args[0] == "--json") {
-      options.json = true;
-      args.erase(args.begin());
+  app.add_option("--socket", options.socket, "the daemon's socket")
+      ->type_name("PATH")
+      ->capture_default_str();
+  app.add_flag("--json", options.json, "print the raw reply line");
+  app.require_subcommand(1);
+  std::vector<SocketSubcommand> socket = add_socket_commands(app);
+  // The offline groups parse their own verbs: everything after the group goes to them.
+  std::vector<std::pair<const CommandGroup*, CLI::App*>> offline;
+  for (const auto* g : groups()) {
+    CLI::App* sub = app.add_subcommand(g->name, g->summary);
+    sub->prefix_command();
+    sub->set_help_flag();
+    sub->group("Offline (no daemon needed)");
+    offline.emplace_back(g, sub);
+  }
+  CLI::App* table = app.add_subcommand(
+      "protocol-table", "the README's protocol table, made from the protocol's command table");
+  table->group("Offline (no daemon needed)");
+  // The first word that is not a global option names the command: say so when it is none.
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--socket") {
+      ++i;
       continue;
     }
-    if (args.size() < 2) {
-      std::fputs("shakectl: --socket needs a PATH\n", stderr);
-      return kExitUsage;
+    if (word.rfind("-", 0) == 0) continue;
+    std::vector<std::string> names;
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      names.push_back(sub->get_name());
     }
-    options.socket = args[1];
-    args.erase(args.begin(), args.begin() + 2);
+    if (std::find(names.begin(), names.end(), word) != names.end()) break;
+    const std::string guess = shake::config::closest_match(word, names);
+    std::fprintf(stderr, "shakectl: unknown command '%s'%s (shakectl --help lists them)\n",
+                 word.c_str(), guess.empty() ? "" : ("; did you mean '" + guess + "'?").c_str());
+    return kExitUsage;
   }
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    print_usage(args.empty() ? stderr : stdout);
-    return args.empty() ? kExitUsage : kExitOk;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitUsage;
   }
-  if (is_socket_command(args[0])) return run_socket_command(options, args);
-  for (const auto* g : groups()) {
-    if (args[0] != g->name) continue;
-    if (args.size() < 2 || args[1] == "--help" || args[1] == "-h") {
-      std::fputs(g->usage, args.size() < 2 ? stderr : stdout);
-      return args.size() < 2 ? kExitUsage : kExitOk;
+  if (table->parsed()) {
+    std::fputs(shake::protocol::markdown_table().c_str(), stdout);
+    return kExitOk;
+  }
+  for (const auto& s : socket) {
+    if (s.app->parsed()) return run_socket_command(options, build_request(s));
+  }
+  for (const auto& [g, sub] : offline) {
+    if (!sub->parsed()) continue;
+    const std::vector<std::string> args = sub->remaining();
+    if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+      std::fputs(g->usage, args.empty() ? stderr : stdout);
+      return args.empty() ? kExitUsage : kExitOk;
     }
-    return g->run(std::vector<std::string>(args.begin() + 1, args.end()));
+    return g->run(args);
   }
-  std::fprintf(stderr, "shakectl: unknown command group '%s'\n", args[0].c_str());
-  print_usage(stderr);
   return kExitUsage;
 }

@@ -6,28 +6,21 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <set>
 
-#include "daemon/shakectl/arguments.hpp"
+#include "daemon/protocol/command_table.hpp"
 #include "daemon/shakectl/command_group.hpp"
 #include "daemon/shakectl/daemon_client.hpp"
-#include "daemon/shakectl/socket_requests.hpp"
 
 namespace shake::daemon::shakectl {
 namespace {
 
 using nlohmann::json;
 
-const std::set<std::string>& commands() {
-  static const std::set<std::string> names = {"status",   "subscribe", "hydraulics",    "monitor",
-                                              "set",      "identify",  "play",          "iterate",
-                                              "campaign", "stop",      "abort",         "reset",
-                                              "save-frf", "load-frf",  "load-reference"};
-  return names;
-}
-
+/// Commands that play table runs: a progress bar while they run (on a terminal).
 bool runs_long(const std::string& cmd) {
-  return cmd == "identify" || cmd == "play" || cmd == "iterate" || cmd == "campaign";
+  const auto* spec = protocol::find_command(cmd);
+  return spec != nullptr && spec->execution == protocol::Execution::Job && spec->moves_table &&
+         spec->id != protocol::Command::Hydraulics && spec->id != protocol::Command::Reset;
 }
 
 std::string scalar(const json& v) {
@@ -164,36 +157,8 @@ int stream(DaemonClient& client, const std::string& cmd, const GlobalOptions& o)
 
 }  // namespace
 
-bool is_socket_command(const std::string& name) {
-  return commands().count(name) > 0;
-}
-
-const char* socket_usage() {
-  return "daemon commands, over the socket (--socket PATH, default\n"
-         "/run/shaketabled/shaketabled.sock; --json prints the raw reply):\n"
-         "  status | subscribe | stop | abort | reset | play\n"
-         "  hydraulics on|off\n"
-         "  monitor SIGNAL... [--rate HZ] [--duration S]\n"
-         "  set PATH VALUE                    e.g. set servo.gains.x.kp 40\n"
-         "  identify [--save-frf FILE]\n"
-         "  iterate --iterations N [--method adaptive|traditional] [--gain A] [--learning-gain A]\n"
-         "  campaign --reference FILE [--channel CH] [--frf FILE | --identify] [--save-frf FILE]\n"
-         "           --method adaptive|traditional --iterations N [--gain A] [--learning-gain A]\n"
-         "           --out DIR\n"
-         "  campaign --resume DIR\n"
-         "  save-frf FILE | load-frf FILE | load-reference FILE [--channel CH]\n"
-         "exit status: 0 ok, 1 the daemon refused, 2 usage, 3 cannot connect\n";
-}
-
-int run_socket_command(const GlobalOptions& o, const std::vector<std::string>& args) {
-  const std::string& cmd = args.at(0);
-  json request;
-  try {
-    request = build_request(args);
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "shakectl: %s\n%s", e.what(), socket_usage());
-    return kExitUsage;
-  }
+int run_socket_command(const GlobalOptions& o, json request) {
+  const std::string cmd = request.at("cmd").get<std::string>();
   DaemonClient client;
   if (auto error = client.connect(o.socket)) {
     std::fprintf(stderr, "shakectl: %s\n", error->c_str());

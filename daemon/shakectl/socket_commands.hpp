@@ -4,8 +4,8 @@
 // 2 usage, 3 cannot connect.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
-#include <vector>
 
 namespace shake::daemon::shakectl {
 
@@ -14,11 +14,8 @@ struct GlobalOptions {
   bool json = false;
 };
 
-/// True when `name` is a socket command.
-bool is_socket_command(const std::string& name);
-/// Runs args[0] (a socket command) with its arguments; returns the exit status.
-int run_socket_command(const GlobalOptions& options, const std::vector<std::string>& args);
-/// The socket commands and their arguments, for `shakectl --help`.
-const char* socket_usage();
+/// Sends `request` (a request line of the protocol, without id) and shows the reply, the
+/// events or the stream; returns the exit status.
+int run_socket_command(const GlobalOptions& options, nlohmann::json request);
 
 }  // namespace shake::daemon::shakectl

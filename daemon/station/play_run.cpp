@@ -2,22 +2,6 @@
 
 namespace shake::daemon {
 
-const char* run_kind_name(RunKind k) {
-  switch (k) {
-    case RunKind::Play:
-      return "play";
-    case RunKind::Identification:
-      return "identification";
-    case RunKind::Noise:
-      return "noise";
-    case RunKind::Learning:
-      return "learning";
-    case RunKind::Control:
-      return "control";
-  }
-  return "?";
-}
-
 const char* run_outcome_name(RunOutcome o) {
   switch (o) {
     case RunOutcome::Pending:
@@ -35,9 +19,10 @@ const char* run_outcome_name(RunOutcome o) {
 }
 
 PlayRun::PlayRun(std::uint32_t run_id, RunKind run_kind, Eigen::MatrixXd drive_signal,
-                 const config::RigConfig& rig)
+                 const config::RigConfig& rig, RunTicket run_ticket)
     : id(run_id),
       kind(run_kind),
+      ticket(run_ticket),
       drive_m(std::move(drive_signal)),
       drive(drive_m, rig.channels, static_cast<int>(rig.tables.size()), rig.fs_hz),
       response_g(Eigen::MatrixXd::Zero(drive_m.rows(), drive_m.cols())),

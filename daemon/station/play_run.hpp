@@ -14,21 +14,23 @@
 #include <string>
 
 #include "control/servo/drive_buffer.hpp"
+#include "control/servo/run_kind.hpp"
+#include "daemon/station/station_types.hpp"
 
 namespace shake::daemon {
 
-enum class RunKind : std::uint8_t { Play, Identification, Noise, Learning, Control };
-const char* run_kind_name(RunKind k);
+using control::RunKind;
 
 enum class RunOutcome : std::uint8_t { Pending, Completed, Stopped, Aborted, Faulted };
 const char* run_outcome_name(RunOutcome o);
 
 struct PlayRun {
   PlayRun(std::uint32_t run_id, RunKind run_kind, Eigen::MatrixXd drive_m,
-          const config::RigConfig& rig);
+          const config::RigConfig& rig, RunTicket run_ticket = {});
 
   const std::uint32_t id;
   const RunKind kind;
+  const RunTicket ticket;  ///< the job's: a stop or abort since then refuses the run
   const Eigen::MatrixXd drive_m;            ///< samples x channels, as played
   const control::servo::DriveBuffer drive;  ///< the same, per table DOF, with derivatives
   Eigen::MatrixXd response_g;               ///< samples x channels: table acceleration, g

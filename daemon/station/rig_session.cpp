@@ -1,14 +1,16 @@
 #include "daemon/station/rig_session.hpp"
 
-#include "hal/make_backend.hpp"
-
 #include <chrono>
 #include <cmath>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 
+#include "hal/make_backend.hpp"
+
 namespace shake::daemon {
+
+using control::servo::ServoMode;
 
 const char* hydraulics_name(HydraulicsState s) {
   switch (s) {
@@ -52,9 +54,9 @@ rt::RtReport RigSession::start() {
 
 void RigSession::shutdown() {
   if (!started_) return;
-  if (status().servo_mode != control::servo::ServoMode::Off) {
-    post({StationCommandKind::Abort});
-    wait_rig_time(1.0, [&] { return status().servo_mode == control::servo::ServoMode::Off; });
+  if (status().servo_mode != ServoMode::Off) {
+    request_abort();
+    wait_rig_time(1.0, [&] { return status().servo_mode == ServoMode::Off; });
   }
   hydraulics_off();
   station_->release();
@@ -63,9 +65,18 @@ void RigSession::shutdown() {
   started_ = false;
 }
 
+std::optional<RunOutcome> RigSession::cancellation(const RunTicket& ticket) const {
+  const RunTicket now = station_->ticket();
+  if (now.aborts > ticket.aborts) return RunOutcome::Aborted;
+  if (now.stops > ticket.stops) return RunOutcome::Stopped;
+  return std::nullopt;
+}
+
+void RigSession::cut_supply() {
+  backend_->set_supply_pressure_target(0);
+}
+
 void RigSession::post(const StationCommand& c) {
-  // The command ring has one producer; operator and learning threads take turns here. The RT
-  // side never takes this lock.
   const std::lock_guard lock(post_mutex_);
   const auto before = station_->commands_done();
   while (!station_->post(c)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -89,53 +100,73 @@ bool RigSession::wait_rig_time(double seconds, const std::function<bool()>& done
   return true;
 }
 
-void RigSession::run_for(double seconds) {
+bool RigSession::run_for(double seconds, const std::function<bool()>& stop) {
   const auto ticks = static_cast<std::uint64_t>(std::ceil(seconds * rig_.fs_hz));
   const std::uint64_t until = status().tick + ticks;
   StationCommand keep{StationCommandKind::KeepAlive};
   keep.until_tick = until;
   post(keep);
   // status().tick is the index of the last tick run; the station goes idle after tick until-1.
-  wait_rig_time(seconds + 1.0, [&] { return status().tick + 1 >= until; });
+  bool stopped = false;
+  wait_rig_time(seconds + 1.0, [&] {
+    stopped = stop && stop();
+    return stopped || status().tick + 1 >= until;
+  });
+  return !stopped;
 }
 
-std::optional<std::string> RigSession::hydraulics_on() {
+HydraulicsOn RigSession::hydraulics_on(const RunTicket& ticket) {
+  const auto failed = [](std::string message) {
+    return HydraulicsOn{HydraulicsOn::Result::Failed, std::move(message)};
+  };
   if (status().fault != FaultCode::None) {
-    return std::string("fault latched (") + fault_name(status().fault) + "): reset first";
+    return failed(std::string("fault latched (") + fault_name(status().fault) + "): reset first");
   }
+  const auto cancelled = [&] { return cancellation(ticket).has_value(); };
+  const auto cancel = [&] {
+    cut_supply();
+    depressurise();
+    return HydraulicsOn{HydraulicsOn::Result::Cancelled, "cancelled while pressurising"};
+  };
   const auto& h = rig_.hydraulics;
   backend_->set_supply_pressure_target(h.low_pressure_pa);
   hydraulics_ = HydraulicsState::Low;
-  run_for(h.pressure_ramp_s + h.low_to_high_delay_s);
+  if (!run_for(h.pressure_ramp_s + h.low_to_high_delay_s, cancelled)) return cancel();
   if (!(status().supply_pressure_pa >= 0.9 * h.low_pressure_pa)) {  // NaN: not reached
-    backend_->set_supply_pressure_target(0);
+    cut_supply();
     hydraulics_ = HydraulicsState::Off;
-    return "low pressure not reached: supply at " +
-           std::to_string(status().supply_pressure_pa / 1e6) + " MPa";
+    return failed("low pressure not reached: supply at " +
+                  std::to_string(status().supply_pressure_pa / 1e6) + " MPa");
   }
   // The servo takes over at low pressure, so that the table holds while the pressure rises.
   post({StationCommandKind::Arm});
+  if (cancelled()) return cancel();
   backend_->set_supply_pressure_target(h.supply_pressure_pa);
-  run_for(h.pressure_ramp_s * 1.5);
+  if (!run_for(h.pressure_ramp_s * 1.5, cancelled)) return cancel();
   if (status().fault != FaultCode::None) {
-    backend_->set_supply_pressure_target(0);
+    cut_supply();
     hydraulics_ = HydraulicsState::Off;
-    return std::string("fault while pressurising: ") + fault_name(status().fault);
+    return failed(std::string("fault while pressurising: ") + fault_name(status().fault));
   }
   if (!(status().supply_pressure_pa >= 0.95 * h.supply_pressure_pa)) {
     hydraulics_off();
-    return "high pressure not reached: supply at " +
-           std::to_string(status().supply_pressure_pa / 1e6) + " MPa";
+    return failed("high pressure not reached: supply at " +
+                  std::to_string(status().supply_pressure_pa / 1e6) + " MPa");
   }
   hydraulics_ = HydraulicsState::High;
-  return std::nullopt;
+  return {HydraulicsOn::Result::Reached, ""};
+}
+
+void RigSession::depressurise() {
+  // An abort ramp in progress finishes first (the station lets Disarm wait for it).
+  post({StationCommandKind::Disarm});
+  cut_supply();
+  if (hydraulics_ != HydraulicsState::Off) run_for(rig_.hydraulics.pressure_ramp_s * 1.5);
+  hydraulics_ = HydraulicsState::Off;
 }
 
 void RigSession::hydraulics_off() {
-  post({StationCommandKind::Disarm});
-  backend_->set_supply_pressure_target(0);
-  if (hydraulics_ != HydraulicsState::Off) run_for(rig_.hydraulics.pressure_ramp_s * 1.5);
-  hydraulics_ = HydraulicsState::Off;
+  depressurise();
 }
 
 RunOutcome RigSession::play(PlayRun& run, const std::function<void(double)>& progress) {
@@ -155,32 +186,36 @@ RunOutcome RigSession::play(PlayRun& run, const std::function<void(double)>& pro
   }
   const RunOutcome outcome = run.outcome.load(std::memory_order_acquire);
   if (progress && outcome == RunOutcome::Completed) progress(1.0);
-  // Let the fade back to hold finish before the next run is asked for.
+  // Let the fade back to hold (or an abort ramp) finish before the next run is asked for.
   wait_rig_time(rig_.servo.arm_ramp_s + 0.5, [&] {
     const auto m = status().servo_mode;
-    return m == control::servo::ServoMode::Hold || m == control::servo::ServoMode::Off;
+    return m == ServoMode::Hold || m == ServoMode::Off;
   });
   return outcome;
 }
 
-void RigSession::stop() {
-  post({StationCommandKind::Stop});
-}
-
-void RigSession::abort() {
-  post({StationCommandKind::Abort});
+PlayResult RigSession::play(RunKind kind, const Eigen::MatrixXd& drive_m, const RunTicket& ticket,
+                            const std::function<void(double)>& progress) {
+  PlayResult result;
+  if (const auto cancelled = cancellation(ticket)) {
+    // Refused before a run is built; the station would refuse it by its ticket as well.
+    result.outcome = *cancelled;
+    result.response_g = Eigen::MatrixXd::Zero(drive_m.rows(), drive_m.cols());
+    result.feedback_m = result.response_g;
+    return result;
+  }
+  auto run = std::make_unique<PlayRun>(next_run_id_.fetch_add(1), kind, drive_m, rig_, ticket);
+  result.outcome = play(*run, progress);
+  result.samples_played = run->progress.load(std::memory_order_acquire);
+  result.response_g = std::move(run->response_g);
+  result.feedback_m = std::move(run->feedback_m);
+  return result;
 }
 
 void RigSession::reset() {
   hydraulics_off();
   runner_->clear_fault();  // the loop's miss flag, or a deadline fault would latch again at once
   post({StationCommandKind::Reset});
-}
-
-void RigSession::set_gains(const control::servo::ServoGains& gains) {
-  StationCommand c{StationCommandKind::SetGains};
-  c.gains = gains;
-  post(c);
 }
 
 }  // namespace shake::daemon

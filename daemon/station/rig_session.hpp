@@ -1,12 +1,18 @@
 // The rig under servo control, seen from the non-RT side: backend, servo thread, hydraulics.
 //
-// RigSession starts the RT runner with a ServoStation as its tick body and offers blocking
-// operations for the daemon core and the learning thread: hydraulics on/off (low stage, dwell,
-// high stage, then the servo holds position), playing a PlayRun to its end, stop, abort,
-// reset, gain swaps. All waits are on the rig's own time (simulated time in virtual-time
-// mode), polled from the status atomics; nothing here runs on the RT thread.
+// RigSession starts the RT runner with a ServoStation as its tick body. The job thread uses its
+// blocking operations (hydraulics on/off, playing a run to its end, reset); they wait on the
+// rig's own time (simulated time in virtual-time mode), polled from the status atomics, and
+// post station commands (the job thread is the command ring's one producer). Any other thread
+// may call the non-blocking ones (request_stop, request_abort, offer_gains, cut_supply,
+// status): they never wait for the servo thread. Nothing here runs on the RT thread.
+//
+// Cancellation: a job takes a RunTicket when it is accepted; a stop or abort requested after
+// that refuses each of the job's runs that has not started, ends the one playing, and cancels
+// `hydraulics on` between two of its polls (valves at null, pressure off).
 #pragma once
 
+#include <Eigen/Core>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -24,6 +30,20 @@ namespace shake::daemon {
 enum class HydraulicsState : std::uint8_t { Off, Low, High };
 const char* hydraulics_name(HydraulicsState s);
 
+/// How `hydraulics on` ended.
+struct HydraulicsOn {
+  enum class Result : std::uint8_t { Reached, Cancelled, Failed } result = Result::Failed;
+  std::string message;  ///< for Failed: what was not reached, or the fault
+};
+
+/// A run played to its end (or until stopped, aborted or faulted).
+struct PlayResult {
+  RunOutcome outcome = RunOutcome::Pending;
+  Eigen::MatrixXd response_g;  ///< samples x channels (zeros past the point reached)
+  Eigen::MatrixXd feedback_m;  ///< samples x channels
+  std::int64_t samples_played = 0;
+};
+
 class RigSession {
  public:
   /// Configures the backend (no valve moves); throws std::runtime_error with the reason.
@@ -37,21 +57,33 @@ class RigSession {
   /// Valves to null, pressure off, servo thread stopped, backend inactive (idempotent).
   void shutdown();
 
-  /// Low pressure, dwell, high pressure; then the servo holds position. Error text or nothing.
-  std::optional<std::string> hydraulics_on();
+  // --- job thread: blocking ----------------------------------------------------------------
+  /// Low pressure, dwell, high pressure; then the servo holds position. Polls `ticket`: a stop
+  /// or abort since it was taken cancels at once (valves at null, pressure off).
+  HydraulicsOn hydraulics_on(const RunTicket& ticket);
   /// Valves to null, then pressure off.
   void hydraulics_off();
-  [[nodiscard]] HydraulicsState hydraulics() const { return hydraulics_.load(); }
-
   /// Plays `run` to its end (or until stopped, aborted or faulted); `progress` is called with
   /// the fraction done from this thread about every 1 % of the run.
   RunOutcome play(PlayRun& run, const std::function<void(double)>& progress = {});
-  void stop();   ///< fade the run out to hold
-  void abort();  ///< valves ramp to null; servo off
+  /// Builds the run (off the RT path) and plays it under `ticket`.
+  PlayResult play(RunKind kind, const Eigen::MatrixXd& drive_m, const RunTicket& ticket,
+                  const std::function<void(double)>& progress = {});
   /// Clears a latched fault once the valves are null and the pressure off.
   void reset();
-  void set_gains(const control::servo::ServoGains& gains);
 
+  // --- any thread: never blocks ------------------------------------------------------------
+  [[nodiscard]] RunTicket ticket() const { return station_->ticket(); }
+  /// How a job holding `ticket` was cancelled since, if it was.
+  [[nodiscard]] std::optional<RunOutcome> cancellation(const RunTicket& ticket) const;
+  void request_stop() { station_->request_stop(); }  ///< the run fades out to hold
+  void request_abort() { station_->request_abort(); }  ///< valves ramp to null; servo off
+  /// Supply set-point to zero at once (the pump ramps down); used when pressurising is cancelled.
+  void cut_supply();
+  /// New servo gains from the next tick; false when the mailbox is full.
+  bool offer_gains(const control::servo::ServoGains& gains) { return station_->offer_gains(gains); }
+
+  [[nodiscard]] HydraulicsState hydraulics() const { return hydraulics_.load(); }
   [[nodiscard]] StationStatus status() const { return station_->status(); }
   [[nodiscard]] rt::LatencySnapshot latency() const { return runner_->status(); }
   [[nodiscard]] std::uint64_t progress_ticks() const { return runner_->progress(); }
@@ -62,18 +94,21 @@ class RigSession {
 
  private:
   void post(const StationCommand& c);
-  /// Ticks the rig for `seconds` of rig time (virtual: keeps the station awake for them).
-  void run_for(double seconds);
+  /// Ticks the rig for `seconds` of rig time (virtual: keeps the station awake for them), or
+  /// until `stop()` says so; true when the time ran out without stop() saying so.
+  bool run_for(double seconds, const std::function<bool()>& stop = {});
   /// Waits until `done()` or `seconds` of rig time have passed; true if done.
   bool wait_rig_time(double seconds, const std::function<bool()>& done);
+  void depressurise();
 
   config::RigConfig rig_;
   bool virtual_time_;
   std::unique_ptr<hal::Backend> backend_;
   std::unique_ptr<ServoStation> station_;
   std::unique_ptr<rt::RtRunner<ServoStation>> runner_;
-  std::mutex post_mutex_;
+  std::mutex post_mutex_;  ///< the job thread and shutdown (main thread) take turns posting
   std::atomic<HydraulicsState> hydraulics_{HydraulicsState::Off};
+  std::atomic<std::uint32_t> next_run_id_{1};
   bool started_ = false;
 };
 

@@ -52,11 +52,56 @@ ServoStation::ServoStation(const config::RigConfig& rig, hal::Backend& backend, 
   command_.actuators = actuators_;
 }
 
-bool ServoStation::post(const StationCommand& command) noexcept {
-  const bool queued = commands_.push(command);
+void ServoStation::wake() noexcept {
   wake_.fetch_add(1, std::memory_order_release);
   wake_.notify_one();
+}
+
+bool ServoStation::post(const StationCommand& command) noexcept {
+  const bool queued = commands_.push(command);
+  wake();
   return queued;
+}
+
+void ServoStation::request_stop() noexcept {
+  stop_requests_.fetch_add(1, std::memory_order_acq_rel);
+  wake();
+}
+
+void ServoStation::request_abort() noexcept {
+  abort_requests_.fetch_add(1, std::memory_order_acq_rel);
+  wake();
+}
+
+RunTicket ServoStation::ticket() const noexcept {
+  return {stop_requests_.load(std::memory_order_acquire),
+          abort_requests_.load(std::memory_order_acquire)};
+}
+
+bool ServoStation::offer_gains(const control::servo::ServoGains& gains) noexcept {
+  const bool queued = gains_.push(gains);
+  wake();
+  return queued;
+}
+
+void ServoStation::take_requests() noexcept {
+  const std::uint64_t aborts = abort_requests_.load(std::memory_order_acquire);
+  if (aborts != aborts_seen_) {
+    aborts_seen_ = aborts;
+    if (run_ != nullptr) end_run(RunOutcome::Aborted);
+    // From Off there is nothing to ramp; a second abort does not restart the ramp.
+    if (servo_.mode() != ServoMode::Off && servo_.mode() != ServoMode::Abort) servo_.abort();
+  }
+  const std::uint64_t stops = stop_requests_.load(std::memory_order_acquire);
+  if (stops != stops_seen_) {
+    stops_seen_ = stops;
+    // The drive keeps playing while the servo fades it back to hold (record_run_sample ends
+    // the run then): dropping it at once would freeze the command mid-motion and feed forward
+    // one sample's velocity and acceleration for the whole fade.
+    if (run_ != nullptr && servo_.mode() == ServoMode::Drive) servo_.fade_out();
+  }
+  rt::Sequenced<control::servo::ServoGains> g;
+  while (gains_.pop(g)) servo_.set_gains(g.value);
 }
 
 void ServoStation::release() noexcept {
@@ -68,13 +113,22 @@ void ServoStation::release() noexcept {
 bool ServoStation::busy(std::uint64_t tick) const noexcept {
   const ServoMode m = servo_.mode();
   return run_ != nullptr || m == ServoMode::Drive || m == ServoMode::FadeOut ||
-         m == ServoMode::Abort || tick < keep_alive_until_ || commands_.size() > 0;
+         m == ServoMode::Abort || tick < keep_alive_until_ || commands_.size() > 0 ||
+         gains_.size() > 0 || stop_requests_.load(std::memory_order_acquire) != stops_seen_ ||
+         abort_requests_.load(std::memory_order_acquire) != aborts_seen_;
 }
 
 void ServoStation::wait_while_idle(std::uint64_t tick) noexcept {
-  while (!released_.load(std::memory_order_acquire) && !busy(tick)) {
+  for (;;) {
+    // A stop, abort or gain change that finds nothing to act on is taken without a tick: in
+    // virtual time the rig does not advance for it.
+    if (!released_.load(std::memory_order_acquire) && run_ == nullptr &&
+        servo_.mode() == ServoMode::Off) {
+      take_requests();
+    }
+    if (released_.load(std::memory_order_acquire) || busy(tick)) return;
     const std::uint32_t seen = wake_.load(std::memory_order_acquire);
-    if (commands_.size() > 0 || released_.load(std::memory_order_acquire)) break;
+    if (busy(tick) || released_.load(std::memory_order_acquire)) return;
     wake_.wait(seen, std::memory_order_acquire);
   }
 }
@@ -92,26 +146,18 @@ void ServoStation::apply(const StationCommand& c) noexcept {
       break;
     case StationCommandKind::StartRun:
       if (c.run == nullptr) break;
-      if (run_ != nullptr || fault_ != FaultCode::None || servo_.mode() != ServoMode::Hold) {
+      if (c.run->ticket.aborts < aborts_seen_) {
         c.run->outcome.store(RunOutcome::Aborted, std::memory_order_release);
-        break;
+      } else if (c.run->ticket.stops < stops_seen_) {
+        c.run->outcome.store(RunOutcome::Stopped, std::memory_order_release);
+      } else if (run_ != nullptr || fault_ != FaultCode::None ||
+                 servo_.mode() != ServoMode::Hold) {
+        c.run->outcome.store(RunOutcome::Aborted, std::memory_order_release);
+      } else {
+        run_ = c.run;
+        run_index_ = 0;
+        servo_.start_drive();
       }
-      run_ = c.run;
-      run_index_ = 0;
-      servo_.start_drive();
-      break;
-    case StationCommandKind::Stop:
-      // The drive keeps playing while the servo fades it back to hold (record_run_sample ends
-      // the run then): dropping it at once would freeze the command mid-motion and feed
-      // forward one sample's velocity and acceleration for the whole fade.
-      servo_.fade_out();
-      break;
-    case StationCommandKind::Abort:
-      if (run_ != nullptr) end_run(RunOutcome::Aborted);
-      servo_.abort();
-      break;
-    case StationCommandKind::SetGains:
-      servo_.set_gains(c.gains);
       break;
     case StationCommandKind::Reset:
       fault_ = FaultCode::None;
@@ -252,6 +298,8 @@ StationStatus ServoStation::status() const noexcept {
 
 void ServoStation::operator()(const rt::TickInfo& info) noexcept {
   if (virtual_time_) wait_while_idle(info.tick);
+  // Stop and abort first: a run that the same tick would start is then judged by its ticket.
+  take_requests();
   rt::Sequenced<StationCommand> c;
   while (commands_.pop(c)) {
     apply(c.value);

@@ -2,10 +2,13 @@
 //
 // ServoStation is what the RT runner calls every period. Everything it touches is allocated
 // in the constructor; the tick is noexcept and calls nothing but the backend's read/write.
-// Non-RT threads talk to it only through lock-free structures:
-//   post()      supervisor -> RT commands (SPSC ring; one producer: the daemon core)
-//   samples()   RT -> recorder/monitor records (SPSC ring; one consumer)
-//   status()    RT -> anyone: relaxed atomics, each field consistent on its own
+// Non-RT threads talk to it only through lock-free structures, and none of them ever waits:
+//   post()             job thread -> RT commands (SPSC ring; its one producer)
+//   request_stop/abort any thread -> RT: counters the tick compares with what it has seen, so
+//                      no request is lost and none is applied twice
+//   offer_gains()      socket thread -> RT: new servo gains (SPSC ring; its one producer)
+//   samples()          RT -> recorder/monitor records (SPSC ring; one consumer)
+//   status()           RT -> anyone: relaxed atomics, each field consistent on its own
 // In virtual time the station blocks (futex wait on an atomic) at the start of a tick while
 // nothing is happening (no run, no fade, no pressure ramp, no keep-alive), so an idle
 // simulated daemon does not burn a core and simulated time stands still.
@@ -25,6 +28,7 @@
 namespace shake::daemon {
 
 using StationCommandRing = rt::SpscRing<StationCommand, 64>;
+using GainsRing = rt::SpscRing<control::servo::ServoGains, 8>;
 using SampleRing = rt::SpscRing<SampleRecord, 8192>;
 
 struct StationStatus {
@@ -49,8 +53,18 @@ class ServoStation {
   /// The tick body. \note real-time safe.
   void operator()(const rt::TickInfo& info) noexcept;
 
-  /// Supervisor (single producer): queue a command for the next tick. False when full.
+  /// Job thread (single producer): queue a command for the next tick. False when full.
   bool post(const StationCommand& command) noexcept;
+  /// Any thread, never blocks: the run in progress fades out to hold; a run whose ticket
+  /// predates this request will not start.
+  void request_stop() noexcept;
+  /// Any thread, never blocks: the valve commands ramp to null (servo off); a run whose ticket
+  /// predates this request will not start.
+  void request_abort() noexcept;
+  /// The stop and abort requests made so far (a job's runs carry it).
+  [[nodiscard]] RunTicket ticket() const noexcept;
+  /// Socket thread (single producer): gains for the next tick. False when the mailbox is full.
+  bool offer_gains(const control::servo::ServoGains& gains) noexcept;
   /// Supervisor: wake a virtual-time station for shutdown (it then never blocks again).
   void release() noexcept;
 
@@ -63,6 +77,9 @@ class ServoStation {
 
  private:
   void apply(const StationCommand& command) noexcept;
+  /// Stop and abort requests not seen yet; gains offered.
+  void take_requests() noexcept;
+  void wake() noexcept;
   [[nodiscard]] FaultCode check_sensors(int& actuator) const noexcept;
   void latch_fault(FaultCode code, int actuator) noexcept;
   /// Publishes the run's outcome and lets go of it (the owner may free it from then on).
@@ -95,6 +112,11 @@ class ServoStation {
   std::uint64_t keep_alive_until_ = 0;
 
   StationCommandRing commands_;
+  GainsRing gains_;
+  std::atomic<std::uint64_t> stop_requests_{0};
+  std::atomic<std::uint64_t> abort_requests_{0};
+  std::uint64_t stops_seen_ = 0;  // RT thread only
+  std::uint64_t aborts_seen_ = 0;
   SampleRing samples_;
   std::atomic<std::uint32_t> wake_{0};
   std::atomic<bool> released_{false};

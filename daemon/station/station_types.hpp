@@ -13,13 +13,13 @@ namespace shake::daemon {
 inline constexpr int kMaxChannels = config::kMaxRigChannels;
 struct PlayRun;
 
+/// Commands of the job thread (the ring's one producer). Stop, abort and gain changes do not
+/// travel here: any thread may ask for them without waiting (ServoStation::request_stop,
+/// request_abort, offer_gains).
 enum class StationCommandKind : std::uint8_t {
   Arm,        ///< Off -> Hold at the measured pose
   Disarm,     ///< -> Off (valves null at once)
-  StartRun,   ///< Hold -> play `run` (faded in from hold)
-  Stop,       ///< fade the run out to hold; the run ends as Stopped
-  Abort,      ///< valves ramp to null now; the run ends as Aborted
-  SetGains,   ///< swap in `gains` between two ticks
+  StartRun,   ///< Hold -> play `run` (faded in from hold), unless its ticket is stale
   Reset,      ///< clear the latched fault (valves stay null until Arm)
   KeepAlive,  ///< virtual time: keep ticking until tick `until_tick`
 };
@@ -27,8 +27,15 @@ enum class StationCommandKind : std::uint8_t {
 struct StationCommand {
   StationCommandKind kind = StationCommandKind::Arm;
   PlayRun* run = nullptr;
-  control::servo::ServoGains gains{};
   std::uint64_t until_tick = 0;
+};
+
+/// The stop and abort requests counted when a job was accepted. A run whose ticket is older
+/// than the station's counters is refused (or, playing, stopped or aborted): a stop that was
+/// acknowledged reaches every run of the job it was meant for, whenever that run starts.
+struct RunTicket {
+  std::uint64_t stops = 0;
+  std::uint64_t aborts = 0;
 };
 
 enum class FaultCode : std::uint8_t {

@@ -32,7 +32,10 @@ std::string read(const std::string& path) {
 TEST(ShakectlDispatch, UnknownGroupAndVerbAreUsageErrors) {
   auto r = run_process(ctl("frobnicate"));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("unknown command group 'frobnicate'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("unknown command 'frobnicate'"), std::string::npos) << r.output;
+  r = run_process(ctl("stauts"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("did you mean 'status'?"), std::string::npos) << r.output;
   r = run_process(ctl("reference explode"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("unknown verb 'reference explode'"), std::string::npos) << r.output;

@@ -1,17 +1,36 @@
-// The operator protocol's framing and validation: bad lines get an error, never a crash.
+// The operator protocol: framing, the command table, typed requests, state rules. Bad lines
+// get an error with its code, never a crash, and nothing is half-accepted.
 #include <gtest/gtest.h>
 
-#include "daemon/lib/line_framer.hpp"
-#include "daemon/lib/protocol.hpp"
+#include <fstream>
+#include <sstream>
 
-namespace shake::daemon {
+#include "daemon/lib/line_framer.hpp"
+#include "daemon/protocol/parse_request.hpp"
+#include "daemon/protocol/replies.hpp"
+
+namespace shake::protocol {
 namespace {
 
-ProtocolError error_of(std::string_view line) {
+using daemon::FramedLine;
+using daemon::is_valid_utf8;
+using daemon::LineFramer;
+
+Error error_of(std::string_view line) {
   const auto parsed = parse_request(line);
-  const auto* e = std::get_if<ProtocolError>(&parsed.result);
+  const auto* e = std::get_if<Error>(&parsed.result);
   EXPECT_NE(e, nullptr) << "expected an error for " << line;
-  return e ? *e : ProtocolError{};
+  return e ? *e : Error{};
+}
+
+std::string code_of(std::string_view line) { return error_code_name(error_of(line).code); }
+
+ParsedRequest request_of(std::string_view line) {
+  auto parsed = parse_request(line);
+  const auto* r = std::get_if<ParsedRequest>(&parsed.result);
+  EXPECT_NE(r, nullptr) << line << ": "
+                        << (r ? "" : std::get<Error>(parsed.result).message);
+  return r ? *r : ParsedRequest{};
 }
 
 TEST(LineFramer, SplitsLinesAcrossChunksAndStripsCarriageReturns) {
@@ -47,38 +66,184 @@ TEST(Utf8, AcceptsValidAndRejectsInvalid) {
   EXPECT_FALSE(is_valid_utf8("\xf4\x90\x80\x80"));  // above U+10FFFF
 }
 
-TEST(Protocol, ParsesAValidRequestAndKeepsItsId) {
-  const auto parsed = parse_request(R"({"id": 7, "cmd": "hydraulics", "state": "on"})");
-  const auto* r = std::get_if<Request>(&parsed.result);
-  ASSERT_NE(r, nullptr);
-  EXPECT_EQ(r->id, 7);
-  EXPECT_EQ(r->cmd, "hydraulics");
-  EXPECT_TRUE(r->spec->moves_table);
+TEST(Protocol, ParsesATypedRequestAndKeepsItsId) {
+  const ParsedRequest r = request_of(R"({"id": 7, "cmd": "hydraulics", "state": "on"})");
+  EXPECT_EQ(r.id, 7);
+  ASSERT_EQ(command_of(r.request), Command::Hydraulics);
+  EXPECT_TRUE(std::get<HydraulicsRequest>(r.request).on);
+  EXPECT_TRUE(r.spec->moves_table);
+  const ParsedRequest c = request_of(
+      R"({"cmd": "campaign", "reference": "/r.csv", "iterations": 3, "out": "/c", "method": "traditional", "gain": 0.5})");
+  const auto& campaign = std::get<CampaignRequest>(c.request);
+  EXPECT_EQ(campaign.iterations, 3);
+  EXPECT_EQ(campaign.method, IterationMethod::Traditional);
+  EXPECT_EQ(campaign.gain, 0.5);
+  EXPECT_FALSE(campaign.identify);
 }
 
 TEST(Protocol, EveryKindOfBadRequestHasItsCode) {
-  EXPECT_EQ(error_of("{not json").code, "malformed_json");
-  EXPECT_EQ(error_of("[1,2]").code, "not_an_object");
-  EXPECT_EQ(error_of(R"({"id":1})").code, "missing_field");
-  EXPECT_EQ(error_of(R"({"id":1,"cmd":5})").code, "missing_field");
+  EXPECT_EQ(code_of("{not json"), "malformed_json");
+  EXPECT_EQ(code_of("[1,2]"), "not_an_object");
+  EXPECT_EQ(code_of(R"({"id":1})"), "missing_field");
+  EXPECT_EQ(code_of(R"({"id":1,"cmd":5})"), "missing_field");
   const auto unknown = error_of(R"({"id":1,"cmd":"stauts"})");
-  EXPECT_EQ(unknown.code, "unknown_command");
+  EXPECT_EQ(unknown.code, ErrorCode::UnknownCommand);
   EXPECT_NE(unknown.message.find("did you mean 'status'?"), std::string::npos) << unknown.message;
-  EXPECT_EQ(error_of(R"({"id":1,"cmd":"hydraulics"})").code, "missing_field");
-  EXPECT_EQ(error_of(R"({"id":1,"cmd":"hydraulics","state":1})").code, "bad_field");
-  EXPECT_EQ(error_of(R"({"id":1,"cmd":"hydraulics","state":"maybe"})").code, "bad_field");
-  EXPECT_EQ(error_of(R"({"id":1,"cmd":"iterate","iterations":2.5})").code, "bad_field");
+  EXPECT_EQ(code_of(R"({"id":1,"cmd":"hydraulics"})"), "missing_field");
+  EXPECT_EQ(code_of(R"({"id":1,"cmd":"hydraulics","state":1})"), "bad_field");
+  EXPECT_EQ(code_of(R"({"id":1,"cmd":"hydraulics","state":"maybe"})"), "bad_field");
+  EXPECT_EQ(code_of(R"({"id":1,"cmd":"iterate","iterations":2.5})"), "bad_field");
   const auto extra = error_of(R"({"id":1,"cmd":"status","verbos":true})");
-  EXPECT_EQ(extra.code, "unknown_field");
+  EXPECT_EQ(extra.code, ErrorCode::UnknownField);
+  EXPECT_EQ(code_of(R"({"cmd":"load-frf","path":""})"), "bad_value");
 }
 
-TEST(Protocol, ErrorRepliesCarryTheIdEvenForBadFields) {
+TEST(Protocol, NumbersAreRangeCheckedBeforeTheyAreNarrowed) {
+  // Regression: 4294967297 was narrowed to int first and iterated once.
+  const auto wrapped = error_of(R"({"cmd":"iterate","iterations":4294967297})");
+  EXPECT_EQ(wrapped.code, ErrorCode::BadValue);
+  EXPECT_NE(wrapped.message.find("[0, 1000]"), std::string::npos) << wrapped.message;
+  EXPECT_EQ(code_of(R"({"cmd":"iterate","iterations":-1})"), "bad_value");
+  EXPECT_EQ(code_of(R"({"cmd":"iterate","iterations":18446744073709551615})"), "bad_value");
+  EXPECT_EQ(code_of(R"({"cmd":"iterate","iterations":2,"gain":0})"), "bad_value");
+  EXPECT_EQ(code_of(R"({"cmd":"iterate","iterations":2,"learning_gain":1.5})"), "bad_value");
+  // JSON has no infinity: a number beyond double is refused as the line it is.
+  EXPECT_EQ(code_of(R"({"cmd":"monitor","signals":["X1.response"],"rate_hz":1e400})"),
+            "malformed_json");
+  EXPECT_EQ(code_of(R"({"cmd":"monitor","signals":["X1.response"],"duration_s":-3})"),
+            "bad_value");
+  EXPECT_EQ(std::get<IterateRequest>(request_of(R"({"cmd":"iterate","iterations":1000})").request)
+                .iterations,
+            1000);
+}
+
+TEST(Protocol, CombinationsOfFieldsFollowTheTable) {
+  EXPECT_EQ(code_of(R"({"cmd":"campaign","out":"/c","iterations":2})"), "missing_field");
+  EXPECT_EQ(code_of(R"({"cmd":"campaign","out":"/c","reference":"/r.csv"})"), "missing_field");
+  EXPECT_EQ(code_of(R"({"cmd":"campaign","out":"/c","resume":true,"iterations":2})"),
+            "bad_field");
+  const auto both = error_of(
+      R"({"cmd":"campaign","out":"/c","reference":"/r","iterations":2,"frf":"/f","identify":true})");
+  EXPECT_EQ(both.code, ErrorCode::BadField);
+  EXPECT_NE(both.message.find("'frf' or 'identify'"), std::string::npos) << both.message;
+  // identify: false is not given.
+  request_of(R"({"cmd":"campaign","out":"/c","reference":"/r","iterations":2,"frf":"/f","identify":false})");
+  EXPECT_TRUE(std::get<CampaignRequest>(request_of(R"({"cmd":"campaign","out":"/c","resume":true})")
+                                            .request)
+                  .resume);
+}
+
+/// A request with every field of `spec` set to a value its type, choices and range accept.
+json full_request(const CommandSpec& spec) {
+  json j = {{"cmd", spec.name}};
+  for (const auto& f : spec.fields) {
+    // Skip a field that excludes one already set, or that one already set excludes.
+    bool excluded = false;
+    for (const char* x : f.excludes) excluded = excluded || j.contains(x);
+    for (const auto& g : spec.fields) {
+      if (!j.contains(g.name)) continue;
+      for (const char* x : g.excludes) excluded = excluded || std::string(x) == f.name;
+    }
+    if (excluded) continue;
+    switch (f.type) {
+      case FieldType::String:
+        j[f.name] = f.choices.empty() ? std::string("x") : std::string(f.choices.back().value);
+        break;
+      case FieldType::Path:
+        j[f.name] = "/tmp/file";
+        break;
+      case FieldType::Number:
+        j[f.name] = f.range ? (f.range->min + f.range->max) / 2 : 0.25;
+        if (f.range && f.range->max > 1e5) j[f.name] = 10.0;
+        break;
+      case FieldType::Integer:
+        j[f.name] = f.range ? static_cast<int>(f.range->max) : 3;
+        break;
+      case FieldType::Boolean:
+        j[f.name] = true;
+        break;
+      case FieldType::StringList:
+        j[f.name] = std::vector<std::string>{"a", "b"};
+        break;
+    }
+  }
+  return j;
+}
+
+TEST(Protocol, TypedRequestsHoldEveryFieldOfTheTable) {
+  // parse -> typed -> to_json gives the request back: no field of the table is lost on the way.
+  for (const auto& spec : command_table()) {
+    const json sent = full_request(spec);
+    const ParsedRequest r = request_of(sent.dump());
+    ASSERT_NE(r.spec, nullptr) << spec.name;
+    EXPECT_EQ(r.spec->id, spec.id);
+    EXPECT_EQ(command_of(r.request), spec.id) << spec.name;
+    EXPECT_EQ(to_json(r.request), sent) << spec.name;
+  }
+}
+
+TEST(Protocol, TheTableIsInCommandOrderAndComplete) {
+  const auto table = command_table();
+  ASSERT_EQ(table.size(), static_cast<std::size_t>(kCommandCount));
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    EXPECT_EQ(static_cast<std::size_t>(table[i].id), i) << table[i].name;
+    EXPECT_EQ(find_command(table[i].name), &table[i]);
+    for (const auto& f : table[i].fields) {
+      for (const char* x : f.excludes) EXPECT_NE(table[i].field(x), nullptr) << f.name << " " << x;
+      if (f.required_unless) {
+        EXPECT_NE(table[i].field(f.required_unless), nullptr) << f.name;
+      }
+      if (f.cli_sets) {
+        EXPECT_NE(table[i].field(f.cli_sets), nullptr) << f.name;
+      }
+    }
+  }
+}
+
+TEST(Protocol, StateRulesNameTheStateAndWhatIsNeeded) {
+  for (const char* job : {"identify", "play", "iterate", "campaign"}) {
+    const ParsedRequest r = request_of(full_request(*find_command(job)).dump());
+    EXPECT_FALSE(state_refusal(r, DaemonState::Armed)) << job;
+    for (auto s : {DaemonState::Idle, DaemonState::Pressurising, DaemonState::Running,
+                   DaemonState::Computing, DaemonState::Depressurising, DaemonState::Fault}) {
+      const auto why = state_refusal(r, s);
+      ASSERT_TRUE(why) << job << " in " << state_name(s);
+      EXPECT_EQ(why->code, ErrorCode::WrongState);
+      EXPECT_NE(why->message.find(std::string("state ") + state_name(s)), std::string::npos)
+          << why->message;
+      EXPECT_NE(why->message.find("hydraulics on"), std::string::npos) << why->message;
+    }
+  }
+}
+
+TEST(Protocol, EveryWayToStopWorksInEveryState) {
+  const ParsedRequest stop = request_of(R"({"cmd":"stop"})");
+  const ParsedRequest abort = request_of(R"({"cmd":"abort"})");
+  const ParsedRequest off = request_of(R"({"cmd":"hydraulics","state":"off"})");
+  const ParsedRequest on = request_of(R"({"cmd":"hydraulics","state":"on"})");
+  for (int i = 0; i < kStateCount; ++i) {
+    const auto s = static_cast<DaemonState>(i);
+    EXPECT_FALSE(state_refusal(stop, s)) << state_name(s);
+    EXPECT_FALSE(state_refusal(abort, s)) << state_name(s);
+    EXPECT_FALSE(state_refusal(off, s)) << state_name(s);
+  }
+  EXPECT_EQ(stop.spec->access, Access::Anyone);
+  EXPECT_EQ(abort.spec->access, Access::Anyone);
+  // `hydraulics on` narrows the command's states to its own.
+  EXPECT_FALSE(state_refusal(on, DaemonState::Idle));
+  EXPECT_TRUE(state_refusal(on, DaemonState::Pressurising));
+  EXPECT_TRUE(state_refusal(on, DaemonState::Fault));
+}
+
+TEST(Protocol, ErrorRepliesCarryTheIdAndTheirFields) {
   const auto parsed = parse_request(R"({"id":"abc","cmd":"nope"})");
   EXPECT_EQ(parsed.id, "abc");
-  const json reply = json::parse(reply_error(parsed.id, "unknown_command", "x"));
+  const json reply = json::parse(
+      reply_error(parsed.id, {ErrorCode::CampaignDiverged, "x"}, {{"out", "/c"}}));
   EXPECT_EQ(reply["id"], "abc");
   EXPECT_EQ(reply["ok"], false);
-  EXPECT_EQ(reply["error"]["code"], "unknown_command");
+  EXPECT_EQ(reply["error"]["code"], "campaign_diverged");
+  EXPECT_EQ(reply["out"], "/c");
 }
 
 TEST(Protocol, RepliesAreSingleLines) {
@@ -87,5 +252,21 @@ TEST(Protocol, RepliesAreSingleLines) {
   EXPECT_EQ(json::parse(ok)["ok"], true);
 }
 
+TEST(Protocol, TheReadmeTableIsTheCommandTable) {
+  std::ifstream in(std::string(SHAKE_SOURCE_DIR) + "/README.md");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string readme = text.str();
+  const std::string begin = "<!-- protocol-table: generated by `shakectl protocol-table` -->\n";
+  const std::string end = "<!-- protocol-table end -->";
+  const auto b = readme.find(begin);
+  const auto e = readme.find(end);
+  ASSERT_NE(b, std::string::npos) << "README.md has no protocol table marker";
+  ASSERT_NE(e, std::string::npos);
+  EXPECT_EQ(readme.substr(b + begin.size(), e - b - begin.size()), markdown_table())
+      << "README.md's protocol table differs from the command table: paste the output of "
+         "`build/daemon/shakectl protocol-table` between the markers";
+}
+
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::protocol

@@ -7,11 +7,15 @@
 #include <thread>
 
 #include "daemon/lib/socket_server.hpp"
+#include "daemon/protocol/parse_request.hpp"
+#include "daemon/protocol/replies.hpp"
 #include "support/unix_client.hpp"
 
 namespace shake::daemon {
 namespace {
 
+using nlohmann::json;
+using protocol::reply_ok;
 using shake::test::UnixClient;
 
 class SocketServerTest : public ::testing::Test {
@@ -23,16 +27,21 @@ class SocketServerTest : public ::testing::Test {
     server_ = std::make_unique<SocketServer>(
         path_, "",
         [this](ConnectionId id, const PeerCredentials& peer,
-               const Request& r) -> std::optional<std::string> {
+               std::string_view line) -> std::optional<std::string> {
           last_peer_ = peer;
-          if (r.cmd == "play") {  // answered later, from another thread
+          const auto parsed = protocol::parse_request(line);
+          if (const auto* e = std::get_if<protocol::Error>(&parsed.result)) {
+            return protocol::reply_error(parsed.id, *e);
+          }
+          const auto& r = std::get<protocol::ParsedRequest>(parsed.result);
+          if (r.spec->id == protocol::Command::Play) {  // answered later, from another thread
             std::thread([this, id, rid = r.id] {
               std::this_thread::sleep_for(std::chrono::milliseconds(50));
               server_->send_reply(id, reply_ok(rid, json{{"late", true}}));
             }).detach();
             return std::nullopt;
           }
-          return reply_ok(r.id, json{{"cmd", r.cmd}});
+          return reply_ok(r.id, json{{"cmd", r.spec->name}});
         });
     thread_ = std::thread([this] { server_->run(); });
   }

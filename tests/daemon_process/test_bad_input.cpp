@@ -116,7 +116,8 @@ TEST(DaemonBadInput, BadFilesAreNamedAndChangeNothing) {
   EXPECT_EQ(error_code(request(c, {{"cmd", "save-frf"}, {"path", missing}})), "no_frf");
   expect_nothing_moved(c);
 
-  // A campaign whose reference or FRF is bad does not start: no run, no folder.
+  // A campaign whose reference or FRF is bad plays nothing and makes no folder (its files are
+  // read on the job thread, with the peer's rights, before anything moves).
   ASSERT_EQ(request(c, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
   const auto tick = request(c, {{"cmd", "status"}})["tick"].get<std::uint64_t>();
   const fs::path out = d.dir() / "camp";
@@ -132,12 +133,16 @@ TEST(DaemonBadInput, BadFilesAreNamedAndChangeNothing) {
   EXPECT_EQ(error_code(r), "bad_value") << "out must be absolute: " << r.dump();
   r = request(c, {{"cmd", "campaign"}, {"resume", true}, {"out", out.string()}});
   EXPECT_EQ(error_code(r), "bad_file") << r.dump();
-  EXPECT_FALSE(fs::exists(out / "summary.json"));
+  EXPECT_FALSE(fs::exists(out));
   const json s = request(c, {{"cmd", "status"}});
   EXPECT_EQ(s["state"], "armed");
   EXPECT_TRUE(s["run"].is_null());
-  EXPECT_TRUE(s["last_job"]["job"] == "hydraulics") << "no job started: " << s.dump();
-  EXPECT_GE(s["tick"].get<std::uint64_t>(), tick);
+  EXPECT_EQ(s["last_job"]["reply"]["ok"], false) << s.dump();
+  for (const char* f : {"noise_response.csv", "campaign.json"}) {
+    EXPECT_FALSE(fs::exists(out / f)) << f;
+  }
+  EXPECT_EQ(s["tick"].get<std::uint64_t>(), tick) << "in virtual time the rig stood still: "
+                                                      "nothing played";
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 

@@ -2,6 +2,8 @@
 // campaign: the fault event, the fault state and its guard, a reset that cannot clear it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "daemon_process.hpp"
 
 namespace shake::test {
@@ -124,6 +126,18 @@ TEST(DaemonRunControl, AFaultLatchesAndResetSaysWhenItsCauseRemains) {
   const auto line = c.read_line(std::chrono::seconds(30));
   ASSERT_TRUE(line);
   EXPECT_EQ(error_code(json::parse(*line)), "campaign_fault") << *line;
+  // The run the fault ended (the identification's noise run) is kept up to the fault, marked
+  // as faulted, and readable as any response file.
+  const json summary = json::parse(read_file(d.dir() / "camp" / "summary.json"));
+  ASSERT_EQ(summary["interrupted_runs"].size(), 1u) << summary.dump();
+  const json& kept = summary["interrupted_runs"][0];
+  EXPECT_EQ(kept["name"], "noise");
+  EXPECT_EQ(kept["outcome"], "fault");
+  EXPECT_GT(kept["samples"].get<int>(), 1000) << "3.5 s of rig time ran before the fault";
+  const std::string csv = read_file(d.dir() / "camp" / kept["file"].get<std::string>());
+  EXPECT_EQ(csv.rfind("t_s,X1,Y1,Z1,X2,Y2,Z2", 0), 0u) << csv.substr(0, 80);
+  EXPECT_EQ(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')),
+            kept["samples"].get<int>() + 1);
   json s = request(op, {{"cmd", "status"}});
   EXPECT_EQ(s["state"], "fault");
   EXPECT_EQ(s["fault"], "sensor_invalid");
@@ -141,7 +155,9 @@ TEST(DaemonRunControl, AFaultLatchesAndResetSaysWhenItsCauseRemains) {
   EXPECT_EQ(s["state"], "fault");
   EXPECT_EQ(s["hydraulics"], "off");
   EXPECT_EQ(s["servo_mode"], "off");
-  EXPECT_EQ(error_code(request(op, {{"cmd", "hydraulics"}, {"state", "on"}})), "hydraulics_failed");
+  const json on = request(op, {{"cmd", "hydraulics"}, {"state", "on"}});
+  EXPECT_EQ(error_code(on), "wrong_state");
+  EXPECT_NE(error_message(on).find("reset the fault first"), std::string::npos) << on.dump();
   EXPECT_NE(d.log().find("fault latched: sensor_invalid"), std::string::npos) << d.log();
   EXPECT_EQ(d.stop(), 0) << d.log();
 }

@@ -22,8 +22,9 @@ TEST(DaemonStateGuard, MotionBeforeHydraulicsOnIsRefusedNamingTheState) {
   }
   json r = request(c, {{"cmd", "iterate"}, {"iterations", 2}});
   EXPECT_EQ(error_code(r), "wrong_state");
-  EXPECT_EQ(error_code(request(c, {{"cmd", "stop"}})), "wrong_state");
-  EXPECT_EQ(error_code(request(c, {{"cmd", "abort"}})), "wrong_state");
+  // Bringing the table to rest is never refused: at rest already, it does nothing.
+  EXPECT_EQ(request(c, {{"cmd", "stop"}})["stopping"], nullptr);
+  EXPECT_EQ(request(c, {{"cmd", "abort"}})["aborted"], nullptr);
   EXPECT_EQ(error_code(request(c, {{"cmd", "reset"}})), "wrong_state");
   EXPECT_EQ(request(c, {{"cmd", "status"}})["tick"], 0) << "nothing moved";
 
@@ -91,6 +92,11 @@ TEST(DaemonStateGuard, StatusFromASecondClientWhileACampaignRuns) {
   UnixClient b(d.socket());
   ASSERT_TRUE(a.connected() && b.connected());
   ASSERT_EQ(request(a, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
+  // While the table holds, a servo gain may change (same value: same figures).
+  const double kp_z =
+      request(b, {{"cmd", "set"}, {"path", "servo.gains.z.kp"}, {"value", 12.0}})["old"];
+  ASSERT_EQ(request(b, {{"cmd", "set"}, {"path", "servo.gains.z.kp"}, {"value", kp_z}})["ok"],
+            true);
   a.send_line(json{{"id", "camp"},
                    {"cmd", "campaign"},
                    {"reference", ref},
@@ -102,11 +108,7 @@ TEST(DaemonStateGuard, StatusFromASecondClientWhileACampaignRuns) {
   std::set<std::string> seen;
   int statuses = 0;
   double slowest_s = 0;
-  bool refused_second = false, refused_off = false, set_while_running = false;
-  const double kp_z =
-      request(b, {{"cmd", "set"}, {"path", "servo.gains.z.kp"}, {"value", 12.0}})["old"];
-  ASSERT_EQ(request(b, {{"cmd", "set"}, {"path", "servo.gains.z.kp"}, {"value", kp_z}})["ok"],
-            true);
+  bool refused_second = false, refused_set_while_running = false, limit_set = false;
   std::optional<std::string> reply;
   while (!reply) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -116,10 +118,14 @@ TEST(DaemonStateGuard, StatusFromASecondClientWhileACampaignRuns) {
     ASSERT_EQ(s["ok"], true) << s.dump();
     ++statuses;
     seen.insert(s["state"].get<std::string>());
-    if (s["state"] == "running" && !set_while_running) {
-      // Gains are swapped in between two ticks while a run plays (same value: same figures).
+    if (s["state"] == "running" && !refused_set_while_running) {
+      // A gain changed under a playing drive changes the loop it was iterated for: refused.
+      // A limit applies to the next run: taken.
       const json set = request(b, {{"cmd", "set"}, {"path", "servo.gains.z.kp"}, {"value", kp_z}});
-      set_while_running = set["ok"] == true && set["applies"] == "now";
+      refused_set_while_running = error_code(set) == "wrong_state";
+      const json limit =
+          request(b, {{"cmd", "set"}, {"path", "limits.valve_command"}, {"value", 0.95}});
+      limit_set = limit["ok"] == true && limit["applies"] == "to the next run";
     }
     if (s["job"] == "campaign" && !refused_second) {
       const json r = request(b, {{"cmd", "campaign"},
@@ -127,8 +133,6 @@ TEST(DaemonStateGuard, StatusFromASecondClientWhileACampaignRuns) {
                                  {"iterations", 1},
                                  {"out", (d.dir() / "camp2").string()}});
       refused_second = error_code(r) == "wrong_state" || error_code(r) == "busy";
-      const json off = request(b, {{"cmd", "hydraulics"}, {"state", "off"}});
-      refused_off = error_code(off) == "wrong_state" || error_code(off) == "busy";
     }
     reply = a.read_line(std::chrono::milliseconds(20));
   }
@@ -143,8 +147,8 @@ TEST(DaemonStateGuard, StatusFromASecondClientWhileACampaignRuns) {
   EXPECT_LT(slowest_s, 1.0) << "the socket thread never waits for a run";
   std::printf("status during a campaign: %d replies, slowest %.1f ms\n", statuses, 1e3 * slowest_s);
   EXPECT_TRUE(refused_second);
-  EXPECT_TRUE(set_while_running);
-  EXPECT_TRUE(refused_off);
+  EXPECT_TRUE(refused_set_while_running);
+  EXPECT_TRUE(limit_set);
   EXPECT_FALSE(fs::exists(d.dir() / "camp2"));
   EXPECT_EQ(d.stop(), 0) << d.log();
 }

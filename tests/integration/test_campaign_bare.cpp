@@ -11,7 +11,7 @@
 #include "config/diagnostic.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
 #include "daemon/jobs/campaign.hpp"
-#include "daemon/jobs/session_player.hpp"
+#include "daemon/jobs/table_player.hpp"
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
 
@@ -24,8 +24,8 @@ TEST(CampaignOnBareTables, AnAdaptiveCampaignWritesTheCampaignFolder) {
   const auto rig = test::shipped_rig("sim-bare.yaml");
   RigSession session(rig, true);
   ASSERT_TRUE(session.start().ok());
-  ASSERT_FALSE(session.hydraulics_on().has_value());
-  SessionPlayer player(session);
+  ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
+  SessionPlayer player(session, session.ticket());
   const fs::path out = fs::temp_directory_path() / ("shake-campaign-" + std::to_string(getpid()));
   fs::remove_all(out);
 
@@ -38,7 +38,7 @@ TEST(CampaignOnBareTables, AnAdaptiveCampaignWritesTheCampaignFolder) {
   int events = 0;
   Campaign campaign(rig, player, [&](const std::string&, nlohmann::json) { ++events; });
   const CampaignOutcome o = campaign.run(spec);
-  EXPECT_TRUE(o.result == "completed" || o.result == "converged") << o.result << ": " << o.reason;
+  EXPECT_TRUE(campaign_succeeded(o.result)) << campaign_result_name(o.result) << ": " << o.reason;
   EXPECT_GT(events, 0);
 
   for (const char* f : {"summary.json", "reference.csv", "noise_response.csv", "identify_drive.csv",
@@ -57,7 +57,7 @@ TEST(CampaignOnBareTables, AnAdaptiveCampaignWritesTheCampaignFolder) {
   EXPECT_EQ(s["fs_hz"], 1000.0);
   EXPECT_EQ(s["method"], "adaptive");
   EXPECT_EQ(s["frf"]["source"], "identified");
-  EXPECT_EQ(s["result"], o.result);
+  EXPECT_EQ(s["result"], campaign_result_name(o.result));
   const auto& it = s["iterations"];
   ASSERT_EQ(it.size(), 4u);
   for (std::size_t k = 0; k < it.size(); ++k) {
@@ -85,7 +85,7 @@ TEST(CampaignOnBareTables, RefusesAFolderThatHoldsACampaign) {
   const auto rig = test::shipped_rig("sim-bare.yaml");
   RigSession session(rig, true);
   ASSERT_TRUE(session.start().ok());
-  SessionPlayer player(session);
+  SessionPlayer player(session, session.ticket());
   const fs::path out = fs::temp_directory_path() / ("shake-campaign-x-" + std::to_string(getpid()));
   fs::create_directories(out);
   std::ofstream(out / "summary.json") << "{}";
@@ -102,7 +102,7 @@ TEST(CampaignOnBareTables, ResumeOfADamagedFolderNamesTheFile) {
   const auto rig = test::shipped_rig("sim-bare.yaml");
   RigSession session(rig, true);
   ASSERT_TRUE(session.start().ok());
-  SessionPlayer player(session);
+  SessionPlayer player(session, session.ticket());
   const fs::path out = fs::temp_directory_path() / ("shake-campaign-d-" + std::to_string(getpid()));
   fs::create_directories(out);
   std::ofstream(out / "campaign.json") << R"({"reference_source": "x", "method": "adaptive",)";

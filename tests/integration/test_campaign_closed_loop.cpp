@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <filesystem>
 
 #include "control/identify/frf_csv.hpp"
@@ -12,7 +13,7 @@
 #include "control/reference/synthetic_earthquake.hpp"
 #include "daemon/jobs/campaign.hpp"
 #include "daemon/jobs/identify_job.hpp"
-#include "daemon/jobs/session_player.hpp"
+#include "daemon/jobs/table_player.hpp"
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
 
@@ -34,15 +35,15 @@ class ClosedLoop : public ::testing::Test {
       const auto rig = test::shipped_rig(name);
       RigSession session(rig, true);
       ASSERT_TRUE(session.start().ok());
-      ASSERT_FALSE(session.hydraulics_on().has_value());
-      SessionPlayer player(session);
+      ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
+      SessionPlayer player(session, session.ticket());
       const IdentifyResult id = identify_rig(rig, player, {});
       ASSERT_EQ(id.outcome, RunOutcome::Completed);
       control::save_frf_csv(frf_path(name), id.frf);
     }
     session_ = new RigSession(*rig_, true);
     ASSERT_TRUE(session_->start().ok());
-    ASSERT_FALSE(session_->hydraulics_on().has_value());
+    ASSERT_EQ(session_->hydraulics_on(session_->ticket()).result, HydraulicsOn::Result::Reached);
   }
   static void TearDownTestSuite() {
     delete session_;
@@ -65,7 +66,7 @@ class ClosedLoop : public ::testing::Test {
     spec.method = method;
     spec.iterations = iterations;
     spec.gain = gain;
-    SessionPlayer player(*session_);
+    SessionPlayer player(*session_, session_->ticket());
     Campaign c(*rig_, player);
     CampaignOutcome out = c.run(spec);
     print(label, out);
@@ -73,14 +74,14 @@ class ClosedLoop : public ::testing::Test {
   }
 
   /// Worst channel's relative RMSE at control iteration k (in the control band, or raw).
-  static double worst(const CampaignOutcome& o, std::size_t k, const char* key = "rmse_rel") {
-    double w = 0;
-    for (const auto& v : o.summary["iterations"][k][key]) w = std::max(w, v.get<double>());
-    return w;
+  static double worst(const CampaignOutcome& o, std::size_t k, bool broadband = false) {
+    const auto& e = o.summary.iterations.at(k);
+    const auto& v = broadband ? e.rmse_rel_broadband : e.rmse_rel;
+    return *std::max_element(v.begin(), v.end());
   }
   /// Issue 6's figures for an adaptive campaign of 15 iterations on a badly wrong FRF.
   static void expect_large_error_figures(const CampaignOutcome& adaptive) {
-    const auto& a = adaptive.summary["iterations"];
+    const auto& a = adaptive.summary.iterations;
     ASSERT_EQ(a.size(), 16u) << adaptive.reason;
     EXPECT_LE(worst(adaptive, 5), 0.15);   // the paper
     EXPECT_LE(worst(adaptive, 15), 0.10);  // the paper
@@ -92,13 +93,13 @@ class ClosedLoop : public ::testing::Test {
   }
 
   static void print(const std::string& label, const CampaignOutcome& o) {
-    std::printf("%-28s result %-9s", label.c_str(), o.result.c_str());
-    for (std::size_t k = 0; k < o.summary["iterations"].size(); ++k) {
+    std::printf("%-28s result %-9s", label.c_str(), campaign_result_name(o.result));
+    for (std::size_t k = 0; k < o.summary.iterations.size(); ++k) {
       std::printf(" k%zu:%.1f%%(%d)", k, 100 * worst(o, k),
-                  o.summary["iterations"][k]["table_runs"].get<int>());
+                  o.summary.iterations[k].table_runs);
     }
-    const std::size_t last = o.summary["iterations"].size() - 1;
-    std::printf("  broadband at k%zu: %.1f%%\n", last, 100 * worst(o, last, "rmse_rel_broadband"));
+    const std::size_t last = o.summary.iterations.size() - 1;
+    std::printf("  broadband at k%zu: %.1f%%\n", last, 100 * worst(o, last, true));
   }
 
   static inline fs::path dir_;
@@ -110,9 +111,9 @@ class ClosedLoop : public ::testing::Test {
 TEST_F(ClosedLoop, AdaptiveWithAnAccurateFrfReaches5PercentIn2Iterations) {
   const auto o =
       campaign("adaptive-accurate", config::IterationMethod::Adaptive, 3, frf_path("sim.yaml"));
-  ASSERT_GE(o.summary["iterations"].size(), 3u) << o.reason;
+  ASSERT_GE(o.summary.iterations.size(), 3u) << o.reason;
   EXPECT_LE(worst(o, 2), 0.05);
-  EXPECT_LE(worst(o, std::min<std::size_t>(3, o.summary["iterations"].size() - 1)), 0.05);
+  EXPECT_LE(worst(o, std::min<std::size_t>(3, o.summary.iterations.size() - 1)), 0.05);
 }
 
 TEST_F(ClosedLoop, TraditionalWithAnAccurateFrfIsSlower) {
@@ -120,7 +121,7 @@ TEST_F(ClosedLoop, TraditionalWithAnAccurateFrfIsSlower) {
                              frf_path("sim.yaml"), 0.2);
   const auto fast = campaign("traditional-0.7", config::IterationMethod::Traditional, 5,
                              frf_path("sim.yaml"), 0.7);
-  ASSERT_GE(slow.summary["iterations"].size(), 3u);
+  ASSERT_GE(slow.summary.iterations.size(), 3u);
   EXPECT_GT(worst(slow, 2), 0.05) << "alpha 0.2 should not yet be at 5 % after 2 iterations";
   EXPECT_LT(worst(fast, 5), worst(fast, 0));
 }
@@ -143,7 +144,7 @@ TEST_F(ClosedLoop, BareTableFrfAdaptiveConvergesFarFasterThanTraditional) {
 
   const auto trad = campaign("traditional-bare-0.1", config::IterationMethod::Traditional, 10,
                              frf_path("sim-bare.yaml"), 0.1);
-  const auto& it = trad.summary["iterations"];
+  const auto& it = trad.summary.iterations;
   ASSERT_EQ(it.size(), 11u) << trad.reason;
   EXPECT_LT(worst(trad, 10), worst(trad, 1)) << "Eq. 13 predicts convergence here";
 
@@ -163,7 +164,7 @@ TEST_F(ClosedLoop, FrfPerturbedBy180DegreesTraditionalDivergesAdaptiveConverges)
   control::save_frf_csv(path, perturbed);
   const auto trad =
       campaign("traditional-perturbed-0.1", config::IterationMethod::Traditional, 10, path, 0.1);
-  const auto& t = trad.summary["iterations"];
+  const auto& t = trad.summary.iterations;
   ASSERT_EQ(t.size(), 11u) << trad.reason;
   EXPECT_GE(worst(trad, 10), worst(trad, 1) * 0.999)
       << "traditional alpha 0.1 on a 180-degree FRF error must not converge";

@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-#include "daemon/jobs/session_player.hpp"
+#include "daemon/jobs/table_player.hpp"
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
 
@@ -64,12 +64,12 @@ TEST(RigSession, HydraulicsOnThenAPlayRecordsTheResponse) {
   const auto rig = test::shipped_rig();
   RigSession session(rig, /*virtual_time=*/true);
   ASSERT_TRUE(session.start().ok());
-  ASSERT_FALSE(session.hydraulics_on().has_value());
+  ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
   EXPECT_EQ(session.hydraulics(), HydraulicsState::High);
   EXPECT_GT(session.status().supply_pressure_pa, 0.95 * rig.hydraulics.supply_pressure_pa);
   EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Hold);
 
-  SessionPlayer player(session);
+  SessionPlayer player(session, session.ticket());
   const double amp = 0.01, f = 2.0;
   const Eigen::MatrixXd drive = sine_drive(rig, 4.0, amp, f, 0, 3);  // X1 and X2 in phase
   double last_progress = 0;
@@ -106,11 +106,11 @@ TEST(RigSession, StopFadesARunOutAndTheTableHolds) {
   const auto rig = test::shipped_rig();
   RigSession session(rig, true);
   ASSERT_TRUE(session.start().ok());
-  ASSERT_FALSE(session.hydraulics_on().has_value());
-  PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 1), rig);
+  ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
+  PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 1), rig, session.ticket());
   std::thread stopper([&] {
     while (run.progress.load() < 3000) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    session.stop();
+    session.request_stop();
   });
   EXPECT_EQ(session.play(run), RunOutcome::Stopped);
   stopper.join();
@@ -126,9 +126,9 @@ TEST(RigSession, AStopMidMotionKeepsPlayingTheDriveWhileItFadesToHold) {
   const auto rig = test::shipped_rig();
   RigSession session(rig, true);
   ASSERT_TRUE(session.start().ok());
-  ASSERT_FALSE(session.hydraulics_on().has_value());
-  PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 0), rig);
-  const RecordedPlay play = play_recording(session, run, 9900, [&] { session.stop(); });
+  ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
+  PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 0), rig, session.ticket());
+  const RecordedPlay play = play_recording(session, run, 9900, [&] { session.request_stop(); });
   EXPECT_EQ(play.outcome, RunOutcome::Stopped);
   const auto& records = play.records;
 
@@ -168,10 +168,10 @@ TEST(RigSession, AbortThenHydraulicsOffLetsTheValveRampFinish) {
   const auto rig = test::shipped_rig();
   RigSession session(rig, true);
   ASSERT_TRUE(session.start().ok());
-  ASSERT_FALSE(session.hydraulics_on().has_value());
-  PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 0), rig);
+  ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
+  PlayRun run(1, RunKind::Play, sine_drive(rig, 20.0, 0.01, 1.0, 0), rig, session.ticket());
   const RecordedPlay play = play_recording(session, run, 9900, [&] {
-    session.abort();
+    session.request_abort();
     session.hydraulics_off();
   });
   EXPECT_EQ(play.outcome, RunOutcome::Aborted);
@@ -203,9 +203,9 @@ TEST(RigSession, ANonFiniteValveCommandLatchesAFaultInsteadOfAQuietNull) {
   rig.servo.gains[0].kp = std::numeric_limits<double>::quiet_NaN();
   RigSession session(rig, true);
   ASSERT_TRUE(session.start().ok());
-  const auto error = session.hydraulics_on();
-  ASSERT_TRUE(error.has_value());
-  EXPECT_NE(error->find("control_invalid"), std::string::npos) << *error;
+  const HydraulicsOn on = session.hydraulics_on(session.ticket());
+  ASSERT_EQ(on.result, HydraulicsOn::Result::Failed);
+  EXPECT_NE(on.message.find("control_invalid"), std::string::npos) << on.message;
   const auto s = session.status();
   EXPECT_EQ(s.fault, FaultCode::ControlInvalid);
   EXPECT_EQ(s.servo_mode, control::servo::ServoMode::Off);
@@ -249,10 +249,10 @@ TEST(RigSession, MotionNeedsPressureAndASensorFaultLatches) {
   RigSession session(rig, true);
   ASSERT_TRUE(session.start().ok());
   // Without pressure the servo is off: a run is refused by the station.
-  PlayRun early(1, RunKind::Play, sine_drive(rig, 2.0, 0.01, 1.0, 0), rig);
+  PlayRun early(1, RunKind::Play, sine_drive(rig, 2.0, 0.01, 1.0, 0), rig, session.ticket());
   EXPECT_EQ(session.play(early), RunOutcome::Aborted);
-  ASSERT_FALSE(session.hydraulics_on().has_value());
-  PlayRun run(2, RunKind::Play, sine_drive(rig, 5.0, 0.01, 1.0, 0), rig);
+  ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
+  PlayRun run(2, RunKind::Play, sine_drive(rig, 5.0, 0.01, 1.0, 0), rig, session.ticket());
   EXPECT_EQ(session.play(run), RunOutcome::Faulted);
   const auto s = session.status();
   EXPECT_EQ(s.fault, FaultCode::SensorInvalid);

@@ -1,0 +1,314 @@
+// The commands that run on the job thread: hydraulics, identify, play, iterate, campaign,
+// reset. The socket thread only checks what needs no file and no computation and starts the
+// job; the job reads the files (with the peer's rights), checks them against the rig, and
+// refuses with nothing moved when they do not fit.
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <thread>
+
+#include "control/identify/frf_csv.hpp"
+#include "control/iterate/drive_limits.hpp"
+#include "daemon/core/daemon_core.hpp"
+#include "daemon/core/rig_inputs.hpp"
+#include "daemon/jobs/atomic_file.hpp"
+#include "daemon/jobs/identify_job.hpp"
+#include "daemon/protocol/replies.hpp"
+
+namespace shake::daemon {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using protocol::ErrorCode;
+
+namespace {
+
+std::string timestamp() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y%m%d-%H%M%S", &tm);
+  return buffer;
+}
+
+JobResult failed(ErrorCode code, std::string message) {
+  return JobFailed{{code, std::move(message)}};
+}
+
+}  // namespace
+
+DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::HydraulicsRequest& r) {
+  if (r.on) {
+    if (state() == DaemonState::Armed) {
+      return reply_line(c.id, HydraulicsOnDone{session_.status().supply_pressure_pa / 1e6, true});
+    }
+    return start(jobs_, JobKind::HydraulicsOn, c, [this](const RunTicket& ticket) -> JobResult {
+      spdlog::info("hydraulics on: low pressure, then high pressure");
+      const HydraulicsOn on = session_.hydraulics_on(ticket);
+      if (on.result == HydraulicsOn::Result::Cancelled) {
+        spdlog::warn("hydraulics on: cancelled; valves at null, pressure off");
+        return failed(ErrorCode::RunEnded, "hydraulics on was cancelled: valves at null, "
+                                           "pressure off");
+      }
+      if (on.result == HydraulicsOn::Result::Failed) {
+        spdlog::error("hydraulics on: {}", on.message);
+        return failed(ErrorCode::HydraulicsFailed, on.message);
+      }
+      const double mpa = session_.status().supply_pressure_pa / 1e6;
+      spdlog::info("hydraulics on: high pressure reached ({:.1f} MPa), servo holding", mpa);
+      return HydraulicsOnDone{mpa, false};
+    });
+  }
+  // Off: at once when a job runs (it is cancelled, and the pressure goes off when it ended;
+  // the reply waits for that), else as a job of its own.
+  if (const auto job = jobs_.current()) {
+    if (*job != JobKind::HydraulicsOff && *job != JobKind::Reset) {
+      session_.request_abort();
+      if (*job == JobKind::HydraulicsOn) session_.cut_supply();
+      off_after_job_ = true;
+      spdlog::warn("hydraulics off: ending {}, then valves at null and pressure off",
+                   job_name(*job));
+    }
+    const std::lock_guard lock(mutex_);
+    followers_.emplace_back(c.conn, c.id);
+    return std::nullopt;
+  }
+  if (session_.hydraulics() == HydraulicsState::Off &&
+      session_.status().servo_mode == control::servo::ServoMode::Off) {
+    return reply_line(c.id, HydraulicsOffDone{});
+  }
+  return start(jobs_, JobKind::HydraulicsOff, c, [this](const RunTicket&) {
+    session_.hydraulics_off();
+    spdlog::info("hydraulics off: valves at null, pressure off");
+    return JobResult{HydraulicsOffDone{}};
+  });
+}
+
+DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::IdentifyRequest& r) {
+  const FileIdentity who = c.identity();
+  const int serial = ++serial_;
+  return start(jobs_, JobKind::Identify, c,
+               [this, who, serial, save = r.save_frf](const RunTicket& ticket) -> JobResult {
+                 const auto rig = current().rig;
+                 SessionPlayer player(session_, ticket);
+                 IdentifyResult result =
+                     identify_rig(*rig, player, [&](const std::string& stage, double f) {
+                       publish_job_event(JobKind::Identify, "progress",
+                                         {{"stage", stage}, {"fraction", f}});
+                     });
+                 if (result.outcome != RunOutcome::Completed) {
+                   std::string message = std::string("identification ended: ") +
+                                         run_outcome_name(result.outcome);
+                   if (result.interrupted_samples > 0) {
+                     const std::string path = data_path(
+                         "identify-" + timestamp() + "-" + std::to_string(serial) + "_" +
+                         result.interrupted_stage + "_response_" +
+                         run_outcome_name(result.outcome) + ".csv");
+                     const PeerRights daemon_rights(PeerRights::daemon());
+                     fs::create_directories(data_dir_);
+                     write_signals_csv(path, config::channel_names(*rig), rig->fs_hz,
+                                       result.interrupted_response_g);
+                     message += "; the " + result.interrupted_stage +
+                                " run's samples up to the end are in " + path;
+                   }
+                   return failed(ErrorCode::RunEnded, message);
+                 }
+                 if (!result.gate.passed) {
+                   return failed(ErrorCode::IdentifyFailed, result.gate.message());
+                 }
+                 IdentifyDone done{static_cast<std::size_t>(result.frf.f_hz.size()),
+                                   result.gate.findings, std::nullopt};
+                 if (save) {
+                   try {
+                     const PeerRights as_peer(who);
+                     control::save_frf_csv(*save, result.frf);
+                     done.saved = *save;
+                   } catch (const std::exception& e) {
+                     return failed(ErrorCode::BadFile, *save + ": " + e.what());
+                   }
+                 }
+                 auto frf = std::make_shared<const control::Frf>(std::move(result.frf));
+                 save_current_frf(*frf);
+                 const std::lock_guard lock(mutex_);
+                 current_.frf = frf;
+                 current_.frf_source = "identified";
+                 return done;
+               });
+}
+
+DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::PlayRequest&) {
+  const Current now = current();
+  if (!now.drive) {
+    return protocol::reply_error(
+        c.id, {ErrorCode::NoDrive, "no drive to play: run iterate or campaign first"});
+  }
+  const int serial = ++serial_;
+  return start(jobs_, JobKind::Play, c, [this, now, serial](const RunTicket& ticket) -> JobResult {
+    // The same pre-run check as every iteration's run, against the limits as they are now
+    // (`set limits.*` may have tightened them since the drive was made).
+    const control::iterate::LimitReport limits =
+        control::iterate::DriveLimits(*now.rig).check(*now.drive);
+    if (!limits.ok()) {
+      return failed(ErrorCode::LimitsExceeded, "the drive " + now.drive_source +
+                                                   " exceeds the rig's limits: " +
+                                                   limits.describe() + "; nothing was played");
+    }
+    const PlayResult result =
+        session_.play(RunKind::Play, *now.drive, ticket, [&](double f) {
+          publish_job_event(JobKind::Play, "progress", {{"stage", "play"}, {"fraction", f}});
+        });
+    PlayDone done{result.outcome, result.samples_played, ""};
+    if (result.samples_played == 0) return done;
+    const bool complete = result.outcome == RunOutcome::Completed;
+    done.response = data_path("play-" + timestamp() + "-" + std::to_string(serial) + "_response" +
+                              (complete ? "" : std::string("_") + run_outcome_name(result.outcome)) +
+                              ".csv");
+    const PeerRights daemon_rights(PeerRights::daemon());
+    fs::create_directories(data_dir_);
+    write_signals_csv(done.response, config::channel_names(*now.rig), now.rig->fs_hz,
+                      result.response_g.topRows(result.samples_played));
+    return done;
+  });
+}
+
+DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::IterateRequest& r) {
+  const Current now = current();
+  if (!now.reference) {
+    return protocol::reply_error(c.id,
+                                 {ErrorCode::NoReference, "no reference: load-reference first"});
+  }
+  if (!now.frf) {
+    return protocol::reply_error(c.id, {ErrorCode::NoFrf, "no FRF: identify or load-frf first"});
+  }
+  CampaignSpec spec;
+  spec.reference = *now.reference;
+  spec.reference_source = now.reference_source;
+  spec.method = r.method.value_or(now.rig->iteration.method);
+  spec.frf_path = data_path("current_frf.csv");
+  spec.iterations = r.iterations;
+  spec.gain = r.gain;
+  spec.learning_gain = r.learning_gain;
+  spec.out_dir = data_path("iterate-" + timestamp() + "-" + std::to_string(++serial_));
+  protocol::CampaignRequest as_campaign;
+  as_campaign.out = spec.out_dir;
+  // data_dir is the daemon's: the iteration writes with the daemon's rights.
+  return start(jobs_, JobKind::Iterate, c,
+               [this, spec = std::move(spec), as_campaign](const RunTicket& ticket) {
+                 return run_campaign(spec, as_campaign, ticket);
+               });
+}
+
+DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::CampaignRequest& r) {
+  if (!fs::path(r.out).is_absolute()) {
+    return protocol::reply_error(
+        c.id, {ErrorCode::BadValue, "out must be an absolute path, got '" + r.out + "'"});
+  }
+  const FileIdentity who = c.identity();
+  return start(jobs_, JobKind::Campaign, c,
+               [this, who, request = r](const RunTicket& ticket) -> JobResult {
+                 CampaignSpec spec;
+                 spec.out_dir = request.out;
+                 // The whole campaign reads and writes as the peer: its files, its folder.
+                 const PeerRights as_peer(who);
+                 return run_campaign(std::move(spec), request, ticket);
+               });
+}
+
+JobResult DaemonCore::run_campaign(CampaignSpec spec, const protocol::CampaignRequest& request,
+                                   const RunTicket& ticket) {
+  const bool resume = request.resume;
+  const auto now = current();
+  const config::RigConfig& rig = *now.rig;
+  if (resume) {
+    if (!fs::exists(fs::path(spec.out_dir) / "campaign.json")) {
+      return failed(ErrorCode::BadFile, spec.out_dir + ": no campaign to resume (no campaign.json)");
+    }
+  } else if (request.reference) {
+    if (fs::exists(fs::path(spec.out_dir) / "summary.json")) {
+      return failed(ErrorCode::BadFile, spec.out_dir +
+                                            " already holds a campaign (summary.json): use a new "
+                                            "folder, or resume it");
+    }
+    try {
+      spec.method = request.method.value_or(rig.iteration.method);
+      spec.iterations = request.iterations.value_or(0);
+      spec.gain = request.gain;
+      spec.learning_gain = request.learning_gain;
+      spec.save_frf = request.save_frf;
+      LoadedReference loaded = load_rig_reference(rig, *request.reference, request.channel);
+      if (!loaded.fits) {
+        return failed(ErrorCode::BadFile, *request.reference +
+                                              ": the reference does not fit the table:\n" +
+                                              loaded.fit_report);
+      }
+      spec.reference = std::move(loaded.reference);
+      spec.reference_source = loaded.source;
+      if (request.frf) {
+        load_rig_frf(rig, *request.frf);
+        spec.frf_path = fs::absolute(*request.frf).string();
+      } else if (!request.identify && now.frf) {
+        spec.frf_path = data_path("current_frf.csv");
+      }
+    } catch (const std::exception& e) {
+      return failed(ErrorCode::BadFile, e.what());
+    }
+  }
+  const JobKind kind = request.reference || resume ? JobKind::Campaign : JobKind::Iterate;
+  const std::string label = resume ? "campaign (resume)" : job_name(kind);
+  spdlog::info("{} into {}", label, spec.out_dir);
+  SessionPlayer player(session_, ticket);
+  Campaign campaign(rig, player, [this, kind](const std::string& event, json body) {
+    publish_job_event(kind, event, std::move(body));
+  });
+  const CampaignOutcome o = resume ? campaign.resume(spec.out_dir) : campaign.run(spec);
+  const auto& iterations = o.summary.iterations;
+  spdlog::info("{} {}: {} iteration(s){}", label, campaign_result_name(o.result),
+               iterations.size(), o.reason.empty() ? "" : " (" + o.reason + ")");
+  CampaignDone done;
+  done.result = o.result;
+  done.out = o.out_dir;
+  done.iterations = iterations.size();
+  done.summary = (fs::path(o.out_dir) / "summary.json").string();
+  done.reason = o.reason;
+  if (!iterations.empty()) {
+    done.worst_rmse_rel = iterations.back().worst_rmse_rel();
+    // The last control drive becomes the current one, and the campaign's FRF with it.
+    const std::string drive_path =
+        (fs::path(o.out_dir) / ("iter_" + std::to_string(iterations.back().k) + "_drive.csv"))
+            .string();
+    auto drive = std::make_shared<const Eigen::MatrixXd>(load_drive_csv(drive_path));
+    auto frf = std::make_shared<const control::Frf>(
+        control::load_frf_csv((fs::path(o.out_dir) / "frf.csv").string()));
+    save_current_frf(*frf);
+    const std::lock_guard lock(mutex_);
+    current_.drive = drive;
+    current_.drive_source = drive_path;
+    current_.frf = frf;
+    current_.frf_source = (fs::path(o.out_dir) / "frf.csv").string();
+  }
+  return done;
+}
+
+DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ResetRequest&) {
+  return start(jobs_, JobKind::Reset, c, [this](const RunTicket&) -> JobResult {
+    const StationStatus before = session_.status();
+    session_.reset();
+    // The servo thread checks the sensors every tick: a fault whose cause is still there
+    // latches again at once.
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const StationStatus after = session_.status();
+    if (after.fault != FaultCode::None) {
+      const std::string why =
+          std::string("the fault persists: ") + fault_name(after.fault) +
+          (after.fault_actuator >= 0 ? " at actuator " + std::to_string(after.fault_actuator) : "");
+      spdlog::error("reset: {}", why);
+      return failed(ErrorCode::ResetFailed, why + " (valves at null, pressure off)");
+    }
+    spdlog::info("reset: {} cleared, valves at null, pressure off", fault_name(before.fault));
+    return ResetDone{before.fault};
+  });
+}
+
+}  // namespace shake::daemon

@@ -1,0 +1,98 @@
+#include "daemon/core/job_results.hpp"
+
+#include "daemon/protocol/replies.hpp"
+
+namespace shake::daemon {
+
+using nlohmann::json;
+using protocol::Error;
+using protocol::ErrorCode;
+
+namespace {
+
+struct ErrorOf {
+  std::optional<Error> operator()(const JobFailed& f) const { return f.error; }
+  std::optional<Error> operator()(const PlayDone& p) const {
+    if (p.outcome == RunOutcome::Completed) return std::nullopt;
+    std::string message = std::string("the run ended: ") + run_outcome_name(p.outcome);
+    if (!p.response.empty()) message += "; its samples up to the end are in " + p.response;
+    return Error{ErrorCode::RunEnded, message};
+  }
+  std::optional<Error> operator()(const CampaignDone& c) const {
+    if (campaign_succeeded(c.result)) return std::nullopt;
+    const ErrorCode code = c.result == CampaignResult::Diverged ? ErrorCode::CampaignDiverged
+                           : c.result == CampaignResult::Fault  ? ErrorCode::CampaignFault
+                                                                : ErrorCode::CampaignAborted;
+    return Error{code, c.reason.empty() ? campaign_result_name(c.result) : c.reason};
+  }
+  template <class T>
+  std::optional<Error> operator()(const T&) const {
+    return std::nullopt;
+  }
+};
+
+struct BodyOf {
+  json operator()(const JobFailed&) const { return json::object(); }
+  json operator()(const HydraulicsOnDone& h) const {
+    json j = {{"hydraulics", "high"}, {"supply_pressure_mpa", h.supply_pressure_mpa}};
+    if (h.already) j["already"] = true;
+    return j;
+  }
+  json operator()(const HydraulicsOffDone& h) const {
+    json j = {{"hydraulics", "off"}};
+    if (h.cancelled) j["cancelled"] = *h.cancelled;
+    return j;
+  }
+  json operator()(const IdentifyDone& i) const {
+    json j = {{"lines", i.lines}, {"warnings", i.warnings}};
+    if (i.saved) j["saved"] = *i.saved;
+    return j;
+  }
+  json operator()(const PlayDone& p) const {
+    json j = {{"outcome", run_outcome_name(p.outcome)}, {"samples", p.samples}};
+    if (!p.response.empty()) j["response"] = p.response;
+    return j;
+  }
+  json operator()(const CampaignDone& c) const {
+    json j = {{"result", campaign_result_name(c.result)},
+              {"out", c.out},
+              {"iterations", c.iterations},
+              {"summary", c.summary}};
+    if (!c.reason.empty()) j["reason"] = c.reason;
+    if (c.worst_rmse_rel) j["worst_rmse_rel"] = *c.worst_rmse_rel;
+    return j;
+  }
+  json operator()(const ResetDone& r) const {
+    return {{"state", "idle"}, {"cleared", fault_name(r.cleared)}};
+  }
+  json operator()(const ReferenceLoaded& r) const {
+    return {{"source", r.source},         {"channels", r.channels},
+            {"samples", r.samples},       {"fs_hz", r.fs_hz},
+            {"duration_s", r.duration_s}, {"conditioned", r.conditioned_here ? "here" : "already"}};
+  }
+  json operator()(const FrfLoaded& f) const {
+    return {{"path", f.path}, {"lines", f.lines}, {"outputs", f.outputs}};
+  }
+  json operator()(const FrfSaved& f) const { return {{"path", f.path}}; }
+};
+
+}  // namespace
+
+std::optional<Error> error_of(const JobResult& r) { return std::visit(ErrorOf{}, r); }
+
+json reply_body(const JobResult& r) { return std::visit(BodyOf{}, r); }
+
+std::string reply_line(const json& id, const JobResult& r) {
+  if (auto e = error_of(r)) return protocol::reply_error(id, *e, reply_body(r));
+  return protocol::reply_ok(id, reply_body(r));
+}
+
+json reply_summary(const JobResult& r) {
+  json j = reply_body(r);
+  const auto e = error_of(r);
+  j["ok"] = !e.has_value();
+  if (e) j["error"] = {{"code", protocol::error_code_name(e->code)}, {"message", e->message}};
+  return j;
+}
+
+}  // namespace shake::daemon

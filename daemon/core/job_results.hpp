@@ -1,0 +1,82 @@
+// What a job ends with, as types: each worker job returns one of these, and only reply_body()
+// and reply_line() turn it into JSON, at the socket.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "daemon/jobs/campaign_summary.hpp"
+#include "daemon/protocol/error_code.hpp"
+#include "daemon/station/play_run.hpp"
+#include "daemon/station/station_types.hpp"
+
+namespace shake::daemon {
+
+struct JobFailed {
+  protocol::Error error;
+};
+struct HydraulicsOnDone {
+  double supply_pressure_mpa = 0;
+  bool already = false;
+};
+struct HydraulicsOffDone {
+  std::optional<std::string> cancelled;  ///< the job it cancelled (e.g. "hydraulics" on)
+};
+struct IdentifyDone {
+  std::size_t lines = 0;
+  std::vector<std::string> warnings;
+  std::optional<std::string> saved;
+};
+/// A `play`: completed, or ended early with the samples up to there kept in `response`.
+struct PlayDone {
+  RunOutcome outcome = RunOutcome::Completed;
+  std::int64_t samples = 0;
+  std::string response;
+};
+struct CampaignDone {
+  CampaignResult result = CampaignResult::Completed;
+  std::string out;
+  std::size_t iterations = 0;
+  std::string summary;
+  std::string reason;
+  std::optional<double> worst_rmse_rel;
+};
+struct ResetDone {
+  FaultCode cleared = FaultCode::None;
+};
+struct ReferenceLoaded {
+  std::string source;
+  std::vector<std::string> channels;
+  std::int64_t samples = 0;
+  double fs_hz = 0;
+  double duration_s = 0;
+  bool conditioned_here = false;
+};
+struct FrfLoaded {
+  std::string path;
+  std::size_t lines = 0;
+  std::vector<std::string> outputs;
+};
+struct FrfSaved {
+  std::string path;
+};
+
+using JobResult = std::variant<JobFailed, HydraulicsOnDone, HydraulicsOffDone, IdentifyDone,
+                               PlayDone, CampaignDone, ResetDone, ReferenceLoaded, FrfLoaded,
+                               FrfSaved>;
+
+/// The error a result replies with, if it is not a success.
+std::optional<protocol::Error> error_of(const JobResult& r);
+/// The reply's fields (without id, ok and error).
+nlohmann::json reply_body(const JobResult& r);
+/// The whole reply line to request `id`.
+std::string reply_line(const nlohmann::json& id, const JobResult& r);
+/// {"ok", "error"?, ...} as `last_job` and the job event show it.
+nlohmann::json reply_summary(const JobResult& r);
+
+}  // namespace shake::daemon

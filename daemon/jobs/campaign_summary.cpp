@@ -1,0 +1,176 @@
+#include "daemon/jobs/campaign_summary.hpp"
+
+#include <algorithm>
+#include <numeric>
+
+#include "config/diagnostic.hpp"
+
+namespace shake::daemon {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kSchema = "shaketable.campaign.v1";
+
+const char* method_name(config::IterationMethod m) {
+  return m == config::IterationMethod::Adaptive ? "adaptive" : "traditional";
+}
+
+/// Reads `key` of `j` as T, or throws naming the file and the key.
+template <class T>
+T field(const json& j, const char* key, const std::string& path, const std::string& where) {
+  const auto it = j.find(key);
+  if (it == j.end()) {
+    throw config::InputError(config::Diagnostic{path, 0, 0, where + key, "missing"});
+  }
+  try {
+    return it->get<T>();
+  } catch (const json::exception& e) {
+    throw config::InputError(
+        config::Diagnostic{path, 0, 0, where + key, std::string("wrong type: ") + e.what()});
+  }
+}
+
+IterationEntry entry_from_json(const json& e, const std::string& path, const std::string& where) {
+  IterationEntry out;
+  out.k = field<int>(e, "k", path, where);
+  out.table_runs = field<int>(e, "table_runs", path, where);
+  out.rmse_abs_g = field<std::vector<double>>(e, "rmse_abs_g", path, where);
+  out.rmse_rel = field<std::vector<double>>(e, "rmse_rel", path, where);
+  out.rmse_abs_g_broadband = e.value("rmse_abs_g_broadband", std::vector<double>{});
+  out.rmse_rel_broadband = e.value("rmse_rel_broadband", std::vector<double>{});
+  out.peak_err_rel = e.value("peak_err_rel", std::vector<double>{});
+  out.psa_share_outside_10pct = e.value("psa_share_outside_10pct", std::vector<double>{});
+  out.drive_scale = e.value("drive_scale", 1.0);
+  return out;
+}
+
+}  // namespace
+
+const char* campaign_result_name(CampaignResult r) {
+  switch (r) {
+    case CampaignResult::Running:
+      return "running";
+    case CampaignResult::Completed:
+      return "completed";
+    case CampaignResult::Converged:
+      return "converged";
+    case CampaignResult::Diverged:
+      return "diverged";
+    case CampaignResult::Aborted:
+      return "aborted";
+    case CampaignResult::Fault:
+      return "fault";
+  }
+  return "?";
+}
+
+double IterationEntry::worst_rmse_rel() const {
+  return rmse_rel.empty() ? 0.0 : *std::max_element(rmse_rel.begin(), rmse_rel.end());
+}
+
+double IterationEntry::mean_rmse_rel() const {
+  return rmse_rel.empty() ? 0.0
+                          : std::accumulate(rmse_rel.begin(), rmse_rel.end(), 0.0) /
+                                static_cast<double>(rmse_rel.size());
+}
+
+json to_json(const IterationEntry& e) {
+  return {{"k", e.k},
+          {"table_runs", e.table_runs},
+          {"rmse_abs_g", e.rmse_abs_g},
+          {"rmse_rel", e.rmse_rel},
+          {"rmse_abs_g_broadband", e.rmse_abs_g_broadband},
+          {"rmse_rel_broadband", e.rmse_rel_broadband},
+          {"peak_err_rel", e.peak_err_rel},
+          {"psa_share_outside_10pct", e.psa_share_outside_10pct},
+          {"drive_scale", e.drive_scale}};
+}
+
+json to_json(const CampaignSummary& s) {
+  json iterations = json::array();
+  for (const auto& e : s.iterations) iterations.push_back(to_json(e));
+  json j = {{"schema", kSchema},
+            {"channels", s.channels},
+            {"fs_hz", s.fs_hz},
+            {"method", method_name(s.method)},
+            {"gain", s.gain},
+            {"learning_gain", s.learning_gain},
+            {"frf", {{"source", s.frf_source}, {"path", s.frf_path}}},
+            {"reference",
+             {{"source", s.reference_source},
+              {"samples", s.reference_samples},
+              {"duration_s", s.reference_duration_s}}},
+            {"requested_iterations", s.requested_iterations},
+            // rmse_* compare the response band-passed to this band; *_broadband the raw one.
+            {"metrics_band_hz", {s.metrics_band_hz[0], s.metrics_band_hz[1]}},
+            {"iterations", iterations},
+            {"result", campaign_result_name(s.result)}};
+  if (!s.reason.empty()) j["reason"] = s.reason;
+  if (!s.identification_warnings.empty()) j["identification_warnings"] = s.identification_warnings;
+  if (!s.interrupted_runs.empty()) {
+    json runs = json::array();
+    for (const auto& r : s.interrupted_runs) {
+      runs.push_back(
+          {{"name", r.name}, {"outcome", r.outcome}, {"samples", r.samples}, {"file", r.file}});
+    }
+    j["interrupted_runs"] = runs;
+  }
+  if (s.resumed > 0) j["resumed"] = s.resumed;
+  return j;
+}
+
+CampaignSummary summary_from_json(const json& j, const std::string& path) {
+  if (!j.is_object() || j.value("schema", "") != kSchema) {
+    throw config::InputError(
+        config::Diagnostic{path, 0, 0, "schema", std::string("not a ") + kSchema + " summary"});
+  }
+  CampaignSummary s;
+  s.channels = field<std::vector<std::string>>(j, "channels", path, "");
+  s.fs_hz = field<double>(j, "fs_hz", path, "");
+  const auto method = field<std::string>(j, "method", path, "");
+  if (method != "adaptive" && method != "traditional") {
+    throw config::InputError(config::Diagnostic{path, 0, 0, "method", "unknown method " + method});
+  }
+  s.method = method == "adaptive" ? config::IterationMethod::Adaptive
+                                  : config::IterationMethod::Traditional;
+  s.gain = field<double>(j, "gain", path, "");
+  s.learning_gain = field<double>(j, "learning_gain", path, "");
+  const json frf = field<json>(j, "frf", path, "");
+  s.frf_source = frf.value("source", "file");
+  s.frf_path = frf.value("path", "");
+  const json ref = field<json>(j, "reference", path, "");
+  s.reference_source = ref.value("source", "");
+  s.reference_samples = ref.value("samples", std::int64_t{0});
+  s.reference_duration_s = ref.value("duration_s", 0.0);
+  s.requested_iterations = field<int>(j, "requested_iterations", path, "");
+  const auto band = field<std::vector<double>>(j, "metrics_band_hz", path, "");
+  if (band.size() != 2) {
+    throw config::InputError(config::Diagnostic{path, 0, 0, "metrics_band_hz", "needs [lo, hi]"});
+  }
+  s.metrics_band_hz = {band[0], band[1]};
+  const json iterations = field<json>(j, "iterations", path, "");
+  if (!iterations.is_array()) {
+    throw config::InputError(config::Diagnostic{path, 0, 0, "iterations", "must be a list"});
+  }
+  for (std::size_t i = 0; i < iterations.size(); ++i) {
+    s.iterations.push_back(
+        entry_from_json(iterations[i], path, "iterations[" + std::to_string(i) + "]."));
+  }
+  s.identification_warnings = j.value("identification_warnings", std::vector<std::string>{});
+  for (const auto& r : j.value("interrupted_runs", json::array())) {
+    s.interrupted_runs.push_back({r.value("name", ""), r.value("outcome", ""),
+                                  r.value("samples", std::int64_t{0}), r.value("file", "")});
+  }
+  const std::string result = j.value("result", "running");
+  for (auto r : {CampaignResult::Running, CampaignResult::Completed, CampaignResult::Converged,
+                 CampaignResult::Diverged, CampaignResult::Aborted, CampaignResult::Fault}) {
+    if (result == campaign_result_name(r)) s.result = r;
+  }
+  s.reason = j.value("reason", "");
+  s.resumed = j.value("resumed", 0);
+  return s;
+}
+
+}  // namespace shake::daemon

@@ -1,0 +1,77 @@
+// The campaign folder's summary.json (schema shaketable.campaign.v1) as a typed record.
+//
+// The campaign decides on these types (divergence, convergence, resume); JSON is only how the
+// record is written to and read from the folder (to_json / summary_from_json, at the file's
+// edge). The field names and meanings are a contract: reports and operators' scripts read them.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "config/rig_config.hpp"
+
+namespace shake::daemon {
+
+enum class CampaignResult : std::uint8_t { Running, Completed, Converged, Diverged, Aborted, Fault };
+const char* campaign_result_name(CampaignResult r);
+/// Completed and converged campaigns reply ok.
+inline bool campaign_succeeded(CampaignResult r) {
+  return r == CampaignResult::Completed || r == CampaignResult::Converged;
+}
+
+/// One control iteration's metrics, per channel (k = 0 is the response to D0 = J0 R).
+struct IterationEntry {
+  int k = 0;
+  int table_runs = 0;  ///< cumulative, identification excluded
+  std::vector<double> rmse_abs_g;
+  std::vector<double> rmse_rel;  ///< fraction of the reference RMS, in the control band
+  std::vector<double> rmse_abs_g_broadband;
+  std::vector<double> rmse_rel_broadband;
+  std::vector<double> peak_err_rel;
+  std::vector<double> psa_share_outside_10pct;
+  double drive_scale = 1.0;
+
+  [[nodiscard]] double worst_rmse_rel() const;
+  [[nodiscard]] double mean_rmse_rel() const;
+};
+
+/// A run that did not complete: its samples up to the end are kept in `file`.
+struct InterruptedRun {
+  std::string name;     ///< iter_<k>, learn_<k>, noise, identify
+  std::string outcome;  ///< stopped | aborted | fault
+  std::int64_t samples = 0;
+  std::string file;  ///< in the campaign folder
+};
+
+struct CampaignSummary {
+  std::vector<std::string> channels;
+  double fs_hz = 0;
+  config::IterationMethod method = config::IterationMethod::Adaptive;
+  double gain = 0;
+  double learning_gain = 0;
+  std::string frf_source;  ///< identified | file
+  std::string frf_path;
+  std::string reference_source;
+  std::int64_t reference_samples = 0;
+  double reference_duration_s = 0;
+  int requested_iterations = 0;
+  std::array<double, 2> metrics_band_hz{};
+  std::vector<IterationEntry> iterations;
+  std::vector<std::string> identification_warnings;
+  std::vector<InterruptedRun> interrupted_runs;
+  CampaignResult result = CampaignResult::Running;
+  std::string reason;
+  int resumed = 0;
+};
+
+nlohmann::json to_json(const IterationEntry& e);
+nlohmann::json to_json(const CampaignSummary& s);
+/// Throws config::InputError naming `path` and the key that is missing or wrong.
+CampaignSummary summary_from_json(const nlohmann::json& j, const std::string& path);
+
+}  // namespace shake::daemon

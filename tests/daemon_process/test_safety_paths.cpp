@@ -1,0 +1,194 @@
+// Every way to stop works at every moment, and the socket thread never waits for the servo or
+// job threads: pressurising is a state that abort, stop and `hydraulics off` cancel at once; a
+// hung servo loop does not freeze status, set, stop or abort; anyone connected may stop.
+#include <gtest/gtest.h>
+#include <grp.h>
+#include <pwd.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <thread>
+
+#include "daemon_process.hpp"
+
+namespace shake::test {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// The bare rig with `from` replaced by `to` (a key of the shipped file).
+std::string rig_with(std::string rig, const std::string& from, const std::string& to) {
+  const auto at = rig.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) rig.replace(at, from.size(), to);
+  return rig;
+}
+
+/// A dwell at low pressure of 10 minutes of rig time: long enough, even in virtual time, to
+/// see the state and cancel it.
+std::string slow_pressure_rig() {
+  return rig_with(test_rig_text(), "low_to_high_delay_s: 3.0", "low_to_high_delay_s: 600");
+}
+
+/// Polls status until `state` or the time is up.
+bool wait_state(UnixClient& c, const std::string& state,
+                std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+  const auto deadline = Clock::now() + timeout;
+  while (Clock::now() < deadline) {
+    if (request(c, {{"cmd", "status"}})["state"] == state) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+TEST(DaemonSafety, AbortCancelsHydraulicsOnWhilePressurising) {
+  DaemonProcess d(slow_pressure_rig());
+  UnixClient on(d.socket()), op(d.socket());
+  on.send_line(json{{"id", "on"}, {"cmd", "hydraulics"}, {"state", "on"}}.dump());
+  ASSERT_TRUE(wait_state(op, "pressurising")) << d.log();
+  const json s = request(op, {{"cmd", "status"}});
+  EXPECT_EQ(s["hydraulics"], "low");
+  EXPECT_EQ(s["job"], "hydraulics");
+  const auto t0 = Clock::now();
+  const json abort = request(op, {{"cmd", "abort"}});
+  EXPECT_EQ(abort["ok"], true) << abort.dump();
+  EXPECT_EQ(abort["aborted"], "hydraulics");
+  EXPECT_LT(seconds_since(t0), 1.0) << "abort answers at once";
+  const auto line = on.read_line(std::chrono::seconds(30));
+  ASSERT_TRUE(line) << d.log();
+  const json reply = json::parse(*line);
+  EXPECT_EQ(error_code(reply), "run_ended") << *line;
+  EXPECT_NE(error_message(reply).find("cancelled"), std::string::npos) << *line;
+  ASSERT_TRUE(wait_state(op, "idle"));
+  const json after = request(op, {{"cmd", "status"}});
+  EXPECT_EQ(after["hydraulics"], "off");
+  EXPECT_EQ(after["servo_mode"], "off");
+  EXPECT_LT(after["time_s"].get<double>(), 60.0) << "the 600 s dwell was not sat out";
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+TEST(DaemonSafety, HydraulicsOffCancelsHydraulicsOnAndAnswersOncePressureIsOff) {
+  DaemonProcess d(slow_pressure_rig());
+  UnixClient on(d.socket()), op(d.socket());
+  on.send_line(json{{"id", "on"}, {"cmd", "hydraulics"}, {"state", "on"}}.dump());
+  ASSERT_TRUE(wait_state(op, "pressurising")) << d.log();
+  const json off = request(op, {{"cmd", "hydraulics"}, {"state", "off"}});
+  EXPECT_EQ(off["ok"], true) << off.dump();
+  EXPECT_EQ(off["hydraulics"], "off");
+  EXPECT_EQ(off["cancelled"], "hydraulics on") << off.dump();
+  const json s = request(op, {{"cmd", "status"}});
+  EXPECT_EQ(s["state"], "idle") << s.dump();
+  EXPECT_EQ(s["hydraulics"], "off");
+  EXPECT_LT(s["supply_pressure_mpa"].get<double>(), 1.0) << "off means the pressure is down";
+  const auto line = on.read_line(std::chrono::seconds(10));
+  ASSERT_TRUE(line);
+  EXPECT_EQ(error_code(json::parse(*line)), "run_ended") << *line;
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+TEST(DaemonSafety, StopCancelsHydraulicsOnToo) {
+  DaemonProcess d(slow_pressure_rig());
+  UnixClient on(d.socket()), op(d.socket());
+  on.send_line(json{{"id", "on"}, {"cmd", "hydraulics"}, {"state", "on"}}.dump());
+  ASSERT_TRUE(wait_state(op, "pressurising")) << d.log();
+  EXPECT_EQ(request(op, {{"cmd", "stop"}})["stopping"], "hydraulics");
+  const auto line = on.read_line(std::chrono::seconds(30));
+  ASSERT_TRUE(line);
+  EXPECT_EQ(error_code(json::parse(*line)), "run_ended") << *line;
+  ASSERT_TRUE(wait_state(op, "idle"));
+  EXPECT_EQ(request(op, {{"cmd", "status"}})["hydraulics"], "off");
+  // And the next `hydraulics on` is not cancelled by the old stop.
+  EXPECT_EQ(request(op, {{"cmd", "set"}, {"path", "servo.arm_ramp_s"}, {"value", 1.0}})["ok"],
+            true);
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+TEST(DaemonSafety, AHungServoLoopDoesNotFreezeStatusSetStopOrAbort) {
+  // On the real clock, the simulated DAQ's next read blocks for 3 s (io_hang), as a hung driver
+  // does. Every immediate command must still answer at once: none of them waits on the servo
+  // thread (before, set/stop/abort posted to it and waited for it to take the command).
+  std::string rig = rig_with(test_rig_text(), "faults: []",
+                             "faults: [{time_s: 0.5, kind: io_hang, duration_s: 3}]");
+  rig = rig_with(rig, "max_consecutive_misses: 5", "max_consecutive_misses: 100000");
+  DaemonProcess::Launch launch;
+  launch.virtual_time = false;
+  DaemonProcess d(rig, launch);
+  UnixClient c(d.socket());
+  // Wait until the tick counter stands still: the loop is inside the hang.
+  std::uint64_t last = 0;
+  auto still_since = Clock::now();
+  const auto give_up = Clock::now() + std::chrono::seconds(10);
+  while (Clock::now() < give_up) {
+    const auto tick = request(c, {{"cmd", "status"}})["tick"].get<std::uint64_t>();
+    if (tick != last) {
+      last = tick;
+      still_since = Clock::now();
+    } else if (seconds_since(still_since) > 0.3 && tick > 0) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GT(seconds_since(still_since), 0.3) << "the loop never hung: " << d.log();
+  double slowest = 0;
+  std::string slowest_cmd;
+  for (const json& r : {json{{"cmd", "status"}},
+                        json{{"cmd", "set"}, {"path", "servo.gains.x.kp"}, {"value", 12.0}},
+                        json{{"cmd", "stop"}}, json{{"cmd", "abort"}}, json{{"cmd", "status"}}}) {
+    const auto t0 = Clock::now();
+    const json reply = request(c, r, std::chrono::seconds(10));
+    EXPECT_EQ(reply["ok"], true) << r.dump() << " -> " << reply.dump();
+    if (seconds_since(t0) > slowest) {
+      slowest = seconds_since(t0);
+      slowest_cmd = r["cmd"];
+    }
+  }
+  const auto tick = request(c, {{"cmd", "status"}})["tick"].get<std::uint64_t>();
+  EXPECT_EQ(tick, last) << "still inside the hang when the commands were answered";
+  std::printf("during a 3 s DAQ hang: slowest immediate reply %.1f ms (%s)\n", 1e3 * slowest,
+              slowest_cmd.c_str());
+  EXPECT_LT(slowest, 0.5) << slowest_cmd << " waited for the hung servo thread";
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+TEST(DaemonSafety, AnyoneConnectedMayStopAndAbortAndIsLogged) {
+  const passwd* nobody = getpwnam("nobody");
+  if (nobody == nullptr || getuid() != 0) {
+    GTEST_SKIP() << "needs root (to act as user nobody) and a user nobody";
+  }
+  const gid_t gid = nobody->pw_gid;
+  const group* g = getgrgid(gid);
+  ASSERT_NE(g, nullptr);
+  DaemonProcess d(test_rig_text("  socket_group: " + std::string(g->gr_name) +
+                                "\n  motion_users: [root]\n  motion_groups: []\n"));
+  UnixClient root(d.socket());
+  ASSERT_EQ(request(root, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
+  const std::string socket = d.socket();
+  const pid_t child = fork();
+  if (child == 0) {
+    if (setgroups(0, nullptr) != 0 || setgid(gid) != 0 || setuid(nobody->pw_uid) != 0) _exit(10);
+    UnixClient c(socket);
+    if (!c.connected()) _exit(11);
+    if (error_code(request(c, {{"cmd", "play"}})) != "permission_denied") _exit(12);
+    if (request(c, {{"cmd", "stop"}})["ok"] != true) _exit(13);
+    if (request(c, {{"cmd", "abort"}})["ok"] != true) _exit(14);
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "10 setuid, 11 connect, 12 play not refused, 13 stop "
+                                       "refused, 14 abort refused";
+  ASSERT_TRUE(wait_state(root, "idle")) << "the viewer's abort brought the table to rest";
+  EXPECT_EQ(request(root, {{"cmd", "status"}})["hydraulics"], "off");
+  const std::string log = d.log();
+  EXPECT_NE(log.find("'abort' from pid"), std::string::npos) << log;
+  EXPECT_NE(log.find("(nobody)"), std::string::npos) << log;
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+}  // namespace
+}  // namespace shake::test
