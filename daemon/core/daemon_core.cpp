@@ -148,7 +148,7 @@ DaemonCore::Reply DaemonCore::start(JobThread& thread, JobKind kind, const Calle
   const bool on_job_thread = &thread == &jobs_;
   const ConnectionId conn = c.conn;
   const json id = c.id;
-  const bool started = thread.try_start(kind, [this, ticket, on_job_thread, conn, id, name,
+  const bool started = thread.try_start(kind, [this, kind, ticket, on_job_thread, conn, id, name,
                                                work = std::move(work)] {
     JobResult result;
     try {
@@ -166,7 +166,7 @@ DaemonCore::Reply DaemonCore::start(JobThread& thread, JobKind kind, const Calle
     }
     // Once the job no longer counts as running: subscribers see the state it left before its
     // end event, and the client may start the next job as soon as it has the reply.
-    return JobThread::Then([this, on_job_thread, conn, name, line, summary, result] {
+    return JobThread::Then([this, on_job_thread, kind, conn, name, line, summary] {
       poll();
       events_.publish("job", {{"job", name}, {"reply", summary}});
       if (conn != 0) server_->send_reply(conn, line);
@@ -179,7 +179,7 @@ DaemonCore::Reply DaemonCore::start(JobThread& thread, JobKind kind, const Calle
           return JobResult{HydraulicsOffDone{}};
         });
       } else {
-        answer_followers(result);
+        answer_followers(kind);
       }
     });
   });
@@ -198,22 +198,15 @@ void DaemonCore::depressurise_after_job() {
   spdlog::info("valves at null, pressure off");
 }
 
-void DaemonCore::answer_followers(const JobResult& result) {
+void DaemonCore::answer_followers(JobKind ended) {
   std::vector<std::pair<ConnectionId, json>> waiting;
   {
     const std::lock_guard lock(mutex_);
     waiting.swap(followers_);
   }
-  if (waiting.empty()) return;
   HydraulicsOffDone off;
-  if (const auto* h = std::get_if<HydraulicsOffDone>(&result); h == nullptr) {
-    off.cancelled = std::visit(
-        [](const auto& r) -> std::string {
-          using T = std::decay_t<decltype(r)>;
-          if constexpr (std::is_same_v<T, HydraulicsOnDone>) return "hydraulics on";
-          return "the job";
-        },
-        result);
+  if (ended != JobKind::HydraulicsOff) {
+    off.cancelled = ended == JobKind::HydraulicsOn ? "hydraulics on" : job_name(ended);
   }
   for (const auto& [conn, id] : waiting) server_->send_reply(conn, reply_line(id, off));
 }

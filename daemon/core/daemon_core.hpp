@@ -111,7 +111,8 @@ class DaemonCore {
                          const RunTicket& ticket);
   /// Depressurise now from the job thread (after an abort or `hydraulics off` during a job).
   void depressurise_after_job();
-  void answer_followers(const JobResult& result);
+  /// `hydraulics off` requests that waited for the job `ended`: the pressure is off now.
+  void answer_followers(JobKind ended);
   void publish_job_event(JobKind job, const std::string& kind, nlohmann::json body);
   /// The FRF in use as data_dir/current_frf.csv (with the daemon's rights).
   void save_current_frf(const control::Frf& frf);

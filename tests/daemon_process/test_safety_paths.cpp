@@ -113,7 +113,7 @@ TEST(DaemonSafety, AHungServoLoopDoesNotFreezeStatusSetStopOrAbort) {
   // thread (before, set/stop/abort posted to it and waited for it to take the command).
   std::string rig = rig_with(test_rig_text(), "faults: []",
                              "faults: [{time_s: 0.5, kind: io_hang, duration_s: 3}]");
-  rig = rig_with(rig, "max_consecutive_misses: 5", "max_consecutive_misses: 100000");
+  rig = rig_with(rig, "max_consecutive_misses: 5", "max_consecutive_misses: 10000");
   DaemonProcess::Launch launch;
   launch.virtual_time = false;
   DaemonProcess d(rig, launch);
@@ -139,7 +139,7 @@ TEST(DaemonSafety, AHungServoLoopDoesNotFreezeStatusSetStopOrAbort) {
                         json{{"cmd", "set"}, {"path", "servo.gains.x.kp"}, {"value", 12.0}},
                         json{{"cmd", "stop"}}, json{{"cmd", "abort"}}, json{{"cmd", "status"}}}) {
     const auto t0 = Clock::now();
-    const json reply = request(c, r, std::chrono::seconds(10));
+    const json reply = request(c, r, std::chrono::milliseconds(10000));
     EXPECT_EQ(reply["ok"], true) << r.dump() << " -> " << reply.dump();
     if (seconds_since(t0) > slowest) {
       slowest = seconds_since(t0);

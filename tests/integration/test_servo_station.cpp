@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "daemon/station/servo_station.hpp"
 #include "hal/sim_backend.hpp"
@@ -57,10 +58,10 @@ class Station : public ::testing::Test {
     tick(500);
     ASSERT_EQ(station_->status().servo_mode, ServoMode::Hold);
   }
-  std::unique_ptr<PlayRun> make_run(double seconds, double amplitude_m = 0.005) {
-    return std::make_unique<PlayRun>(next_id_++, RunKind::Play,
-                                     sine_drive(rig_, seconds, amplitude_m), rig_,
-                                     station_->ticket());
+  /// A run whose job was accepted now, or (`ticket`) after the requests it names.
+  std::unique_ptr<PlayRun> make_run(double seconds, std::optional<RunTicket> ticket = {}) {
+    return std::make_unique<PlayRun>(next_id_++, RunKind::Play, sine_drive(rig_, seconds, 0.005),
+                                     rig_, ticket.value_or(station_->ticket()));
   }
   void drain_samples() {
     rt::Sequenced<SampleRecord> r;
@@ -79,7 +80,7 @@ TEST_F(Station, PlayStopAbortGainsAndFullRingsAllocateNothing) {
   pressurise();
   auto played = make_run(1.0);
   auto stopped = make_run(5.0);
-  auto aborted = make_run(5.0);
+  auto aborted = make_run(5.0, RunTicket{1, 0});  // its job is accepted after the stop
   const control::servo::ServoGains gains = control::servo::ServoGains::from_config(rig_.servo);
   {
     test::NoAllocGuard guard("the real servo tick through every command");
