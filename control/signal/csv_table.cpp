@@ -2,6 +2,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -56,7 +58,10 @@ int CsvTable::column(const std::string& name) const {
 
 std::string read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(Diagnostic{path, 0, 0, "", "cannot open the file"});
+  if (!in) {
+    throw InputError(Diagnostic{path, 0, 0, "", std::string("cannot open the file: ") +
+                                                    std::strerror(errno)});
+  }
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();

@@ -222,14 +222,17 @@ JobResult DaemonCore::run_campaign(CampaignSpec spec, const protocol::CampaignRe
   const auto now = current();
   const config::RigConfig& rig = *now.rig;
   if (resume) {
-    if (!fs::exists(fs::path(spec.out_dir) / "campaign.json")) {
+    std::error_code ec;
+    if (!fs::exists(fs::path(spec.out_dir) / "campaign.json", ec)) {
       return failed(ErrorCode::BadFile, spec.out_dir + ": no campaign to resume (no campaign.json)");
     }
   } else if (request.reference) {
-    if (fs::exists(fs::path(spec.out_dir) / "summary.json")) {
-      return failed(ErrorCode::BadFile, spec.out_dir +
-                                            " already holds a campaign (summary.json): use a new "
-                                            "folder, or resume it");
+    std::error_code ec;
+    if (fs::exists(fs::path(spec.out_dir) / "summary.json", ec) || ec) {
+      return failed(ErrorCode::BadFile,
+                    spec.out_dir + (ec ? ": " + ec.message()
+                                       : std::string(" already holds a campaign (summary.json): "
+                                                     "use a new folder, or resume it")));
     }
     try {
       spec.method = request.method.value_or(rig.iteration.method);
@@ -253,6 +256,13 @@ JobResult DaemonCore::run_campaign(CampaignSpec spec, const protocol::CampaignRe
       }
     } catch (const std::exception& e) {
       return failed(ErrorCode::BadFile, e.what());
+    }
+    // The folder last, once the files fit, before anything moves, with the rights the job runs
+    // with (the peer's).
+    fs::create_directories(spec.out_dir, ec);
+    if (ec) {
+      return failed(ErrorCode::BadFile,
+                    spec.out_dir + ": cannot create the campaign folder: " + ec.message());
     }
   }
   const JobKind kind = request.reference || resume ? JobKind::Campaign : JobKind::Iterate;

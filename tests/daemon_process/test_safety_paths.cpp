@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <grp.h>
 #include <pwd.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <thread>
@@ -187,6 +189,101 @@ TEST(DaemonSafety, AnyoneConnectedMayStopAndAbortAndIsLogged) {
   const std::string log = d.log();
   EXPECT_NE(log.find("'abort' from pid"), std::string::npos) << log;
   EXPECT_NE(log.find("(nobody)"), std::string::npos) << log;
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+}  // namespace
+}  // namespace shake::test
+
+namespace shake::test {
+namespace {
+
+/// A folder of `owner` with mode 0700.
+fs::path private_dir(const fs::path& parent, const std::string& name, uid_t owner, gid_t group) {
+  const fs::path p = parent / name;
+  fs::create_directories(p);
+  EXPECT_EQ(chown(p.c_str(), owner, group), 0);
+  EXPECT_EQ(chmod(p.c_str(), 0700), 0);
+  return p;
+}
+
+TEST(DaemonSafety, FilesARequestNamesAreOpenedWithThePeersRights) {
+  // The daemon runs as root; a peer may read and write through it only what it could itself:
+  // before, `load-frf /etc/shadow` quoted shadow's second line in its error, and save-frf
+  // wrote wherever root may.
+  const passwd* nobody = getpwnam("nobody");
+  if (nobody == nullptr || getuid() != 0) {
+    GTEST_SKIP() << "needs root (to act as user nobody) and a user nobody";
+  }
+  const uid_t uid = nobody->pw_uid;
+  const gid_t gid = nobody->pw_gid;
+  const group* g = getgrgid(gid);
+  ASSERT_NE(g, nullptr);
+  DaemonProcess d(test_rig_text("  socket_group: " + std::string(g->gr_name) +
+                                "\n  motion_users: [nobody]\n  motion_groups: []\n"));
+  const fs::path roots = private_dir(d.dir(), "roots", 0, 0);
+  const fs::path mine = private_dir(d.dir(), "nobodys", uid, gid);
+  const std::string ref = d.make_reference(2.0);
+  {
+    // An FRF to save: identified on the rig (as root).
+    UnixClient root(d.socket());
+    ASSERT_EQ(request(root, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
+    ASSERT_EQ(request(root, {{"cmd", "identify"}})["ok"], true) << d.log();
+  }
+  const std::string socket = d.socket();
+  const pid_t child = fork();
+  if (child == 0) {
+    if (setgroups(0, nullptr) != 0 || setgid(gid) != 0 || setuid(uid) != 0) _exit(10);
+    UnixClient c(socket);
+    if (!c.connected()) _exit(11);
+    for (const json& ask : {json{{"cmd", "load-frf"}, {"path", "/etc/shadow"}},
+                            json{{"cmd", "load-reference"}, {"path", "/etc/shadow"},
+                                 {"channel", "X1"}}}) {
+      const json r = request(c, ask);
+      if (error_code(r) != "bad_file") _exit(12);
+      if (error_message(r).find("ermission denied") == std::string::npos) _exit(13);
+      if (error_message(r).find("root:") != std::string::npos) _exit(14);
+    }
+    if (error_code(request(c, {{"cmd", "save-frf"}, {"path", (roots / "f.csv").string()}})) !=
+        "bad_file") {
+      _exit(15);
+    }
+    if (request(c, {{"cmd", "save-frf"}, {"path", (mine / "f.csv").string()}})["ok"] != true) {
+      _exit(16);
+    }
+    const json denied = request(c, {{"cmd", "campaign"},
+                                    {"reference", ref},
+                                    {"frf", (mine / "f.csv").string()},
+                                    {"iterations", 0},
+                                    {"out", (roots / "camp").string()}});
+    if (error_code(denied) != "bad_file" ||
+        error_message(denied).find("ermission denied") == std::string::npos) {
+      _exit(17);
+    }
+    const json ok = request(c, {{"cmd", "campaign"},
+                                {"reference", ref},
+                                {"frf", (mine / "f.csv").string()},
+                                {"iterations", 0},
+                                {"out", (mine / "camp").string()}});
+    if (ok["ok"] != true) _exit(18);
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0)
+      << "10 setuid, 11 connect, 12 shadow read, 13 not named as permission, 14 shadow quoted, "
+         "15 wrote into root's folder, 16 could not write its own, 17 campaign into root's "
+         "folder, 18 campaign into its own\n"
+      << d.log();
+  EXPECT_FALSE(fs::exists(roots / "f.csv"));
+  EXPECT_FALSE(fs::exists(roots / "camp"));
+  struct stat st {};
+  for (const fs::path& p : {mine / "f.csv", mine / "camp", mine / "camp" / "summary.json",
+                            mine / "camp" / "iter_0_response.csv"}) {
+    ASSERT_EQ(stat(p.c_str(), &st), 0) << p;
+    EXPECT_EQ(st.st_uid, uid) << p << " is the peer's, made with its rights";
+  }
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
