@@ -69,32 +69,62 @@ if(SHAKE_SANITIZE_THREAD)
 endif()
 set(CMAKE_CXX_EXTENSIONS OFF)
 
-# shake_library(<folder> SOURCES ... [PUBLIC ...] [PRIVATE ...]): the library of one folder,
-# target shake_<folder> with the alias shake::<folder>. A folder whose sources have not landed
-# yet becomes an INTERFACE library, so that the layers above still configure.
-function(shake_library folder)
-  cmake_parse_arguments(arg "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
-  set(target shake_${folder})
-  if(arg_SOURCES)
-    add_library(${target} ${arg_SOURCES})
-    target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-                               $<INSTALL_INTERFACE:include/shaketable>)
-    target_link_libraries(${target} PUBLIC shake::build_flags ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
-  else()
-    add_library(${target} INTERFACE)
-    target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-    target_link_libraries(${target} INTERFACE shake::build_flags ${arg_PUBLIC})
-  endif()
-  add_library(shake::${folder} ALIAS ${target})
+# shake_library(<name> FOLDERS <path>... SOURCES ... [PUBLIC ...] [PRIVATE ...]): target
+# shake_<name>, alias shake::<name>. The layering is enforced by the include path: a target
+# sees only its own FOLDERS (symbolic links under build/include/<name>/) and those of the
+# targets it links, so a layer that includes a header of a layer it does not depend on fails
+# to compile. tests/layering.cmake checks the same rule file by file (config's types apart from
+# its loader). Installed with its headers under include/shaketable, exported as shaketable::<name>.
+set(SHAKE_LIBRARIES "" CACHE INTERNAL "")
+function(shake_library name)
+  cmake_parse_arguments(arg "" "" "FOLDERS;SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  set(target shake_${name})
+  set(stage ${PROJECT_BINARY_DIR}/include/${name})
+  foreach(folder IN LISTS arg_FOLDERS)
+    get_filename_component(parent ${stage}/${folder} DIRECTORY)
+    file(MAKE_DIRECTORY ${parent})
+    if(NOT EXISTS ${stage}/${folder})
+      file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${stage}/${folder} SYMBOLIC)
+    endif()
+    get_filename_component(install_parent ${folder} DIRECTORY)
+    if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/${folder})
+      install(DIRECTORY ${PROJECT_SOURCE_DIR}/${folder}/
+              DESTINATION include/shaketable/${folder} FILES_MATCHING PATTERN "*.hpp")
+    else()
+      install(FILES ${PROJECT_SOURCE_DIR}/${folder} DESTINATION include/shaketable/${install_parent})
+    endif()
+  endforeach()
+  add_library(${target} ${arg_SOURCES})
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${stage}>
+                             $<INSTALL_INTERFACE:include/shaketable>)
+  target_link_libraries(${target} PUBLIC shake::build_flags ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+  add_library(shake::${name} ALIAS ${target})
+  install(TARGETS ${target} EXPORT shaketableTargets ARCHIVE DESTINATION lib)
+  set(SHAKE_LIBRARIES ${SHAKE_LIBRARIES} ${name} CACHE INTERNAL "")
 endfunction()
+install(TARGETS shake_build_flags EXPORT shaketableTargets)
+set_target_properties(shake_build_flags PROPERTIES EXPORT_NAME build_flags)
 
-# Libraries, bottom layer first: config -> plant_sim -> hal; config -> control; daemon knows all.
+# Libraries, bottom layer first: config_model <- config; config_model <- servo <- control;
+# config_model <- plant_sim <- hal; rt, hal, servo <- station; protocol <- socket;
+# station, control <- jobs; the daemon core knows all.
 add_subdirectory(config)
 add_subdirectory(plant_sim)
 add_subdirectory(hal)
 add_subdirectory(control)
 add_subdirectory(daemon)
 add_subdirectory(systemd)
+
+# install(EXPORT): find_package(shaketable) gives shaketable::<library> to other programs.
+include(CMakePackageConfigHelpers)
+install(EXPORT shaketableTargets NAMESPACE shaketable:: DESTINATION lib/cmake/shaketable)
+configure_package_config_file(cmake/shaketableConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/shaketableConfig.cmake INSTALL_DESTINATION lib/cmake/shaketable)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/shaketableConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/shaketableConfig.cmake
+        ${PROJECT_BINARY_DIR}/shaketableConfigVersion.cmake DESTINATION lib/cmake/shaketable)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)

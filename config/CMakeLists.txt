@@ -1,9 +1,11 @@
-# shake::config: typed rig configuration, loaded from YAML and validated.
+# shake::config_model: the typed rig configuration (what every layer takes), no file or YAML
+# code. shake::config: loading it from YAML, validating it, describing it.
 include(GNUInstallDirs)
-shake_library(config
-  SOURCES diagnostic.cpp did_you_mean.cpp load.cpp read_sections.cpp rig_config.cpp
-          stroke_check.cpp summary.cpp validate_rig.cpp yaml_reader.cpp
-  PUBLIC yaml-cpp
+shake_library(config_model FOLDERS config SOURCES rig_config.cpp stroke_check.cpp)
+shake_library(config FOLDERS config
+  SOURCES diagnostic.cpp did_you_mean.cpp load.cpp read_sections.cpp summary.cpp validate_rig.cpp
+          yaml_reader.cpp
+  PUBLIC shake::config_model yaml-cpp
   PRIVATE Eigen3::Eigen)
 install(FILES sim.yaml sim-bare.yaml comedi-example.yaml
         DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/shaketable/examples)

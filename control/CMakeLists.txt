@@ -1,5 +1,22 @@
-# shake::control: servo (inner loop), signal (FFT, Welch, filters), identify (H1 FRF),
-# iterate (traditional and adaptive drive iteration), reference (loaders, conditioning),
-# metrics (RMSE, response spectra). One sub-folder per part, one library.
-file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
-shake_library(control SOURCES ${sources} PUBLIC shake::config Eigen3::Eigen PkgConfig::fftw3)
+# shake::servo: what the servo thread runs (control/servo: inner loop, kinematics, drive
+# buffer); fixed-size Eigen, no files, no strings on its path, links no loader.
+# shake::control: signal (FFT, Welch, filters), identify (H1 FRF), iterate (traditional and
+# adaptive drive iteration), reference (loaders, conditioning), metrics; every other folder of
+# control/ that lands later joins it.
+file(GLOB servo_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/servo/*.cpp)
+shake_library(servo FOLDERS control/servo SOURCES ${servo_sources}
+              PUBLIC shake::config_model Eigen3::Eigen)
+
+file(GLOB folders LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+     ${CMAKE_CURRENT_SOURCE_DIR}/*)
+set(control_folders "")
+set(control_sources "")
+foreach(f IN LISTS folders)
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${f} AND NOT f STREQUAL "servo")
+    list(APPEND control_folders control/${f})
+    file(GLOB s CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${f}/*.cpp)
+    list(APPEND control_sources ${s})
+  endif()
+endforeach()
+shake_library(control FOLDERS ${control_folders} SOURCES ${control_sources}
+              PUBLIC shake::config shake::servo Eigen3::Eigen PkgConfig::fftw3)

@@ -1,20 +1,34 @@
-# shake::protocol (the operator protocol's one definition, linked by shaketabled and shakectl),
-# shake::daemon (the daemon's parts: options, real-time runner, station, jobs, core) and the
-# executables shaketabled and shakectl.
-file(GLOB protocol_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/protocol/*.cpp)
-add_library(shake_protocol ${protocol_sources})
-add_library(shake::protocol ALIAS shake_protocol)
-target_include_directories(shake_protocol PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
-                           $<INSTALL_INTERFACE:include/shaketable>)
-target_link_libraries(shake_protocol PUBLIC shake::build_flags shake::config
-                      nlohmann_json::nlohmann_json)
-
-file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/rt/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/station/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
-shake_library(daemon SOURCES options.cpp ${sources}
-  PUBLIC shake::config shake::hal shake::control shake::protocol Threads::Threads
-         spdlog::spdlog nlohmann_json::nlohmann_json PkgConfig::libsystemd)
+# The daemon's layers, bottom first, each a library of its own folder:
+#   shake::rt        daemon/rt       real-time runner: clocks, hardening, SCHED_FIFO thread, rings
+#   shake::station   daemon/station  the servo thread's tick body and the rig session
+#   shake::protocol  daemon/protocol the operator protocol's one definition (shaketabled and
+#                                    shakectl both link it)
+#   shake::socket    daemon/lib      the Unix socket server and line framing
+#   shake::jobs      daemon/jobs     identification, campaign folder, servo response
+#   shake::daemon    daemon/core     the daemon core: commands, workers, telemetry, supervisor
+# and the executables shaketabled and shakectl.
+macro(shake_folder_sources var folder)
+  file(GLOB ${var} CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+endmacro()
+shake_folder_sources(rt_sources rt)
+shake_library(rt FOLDERS daemon/rt SOURCES ${rt_sources}
+              PUBLIC shake::config_model Threads::Threads spdlog::spdlog
+                     nlohmann_json::nlohmann_json)
+shake_folder_sources(station_sources station)
+shake_library(station FOLDERS daemon/station SOURCES ${station_sources}
+              PUBLIC shake::rt shake::hal shake::servo)
+shake_folder_sources(protocol_sources protocol)
+shake_library(protocol FOLDERS daemon/protocol SOURCES ${protocol_sources}
+              PUBLIC shake::config nlohmann_json::nlohmann_json)
+shake_folder_sources(socket_sources lib)
+shake_library(socket FOLDERS daemon/lib SOURCES ${socket_sources} PUBLIC shake::protocol)
+shake_folder_sources(jobs_sources jobs)
+shake_library(jobs FOLDERS daemon/jobs SOURCES ${jobs_sources}
+              PUBLIC shake::station shake::control nlohmann_json::nlohmann_json)
+shake_folder_sources(core_sources core)
+shake_library(daemon FOLDERS daemon/core daemon/options.hpp SOURCES options.cpp ${core_sources}
+  PUBLIC shake::jobs shake::socket shake::protocol shake::config spdlog::spdlog
+         PkgConfig::libsystemd)
 
 add_executable(shaketabled shaketabled_main.cpp)
 target_link_libraries(shaketabled PRIVATE shake::daemon)
@@ -22,9 +36,15 @@ target_link_libraries(shaketabled PRIVATE shake::daemon)
 include(GNUInstallDirs)
 install(TARGETS shaketabled RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
 
-# shakectl: `shakectl <group> <verb>`, one file per command group in shakectl/.
-file(GLOB shakectl_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shakectl/*.cpp)
+# shakectl: the daemon's commands from the protocol table, and the offline groups (one file
+# per group in shakectl/).
+shake_folder_sources(shakectl_sources shakectl)
 add_executable(shakectl ${shakectl_sources})
-target_link_libraries(shakectl PRIVATE shake::control shake::protocol nlohmann_json::nlohmann_json
-                      CLI11::CLI11)
+target_include_directories(shakectl PRIVATE ${PROJECT_BINARY_DIR}/include/shakectl)
+file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/shakectl/daemon)
+if(NOT EXISTS ${PROJECT_BINARY_DIR}/include/shakectl/daemon/shakectl)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/shakectl
+       ${PROJECT_BINARY_DIR}/include/shakectl/daemon/shakectl SYMBOLIC)
+endif()
+target_link_libraries(shakectl PRIVATE shake::control shake::protocol CLI11::CLI11)
 install(TARGETS shakectl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -26,10 +26,32 @@ target_include_directories(shake_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(shake_test_support PUBLIC shake::build_flags GTest::gtest)
 
 shake_add_test_dir(config shake::config)
-shake_add_test_dir(plant_sim shake::plant_sim)
-shake_add_test_dir(hal shake::hal shake::test_support)
+shake_add_test_dir(plant_sim shake::plant_sim shake::config)
+shake_add_test_dir(hal shake::hal shake::config shake::test_support)
 shake_add_test_dir(control shake::control shake::test_support)
 shake_add_test_dir(daemon shake::daemon shake::test_support)
 shake_add_test_dir(integration shake::daemon shake::test_support)
 add_subdirectory(cli)
 add_subdirectory(daemon_process)
+
+# The layering: every project file includes only its layer's dependencies; and the check
+# itself fails on a lower layer that includes a higher one.
+add_test(NAME layering.IncludesFollowTheLayers
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/layering.cmake)
+add_test(NAME layering.APlantSimFileThatIncludesTheIterationFails
+         COMMAND ${CMAKE_COMMAND} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR} -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/layering_selftest.cmake)
+set_tests_properties(layering.APlantSimFileThatIncludesTheIterationFails PROPERTIES
+  PASS_REGULAR_EXPRESSION "plant_sim/bad.cpp: includes control/iterate/drive_iterator.hpp")
+set_tests_properties(layering.IncludesFollowTheLayers
+                     layering.APlantSimFileThatIncludesTheIterationFails PROPERTIES LABELS layering)
+
+# install(EXPORT): the libraries installed into a temporary prefix, and a program of its own
+# (tests/install) built against them with find_package(shaketable) and run.
+add_test(NAME install.AnotherProgramLinksTheInstalledLibraries
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/install ${CMAKE_CURRENT_BINARY_DIR}/install-test
+                 ${PROJECT_SOURCE_DIR}/config/sim.yaml)
+set_tests_properties(install.AnotherProgramLinksTheInstalledLibraries PROPERTIES LABELS install
+                     TIMEOUT 600)

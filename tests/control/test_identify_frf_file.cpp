@@ -112,7 +112,7 @@ TEST(IdentifyFrfFile, MissingFileIsNamed) {
     load_frf_csv("/nonexistent/frf.csv");
     FAIL();
   } catch (const shake::config::InputError& e) {
-    EXPECT_STREQ(e.what(), "/nonexistent/frf.csv: cannot open the file");
+    EXPECT_STREQ(e.what(), "/nonexistent/frf.csv: cannot open the file: No such file or directory");
   }
 }
 
