@@ -140,6 +140,12 @@ DaemonCore::Reply DaemonCore::subscribe(ConnectionId conn, const Request& r) {
 }
 
 DaemonCore::Reply DaemonCore::monitor(ConnectionId conn, const Request& r) {
+  if (telemetry_->monitors_of(conn) >= Telemetry::kMaxMonitorsPerConnection) {
+    return reply_error(r.id, "busy",
+                       "this connection has " +
+                           std::to_string(Telemetry::kMaxMonitorsPerConnection) +
+                           " monitor streams open already: let one end, or use another connection");
+  }
   MonitorRequest m;
   m.connection = conn;
   const double fs = session_.rig().fs_hz;

@@ -70,6 +70,9 @@ int run_daemon(const Options& options) {
                  signo == SIGINT ? "SIGINT" : "SIGTERM");
     sd_notify(0, "STOPPING=1");
     core.shutdown();
+    // Streams end in order: subscribers get the last state, every monitor its last samples and
+    // monitor_end, then the socket thread sends what is queued (complete lines) and closes.
+    core.poll();
     telemetry.stop();
     spdlog::info(
         "servo thread stopped: valves at null (last |valve command| max {:.6f}), "

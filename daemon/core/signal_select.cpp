@@ -1,6 +1,21 @@
 #include "daemon/core/signal_select.hpp"
 
+#include <charconv>
+#include <cmath>
+#include <cstring>
+
 namespace shake::daemon {
+namespace {
+
+char* write_float(float v, char* first) {
+  if (!std::isfinite(v)) {
+    std::memcpy(first, "null", 4);
+    return first + 4;
+  }
+  return std::to_chars(first, first + SignalRef::kMaxJsonChars, v).ptr;
+}
+
+}  // namespace
 
 double SignalRef::value(const SampleRecord& r) const {
   switch (kind) {
@@ -28,6 +43,35 @@ double SignalRef::value(const SampleRecord& r) const {
       return static_cast<double>(r.run_index);
   }
   return 0.0;
+}
+
+char* SignalRef::write_json(const SampleRecord& r, char* first) const {
+  char* const last = first + kMaxJsonChars;
+  switch (kind) {
+    case Kind::Displacement:
+      return write_float(r.displacement_m[index], first);
+    case Kind::Pressure:
+      return write_float(r.pressure_pa[index], first);
+    case Kind::Acceleration:
+      return write_float(r.acceleration_g[index], first);
+    case Kind::Valve:
+      return write_float(r.valve[index], first);
+    case Kind::Drive:
+      return write_float(r.drive_m[index], first);
+    case Kind::Feedback:
+      return write_float(r.feedback_m[index], first);
+    case Kind::Response:
+      return write_float(r.response_g[index], first);
+    case Kind::Error:  // exact in double, then kept at the precision of what was recorded
+      return write_float(static_cast<float>(value(r)), first);
+    case Kind::Supply:
+      return write_float(r.supply_pressure_pa, first);
+    case Kind::ServoMode:
+      return std::to_chars(first, last, r.servo_mode).ptr;
+    case Kind::RunIndex:
+      return std::to_chars(first, last, r.run_index).ptr;
+  }
+  return write_float(0.0F, first);
 }
 
 SignalLookup find_signal(const config::RigConfig& rig, const std::string& name) {

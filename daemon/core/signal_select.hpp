@@ -32,6 +32,13 @@ struct SignalRef {
   Kind kind = Kind::Supply;
   std::size_t index = 0;
   [[nodiscard]] double value(const SampleRecord& r) const;
+
+  /// The most characters write_json() writes.
+  static constexpr std::size_t kMaxJsonChars = 24;
+  /// Writes the value as a JSON number into [first, first + kMaxJsonChars): a recorded float
+  /// in its shortest form that reads back to the same float, servo_mode and run_index as
+  /// integers, a non-finite value as null. Returns the end.
+  char* write_json(const SampleRecord& r, char* first) const;
 };
 
 /// The reference of `name`, or an error naming it and what exists.

@@ -6,9 +6,23 @@
 #include <cmath>
 
 namespace shake::daemon {
+namespace {
+
+// Records per round: at 1 kHz a round takes what 2 ms brought; in fast virtual time the
+// streams are flushed every 1024 records, so that the socket thread writes in between.
+constexpr std::size_t kRecordsPerRound = 1024;
+constexpr auto kIdleSleep = std::chrono::milliseconds(2);
+// A stream's lines go to the socket server in pieces of about this size, so that the batch
+// (kept for reuse) stays small however much a round brings.
+constexpr std::size_t kBatchBytes = 16 * 1024;
+// The wall-time bound of a stream lets a rig that stands still (virtual time, idle) end it; on
+// the real clock the rig time must win, so the wall bound waits a little longer.
+constexpr auto kWallGrace = std::chrono::milliseconds(500);
+
+}  // namespace
 
 Telemetry::Telemetry(RigSession& session, SocketServer& server)
-    : session_(session), server_(server) {}
+    : session_(session), server_(server), fs_hz_(session.rig().fs_hz) {}
 
 Telemetry::~Telemetry() {
   try {
@@ -27,45 +41,97 @@ void Telemetry::stop() {
   if (!thread_.joinable()) return;
   quit_ = true;
   thread_.join();
-  while (drain_once()) {
+  // The servo thread has stopped: what is left in the ring is the streams' last samples.
+  take_ops();
+  for (;;) {
+    refresh_rooms();
+    if (drain(kRecordsPerRound) < kRecordsPerRound) break;
+    flush_monitors(false);
   }
+  drain_loop_events();
   flush_monitors(true);
 }
 
 void Telemetry::add_monitor(MonitorRequest request) {
-  Monitor m;
-  m.request = std::move(request);
-  const std::lock_guard lock(mutex_);
-  monitors_.push_back(std::move(m));
+  const std::lock_guard lock(ops_mutex_);
+  counts_[request.connection] += 1;
+  ops_.emplace_back(std::move(request));
 }
 
 void Telemetry::remove(ConnectionId id) {
-  const std::lock_guard lock(mutex_);
-  monitors_.remove_if([&](const Monitor& m) { return m.request.connection == id; });
+  const std::lock_guard lock(ops_mutex_);
+  counts_.erase(id);
+  ops_.emplace_back(id);
+}
+
+std::size_t Telemetry::monitors_of(ConnectionId id) const {
+  const std::lock_guard lock(ops_mutex_);
+  const auto it = counts_.find(id);
+  return it == counts_.end() ? 0 : it->second;
+}
+
+void Telemetry::forget(ConnectionId id) {
+  const std::lock_guard lock(ops_mutex_);
+  const auto it = counts_.find(id);
+  if (it == counts_.end()) return;
+  if (--it->second == 0) counts_.erase(it);
 }
 
 void Telemetry::loop() {
   while (!quit_.load()) {
-    const bool any = drain_once();
+    take_ops();
+    refresh_rooms();
+    const std::size_t n = drain(kRecordsPerRound);
     drain_loop_events();
     flush_monitors(false);
-    // The ring holds 8192 records: 8 s at 1 kHz, about 0.1 s in fast virtual time.
-    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (n < kRecordsPerRound) std::this_thread::sleep_for(kIdleSleep);
   }
 }
 
-bool Telemetry::drain_once() {
+void Telemetry::take_ops() {
+  taken_.clear();
+  {
+    const std::lock_guard lock(ops_mutex_);
+    taken_.swap(ops_);
+  }
+  const auto now = std::chrono::steady_clock::now();
+  for (Op& op : taken_) {
+    if (auto* id = std::get_if<ConnectionId>(&op)) {
+      monitors_.remove_if([&](const Active& a) { return a.stream.connection() == *id; });
+      continue;
+    }
+    auto& request = std::get<MonitorRequest>(op);
+    Active a{MonitorStream(std::move(request), fs_hz_), {}, nullptr};
+    if (const auto& d = a.stream.request().duration_s) {
+      a.wall_end = now + kWallGrace +
+                   std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                       std::chrono::duration<double>(*d));
+    }
+    monitors_.push_back(std::move(a));
+  }
+  taken_.clear();
+}
+
+void Telemetry::refresh_rooms() {
+  rooms_.clear();
+  for (Active& a : monitors_) {
+    const auto [it, fresh] = rooms_.try_emplace(a.stream.connection(), 0);
+    if (fresh) it->second = server_.stream_room(a.stream.connection());
+    a.room = &it->second;
+  }
+}
+
+std::size_t Telemetry::drain(std::size_t max_records) {
   rt::Sequenced<SampleRecord> s;
-  int n = 0;
-  const std::lock_guard lock(mutex_);
-  while (n < 4096 && session_.samples().pop(s)) {
+  std::size_t n = 0;
+  while (n < max_records && session_.samples().pop(s)) {
     if (have_seq_ && s.seq > last_seq_ + 1) gaps_.fetch_add(s.seq - last_seq_ - 1);
     last_seq_ = s.seq;
     have_seq_ = true;
     feed(s.value);
     ++n;
   }
-  return n > 0;
+  return n;
 }
 
 void Telemetry::feed(const SampleRecord& r) {
@@ -73,45 +139,37 @@ void Telemetry::feed(const SampleRecord& r) {
   float peak = 0;
   for (float v : r.valve) peak = std::max(peak, std::abs(v));
   last_max_valve_.store(peak, std::memory_order_relaxed);
-  const double fs = session_.rig().fs_hz;
-  for (Monitor& m : monitors_) {
-    if (!m.started) {
-      m.started = true;
-      m.next_tick = r.tick;
-      if (m.request.duration_s) {
-        m.end_tick = r.tick + static_cast<std::uint64_t>(std::llround(*m.request.duration_s * fs));
-      }
-    }
-    if (m.end_tick != 0 && r.tick >= m.end_tick) continue;
-    if (r.tick < m.next_tick) continue;
-    m.next_tick = r.tick + m.request.decimation;
-    json values = json::array();
-    for (const auto& sig : m.request.signals) values.push_back(sig.value(r));
-    m.batch += event_line("sample", {{"tick", r.tick}, {"t_s", r.time_s}, {"values", values}});
-    ++m.sent;
+  for (Active& a : monitors_) {
+    if (a.gone) continue;
+    a.stream.feed(r, *a.room);
+    if (a.stream.batch().size() >= kBatchBytes) send_batch(a);
   }
 }
 
+bool Telemetry::send_batch(Active& a) {
+  std::string& batch = a.stream.batch();
+  if (!a.gone && !batch.empty()) a.gone = !server_.send(a.stream.connection(), batch);
+  batch.clear();
+  return !a.gone;
+}
+
 void Telemetry::flush_monitors(bool final_pass) {
-  const std::lock_guard lock(mutex_);
   const auto now = std::chrono::steady_clock::now();
   for (auto it = monitors_.begin(); it != monitors_.end();) {
-    Monitor& m = *it;
-    if (m.wall_end == std::chrono::steady_clock::time_point{} && m.request.duration_s) {
-      m.wall_end = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                             std::chrono::duration<double>(*m.request.duration_s));
+    MonitorStream& m = it->stream;
+    const bool wall_done = m.request().duration_s && now >= it->wall_end;
+    const char* reason = m.rig_done() || wall_done ? "duration" : final_pass ? "shutdown" : nullptr;
+    if (reason != nullptr) m.finish(reason);
+    // Samples were written within the connection's room; the end lines must go out (or the
+    // connection is closed), so everything goes through the queue that never drops a line.
+    const bool alive = send_batch(*it);
+    if (reason != nullptr && alive) server_.set_streaming(m.connection(), false);
+    if (reason != nullptr || !alive) {
+      forget(m.connection());
+      it = monitors_.erase(it);
+    } else {
+      ++it;
     }
-    const bool rig_done = m.end_tick != 0 && m.next_tick >= m.end_tick;
-    const bool wall_done = m.request.duration_s && now >= m.wall_end;
-    const bool done = final_pass || rig_done || wall_done;
-    if (done) m.batch += event_line("monitor_end", {{"samples", m.sent}});
-    bool alive = true;
-    if (!m.batch.empty()) {
-      alive = server_.send(m.request.connection, std::move(m.batch));
-      m.batch.clear();
-    }
-    if (done && alive) server_.set_streaming(m.request.connection, false);
-    it = (done || !alive) ? monitors_.erase(it) : std::next(it);
   }
 }
 

@@ -4,6 +4,7 @@
 #include <grp.h>
 #include <poll.h>
 #include <pwd.h>
+#include <spdlog/spdlog.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -64,8 +65,11 @@ std::string PeerCredentials::describe() const {
 }
 
 SocketServer::SocketServer(std::string path, const std::string& group_name, Handler handler,
-                           CloseHandler on_close)
-    : path_(std::move(path)), handler_(std::move(handler)), on_close_(std::move(on_close)) {
+                           CloseHandler on_close, SocketLimits limits)
+    : path_(std::move(path)),
+      handler_(std::move(handler)),
+      on_close_(std::move(on_close)),
+      limits_(limits) {
   sockaddr_un addr{};
   if (path_.size() >= sizeof addr.sun_path) {
     throw std::runtime_error("socket path too long: " + path_);
@@ -111,6 +115,7 @@ SocketServer::~SocketServer() {
 }
 
 void SocketServer::wake() {
+  if (wake_pending_.exchange(true)) return;  // the poll thread has not woken for the last one
   const char byte = 1;
   [[maybe_unused]] const auto n = write(wake_pipe_[1], &byte, 1);
 }
@@ -120,28 +125,51 @@ void SocketServer::stop() {
   wake();
 }
 
-bool SocketServer::send(ConnectionId id, std::string line) {
-  {
-    const std::lock_guard lock(mutex_);
-    const auto it = connections_.find(id);
-    if (it == connections_.end() || it->second->closing) return false;
-    it->second->out += line;
+bool SocketServer::queue_locked(Connection& c, std::string_view bytes, Clock::time_point now) {
+  if (!c.closing.empty()) return false;
+  if (c.out.size() + bytes.size() > limits_.max_queued) {
+    // Never drop a reply or an event silently: a client that cannot take them is let go.
+    c.closing = "left " + std::to_string(c.out.size() / 1024) + " KiB unread (limit " +
+                std::to_string(limits_.max_queued / 1024) + " KiB)";
+    c.out.clear();
+    return false;
   }
-  wake();
+  if (c.out.empty()) c.waiting_since = now;
+  c.out.append(bytes);
   return true;
 }
 
-bool SocketServer::send_reply(ConnectionId id, std::string line) {
+bool SocketServer::send(ConnectionId id, std::string_view lines) {
+  bool queued = false;
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = connections_.find(id);
+    if (it == connections_.end()) return false;
+    queued = queue_locked(*it->second, lines, Clock::now());
+  }
+  wake();
+  return queued;
+}
+
+bool SocketServer::send_reply(ConnectionId id, std::string_view line) {
+  bool queued = false;
   {
     const std::lock_guard lock(mutex_);
     const auto it = connections_.find(id);
     if (it == connections_.end()) return false;
     it->second->pending_replies -= 1;
-    if (it->second->closing) return false;
-    it->second->out += line;
+    queued = queue_locked(*it->second, line, Clock::now());
   }
   wake();
-  return true;
+  return queued;
+}
+
+std::size_t SocketServer::stream_room(ConnectionId id) {
+  const std::lock_guard lock(mutex_);
+  const auto it = connections_.find(id);
+  if (it == connections_.end() || !it->second->closing.empty()) return 0;
+  const std::size_t queued = it->second->out.size();
+  return queued < limits_.stream_budget ? limits_.stream_budget - queued : 0;
 }
 
 void SocketServer::set_streaming(ConnectionId id, bool streaming) {
@@ -155,21 +183,37 @@ void SocketServer::set_streaming(ConnectionId id, bool streaming) {
   wake();
 }
 
-void SocketServer::send_all(const std::vector<ConnectionId>& ids, const std::string& line) {
+void SocketServer::send_all(const std::vector<ConnectionId>& ids, std::string_view line) {
   {
     const std::lock_guard lock(mutex_);
+    const auto now = Clock::now();
     for (ConnectionId id : ids) {
       const auto it = connections_.find(id);
-      if (it != connections_.end() && !it->second->closing) it->second->out += line;
+      if (it != connections_.end()) queue_locked(*it->second, line, now);
     }
   }
   wake();
 }
 
 void SocketServer::accept_clients() {
-  for (;;) {
+  // A bounded number per round, so that a storm of connections cannot hold the loop.
+  for (int i = 0; i < 16; ++i) {
     const int fd = accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (fd < 0) return;
+    std::size_t open = 0;
+    {
+      const std::lock_guard lock(mutex_);
+      open = connections_.size();
+    }
+    if (open >= limits_.max_connections) {
+      const std::string refusal =
+          reply_error(nullptr, "too_many_connections",
+                      "the daemon serves at most " + std::to_string(limits_.max_connections) +
+                          " connections at once; close one and retry");
+      [[maybe_unused]] const auto n = ::send(fd, refusal.data(), refusal.size(), MSG_NOSIGNAL);
+      close(fd);
+      continue;
+    }
     auto c = std::make_unique<Connection>();
     c->fd = fd;
     c->peer = credentials_of(fd);
@@ -201,43 +245,67 @@ void SocketServer::handle_line(ConnectionId id, Connection& c, const FramedLine&
   }
   const std::lock_guard lock(mutex_);
   if (reply) {
-    c.out += *reply;
+    queue_locked(c, *reply, Clock::now());
   } else {
     c.pending_replies += 1;
   }
 }
 
 void SocketServer::read_from(ConnectionId id, Connection& c) {
+  // One bounded read per round: a client that floods requests cannot hold the loop, and the
+  // replies of one read stay well inside the queue's limit (see read_pause).
   char buffer[8192];
-  for (;;) {
-    const ssize_t n = read(c.fd, buffer, sizeof buffer);
+  const std::size_t want = std::min(sizeof buffer, limits_.read_chunk);
+  const ssize_t n = read(c.fd, buffer, want);
+  if (n > 0) {
+    std::vector<FramedLine> lines;
+    c.framer.feed(std::string_view(buffer, static_cast<std::size_t>(n)), lines);
+    for (const auto& line : lines) handle_line(id, c, line);
+    return;
+  }
+  if (n == 0) {
+    c.read_closed = true;  // half-close (e.g. socat at end of input): still owed replies
+  } else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+    const std::lock_guard lock(mutex_);
+    if (c.closing.empty()) c.closing = std::string("read failed: ") + std::strerror(errno);
+  }
+}
+
+void SocketServer::flush(Connection& c, Clock::time_point now) {
+  const std::lock_guard lock(mutex_);
+  constexpr std::size_t kPieces = 16;  // up to 256 KiB per call
+  iovec pieces[kPieces];
+  while (!c.out.empty() && !c.blocked) {
+    msghdr msg{};
+    msg.msg_iov = pieces;
+    msg.msg_iovlen = c.out.front(pieces, kPieces);
+    const ssize_t n = ::sendmsg(c.fd, &msg, MSG_NOSIGNAL | MSG_DONTWAIT);
     if (n > 0) {
-      std::vector<FramedLine> lines;
-      c.framer.feed(std::string_view(buffer, static_cast<std::size_t>(n)), lines);
-      for (const auto& line : lines) handle_line(id, c, line);
+      c.out.consume(static_cast<std::size_t>(n));
+      c.waiting_since = now;
       continue;
     }
-    if (n == 0) {
-      c.read_closed = true;  // half-close (e.g. socat at end of input): still owed replies
-    } else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
-      c.closing = true;
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+      c.blocked = true;  // until POLLOUT
+      return;
     }
+    if (n < 0 && errno == EINTR) continue;
+    if (c.closing.empty()) c.closing = "the client is gone";
+    c.out.clear();
     return;
   }
 }
 
-void SocketServer::flush(Connection& c) {
+bool SocketServer::finished(Connection& c, Clock::time_point now) {
   const std::lock_guard lock(mutex_);
-  while (!c.out.empty()) {
-    const ssize_t n = ::send(c.fd, c.out.data(), c.out.size(), MSG_NOSIGNAL);
-    if (n > 0) {
-      c.out.erase(0, static_cast<std::size_t>(n));
-      continue;
-    }
-    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return;
-    c.closing = true;
-    return;
+  if (!c.closing.empty()) return true;
+  if (!c.out.empty() && now - c.waiting_since > limits_.stall_timeout) {
+    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now - c.waiting_since);
+    c.closing = "took nothing for " + std::to_string(static_cast<double>(ms.count()) / 1e3) +
+                " s with " + std::to_string(c.out.size() / 1024) + " KiB waiting";
+    return true;
   }
+  return c.read_closed && c.out.empty() && c.pending_replies <= 0 && c.streams == 0;
 }
 
 void SocketServer::close_connection(ConnectionId id) {
@@ -249,6 +317,10 @@ void SocketServer::close_connection(ConnectionId id) {
     c = std::move(it->second);
     connections_.erase(it);
   }
+  // A client that went away is ordinary; one the daemon let go is worth a line in the log.
+  if (!c->closing.empty() && c->closing != "the client is gone") {
+    spdlog::warn("connection {} ({}): {}: closed", id, c->peer.describe(), c->closing);
+  }
   close(c->fd);
   if (on_close_) on_close_(id);
 }
@@ -256,28 +328,40 @@ void SocketServer::close_connection(ConnectionId id) {
 void SocketServer::run() {
   std::vector<pollfd> fds;
   std::vector<ConnectionId> ids;
-  while (!stop_.load()) {
+  std::vector<ConnectionId> done;
+  std::optional<Clock::time_point> drain_until;
+  for (;;) {
+    const auto round = Clock::now();
+    if (stop_.load() && !drain_until) drain_until = round + limits_.drain_timeout;
+    const bool draining = drain_until.has_value();
     fds.clear();
     ids.clear();
-    fds.push_back({listen_fd_, POLLIN, 0});
+    fds.push_back({draining ? -1 : listen_fd_, POLLIN, 0});  // poll ignores a negative fd
     fds.push_back({wake_pipe_[0], POLLIN, 0});
+    bool output_waiting = false;
     {
       const std::lock_guard lock(mutex_);
       for (auto& [id, c] : connections_) {
-        const short events =
-            static_cast<short>((c->read_closed ? 0 : POLLIN) | (c->out.empty() ? 0 : POLLOUT));
-        fds.push_back({c->fd, events, 0});
+        const bool reading = !draining && !c->read_closed && c->out.size() <= limits_.read_pause;
+        const bool writing = !c->out.empty();
+        output_waiting = output_waiting || writing;
+        fds.push_back(
+            {c->fd, static_cast<short>((reading ? POLLIN : 0) | (writing ? POLLOUT : 0)), 0});
         ids.push_back(id);
       }
     }
-    if (poll(fds.data(), fds.size(), 1000) < 0 && errno != EINTR) return;
+    // Stopping: the connections close once their output went out, or at the drain's end.
+    if (draining && (!output_waiting || round >= *drain_until)) return;
+    if (poll(fds.data(), fds.size(), draining ? 20 : 250) < 0 && errno != EINTR) return;
     if (fds[1].revents & POLLIN) {
+      wake_pending_.store(false);  // before draining: a later wake() writes a new byte
       char drain[256];
       while (read(wake_pipe_[0], drain, sizeof drain) > 0) {
       }
     }
-    if (fds[0].revents & POLLIN) accept_clients();
-    std::vector<ConnectionId> closed;
+    if (!draining && (fds[0].revents & POLLIN)) accept_clients();
+    done.clear();
+    const auto now = Clock::now();
     for (std::size_t i = 0; i < ids.size(); ++i) {
       Connection* c = nullptr;
       {
@@ -285,30 +369,18 @@ void SocketServer::run() {
         const auto it = connections_.find(ids[i]);
         if (it != connections_.end()) c = it->second.get();
       }
-      if (c == nullptr) continue;
+      if (c == nullptr) continue;  // only this thread erases: the pointer stays valid below
       const short re = fds[i + 2].revents;
       if (re & POLLIN) read_from(ids[i], *c);
-      if (re & (POLLHUP | POLLERR)) c->closing = true;
-      flush(*c);
-      bool done = c->closing;
-      if (c->read_closed) {
+      if (re & POLLOUT) c->blocked = false;
+      if (re & (POLLHUP | POLLERR)) {
         const std::lock_guard lock(mutex_);
-        done = done || (c->out.empty() && c->pending_replies <= 0 && c->streams == 0);
+        if (c->closing.empty()) c->closing = "the client is gone";
       }
-      if (done) closed.push_back(ids[i]);
+      flush(*c, now);
+      if (finished(*c, now)) done.push_back(ids[i]);
     }
-    // Output queued by other threads for connections without POLLOUT yet.
-    {
-      std::vector<Connection*> pending;
-      {
-        const std::lock_guard lock(mutex_);
-        for (auto& [id, c] : connections_) {
-          if (!c->out.empty()) pending.push_back(c.get());
-        }
-      }
-      for (Connection* c : pending) flush(*c);
-    }
-    for (ConnectionId id : closed) close_connection(id);
+    for (ConnectionId id : done) close_connection(id);
   }
 }
 

@@ -5,11 +5,21 @@
 // peer's credentials (SO_PEERCRED). The handler may answer at once or later: any thread may
 // queue output for a connection with send(); the poll thread writes it out. A client that
 // disconnects just disappears; nothing it sent half-way has any effect.
+//
+// Nothing a client does makes the daemon grow without bound or slows the other clients
+// (SocketLimits): every queue is capped. Streams ask stream_room() before they queue samples
+// and count what does not fit as lost; a reply or event that would pass the cap closes the
+// connection instead (it is never dropped silently); requests are not read from a client
+// that leaves its replies unread; a client that takes nothing for stall_timeout while output
+// waits is disconnected. Each poll round does bounded work per connection. stop() lets the
+// queued output go out (complete lines) before the connections close.
 #pragma once
 
 #include <sys/types.h>
 
 #include <atomic>
+#include <chrono>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -17,9 +27,11 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "daemon/lib/line_framer.hpp"
+#include "daemon/lib/output_queue.hpp"
 #include "daemon/lib/protocol.hpp"
 
 namespace shake::daemon {
@@ -35,6 +47,24 @@ struct PeerCredentials {
 
 using ConnectionId = std::uint64_t;
 
+struct SocketLimits {
+  /// Queued bytes past which a stream's samples are refused (stream_room() is 0): about 0.4 s
+  /// of the heaviest stream (45 signals at 1 kHz), on top of the kernel's socket buffer.
+  std::size_t stream_budget = 256 * 1024;
+  /// A reply or event that would queue more than this closes the connection.
+  std::size_t max_queued = 1024 * 1024;
+  /// Requests are not read from a connection with more than this queued (its replies wait).
+  std::size_t read_pause = 320 * 1024;
+  /// Bytes read from one connection per poll round.
+  std::size_t read_chunk = 4096;
+  /// Connections beyond this get a `too_many_connections` error line and are closed.
+  std::size_t max_connections = 128;
+  /// Output waiting and not one byte taken for this long: the client is disconnected.
+  std::chrono::milliseconds stall_timeout{5000};
+  /// stop(): how long queued output may take to go out before the connections close.
+  std::chrono::milliseconds drain_timeout{2000};
+};
+
 class SocketServer {
  public:
   /// Called on the poll thread for each valid request. Return a reply line to send at once,
@@ -46,53 +76,69 @@ class SocketServer {
 
   /// Binds and listens (mode 0660, `group` when not empty); throws std::runtime_error.
   SocketServer(std::string path, const std::string& group, Handler handler,
-               CloseHandler on_close = {});
+               CloseHandler on_close = {}, SocketLimits limits = {});
   ~SocketServer();
   SocketServer(const SocketServer&) = delete;
   SocketServer& operator=(const SocketServer&) = delete;
 
-  /// Serves until stop(); returns when stopped.
+  /// Serves until stop(); returns once the queued output went out (or drain_timeout passed).
   void run();
-  /// Any thread.
+  /// Any thread: no new connections or requests; run() returns after the drain.
   void stop();
-  /// Any thread: queue `line` (ending in '\n') for the connection; false if it is gone.
-  bool send(ConnectionId id, std::string line);
+  /// Any thread: queue `lines` (complete, each ending in '\n') for the connection; false if it
+  /// is gone, or was closed now because the lines would pass `max_queued`.
+  bool send(ConnectionId id, std::string_view lines);
   /// Any thread: the deferred reply to a request whose handler returned nothing.
-  bool send_reply(ConnectionId id, std::string line);
+  bool send_reply(ConnectionId id, std::string_view line);
+  /// Any thread: bytes a stream may queue for the connection before its samples are refused
+  /// (0 when it is gone, closing, or its queue holds `stream_budget`).
+  [[nodiscard]] std::size_t stream_room(ConnectionId id);
   /// Any thread: a streaming connection (subscribe, monitor) stays open after the client
   /// shut its sending side (e.g. `socat` at the end of its input), until its streams end
   /// (each true is matched by a false; a subscription lasts until the client goes).
   void set_streaming(ConnectionId id, bool streaming);
   /// Any thread: queue `line` for every connection in `ids`.
-  void send_all(const std::vector<ConnectionId>& ids, const std::string& line);
+  void send_all(const std::vector<ConnectionId>& ids, std::string_view line);
   [[nodiscard]] const std::string& path() const { return path_; }
+  [[nodiscard]] const SocketLimits& limits() const { return limits_; }
 
  private:
+  using Clock = std::chrono::steady_clock;
   struct Connection {
+    // the poll thread's own
     int fd = -1;
     PeerCredentials peer;
     LineFramer framer;
-    std::string out;           ///< guarded by mutex_
-    int pending_replies = 0;   ///< deferred replies still owed (guarded by mutex_)
     bool read_closed = false;  ///< the client shut its sending side; answer, then close
-    int streams = 0;           ///< open streams keep a read-closed connection (mutex_)
-    bool closing = false;
+    bool blocked = false;      ///< the kernel's buffer was full; wait for POLLOUT
+    // guarded by mutex_
+    OutputQueue out;
+    Clock::time_point waiting_since{};  ///< output began waiting, or the client last took some
+    int pending_replies = 0;            ///< deferred replies still owed
+    int streams = 0;                    ///< open streams keep a read-closed connection
+    std::string closing;                ///< why it closes (not empty: closing)
   };
 
+  /// Queues `bytes` on `c` (mutex_ held); closes it instead when they would pass max_queued.
+  bool queue_locked(Connection& c, std::string_view bytes, Clock::time_point now);
   void accept_clients();
   void read_from(ConnectionId id, Connection& c);
   void handle_line(ConnectionId id, Connection& c, const FramedLine& line);
-  void flush(Connection& c);
+  void flush(Connection& c, Clock::time_point now);
+  /// Whether the connection is done (closing, stalled, or read-closed with nothing owed).
+  bool finished(Connection& c, Clock::time_point now);
   void close_connection(ConnectionId id);
   void wake();
 
   std::string path_;
   Handler handler_;
   CloseHandler on_close_;
+  SocketLimits limits_;
   int listen_fd_ = -1;
   int wake_pipe_[2] = {-1, -1};
   std::atomic<bool> stop_{false};
-  std::mutex mutex_;  ///< connections_ and their output buffers
+  std::atomic<bool> wake_pending_{false};  ///< a byte is in the wake pipe (one is enough)
+  std::mutex mutex_;                       ///< connections_ and the guarded part of each Connection
   std::map<ConnectionId, std::unique_ptr<Connection>> connections_;
   ConnectionId next_id_ = 1;
 };

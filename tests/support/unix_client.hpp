@@ -38,6 +38,8 @@ class UnixClient {
   }
   bool send_line(const std::string& line) { return send_raw(line + "\n"); }
   void shutdown_write() { ::shutdown(fd_, SHUT_WR); }
+  /// The daemon closed the connection (a read found its end).
+  [[nodiscard]] bool eof() const { return eof_; }
 
   /// The next line (without '\n'), or nothing after `timeout`.
   std::optional<std::string> read_line(
@@ -57,6 +59,7 @@ class UnixClient {
       if (poll(&p, 1, static_cast<int>(left.count())) <= 0) return std::nullopt;
       char chunk[4096];
       const ssize_t n = read(fd_, chunk, sizeof chunk);
+      eof_ = eof_ || n == 0;
       if (n <= 0) return std::nullopt;
       buffer_.append(chunk, static_cast<std::size_t>(n));
     }
@@ -64,6 +67,7 @@ class UnixClient {
 
  private:
   int fd_ = -1;
+  bool eof_ = false;
   std::string buffer_;
 };
 
