@@ -1,7 +1,9 @@
-// The socket server over a real Unix socket: many clients, bad lines, deferred replies.
+// The socket server over a real Unix socket: many clients, bad lines, deferred replies, and
+// the limits that keep a client from growing the daemon or holding up the others.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -25,6 +27,7 @@ class SocketServerTest : public ::testing::Test {
         [this](ConnectionId id, const PeerCredentials& peer,
                const Request& r) -> std::optional<std::string> {
           last_peer_ = peer;
+          last_id_ = id;
           if (r.cmd == "play") {  // answered later, from another thread
             std::thread([this, id, rid = r.id] {
               std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -37,8 +40,8 @@ class SocketServerTest : public ::testing::Test {
     thread_ = std::thread([this] { server_->run(); });
   }
   void TearDown() override {
-    server_->stop();
-    thread_.join();
+    if (server_) server_->stop();
+    if (thread_.joinable()) thread_.join();
     server_.reset();
   }
 
@@ -53,7 +56,15 @@ class SocketServerTest : public ::testing::Test {
   std::unique_ptr<SocketServer> server_;
   std::thread thread_;
   PeerCredentials last_peer_;
+  std::atomic<ConnectionId> last_id_{0};
 };
+
+/// `n` lines of `bytes` bytes each (the newline included), all 'e' but for a sequence number.
+std::string numbered_line(std::size_t i, std::size_t bytes) {
+  std::string line = std::to_string(i) + " ";
+  line.resize(bytes - 1, 'e');
+  return line + "\n";
+}
 
 TEST_F(SocketServerTest, SocketIsMode0660) {
   struct stat st {};
@@ -96,6 +107,221 @@ TEST_F(SocketServerTest, AHalfClosedClientStillGetsItsDeferredReply) {
   const auto reply = c.read_line();
   ASSERT_TRUE(reply.has_value());
   EXPECT_EQ(json::parse(*reply)["id"], 3);
+}
+
+TEST_F(SocketServerTest, AClientThatLeavesItsEventsUnreadIsClosedNotGrown) {
+  UnixClient c(path_);
+  ASSERT_EQ(ask(c, R"({"cmd":"status"})")["ok"], true);
+  const ConnectionId id = last_id_;
+  // Events that must not be dropped (send), 10 MB of them, to a client that reads nothing.
+  std::size_t queued = 0;
+  bool refused = false;
+  for (std::size_t i = 0; i < 100000 && !refused; ++i) {
+    refused = !server_->send(id, numbered_line(i, 100));
+    if (!refused) queued += 100;
+  }
+  EXPECT_TRUE(refused) << "the queue grew to " << queued << " bytes";
+  EXPECT_LT(queued, server_->limits().max_queued + 1024 * 1024) << "its cap plus the kernel's";
+  EXPECT_FALSE(server_->send(id, "late\n")) << "closed: nothing more is queued";
+  // The client finds the lines that went out, in order, then the end of the connection.
+  std::size_t next = 0;
+  std::optional<std::string> last;
+  while (auto line = c.read_line(std::chrono::seconds(5))) {
+    if (last) {
+      ASSERT_EQ(*last, numbered_line(next, 100).substr(0, 99));
+      ++next;
+    }
+    last = std::move(line);
+  }
+  EXPECT_TRUE(c.eof());
+  EXPECT_GT(next, 0u);
+}
+
+TEST_F(SocketServerTest, StopSendsWhatIsQueuedBeforeTheConnectionsClose) {
+  UnixClient c(path_);
+  ASSERT_EQ(ask(c, R"({"cmd":"status"})")["ok"], true);
+  const ConnectionId id = last_id_;
+  constexpr std::size_t kLines = 5000;  // 500 kB: more than the kernel's buffer holds
+  std::size_t received = 0;
+  std::thread reader([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // a client a little slow
+    while (auto line = c.read_line(std::chrono::seconds(5))) {
+      if (*line == numbered_line(received, 100).substr(0, 99)) ++received;
+    }
+  });
+  for (std::size_t i = 0; i < kLines; ++i) ASSERT_TRUE(server_->send(id, numbered_line(i, 100)));
+  server_->stop();
+  thread_.join();
+  server_.reset();  // closes every connection
+  reader.join();
+  EXPECT_EQ(received, kLines) << "every queued line, complete, before the close";
+  EXPECT_TRUE(c.eof());
+}
+
+/// A server with small limits, serving on its own thread: `status` answers at once.
+class LimitedServer {
+ public:
+  explicit LimitedServer(SocketLimits limits)
+      : path_((std::filesystem::temp_directory_path() /
+               ("shake-limits-" + std::to_string(getpid()) + ".sock"))
+                  .string()),
+        server_(
+            path_, "",
+            [this](ConnectionId id, const PeerCredentials&, const Request& r) {
+              last_id_ = id;
+              return std::optional<std::string>(reply_ok(r.id, json{{"cmd", r.cmd}}));
+            },
+            {}, limits),
+        thread_([this] { server_.run(); }) {}
+  ~LimitedServer() {
+    server_.stop();
+    thread_.join();
+  }
+  LimitedServer(const LimitedServer&) = delete;
+  LimitedServer& operator=(const LimitedServer&) = delete;
+
+  SocketServer& server() { return server_; }
+  const std::string& path() const { return path_; }
+  /// Connects and asks `status`; the connection's id.
+  ConnectionId connect(UnixClient& c) {
+    EXPECT_TRUE(c.send_line(R"({"cmd":"status"})"));
+    EXPECT_TRUE(c.read_line().has_value());
+    return last_id_;
+  }
+  /// Queues stream lines within stream_room() until the room stays at 0 (the kernel's buffer
+  /// and the budget are full); the bytes queued.
+  std::size_t fill(ConnectionId id) {
+    std::size_t queued = 0, i = 0;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    int empty_rounds = 0;
+    while (empty_rounds < 20 && std::chrono::steady_clock::now() < deadline) {
+      const std::size_t room = server_.stream_room(id);
+      if (room < 100) {
+        ++empty_rounds;
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        continue;
+      }
+      empty_rounds = 0;
+      std::string lines;
+      while (lines.size() + 100 <= std::min<std::size_t>(room, 8192)) {
+        lines += numbered_line(i++, 100);
+      }
+      EXPECT_TRUE(server_.send(id, lines));
+      queued += lines.size();
+    }
+    return queued;
+  }
+
+ private:
+  std::string path_;
+  std::atomic<ConnectionId> last_id_{0};
+  SocketServer server_;
+  std::thread thread_;
+};
+
+TEST(SocketServerLimits, StreamRoomIsTheBudgetLessWhatWaitsAndComesBackWhenTheClientReads) {
+  SocketLimits limits;
+  limits.stream_budget = 64 * 1024;
+  LimitedServer s(limits);
+  UnixClient c(s.path());
+  const ConnectionId id = s.connect(c);
+  EXPECT_EQ(s.server().stream_room(id), limits.stream_budget);
+  const std::size_t queued = s.fill(id);
+  EXPECT_LT(s.server().stream_room(id), 100u);
+  EXPECT_GT(queued, limits.stream_budget) << "the kernel took some first";
+  std::size_t read = 0;
+  while (read < queued) {
+    const auto line = c.read_line(std::chrono::seconds(5));
+    ASSERT_TRUE(line.has_value()) << read << " of " << queued;
+    read += line->size() + 1;
+  }
+  EXPECT_EQ(s.server().stream_room(id), limits.stream_budget);
+  EXPECT_EQ(s.server().stream_room(999), 0u) << "no such connection";
+}
+
+TEST(SocketServerLimits, AStalledClientIsDisconnectedWhileTheOthersAreServed) {
+  SocketLimits limits;
+  limits.stream_budget = 64 * 1024;
+  limits.stall_timeout = std::chrono::milliseconds(300);
+  LimitedServer s(limits);
+  UnixClient stalled(s.path()), other(s.path());
+  const ConnectionId id = s.connect(stalled);
+  s.connect(other);
+  s.fill(id);
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(other.send_line(R"({"id":1,"cmd":"status"})"));
+  ASSERT_TRUE(other.read_line(std::chrono::seconds(1)).has_value()) << "served meanwhile";
+  while (s.server().send(id, "x\n") &&
+         std::chrono::steady_clock::now() - t0 < std::chrono::seconds(5)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(waited, 2.0) << "disconnected about stall_timeout after it took its last byte";
+  while (stalled.read_line(std::chrono::seconds(2))) {
+  }
+  EXPECT_TRUE(stalled.eof());
+  ASSERT_TRUE(other.send_line(R"({"id":2,"cmd":"status"})"));
+  EXPECT_TRUE(other.read_line().has_value());
+}
+
+TEST(SocketServerLimits, APipeliningClientIsThrottledAndGetsEveryReplyInOrder) {
+  // Requests are not read while replies wait: the queue stays under a cap that reading all
+  // 20000 requests at once (about 700 kB of replies) would pass, which would close it.
+  SocketLimits limits;
+  limits.read_pause = 16 * 1024;
+  limits.max_queued = 64 * 1024;
+  LimitedServer s(limits);
+  UnixClient c(s.path()), other(s.path());
+  s.connect(other);
+  constexpr int kRequests = 20000;
+  std::thread writer([&] {
+    std::string batch;
+    for (int i = 0; i < kRequests; ++i) {
+      batch += R"({"id":)" + std::to_string(i) + R"(,"cmd":"status"})" + "\n";
+      if (batch.size() > 4000 || i + 1 == kRequests) {
+        ASSERT_TRUE(c.send_raw(batch));  // blocks while the daemon is not reading
+        batch.clear();
+      }
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(other.send_line(R"({"id":"o","cmd":"status"})"));
+  ASSERT_TRUE(other.read_line(std::chrono::seconds(1)).has_value());
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(1));
+  for (int i = 0; i < kRequests; ++i) {
+    const auto line = c.read_line(std::chrono::seconds(5));
+    ASSERT_TRUE(line.has_value()) << "reply " << i << (c.eof() ? ": closed" : ": none");
+    ASSERT_EQ(json::parse(*line)["id"], i);
+  }
+  writer.join();
+}
+
+TEST(SocketServerLimits, ConnectionsBeyondTheLimitAreRefusedWithTheReason) {
+  SocketLimits limits;
+  limits.max_connections = 2;
+  LimitedServer s(limits);
+  auto a = std::make_unique<UnixClient>(s.path());
+  UnixClient b(s.path());
+  s.connect(*a);
+  s.connect(b);
+  UnixClient refused(s.path());
+  const auto line = refused.read_line();
+  ASSERT_TRUE(line.has_value());
+  EXPECT_EQ(json::parse(*line)["error"]["code"], "too_many_connections") << *line;
+  EXPECT_FALSE(refused.read_line(std::chrono::seconds(2)).has_value());
+  EXPECT_TRUE(refused.eof());
+  a.reset();  // one goes: there is room again
+  bool served = false;
+  for (int i = 0; i < 100 && !served; ++i) {
+    UnixClient again(s.path());
+    again.send_line(R"({"cmd":"status"})");
+    const auto reply = again.read_line();
+    served = reply && json::parse(*reply).value("ok", false);
+    if (!served) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_TRUE(served);
 }
 
 TEST(SocketServer, RefusesAPathThatIsNotASocket) {
