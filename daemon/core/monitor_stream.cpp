@@ -90,20 +90,22 @@ void MonitorStream::write_gap() {
 }
 
 void MonitorStream::write_sample(const SampleRecord& r) {
-  batch_.append(kSampleHead);
-  append_number(batch_, r.tick);
-  batch_.append(kTimeKey);
-  append_number(batch_, r.time_s);
-  batch_.append(kValuesKey);
-  char buffer[SignalRef::kMaxJsonChars + 1];
-  bool first = true;
-  for (const SignalRef& s : request_.signals) {
-    char* p = buffer;
-    if (!first) *p++ = ',';
-    first = false;
-    batch_.append(buffer, s.write_json(r, p));
+  // Written in place: room for the longest line, then cut to what was written (one bounds
+  // check per line instead of one per value).
+  const std::size_t before = batch_.size();
+  batch_.resize(before + line_bound_);
+  char* p = batch_.data() + before;
+  p = std::copy(kSampleHead.begin(), kSampleHead.end(), p);
+  p = std::to_chars(p, p + kNumberChars, r.tick).ptr;
+  p = std::copy(kTimeKey.begin(), kTimeKey.end(), p);
+  p = std::to_chars(p, p + kNumberChars, r.time_s).ptr;
+  p = std::copy(kValuesKey.begin(), kValuesKey.end(), p);
+  for (std::size_t i = 0; i < request_.signals.size(); ++i) {
+    if (i > 0) *p++ = ',';
+    p = request_.signals[i].write_json(r, p);
   }
-  batch_.append(kSampleTail);
+  p = std::copy(kSampleTail.begin(), kSampleTail.end(), p);
+  batch_.resize(static_cast<std::size_t>(p - batch_.data()));
   ++totals_.samples;
 }
 
