@@ -41,6 +41,10 @@ void Telemetry::stop() {
   if (!thread_.joinable()) return;
   quit_ = true;
   thread_.join();
+  {
+    const std::lock_guard lock(ops_mutex_);
+    stopped_ = true;
+  }
   // The servo thread has stopped: what is left in the ring is the streams' last samples.
   take_ops();
   for (;;) {
@@ -53,9 +57,19 @@ void Telemetry::stop() {
 }
 
 void Telemetry::add_monitor(MonitorRequest request) {
-  const std::lock_guard lock(ops_mutex_);
-  counts_[request.connection] += 1;
-  ops_.emplace_back(std::move(request));
+  {
+    const std::lock_guard lock(ops_mutex_);
+    if (!stopped_) {
+      counts_[request.connection] += 1;
+      ops_.emplace_back(std::move(request));
+      return;
+    }
+  }
+  // Shutting down: the stream would never see a record; it ends as every stream does.
+  const ConnectionId id = request.connection;
+  MonitorStream ended(std::move(request), fs_hz_);
+  ended.finish("shutdown");
+  if (server_.send(id, ended.batch())) server_.set_streaming(id, false);
 }
 
 void Telemetry::remove(ConnectionId id) {

@@ -42,6 +42,7 @@ class Telemetry {
   void stop();
 
   /// Any thread. The caller checks monitors_of() against kMaxMonitorsPerConnection first.
+  /// After stop() the stream gets its monitor_end ("shutdown") at once.
   void add_monitor(MonitorRequest request);
   /// Any thread: the connection is gone; its streams end without a word.
   void remove(ConnectionId id);
@@ -80,9 +81,10 @@ class Telemetry {
   std::thread thread_;
   std::atomic<bool> quit_{false};
 
-  mutable std::mutex ops_mutex_;  ///< ops_ and counts_
+  mutable std::mutex ops_mutex_;  ///< ops_, counts_ and stopped_
   std::vector<Op> ops_;
   std::map<ConnectionId, std::size_t> counts_;
+  bool stopped_ = false;  ///< no thread takes ops any more: a new stream ends at once
 
   // the telemetry thread's own (and stop()'s, after the join)
   std::list<Active> monitors_;
