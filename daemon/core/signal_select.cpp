@@ -1,17 +1,16 @@
 #include "daemon/core/signal_select.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <cstring>
+#include <string_view>
 
 namespace shake::daemon {
 namespace {
 
 char* write_float(float v, char* first) {
-  if (!std::isfinite(v)) {
-    std::memcpy(first, "null", 4);
-    return first + 4;
-  }
+  constexpr std::string_view kNull = "null";  // JSON has no NaN or infinity
+  if (!std::isfinite(v)) return std::copy(kNull.begin(), kNull.end(), first);
   return std::to_chars(first, first + SignalRef::kMaxJsonChars, v).ptr;
 }
 

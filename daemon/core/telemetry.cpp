@@ -14,7 +14,7 @@ constexpr std::size_t kRecordsPerRound = 1024;
 constexpr auto kIdleSleep = std::chrono::milliseconds(2);
 // A stream's lines go to the socket server in pieces of about this size, so that the batch
 // (kept for reuse) stays small however much a round brings.
-constexpr std::size_t kBatchBytes = 16 * 1024;
+constexpr std::size_t kBatchBytes = std::size_t{16} * 1024;
 // The wall-time bound of a stream lets a rig that stands still (virtual time, idle) end it; on
 // the real clock the rig time must win, so the wall bound waits a little longer.
 constexpr auto kWallGrace = std::chrono::milliseconds(500);

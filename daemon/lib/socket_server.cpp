@@ -14,12 +14,17 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <system_error>
 
 namespace shake::daemon {
 namespace {
 
+std::string errno_text(int err) {
+  return std::error_code(err, std::generic_category()).message();
+}
+
 std::runtime_error system_error(const std::string& what) {
-  return std::runtime_error(what + ": " + std::strerror(errno));
+  return std::runtime_error(what + ": " + errno_text(errno));
 }
 
 PeerCredentials credentials_of(int fd) {
@@ -267,7 +272,7 @@ void SocketServer::read_from(ConnectionId id, Connection& c) {
     c.read_closed = true;  // half-close (e.g. socat at end of input): still owed replies
   } else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
     const std::lock_guard lock(mutex_);
-    if (c.closing.empty()) c.closing = std::string("read failed: ") + std::strerror(errno);
+    if (c.closing.empty()) c.closing = "read failed: " + errno_text(errno);
   }
 }
 

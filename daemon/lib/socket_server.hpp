@@ -50,11 +50,11 @@ using ConnectionId = std::uint64_t;
 struct SocketLimits {
   /// Queued bytes past which a stream's samples are refused (stream_room() is 0): about 0.4 s
   /// of the heaviest stream (45 signals at 1 kHz), on top of the kernel's socket buffer.
-  std::size_t stream_budget = 256 * 1024;
+  std::size_t stream_budget = std::size_t{256} * 1024;
   /// A reply or event that would queue more than this closes the connection.
-  std::size_t max_queued = 1024 * 1024;
+  std::size_t max_queued = std::size_t{1024} * 1024;
   /// Requests are not read from a connection with more than this queued (its replies wait).
-  std::size_t read_pause = 320 * 1024;
+  std::size_t read_pause = std::size_t{320} * 1024;
   /// Bytes read from one connection per poll round.
   std::size_t read_chunk = 4096;
   /// Connections beyond this get a `too_many_connections` error line and are closed.
