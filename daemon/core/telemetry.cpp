@@ -173,17 +173,16 @@ void Telemetry::flush_monitors(bool final_pass) {
     MonitorStream& m = it->stream;
     const bool wall_done = m.request().duration_s && now >= it->wall_end;
     const char* reason = m.rig_done() || wall_done ? "duration" : final_pass ? "shutdown" : nullptr;
-    if (reason != nullptr) m.finish(reason);
+    if (reason != nullptr) {
+      m.finish(reason);
+      forget(m.connection());  // before monitor_end goes out: the client may start another
+    }
     // Samples were written within the connection's room; the end lines must go out (or the
     // connection is closed), so everything goes through the queue that never drops a line.
     const bool alive = send_batch(*it);
     if (reason != nullptr && alive) server_.set_streaming(m.connection(), false);
-    if (reason != nullptr || !alive) {
-      forget(m.connection());
-      it = monitors_.erase(it);
-    } else {
-      ++it;
-    }
+    if (reason == nullptr && !alive) forget(m.connection());
+    it = reason != nullptr || !alive ? monitors_.erase(it) : std::next(it);
   }
 }
 

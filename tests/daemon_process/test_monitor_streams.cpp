@@ -166,6 +166,25 @@ TEST(DaemonMonitor, AStreamCountsWhatItLostInVirtualTime) {
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
+TEST(DaemonMonitor, AConnectionMayHaveEightStreamsAndTheNinthIsRefused) {
+  DaemonProcess d;
+  UnixClient c(d.socket());
+  for (int i = 0; i < 8; ++i) {
+    ASSERT_EQ(request(c, monitor_request(50, 0.2, {"X1.drive"}))["ok"], true) << i;
+  }
+  const json ninth = request(c, monitor_request(50, 0.2, {"X1.drive"}));
+  EXPECT_EQ(error_code(ninth), "busy") << ninth.dump();
+  EXPECT_NE(error_message(ninth).find("8 monitor streams"), std::string::npos) << ninth.dump();
+  // The rig stands still (virtual time, idle): the streams end on the wall clock.
+  int ended = 0;
+  EXPECT_TRUE(wait_event(
+      c, [&](const json& e) { return e["event"] == "monitor_end" && ++ended == 8; },
+      std::chrono::seconds(10)));
+  const json again = request(c, monitor_request(50, 0.2, {"X1.drive"}));
+  EXPECT_EQ(again["ok"], true) << "once they ended, the connection may start another";
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
 TEST(DaemonMonitor, TenHeavyStreamsLoseNothingOnTheRealClock) {
   DaemonProcess d(test_rig_text(), DaemonProcess::Launch{false, {}});
   constexpr int kClients = 10;
