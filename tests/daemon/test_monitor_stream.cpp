@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "daemon/core/monitor_stream.hpp"
+#include "daemon/rt/spsc_ring.hpp"
 #include "support/no_alloc_guard.hpp"
 
 namespace shake::daemon {
@@ -127,6 +128,34 @@ TEST(MonitorStream, TicksTheRingDroppedBecomeOneGapLineBeforeTheNextSample) {
   EXPECT_EQ(lines[22]["tick"], 440) << "the grid goes on where it was";
   EXPECT_EQ(m.totals().lost_ring, 23u);
   EXPECT_EQ(m.totals().gaps, 1u);
+}
+
+TEST(MonitorStream, WhatTheServoThreadsRingDropsIsCountedAsTheRings) {
+  // The servo thread's ring (as servo_station.hpp sizes it) while its consumer falls behind:
+  // it keeps the oldest 8192 records and drops the newer ones; the stream says how many.
+  using Ring = rt::SpscRing<SampleRecord, 8192>;
+  auto ring = std::make_unique<Ring>();
+  MonitorStream m(request(1), 1000.0);
+  std::size_t room = kPlenty;
+  const auto drain = [&] {
+    rt::Sequenced<SampleRecord> s;
+    while (ring->pop(s)) m.feed(s.value, room);
+  };
+  std::uint64_t tick = 0;
+  for (; tick < 10000; ++tick) ring->push(record(tick));  // nothing read meanwhile
+  drain();
+  for (; tick < 10100; ++tick) ring->push(record(tick));
+  drain();
+  EXPECT_EQ(ring->overruns(), 10000u - 8192u);
+  EXPECT_EQ(m.totals().lost_ring, ring->overruns());
+  EXPECT_EQ(m.totals().samples, 8192u + 100u);
+  std::vector<json> gaps;
+  for (const auto& j : take_lines(m)) {
+    if (j["event"] == "gap") gaps.push_back(j);
+  }
+  ASSERT_EQ(gaps.size(), 1u);
+  EXPECT_EQ(gaps[0]["from_tick"], 8192);
+  EXPECT_EQ(gaps[0]["ring"], 1808);
 }
 
 TEST(MonitorStream, ADropThatReachesTheEndIsCountedUpToTheEndOnly) {
