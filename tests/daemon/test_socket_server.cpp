@@ -113,18 +113,20 @@ TEST_F(SocketServerTest, AClientThatLeavesItsEventsUnreadIsClosedNotGrown) {
   UnixClient c(path_);
   ASSERT_EQ(ask(c, R"({"cmd":"status"})")["ok"], true);
   const ConnectionId id = last_id_;
-  // Events that must not be dropped (send), 10 MB of them, to a client that reads nothing.
+  ASSERT_TRUE(server_->send(id, numbered_line(0, 100)));
+  ASSERT_EQ(c.read_line(), numbered_line(0, 100).substr(0, 99));
+  // Events that must not be dropped (send), 10 MB of them, to a client that reads no more.
   std::size_t queued = 0;
   bool refused = false;
-  for (std::size_t i = 0; i < 100000 && !refused; ++i) {
+  for (std::size_t i = 1; i < 100000 && !refused; ++i) {
     refused = !server_->send(id, numbered_line(i, 100));
     if (!refused) queued += 100;
   }
   EXPECT_TRUE(refused) << "the queue grew to " << queued << " bytes";
   EXPECT_LT(queued, server_->limits().max_queued + 1024 * 1024) << "its cap plus the kernel's";
   EXPECT_FALSE(server_->send(id, "late\n")) << "closed: nothing more is queued";
-  // The client finds the lines that went out, in order, then the end of the connection.
-  std::size_t next = 0;
+  // The client finds the lines that went out, in order (the last may be cut), then the end.
+  std::size_t next = 1;
   std::optional<std::string> last;
   while (auto line = c.read_line(std::chrono::seconds(5))) {
     if (last) {
@@ -134,7 +136,6 @@ TEST_F(SocketServerTest, AClientThatLeavesItsEventsUnreadIsClosedNotGrown) {
     last = std::move(line);
   }
   EXPECT_TRUE(c.eof());
-  EXPECT_GT(next, 0u);
 }
 
 TEST_F(SocketServerTest, StopSendsWhatIsQueuedBeforeTheConnectionsClose) {
