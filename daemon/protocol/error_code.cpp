@@ -32,6 +32,10 @@ const char* error_code_name(ErrorCode code) {
       return "busy";
     case ErrorCode::QueueFull:
       return "queue_full";
+    case ErrorCode::TooManyStreams:
+      return "too_many_streams";
+    case ErrorCode::TooManyConnections:
+      return "too_many_connections";
     case ErrorCode::ShuttingDown:
       return "shutting_down";
     case ErrorCode::NoReference:

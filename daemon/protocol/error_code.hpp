@@ -25,6 +25,8 @@ enum class ErrorCode : std::uint8_t {
   WrongState,
   Busy,       ///< another job is running (nothing else)
   QueueFull,  ///< the servo thread's mailbox for this kind of change is full: try again
+  TooManyStreams,      ///< this connection has its monitor streams open already
+  TooManyConnections,  ///< the daemon serves its connections already (then it closes)
   ShuttingDown,
   NoReference,
   NoFrf,
