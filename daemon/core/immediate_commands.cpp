@@ -68,7 +68,14 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::SubscribeReque
 }
 
 DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::MonitorRequest& r) {
-  MonitorRequest m;
+  if (telemetry_->monitors_of(c.conn) >= Telemetry::kMaxMonitorsPerConnection) {
+    return reply_error(c.id, {ErrorCode::TooManyStreams,
+                              "this connection has " +
+                                  std::to_string(Telemetry::kMaxMonitorsPerConnection) +
+                                  " monitor streams open already: let one end, or use another "
+                                  "connection"});
+  }
+  MonitorSpec m;
   m.connection = c.conn;
   const double fs = session_.rig().fs_hz;
   const double rate = r.rate_hz.value_or(50.0);

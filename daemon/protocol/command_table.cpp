@@ -113,8 +113,17 @@ std::vector<CommandSpec> make_table() {
                    .range = Range{0, 1e6, true},
                    .cli = "duration",
                    .metavar = "S"}},
-       .reply = "`{\"signals\", \"rate_hz\", \"decimation\"}`, then sample events every "
-                "`decimation` ticks, and `monitor_end` after `duration_s` of rig time"});
+       .reply = "`{\"signals\", \"rate_hz\", \"decimation\"}`, then `{\"event\": \"sample\", "
+                "\"tick\", \"t_s\", \"values\": [...]}` on the grid of every `decimation`-th tick "
+                "from the first (floats in their shortest form, `servo_mode` and `run_index` "
+                "integers, non-finite `null`); samples lost are counted in `gap` events (below); "
+                "`{\"event\": \"monitor_end\", \"samples\", \"lost\", \"lost_ring\", "
+                "\"lost_client\", \"gaps\", \"reason\": \"duration\"|\"shutdown\"}` after "
+                "`duration_s` of rig time (or of wall time + 0.5 s while the rig stands still) or "
+                "at SIGTERM; at most 8 streams per connection (`too_many_streams`). Signals: "
+                "`<actuator>.displacement|pressure|acceleration|valve`, "
+                "`<channel>.drive|feedback|response|error`, `supply_pressure`, `servo_mode`, "
+                "`run_index`"});
   t.push_back(
       {.id = Command::Hydraulics,
        .name = "hydraulics",
