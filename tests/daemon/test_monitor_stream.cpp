@@ -8,6 +8,8 @@
 #include <random>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "daemon/core/monitor_stream.hpp"
 #include "daemon/rt/spsc_ring.hpp"
 #include "support/no_alloc_guard.hpp"
@@ -16,6 +18,7 @@ namespace shake::daemon {
 namespace {
 
 using K = SignalRef::Kind;
+using nlohmann::json;
 constexpr std::size_t kPlenty = std::size_t{1} << 30;
 
 SampleRecord record(std::uint64_t tick) {
