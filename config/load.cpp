@@ -1,5 +1,6 @@
 #include "config/load.hpp"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -19,6 +20,7 @@ LoadResult parse_rig_config(const std::string& yaml_text, const std::string& nam
     result.errors = ctx.diagnostics();
     return result;
   }
+  report_duplicate_keys(ctx, top);
   RigConfig rig;
   rig.source_file = name;
   MapReader reader(ctx, top, "");
@@ -50,11 +52,18 @@ LoadResult parse_rig_config(const std::string& yaml_text, const std::string& nam
 }
 
 LoadResult load_rig_config(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  const auto refuse = [&](std::string message) {
     LoadResult result;
-    result.errors.push_back({path, 0, 0, "", "cannot open the file"});
+    result.errors.push_back({path, 0, 0, "", std::move(message)});
     return result;
+  };
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return refuse("cannot open the file");
+  // A rig file is a few kB: a FIFO or /dev/zero would never end, a huge file is no rig.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return refuse("not a regular file");
+  if (std::filesystem::file_size(path, ec) > kMaxRigFileBytes) {
+    return refuse("larger than " + std::to_string(kMaxRigFileBytes) + " bytes: not a rig file");
   }
   std::stringstream text;
   text << in.rdbuf();

@@ -1,6 +1,7 @@
 // Loading and validating a rig configuration file.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <variant>
 #include <vector>
@@ -16,6 +17,9 @@ struct LoadResult {
   std::vector<Diagnostic> errors;
   [[nodiscard]] bool ok() const { return rig.has_value(); }
 };
+
+/// Largest rig file read (the shipped ones are under 10 kB).
+inline constexpr std::size_t kMaxRigFileBytes = std::size_t{4} << 20;
 
 /// Parses and validates `path`. Never throws for bad input: all problems land in `errors`.
 LoadResult load_rig_config(const std::string& path);

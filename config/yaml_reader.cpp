@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <sstream>
+#include <utility>
 
 #include "config/did_you_mean.hpp"
 
@@ -251,6 +253,54 @@ void MapReader::finish() {
     if (!guess.empty()) message += "; did you mean '" + guess + "'?";
     ctx_.error(it->first.Mark(), path_of(key), message);
   }
+}
+
+}  // namespace shake::config
+
+namespace shake::config {
+namespace {
+
+struct DuplicateWalk {
+  YamlContext& ctx;
+  std::set<std::pair<int, int>> visited;  ///< (position in the text, node type) of each node
+
+  void visit(const YAML::Node& node, const std::string& path) {
+    if (!node.IsMap() && !node.IsSequence()) return;
+    // An alias is the anchored node itself: a node at the same place was walked already.
+    if (!visited.emplace(node.Mark().pos, static_cast<int>(node.Type())).second) return;
+    if (node.IsSequence()) {
+      for (std::size_t i = 0; i < node.size(); ++i)
+        visit(node[i], path + "[" + std::to_string(i) + "]");
+      return;
+    }
+    std::vector<std::pair<std::string, YAML::Mark>> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const YAML::Node key = it->first;
+      const std::string name = key.IsScalar() ? key.Scalar() : std::string();
+      const std::string key_path = path.empty() ? name : path + "." + name;
+      if (key.IsScalar()) {
+        const auto first =
+            std::find_if(seen.begin(), seen.end(), [&](const auto& s) { return s.first == name; });
+        if (first != seen.end()) {
+          ctx.error(key.Mark(), key_path,
+                    "duplicate key: '" + name + "' is given at lines " +
+                        std::to_string(first->second.line + 1) + " and " +
+                        std::to_string(key.Mark().line + 1) +
+                        " (only the first would count); give it once");
+          continue;
+        }
+        seen.emplace_back(name, key.Mark());
+      }
+      visit(it->second, key_path);
+    }
+  }
+};
+
+}  // namespace
+
+void report_duplicate_keys(YamlContext& ctx, const YAML::Node& root) {
+  DuplicateWalk walk{ctx, {}};
+  walk.visit(root, "");
 }
 
 }  // namespace shake::config

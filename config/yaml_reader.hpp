@@ -110,4 +110,10 @@ class MapReader {
 /// Node kind in words, for "expected a mapping, got a sequence".
 const char* node_kind(const YAML::Node& node);
 
+/// Reports every key that a mapping anywhere under `root` has twice, at the second one and
+/// naming the line of the first. yaml-cpp keeps the first and silently drops the others, so a
+/// tighter `limits:` block appended to a rig file would be ignored. Aliased nodes are visited
+/// once (no blow-up on alias bombs).
+void report_duplicate_keys(YamlContext& ctx, const YAML::Node& root);
+
 }  // namespace shake::config

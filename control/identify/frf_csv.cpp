@@ -1,11 +1,13 @@
 #include "control/identify/frf_csv.hpp"
 
+#include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
 #include "config/diagnostic.hpp"
-#include "control/signal/csv_table.hpp"
+#include "control/io/csv_table.hpp"
 
 namespace shake::control {
 namespace {
@@ -51,10 +53,25 @@ void names_from_header(const CsvTable& t, std::vector<std::string>& outputs,
   }
 }
 
-double meta_number(const CsvTable& t, const CsvMeta& m) {
+/// Bounds of the header values: the rig's loop rates with room, Welch segments of 2 to 2^20.
+constexpr double kMinFrfRateHz = 1.0, kMaxFrfRateHz = 100000.0;
+constexpr long long kMaxFrfSegment = 1LL << 20;
+
+std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+[[noreturn]] void meta_error(const CsvTable& t, const CsvMeta& m, const std::string& message) {
+  throw InputError(Diagnostic{t.file, m.line, 0, m.key, "'" + m.value + "' " + message});
+}
+
+double meta_number(const CsvTable& t, const CsvMeta& m, double lo, double hi) {
   double v = 0.0;
-  if (!parse_double(m.value, v)) {
-    throw InputError(Diagnostic{t.file, m.line, 0, m.key, "'" + m.value + "' is not a number"});
+  if (!parse_double(m.value, v)) meta_error(t, m, "is not a number");
+  if (!(v >= lo && v <= hi)) {
+    meta_error(t, m, "is outside [" + number_text(lo) + ", " + number_text(hi) + "]");
   }
   return v;
 }
@@ -165,22 +182,38 @@ Frf parse_frf_csv(const std::string& text, const std::string& name) {
   }
   if (const auto* meta = t.find_meta("rig")) frf.rig = meta->value;
   frf.fs_hz = 2.0 * frf.f_hz[lines - 1];
-  if (const auto* meta = t.find_meta("fs_hz")) frf.fs_hz = meta_number(t, *meta);
-  frf.segment = static_cast<int>(2 * (lines - 1));
-  if (const auto* meta = t.find_meta("segment"))
-    frf.segment = static_cast<int>(meta_number(t, *meta));
+  if (const auto* meta = t.find_meta("fs_hz")) {
+    frf.fs_hz = meta_number(t, *meta, kMinFrfRateHz, kMaxFrfRateHz);
+  } else if (!(frf.fs_hz >= kMinFrfRateHz && frf.fs_hz <= kMaxFrfRateHz)) {
+    throw InputError(Diagnostic{name, t.row_lines.back(), 1, "f_hz",
+                                "the last line (taken as Nyquist, no '# fs_hz:') gives a "
+                                "sampling rate outside [1, 100000] Hz"});
+  }
+  // Every line on or below Nyquist: a line above it is no line of this sampling rate.
+  if (frf.f_hz[lines - 1] > 0.5 * frf.fs_hz * (1.0 + 1e-12)) {
+    throw InputError(Diagnostic{
+        name, t.row_lines.back(), 1, "f_hz",
+        "frequency " + number_text(frf.f_hz[lines - 1]) +
+            " Hz is above Nyquist (fs_hz / 2 = " + number_text(0.5 * frf.fs_hz) + " Hz)"});
+  }
+  frf.segment = static_cast<int>(std::min<Eigen::Index>(2 * (lines - 1), kMaxFrfSegment));
+  if (const auto* meta = t.find_meta("segment")) {
+    long long segment = 0;
+    if (!parse_integer(meta->value, segment, 2, kMaxFrfSegment)) {
+      meta_error(t, *meta, "is not a Welch segment length (an integer in [2, 1048576])");
+    }
+    frf.segment = static_cast<int>(segment);
+  }
   frf.band_hz = {frf.f_hz[0], frf.f_hz[lines - 1]};
   if (const auto* meta = t.find_meta("band_hz")) {
     const auto w = words(meta->value);
     double lo = 0.0, hi = 0.0;
-    if (w.size() != 2 || !parse_double(w[0], lo) || !parse_double(w[1], hi) || !(hi > lo)) {
+    if (w.size() != 2 || !parse_double(w[0], lo) || !parse_double(w[1], hi) || !(lo >= 0.0) ||
+        !(hi > lo) || hi > 0.5 * frf.fs_hz) {
       throw InputError(Diagnostic{name, meta->line, 0, "band_hz",
-                                  "expected two increasing frequencies 'LO HI'"});
+                                  "expected two increasing frequencies 'LO HI' in [0, fs_hz / 2]"});
     }
     frf.band_hz = {lo, hi};
-  }
-  if (!(frf.fs_hz > 0.0)) {
-    throw InputError(Diagnostic{name, t.header_line, 0, "fs_hz", "sampling rate must be positive"});
   }
   return frf;
 }

@@ -1,19 +1,14 @@
 #include "control/iterate/state_file.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <string>
-#include <system_error>
 #include <utility>
 #include <vector>
 
 #include "config/diagnostic.hpp"
+#include "control/io/atomic_write.hpp"
+#include "control/io/text_file.hpp"
 
 namespace shake::control::iterate {
 
@@ -56,8 +51,7 @@ class Writer {
 
 class Reader {
  public:
-  Reader(const std::vector<char>& bytes, std::string path)
-      : bytes_(bytes), path_(std::move(path)) {}
+  Reader(std::string_view bytes, std::string path) : bytes_(bytes), path_(std::move(path)) {}
 
   [[noreturn]] void fail(const std::string& field, const std::string& message) const {
     throw config::InputError(config::Diagnostic{path_, 0, 0, field, message});
@@ -89,21 +83,11 @@ class Reader {
   [[nodiscard]] std::size_t position() const { return pos_; }
 
  private:
-  const std::vector<char>& bytes_;
+  std::string_view bytes_;
   std::string path_;
   std::size_t pos_ = 0;
   std::size_t end_ = 0;
 };
-
-void write_all(int fd, const std::vector<char>& bytes, const std::string& path) {
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw std::system_error(errno, std::generic_category(), "writing " + path);
-    done += static_cast<std::size_t>(n);
-  }
-}
 
 template <class Enum>
 void check_enum(Reader& in, const Eigen::Array<Enum, Eigen::Dynamic, 1>& a, int max,
@@ -142,38 +126,16 @@ void save_state(const IterationState& st, const std::string& path) {
   out.bytes(st.broyden);
   out.pod(fnv1a(out.data().data(), out.data().size()));
 
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::system_error(errno, std::generic_category(), "creating " + tmp);
-  try {
-    write_all(fd, out.data(), tmp);
-    if (::fsync(fd) != 0) throw std::system_error(errno, std::generic_category(), "fsync " + tmp);
-  } catch (...) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
-  }
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw std::system_error(err, std::generic_category(), "closing " + tmp);
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    throw std::system_error(err, std::generic_category(), "renaming " + tmp + " to " + path);
-  }
+  write_file_atomically(path, std::string_view(out.data().data(), out.data().size()));
 }
 
 IterationState load_state(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    throw config::InputError(
-        config::Diagnostic{path, 0, 0, "", "cannot open: " + std::string(std::strerror(errno))});
-  }
-  const std::vector<char> bytes((std::istreambuf_iterator<char>(file)),
-                                std::istreambuf_iterator<char>());
-  Reader in(bytes, path);
+  remove_stale_temporaries(path);
+  return parse_state(read_text_file(path, kMaxStateFileBytes), path);
+}
+
+IterationState parse_state(std::string_view bytes, const std::string& name) {
+  Reader in(bytes, name);
   in.set_end(bytes.size());
 
   char magic[sizeof(kMagic)];
@@ -217,6 +179,21 @@ IterationState load_state(const std::string& path) {
   if (n < 1 || n > 64) in.fail("channels", "channel count " + std::to_string(n) + " out of range");
   if (lines < 1 || lines > (std::int64_t{1} << 26)) {
     in.fail("lines", "line count " + std::to_string(lines) + " out of range");
+  }
+  if (st.iteration < 0 || st.learning_runs < 0 || st.control_runs < 0) {
+    in.fail("iteration", "negative iteration or run count");
+  }
+  // The sizes the header announces must be the file's before anything is allocated from them
+  // (n <= 64 and lines <= 2^26: no product below overflows 64 bits).
+  const auto spectra_count = static_cast<std::uint64_t>(4 + (has_noise != 0 ? 1 : 0));
+  const auto un = static_cast<std::uint64_t>(n), ul = static_cast<std::uint64_t>(lines);
+  const std::uint64_t expected = in.position() + kChecksum +
+                                 sizeof(cplx) * (spectra_count * un * ul + un * un * ul + ul) +
+                                 ul * (4 * sizeof(std::uint8_t));
+  if (expected != bytes.size()) {
+    in.fail("lines", std::to_string(n) + " channels x " + std::to_string(lines) + " lines need " +
+                         std::to_string(expected) + " bytes, the file has " +
+                         std::to_string(bytes.size()));
   }
   in.spectra(st.reference, n, lines, "reference");
   if (has_noise != 0) in.spectra(st.noise_floor, n, lines, "noise_floor");

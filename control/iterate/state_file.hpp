@@ -3,12 +3,15 @@
 // Format (version 1), native little-endian: "SHKITER\0", u32 version, u32 byte-order mark
 // 0x01020304, the header (method, next run kind, counters, channels, lines), the spectra,
 // impedance and per-line arrays of IterationState in declaration order, and a trailing FNV-1a
-// 64-bit checksum of everything before it. Writes are atomic: a temporary file in the same
-// directory is written, fsync'ed and renamed over the target, so a crash leaves either the old
-// or the new state, never a torn one.
+// 64-bit checksum of everything before it. The sizes the header announces must add up to the
+// file's size before anything is allocated. Writes are atomic (control/io/atomic_write.hpp):
+// a crash leaves either the old or the new state, never a torn one, and a temporary left by a
+// killed process is removed by the next save or load of the same file.
 #pragma once
 
+#include <cstddef>
 #include <string>
+#include <string_view>
 
 #include "control/iterate/iteration_state.hpp"
 
@@ -16,11 +19,18 @@ namespace shake::control::iterate {
 
 inline constexpr unsigned kStateFileVersion = 1;
 
+/// Largest state file read (8 channels on 2^20 lines, 1.3 GB, is beyond any campaign here;
+/// 6 channels of a 60 s record at 1 kHz are ~25 MB).
+inline constexpr std::size_t kMaxStateFileBytes = std::size_t{1} << 30;
+
 /// Throws std::system_error naming the path when the file cannot be written.
 void save_state(const IterationState& state, const std::string& path);
 
 /// Throws config::InputError naming the file and the field for a missing, truncated, corrupt,
 /// foreign or newer-version file.
 IterationState load_state(const std::string& path);
+
+/// Same from the bytes of a file; `name` stands for the file in messages.
+IterationState parse_state(std::string_view bytes, const std::string& name);
 
 }  // namespace shake::control::iterate

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <optional>
 #include <vector>
 
 #include "config/diagnostic.hpp"
-#include "control/signal/csv_table.hpp"
+#include "control/io/text_file.hpp"
+#include "control/reference/record_bounds.hpp"
 
 namespace shake::control {
 namespace {
@@ -133,10 +135,17 @@ GroundMotion parse_at2(const std::string& text, const std::string& name) {
                                 "no 'NPTS=..., DT=...' (or 'n dt NPTS, DT') line in the header"});
   }
   const int hline = lines[header].number;
-  if (!(npts >= 1.0) || npts != static_cast<double>(static_cast<long>(npts)) || npts > 1e8) {
-    throw InputError(Diagnostic{name, hline, 0, "NPTS", "NPTS must be a positive integer"});
+  const auto header_error = [&](const char* key, const std::string& message) {
+    return InputError(Diagnostic{name, hline, 0, key, message});
+  };
+  if (!(npts >= 1.0) || npts != std::floor(npts)) {
+    throw header_error("NPTS", "NPTS must be a positive integer");
   }
-  if (!(m.dt_s > 0.0)) throw InputError(Diagnostic{name, hline, 0, "DT", "DT must be positive"});
+  if (!(m.dt_s > 0.0)) throw header_error("DT", "DT must be positive");
+  if (const auto why = sample_interval_problem(m.dt_s)) throw header_error("DT", *why);
+  if (const auto why = record_length_problem(npts, m.dt_s)) {
+    throw header_error("NPTS", *why);
+  }
   m.npts = static_cast<int>(npts);
   if (m.units.empty()) m.units = "G";
   const double factor = to_g(m.units);
@@ -144,8 +153,10 @@ GroundMotion parse_at2(const std::string& text, const std::string& name) {
     throw InputError(
         Diagnostic{name, 0, 0, "units", "unknown units '" + m.units + "' (expected G or CM/S/S)"});
   }
-  m.g.resize(m.npts);
-  int count = 0, last_line = hline;
+  // Grown by the values found, not by NPTS: a header cannot make the loader allocate more than
+  // the data it carries.
+  std::vector<double> values;
+  int last_line = hline;
   for (std::size_t i = header + 1; i < lines.size(); ++i) {
     for (const auto& [tok, column] : tokens(lines[i].text)) {
       double v = 0.0;
@@ -153,21 +164,26 @@ GroundMotion parse_at2(const std::string& text, const std::string& name) {
         throw InputError(Diagnostic{name, lines[i].number, column, "",
                                     "'" + std::string(tok) + "' is not a number"});
       }
-      if (count == m.npts) {
+      if (std::ssize(values) == m.npts) {
         throw InputError(Diagnostic{name, lines[i].number, column, "NPTS",
                                     "more values than NPTS = " + std::to_string(m.npts) +
                                         " (line " + std::to_string(hline) + ")"});
       }
-      m.g[count++] = v * factor;
+      if (const auto why = sample_value_problem(v * factor)) {
+        throw InputError(Diagnostic{name, lines[i].number, column, "", *why});
+      }
+      values.push_back(v * factor);
     }
     if (!blank(lines[i])) last_line = lines[i].number;
   }
+  const auto count = static_cast<int>(values.size());
   if (count < m.npts) {
     throw InputError(Diagnostic{name, last_line, 0, "NPTS",
                                 "truncated: NPTS = " + std::to_string(m.npts) + " (line " +
                                     std::to_string(hline) + ") but the data ends after " +
                                     std::to_string(count) + " values"});
   }
+  m.g = Eigen::Map<const Eigen::VectorXd>(values.data(), count);
   return m;
 }
 

@@ -7,9 +7,10 @@
 #include <stdexcept>
 
 #include "config/diagnostic.hpp"
+#include "config/yaml_reader.hpp"
+#include "control/io/text_file.hpp"
 #include "control/reference/at2_loader.hpp"
 #include "control/reference/reference_csv.hpp"
-#include "control/signal/csv_table.hpp"
 
 namespace shake::control {
 namespace {
@@ -76,12 +77,13 @@ ChannelSource parse_channel_argument(const std::string& argument) {
 std::vector<ChannelSource> load_channel_map(const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(Diagnostic{path, 0, 0, "", "cannot open the file"});
+    root = YAML::Load(read_text_file(path));
   } catch (const YAML::Exception& e) {
     throw InputError(Diagnostic{path, e.mark.line + 1, e.mark.column + 1, "", e.msg});
   }
+  config::YamlContext duplicates(path);
+  config::report_duplicate_keys(duplicates, root);
+  if (duplicates.failed()) throw InputError(duplicates.diagnostics());
   const auto where = [&](const YAML::Node& n, const std::string& key, const std::string& msg) {
     return InputError(Diagnostic{path, n.Mark().line + 1, n.Mark().column + 1, key, msg});
   };

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
+#include "config/diagnostic.hpp"
 #include "control/reference/baseline.hpp"
+#include "control/reference/record_bounds.hpp"
 #include "control/signal/band_pass.hpp"
 #include "control/signal/integrate.hpp"
 #include "control/signal/resample.hpp"
@@ -15,6 +18,74 @@ namespace {
 
 Eigen::Index samples(double seconds, double fs_hz) {
   return static_cast<Eigen::Index>(std::llround(seconds * fs_hz));
+}
+
+std::string number_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+[[noreturn]] void spec_error(const char* pattern, double a, double b = 0.0) {
+  char text[240];
+  std::snprintf(text, sizeof text, pattern, a, b);
+  throw std::invalid_argument(std::string("conditioning: ") + text);
+}
+
+void check_spec(const ConditioningSpec& spec) {
+  if (!(spec.fs_hz >= kMinRecordRateHz && spec.fs_hz <= kMaxRecordRateHz)) {
+    spec_error("output rate %g Hz is outside [10, 20000] Hz", spec.fs_hz);
+  }
+  const auto [lo, hi] = spec.band_hz;
+  if (!(lo >= 0.0 && hi > lo && hi <= 0.5 * spec.fs_hz)) {
+    spec_error("band %g-%g Hz must satisfy 0 <= lo < hi <= fs / 2", lo, hi);
+  }
+  if (const BandPassSpec b = inside_band(spec.band_hz); !(b.hi_hz > b.lo_hz)) {
+    spec_error("band %g-%g Hz is too narrow for its edges (lo / 2 above lo, hi / 10 below hi)", lo,
+               hi);
+  }
+  if (!(spec.similitude_scale >= 0.01 && spec.similitude_scale <= 1e4)) {
+    spec_error("similitude scale %g is outside [0.01, 10000]", spec.similitude_scale);
+  }
+  if (!(spec.taper_s >= 0.0 && spec.taper_s <= 60.0)) {
+    spec_error("taper %g s is outside [0, 60] s", spec.taper_s);
+  }
+  if (!(spec.lead_s >= 0.0 && spec.lead_s <= 60.0)) {
+    spec_error("lead %g s is outside [0, 60] s", spec.lead_s);
+  }
+  for (const double p : spec.target_peak_g) {
+    if (!(p <= kMaxRecordAbsG)) spec_error("target peak %g g is beyond 100 g", p);
+  }
+}
+
+/// Every record within record_bounds.hpp, and the conditioned length within
+/// kMaxRecordSamples, checked before anything is allocated (in doubles: no overflow).
+void check_records(const RecordSet& records, const ConditioningSpec& spec) {
+  double longest = 0.0;
+  for (const Record& r : records) {
+    const auto fail = [&](const char* key, const std::string& message) {
+      throw config::InputError(config::Diagnostic{r.source, 0, 0, key, r.channel + ": " + message});
+    };
+    if (const auto why = sample_interval_problem(r.dt_s)) fail("dt_s", *why);
+    if (const auto why = record_length_problem(static_cast<double>(r.g.size()), r.dt_s)) {
+      fail("samples", *why);
+    }
+    if (!(r.delay_s >= 0.0 && r.delay_s <= kMaxRecordDelayS)) {
+      fail("delay_s", "delay " + number_text(r.delay_s) + " s is outside [0, 60] s");
+    }
+    if (!(std::abs(r.scale) <= kMaxRecordScale)) {
+      fail("scale", "scale " + number_text(r.scale) + " is beyond +-100");
+    }
+    if (!r.g.allFinite()) fail("", "a sample is not finite");
+    const double fs_in = std::sqrt(spec.similitude_scale) / r.dt_s;
+    const double out = std::floor(static_cast<double>(r.g.size() - 1) * spec.fs_hz / fs_in) + 1.0;
+    longest = std::max(longest, out + std::round(r.delay_s * spec.fs_hz));
+  }
+  const double total = longest + 2.0 * std::round(spec.lead_s * spec.fs_hz);
+  if (total > static_cast<double>(kMaxRecordSamples)) {
+    spec_error("the reference would have %.0f samples at the output rate, more than %.0f", total,
+               static_cast<double>(kMaxRecordSamples));
+  }
 }
 
 /// Steps 1-4 for records that share dt and length, as one multi-channel block (the resampling
@@ -67,7 +138,8 @@ BandPassSpec inside_band(const std::array<double, 2>& band_hz) {
 
 Conditioned condition(const RecordSet& records, const ConditioningSpec& spec) {
   if (records.empty()) throw std::invalid_argument("condition: no records");
-  if (!(spec.similitude_scale > 0.0)) throw std::invalid_argument("condition: scale must be > 0");
+  check_spec(spec);
+  check_records(records, spec);
   const auto m = static_cast<Eigen::Index>(records.size());
   const std::vector<Eigen::VectorXd> motion = prepare_all(records, spec);
   Conditioned out;

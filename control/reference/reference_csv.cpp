@@ -5,7 +5,8 @@
 #include <fstream>
 
 #include "config/diagnostic.hpp"
-#include "control/signal/csv_table.hpp"
+#include "control/io/csv_table.hpp"
+#include "control/reference/record_bounds.hpp"
 
 namespace shake::control {
 namespace {
@@ -52,9 +53,26 @@ RecordSet parse_reference_csv(const std::string& text, const std::string& name,
     throw InputError(Diagnostic{name, t.header_line, 0, "t_s",
                                 "no t_s column: give the sample interval as '# dt_s: ...'"});
   }
+  // Where dt came from, for the message: the t_s rows, the '# dt_s:' line or the caller.
+  const auto* dt_meta = t.find_meta("dt_s");
+  const int dt_line = time_col >= 0 ? t.row_lines[1] : dt_meta ? dt_meta->line : t.header_line;
+  const char* dt_key = time_col >= 0 ? "t_s" : "dt_s";
+  if (const auto why = sample_interval_problem(dt)) {
+    throw InputError(Diagnostic{name, dt_line, 0, dt_key, *why});
+  }
+  if (const auto why = record_length_problem(static_cast<double>(n), dt)) {
+    throw InputError(Diagnostic{name, t.row_lines.back(), 0, dt_key, *why});
+  }
   RecordSet records;
   for (std::size_t c = 0; c < t.header.size(); ++c) {
     if (static_cast<int>(c) == time_col) continue;
+    const auto col = t.values.col(static_cast<Eigen::Index>(c));
+    Eigen::Index worst = 0;
+    col.cwiseAbs().maxCoeff(&worst);
+    if (const auto why = sample_value_problem(col[worst])) {
+      throw InputError(
+          Diagnostic{name, t.row_lines[static_cast<std::size_t>(worst)], 0, t.header[c], *why});
+    }
     Record r;
     r.channel = t.header[c];
     r.source = name + ":" + t.header[c];

@@ -8,10 +8,10 @@
 #include "control/identify/frf_csv.hpp"
 #include "control/identify/frf_interpolate.hpp"
 #include "control/identify/impedance.hpp"
+#include "control/io/text_file.hpp"
 #include "control/iterate/drive_iterator.hpp"
 #include "control/metrics/run_metrics.hpp"
 #include "control/reference/reference_csv.hpp"
-#include "control/signal/csv_table.hpp"
 #include "daemon/jobs/atomic_file.hpp"
 #include "daemon/jobs/identify_job.hpp"
 

@@ -1,6 +1,6 @@
 #include "daemon/shakectl/arguments.hpp"
 
-#include "control/signal/csv_table.hpp"
+#include "control/io/text_file.hpp"
 
 namespace shake::daemon::shakectl {
 

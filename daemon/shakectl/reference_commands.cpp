@@ -9,13 +9,13 @@
 
 #include "config/diagnostic.hpp"
 #include "config/load.hpp"
+#include "control/io/text_file.hpp"
 #include "control/reference/at2_loader.hpp"
 #include "control/reference/channel_map.hpp"
 #include "control/reference/conditioning.hpp"
 #include "control/reference/motion_check.hpp"
 #include "control/reference/reference_csv.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
-#include "control/signal/csv_table.hpp"
 #include "daemon/shakectl/arguments.hpp"
 #include "daemon/shakectl/command_group.hpp"
 

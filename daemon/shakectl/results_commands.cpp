@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "control/signal/csv_table.hpp"
+#include "control/io/text_file.hpp"
 #include "daemon/shakectl/arguments.hpp"
 #include "daemon/shakectl/command_group.hpp"
 

@@ -32,7 +32,9 @@ Frf sample_frf() {
     frf.f_hz[k] = line_frequency_hz(k, 256, 1000.0);
     for (Eigen::Index i = 0; i < 6; ++i) {
       for (Eigen::Index j = 0; j < 6; ++j)
-        frf.h[k](i, j) = std::polar(1.0 / (1.0 + static_cast<double>(i + j + k)) / 3.0,
+        // Diagonally dominant: invertible on every line, as an FRF that fits the rig must be.
+        frf.h[k](i, j) = std::polar((i == j ? 1.0 : 0.1 / (1.0 + static_cast<double>(i + j))) /
+                                        (1.0 + 0.01 * static_cast<double>(k)),
                                     0.01 * static_cast<double>(k * (i + 1)));
       frf.coherence(i, k) = 1.0 - 1.0 / (3.0 + static_cast<double>(k + i));
     }
@@ -112,7 +114,7 @@ TEST(IdentifyFrfFile, MissingFileIsNamed) {
     load_frf_csv("/nonexistent/frf.csv");
     FAIL();
   } catch (const shake::config::InputError& e) {
-    EXPECT_STREQ(e.what(), "/nonexistent/frf.csv: cannot open the file");
+    EXPECT_STREQ(e.what(), "/nonexistent/frf.csv: cannot open the file: No such file or directory");
   }
 }
 

@@ -1,6 +1,10 @@
 // Campaign state on disk: exact round trip, resumption, and clear errors on bad files.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -139,6 +143,68 @@ TEST_F(IterateStateFile, CorruptTruncatedForeignAndNewerFilesAreRefused) {
   expect_error(path("newer.bin"), "version", "version 2 is not supported");
 
   expect_error(path("missing.bin"), "", "cannot open");
+}
+
+/// The pid of a child that has exited and been reaped: no process has it (until reused).
+pid_t dead_pid() {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);
+  return child;
+}
+
+/// `bytes` with its trailing FNV-1a checksum recomputed, as a writer of that content would.
+std::vector<char> with_checksum(std::vector<char> bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (std::size_t i = 0; i + 8 < bytes.size(); ++i)
+    h = (h ^ static_cast<unsigned char>(bytes[i])) * 1099511628211ull;
+  std::memcpy(bytes.data() + bytes.size() - 8, &h, 8);
+  return bytes;
+}
+
+// Found by fuzzing: a header announcing 64 channels x 2^26 lines (with a right checksum)
+// made the reader allocate 68 GB for the first spectrum before it noticed the file was short.
+TEST_F(IterateStateFile, HeaderSizesMustMatchTheFileBeforeAnythingIsAllocated) {
+  Campaign c;
+  c.play(1);
+  save_state(c.it.state(), path("good.bin"));
+  std::vector<char> bytes = read(path("good.bin"));
+  const std::int64_t channels = 64, lines = std::int64_t{1} << 26;
+  std::memcpy(bytes.data() + 32, &channels, 8);  // after magic, version, mark, 4 flags, 3 counters
+  std::memcpy(bytes.data() + 40, &lines, 8);
+  write(path("huge.bin"), with_checksum(bytes));
+  expect_error(path("huge.bin"), "lines", "64 channels x 67108864 lines need");
+}
+
+// A save killed between creating its temporary and renaming it (kill -9, power loss) left
+// `state.bin.tmp.<pid>` behind for good. The next save or load of the same file removes the
+// temporaries of processes that are gone, and nothing else.
+TEST_F(IterateStateFile, StaleTemporariesOfTheSameFileAreRemovedBySaveAndLoad) {
+  Campaign c;
+  c.play(1);
+  const std::string target = path("state.bin");
+  const auto touch = [](const std::string& p) { std::ofstream(p) << "partial"; };
+  const std::string stale = target + ".tmp." + std::to_string(dead_pid());
+  const std::string live = target + ".tmp." + std::to_string(::getppid());  // alive: kept
+  const std::vector<std::string> foreign = {path("other.bin.tmp.1234567"), target + ".tmp.notapid",
+                                            target + ".tmp.", target + ".tmp.12x", target + ".bak"};
+  touch(stale);
+  touch(live);
+  for (const auto& f : foreign) touch(f);
+  save_state(c.it.state(), target);
+  EXPECT_FALSE(fs::exists(stale)) << "the temporary of a dead process was left behind";
+  EXPECT_TRUE(fs::exists(live));
+  for (const auto& f : foreign) EXPECT_TRUE(fs::exists(f)) << f;
+
+  const std::string stale_again = target + ".tmp." + std::to_string(dead_pid());
+  touch(stale_again);
+  EXPECT_EQ(load_state(target).table_runs(), 1);
+  EXPECT_FALSE(fs::exists(stale_again)) << "load left the stale temporary";
+  // Our own pid: a restarted daemon can get its old pid back, and no save of ours is running.
+  const std::string own = target + ".tmp." + std::to_string(::getpid());
+  touch(own);
+  (void)load_state(target);
+  EXPECT_FALSE(fs::exists(own));
 }
 
 TEST_F(IterateStateFile, ResumingWithTheOtherMethodIsRefused) {

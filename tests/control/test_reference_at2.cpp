@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "config/diagnostic.hpp"
+#include "control/io/text_file.hpp"
 #include "control/reference/at2_loader.hpp"
-#include "control/signal/csv_table.hpp"
 
 namespace {
 

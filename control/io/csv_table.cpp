@@ -1,9 +1,6 @@
-#include "control/signal/csv_table.hpp"
+#include "control/io/csv_table.hpp"
 
-#include <charconv>
-#include <cmath>
-#include <fstream>
-#include <sstream>
+#include <algorithm>
 
 #include "config/diagnostic.hpp"
 
@@ -27,21 +24,6 @@ std::vector<std::string_view> split(std::string_view line) {
 
 }  // namespace
 
-std::string_view trim(std::string_view s) {
-  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
-  while (!s.empty() && blank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && blank(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-bool parse_double(std::string_view s, double& value) {
-  s = trim(s);
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  if (s.empty()) return false;
-  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
-  return ec == std::errc() && ptr == s.data() + s.size() && std::isfinite(value);
-}
-
 const CsvMeta* CsvTable::find_meta(const std::string& key) const {
   for (const auto& m : meta)
     if (m.key == key) return &m;
@@ -52,14 +34,6 @@ int CsvTable::column(const std::string& name) const {
   for (std::size_t i = 0; i < header.size(); ++i)
     if (header[i] == name) return static_cast<int>(i);
   return -1;
-}
-
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(Diagnostic{path, 0, 0, "", "cannot open the file"});
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 CsvTable read_csv_table(const std::string& path) {
@@ -84,16 +58,37 @@ CsvTable parse_csv_table(const std::string& text, const std::string& name) {
       const std::string_view body = trim(line.substr(1));
       const std::size_t colon = body.find(':');
       if (colon != std::string_view::npos) {
-        table.meta.push_back({std::string(trim(body.substr(0, colon))),
-                              std::string(trim(body.substr(colon + 1))), line_no});
+        CsvMeta m{std::string(trim(body.substr(0, colon))),
+                  std::string(trim(body.substr(colon + 1))), line_no};
+        if (const CsvMeta* first = table.find_meta(m.key)) {
+          throw InputError(Diagnostic{name, line_no, 0, m.key,
+                                      "'# " + m.key + ":' is given twice (lines " +
+                                          std::to_string(first->line) + " and " +
+                                          std::to_string(line_no) + ")"});
+        }
+        table.meta.push_back(std::move(m));
       }
       continue;
     }
     const auto fields = split(line);
     if (table.header.empty()) {
+      if (fields.size() > kMaxCsvColumns) {
+        throw InputError(Diagnostic{name, line_no, 0, "header",
+                                    std::to_string(fields.size()) + " columns, more than " +
+                                        std::to_string(kMaxCsvColumns)});
+      }
       for (const auto f : fields) {
+        const auto column = static_cast<int>(f.data() - raw.data()) + 1;
         if (f.empty()) {
-          throw InputError(Diagnostic{name, line_no, 0, "header", "empty column name"});
+          throw InputError(Diagnostic{name, line_no, column, "header", "empty column name"});
+        }
+        // A repeated name would make one column shadow the other (which one drives a channel?).
+        const auto first = std::find(table.header.begin(), table.header.end(), f);
+        if (first != table.header.end()) {
+          throw InputError(Diagnostic{name, line_no, column, std::string(f),
+                                      "column '" + std::string(f) + "' appears twice (columns " +
+                                          std::to_string(first - table.header.begin() + 1) +
+                                          " and " + std::to_string(table.header.size() + 1) + ")"});
         }
         table.header.emplace_back(f);
       }
@@ -105,6 +100,11 @@ CsvTable parse_csv_table(const std::string& text, const std::string& name) {
                                   "expected " + std::to_string(table.header.size()) +
                                       " fields (as in the header), found " +
                                       std::to_string(fields.size())});
+    }
+    if (flat.size() + fields.size() > kMaxCsvCells) {
+      throw InputError(Diagnostic{name, line_no, 0, "",
+                                  "more than " + std::to_string(kMaxCsvCells / fields.size()) +
+                                      " rows of " + std::to_string(fields.size()) + " columns"});
     }
     for (std::size_t i = 0; i < fields.size(); ++i) {
       double v = 0.0;

@@ -3,15 +3,23 @@
 //     # fs_hz: 1000           <- metadata (before the header); other comments are ignored
 //     t_s,X1,Y1               <- header: column names
 //     0.000,0.01,-0.02        <- one number per column
-// Blank lines are skipped; CR LF line ends are accepted. Every problem is an InputError that
-// names the file, the line, the column and the field.
+// Blank lines are skipped; CR LF line ends are accepted. Column names are unique. Every problem
+// is an InputError that names the file, the line, the column and the field.
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <string>
 #include <vector>
 
+#include "control/io/text_file.hpp"
+
 namespace shake::control {
+
+/// Bounds of a table: a reference of 2^22 samples (70 min at 1 kHz) by 8 channels, an FRF of
+/// 8 x 8 channels on 16385 lines, with room.
+inline constexpr std::size_t kMaxCsvColumns = 1024;
+inline constexpr std::size_t kMaxCsvCells = std::size_t{1} << 25;
 
 struct CsvMeta {
   std::string key, value;
@@ -37,14 +45,5 @@ CsvTable read_csv_table(const std::string& path);
 
 /// Same from text; `name` stands for the file in messages.
 CsvTable parse_csv_table(const std::string& text, const std::string& name);
-
-/// Reads a whole file; throws config::InputError naming it when it cannot be opened.
-std::string read_text_file(const std::string& path);
-
-/// Parses a double (leading/trailing blanks allowed); false when `s` is not a number.
-bool parse_double(std::string_view s, double& value);
-
-/// Trims blanks and CRs from both ends.
-std::string_view trim(std::string_view s);
 
 }  // namespace shake::control
