@@ -115,8 +115,10 @@ int compare(const std::vector<std::string>& args) {
   if (const auto band = a.band("band")) o.band_hz = *band;
   if (const auto rcond = a.number("rcond")) o.rcond = *rcond;
   const double width = a.number("rows-hz").value_or(1.0);
-  if (!(o.alpha > 0.0) || !(o.rcond >= 0.0 && o.rcond < 1.0) || !(width > 0.0))
-    throw UsageError("frf compare needs --gain > 0, 0 <= --rcond < 1 and --rows-hz > 0");
+  // A row narrower than the lines' own spacing in floating point never advances (a hang).
+  if (!(o.alpha > 0.0) || !(o.rcond >= 0.0 && o.rcond < 1.0) || !(width >= 1e-3 && width <= 1e6))
+    throw UsageError(
+        "frf compare needs --gain > 0, 0 <= --rcond < 1 and --rows-hz in [0.001, 1e6]");
 
   const control::ModelError m = control::model_error(actual, model, o, actual_path, model_path);
   if (const auto out = a.value("out")) write_lines(*out, m);

@@ -151,8 +151,11 @@ int build(const std::vector<std::string>& args) {
       s.strong_until_s = defaults.strong_until_s * d / defaults.duration_s;
       s.duration_s = d;
     }
-    ref = control::synthetic_earthquake(s,
-                                        static_cast<std::uint64_t>(a.number("seed").value_or(1.0)));
+    const double seed = a.number("seed").value_or(1.0);
+    if (!(seed >= 0.0 && seed <= 9007199254740992.0) || seed != std::floor(seed)) {
+      throw UsageError("--seed must be an integer in [0, 2^53]");  // the cast would be undefined
+    }
+    ref = control::synthetic_earthquake(s, static_cast<std::uint64_t>(seed));
   } else {
     control::RecordSet records;
     if (a.has("map")) {
