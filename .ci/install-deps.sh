@@ -6,7 +6,8 @@ set -euo pipefail
 
 packages=(cmake g++ ninja-build pkg-config libeigen3-dev libfftw3-dev libcomedi-dev
           libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev libgtest-dev libgmock-dev
-          libbenchmark-dev libsystemd-dev socat)
+          libbenchmark-dev libsystemd-dev socat
+          clang-14 libclang-rt-14-dev llvm-14)  # fuzz stage: libFuzzer, llvm-symbolizer
 
 missing=()
 for p in "${packages[@]}"; do

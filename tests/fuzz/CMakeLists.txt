@@ -2,7 +2,7 @@
 #   - always (with the tests): as fuzz_replay_<name>, a normal program that runs the target over
 #     its checked-in corpus (tests/fuzz/<name>/: seeds and the inputs that once crashed) and
 #     the project's real files; CTest runs it (label fuzz_replay);
-#   - with SHAKE_FUZZ=ON (clang): as fuzz_<name>, a libFuzzer program (tests/fuzz/run.sh).
+#   - with SHAKE_FUZZ=ON (clang): as fuzz_<name>, a libFuzzer program (.ci/stage-fuzz.sh).
 set(fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The code under test of each target (the request target builds the socket's line framer and

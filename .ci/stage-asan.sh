@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# AddressSanitizer + UBSan stage: the test executables and the two programs they run (no
+# benchmarks) in build-asan/, and every CTest test on them.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+source "$root/.ci/sanitizer-env.sh"
+dir="$root/build-asan"
+sanitizer_build "$dir" -DSHAKE_SANITIZE_ADDRESS=ON -- \
+  test_config test_plant_sim test_hal test_control test_daemon test_integration test_cli \
+  test_daemon_process shaketabled shakectl fuzz_replay_at2 fuzz_replay_reference_csv \
+  fuzz_replay_frf_csv fuzz_replay_state_file fuzz_replay_config fuzz_replay_request
+cd "$dir"
+ctest --output-on-failure -j "$(nproc)" --timeout 900

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Fuzz stage: builds the libFuzzer targets of tests/fuzz with clang (ASan + UBSan, assertions
+# on) into build-fuzz/ and runs each for SHAKE_FUZZ_SECONDS (default 60) over its seeds, the
+# inputs that once crashed and the project's real files. New inputs go to build-fuzz/corpus/
+# (kept between runs, so coverage accumulates); a crash, hang (-timeout) or out-of-memory
+# (-rss_limit_mb) is saved to build-fuzz/artifacts/<target>/ and fails the stage after all
+# targets ran. To turn a finding into a regression: copy the artifact into
+# tests/fuzz/<target>/regressions/, fix the code, and the replay test (ctest -L fuzz_replay)
+# keeps it fixed.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+source "$root/.ci/sanitizer-env.sh"
+dir="$root/build-fuzz"
+seconds=${SHAKE_FUZZ_SECONDS:-60}
+if [[ ! -f "$dir/CMakeCache.txt" ]]; then
+  launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  # -O1 -g without -DNDEBUG: Eigen's and the code's assertions stay on.
+  cmake -S "$root" -B "$dir" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DSHAKE_FUZZ=ON \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    -DBUILD_TESTING=OFF -DSHAKE_BUILD_BENCH=OFF -DSHAKE_WERROR=ON "${launcher[@]}"
+fi
+cmake --build "$dir" -j "$(nproc)" --target fuzzers
+
+# target: max input length, then the read-only corpus folders besides its own.
+declare -A max_len=([at2]=8192 [reference_csv]=8192 [frf_csv]=65536 [state_file]=4096
+                    [config]=16384 [request]=4096)
+declare -A extra=([at2]="$root/tests/control/fixtures"
+                  [config]="$root/config $root/tests/cli/fixtures")
+failed=()
+for target in at2 reference_csv frf_csv state_file config request; do
+  corpus="$dir/corpus/$target" artifacts="$dir/artifacts/$target"
+  mkdir -p "$corpus" "$artifacts"
+  inputs=()
+  for sub in seeds regressions; do
+    [[ -d "$root/tests/fuzz/$target/$sub" ]] && inputs+=("$root/tests/fuzz/$target/$sub")
+  done
+  # shellcheck disable=SC2206  # the extra folders are space-separated on purpose
+  inputs+=(${extra[$target]:-})
+  options=()
+  dict="$root/tests/fuzz/$target/$target.dict"
+  [[ -f "$dict" ]] && options+=(-dict="$dict")
+  log="$dir/fuzz_$target.log"
+  status=0
+  # -use_value_profile: comparisons count as coverage, so inputs creep up on a bound (the
+  # wrapped iterations count was found this way).
+  "$dir/tests/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    -max_len="${max_len[$target]}" -use_value_profile=1 -print_final_stats=1 \
+    -artifact_prefix="$artifacts/" "${options[@]}" "$corpus" "${inputs[@]}" >"$log" 2>&1 ||
+    status=$?
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 || true)
+  echo "fuzz_$target: $runs executions in ${seconds} s, $cov, corpus $(ls "$corpus" | wc -l) files, exit $status"
+  if [[ $status -ne 0 ]]; then
+    failed+=("$target")
+    grep -E "ERROR|invariant|SUMMARY|Test unit written|deadly signal|timeout|out-of-memory" "$log" | head -20 >&2
+  fi
+done
+if [[ ${#failed[@]} -gt 0 ]]; then
+  echo "fuzz stage: findings in ${failed[*]} (logs: $dir/fuzz_<target>.log, inputs: $dir/artifacts/)" >&2
+  exit 1
+fi
