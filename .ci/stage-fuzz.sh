@@ -32,7 +32,9 @@ for target in at2 reference_csv frf_csv state_file config request; do
   corpus="$dir/corpus/$target" artifacts="$dir/artifacts/$target"
   mkdir -p "$corpus" "$artifacts"
   inputs=()
-  for sub in seeds regressions; do
+  # pending/: findings whose fix is someone else's change in flight; they fail the stage
+  # until it lands (then they move to regressions/).
+  for sub in seeds regressions pending; do
     [[ -d "$root/tests/fuzz/$target/$sub" ]] && inputs+=("$root/tests/fuzz/$target/$sub")
   done
   # shellcheck disable=SC2206  # the extra folders are space-separated on purpose
