@@ -14,6 +14,9 @@
 //      correction: velocity and displacement end at zero, no displacement drift
 //   8. scaling to a target peak per channel (g)
 // The result is accelerations in g, samples x channels at fs, starting and ending at rest.
+// Before any work, condition() refuses a spec out of range (std::invalid_argument) and a
+// record outside record_bounds.hpp (config::InputError naming its source), including an
+// output longer than kMaxRecordSamples: no input can make it allocate or run without bound.
 #pragma once
 
 #include <array>
