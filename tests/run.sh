@@ -22,12 +22,15 @@ if [[ $# -gt 0 ]]; then
   esac
 fi
 
-"$root/.ci/install-deps.sh"
 for stage in "${stages[@]}"; do
   case "$stage" in
     normal|asan|tsan|fuzz) ;;
     *) echo "unknown stage '$stage' (normal, asan, tsan, fuzz)" >&2; exit 2 ;;
   esac
+done
+
+"$root/.ci/install-deps.sh"
+for stage in "${stages[@]}"; do
   start=$SECONDS
   echo "=== stage $stage ===" >&2
   "$root/.ci/stage-$stage.sh"
