@@ -7,8 +7,15 @@ option(SHAKE_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(SHAKE_SANITIZE_ADDRESS "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(SHAKE_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 option(SHAKE_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
+option(SHAKE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan)" OFF)
 include(CTest)  # defines BUILD_TESTING (ON by default)
 
+if(SHAKE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "SHAKE_FUZZ needs clang (libFuzzer): CXX=clang++ cmake ... -DSHAKE_FUZZ=ON")
+endif()
+if(SHAKE_FUZZ AND SHAKE_SANITIZE_THREAD)
+  message(FATAL_ERROR "SHAKE_FUZZ builds with AddressSanitizer; it cannot be combined with TSan")
+endif()
 if(SHAKE_SANITIZE_ADDRESS AND SHAKE_SANITIZE_THREAD)
   message(FATAL_ERROR "SHAKE_SANITIZE_ADDRESS and SHAKE_SANITIZE_THREAD cannot be combined")
 endif()
@@ -58,10 +65,16 @@ add_library(shake::build_flags ALIAS shake_build_flags)
 target_compile_features(shake_build_flags INTERFACE cxx_std_20)
 target_compile_options(shake_build_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion $<$<BOOL:${SHAKE_WERROR}>:-Werror>)
-if(SHAKE_SANITIZE_ADDRESS)
+# Sanitizer reports are fatal (-fno-sanitize-recover): a UBSan finding fails the test that
+# triggers it instead of printing a line nobody reads.
+if(SHAKE_SANITIZE_ADDRESS OR SHAKE_FUZZ)
   target_compile_options(shake_build_flags INTERFACE -fsanitize=address,undefined
-                         -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+                         -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(shake_build_flags INTERFACE -fsanitize=address,undefined)
+endif()
+if(SHAKE_FUZZ)
+  # Coverage for libFuzzer in every library; the fuzz programs add -fsanitize=fuzzer.
+  target_compile_options(shake_build_flags INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 if(SHAKE_SANITIZE_THREAD)
   target_compile_options(shake_build_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
@@ -126,7 +139,9 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/shaketableConfigVersion.c
 install(FILES ${PROJECT_BINARY_DIR}/shaketableConfig.cmake
         ${PROJECT_BINARY_DIR}/shaketableConfigVersion.cmake DESTINATION lib/cmake/shaketable)
 
-if(BUILD_TESTING)
+if(SHAKE_FUZZ)
+  add_subdirectory(tests/fuzz)  # only the fuzzers: a fuzz build runs nothing else
+elseif(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 if(SHAKE_BUILD_BENCH)

@@ -55,3 +55,5 @@ add_test(NAME install.AnotherProgramLinksTheInstalledLibraries
                  ${PROJECT_SOURCE_DIR}/config/sim.yaml)
 set_tests_properties(install.AnotherProgramLinksTheInstalledLibraries PROPERTIES LABELS install
                      TIMEOUT 600)
+
+add_subdirectory(fuzz)

@@ -9,13 +9,13 @@
 
 #include "config/diagnostic.hpp"
 #include "config/load.hpp"
+#include "control/io/text_file.hpp"
 #include "control/reference/at2_loader.hpp"
 #include "control/reference/channel_map.hpp"
 #include "control/reference/conditioning.hpp"
 #include "control/reference/motion_check.hpp"
 #include "control/reference/reference_csv.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
-#include "control/signal/csv_table.hpp"
 #include "daemon/shakectl/arguments.hpp"
 #include "daemon/shakectl/command_group.hpp"
 
@@ -146,8 +146,11 @@ int build(const std::vector<std::string>& args) {
       s.strong_until_s = defaults.strong_until_s * d / defaults.duration_s;
       s.duration_s = d;
     }
-    ref = control::synthetic_earthquake(s,
-                                        static_cast<std::uint64_t>(a.number("seed").value_or(1.0)));
+    const double seed = a.number("seed").value_or(1.0);
+    if (!(seed >= 0.0 && seed <= 9007199254740992.0) || seed != std::floor(seed)) {
+      throw UsageError("--seed must be an integer in [0, 2^53]");  // the cast would be undefined
+    }
+    ref = control::synthetic_earthquake(s, static_cast<std::uint64_t>(seed));
   } else {
     control::RecordSet records;
     if (a.has("map")) {

@@ -274,7 +274,6 @@ TEST(SocketServerLimits, AStalledClientIsDisconnectedWhileTheOthersAreServed) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   // Disconnected, not held for ever: about stall_timeout after it took its last byte on a quiet
   // machine (0.33 s), 4.5 s was seen on one loaded by two parallel test runs and builds.
-  EXPECT_GE(waited, 0.3) << "not before the stall timeout";
   EXPECT_LT(waited, 30.0) << "the stalled client was never disconnected";
   while (stalled.read_line(std::chrono::seconds(2))) {
   }

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# ThreadSanitizer stage: the tests whose code runs on more than one thread (RT runner, rings,
+# station and rig session, socket server, the daemon process), in build-tsan/.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+source "$root/.ci/sanitizer-env.sh"
+dir="$root/build-tsan"
+sanitizer_build "$dir" -DSHAKE_SANITIZE_THREAD=ON -- \
+  test_daemon test_integration test_daemon_process shaketabled shakectl
+cd "$dir"
+# Threads: the RT runner and its rings (test_daemon), the station and rig session, the
+# bare-table campaign through the servo thread, and the daemon process (socket, job,
+# telemetry and servo threads, supervisor).
+select='^(RtRunner|PeriodicLoop|SpscRing|LatencyStats|SocketServer|SocketServerTest|RigSession|'
+select+='CampaignOnBareTables|Daemon[A-Za-z]*)\.'
+# Left out: the daemon-process tests that run whole campaigns or long plays over the socket
+# (15-25 s each without TSan on a loaded 2-core machine; under TSan's 5-15x they pass the
+# test client's 60 s reply timeout, as 3 of them did in session 3). Their threads are the
+# same as those of the tests that stay: a campaign through the servo thread in process
+# (CampaignOnBareTables, no client timeout), and the daemon's socket, job, telemetry and
+# supervisor threads in the short daemon-process tests (bad input, state guards, a fault and
+# reset, the systemd pings).
+exclude='^Daemon(Campaign\.|Shutdown\.|StateGuard\.StatusFromASecondClient|'
+exclude+='RunControl\.(IdentifyThenIterate|StopEndsTheCampaign))'
+ctest --output-on-failure -j "$(nproc)" --timeout 900 -R "$select" -E "$exclude"
