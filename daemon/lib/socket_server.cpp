@@ -5,6 +5,8 @@
 #include <poll.h>
 #include <pwd.h>
 #include <spdlog/spdlog.h>
+#include <linux/sockios.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -286,9 +288,29 @@ void SocketServer::read_from(ConnectionId id, Connection& c) {
   }
 }
 
+namespace {
+
+/// Bytes the kernel holds that the peer has not read yet, or 0 if it cannot tell.
+int kernel_unread(int fd) {
+  int queued = 0;
+  return ioctl(fd, SIOCOUTQ, &queued) == 0 ? queued : 0;
+}
+
+}  // namespace
+
+void SocketServer::note_client_progress(Connection& c, Clock::time_point now) {
+  const int unread = kernel_unread(c.fd);
+  if (unread < c.kernel_unread) c.waiting_since = now;  // the client read some
+  c.kernel_unread = unread;
+}
+
 void SocketServer::flush(Connection& c, Clock::time_point now) {
   const std::lock_guard lock(mutex_);
-  constexpr std::size_t kPieces = 16;  // up to 256 KiB per call
+  if (!c.out.empty()) note_client_progress(c, now);
+  bool sent = false;
+  // One chunk (16 KiB) a call: the kernel frees a message once the client read all of it,
+  // so this is also how finely note_client_progress sees a slow reader's progress.
+  constexpr std::size_t kPieces = 1;
   iovec pieces[kPieces];
   while (!c.out.empty() && !c.blocked) {
     msghdr msg{};
@@ -296,19 +318,22 @@ void SocketServer::flush(Connection& c, Clock::time_point now) {
     msg.msg_iovlen = c.out.front(pieces, kPieces);
     const ssize_t n = ::sendmsg(c.fd, &msg, MSG_NOSIGNAL | MSG_DONTWAIT);
     if (n > 0) {
+      // Not progress by itself: a kernel with room left takes bytes a stalled client never
+      // reads (seen: small lines taken for 20 s after the client stopped).
       c.out.consume(static_cast<std::size_t>(n));
-      c.waiting_since = now;
+      sent = true;
       continue;
     }
     if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
       c.blocked = true;  // until POLLOUT
-      return;
+      break;
     }
     if (n < 0 && errno == EINTR) continue;
     if (c.closing.empty()) c.closing = "the client is gone";
     c.out.clear();
     return;
   }
+  if (sent) c.kernel_unread = kernel_unread(c.fd);
 }
 
 bool SocketServer::finished(Connection& c, Clock::time_point now) {

@@ -114,6 +114,9 @@ class SocketServer {
     // guarded by mutex_
     OutputQueue out;
     Clock::time_point waiting_since{};  ///< output began waiting, or the client last took some
+    /// What the kernel held unread for the client after our last look (SIOCOUTQ): the kernel
+    /// taking our bytes is not the client reading them, a drop in this is.
+    int kernel_unread = 0;
     int pending_replies = 0;            ///< deferred replies still owed
     int streams = 0;                    ///< open streams keep a read-closed connection
     std::string closing;                ///< why it closes (not empty: closing)
@@ -125,6 +128,8 @@ class SocketServer {
   void read_from(ConnectionId id, Connection& c);
   void handle_line(ConnectionId id, Connection& c, const FramedLine& line);
   void flush(Connection& c, Clock::time_point now);
+  /// Marks `c` as served now if the kernel holds less unread for it than at the last look.
+  void note_client_progress(Connection& c, Clock::time_point now);
   /// Whether the connection is done (closing, stalled, or read-closed with nothing owed).
   bool finished(Connection& c, Clock::time_point now);
   void close_connection(ConnectionId id);

@@ -272,14 +272,42 @@ TEST(SocketServerLimits, AStalledClientIsDisconnectedWhileTheOthersAreServed) {
   }
   const double waited =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  // Disconnected, not held for ever: about stall_timeout after it took its last byte on a quiet
-  // machine (0.33 s), 4.5 s was seen on one loaded by two parallel test runs and builds.
-  EXPECT_LT(waited, 30.0) << "the stalled client was never disconnected";
+  // About stall_timeout (0.33 s here). The trickle of small lines is what a kernel with room
+  // left keeps taking: counting that as the client reading held one for 7 to 30 s.
+  EXPECT_LT(waited, 5.0) << "the stalled client was held while the kernel took the trickle";
   while (stalled.read_line(std::chrono::seconds(2))) {
   }
   EXPECT_TRUE(stalled.eof());
   ASSERT_TRUE(other.send_line(R"({"id":2,"cmd":"status"})"));
   EXPECT_TRUE(other.read_line().has_value());
+}
+
+TEST(SocketServerLimits, ASlowClientThatKeepsReadingStaysConnected) {
+  SocketLimits limits;
+  limits.stream_budget = 64 * 1024;
+  limits.stall_timeout = std::chrono::milliseconds(1000);
+  LimitedServer s(limits);
+  UnixClient slow(s.path());
+  const ConnectionId id = s.connect(slow);
+  s.fill(id);
+  // 4 kB (one read of the client's) every 100 ms, as much sent again: output waits the whole
+  // time, and only the client's reads (a 16 KiB message freed every 0.4 s) tell it from a
+  // stalled one.
+  std::size_t lines = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(3)) {
+    std::string more;
+    for (int i = 0; i < 41; ++i) more += numbered_line(0, 100);
+    ASSERT_TRUE(s.server().send(id, more)) << "let go after " << lines;
+    for (int i = 0; i < 41; ++i) {
+      ASSERT_TRUE(slow.read_line(std::chrono::seconds(1)).has_value());
+      ++lines;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  EXPECT_LT(s.server().stream_room(id), limits.stream_budget) << "output waited throughout";
+  EXPECT_TRUE(s.server().send(id, "x\n")) << "still connected";
+  EXPECT_FALSE(slow.eof());
 }
 
 TEST(SocketServerLimits, APipeliningClientIsThrottledAndGetsEveryReplyInOrder) {
