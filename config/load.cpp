@@ -37,6 +37,7 @@ LoadResult parse_rig_config(const std::string& yaml_text, const std::string& nam
     read_identification(reader, rig.identification);
     read_iteration(reader, rig.iteration);
     read_daemon(reader, rig.daemon);
+    read_safety(reader, rig, rig.safety);
     reader.finish();
     // Cross-field checks only mean something once every key was read cleanly.
     if (!ctx.failed()) validate_rig(top, rig, ctx);

@@ -103,8 +103,11 @@ void read_fault(MapReader& f, FaultEvent& e) {
             {"sensor_bias", FaultKind::SensorBias},
             {"valve_stuck", FaultKind::ValveStuck},
             {"supply_loss", FaultKind::SupplyLoss},
-            {"io_hang", FaultKind::IoHang}});
-  const bool needs_actuator = e.kind != FaultKind::SupplyLoss && e.kind != FaultKind::IoHang;
+            {"io_hang", FaultKind::IoHang},
+            {"estop", FaultKind::EStop},
+            {"pressure_switch", FaultKind::PressureSwitch}});
+  const bool needs_actuator = e.kind == FaultKind::SensorDropout ||
+                              e.kind == FaultKind::SensorBias || e.kind == FaultKind::ValveStuck;
   f.string("actuator", e.actuator, needs_actuator ? kReq : kOpt);
   const bool sensor_fault = e.kind == FaultKind::SensorDropout || e.kind == FaultKind::SensorBias;
   f.choice("sensor", e.sensor,
@@ -113,7 +116,10 @@ void read_fault(MapReader& f, FaultEvent& e) {
             {"acceleration", SensorKind::Acceleration}},
            sensor_fault ? kReq : kOpt);
   f.choice("mode", e.mode,
-           {{"stuck", DropoutMode::Stuck}, {"nan", DropoutMode::NaN}, {"zero", DropoutMode::Zero}},
+           {{"stuck", DropoutMode::Stuck},
+            {"nan", DropoutMode::NaN},
+            {"zero", DropoutMode::Zero},
+            {"full_scale", DropoutMode::FullScale}},
            e.kind == FaultKind::SensorDropout ? kReq : kOpt);
   f.number("bias", e.bias, any_finite(), e.kind == FaultKind::SensorBias ? kReq : kOpt);
   f.number("pressure_pa", e.pressure_pa, non_negative(42e6),

@@ -16,6 +16,8 @@ void read_backend(MapReader& top, BackendConfig& b);
 void read_servo(MapReader& top, ServoConfig& s);
 void read_limits(MapReader& top, LimitsConfig& l);
 void read_realtime(MapReader& top, RealtimeConfig& r);
+/// After every section its defaults derive from (tables, specimen, hydraulics, limits...).
+void read_safety(MapReader& top, const RigConfig& rig, SafetyConfig& s);
 void read_channels(MapReader& top, std::vector<ChannelConfig>& channels);
 void read_identification(MapReader& top, IdentificationConfig& id);
 void read_iteration(MapReader& top, IterationConfig& it);

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "config/safety_config.hpp"
+
 namespace shake::config {
 
 using Vec3 = std::array<double, 3>;
@@ -114,9 +116,19 @@ struct SensorsConfig {
   int valve_dac_bits = 16;                          ///< over the -1..1 command range
 };
 
-enum class FaultKind : std::uint8_t { SensorDropout, SensorBias, ValveStuck, SupplyLoss, IoHang };
+enum class FaultKind : std::uint8_t {
+  SensorDropout,
+  SensorBias,
+  ValveStuck,
+  SupplyLoss,
+  IoHang,
+  EStop,          ///< the e-stop input goes active (digital input, SensorFrame::estop_active)
+  PressureSwitch  ///< the power unit's pressure-OK contact opens (SensorFrame::supply_ok)
+};
 enum class SensorKind : std::uint8_t { Displacement, Pressure, Acceleration };
-enum class DropoutMode : std::uint8_t { Stuck, NaN, Zero };
+/// Stuck: the last reading; NaN; Zero; FullScale: the ADC's top code (a broken transducer or
+/// cable drives its conditioner into saturation).
+enum class DropoutMode : std::uint8_t { Stuck, NaN, Zero, FullScale };
 
 /// A fault injected into the simulated rig at a given time after the backend activates.
 struct FaultEvent {
@@ -265,6 +277,7 @@ struct RigConfig {
   ServoConfig servo;
   LimitsConfig limits;
   RealtimeConfig realtime;
+  SafetyConfig safety;  ///< what the servo thread trips on (safety_config.hpp)
   std::vector<ChannelConfig> channels;
   IdentificationConfig identification;
   IterationConfig iteration;

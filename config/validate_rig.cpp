@@ -7,33 +7,11 @@
 
 #include "config/did_you_mean.hpp"
 #include "config/stroke_check.hpp"
+#include "config/validate_safety.hpp"
+#include "config/yaml_marks.hpp"
 
 namespace shake::config {
 namespace {
-
-/// Mark of the node at a path such as {"tables", 1, "actuators", 3, "name"}.
-struct Step {
-  const char* key = nullptr;
-  int index = -1;
-  Step(const char* k) : key(k) {}  // NOLINT(google-explicit-constructor)
-  Step(int i) : index(i) {}        // NOLINT(google-explicit-constructor)
-};
-
-YAML::Mark mark_at(const YAML::Node& top, std::initializer_list<Step> path) {
-  YAML::Node node = top;
-  YAML::Mark mark = top.Mark();
-  for (const Step& s : path) {
-    const YAML::Node next = s.key ? node[s.key] : node[static_cast<std::size_t>(s.index)];
-    if (!next.IsDefined()) break;
-    node = next;
-    mark = node.Mark();
-  }
-  return mark;
-}
-
-std::string indexed(const std::string& base, int i) {
-  return base + "[" + std::to_string(i) + "]";
-}
 
 void check_unique_names(const YAML::Node& top, const RigConfig& rig, YamlContext& ctx) {
   std::map<std::string, std::string> tables;
@@ -131,7 +109,10 @@ void check_faults(const YAML::Node& top, RigConfig& rig, YamlContext& ctx) {
   auto& faults = rig.backend.sim.faults;
   for (int f = 0; f < static_cast<int>(faults.size()); ++f) {
     auto& e = faults[static_cast<std::size_t>(f)];
-    if (e.kind == FaultKind::SupplyLoss || e.kind == FaultKind::IoHang) continue;
+    if (e.kind != FaultKind::SensorDropout && e.kind != FaultKind::SensorBias &&
+        e.kind != FaultKind::ValveStuck) {
+      continue;
+    }
     e.actuator_index = rig.actuator_index(e.actuator);
     if (e.actuator_index < 0) {
       std::string message = "no actuator named '" + e.actuator + "'";
@@ -224,6 +205,7 @@ void validate_rig(const YAML::Node& top, RigConfig& rig, YamlContext& ctx) {
   check_faults(top, rig, ctx);
   check_comedi(top, rig, ctx);
   check_ranges(top, rig, ctx);
+  check_safety(top, rig, ctx);
 }
 
 }  // namespace shake::config

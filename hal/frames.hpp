@@ -4,7 +4,10 @@
 // says how many leading entries are valid. SensorFrame: displacement is the LVDT reading of
 // the piston from mid-stroke (m), pressure the differential pA - pB (Pa), acceleration the
 // accelerometer along the actuator axis (g, gravity removed by the conditioning unit), supply
-// the measured supply pressure (Pa; NaN where the rig has no supply transducer).
+// the measured supply pressure (Pa; NaN where the rig has no supply transducer). Two digital
+// inputs of the rig's interlock chain: the e-stop (true while pressed: the servo thread trips
+// within the tick) and the power unit's pressure-OK contact (true while closed); a backend
+// that does not wire them leaves them at their defaults (not pressed, OK).
 // CommandFrame: normalised valve commands, -1..1 = full spool opening either way.
 #pragma once
 
@@ -25,6 +28,8 @@ struct SensorFrame {
   std::array<double, kMaxActuators> pressure_pa{};     // differential pA - pB
   std::array<double, kMaxActuators> acceleration_g{};  // along the actuator axis
   double supply_pressure_pa = 0;                       // measured supply
+  bool estop_active = false;                           // e-stop pressed
+  bool supply_ok = true;                               // power unit's pressure-OK contact
 };
 
 struct CommandFrame {

@@ -50,6 +50,8 @@ IoStatus SimBackend::do_read(SensorFrame& frame) {
                            std::span<double>(frame.acceleration_g.data(), n), 0.0};
   plant_->sample(out);
   frame.supply_pressure_pa = out.supply_pressure_pa;
+  frame.estop_active = plant_->faults().estop_active;
+  frame.supply_ok = plant_->faults().supply_ok;
   frame.tick = plant_->tick();
   frame.time_s = plant_->time_s();
   return IoStatus::Ok;

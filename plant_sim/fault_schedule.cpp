@@ -38,6 +38,12 @@ void FaultSchedule::apply_due(double t, FaultState& state) {
       case config::FaultKind::IoHang:
         state.io_hang_s += e.duration_s;
         break;
+      case config::FaultKind::EStop:
+        state.estop_active = true;
+        break;
+      case config::FaultKind::PressureSwitch:
+        state.supply_ok = false;
+        break;
     }
   }
 }

@@ -9,7 +9,12 @@
 //                   at or below it whatever target is set;
 //   io_hang         once: the next sensor read blocks for `duration_s` of wall-clock time, as
 //                   a hung DAQ driver does (the plant stands still meanwhile); tests the
-//                   servo loop's miss fault and the systemd watchdog.
+//                   servo loop's miss fault and the systemd watchdog;
+//   estop           the e-stop input reads active (only the input: what the controller does
+//                   about it is what the test checks);
+//   pressure_switch the power unit's pressure-OK contact opens.
+// A dropout in mode full_scale reads the ADC's top code, as a transducer whose conditioner
+// saturates (broken core or cable) does.
 #pragma once
 
 #include <array>
@@ -32,6 +37,8 @@ struct FaultState {
   std::vector<unsigned char> spool_stuck;           ///< per actuator
   double supply_ceiling_pa = std::numeric_limits<double>::infinity();
   double io_hang_s = 0;  ///< pending hang of the next read (taken by the HAL)
+  bool estop_active = false;
+  bool supply_ok = true;  ///< the pressure-OK contact
 
   explicit FaultState(int actuators = 0);
   [[nodiscard]] SensorFault& sensor(int actuator, config::SensorKind kind) {

@@ -32,6 +32,8 @@ double SensorModel::read(int actuator, config::SensorKind kind, double truth, Fa
         return std::numeric_limits<double>::quiet_NaN();
       case config::DropoutMode::Zero:
         return 0.0;
+      case config::DropoutMode::FullScale:
+        return adc_[k].quantise(adc_[k].range);
     }
   }
   last = adc_[k].quantise(noisy);

@@ -8,8 +8,8 @@
 //     supply       = Ps                       (Pa, on the pressure channel's range and noise)
 // Each reading: truth + bias (fault) + white Gaussian noise (noise_rms), then the ADC
 // (converter.hpp) over +-range with `bits`, then a dropout (fault) if one is in force: stuck
-// (the last reading before the dropout), NaN, or zero. One seeded NoiseSource, drawn in a fixed
-// order, makes the readings bit-identical for a seed.
+// (the last reading before the dropout), NaN, zero, or the ADC's top code (full_scale). One seeded
+// NoiseSource, drawn in a fixed order, makes the readings bit-identical for a seed.
 #pragma once
 
 #include <Eigen/Core>

@@ -9,40 +9,21 @@ namespace shake::daemon {
 
 using control::servo::ServoMode;
 
-const char* fault_name(FaultCode code) {
-  switch (code) {
-    case FaultCode::None:
-      return "none";
-    case FaultCode::SensorInvalid:
-      return "sensor_invalid";
-    case FaultCode::StrokeLimit:
-      return "stroke_limit";
-    case FaultCode::SupplyLoss:
-      return "supply_loss";
-    case FaultCode::Io:
-      return "io_error";
-    case FaultCode::Deadline:
-      return "deadline";
-    case FaultCode::ControlInvalid:
-      return "control_invalid";
-  }
-  return "?";
-}
+using config::TripAction;
+using control::safety::Trip;
 
 namespace {
-// An actuator this close to its end of stroke trips the servo (fraction of half stroke).
-constexpr double kStrokeTrip = 0.95;
-// Under servo control, supply below this fraction of the low-pressure stage is a supply loss.
-constexpr double kSupplyLossFraction = 0.5;
+/// How strong an action is: a latched fault escalates only to a stronger one.
+int strength(TripAction a) {
+  return static_cast<int>(a);  // Indicate < Stop < Abort < HydraulicsOff
+}
 }  // namespace
 
 ServoStation::ServoStation(const config::RigConfig& rig, hal::Backend& backend, bool virtual_time)
-    : rig_(rig), backend_(backend), virtual_time_(virtual_time), servo_(rig) {
+    : rig_(rig), backend_(backend), virtual_time_(virtual_time), servo_(rig), monitor_(rig) {
   actuators_ = rig.actuator_count();
-  int i = 0;
-  for (const auto& t : rig.tables) {
-    for (const auto& a : t.actuators) half_stroke_[static_cast<std::size_t>(i++)] = a.stroke_m / 2;
-  }
+  st_record_.store(record_);
+  st_warning_.store(warning_);
   channels_ = std::min(static_cast<int>(rig.channels.size()), kMaxChannels);
   for (int c = 0; c < channels_; ++c) {
     channel_table_[static_cast<std::size_t>(c)] = rig.channels[static_cast<std::size_t>(c)].table;
@@ -114,8 +95,7 @@ void ServoStation::apply(const StationCommand& c) noexcept {
       servo_.set_gains(c.gains);
       break;
     case StationCommandKind::Reset:
-      fault_ = FaultCode::None;
-      fault_actuator_ = -1;
+      clear_fault();
       break;
     case StationCommandKind::KeepAlive:
       keep_alive_until_ = std::max(keep_alive_until_, c.until_tick);
@@ -123,44 +103,119 @@ void ServoStation::apply(const StationCommand& c) noexcept {
   }
 }
 
-FaultCode ServoStation::check_sensors(int& actuator) const noexcept {
-  for (int i = 0; i < actuators_; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    actuator = i;
-    if (!std::isfinite(sensors_.displacement_m[k]) || !std::isfinite(sensors_.pressure_pa[k]) ||
-        !std::isfinite(sensors_.acceleration_g[k])) {
-      return FaultCode::SensorInvalid;
-    }
-    if (servo_.mode() != ServoMode::Off &&
-        std::abs(sensors_.displacement_m[k]) > kStrokeTrip * half_stroke_[k]) {
-      return FaultCode::StrokeLimit;
-    }
+void ServoStation::check_sensors(std::uint64_t tick) noexcept {
+  const auto n = static_cast<std::size_t>(actuators_);
+  control::safety::Readings r;
+  r.displacement_m = std::span<const double>(sensors_.displacement_m.data(), n);
+  r.pressure_pa = std::span<const double>(sensors_.pressure_pa.data(), n);
+  r.acceleration_g = std::span<const double>(sensors_.acceleration_g.data(), n);
+  r.valve = std::span<const double>(applied_.data(), n);
+  r.supply_pa = sensors_.supply_pressure_pa;
+  r.supply_target_pa = backend_.supply_pressure_target();
+  r.estop_active = sensors_.estop_active;
+  r.supply_ok = sensors_.supply_ok;
+  monitor_.update(r, servo_);
+  if (const Trip* t = monitor_.trip()) latch_fault(*t, tick);
+  if (const Trip* w = monitor_.warning()) {
+    warn(*w, tick);
+  } else {
+    warned_last_tick_ = false;
   }
-  actuator = -1;
-  // Written so that an unreadable (NaN) supply pressure counts as lost, not as fine.
-  if (servo_.mode() != ServoMode::Off &&
-      !(sensors_.supply_pressure_pa >= kSupplyLossFraction * rig_.hydraulics.low_pressure_pa)) {
-    return FaultCode::SupplyLoss;
-  }
-  return FaultCode::None;
 }
 
-void ServoStation::latch_fault(FaultCode code, int actuator) noexcept {
-  if (fault_ != FaultCode::None) return;
-  fault_ = code;
-  fault_actuator_ = actuator;
-  if (run_ != nullptr) end_run(RunOutcome::Faulted);
-  // With readings (or a control law) that cannot be trusted, null at once. Otherwise ramp
-  // the last valve commands to null: the table decelerates instead of reversing.
-  if (code == FaultCode::SensorInvalid || code == FaultCode::Io ||
-      code == FaultCode::ControlInvalid) {
-    servo_.disarm();
+void ServoStation::latch_fault(FaultCode code, int actuator, std::uint64_t tick) noexcept {
+  Trip t;
+  t.code = code;
+  t.action = TripAction::Abort;
+  t.actuator = static_cast<std::int16_t>(actuator);
+  if (actuator >= 0) t.candidates = 1u << static_cast<unsigned>(actuator);
+  latch_fault(t, tick);
+}
+
+void ServoStation::latch_fault(const Trip& trip, std::uint64_t tick) noexcept {
+  if (fault_ != FaultCode::None) {
+    // Latched already: only a stronger action is taken (a stop that a sensor fault or the
+    // e-stop overtakes); the record keeps the first cause.
+    if (strength(trip.action) <= strength(record_.trip.action)) return;
+    record_.escalated_by = trip.code;
   } else {
-    servo_.abort();
+    fault_ = trip.code;
+    fault_actuator_ = trip.actuator;
+    record_ = FaultRecord{};
+    record_.trip = trip;
+    record_.tick = tick;
+    record_.time_s = sensors_.time_s;
+    safety_events_.push(record_);
+  }
+  if (trip.action == TripAction::Stop) {
+    // Fade to hold in closed loop; a run plays on through the fade and ends as Faulted.
+    servo_.fade_out();
+    record_.trip.action = trip.action;
+    return;
+  }
+  if (run_ != nullptr) end_run(RunOutcome::Faulted);
+  // The fastest safe stop: valve outputs null in this very tick (README "Safety monitor":
+  // it stops shorter than the 50 ms ramp or closed-loop braking on the simulated rig).
+  servo_.disarm();
+  if (trip.action == TripAction::HydraulicsOff) backend_.set_supply_pressure_target(0);
+  record_.trip.action = trip.action;
+}
+
+void ServoStation::warn(const Trip& trip, std::uint64_t tick) noexcept {
+  const bool same = warned_last_tick_ && trip.code == warning_.trip.code &&
+                    trip.actuator == warning_.trip.actuator && trip.table == warning_.trip.table &&
+                    trip.dof == warning_.trip.dof;
+  warned_last_tick_ = true;
+  if (same) return;  // the same crossing goes on: one warning for it
+  warning_ = FaultRecord{};
+  warning_.trip = trip;
+  warning_.tick = tick;
+  warning_.time_s = sensors_.time_s;
+  ++warnings_;
+  safety_events_.push(warning_);
+}
+
+void ServoStation::clear_fault() noexcept {
+  if (fault_ == FaultCode::None || cause_present()) return;
+  fault_ = FaultCode::None;
+  fault_actuator_ = -1;
+  record_ = FaultRecord{};
+}
+
+void ServoStation::track_fault(std::uint64_t tick) noexcept {
+  if (fault_ == FaultCode::None) return;
+  const auto t = static_cast<std::int64_t>(tick);
+  if (record_.null_tick < 0 &&
+      std::all_of(command_.valve.begin(), command_.valve.begin() + actuators_,
+                  [](double u) { return u == 0.0; })) {
+    record_.null_tick = t;
+  }
+  if (record_.rest_tick < 0 && monitor_.at_rest()) {
+    // at_rest() has held for kRestTicks: the rest began that many ticks ago, after the latch.
+    const auto since = static_cast<std::int64_t>(control::safety::SafetyMonitor::kRestTicks - 1);
+    record_.rest_tick = std::max(static_cast<std::int64_t>(record_.tick), t - since);
+  }
+  record_.cause_present = cause_present();
+}
+
+bool ServoStation::cause_present() const noexcept {
+  switch (fault_) {
+    case FaultCode::None:
+      return false;
+    case FaultCode::Io:
+      return io_failed_;
+    case FaultCode::Deadline:
+      return loop_faulted_;
+    case FaultCode::ControlInvalid:  // a law at null cannot be tested: gone with the valves
+      return false;
+    default:  // the monitor's tests, as of the last tick
+      return monitor_.cause_present(record_.trip);
   }
 }
 
 void ServoStation::end_run(RunOutcome outcome) noexcept {
+  // A run that ends while a fault is latched (a stop trip fading it out) ends Faulted.
+  if (fault_ != FaultCode::None) outcome = RunOutcome::Faulted;
   run_->outcome.store(outcome, std::memory_order_release);
   run_ = nullptr;
 }
@@ -232,6 +287,11 @@ void ServoStation::publish_status(std::uint64_t tick) noexcept {
   st_supply_.store(sensors_.supply_pressure_pa, std::memory_order_relaxed);
   st_run_id_.store(run_ != nullptr ? run_->id : 0, std::memory_order_relaxed);
   st_run_index_.store(run_index_, std::memory_order_relaxed);
+  st_record_.store(record_);
+  st_warning_.store(warning_);
+  st_warnings_.store(warnings_, std::memory_order_relaxed);
+  st_supply_stage_.store(static_cast<std::uint8_t>(monitor_.supply_stage()),
+                         std::memory_order_relaxed);
   st_internal_.store(internal, std::memory_order_release);
 }
 
@@ -247,25 +307,25 @@ StationStatus ServoStation::status() const noexcept {
   s.run_id = st_run_id_.load(std::memory_order_relaxed);
   s.run_index = st_run_index_.load(std::memory_order_relaxed);
   s.ticks_with_commands = commands_done_.load(std::memory_order_relaxed);
+  s.fault_record = st_record_.load();
+  s.last_warning = st_warning_.load();
+  s.warnings = st_warnings_.load(std::memory_order_relaxed);
+  s.supply_stage = static_cast<SupplyStage>(st_supply_stage_.load(std::memory_order_relaxed));
   return s;
 }
 
 void ServoStation::operator()(const rt::TickInfo& info) noexcept {
   if (virtual_time_) wait_while_idle(info.tick);
+  loop_faulted_ = info.faulted;  // before the commands: a reset sees the loop as it is now
   rt::Sequenced<StationCommand> c;
   while (commands_.pop(c)) {
     apply(c.value);
     commands_done_.fetch_add(1, std::memory_order_release);
   }
 
-  if (backend_.read(sensors_) != hal::IoStatus::Ok) {
-    latch_fault(FaultCode::Io, -1);
-  } else if (fault_ == FaultCode::None) {
-    int actuator = -1;
-    const FaultCode f = check_sensors(actuator);
-    if (f != FaultCode::None) latch_fault(f, actuator);
-  }
-  if (info.faulted) latch_fault(FaultCode::Deadline, -1);
+  io_failed_ = backend_.read(sensors_) != hal::IoStatus::Ok;
+  if (io_failed_) latch_fault(FaultCode::Io, -1, info.tick);
+  if (info.faulted) latch_fault(FaultCode::Deadline, -1, info.tick);
 
   if (run_ != nullptr) run_->drive.command_at(run_index_, rig_command_);
   const control::servo::SensorView view{
@@ -275,13 +335,22 @@ void ServoStation::operator()(const rt::TickInfo& info) noexcept {
                               static_cast<std::size_t>(actuators_))};
   const std::span<double> valve(command_.valve.data(), static_cast<std::size_t>(actuators_));
   servo_.tick(view, rig_command_, valve);
+  // The monitor judges the readings with the law's fresh estimates; a bad reading latches as
+  // a sensor fault before a command it made non-finite is blamed on the law.
+  if (!io_failed_) check_sensors(info.tick);
   for (int i = 0; i < actuators_; ++i) {
     if (std::isfinite(valve[static_cast<std::size_t>(i)])) continue;
-    std::fill(valve.begin(), valve.end(), 0.0);
-    latch_fault(FaultCode::ControlInvalid, i);
+    latch_fault(FaultCode::ControlInvalid, i, info.tick);
     break;
   }
-  if (backend_.write(command_) != hal::IoStatus::Ok) latch_fault(FaultCode::Io, -1);
+  // A trip of this tick that nulls the valves does so now, not one tick later.
+  if (servo_.mode() == ServoMode::Off) std::fill(valve.begin(), valve.end(), 0.0);
+  if (backend_.write(command_) != hal::IoStatus::Ok) {
+    io_failed_ = true;
+    latch_fault(FaultCode::Io, -1, info.tick);
+  }
+  std::copy(valve.begin(), valve.end(), applied_.begin());
+  track_fault(info.tick);
 
   if (run_ != nullptr) record_run_sample();
   push_sample(info.tick);

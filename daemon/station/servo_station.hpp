@@ -1,11 +1,17 @@
-// The servo thread's tick body: read -> safety checks -> control law -> write -> record.
+// The servo thread's tick body: read -> control law -> safety monitor -> write -> record.
 //
 // ServoStation is what the RT runner calls every period. Everything it touches is allocated
 // in the constructor; the tick is noexcept and calls nothing but the backend's read/write.
 // Non-RT threads talk to it only through lock-free structures:
 //   post()      supervisor -> RT commands (SPSC ring; one producer: the daemon core)
 //   samples()   RT -> recorder/monitor records (SPSC ring; one consumer)
-//   status()    RT -> anyone: relaxed atomics, each field consistent on its own
+//   status()    RT -> anyone: relaxed atomics, each field consistent on its own; the fault
+//               record and the last warning are each published whole (rt::SeqPublished)
+//   safety_events()  RT -> one consumer: every latched fault and the start of every warning
+// The safety monitor (control/safety/safety_monitor.hpp) runs every tick after the servo law;
+// its trip is latched with its action: stop (fade to hold), abort (valve outputs null in the
+// same tick), hydraulics off (abort and supply target 0). A latched stop escalates to a later
+// abort or hydraulics off. Reset is refused while the latched fault's cause is present.
 // In virtual time the station blocks (futex wait on an atomic) at the start of a tick while
 // nothing is happening (no run, no fade, no pressure ramp, no keep-alive), so an idle
 // simulated daemon does not burn a core and simulated time stands still.
@@ -15,8 +21,10 @@
 #include <cstdint>
 
 #include "config/rig_config.hpp"
+#include "control/safety/safety_monitor.hpp"
 #include "control/servo/servo_controller.hpp"
 #include "daemon/rt/periodic_loop.hpp"
+#include "daemon/rt/seq_published.hpp"
 #include "daemon/rt/spsc_ring.hpp"
 #include "daemon/station/play_run.hpp"
 #include "daemon/station/station_types.hpp"
@@ -26,6 +34,7 @@ namespace shake::daemon {
 
 using StationCommandRing = rt::SpscRing<StationCommand, 64>;
 using SampleRing = rt::SpscRing<SampleRecord, 8192>;
+using SafetyEventRing = rt::SpscRing<FaultRecord, 64>;
 
 struct StationStatus {
   std::uint64_t tick = 0;
@@ -38,6 +47,10 @@ struct StationStatus {
   std::int64_t run_index = 0;
   double max_internal_pressure_pa = 0;
   std::uint64_t ticks_with_commands = 0;
+  FaultRecord fault_record;                     ///< the latched fault, whole (trip.code None: none)
+  FaultRecord last_warning;                     ///< the last indicate-level crossing
+  std::uint64_t warnings = 0;                   ///< warnings started so far
+  SupplyStage supply_stage = SupplyStage::Off;  ///< measured, not asked for
 };
 
 class ServoStation {
@@ -56,6 +69,8 @@ class ServoStation {
 
   [[nodiscard]] StationStatus status() const noexcept;
   [[nodiscard]] SampleRing& samples() noexcept { return samples_; }
+  /// Latched faults and started warnings, for the log and events (one consumer).
+  [[nodiscard]] SafetyEventRing& safety_events() noexcept { return safety_events_; }
   /// Commands executed so far (the supervisor waits on this to know a command took effect).
   [[nodiscard]] std::uint64_t commands_done() const noexcept {
     return commands_done_.load(std::memory_order_acquire);
@@ -63,8 +78,18 @@ class ServoStation {
 
  private:
   void apply(const StationCommand& command) noexcept;
-  [[nodiscard]] FaultCode check_sensors(int& actuator) const noexcept;
-  void latch_fault(FaultCode code, int actuator) noexcept;
+  /// Runs the safety monitor on this tick's readings and latches (or warns) what it finds.
+  void check_sensors(std::uint64_t tick) noexcept;
+  /// A fault the station itself detects (I/O, deadline, control law), with the fastest stop.
+  void latch_fault(FaultCode code, int actuator, std::uint64_t tick) noexcept;
+  void latch_fault(const control::safety::Trip& trip, std::uint64_t tick) noexcept;
+  void warn(const control::safety::Trip& trip, std::uint64_t tick) noexcept;
+  /// Reset: clears the latched fault unless its cause is still present.
+  void clear_fault() noexcept;
+  /// After a latch: the ticks the valves reached null and the table came to rest; the cause.
+  void track_fault(std::uint64_t tick) noexcept;
+  /// What "the cause is gone" means, per fault: README "Safety monitor".
+  [[nodiscard]] bool cause_present() const noexcept;
   /// Publishes the run's outcome and lets go of it (the owner may free it from then on).
   void end_run(RunOutcome outcome) noexcept;
   /// A stop was received: the run plays on through the servo's fade-out.
@@ -82,7 +107,8 @@ class ServoStation {
   hal::SensorFrame sensors_{};
   hal::CommandFrame command_{};
   control::servo::RigCommand rig_command_{};
-  std::array<double, hal::kMaxActuators> half_stroke_{};
+  control::safety::SafetyMonitor monitor_;
+  std::array<double, hal::kMaxActuators> applied_{};  ///< valve commands written last tick
   std::array<int, kMaxChannels> channel_table_{};
   std::array<int, kMaxChannels> channel_dof_{};
   int channels_ = 0;
@@ -92,10 +118,17 @@ class ServoStation {
   std::int64_t run_index_ = 0;
   FaultCode fault_ = FaultCode::None;
   int fault_actuator_ = -1;
+  FaultRecord record_{};  // RT thread only; published through st_record_
+  FaultRecord warning_{};
+  bool warned_last_tick_ = false;
+  std::uint64_t warnings_ = 0;
+  bool io_failed_ = false;     ///< this tick's read or write failed
+  bool loop_faulted_ = false;  ///< the runner's miss fault, as of this tick
   std::uint64_t keep_alive_until_ = 0;
 
   StationCommandRing commands_;
   SampleRing samples_;
+  SafetyEventRing safety_events_;
   std::atomic<std::uint32_t> wake_{0};
   std::atomic<bool> released_{false};
   std::atomic<std::uint64_t> commands_done_{0};
@@ -110,6 +143,10 @@ class ServoStation {
   std::atomic<std::uint32_t> st_run_id_{0};
   std::atomic<std::int64_t> st_run_index_{0};
   std::atomic<double> st_internal_{0};
+  rt::SeqPublished<FaultRecord> st_record_;
+  rt::SeqPublished<FaultRecord> st_warning_;
+  std::atomic<std::uint64_t> st_warnings_{0};
+  std::atomic<std::uint8_t> st_supply_stage_{0};
 };
 
 }  // namespace shake::daemon

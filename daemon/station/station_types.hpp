@@ -5,6 +5,8 @@
 #include <array>
 #include <cstdint>
 
+#include "control/safety/fault_code.hpp"
+#include "control/safety/supply_guard.hpp"
 #include "control/servo/servo_controller.hpp"
 #include "hal/frames.hpp"
 
@@ -31,16 +33,25 @@ struct StationCommand {
   std::uint64_t until_tick = 0;
 };
 
-enum class FaultCode : std::uint8_t {
-  None,
-  SensorInvalid,   ///< a reading is NaN or infinite
-  StrokeLimit,     ///< an actuator is near its end of stroke
-  SupplyLoss,      ///< supply pressure collapsed under servo control
-  Io,              ///< the backend reported an I/O error
-  Deadline,        ///< too many consecutive missed periods
-  ControlInvalid,  ///< the control law produced a non-finite valve command
+/// What the servo thread latches (control/safety/fault_code.hpp: the names are a contract).
+using FaultCode = control::safety::FaultCode;
+using control::safety::fault_name;
+using control::safety::SupplyStage;
+
+/// A latched fault (or a warning) as status, events and the log report it: what tripped,
+/// where, what was measured against which limit, when, and how the rig came to rest.
+struct FaultRecord {
+  control::safety::Trip trip;   ///< code None: nothing latched
+  std::uint64_t tick = 0;       ///< servo tick it latched in
+  double time_s = 0;            ///< rig time of that tick
+  std::int64_t null_tick = -1;  ///< first tick all valve outputs were null (-1: not yet)
+  std::int64_t rest_tick = -1;  ///< first tick of the table at rest after it (-1: not yet)
+  /// A later trip whose action was stronger (a stop escalated to an abort, then to
+  /// hydraulics off): its code, None if there was none. The record keeps the first cause.
+  FaultCode escalated_by = FaultCode::None;
+  /// Evaluated every tick: what tripped still fails now; `reset` is refused while it does.
+  bool cause_present = false;
 };
-const char* fault_name(FaultCode code);
 
 /// One tick as recorded for monitors and recorders (floats keep the ring small).
 struct SampleRecord {

@@ -1,0 +1,89 @@
+// The `safety:` section: what the servo thread's safety monitor trips on, and what it does then.
+//
+// Every limit carries its action. `indicate` publishes and logs a warning and the run goes on;
+// `stop` fades the run out to hold (closed loop); `abort` is the fastest safe stop: the valve
+// commands go to null in the tick of the trip (measured on the simulated rig to stop shorter
+// than the 50 ms ramp and than closed-loop braking: README "Safety monitor"); `hydraulics_off`
+// is an abort that also sets the supply target to 0. Values the loader does not find keep the
+// defaults of derive_safety_defaults(), which follow from the rest of the rig (README says how).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace shake::config {
+
+struct RigConfig;
+
+enum class TripAction : std::uint8_t { Indicate, Stop, Abort, HydraulicsOff };
+const char* trip_action_name(TripAction a);
+
+/// One scalar limit and what crossing it does.
+struct Limit {
+  double limit = 0.0;
+  TripAction action = TripAction::Stop;
+};
+
+/// A limit per translation axis x, y, z of a table.
+struct AxisLimit {
+  std::array<double, 3> limit{};
+  TripAction action = TripAction::Stop;
+};
+
+/// The end-of-stroke trip: it fires when the actuator would come to rest beyond
+/// half stroke - margin_m if the valves were nulled now, i.e. at
+///     |x| + v_out reaction_s + v_out^2 / (2 deceleration_mps2) >= half stroke - margin_m
+/// with v_out the actuator's velocity toward its nearer end. At rest, or moving inward, an
+/// actuator beyond that line does not trip (so a table stopped near its end can be re-armed).
+struct StrokeGuardConfig {
+  double margin_m = 0.005;          ///< clearance kept to the end-stop cushion
+  double reaction_s = 0.004;        ///< detection tick plus the spool's closing time
+  double deceleration_mps2 = 35.7;  ///< braking the rig can count on (derived: force / mass)
+  double velocity_filter_hz = 50;   ///< low-pass of the velocity the guard extrapolates
+};
+
+/// Sensor plausibility from the rig's own redundancy (README "Safety monitor" for each test).
+struct PlausibilityConfig {
+  TripAction action = TripAction::Abort;  ///< never `stop`: that closes the loop on the liar
+  int frozen_ticks = 50;                  ///< identical readings in a row: stuck (0: off)
+  double displacement_parity_m = 1e-3;    ///< LVDT error that explains the LSQ residual
+  double acceleration_parity_g = 0.05;    ///< same for the accelerometers
+  double parity_filter_hz = 20;           ///< low-pass of the parity residuals
+  double kinematic_m = 2e-3;              ///< LVDT against the integrated accelerometer
+  double kinematic_hz = 1.0;              ///< crossover of that complementary observer
+  double flow_mps = 0.15;                 ///< actuator velocity against the valve's flow
+  double flow_filter_hz = 20;             ///< low-pass of the flow residual
+  double displacement_range_m = 0.005;    ///< an LVDT beyond half stroke + this is implausible
+  double persistence_s = 0.005;           ///< a test must fail this long in a row to trip
+};
+
+struct SupplyGuardConfig {
+  double min_fraction = 0.85;  ///< of the stage asked for (low or supply pressure)
+  TripAction action = TripAction::Abort;
+};
+
+struct SafetyConfig {
+  StrokeGuardConfig stroke;
+  TripAction stroke_action = TripAction::Abort;
+  // per actuator
+  Limit actuator_velocity_mps{1.0, TripAction::Stop};
+  Limit actuator_pressure_pa{22.5e6, TripAction::Stop};  ///< |pA - pB|: the force
+  Limit force_fight_pa{8e6, TripAction::Abort};          ///< null-space load pressure
+  Limit valve_saturation_s{0.25, TripAction::Stop};      ///< valve at its limit this long
+  // per table DOF
+  AxisLimit dof_displacement_m{{0.11, 0.11, 0.088}, TripAction::Stop};
+  Limit dof_rotation_rad{0.03, TripAction::Stop};
+  AxisLimit dof_velocity_mps{{1.0, 1.0, 0.75}, TripAction::Stop};
+  AxisLimit dof_acceleration_g{{2.25, 2.25, 1.8}, TripAction::Stop};
+  /// Between tables: difference of their translation tracking errors (the specimen spans both).
+  Limit sync_error_m{0.015, TripAction::Stop};
+  PlausibilityConfig plausibility;
+  SupplyGuardConfig supply;
+  double rest_velocity_mps = 0.01;  ///< every actuator slower than this: the table is at rest
+};
+
+/// The defaults that follow from the rest of `rig` (its limits, supply, masses, valve): README
+/// "Safety monitor" derives each. The loader starts from these before it reads `safety:`.
+SafetyConfig derive_safety_defaults(const RigConfig& rig);
+
+}  // namespace shake::config

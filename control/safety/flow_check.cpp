@@ -1,0 +1,85 @@
+#include "control/safety/flow_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace shake::control::safety {
+
+namespace {
+/// The spool's state after one tick from `s` under a held command `u` (RK4, fine steps).
+void spool_step(double w, double zeta, double dt, double u, double s[2]) {
+  const auto f = [&](const double x[2], double d[2]) {
+    d[0] = x[1];
+    d[1] = w * w * (u - x[0]) - 2.0 * zeta * w * x[1];
+  };
+  constexpr int kSteps = 64;
+  const double h = dt / kSteps;
+  for (int i = 0; i < kSteps; ++i) {
+    double k1[2], k2[2], k3[2], k4[2], t[2];
+    f(s, k1);
+    for (int j = 0; j < 2; ++j) t[j] = s[j] + 0.5 * h * k1[j];
+    f(t, k2);
+    for (int j = 0; j < 2; ++j) t[j] = s[j] + 0.5 * h * k2[j];
+    f(t, k3);
+    for (int j = 0; j < 2; ++j) t[j] = s[j] + h * k3[j];
+    f(t, k4);
+    for (int j = 0; j < 2; ++j) s[j] += h / 6.0 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+  }
+}
+}  // namespace
+
+FlowConstants FlowConstants::from_config(const config::RigConfig& rig, double stroke_m) {
+  const auto& a = rig.actuator;
+  FlowConstants c;
+  c.kq = a.valve.rated_flow_lpm / 60000.0 / std::sqrt(a.valve.rated_pressure_drop_pa);
+  c.area = a.area_m2;
+  c.leakage = a.leakage_m3ps_per_pa;
+  c.compliance =
+      (2.0 * a.hose_volume_m3 + a.area_m2 * stroke_m) / (4.0 * rig.hydraulics.bulk_modulus_pa);
+  c.tank_pa = rig.hydraulics.return_pressure_pa;
+  c.fs = rig.fs_hz;
+  const double w = 2.0 * std::numbers::pi * a.valve.natural_frequency_hz;
+  const double dt = 1.0 / rig.fs_hz;
+  // Zero-order-hold discretisation: the responses to each initial state and to a unit command.
+  for (int j = 0; j < 2; ++j) {
+    double s[2] = {j == 0 ? 1.0 : 0.0, j == 1 ? 1.0 : 0.0};
+    spool_step(w, a.valve.damping_ratio, dt, 0.0, s);
+    c.phi[0][j] = s[0];
+    c.phi[1][j] = s[1];
+  }
+  double s[2] = {0, 0};
+  spool_step(w, a.valve.damping_ratio, dt, 1.0, s);
+  c.gamma[0] = s[0];
+  c.gamma[1] = s[1];
+  return c;
+}
+
+void FlowCheck::configure(const FlowConstants& c, double filter_alpha) {
+  c_ = c;
+  residual_.alpha = filter_alpha;
+  reset();
+}
+
+void FlowCheck::reset() noexcept {
+  xv_ = xv_rate_ = 0;
+  primed_ = false;
+  residual_.reset();
+}
+
+double FlowCheck::update(double u_applied, double p_load, double ps, double v) noexcept {
+  const double u = std::clamp(u_applied, -1.0, 1.0);  // the servo amplifier saturates
+  const double x = c_.phi[0][0] * xv_ + c_.phi[0][1] * xv_rate_ + c_.gamma[0] * u;
+  xv_rate_ = c_.phi[1][0] * xv_ + c_.phi[1][1] * xv_rate_ + c_.gamma[1] * u;
+  xv_ = x;
+  const double dp_dt = primed_ ? (p_load - previous_p_) * c_.fs : 0.0;
+  previous_p_ = p_load;
+  primed_ = true;
+  const double opening = std::clamp(xv_, -1.0, 1.0);
+  const double drop = std::max(0.0, ps - c_.tank_pa - std::copysign(1.0, opening) * p_load);
+  const double flow = c_.kq * opening * std::sqrt(drop);
+  const double expected = (flow - c_.leakage * p_load - c_.compliance * dp_dt) / c_.area;
+  return residual_.step(v - expected);
+}
+
+}  // namespace shake::control::safety

@@ -1,0 +1,295 @@
+// The monitor's frame: construction, the tick, trips offered, causes; and the sensor tests.
+// The tests of motion (valves, supply, stroke, limits) are in safety_limits.cpp.
+#include <algorithm>
+#include <cmath>
+
+#include "control/safety/safety_monitor.hpp"
+
+namespace shake::control::safety {
+
+using config::TripAction;
+
+SafetyMonitor::SafetyMonitor(const config::RigConfig& rig)
+    : cfg_(rig.safety),
+      gravity_(rig.gravity_mps2),
+      fs_(rig.fs_hz),
+      tables_(static_cast<int>(std::min<std::size_t>(rig.tables.size(), config::kMaxRigTables))),
+      actuators_(std::min(rig.actuator_count(), config::kMaxRigActuators)),
+      sensors_(rig),
+      stroke_(rig),
+      supply_(rig) {
+  const double fs = rig.fs_hz;
+  const auto& p = cfg_.plausibility;
+  const int need = std::max(1, static_cast<int>(std::lround(p.persistence_s * fs)));
+  const double parity_alpha = LowPass::pole(p.parity_filter_hz, fs);
+  const double flow_alpha = LowPass::pole(p.flow_filter_hz, fs);
+  int offset = 0;
+  for (int t = 0; t < tables_; ++t) {
+    const auto ti = static_cast<std::size_t>(t);
+    const auto& table = rig.tables[ti];
+    kinematics_[ti] = servo::TableKinematics::from_config(table);
+    offset_[ti] = offset;
+    lvdt_parity_[ti].configure(kinematics_[ti], parity_alpha);
+    accel_parity_[ti].configure(kinematics_[ti], parity_alpha);
+    pressure_parity_[ti].configure(kinematics_[ti], parity_alpha);
+    for (const auto& a : table.actuators) {
+      const auto i = static_cast<std::size_t>(offset++);
+      table_of_[i] = t;
+      observer_[i].configure(p.kinematic_hz, fs);
+      flow_[i].configure(FlowConstants::from_config(rig, a.stroke_m), flow_alpha);
+    }
+  }
+  const auto set_need = [&](auto& list) {
+    for (auto& x : list) x.need = need;
+  };
+  for (auto& kind : saturated_) set_need(kind);
+  set_need(range_);
+  set_need(kinematic_);
+  set_need(flow_trip_);
+  set_need(lvdt_trip_);
+  set_need(accel_trip_);
+  set_need(fight_trip_);
+  set_need(act_velocity_);
+  set_need(act_pressure_);
+  for (int t = 0; t < config::kMaxRigTables; ++t) {
+    const auto ti = static_cast<std::size_t>(t);
+    set_need(dof_position_[ti]);
+    set_need(dof_velocity_[ti]);
+    set_need(dof_acceleration_[ti]);
+    set_need(sync_[ti]);
+  }
+  supply_trip_.need = need;
+  saturation_need_ticks_ =
+      std::max(1, static_cast<int>(std::lround(cfg_.valve_saturation_s.limit * fs)));
+}
+
+Trip SafetyMonitor::make(FaultCode code, TripAction action) const noexcept {
+  Trip t;
+  t.code = code;
+  t.action = action;
+  return t;
+}
+
+void SafetyMonitor::offer(const Trip& t, Mask where, bool tripped) noexcept {
+  failing_[static_cast<std::size_t>(t.code)] |= where;
+  if (!tripped) return;
+  if (t.action == TripAction::Indicate) {
+    if (!has_warning_) warning_ = t;
+    has_warning_ = true;
+    return;
+  }
+  if (!has_trip_) trip_ = t;
+  has_trip_ = true;
+}
+
+SafetyMonitor::Mask SafetyMonitor::trip_mask(const Trip& t) {
+  if (t.dof >= 0 && t.table >= 0) return dof_bit(t.table, t.dof);
+  if (t.actuator >= 0) return actuator_bit(t.actuator) | Mask{t.candidates};
+  return Mask{1} << kRigBit;
+}
+
+bool SafetyMonitor::cause_present(const Trip& latched) const noexcept {
+  const Mask m = trip_mask(latched);
+  if (is_sensor_fault(latched.code)) {
+    // A sensor that failed one test and now fails another is still not to be trusted.
+    for (FaultCode c : {FaultCode::SensorInvalid, FaultCode::SensorSaturated,
+                        FaultCode::SensorFrozen, FaultCode::SensorImplausible}) {
+      if ((failing_[static_cast<std::size_t>(c)] & m) != 0) return true;
+    }
+    return false;
+  }
+  return (failing_[static_cast<std::size_t>(latched.code)] & m) != 0;
+}
+
+void SafetyMonitor::update(const Readings& r, const servo::ServoController& servo) noexcept {
+  failing_.fill(0);
+  has_trip_ = has_warning_ = false;
+  suspect_ = 0;
+  const bool live = servo.mode() != servo::ServoMode::Off;
+  check_interlocks(r, live);
+  actuator_velocities(servo);
+  check_sensors(r);
+  check_redundancy(r);
+  check_valves(r, live);
+  check_supply(r, live);
+  check_stroke(r, live);
+  check_actuator_limits(r, servo, live);
+  check_dof_limits(servo, live);
+  track_rest();
+}
+
+void SafetyMonitor::check_interlocks(const Readings& r, bool live) noexcept {
+  const Mask rig = Mask{1} << kRigBit;
+  offer(make(FaultCode::EStop, TripAction::HydraulicsOff), rig, r.estop_active);
+  // With the valves at null an open contact asks nothing of the controller (a power unit may
+  // open it whenever it is stopped); under servo control it is an interlock.
+  Trip t = make(FaultCode::SupplyNotOk, TripAction::HydraulicsOff);
+  if (!r.supply_ok) offer(t, rig, live);
+}
+
+void SafetyMonitor::check_sensors(const Readings& r) noexcept {
+  sensors_.update(r.displacement_m, r.pressure_pa, r.acceleration_g);
+  const TripAction action = cfg_.plausibility.action;
+  const auto sensor_trip = [&](FaultCode code, Evidence evidence, int kind, int i, double value,
+                               double limit) {
+    Trip t = make(code, action);
+    t.evidence = evidence;
+    t.sensor = static_cast<std::int8_t>(kind);
+    t.actuator = static_cast<std::int16_t>(i);
+    t.table = static_cast<std::int8_t>(table_of_[static_cast<std::size_t>(i)]);
+    t.candidates = 1u << static_cast<unsigned>(i);
+    t.value = value;
+    t.limit = limit;
+    return t;
+  };
+  // In order of priority, each test over every channel before the next.
+  for (int k = 0; k < kSensorKinds; ++k)
+    for (int i = 0; i < actuators_; ++i)
+      if (sensors_.invalid(k, i)) {
+        offer(
+            sensor_trip(FaultCode::SensorInvalid, Evidence::Range, k, i, sensors_.reading(k, i), 0),
+            actuator_bit(i), true);
+      }
+  for (int k = 0; k < kSensorKinds; ++k) {
+    for (int i = 0; i < actuators_; ++i) {
+      const bool sat = sensors_.saturated(k, i);
+      const bool tripped =
+          saturated_[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)].step(sat);
+      if (sat) {
+        offer(sensor_trip(FaultCode::SensorSaturated, Evidence::Range, k, i, sensors_.reading(k, i),
+                          sensors_.full_scale(k)),
+              actuator_bit(i), tripped);
+      }
+    }
+  }
+  for (int k = 0; k < kSensorKinds; ++k)
+    for (int i = 0; i < actuators_; ++i)
+      if (sensors_.frozen(k, i)) {
+        offer(sensor_trip(FaultCode::SensorFrozen, Evidence::Frozen, k, i, sensors_.reading(k, i),
+                          sensors_.frozen_ticks()),
+              actuator_bit(i), true);
+      }
+  for (int i = 0; i < actuators_; ++i) {
+    const bool out = sensors_.out_of_range(i);
+    const bool tripped = range_[static_cast<std::size_t>(i)].step(out);
+    if (out) {
+      offer(sensor_trip(FaultCode::SensorImplausible, Evidence::Range, 0, i, sensors_.reading(0, i),
+                        sensors_.half_stroke(i) + cfg_.plausibility.displacement_range_m),
+            actuator_bit(i), tripped);
+    }
+    if (sensors_.suspect(i)) suspect_ |= 1u << static_cast<unsigned>(i);
+  }
+}
+
+bool SafetyMonitor::table_finite(const Readings& r, int table) const noexcept {
+  const auto ti = static_cast<std::size_t>(table);
+  for (int j = 0; j < kinematics_[ti].actuators; ++j) {
+    const auto i = static_cast<std::size_t>(offset_[ti] + j);
+    if (!std::isfinite(r.displacement_m[i]) || !std::isfinite(r.pressure_pa[i]) ||
+        !std::isfinite(r.acceleration_g[i])) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void SafetyMonitor::isolate(Trip& t, int table) const noexcept {
+  const auto ti = static_cast<std::size_t>(table);
+  double best = 0, second = 0;
+  int who = -1;
+  for (int j = 0; j < kinematics_[ti].actuators; ++j) {
+    const int i = offset_[ti] + j;
+    if (((t.candidates >> static_cast<unsigned>(i)) & 1u) == 0) continue;
+    const double e = std::abs(observer_[static_cast<std::size_t>(i)].innovation());
+    if (e > best) {
+      second = best;
+      best = e;
+      who = i;
+    } else {
+      second = std::max(second, e);
+    }
+  }
+  // The accelerometers say which one moved differently from what its LVDT reads.
+  if (who >= 0 && best >= 0.5 * cfg_.plausibility.kinematic_m && best >= 3.0 * second) {
+    t.actuator = static_cast<std::int16_t>(who);
+    t.candidates = 1u << static_cast<unsigned>(who);
+  }
+}
+
+void SafetyMonitor::check_redundancy(const Readings& r) noexcept {
+  const auto& p = cfg_.plausibility;
+  for (int t = 0; t < tables_; ++t) {
+    const auto ti = static_cast<std::size_t>(t);
+    const auto off = static_cast<std::size_t>(offset_[ti]);
+    // A non-finite reading has tripped already; keep the filters out of it.
+    if (!table_finite(r, t)) continue;
+    lvdt_parity_[ti].update(r.displacement_m.data() + off);
+    accel_parity_[ti].update(r.acceleration_g.data() + off);
+    pressure_parity_[ti].update(r.pressure_pa.data() + off);
+    for (int j = 0; j < kinematics_[ti].actuators; ++j) {
+      const auto i = off + static_cast<std::size_t>(j);
+      observer_[i].update(r.displacement_m[i], gravity_ * r.acceleration_g[i]);
+    }
+  }
+  for (int t = 0; t < tables_; ++t) {
+    const auto ti = static_cast<std::size_t>(t);
+    const int off = offset_[ti];
+    const ParityCheck::Explanation le = lvdt_parity_[ti].explain();
+    const ParityCheck::Explanation ae = accel_parity_[ti].explain();
+    const bool lvdt_fails = std::abs(le.error) >= p.displacement_parity_m;
+    const bool accel_fails = std::abs(ae.error) >= p.acceleration_parity_g;
+    for (int j = 0; j < kinematics_[ti].actuators; ++j) {
+      const int i = off + j;
+      const double e = observer_[static_cast<std::size_t>(i)].innovation();
+      const bool fails = std::abs(e) >= p.kinematic_m;
+      const bool tripped = kinematic_[static_cast<std::size_t>(i)].step(fails);
+      if (!fails) continue;
+      suspect_ |= 1u << static_cast<unsigned>(i);
+      Trip k = make(FaultCode::SensorImplausible, p.action);
+      k.evidence = Evidence::Kinematic;
+      k.sensor = lvdt_fails ? 0 : accel_fails ? 2 : kNoIndex;  // which parity agrees, if one
+      k.actuator = static_cast<std::int16_t>(i);
+      k.table = static_cast<std::int8_t>(t);
+      k.candidates = 1u << static_cast<unsigned>(i);
+      k.value = e;
+      k.limit = p.kinematic_m;
+      offer(k, actuator_bit(i), tripped);
+    }
+    const auto parity_trip = [&](const ParityCheck::Explanation& x, bool fails, Persistence& per,
+                                 int sensor, double limit) {
+      const bool tripped = per.step(fails);
+      if (!fails) return;
+      Trip q = make(FaultCode::SensorImplausible, p.action);
+      q.evidence = Evidence::Parity;
+      q.sensor = static_cast<std::int8_t>(sensor);
+      q.table = static_cast<std::int8_t>(t);
+      q.actuator = static_cast<std::int16_t>(off + x.sensor);
+      q.candidates = x.candidates << static_cast<unsigned>(off);
+      q.value = x.error;
+      q.limit = limit;
+      isolate(q, t);
+      suspect_ |= q.candidates;
+      offer(q, Mask{x.candidates} << static_cast<unsigned>(off), tripped);
+    };
+    parity_trip(le, lvdt_fails, lvdt_trip_[ti], 0, p.displacement_parity_m);
+    parity_trip(ae, accel_fails, accel_trip_[ti], 2, p.acceleration_parity_g);
+  }
+}
+
+double SafetyMonitor::kinematic_residual(int i) const noexcept {
+  return observer_[static_cast<std::size_t>(i)].innovation();
+}
+
+double SafetyMonitor::flow_residual(int i) const noexcept {
+  return flow_[static_cast<std::size_t>(i)].residual();
+}
+
+double SafetyMonitor::parity_error(int table, int kind) const noexcept {
+  const auto ti = static_cast<std::size_t>(table);
+  const ParityCheck& c = kind == 0   ? lvdt_parity_[ti]
+                         : kind == 1 ? pressure_parity_[ti]
+                                     : accel_parity_[ti];
+  return c.explain().error;
+}
+
+}  // namespace shake::control::safety
