@@ -51,10 +51,16 @@ struct PlausibilityConfig {
   double parity_filter_hz = 20;           ///< low-pass of the parity residuals
   double kinematic_m = 2e-3;              ///< LVDT against the integrated accelerometer
   double kinematic_hz = 1.0;              ///< crossover of that complementary observer
-  double flow_mps = 0.15;                 ///< actuator velocity against the valve's flow
+  double flow_mps = 0.04;                 ///< actuator velocity against the valve's flow ...
+  double flow_gain_tolerance = 0.1;       ///< ... plus this fraction of the velocity expected
   double flow_filter_hz = 20;             ///< low-pass of the flow residual
-  double displacement_range_m = 0.005;    ///< an LVDT beyond half stroke + this is implausible
-  double persistence_s = 0.005;           ///< a test must fail this long in a row to trip
+  /// A valve that does not follow its command cannot be nulled by the servo: the supply must go.
+  TripAction valve_action = TripAction::HydraulicsOff;
+  /// A parity trip that names a group of sensors waits this long for the accelerometers or
+  /// LVDTs (kinematic test) to say which one lies, then trips naming the group.
+  double isolation_s = 0.08;
+  double displacement_range_m = 0.005;  ///< an LVDT beyond half stroke + this is implausible
+  double persistence_s = 0.005;         ///< a test must fail this long in a row to trip
 };
 
 struct SupplyGuardConfig {

@@ -57,7 +57,7 @@ FlowConstants FlowConstants::from_config(const config::RigConfig& rig, double st
 
 void FlowCheck::configure(const FlowConstants& c, double filter_alpha) {
   c_ = c;
-  residual_.alpha = filter_alpha;
+  residual_.alpha = expected_.alpha = filter_alpha;
   reset();
 }
 
@@ -65,6 +65,7 @@ void FlowCheck::reset() noexcept {
   xv_ = xv_rate_ = 0;
   primed_ = false;
   residual_.reset();
+  expected_.reset();
 }
 
 double FlowCheck::update(double u_applied, double p_load, double ps, double v) noexcept {
@@ -79,6 +80,7 @@ double FlowCheck::update(double u_applied, double p_load, double ps, double v) n
   const double drop = std::max(0.0, ps - c_.tank_pa - std::copysign(1.0, opening) * p_load);
   const double flow = c_.kq * opening * std::sqrt(drop);
   const double expected = (flow - c_.leakage * p_load - c_.compliance * dp_dt) / c_.area;
+  expected_.step(expected);
   return residual_.step(v - expected);
 }
 

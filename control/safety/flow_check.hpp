@@ -40,6 +40,8 @@ class FlowCheck {
   /// \note RT-safe.
   double update(double u_applied, double p_load, double ps, double v) noexcept;
   [[nodiscard]] double residual() const noexcept { return residual_.y; }
+  /// The velocity the command should give, low-passed as the residual is.
+  [[nodiscard]] double expected() const noexcept { return expected_.y; }
   [[nodiscard]] double spool() const noexcept { return xv_; }
   void reset() noexcept;
 
@@ -49,6 +51,7 @@ class FlowCheck {
   double previous_p_ = 0;
   bool primed_ = false;
   LowPass residual_;
+  LowPass expected_;
 };
 
 }  // namespace shake::control::safety

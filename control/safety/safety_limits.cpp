@@ -8,16 +8,6 @@ namespace shake::control::safety {
 
 using config::TripAction;
 
-void SafetyMonitor::actuator_velocities(const servo::ServoController& servo) noexcept {
-  for (int t = 0; t < tables_; ++t) {
-    const auto ti = static_cast<std::size_t>(t);
-    const auto& k = kinematics_[ti];
-    const servo::ActuatorVector v = k.jacobian * servo.telemetry(t).v;
-    for (int j = 0; j < k.actuators; ++j)
-      velocity_[static_cast<std::size_t>(offset_[ti] + j)] = v(j);
-  }
-}
-
 void SafetyMonitor::check_valves(const Readings& r, bool live) noexcept {
   const auto& p = cfg_.plausibility;
   for (int i = 0; i < actuators_; ++i) {
@@ -25,22 +15,26 @@ void SafetyMonitor::check_valves(const Readings& r, bool live) noexcept {
     const bool readable = std::isfinite(r.pressure_pa[k]) && std::isfinite(r.supply_pa);
     const double res =
         readable ? flow_[k].update(r.valve[k], r.pressure_pa[k], r.supply_pa, velocity_[k]) : 0.0;
-    const bool fails = readable && live && !suspect(i) && std::abs(res) >= p.flow_mps;
+    // Beyond an absolute floor, the valve's flow-gain tolerance of what it should give.
+    const double allowed = p.flow_mps + p.flow_gain_tolerance * std::abs(flow_[k].expected());
+    if (readable && !suspect(i)) note(Margins::Flow, std::abs(res) / allowed);
+    const bool fails = readable && live && !suspect(i) && std::abs(res) >= allowed;
     const bool tripped = flow_trip_[k].step(fails);
     if (!fails) continue;
-    Trip t = make(FaultCode::ValveStuck, p.action);
+    Trip t = make(FaultCode::ValveStuck, p.valve_action);
     t.evidence = Evidence::Flow;
     t.actuator = static_cast<std::int16_t>(i);
     t.table = static_cast<std::int8_t>(table_of_[k]);
     t.candidates = 1u << static_cast<unsigned>(i);
     t.value = res;
-    t.limit = p.flow_mps;
+    t.limit = allowed;
     offer(t, actuator_bit(i), tripped);
   }
 }
 
 void SafetyMonitor::check_supply(const Readings& r, bool live) noexcept {
   supply_.update(r.supply_pa, r.supply_target_pa);
+  note(Margins::Supply, supply_.drop_used());
   const bool tripped = supply_trip_.step(live && supply_.low());
   if (!supply_.low()) return;
   Trip t = make(FaultCode::SupplyLoss, cfg_.supply.action);
@@ -54,7 +48,10 @@ void SafetyMonitor::check_stroke(const Readings& r, bool live) noexcept {
     const auto k = static_cast<std::size_t>(i);
     if (!std::isfinite(r.displacement_m[k])) continue;
     stroke_.update(i, r.displacement_m[k], velocity_[k]);
-    if (suspect(i) || !stroke_.tripped(i)) continue;
+    // A lying sensor of the table trips as a sensor fault, not as an end of stroke.
+    if (table_suspect(table_of_[k])) continue;
+    note(Margins::Stroke, stroke_.stop_position(i) / stroke_.line(i));
+    if (!stroke_.tripped(i)) continue;
     Trip t = make(FaultCode::StrokeLimit, cfg_.stroke_action);
     t.actuator = static_cast<std::int16_t>(i);
     t.table = static_cast<std::int8_t>(table_of_[k]);
@@ -87,6 +84,7 @@ void SafetyMonitor::check_actuator_limits(const Readings& r, const servo::ServoC
       fight = std::abs(pp.residual(j));
       worst = j;
     }
+    note(Margins::ForceFight, fight / cfg_.force_fight_pa.limit);
     const bool fails = fight >= cfg_.force_fight_pa.limit;
     const bool tripped = fight_trip_[ti].step(live && fails);
     if (!fails) continue;
@@ -97,15 +95,17 @@ void SafetyMonitor::check_actuator_limits(const Readings& r, const servo::ServoC
   }
   for (int i = 0; i < actuators_; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    const bool judged = live && !suspect(i);
+    const bool judged = live && !table_suspect(table_of_[k]);
     const double p = r.pressure_pa[k];
     const bool high = std::abs(p) >= cfg_.actuator_pressure_pa.limit;
+    if (judged) note(Margins::ActuatorPressure, std::abs(p) / cfg_.actuator_pressure_pa.limit);
     const bool p_trip = act_pressure_[k].step(judged && high);
     if (high)
       offer(actuator_trip(FaultCode::LimitPressure, cfg_.actuator_pressure_pa, i, p),
             actuator_bit(i), p_trip);
     const double v = stroke_.velocity(i);
     const bool fast = std::abs(v) >= cfg_.actuator_velocity_mps.limit;
+    if (judged) note(Margins::ActuatorVelocity, std::abs(v) / cfg_.actuator_velocity_mps.limit);
     const bool v_trip = act_velocity_[k].step(judged && fast);
     if (fast)
       offer(actuator_trip(FaultCode::LimitVelocity, cfg_.actuator_velocity_mps, i, v),
@@ -116,6 +116,7 @@ void SafetyMonitor::check_actuator_limits(const Readings& r, const servo::ServoC
     const auto k = static_cast<std::size_t>(i);
     int& ticks = saturated_valve_ticks_[k];
     ticks = live && std::abs(r.valve[k]) >= 0.999 * limit ? ticks + 1 : 0;
+    note(Margins::ValveSaturation, static_cast<double>(ticks) / saturation_need_ticks_);
     if (ticks < saturation_need_ticks_) continue;
     offer(actuator_trip(FaultCode::LimitValveSaturation, cfg_.valve_saturation_s, i, ticks / fs_),
           actuator_bit(i), !suspect(i));
@@ -127,9 +128,7 @@ void SafetyMonitor::check_dof_limits(const servo::ServoController& servo, bool l
   for (int t = 0; t < tables_; ++t) {
     const auto ti = static_cast<std::size_t>(t);
     // Estimates from a suspect sensor are not the table's motion: its trip comes instead.
-    const std::uint32_t mine = ((1u << static_cast<unsigned>(kinematics_[ti].actuators)) - 1u)
-                               << static_cast<unsigned>(offset_[ti]);
-    const bool judged = live && (suspect_ & mine) == 0;
+    const bool judged = live && !table_suspect(t);
     const auto& tel = servo.telemetry(t);
     const auto dof_trip = [&](FaultCode code, config::TripAction action, int d, double value,
                               double lim) {
@@ -144,6 +143,10 @@ void SafetyMonitor::check_dof_limits(const servo::ServoController& servo, bool l
       const auto dd = static_cast<std::size_t>(d);
       const double v = tel.v(d), a = tel.a(d) / gravity_;
       const bool fast = std::abs(v) >= cfg_.dof_velocity_mps.limit[dd];
+      if (judged) {
+        note(Margins::DofVelocity, std::abs(v) / cfg_.dof_velocity_mps.limit[dd]);
+        note(Margins::DofAcceleration, std::abs(a) / cfg_.dof_acceleration_g.limit[dd]);
+      }
       const bool v_trip = dof_velocity_[ti][dd].step(judged && fast);
       if (fast)
         offer(dof_trip(FaultCode::LimitVelocity, cfg_.dof_velocity_mps.action, d, v,
@@ -163,6 +166,7 @@ void SafetyMonitor::check_dof_limits(const servo::ServoController& servo, bool l
       // Outward only: a table stopped beyond the limit may be driven back.
       const double q = tel.q(d), outward = q >= 0 ? tel.v(d) : -tel.v(d);
       const bool beyond = std::abs(q) >= lim && outward > creep;
+      if (judged) note(rotation ? Margins::Rotation : Margins::DofDisplacement, std::abs(q) / lim);
       const bool tripped = dof_position_[ti][dd].step(judged && beyond);
       if (!beyond) continue;
       offer(dof_trip(rotation ? FaultCode::LimitRotation : FaultCode::LimitDisplacement,
@@ -177,6 +181,7 @@ void SafetyMonitor::check_dof_limits(const servo::ServoController& servo, bool l
       const auto dd = static_cast<std::size_t>(d);
       const double e = (tel.q(d) - tel.q_ref(d)) - (ref.q(d) - ref.q_ref(d));
       const bool off = std::abs(e) >= cfg_.sync_error_m.limit;
+      if (judged) note(Margins::Sync, std::abs(e) / cfg_.sync_error_m.limit);
       const bool tripped = sync_[ti][dd].step(judged && off);
       if (off)
         offer(
@@ -186,9 +191,18 @@ void SafetyMonitor::check_dof_limits(const servo::ServoController& servo, bool l
   }
 }
 
+bool SafetyMonitor::table_suspect(int table) const noexcept {
+  const auto ti = static_cast<std::size_t>(table);
+  const std::uint32_t mine = ((1u << static_cast<unsigned>(kinematics_[ti].actuators)) - 1u)
+                             << static_cast<unsigned>(offset_[ti]);
+  return (suspect_ & mine) != 0;
+}
+
 void SafetyMonitor::track_rest() noexcept {
+  // Judged by the actuators whose sensors pass (any 7 of a table's 8 span its 6 DOF).
   double fastest = 0;
-  for (int i = 0; i < actuators_; ++i) fastest = std::max(fastest, std::abs(stroke_.velocity(i)));
+  for (int i = 0; i < actuators_; ++i)
+    if (!suspect(i)) fastest = std::max(fastest, std::abs(stroke_.velocity(i)));
   rest_ticks_ = fastest < cfg_.rest_velocity_mps ? rest_ticks_ + 1 : 0;
 }
 

@@ -59,8 +59,28 @@ SafetyMonitor::SafetyMonitor(const config::RigConfig& rig)
     set_need(sync_[ti]);
   }
   supply_trip_.need = need;
+  isolation_ticks_ = static_cast<int>(std::lround(p.isolation_s * fs));
   saturation_need_ticks_ =
       std::max(1, static_cast<int>(std::lround(cfg_.valve_saturation_s.limit * fs)));
+}
+
+const char* Margins::name(Of m) {
+  static constexpr const char* kNames[kCount] = {"lvdt_parity",
+                                                 "accel_parity",
+                                                 "kinematic",
+                                                 "flow",
+                                                 "force_fight",
+                                                 "actuator_pressure",
+                                                 "actuator_velocity",
+                                                 "dof_velocity",
+                                                 "dof_acceleration",
+                                                 "dof_displacement",
+                                                 "rotation",
+                                                 "stroke",
+                                                 "sync",
+                                                 "valve_saturation",
+                                                 "supply"};
+  return kNames[m];
 }
 
 Trip SafetyMonitor::make(FaultCode code, TripAction action) const noexcept {
@@ -106,8 +126,8 @@ void SafetyMonitor::update(const Readings& r, const servo::ServoController& serv
   has_trip_ = has_warning_ = false;
   suspect_ = 0;
   const bool live = servo.mode() != servo::ServoMode::Off;
+  live_ = live;
   check_interlocks(r, live);
-  actuator_velocities(servo);
   check_sensors(r);
   check_redundancy(r);
   check_valves(r, live);
@@ -210,7 +230,7 @@ void SafetyMonitor::isolate(Trip& t, int table) const noexcept {
     }
   }
   // The accelerometers say which one moved differently from what its LVDT reads.
-  if (who >= 0 && best >= 0.5 * cfg_.plausibility.kinematic_m && best >= 3.0 * second) {
+  if (who >= 0 && best >= 0.25 * cfg_.plausibility.kinematic_m && best >= 3.0 * second) {
     t.actuator = static_cast<std::int16_t>(who);
     t.candidates = 1u << static_cast<unsigned>(who);
   }
@@ -222,13 +242,16 @@ void SafetyMonitor::check_redundancy(const Readings& r) noexcept {
     const auto ti = static_cast<std::size_t>(t);
     const auto off = static_cast<std::size_t>(offset_[ti]);
     // A non-finite reading has tripped already; keep the filters out of it.
-    if (!table_finite(r, t)) continue;
-    lvdt_parity_[ti].update(r.displacement_m.data() + off);
-    accel_parity_[ti].update(r.acceleration_g.data() + off);
-    pressure_parity_[ti].update(r.pressure_pa.data() + off);
+    if (table_finite(r, t)) {
+      lvdt_parity_[ti].update(r.displacement_m.data() + off);
+      accel_parity_[ti].update(r.acceleration_g.data() + off);
+      pressure_parity_[ti].update(r.pressure_pa.data() + off);
+    }
     for (int j = 0; j < kinematics_[ti].actuators; ++j) {
       const auto i = off + static_cast<std::size_t>(j);
-      observer_[i].update(r.displacement_m[i], gravity_ * r.acceleration_g[i]);
+      if (std::isfinite(r.displacement_m[i]) && std::isfinite(r.acceleration_g[i]))
+        observer_[i].update(r.displacement_m[i], gravity_ * r.acceleration_g[i]);
+      velocity_[i] = observer_[i].velocity();
     }
   }
   for (int t = 0; t < tables_; ++t) {
@@ -238,10 +261,13 @@ void SafetyMonitor::check_redundancy(const Readings& r) noexcept {
     const ParityCheck::Explanation ae = accel_parity_[ti].explain();
     const bool lvdt_fails = std::abs(le.error) >= p.displacement_parity_m;
     const bool accel_fails = std::abs(ae.error) >= p.acceleration_parity_g;
+    note(Margins::LvdtParity, std::abs(le.error) / p.displacement_parity_m);
+    note(Margins::AccelParity, std::abs(ae.error) / p.acceleration_parity_g);
     for (int j = 0; j < kinematics_[ti].actuators; ++j) {
       const int i = off + j;
       const double e = observer_[static_cast<std::size_t>(i)].innovation();
       const bool fails = std::abs(e) >= p.kinematic_m;
+      note(Margins::Kinematic, std::abs(e) / p.kinematic_m);
       const bool tripped = kinematic_[static_cast<std::size_t>(i)].step(fails);
       if (!fails) continue;
       suspect_ |= 1u << static_cast<unsigned>(i);
@@ -256,9 +282,12 @@ void SafetyMonitor::check_redundancy(const Readings& r) noexcept {
       offer(k, actuator_bit(i), tripped);
     }
     const auto parity_trip = [&](const ParityCheck::Explanation& x, bool fails, Persistence& per,
-                                 int sensor, double limit) {
-      const bool tripped = per.step(fails);
-      if (!fails) return;
+                                 int& ambiguous, int sensor, double limit) {
+      bool tripped = per.step(fails);
+      if (!fails) {
+        ambiguous = 0;
+        return;
+      }
       Trip q = make(FaultCode::SensorImplausible, p.action);
       q.evidence = Evidence::Parity;
       q.sensor = static_cast<std::int8_t>(sensor);
@@ -268,11 +297,16 @@ void SafetyMonitor::check_redundancy(const Readings& r) noexcept {
       q.value = x.error;
       q.limit = limit;
       isolate(q, t);
+      // A group is named only once the kinematic test has had isolation_s to single one out.
+      const bool group = (q.candidates & (q.candidates - 1)) != 0;
+      if (tripped && group && ++ambiguous < isolation_ticks_) tripped = false;
       suspect_ |= q.candidates;
       offer(q, Mask{x.candidates} << static_cast<unsigned>(off), tripped);
     };
-    parity_trip(le, lvdt_fails, lvdt_trip_[ti], 0, p.displacement_parity_m);
-    parity_trip(ae, accel_fails, accel_trip_[ti], 2, p.acceleration_parity_g);
+    parity_trip(le, lvdt_fails, lvdt_trip_[ti], ambiguous_ticks_[ti][0], 0,
+                p.displacement_parity_m);
+    parity_trip(ae, accel_fails, accel_trip_[ti], ambiguous_ticks_[ti][1], 2,
+                p.acceleration_parity_g);
   }
 }
 

@@ -54,6 +54,32 @@ struct Readings {
   bool supply_ok = true;
 };
 
+/// How close normal operation came to each test's threshold: the peak of statistic over
+/// threshold (1 trips) while the servo was on, since construction. For commissioning a rig
+/// (and the tests that prove there are no false trips): what margin each threshold has.
+struct Margins {
+  enum Of : std::uint8_t {
+    LvdtParity,
+    AccelParity,
+    Kinematic,
+    Flow,
+    ForceFight,
+    ActuatorPressure,
+    ActuatorVelocity,
+    DofVelocity,
+    DofAcceleration,
+    DofDisplacement,
+    Rotation,
+    Stroke,
+    Sync,
+    ValveSaturation,
+    Supply,
+    kCount
+  };
+  std::array<double, kCount> peak{};
+  static const char* name(Of m);
+};
+
 class SafetyMonitor {
  public:
   /// Non-RT: sizes and configures every test for `rig`.
@@ -71,6 +97,7 @@ class SafetyMonitor {
   [[nodiscard]] SupplyStage supply_stage() const noexcept { return supply_.stage(); }
   /// Every actuator slower than rest_velocity_mps for the last kRestTicks ticks.
   [[nodiscard]] bool at_rest() const noexcept { return rest_ticks_ >= kRestTicks; }
+  [[nodiscard]] const Margins& margins() const noexcept { return margins_; }
 
   // Diagnostics (tests, tuning): the statistics as of the last update.
   [[nodiscard]] double kinematic_residual(int i) const noexcept;
@@ -93,6 +120,9 @@ class SafetyMonitor {
   }
   static Mask trip_mask(const Trip& t);
 
+  void note(Margins::Of m, double ratio) noexcept {
+    if (live_ && ratio > margins_.peak[m]) margins_.peak[m] = ratio;
+  }
   /// Records a failing test; trips it if `tripped` (first trip of the tick wins).
   void offer(const Trip& t, Mask where, bool tripped) noexcept;
   [[nodiscard]] Trip make(FaultCode code, config::TripAction action) const noexcept;
@@ -107,10 +137,10 @@ class SafetyMonitor {
                              bool live) noexcept;
   void check_dof_limits(const servo::ServoController& servo, bool live) noexcept;
   void track_rest() noexcept;
-  void actuator_velocities(const servo::ServoController& servo) noexcept;
   /// Narrows a parity trip's group to the one actuator whose kinematic residual stands out.
   void isolate(Trip& t, int table) const noexcept;
   [[nodiscard]] bool table_finite(const Readings& r, int table) const noexcept;
+  [[nodiscard]] bool table_suspect(int table) const noexcept;
   [[nodiscard]] bool suspect(int i) const noexcept {
     return (suspect_ >> static_cast<unsigned>(i)) & 1u;
   }
@@ -146,8 +176,13 @@ class SafetyMonitor {
   int saturation_need_ticks_ = 1;
   int rest_ticks_ = 0;
 
-  std::array<double, config::kMaxRigActuators> velocity_{};  ///< J v of the servo estimate
+  /// Each actuator's velocity from its own LVDT and accelerometer (kinematic observer).
+  std::array<double, config::kMaxRigActuators> velocity_{};
+  std::array<std::array<int, 2>, config::kMaxRigTables> ambiguous_ticks_{};  ///< parity holds
+  int isolation_ticks_ = 0;
   std::uint32_t suspect_ = 0;  ///< actuators with a failing sensor test this tick
+  bool live_ = false;          ///< the servo drives the valves this tick
+  Margins margins_{};
   std::array<Mask, kFaultCodes> failing_{};
   Trip trip_{}, warning_{};
   bool has_trip_ = false, has_warning_ = false;

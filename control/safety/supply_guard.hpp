@@ -27,6 +27,11 @@ class SupplyGuard {
   [[nodiscard]] bool low() const noexcept { return low_; }
   [[nodiscard]] double measured() const noexcept { return measured_; }
   [[nodiscard]] double threshold() const noexcept { return fraction_ * expected_; }
+  /// Fall below the expected pressure over the fall allowed (1 trips; 0 with no stage asked).
+  [[nodiscard]] double drop_used() const noexcept {
+    if (!(expected_ > 0)) return 0.0;
+    return (expected_ - measured_) / ((1.0 - fraction_) * expected_);
+  }
   [[nodiscard]] SupplyStage stage() const noexcept { return stage_; }
 
  private:

@@ -290,6 +290,7 @@ void ServoStation::publish_status(std::uint64_t tick) noexcept {
   st_record_.store(record_);
   st_warning_.store(warning_);
   st_warnings_.store(warnings_, std::memory_order_relaxed);
+  st_margins_.store(monitor_.margins());
   st_supply_stage_.store(static_cast<std::uint8_t>(monitor_.supply_stage()),
                          std::memory_order_relaxed);
   st_internal_.store(internal, std::memory_order_release);
@@ -310,6 +311,7 @@ StationStatus ServoStation::status() const noexcept {
   s.fault_record = st_record_.load();
   s.last_warning = st_warning_.load();
   s.warnings = st_warnings_.load(std::memory_order_relaxed);
+  s.margins = st_margins_.load();
   s.supply_stage = static_cast<SupplyStage>(st_supply_stage_.load(std::memory_order_relaxed));
   return s;
 }

@@ -51,6 +51,7 @@ struct StationStatus {
   FaultRecord last_warning;                     ///< the last indicate-level crossing
   std::uint64_t warnings = 0;                   ///< warnings started so far
   SupplyStage supply_stage = SupplyStage::Off;  ///< measured, not asked for
+  control::safety::Margins margins;             ///< how close each safety test came to tripping
 };
 
 class ServoStation {
@@ -147,6 +148,7 @@ class ServoStation {
   rt::SeqPublished<FaultRecord> st_warning_;
   std::atomic<std::uint64_t> st_warnings_{0};
   std::atomic<std::uint8_t> st_supply_stage_{0};
+  rt::SeqPublished<control::safety::Margins> st_margins_;
 };
 
 }  // namespace shake::daemon
