@@ -56,6 +56,7 @@ void read_safety(MapReader& top, const RigConfig& rig, SafetyConfig& s) {
       k.number("margin_m", s.stroke.margin_m, non_negative(1.0), kOpt);
       k.number("reaction_s", s.stroke.reaction_s, in(0.0, 1.0), kOpt);
       k.number("deceleration_mps2", s.stroke.deceleration_mps2, positive(1e4), kOpt);
+      k.number("oil_column_hz", s.stroke.oil_column_hz, in(0.1, 1000.0), kOpt);
       k.number("velocity_filter_hz", s.stroke.velocity_filter_hz, in(1.0, 1000.0), kOpt);
       read_action(k, "action", s.stroke_action);
     });

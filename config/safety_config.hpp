@@ -32,13 +32,17 @@ struct AxisLimit {
 
 /// The end-of-stroke trip: it fires when the actuator would come to rest beyond
 /// half stroke - margin_m if the valves were nulled now, i.e. at
-///     |x| + v_out reaction_s + v_out^2 / (2 deceleration_mps2) >= half stroke - margin_m
-/// with v_out the actuator's velocity toward its nearer end. At rest, or moving inward, an
-/// actuator beyond that line does not trip (so a table stopped near its end can be re-armed).
+///     |x| + v reaction_s + max(v / w, v^2 / (2 deceleration_mps2)) >= half stroke - margin_m
+/// with v the actuator's velocity toward its nearer end and w = 2 pi oil_column_hz: once the
+/// spool has closed, the trapped oil is a spring (travel v / w) until the pressure it builds
+/// reaches what the actuators can hold (travel at constant deceleration). At rest, or moving
+/// inward, an actuator beyond that line does not trip (a table stopped near its end can be
+/// armed there and driven back).
 struct StrokeGuardConfig {
   double margin_m = 0.005;          ///< clearance kept to the end-stop cushion
   double reaction_s = 0.004;        ///< detection tick plus the spool's closing time
-  double deceleration_mps2 = 35.7;  ///< braking the rig can count on (derived: force / mass)
+  double deceleration_mps2 = 35.7;  ///< braking force / mass (derived)
+  double oil_column_hz = 14.0;      ///< lowest oil-column mode of a table (derived)
   double velocity_filter_hz = 50;   ///< low-pass of the velocity the guard extrapolates
 };
 

@@ -24,6 +24,14 @@ class KinematicObserver {
   [[nodiscard]] double innovation() const noexcept { return e_; }
   [[nodiscard]] double velocity() const noexcept { return v_; }
   void reset() noexcept { primed_ = false; }
+  /// Starts again at (l, v): after a clipped or missing accelerometer reading, whose
+  /// integral would stay in the estimate for seconds.
+  void restart(double l_m, double v_mps) noexcept {
+    x_ = l_m;
+    v_ = v_mps;
+    e_ = 0;
+    primed_ = true;
+  }
 
  private:
   double dt_ = 1e-3;

@@ -191,6 +191,13 @@ void SafetyMonitor::check_dof_limits(const servo::ServoController& servo, bool l
   }
 }
 
+bool SafetyMonitor::table_lvdt_suspect(int table) const noexcept {
+  const auto ti = static_cast<std::size_t>(table);
+  const std::uint32_t mine = ((1u << static_cast<unsigned>(kinematics_[ti].actuators)) - 1u)
+                             << static_cast<unsigned>(offset_[ti]);
+  return (suspect_kind_[0] & mine) != 0;
+}
+
 bool SafetyMonitor::table_suspect(int table) const noexcept {
   const auto ti = static_cast<std::size_t>(table);
   const std::uint32_t mine = ((1u << static_cast<unsigned>(kinematics_[ti].actuators)) - 1u)
@@ -199,10 +206,16 @@ bool SafetyMonitor::table_suspect(int table) const noexcept {
 }
 
 void SafetyMonitor::track_rest() noexcept {
-  // Judged by the actuators whose sensors pass (any 7 of a table's 8 span its 6 DOF).
+  // Judged by every actuator whose velocity can be trusted: from its own sensors, or from the
+  // table's LVDTs while its accelerometer is suspect (a clipping accelerometer of a table
+  // bouncing on its oil columns must not make it look at rest).
   double fastest = 0;
-  for (int i = 0; i < actuators_; ++i)
-    if (!suspect(i)) fastest = std::max(fastest, std::abs(stroke_.velocity(i)));
+  for (int i = 0; i < actuators_; ++i) {
+    const bool untrusted =
+        suspect_kind(0, i) ||
+        (suspect_kind(2, i) && table_lvdt_suspect(table_of_[static_cast<std::size_t>(i)]));
+    if (!untrusted) fastest = std::max(fastest, std::abs(stroke_.velocity(i)));
+  }
   rest_ticks_ = fastest < cfg_.rest_velocity_mps ? rest_ticks_ + 1 : 0;
 }
 

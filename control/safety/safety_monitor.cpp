@@ -36,6 +36,7 @@ SafetyMonitor::SafetyMonitor(const config::RigConfig& rig)
       const auto i = static_cast<std::size_t>(offset++);
       table_of_[i] = t;
       observer_[i].configure(p.kinematic_hz, fs);
+      lvdt_velocity_[i].alpha = LowPass::pole(cfg_.stroke.velocity_filter_hz, fs);
       flow_[i].configure(FlowConstants::from_config(rig, a.stroke_m), flow_alpha);
     }
   }
@@ -118,16 +119,21 @@ bool SafetyMonitor::cause_present(const Trip& latched) const noexcept {
     }
     return false;
   }
-  return (failing_[static_cast<std::size_t>(latched.code)] & m) != 0;
+  const bool failing = (failing_[static_cast<std::size_t>(latched.code)] & m) != 0;
+  // An end of stroke is gone once the table has come to rest inside the stroke.
+  if (latched.code == FaultCode::StrokeLimit) return failing || !at_rest();
+  return failing;
 }
 
 void SafetyMonitor::update(const Readings& r, const servo::ServoController& servo) noexcept {
   failing_.fill(0);
   has_trip_ = has_warning_ = false;
   suspect_ = 0;
+  suspect_kind_.fill(0);
   const bool live = servo.mode() != servo::ServoMode::Off;
   live_ = live;
   check_interlocks(r, live);
+  lvdt_velocities(servo);
   check_sensors(r);
   check_redundancy(r);
   check_valves(r, live);
@@ -197,7 +203,12 @@ void SafetyMonitor::check_sensors(const Readings& r) noexcept {
                         sensors_.half_stroke(i) + cfg_.plausibility.displacement_range_m),
             actuator_bit(i), tripped);
     }
-    if (sensors_.suspect(i)) suspect_ |= 1u << static_cast<unsigned>(i);
+    const std::uint32_t bit = 1u << static_cast<unsigned>(i);
+    for (int k = 0; k < kSensorKinds; ++k) {
+      if (sensors_.invalid(k, i) || sensors_.saturated(k, i) || sensors_.frozen(k, i))
+        mark_suspect(k, bit);
+    }
+    if (sensors_.out_of_range(i)) mark_suspect(0, bit);
   }
 }
 
@@ -249,9 +260,19 @@ void SafetyMonitor::check_redundancy(const Readings& r) noexcept {
     }
     for (int j = 0; j < kinematics_[ti].actuators; ++j) {
       const auto i = off + static_cast<std::size_t>(j);
-      if (std::isfinite(r.displacement_m[i]) && std::isfinite(r.acceleration_g[i]))
+      const std::uint32_t bit = 1u << static_cast<unsigned>(i);
+      const int n = static_cast<int>(i);
+      // A clipped or missing reading has no place in an integral: restart once it is back.
+      if (sensors_.invalid(0, n) || sensors_.invalid(2, n) || sensors_.saturated(2, n)) {
+        restart_ |= bit;
+        continue;
+      }
+      if (restart_ & bit) {
+        observer_[i].restart(r.displacement_m[i], lvdt_velocity_[i].y);
+        restart_ &= ~bit;
+      } else {
         observer_[i].update(r.displacement_m[i], gravity_ * r.acceleration_g[i]);
-      velocity_[i] = observer_[i].velocity();
+      }
     }
   }
   for (int t = 0; t < tables_; ++t) {
@@ -270,7 +291,9 @@ void SafetyMonitor::check_redundancy(const Readings& r) noexcept {
       note(Margins::Kinematic, std::abs(e) / p.kinematic_m);
       const bool tripped = kinematic_[static_cast<std::size_t>(i)].step(fails);
       if (!fails) continue;
-      suspect_ |= 1u << static_cast<unsigned>(i);
+      // The LVDT or the accelerometer: the parity that fails says which, if one does.
+      if (!accel_fails) mark_suspect(0, 1u << static_cast<unsigned>(i));
+      if (!lvdt_fails) mark_suspect(2, 1u << static_cast<unsigned>(i));
       Trip k = make(FaultCode::SensorImplausible, p.action);
       k.evidence = Evidence::Kinematic;
       k.sensor = lvdt_fails ? 0 : accel_fails ? 2 : kNoIndex;  // which parity agrees, if one
@@ -300,13 +323,29 @@ void SafetyMonitor::check_redundancy(const Readings& r) noexcept {
       // A group is named only once the kinematic test has had isolation_s to single one out.
       const bool group = (q.candidates & (q.candidates - 1)) != 0;
       if (tripped && group && ++ambiguous < isolation_ticks_) tripped = false;
-      suspect_ |= q.candidates;
+      mark_suspect(sensor, q.candidates);
       offer(q, Mask{x.candidates} << static_cast<unsigned>(off), tripped);
     };
     parity_trip(le, lvdt_fails, lvdt_trip_[ti], ambiguous_ticks_[ti][0], 0,
                 p.displacement_parity_m);
     parity_trip(ae, accel_fails, accel_trip_[ti], ambiguous_ticks_[ti][1], 2,
                 p.acceleration_parity_g);
+  }
+  for (int i = 0; i < actuators_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const bool own = !suspect_kind(2, i) && (restart_ >> static_cast<unsigned>(i) & 1u) == 0;
+    velocity_[k] = own ? observer_[k].velocity() : lvdt_velocity_[k].y;
+  }
+}
+
+void SafetyMonitor::lvdt_velocities(const servo::ServoController& servo) noexcept {
+  for (int t = 0; t < tables_; ++t) {
+    const auto ti = static_cast<std::size_t>(t);
+    const auto& k = kinematics_[ti];
+    const servo::ActuatorVector v = k.jacobian * servo.telemetry(t).v;
+    for (int j = 0; j < k.actuators; ++j) {
+      if (std::isfinite(v(j))) lvdt_velocity_[static_cast<std::size_t>(offset_[ti] + j)].step(v(j));
+    }
   }
 }
 

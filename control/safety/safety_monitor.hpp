@@ -141,6 +141,16 @@ class SafetyMonitor {
   void isolate(Trip& t, int table) const noexcept;
   [[nodiscard]] bool table_finite(const Readings& r, int table) const noexcept;
   [[nodiscard]] bool table_suspect(int table) const noexcept;
+  /// Any LVDT of the table fails a test (its least-squares estimates are not the motion).
+  [[nodiscard]] bool table_lvdt_suspect(int table) const noexcept;
+  void lvdt_velocities(const servo::ServoController& servo) noexcept;
+  void mark_suspect(int kind, std::uint32_t actuators) noexcept {
+    suspect_ |= actuators;
+    suspect_kind_[static_cast<std::size_t>(kind)] |= actuators;
+  }
+  [[nodiscard]] bool suspect_kind(int kind, int i) const noexcept {
+    return (suspect_kind_[static_cast<std::size_t>(kind)] >> static_cast<unsigned>(i)) & 1u;
+  }
   [[nodiscard]] bool suspect(int i) const noexcept {
     return (suspect_ >> static_cast<unsigned>(i)) & 1u;
   }
@@ -176,12 +186,17 @@ class SafetyMonitor {
   int saturation_need_ticks_ = 1;
   int rest_ticks_ = 0;
 
-  /// Each actuator's velocity from its own LVDT and accelerometer (kinematic observer).
+  /// Each actuator's velocity: from its own LVDT and accelerometer (kinematic observer), or
+  /// from the table's LVDTs alone (the servo's estimate, low-passed) while its accelerometer
+  /// is suspect.
   std::array<double, config::kMaxRigActuators> velocity_{};
+  std::array<LowPass, config::kMaxRigActuators> lvdt_velocity_{};
+  std::uint32_t restart_ = 0;  ///< observers to restart once their readings are back
   std::array<std::array<int, 2>, config::kMaxRigTables> ambiguous_ticks_{};  ///< parity holds
   int isolation_ticks_ = 0;
   std::uint32_t suspect_ = 0;  ///< actuators with a failing sensor test this tick
-  bool live_ = false;          ///< the servo drives the valves this tick
+  std::array<std::uint32_t, kSensorKinds> suspect_kind_{};  ///< the same, per sensor kind
+  bool live_ = false;  ///< the servo drives the valves this tick
   Margins margins_{};
   std::array<Mask, kFaultCodes> failing_{};
   Trip trip_{}, warning_{};

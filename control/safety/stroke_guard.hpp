@@ -1,9 +1,9 @@
 // The end-of-stroke trip, from where each actuator would stop if its valve were nulled now.
 //
-// With x the LVDT (from mid-stroke), v its velocity (the servo's least-squares estimate,
+// With x the LVDT (from mid-stroke), v its velocity (the actuator's own, kinematic_observer.hpp,
 // low-passed at velocity_filter_hz) and v_out = max(0, v sign(x)) the speed toward the
-// nearer end, the stopping point is
-//     x_stop = |x| + v_out reaction_s + v_out^2 / (2 deceleration_mps2)
+// nearer end, the stopping point is (config/safety_config.hpp)
+//     x_stop = |x| + v_out reaction_s + max(v_out / w, v_out^2 / (2 deceleration_mps2))
 // and the guard trips when x_stop reaches the line L = half stroke - margin_m while the
 // actuator moves outward (v_out above the rest velocity), or when |x| itself is past
 // (half stroke + L) / 2, halfway from the line to the end stop, whatever its speed. So a
@@ -35,6 +35,7 @@ class StrokeGuard {
 
  private:
   config::StrokeGuardConfig c_;
+  double omega_ = 1;
   double creep_ = 0;
   std::array<double, config::kMaxRigActuators> line_{};
   std::array<double, config::kMaxRigActuators> hard_{};

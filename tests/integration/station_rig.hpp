@@ -61,6 +61,26 @@ class StationRig {
     backend_.set_supply_pressure_target(h.supply_pressure_pa);
     run(1.5 * h.pressure_ramp_s);
   }
+  /// RigSession::hydraulics_off's sequence: valves to null, then the pressure off.
+  void hydraulics_off() {
+    post(daemon::StationCommandKind::Disarm);
+    backend_.set_supply_pressure_target(0);
+    run(1.5 * rig_.hydraulics.pressure_ramp_s);
+  }
+  /// RigSession::reset's sequence: hydraulics off, then the reset command.
+  void reset() {
+    hydraulics_off();
+    post(daemon::StationCommandKind::Reset);
+  }
+  /// Ticks until the plant (truth) has had every actuator below `v` for `seconds`.
+  bool run_until_at_rest(double limit_s, double v = 0.01, double seconds = 0.1) {
+    const auto need = static_cast<long>(std::lround(seconds * rig_.fs_hz));
+    long slow = 0;
+    return run_until(limit_s, [&] {
+      slow = fastest_actuator() < v ? slow + 1 : 0;
+      return slow >= need;
+    });
+  }
   /// Starts `run` (the station plays it from the next tick).
   void start(daemon::PlayRun& run) {
     daemon::StationCommand c;
@@ -72,6 +92,10 @@ class StationRig {
   /// Plays `run` to its end (and the fade back to hold).
   daemon::RunOutcome play(daemon::PlayRun& run) {
     start(run);
+    return finish(run);
+  }
+  /// Ticks a started `run` to its end (and the fade back to hold).
+  daemon::RunOutcome finish(daemon::PlayRun& run) {
     while (!run.finished()) tick();
     run_until(rig_.servo.arm_ramp_s + 0.5, [&] {
       const auto m = station_->status().servo_mode;
