@@ -146,7 +146,7 @@ void SafetyMonitor::update(const Readings& r, const servo::ServoController& serv
 
 void SafetyMonitor::check_interlocks(const Readings& r, bool live) noexcept {
   const Mask rig = Mask{1} << kRigBit;
-  offer(make(FaultCode::EStop, TripAction::HydraulicsOff), rig, r.estop_active);
+  if (r.estop_active) offer(make(FaultCode::EStop, TripAction::HydraulicsOff), rig, true);
   // With the valves at null an open contact asks nothing of the controller (a power unit may
   // open it whenever it is stopped); under servo control it is an interlock.
   Trip t = make(FaultCode::SupplyNotOk, TripAction::HydraulicsOff);

@@ -123,7 +123,8 @@ class SafetyMonitor {
   void note(Margins::Of m, double ratio) noexcept {
     if (live_ && ratio > margins_.peak[m]) margins_.peak[m] = ratio;
   }
-  /// Records a failing test; trips it if `tripped` (first trip of the tick wins).
+  /// Records a test that fails now (call it only then); trips it if `tripped` (the first
+  /// trip of the tick wins).
   void offer(const Trip& t, Mask where, bool tripped) noexcept;
   [[nodiscard]] Trip make(FaultCode code, config::TripAction action) const noexcept;
 
