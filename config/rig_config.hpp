@@ -139,8 +139,8 @@ struct FaultEvent {
   DropoutMode mode = DropoutMode::Stuck;         ///< SensorDropout
   double bias = 0.0;                             ///< SensorBias, in the sensor's unit
   double pressure_pa = 0.0;                      ///< SupplyLoss: supply pressure it falls to
-  double duration_s = 0.0;                       ///< IoHang: wall-clock time the read blocks
-  int actuator_index = -1;                       ///< resolved by the loader (global index)
+  double duration_s = 0.0;  ///< IoHang: wall-clock time the read blocks; EStop: pressed for
+  int actuator_index = -1;  ///< resolved by the loader (global index)
 };
 
 struct SimBackendConfig {

@@ -15,6 +15,7 @@ FaultSchedule::FaultSchedule(std::vector<config::FaultEvent> events) : events_(s
 
 void FaultSchedule::apply_due(double t, FaultState& state) {
   const int n = static_cast<int>(state.spool_stuck.size());
+  if (state.estop_active && t >= state.estop_release_s) state.estop_active = false;
   while (next_ < events_.size() && events_[next_].time_s <= t) {
     const config::FaultEvent& e = events_[next_++];
     const bool has_actuator = e.actuator_index >= 0 && e.actuator_index < n;
@@ -40,6 +41,7 @@ void FaultSchedule::apply_due(double t, FaultState& state) {
         break;
       case config::FaultKind::EStop:
         state.estop_active = true;
+        if (e.duration_s > 0) state.estop_release_s = e.time_s + e.duration_s;
         break;
       case config::FaultKind::PressureSwitch:
         state.supply_ok = false;

@@ -11,7 +11,7 @@
 //                   a hung DAQ driver does (the plant stands still meanwhile); tests the
 //                   servo loop's miss fault and the systemd watchdog;
 //   estop           the e-stop input reads active (only the input: what the controller does
-//                   about it is what the test checks);
+//                   about it is what the test checks), released after `duration_s` if given;
 //   pressure_switch the power unit's pressure-OK contact opens.
 // A dropout in mode full_scale reads the ADC's top code, as a transducer whose conditioner
 // saturates (broken core or cable) does.
@@ -38,6 +38,7 @@ struct FaultState {
   double supply_ceiling_pa = std::numeric_limits<double>::infinity();
   double io_hang_s = 0;  ///< pending hang of the next read (taken by the HAL)
   bool estop_active = false;
+  double estop_release_s = std::numeric_limits<double>::infinity();
   bool supply_ok = true;  ///< the pressure-OK contact
 
   explicit FaultState(int actuators = 0);

@@ -13,9 +13,9 @@ namespace shake::test {
 namespace {
 
 using config::TripAction;
+using control::servo::ServoMode;
 using daemon::FaultCode;
 using daemon::RunOutcome;
-using control::servo::ServoMode;
 
 /// X1 (table 1) 10 mm at 2 Hz for `seconds`: 0.126 m/s peak, quiet ends.
 Eigen::MatrixXd sine_x1(double fs, double seconds) {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "daemon/station/rig_session.hpp"
-#include "safety_support.hpp"
+#include "earthquake_drive.hpp"
 
 namespace shake::daemon {
 namespace {
