@@ -183,6 +183,35 @@ realtime:
   require: true                  # a real rig refuses to start without SCHED_FIFO and mlockall
   max_consecutive_misses: 5
 
+safety:                          # the servo thread's trips (README "Safety monitor"); what is
+                                 # left out is derived from the rest of this file, as noted
+  stroke: {margin_m: 0.005, reaction_s: 0.004, action: abort}   # deceleration_mps2: force/mass,
+                                 # oil_column_hz: trapped oil/mass (measure both on the rig)
+  actuator:                      # per actuator; limits derived from the supply
+    velocity_mps: {action: stop}       # 1.25 x the largest limits.velocity_mps
+    pressure_pa: {action: stop}        # 0.9 (supply - return): the force
+    force_fight_pa: {action: abort}    # 0.32 (supply - return), null-space load pressure
+    valve_saturation_s: {limit: 0.25, action: stop}
+  dof:                           # per table DOF; limits 1.1 x displacement, 1.25 x velocity,
+    displacement_m: {action: stop}     # 1.5 x acceleration and rotation of `limits`
+    rotation_rad: {action: stop}
+    velocity_mps: {action: stop}
+    acceleration_g: {action: stop}
+  sync_error_m: {limit: 0.015, action: stop}   # the tables' tracking errors apart (specimen)
+  plausibility:                  # thresholds: README; a real rig's geometry is not linear: the
+                                 # parity needs the margin README "Safety monitor" gives
+    action: abort                # sensor faults: valves null at once (never stop)
+    valve_action: hydraulics_off # a stuck valve cannot be nulled by the servo
+    frozen_ticks: 50             # identical readings in a row (0: off, for quiet channels)
+    displacement_parity_m: 1.0e-3
+    acceleration_parity_g: 0.05
+    kinematic_m: 2.0e-3
+    flow_mps: 0.04
+    flow_gain_tolerance: 0.1
+    persistence_s: 0.005
+  supply: {min_fraction: 0.85, action: abort}
+  rest_velocity_mps: 0.01
+
 channels:                        # the six iterated channels (table translations, in g)
   - {name: X1, table: 0, dof: x}
   - {name: Y1, table: 0, dof: y}

@@ -83,6 +83,17 @@ std::string describe_rig(const RigConfig& rig) {
       l.displacement_m[0], l.displacement_m[1], l.displacement_m[2], l.velocity_mps[0],
       l.velocity_mps[1], l.velocity_mps[2], l.acceleration_g[0], l.acceleration_g[1],
       l.acceleration_g[2], l.rotation_rad, l.valve_command);
+  const auto& sf = rig.safety;
+  out += format(
+      "safety     stroke trip %.1f mm before the ends (braking %.1f m/s^2, oil column %.1f Hz), "
+      "runtime limits displacement %.3f/%.3f/%.3f m, velocity %.2f/%.2f/%.2f m/s, "
+      "acceleration %.2f/%.2f/%.2f g; sensor faults %s, stuck valve %s, supply below %.0f %%\n",
+      1e3 * sf.stroke.margin_m, sf.stroke.deceleration_mps2, sf.stroke.oil_column_hz,
+      sf.dof_displacement_m.limit[0], sf.dof_displacement_m.limit[1],
+      sf.dof_displacement_m.limit[2], sf.dof_velocity_mps.limit[0], sf.dof_velocity_mps.limit[1],
+      sf.dof_velocity_mps.limit[2], sf.dof_acceleration_g.limit[0], sf.dof_acceleration_g.limit[1],
+      sf.dof_acceleration_g.limit[2], trip_action_name(sf.plausibility.action),
+      trip_action_name(sf.plausibility.valve_action), 100 * sf.supply.min_fraction);
   out += format("realtime   SCHED_FIFO %d, cpu %d, %s\n", rig.realtime.priority, rig.realtime.cpu,
                 rig.realtime.require ? "required" : "best effort");
   return out;

@@ -1,0 +1,45 @@
+// The real ServoStation tick with its safety monitor allocates nothing: playing a drive, a
+// warning, a trip and its latch, the ticks after it (the record, the cause, the rest).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "station_rig.hpp"
+#include "support/no_alloc_guard.hpp"
+#include "support/shipped_rig.hpp"
+
+namespace shake::test {
+namespace {
+
+TEST(SafetyNoAlloc, TheStationTickWithTheMonitorAllocatesNothing) {
+  auto cfg = shipped_rig();
+  cfg.safety.dof_velocity_mps.limit = {0.05, 0.05, 0.05};  // warns on the drive below
+  cfg.safety.dof_velocity_mps.action = config::TripAction::Indicate;
+  config::FaultEvent e;
+  e.kind = config::FaultKind::SensorBias;  // trips (sensor_implausible) 1.5 s into the run
+  e.time_s = 7.0;
+  e.actuator = "T1_Y2";
+  e.actuator_index = cfg.actuator_index("T1_Y2");
+  e.sensor = config::SensorKind::Displacement;
+  e.bias = 5e-3;
+  cfg.backend.sim.faults.push_back(e);
+  StationRig rig(cfg);
+  rig.hydraulics_on();
+  Eigen::MatrixXd drive = Eigen::MatrixXd::Zero(4000, 6);
+  for (Eigen::Index i = 0; i < drive.rows(); ++i)
+    drive(i, 1) = 0.01 * std::sin(2 * std::numbers::pi * 2.0 * static_cast<double>(i) / 1000.0);
+  daemon::PlayRun run(1, daemon::RunKind::Play, drive, cfg);
+  rig.start(run);
+  {
+    NoAllocGuard guard("3000 station ticks: drive, warnings, a sensor trip and after");
+    for (int i = 0; i < 3000; ++i) rig.tick();
+  }
+  const auto s = rig.status();
+  EXPECT_GT(s.warnings, 0u) << "the warning path ran";
+  EXPECT_EQ(s.fault, daemon::FaultCode::SensorImplausible) << "the trip path ran";
+  EXPECT_GE(s.fault_record.rest_tick, 0) << "the ticks after the trip ran";
+}
+
+}  // namespace
+}  // namespace shake::test
