@@ -15,14 +15,12 @@ void KinematicObserver::configure(double crossover_hz, double fs_hz) {
 
 double KinematicObserver::update(double l_m, double a_mps2) noexcept {
   if (!primed_) {
-    x_ = l_m;
-    v_ = 0;
-    e_ = 0;
-    primed_ = true;
+    restart(l_m, 0.0, a_mps2);
     return e_;
   }
-  x_ += v_ * dt_ + 0.5 * a_mps2 * dt_ * dt_;
-  v_ += a_mps2 * dt_;
+  x_ += v_ * dt_ + (2.0 * a_ + a_mps2) * dt_ * dt_ / 6.0;
+  v_ += 0.5 * (a_ + a_mps2) * dt_;
+  a_ = a_mps2;
   e_ = l_m - x_;
   x_ += k1_ * e_;
   v_ += k2_ * e_ / dt_;

@@ -3,8 +3,9 @@
 // Both transducers see the same piston: the accelerometer along the actuator measures the
 // second derivative of what the LVDT reads (plant_sim/sensor_model.hpp; on a real rig to the
 // accuracy of the linearised geometry and the mounting). Per tick, with a the accelerometer
-// (m/s^2) and l the LVDT:
-//     predict  x <- x + v dt + a dt^2 / 2,   v <- v + a dt
+// (m/s^2, a' its previous reading) and l the LVDT, the acceleration taken as linear between
+// the two samples (the rectangle rule lags: 0.2 mm of innovation for 20 mm at 2 Hz):
+//     predict  x <- x + v dt + (2 a' + a) dt^2 / 6,   v <- v + (a' + a) dt / 2
 //     e = l - x                                        (the innovation: the residual)
 //     correct  x <- x + k1 e,   v <- v + k2 e / dt,     k1 = 1 - p^2, k2 = (1 - p)^2
 // which puts both poles of the error at p = exp(-w dt), w = 2 pi kinematic_hz. For healthy
@@ -26,9 +27,10 @@ class KinematicObserver {
   void reset() noexcept { primed_ = false; }
   /// Starts again at (l, v): after a clipped or missing accelerometer reading, whose
   /// integral would stay in the estimate for seconds.
-  void restart(double l_m, double v_mps) noexcept {
+  void restart(double l_m, double v_mps, double a_mps2) noexcept {
     x_ = l_m;
     v_ = v_mps;
+    a_ = a_mps2;
     e_ = 0;
     primed_ = true;
   }
@@ -36,7 +38,7 @@ class KinematicObserver {
  private:
   double dt_ = 1e-3;
   double k1_ = 0, k2_ = 0;
-  double x_ = 0, v_ = 0, e_ = 0;
+  double x_ = 0, v_ = 0, e_ = 0, a_ = 0;
   bool primed_ = false;
 };
 

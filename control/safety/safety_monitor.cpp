@@ -268,7 +268,8 @@ void SafetyMonitor::check_redundancy(const Readings& r) noexcept {
         continue;
       }
       if (restart_ & bit) {
-        observer_[i].restart(r.displacement_m[i], lvdt_velocity_[i].y);
+        observer_[i].restart(r.displacement_m[i], lvdt_velocity_[i].y,
+                             gravity_ * r.acceleration_g[i]);
         restart_ &= ~bit;
       } else {
         observer_[i].update(r.displacement_m[i], gravity_ * r.acceleration_g[i]);
