@@ -8,29 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "daemon/station/fault_report.hpp"
 #include "daemon/station/rig_session.hpp"
 #include "earthquake_drive.hpp"
 
 namespace shake::test {
 
-/// "sensor_implausible at T1_X1 (displacement, parity): 0.00502 against 0.001".
+/// "sensor_implausible at T1_X1 (displacement, kinematic): 4.75 mm against 2 mm, abort; ..."
 inline std::string describe(const config::RigConfig& rig, const daemon::FaultRecord& f) {
-  static const char* kSensor[] = {"displacement", "pressure", "acceleration"};
-  std::vector<std::string> names;
-  for (const auto& t : rig.tables)
-    for (const auto& a : t.actuators) names.push_back(a.name);
-  const auto& t = f.trip;
-  std::string s = daemon::fault_name(t.code);
-  if (t.actuator >= 0) s += " at " + names[static_cast<std::size_t>(t.actuator)];
-  if (t.dof >= 0) {
-    s += std::string(" of table ") + std::to_string(t.table) + " " +
-         config::dof_name(static_cast<config::Dof>(t.dof));
-  }
-  if (t.sensor >= 0) s += std::string(" (") + kSensor[t.sensor] + ")";
-  char buf[160];
-  std::snprintf(buf, sizeof buf, " [%s]: %.4g against %.4g",
-                control::safety::evidence_name(t.evidence), t.value, t.limit);
-  return s + buf;
+  return daemon::describe_fault(f, rig);
 }
 
 inline void print_margins(const char* what, const control::safety::Margins& m) {

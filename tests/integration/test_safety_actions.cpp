@@ -158,6 +158,12 @@ TEST(SafetyActions, ResetIsRefusedWhileTheEStopIsPressedAndClearsOnceReleased) {
   EXPECT_EQ(latched.trip.code, FaultCode::EStop);
   EXPECT_NEAR(latched.time_s, 6.0, 0.0015) << "within one tick";
   EXPECT_EQ(latched.trip.action, TripAction::HydraulicsOff);
+  const nlohmann::json j = daemon::fault_json(latched, cfg);
+  EXPECT_EQ(j["fault"], "estop");
+  EXPECT_EQ(j["action"], "hydraulics_off");
+  EXPECT_TRUE(j["actuator"].is_null());
+  EXPECT_EQ(j["null_ms"], 0.0) << "null in the tick it latched";
+  EXPECT_NE(describe(cfg, latched).find("estop"), std::string::npos);
   rig.reset();  // 1.5 s: still pressed
   EXPECT_EQ(rig.status().fault, FaultCode::EStop) << "reset while the e-stop is pressed";
   EXPECT_TRUE(rig.status().fault_record.cause_present);
@@ -180,6 +186,10 @@ TEST(SafetyActions, ResetIsRefusedWhileAnLvdtStaysFrozen) {
   ASSERT_TRUE(rig.run_until(1.0, [&] { return rig.status().fault != FaultCode::None; }));
   const auto f = rig.status().fault_record;
   EXPECT_EQ(f.trip.actuator, cfg.actuator_index("T2_Z3")) << describe(cfg, f);
+  const nlohmann::json j = daemon::fault_json(f, cfg);
+  EXPECT_EQ(j["actuator"], "T2_Z3");
+  EXPECT_EQ(j["sensor"], "displacement");
+  EXPECT_EQ(j["candidates"], nlohmann::json::array({"T2_Z3"}));
   rig.reset();
   EXPECT_NE(rig.status().fault, FaultCode::None) << "the LVDT still reads zero";
   EXPECT_TRUE(rig.status().fault_record.cause_present);
