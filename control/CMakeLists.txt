@@ -1,10 +1,12 @@
 # shake::servo: what the servo thread runs (control/servo: inner loop, kinematics, drive
-# buffer); fixed-size Eigen, no files, no strings on its path, links no loader.
+# buffer; control/safety: the monitor that trips); fixed-size Eigen, no files, no strings on
+# its path, links no loader.
 # shake::control: signal (FFT, Welch, filters), identify (H1 FRF), iterate (traditional and
 # adaptive drive iteration), reference (loaders, conditioning), metrics; every other folder of
 # control/ that lands later joins it.
-file(GLOB servo_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/servo/*.cpp)
-shake_library(servo FOLDERS control/servo SOURCES ${servo_sources}
+file(GLOB servo_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/servo/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/safety/*.cpp)
+shake_library(servo FOLDERS control/servo control/safety SOURCES ${servo_sources}
               PUBLIC shake::config_model Eigen3::Eigen)
 
 file(GLOB folders LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
@@ -12,7 +14,7 @@ file(GLOB folders LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
 set(control_folders "")
 set(control_sources "")
 foreach(f IN LISTS folders)
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${f} AND NOT f STREQUAL "servo")
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${f} AND NOT f STREQUAL "servo" AND NOT f STREQUAL "safety")
     list(APPEND control_folders control/${f})
     file(GLOB s CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${f}/*.cpp)
     list(APPEND control_sources ${s})

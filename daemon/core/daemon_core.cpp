@@ -1,5 +1,7 @@
 #include "daemon/core/daemon_core.hpp"
 
+#include "daemon/station/fault_report.hpp"
+
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
@@ -81,11 +83,19 @@ void DaemonCore::poll() {
     spdlog::info("state: {}", protocol::state_name(s));
     events_.publish("state", {{"state", protocol::state_name(s)}});
   }
-  if (new_fault) {
-    const std::string where =
-        st.fault_actuator >= 0 ? " at actuator " + std::to_string(st.fault_actuator) : "";
-    spdlog::error("fault latched: {}{}", fault_name(st.fault), where);
-    events_.publish("fault", {{"fault", fault_name(st.fault)}, {"actuator", st.fault_actuator}});
+  (void)new_fault;  // the safety events below report every latch, with its evidence
+  rt::Sequenced<FaultRecord> e;
+  while (session_.safety_events().pop(e)) {
+    const FaultRecord& f = e.value;
+    json body = fault_json(f, session_.rig());
+    if (f.trip.action == config::TripAction::Indicate) {
+      spdlog::warn("warning: {}", describe_fault(f, session_.rig()));
+      events_.publish("warning", std::move(body));
+    } else {
+      spdlog::error("fault latched: {}", describe_fault(f, session_.rig()));
+      body["actuator"] = f.trip.actuator;
+      events_.publish("fault", std::move(body));
+    }
   }
 }
 

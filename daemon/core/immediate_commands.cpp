@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "daemon/core/daemon_core.hpp"
+
+#include "daemon/station/fault_report.hpp"
 #include "daemon/core/servo_settings.hpp"
 #include "daemon/core/signal_select.hpp"
 #include "daemon/protocol/replies.hpp"
@@ -35,6 +37,11 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::StatusRequest&
       {"job", optional_name(job)},
       {"file_job", optional_name(file_job)},
       {"fault", st.fault == FaultCode::None ? json(nullptr) : json(fault_name(st.fault))},
+      {"fault_detail",
+       st.fault == FaultCode::None ? json(nullptr) : fault_json(st.fault_record, session_.rig())},
+      {"warnings", st.warnings},
+      {"last_warning", st.warnings == 0 ? json(nullptr) : fault_json(st.last_warning, session_.rig())},
+      {"supply_stage", control::safety::supply_stage_name(st.supply_stage)},
       {"servo_mode", control::servo::mode_name(st.servo_mode)},
       {"rig", session_.rig().name},
       {"virtual_time", session_.virtual_time()},

@@ -12,6 +12,8 @@
 #include "control/identify/frf_csv.hpp"
 #include "control/iterate/drive_limits.hpp"
 #include "daemon/core/daemon_core.hpp"
+
+#include "daemon/station/fault_report.hpp"
 #include "daemon/core/rig_inputs.hpp"
 #include "daemon/jobs/atomic_file.hpp"
 #include "daemon/jobs/identify_job.hpp"
@@ -310,9 +312,10 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ResetRequest&)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const StationStatus after = session_.status();
     if (after.fault != FaultCode::None) {
-      const std::string why =
-          std::string("the fault persists: ") + fault_name(after.fault) +
-          (after.fault_actuator >= 0 ? " at actuator " + std::to_string(after.fault_actuator) : "");
+      const std::string why = std::string(after.fault_record.cause_present
+                                              ? "refused while the cause is present: "
+                                              : "the fault persists: ") +
+                              describe_fault(after.fault_record, session_.rig());
       spdlog::error("reset: {}", why);
       return failed(ErrorCode::ResetFailed, why + " (valves at null, pressure off)");
     }

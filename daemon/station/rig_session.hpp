@@ -88,6 +88,8 @@ class RigSession {
   [[nodiscard]] rt::LatencySnapshot latency() const { return runner_->status(); }
   [[nodiscard]] std::uint64_t progress_ticks() const { return runner_->progress(); }
   [[nodiscard]] SampleRing& samples() { return station_->samples(); }
+  /// Every latched fault and the start of every warning; one consumer (the supervisor's poll).
+  [[nodiscard]] SafetyEventRing& safety_events() { return station_->safety_events(); }
   [[nodiscard]] rt::LoopEventRing& loop_events() { return runner_->events(); }
   [[nodiscard]] const config::RigConfig& rig() const { return rig_; }
   [[nodiscard]] bool virtual_time() const { return virtual_time_; }
