@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "control/servo/drive_buffer.hpp"
+#include "control/tuning/loop_stability.hpp"
 #include "daemon/jobs/servo_response.hpp"
 #include "sim_servo_loop.hpp"
 #include "support/no_alloc_guard.hpp"
@@ -152,6 +153,57 @@ TEST(ServoOnRig, LargeDrivesDoNotSetTheLoopRinging) {
       EXPECT_LT(ratio[static_cast<std::size_t>(d)], 0.12) << config;
     }
   }
+}
+
+}  // namespace
+}  // namespace shake
+
+namespace shake {
+namespace {
+
+/// The largest translation of either table over the last second of 3 s at rest after a 1 mm
+/// step in X, with every feedback gain scaled by `factor`.
+double residual_motion(double factor) {
+  auto rig = test::shipped_rig();
+  for (auto& g : rig.servo.gains) {
+    g.kp *= factor;
+    g.kv *= factor;
+    g.ka *= factor;
+  }
+  rig.servo.force_balance_gain *= factor;
+  test::SimServoLoop loop(rig);
+  loop.pressurise();
+  loop.servo.start_drive();
+  RigCommand step{};
+  step[0].q(0) = 1e-3;
+  double worst = 0;
+  for (int i = 0; i < 3000; ++i) {
+    loop.tick(i < 100 ? step : RigCommand{});
+    if (i < 2000) continue;
+    for (int t = 0; t < 2; ++t) {
+      worst = std::max(worst, loop.servo.telemetry(t).q.head<3>().cwiseAbs().maxCoeff());
+    }
+  }
+  return worst;
+}
+
+TEST(ServoOnRig, TheStabilityCheckAgreesWithTheSimulatedRig) {
+  // control/tuning/loop_stability's margin, from the linearised loop, against the nonlinear
+  // plant: below it a disturbance dies out, above it the table does not come back to rest.
+  const auto rig = test::shipped_rig();
+  const double margin =
+      control::tuning::analyse_loop(rig, control::servo::ServoGains::from_config(rig.servo))
+          .gain_margin();
+  // Seen: 3.4e-5 m at 0.9 and 1.0 times the margin, 1.7e-4 at 1.1, 1.2e-3 at 1.5: the
+  // linear model places the nonlinear rig's edge within 10 %.
+  const double below = residual_motion(0.9 * margin);
+  const double past = residual_motion(1.1 * margin);
+  const double above = residual_motion(1.5 * margin);
+  std::printf("margin %.3f: residual %.3g m at 0.9x, %.3g m at 1.1x, %.3g m at 1.5x\n", margin,
+              below, past, above);
+  EXPECT_LT(below, 1e-4);
+  EXPECT_GT(past, 3 * below);
+  EXPECT_GT(above, 10 * below);
 }
 
 }  // namespace
