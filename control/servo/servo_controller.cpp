@@ -31,131 +31,139 @@ ServoGains ServoGains::from_config(const config::ServoConfig& servo) {
   return g;
 }
 
-ServoController::ServoController(const config::RigConfig& rig)
-    : tables_(static_cast<int>(std::min<std::size_t>(rig.tables.size(), kMaxTables))),
-      dt_(1.0 / rig.fs_hz),
-      gravity_(rig.gravity_mps2),
-      velocity_alpha_(std::exp(-2.0 * std::numbers::pi * rig.servo.velocity_filter_hz / rig.fs_hz)),
-      acceleration_alpha_(
-          std::exp(-2.0 * std::numbers::pi * rig.servo.acceleration_filter_hz / rig.fs_hz)),
-      gains_(ServoGains::from_config(rig.servo)) {
+ServoModel ServoModel::from_config(const config::RigConfig& rig) {
+  ServoModel m;
+  m.tables = static_cast<int>(std::min<std::size_t>(rig.tables.size(), kMaxTables));
+  m.dt = 1.0 / rig.fs_hz;
+  m.gravity = rig.gravity_mps2;
+  m.velocity_alpha = std::exp(-2.0 * std::numbers::pi * rig.servo.velocity_filter_hz / rig.fs_hz);
+  m.acceleration_alpha =
+      std::exp(-2.0 * std::numbers::pi * rig.servo.acceleration_filter_hz / rig.fs_hz);
   int offset = 0;
-  for (int t = 0; t < tables_; ++t) {
+  for (int t = 0; t < m.tables; ++t) {
     const auto ti = static_cast<std::size_t>(t);
-    kinematics_[ti] = TableKinematics::from_config(rig.tables[ti]);
-    offset_[ti] = offset;
-    offset += kinematics_[ti].actuators;
-    hold_[ti].setZero();
-    previous_q_[ti].setZero();
-    a_feedback_[ti].setZero();
-    last_valve_[ti] = ActuatorVector::Zero(kinematics_[ti].actuators);
+    m.kinematics[ti] = TableKinematics::from_config(rig.tables[ti]);
+    m.offset[ti] = offset;
+    offset += m.kinematics[ti].actuators;
+  }
+  return m;
+}
+
+ServoController::ServoController(const config::RigConfig& rig)
+    : model_(ServoModel::from_config(rig)), gains_(ServoGains::from_config(rig.servo)) {
+  for (int t = 0; t < model_.tables; ++t) {
+    const auto ti = static_cast<std::size_t>(t);
+    state_.hold[ti].setZero();
+    state_.previous_q[ti].setZero();
+    state_.a_feedback[ti].setZero();
+    state_.last_valve[ti] = ActuatorVector::Zero(model_.kinematics[ti].actuators);
   }
 }
 
 void ServoController::arm() noexcept {
   // No hold pose to capture from a measurement that is not finite: stay Off.
-  for (int t = 0; t < tables_; ++t)
-    if (!telemetry_[static_cast<std::size_t>(t)].q.allFinite()) return;
+  for (int t = 0; t < model_.tables; ++t)
+    if (!state_.telemetry[static_cast<std::size_t>(t)].q.allFinite()) return;
   // The filters ran through the Off ticks (bumpless) and estimate() keeps them finite.
-  for (int t = 0; t < tables_; ++t) {
+  for (int t = 0; t < model_.tables; ++t) {
     const auto ti = static_cast<std::size_t>(t);
-    hold_[ti] = telemetry_[ti].q;
-    last_valve_[ti].setZero();  // what an abort right after arming would ramp: the null of Off
+    state_.hold[ti] = state_.telemetry[ti].q;
+    state_.last_valve[ti].setZero();  // what an abort right after arming would ramp: the null of Off
   }
-  mode_ = ServoMode::Hold;
+  state_.mode = ServoMode::Hold;
 }
 
 void ServoController::start_drive() noexcept {
-  if (mode_ != ServoMode::Hold) return;
-  mode_ = ServoMode::Drive;
-  fade_ticks_ = 0;
-  fade_length_ = std::max<std::int64_t>(1, std::llround(gains_.ramp_s / dt_));
+  if (state_.mode != ServoMode::Hold) return;
+  state_.mode = ServoMode::Drive;
+  state_.fade_ticks = 0;
+  state_.fade_length = std::max<std::int64_t>(1, std::llround(gains_.ramp_s / model_.dt));
 }
 
 void ServoController::fade_out() noexcept {
-  if (mode_ != ServoMode::Drive) return;
+  if (state_.mode != ServoMode::Drive) return;
   // Continue from the current blend so that a fade-out during the fade-in does not jump: the
   // raised cosine is symmetric, f(1 - s) = 1 - f(s), so the fade-out starts at 1 - s.
   const double s =
-      std::clamp(static_cast<double>(fade_ticks_) / static_cast<double>(fade_length_), 0.0, 1.0);
-  mode_ = ServoMode::FadeOut;
-  fade_length_ = std::max<std::int64_t>(1, std::llround(gains_.ramp_s / dt_));
-  fade_ticks_ =
-      static_cast<std::int64_t>(std::llround((1.0 - s) * static_cast<double>(fade_length_)));
+      std::clamp(static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length), 0.0, 1.0);
+  state_.mode = ServoMode::FadeOut;
+  state_.fade_length = std::max<std::int64_t>(1, std::llround(gains_.ramp_s / model_.dt));
+  state_.fade_ticks =
+      static_cast<std::int64_t>(std::llround((1.0 - s) * static_cast<double>(state_.fade_length)));
 }
 
 void ServoController::abort() noexcept {
   // A second abort (operator, then a fault the coasting table trips) must not restart the
   // ramp from the full command: it keeps ramping.
-  if (mode_ == ServoMode::Off || mode_ == ServoMode::Abort) return;
-  mode_ = ServoMode::Abort;
-  fade_ticks_ = 0;
-  fade_length_ = std::max<std::int64_t>(1, std::llround(kAbortRampS / dt_));
+  if (state_.mode == ServoMode::Off || state_.mode == ServoMode::Abort) return;
+  state_.mode = ServoMode::Abort;
+  state_.fade_ticks = 0;
+  state_.fade_length = std::max<std::int64_t>(1, std::llround(kAbortRampS / model_.dt));
 }
 
 void ServoController::disarm() noexcept {
-  mode_ = ServoMode::Off;
+  state_.mode = ServoMode::Off;
 }
 
 void ServoController::set_hold(int table, const Vector6& q) noexcept {
-  if (table >= 0 && table < tables_) hold_[static_cast<std::size_t>(table)] = q;
+  if (table >= 0 && table < model_.tables) state_.hold[static_cast<std::size_t>(table)] = q;
 }
 
 double ServoController::fade_weight() const noexcept {
   const double s =
-      std::clamp(static_cast<double>(fade_ticks_) / static_cast<double>(fade_length_), 0.0, 1.0);
+      std::clamp(static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length), 0.0, 1.0);
   return 0.5 * (1.0 - std::cos(std::numbers::pi * s));
 }
 
 double ServoController::fade_weight_rate() const noexcept {
-  if (fade_ticks_ >= fade_length_) return 0.0;
-  const double s = static_cast<double>(fade_ticks_) / static_cast<double>(fade_length_);
-  const double duration = static_cast<double>(fade_length_) * dt_;
+  if (state_.fade_ticks >= state_.fade_length) return 0.0;
+  const double s = static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length);
+  const double duration = static_cast<double>(state_.fade_length) * model_.dt;
   return 0.5 * std::numbers::pi * std::sin(std::numbers::pi * s) / duration;
 }
 
 double ServoController::fade_progress() const noexcept {
-  if (mode_ != ServoMode::Drive && mode_ != ServoMode::FadeOut && mode_ != ServoMode::Abort) {
+  if (state_.mode != ServoMode::Drive && state_.mode != ServoMode::FadeOut && state_.mode != ServoMode::Abort) {
     return 1.0;
   }
-  return std::min(1.0, static_cast<double>(fade_ticks_) / static_cast<double>(fade_length_));
+  return std::min(1.0, static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length));
 }
 
 void ServoController::estimate(int t, const SensorView& sensors) noexcept {
   const auto ti = static_cast<std::size_t>(t);
-  const auto& k = kinematics_[ti];
-  const auto offset = static_cast<std::size_t>(offset_[ti]);
+  const auto& k = model_.kinematics[ti];
+  const auto offset = static_cast<std::size_t>(model_.offset[ti]);
   const auto n = static_cast<std::size_t>(k.actuators);
   const Eigen::Map<const ActuatorVector> l(sensors.displacement_m.subspan(offset, n).data(),
                                            k.actuators);
   const Eigen::Map<const ActuatorVector> acc(sensors.acceleration_g.subspan(offset, n).data(),
                                              k.actuators);
-  auto& tel = telemetry_[ti];
+  auto& tel = state_.telemetry[ti];
   tel.q.noalias() = k.lsq * l;
-  tel.a.noalias() = gravity_ * (k.lsq * acc);
+  tel.a.noalias() = model_.gravity * (k.lsq * acc);
   if (!tel.q.allFinite() || !tel.a.allFinite()) return;  // keep the filters finite
-  if (first_tick_) previous_q_[ti] = tel.q;
-  const Vector6 raw_v = (tel.q - previous_q_[ti]) / dt_;
-  tel.v = velocity_alpha_ * tel.v + (1.0 - velocity_alpha_) * raw_v;
-  a_feedback_[ti] = acceleration_alpha_ * a_feedback_[ti] + (1.0 - acceleration_alpha_) * tel.a;
-  previous_q_[ti] = tel.q;
+  if (state_.first_tick) state_.previous_q[ti] = tel.q;
+  const Vector6 raw_v = (tel.q - state_.previous_q[ti]) / model_.dt;
+  tel.v = model_.velocity_alpha * tel.v + (1.0 - model_.velocity_alpha) * raw_v;
+  state_.a_feedback[ti] = model_.acceleration_alpha * state_.a_feedback[ti] + (1.0 - model_.acceleration_alpha) * tel.a;
+  state_.previous_q[ti] = tel.q;
 }
 
 void ServoController::control(int t, const TableCommand& command, const SensorView& sensors,
                               std::span<double> valve) noexcept {
   const auto ti = static_cast<std::size_t>(t);
-  const auto& k = kinematics_[ti];
-  auto& tel = telemetry_[ti];
-  const Vector6& hold = hold_[ti];
-  const auto offset = static_cast<std::size_t>(offset_[ti]);
+  const auto& k = model_.kinematics[ti];
+  auto& tel = state_.telemetry[ti];
+  const Vector6& hold = state_.hold[ti];
+  const auto offset = static_cast<std::size_t>(model_.offset[ti]);
   const auto n = static_cast<std::size_t>(k.actuators);
   const double limit = gains_.valve_limit;
 
-  if (mode_ == ServoMode::Abort) {  // open loop: every valve command ramps to null together
+  if (state_.mode == ServoMode::Abort) {  // open loop: every valve command ramps to null together
     const double scale = 1.0 - fade_weight();
     for (std::size_t i = 0; i < n; ++i) {
       valve[offset + i] =
-          std::clamp(scale * last_valve_[ti](static_cast<Eigen::Index>(i)), -limit, limit);
+          std::clamp(scale * state_.last_valve[ti](static_cast<Eigen::Index>(i)), -limit, limit);
     }
     tel.q_ref = tel.q;
     return;
@@ -163,8 +171,8 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
 
   // Reference followed this tick: hold, the command, or a raised-cosine blend of the two.
   Vector6 q_ref = hold, v_ref = Vector6::Zero(), a_ref = Vector6::Zero();
-  if (mode_ == ServoMode::Drive || mode_ == ServoMode::FadeOut) {
-    const bool in = mode_ == ServoMode::Drive;
+  if (state_.mode == ServoMode::Drive || state_.mode == ServoMode::FadeOut) {
+    const bool in = state_.mode == ServoMode::Drive;
     const double w = in ? fade_weight() : 1.0 - fade_weight();
     const double w_rate = in ? fade_weight_rate() : -fade_weight_rate();
     const Vector6 to_command = command.q - hold;
@@ -178,7 +186,7 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
   for (int d = 0; d < 6; ++d) {
     const auto& g = gains_.dof[static_cast<std::size_t>(d)];
     u_dof(d) = g.kp * (q_ref(d) - tel.q(d)) + g.ff_v * v_ref(d) + g.ff_a * a_ref(d) -
-               g.kv * tel.v(d) - g.ka * a_feedback_[ti](d);
+               g.kv * tel.v(d) - g.ka * state_.a_feedback[ti](d);
   }
 
   const Eigen::Map<const ActuatorVector> p_load(sensors.pressure_pa.subspan(offset, n).data(),
@@ -189,30 +197,30 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
 
   for (std::size_t i = 0; i < n; ++i) {
     valve[offset + i] = std::clamp(u(static_cast<Eigen::Index>(i)), -limit, limit);
-    last_valve_[ti](static_cast<Eigen::Index>(i)) = valve[offset + i];
+    state_.last_valve[ti](static_cast<Eigen::Index>(i)) = valve[offset + i];
   }
 }
 
 void ServoController::advance_mode() noexcept {
-  if (mode_ == ServoMode::Drive) {
-    if (fade_ticks_ < fade_length_) ++fade_ticks_;
-  } else if (mode_ == ServoMode::FadeOut || mode_ == ServoMode::Abort) {
-    if (++fade_ticks_ >= fade_length_)
-      mode_ = mode_ == ServoMode::FadeOut ? ServoMode::Hold : ServoMode::Off;
+  if (state_.mode == ServoMode::Drive) {
+    if (state_.fade_ticks < state_.fade_length) ++state_.fade_ticks;
+  } else if (state_.mode == ServoMode::FadeOut || state_.mode == ServoMode::Abort) {
+    if (++state_.fade_ticks >= state_.fade_length)
+      state_.mode = state_.mode == ServoMode::FadeOut ? ServoMode::Hold : ServoMode::Off;
   }
 }
 
 void ServoController::tick(const SensorView& sensors, const RigCommand& command,
                            std::span<double> valve) noexcept {
-  for (int t = 0; t < tables_; ++t) estimate(t, sensors);
-  first_tick_ = false;
-  if (mode_ == ServoMode::Off) {
+  for (int t = 0; t < model_.tables; ++t) estimate(t, sensors);
+  state_.first_tick = false;
+  if (state_.mode == ServoMode::Off) {
     std::fill(valve.begin(), valve.end(), 0.0);
-    for (int t = 0; t < tables_; ++t)
-      telemetry_[static_cast<std::size_t>(t)].q_ref = hold_[static_cast<std::size_t>(t)];
+    for (int t = 0; t < model_.tables; ++t)
+      state_.telemetry[static_cast<std::size_t>(t)].q_ref = state_.hold[static_cast<std::size_t>(t)];
     return;
   }
-  for (int t = 0; t < tables_; ++t)
+  for (int t = 0; t < model_.tables; ++t)
     control(t, command[static_cast<std::size_t>(t)], sensors, valve);
   advance_mode();
 }

@@ -62,6 +62,34 @@ struct TableTelemetry {
   double internal_pressure_pa = 0;  ///< max |N p_L| over the table's actuators
 };
 
+/// What the controller knows of the rig, fixed when it is built: no tick changes it.
+struct ServoModel {
+  int tables = 0;
+  double dt = 1e-3;
+  double gravity = 9.80665;
+  double velocity_alpha = 0.0;      ///< pole of the differentiator's low-pass
+  double acceleration_alpha = 0.0;  ///< pole of the acceleration feedback's low-pass
+  std::array<TableKinematics, kMaxTables> kinematics{};
+  std::array<int, kMaxTables> offset{};  ///< first global actuator index of each table
+  static ServoModel from_config(const config::RigConfig& rig);
+};
+
+/// What the ticks change: the estimator's filters, hold poses, the last outputs, the mode and
+/// its fade. The whole of the controller's memory between two ticks.
+struct ServoState {
+  std::array<TableTelemetry, kMaxTables> telemetry{};
+  std::array<Vector6, kMaxTables> a_feedback{};
+  std::array<Vector6, kMaxTables> hold{};
+  std::array<Vector6, kMaxTables> previous_q{};
+  /// Last closed-loop output (0 at arm): what Abort ramps to null (it is not updated then).
+  std::array<ActuatorVector, kMaxTables> last_valve{};
+  ServoMode mode = ServoMode::Off;
+  std::int64_t fade_ticks = 0;   ///< ticks since the current fade began
+  std::int64_t fade_length = 1;  ///< ticks the current fade lasts
+  bool first_tick = true;
+};
+
+/// The law: a const ServoModel, a ServoState, and the gains (swapped between ticks).
 class ServoController {
  public:
   static constexpr double kAbortRampS = 0.05;
@@ -87,16 +115,18 @@ class ServoController {
   /// One servo tick: estimate, control law, valve commands into `valve` (global order).
   void tick(const SensorView& sensors, const RigCommand& command, std::span<double> valve) noexcept;
 
-  [[nodiscard]] ServoMode mode() const noexcept { return mode_; }
-  [[nodiscard]] int tables() const noexcept { return tables_; }
+  [[nodiscard]] ServoMode mode() const noexcept { return state_.mode; }
+  [[nodiscard]] int tables() const noexcept { return model_.tables; }
   [[nodiscard]] const TableTelemetry& telemetry(int table) const noexcept {
-    return telemetry_[static_cast<std::size_t>(table)];
+    return state_.telemetry[static_cast<std::size_t>(table)];
   }
+  [[nodiscard]] const ServoModel& model() const noexcept { return model_; }
+  [[nodiscard]] const ServoState& state() const noexcept { return state_; }
   /// Fraction of the current fade done (1 when none is running).
   [[nodiscard]] double fade_progress() const noexcept;
   [[nodiscard]] const ServoGains& gains() const noexcept { return gains_; }
   [[nodiscard]] const TableKinematics& kinematics(int table) const noexcept {
-    return kinematics_[static_cast<std::size_t>(table)];
+    return model_.kinematics[static_cast<std::size_t>(table)];
   }
 
  private:
@@ -107,24 +137,9 @@ class ServoController {
   [[nodiscard]] double fade_weight() const noexcept;       ///< raised cosine 0 -> 1
   [[nodiscard]] double fade_weight_rate() const noexcept;  ///< d/dt of it, 1/s
 
-  int tables_ = 0;
-  double dt_ = 1e-3;
-  double gravity_ = 9.80665;
-  double velocity_alpha_ = 0.0;      ///< pole of the differentiator's low-pass
-  double acceleration_alpha_ = 0.0;  ///< pole of the acceleration feedback's low-pass
-  std::array<Vector6, kMaxTables> a_feedback_{};
-  std::array<TableKinematics, kMaxTables> kinematics_{};
-  std::array<int, kMaxTables> offset_{};  ///< first global actuator index of each table
-  std::array<TableTelemetry, kMaxTables> telemetry_{};
-  std::array<Vector6, kMaxTables> hold_{};
-  std::array<Vector6, kMaxTables> previous_q_{};
-  /// Last closed-loop output (0 at arm): what Abort ramps to null (it is not updated then).
-  std::array<ActuatorVector, kMaxTables> last_valve_{};
+  const ServoModel model_;
+  ServoState state_;
   ServoGains gains_;
-  ServoMode mode_ = ServoMode::Off;
-  std::int64_t fade_ticks_ = 0;   ///< ticks since the current fade began
-  std::int64_t fade_length_ = 1;  ///< ticks the current fade lasts
-  bool first_tick_ = true;
 };
 
 }  // namespace shake::control::servo
