@@ -1,5 +1,7 @@
 #include "config/read_sections.hpp"
 
+#include <algorithm>
+
 namespace shake::config {
 namespace {
 constexpr Need kOpt = Need::Optional;
@@ -185,6 +187,25 @@ void read_backend(MapReader& top, BackendConfig& b) {
   });
 }
 
+/// `set`'s default bounds: 3 times the largest configured gain of each kind (feed-forward,
+/// about 1 when used, at least 2; a kind left at 0: 1e6), so the operator can tune around the
+/// shipped values.
+static void derive_gain_max(ServoConfig& s) {
+  DofGains top{0, 0, 0, 0, 0};
+  for (const auto& g : s.gains) {
+    top.kp = std::max(top.kp, g.kp);
+    top.kv = std::max(top.kv, g.kv);
+    top.ka = std::max(top.ka, g.ka);
+    top.ff_v = std::max(top.ff_v, g.ff_v);
+    top.ff_a = std::max(top.ff_a, g.ff_a);
+  }
+  // A kind configured 0 everywhere has no scale to take 3 times of: only the parser's bound,
+  // and the stability check is what refuses a value that rings.
+  const auto bound = [](double largest) { return largest > 0 ? 3 * largest : 1e6; };
+  s.gain_max = {bound(top.kp), bound(top.kv), bound(top.ka), std::max(2.0, 3 * top.ff_v),
+                std::max(2.0, 3 * top.ff_a)};
+}
+
 void read_servo(MapReader& top, ServoConfig& s) {
   with_section(top, "servo", kReq, [&](MapReader& m) {
     with_section(m, "gains", kReq, [&](MapReader& g) {
@@ -204,6 +225,15 @@ void read_servo(MapReader& top, ServoConfig& s) {
     m.number("arm_ramp_s", s.arm_ramp_s, in(0.0, 60.0), kOpt);
     m.number("velocity_filter_hz", s.velocity_filter_hz, in(1.0, 1000.0), kOpt);
     m.number("acceleration_filter_hz", s.acceleration_filter_hz, in(1.0, 1000.0), kOpt);
+    derive_gain_max(s);
+    with_section(m, "gain_max", kOpt, [&](MapReader& k) {
+      k.number("kp", s.gain_max.kp, non_negative(1e6), kOpt);
+      k.number("kv", s.gain_max.kv, non_negative(1e6), kOpt);
+      k.number("ka", s.gain_max.ka, non_negative(1e6), kOpt);
+      k.number("ff_v", s.gain_max.ff_v, non_negative(1e6), kOpt);
+      k.number("ff_a", s.gain_max.ff_a, non_negative(1e6), kOpt);
+    });
+    m.number("min_gain_margin", s.min_gain_margin, in(1.0, 10.0), kOpt);
   });
 }
 

@@ -139,7 +139,9 @@ struct FaultEvent {
   DropoutMode mode = DropoutMode::Stuck;         ///< SensorDropout
   double bias = 0.0;                             ///< SensorBias, in the sensor's unit
   double pressure_pa = 0.0;                      ///< SupplyLoss: supply pressure it falls to
-  double duration_s = 0.0;  ///< IoHang: wall-clock time the read blocks; EStop: pressed for
+  /// IoHang: wall-clock time the read blocks; any other kind: how long it lasts (0: for good),
+  /// as a connector reseated or a valve freed, so that `reset` can be shown to recover.
+  double duration_s = 0.0;
   int actuator_index = -1;  ///< resolved by the loader (global index)
 };
 
@@ -194,6 +196,12 @@ struct ServoConfig {
   double arm_ramp_s = 1.0;               ///< bumpless ramp from hold to a drive
   double velocity_filter_hz = 200.0;     ///< differentiator roll-off of the LVDT velocity
   double acceleration_filter_hz = 40.0;  ///< low-pass of the acceleration feedback
+  /// What `set` may make of each gain at run time (every DOF): [0, max]. Left out, 3 times
+  /// the largest configured gain of that kind (feed-forward: at least 2).
+  DofGains gain_max{-1, -1, -1, -1, -1};
+  /// `set` refuses gains whose loop keeps less than this common factor to instability
+  /// (control/tuning/loop_stability.hpp); the shipped gains have 1.94.
+  double min_gain_margin = 1.5;
 };
 
 struct LimitsConfig {

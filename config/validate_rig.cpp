@@ -1,6 +1,8 @@
 #include "config/validate_rig.hpp"
 
 #include <Eigen/Dense>
+#include <array>
+#include <utility>
 #include <cmath>
 #include <map>
 #include <string>
@@ -155,6 +157,24 @@ void check_ranges(const YAML::Node& top, const RigConfig& rig, YamlContext& ctx)
   };
   check_band("identification", rig.identification.band_hz);
   check_band("iteration", rig.iteration.band_hz);
+  // A configured gain above what `set` may reach could never be set back once changed.
+  const auto& sv = rig.servo;
+  const std::array<std::pair<const char*, double DofGains::*>, 5> kinds = {
+      {{"kp", &DofGains::kp},
+       {"kv", &DofGains::kv},
+       {"ka", &DofGains::ka},
+       {"ff_v", &DofGains::ff_v},
+       {"ff_a", &DofGains::ff_a}}};
+  for (std::size_t d = 0; d < sv.gains.size(); ++d) {
+    for (const auto& [key, field] : kinds) {
+      if (sv.gains[d].*field <= sv.gain_max.*field) continue;
+      const char* dof = dof_name(static_cast<Dof>(d));
+      ctx.error(mark_at(top, {"servo", "gains", dof, key}),
+                std::string("servo.gains.") + dof + "." + key,
+                "is above servo.gain_max." + std::string(key) + " (" +
+                    std::to_string(sv.gain_max.*field) + ")");
+    }
+  }
   const double samples = rig.identification.duration_s * rig.fs_hz;
   if (rig.identification.segment > samples / 2) {
     ctx.error(mark_at(top, {"identification", "segment"}), "identification.segment",

@@ -166,16 +166,21 @@ double LoopStability::gain_margin() const {
 
 std::string LoopStability::describe() const {
   std::ostringstream s;
-  s.precision(9);
+  s.precision(4);
   for (std::size_t i = 0; i < tables.size(); ++i) {
     const auto& t = tables[i];
     s << (i ? "; " : "") << t.table << ": radius " << t.spectral_radius << ", gain margin "
-      << t.gain_margin << " (least damped at " << t.ringing_hz << " Hz)";
+      << (t.margin_at_least ? "at least " : "") << t.gain_margin << " (least damped at "
+      << t.ringing_hz << " Hz)";
   }
   return s.str();
 }
 
-LoopStability analyse_loop(const config::RigConfig& rig, const servo::ServoGains& gains) {
+LoopStability analyse_loop(const config::RigConfig& rig, const servo::ServoGains& gains,
+                           double up_to) {
+  const auto stable_at = [&](const SampledPlant& plant, double g) {
+    return closed_loop(plant, rig, gains, g).radius < kStable;
+  };
   LoopStability out;
   for (std::size_t t = 0; t < rig.tables.size(); ++t) {
     const SampledPlant plant = sample_table(rig, t);
@@ -185,18 +190,20 @@ LoopStability analyse_loop(const config::RigConfig& rig, const servo::ServoGains
     r.spectral_radius = now.radius;
     r.ringing_hz = now.hz;
     if (now.radius < kStable) {
-      // The margin: grow the factor until the loop goes unstable, then bisect.
-      double lo = 1.0, hi = 1.25;
-      while (hi < kMaxMargin && closed_loop(plant, rig, gains, hi).radius < kStable) {
-        lo = hi;
-        hi *= 1.25;
-      }
-      if (hi >= kMaxMargin) {
-        lo = kMaxMargin;
+      double lo = 1.0, hi = up_to;
+      if (stable_at(plant, up_to)) {
+        lo = up_to;
+        r.margin_at_least = true;
       } else {
+        // Bracket from below (the loop is stable on [1, margin) for every rig seen), then bisect.
+        hi = 1.25;
+        while (hi < up_to && stable_at(plant, hi)) {
+          lo = hi;
+          hi = std::min(up_to, hi * 1.25);
+        }
         for (int i = 0; i < 20; ++i) {
           const double mid = 0.5 * (lo + hi);
-          (closed_loop(plant, rig, gains, mid).radius < kStable ? lo : hi) = mid;
+          (stable_at(plant, mid) ? lo : hi) = mid;
         }
       }
       r.gain_margin = lo;

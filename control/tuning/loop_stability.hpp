@@ -36,6 +36,7 @@ struct TableStability {
   double spectral_radius = 0;  ///< of the closed loop's one-tick map; < 1 is stable
   double gain_margin = 0;      ///< largest common factor on the feedback gains still stable
   double ringing_hz = 0;       ///< frequency of the least damped eigenvalue
+  bool margin_at_least = false;  ///< the search stopped at its bound: the margin is more
 };
 
 struct LoopStability {
@@ -46,7 +47,10 @@ struct LoopStability {
   [[nodiscard]] std::string describe() const;
 };
 
-/// The loop of every table of `rig` with `gains` (non-RT: eigenvalues of ~50 x 50 matrices).
-LoopStability analyse_loop(const config::RigConfig& rig, const servo::ServoGains& gains);
+/// The loop of every table of `rig` with `gains` (non-RT: eigenvalues of ~50 x 50 matrices,
+/// about 1 ms each). The margin is searched up to `up_to`: a loop still stable there reports
+/// `up_to` with margin_at_least (two eigenvalue problems a table, what `set` needs).
+LoopStability analyse_loop(const config::RigConfig& rig, const servo::ServoGains& gains,
+                           double up_to = 100.0);
 
 }  // namespace shake::control::tuning

@@ -4,14 +4,15 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <sstream>
 
+#include "control/tuning/loop_stability.hpp"
 #include "daemon/core/daemon_core.hpp"
-
-#include "daemon/station/fault_report.hpp"
 #include "daemon/core/servo_settings.hpp"
 #include "daemon/core/signal_select.hpp"
 #include "daemon/protocol/replies.hpp"
 #include "daemon/rt/latency_json.hpp"
+#include "daemon/station/fault_report.hpp"
 
 namespace shake::daemon {
 using nlohmann::json;
@@ -126,8 +127,20 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::SetRequest& r)
                                 "table holds (idle or armed), not while " +
                                     protocol::state_name(s)});
     }
+    // A loop that rings, or could with a little more gain, is refused before it is applied
+    // (ka 1e6 once shook X at 3.9 g RMS): about 4 ms of eigenvalues on this thread.
+    const auto gains = control::servo::ServoGains::from_config(next.servo);
+    const auto loop = control::tuning::analyse_loop(next, gains, next.servo.min_gain_margin);
+    if (loop.gain_margin() < next.servo.min_gain_margin) {
+      std::ostringstream why;
+      why << r.path << " = " << r.value
+          << (loop.stable() ? " leaves the servo loop a gain margin below servo.min_gain_margin ("
+                            : " makes the servo loop unstable (servo.min_gain_margin ")
+          << next.servo.min_gain_margin << "): " << loop.describe();
+      return reply_error(c.id, {ErrorCode::BadValue, why.str()});
+    }
     // Prepared here, off the RT thread; the servo thread takes it between two ticks.
-    if (!session_.offer_gains(control::servo::ServoGains::from_config(next.servo))) {
+    if (!session_.offer_gains(gains)) {
       return reply_error(c.id, {ErrorCode::QueueFull,
                                 "the servo thread has not yet taken the last gains; try again"});
     }

@@ -37,16 +37,25 @@ double* axis(config::Vec3& v, const std::string& name) {
   return nullptr;
 }
 
-double* dof_gain(config::ServoConfig& s, const std::string& dof, const std::string& key) {
+double config::DofGains::*gain_field(const std::string& key) {
+  if (key == "kp") return &config::DofGains::kp;
+  if (key == "kv") return &config::DofGains::kv;
+  if (key == "ka") return &config::DofGains::ka;
+  if (key == "ff_v") return &config::DofGains::ff_v;
+  if (key == "ff_a") return &config::DofGains::ff_a;
+  return nullptr;
+}
+
+/// The gain, and in `max` what `set` may make of it (servo.gain_max).
+double* dof_gain(config::ServoConfig& s, const std::string& dof, const std::string& key,
+                 double& max) {
   static constexpr std::array<const char*, 6> kDofs = {"x", "y", "z", "roll", "pitch", "yaw"};
+  const auto field = gain_field(key);
+  if (field == nullptr) return nullptr;
   for (std::size_t d = 0; d < kDofs.size(); ++d) {
     if (dof != kDofs[d]) continue;
-    auto& g = s.gains[d];
-    if (key == "kp") return &g.kp;
-    if (key == "kv") return &g.kv;
-    if (key == "ka") return &g.ka;
-    if (key == "ff_v") return &g.ff_v;
-    if (key == "ff_a") return &g.ff_a;
+    max = s.gain_max.*field;
+    return &(s.gains[d].*field);
   }
   return nullptr;
 }
@@ -61,7 +70,9 @@ double* locate(config::RigConfig& rig, const std::vector<std::string>& p, Range&
                bool& servo) {
   servo = !p.empty() && p[0] == "servo";
   if (p.size() == 4 && servo && p[1] == "gains") {
-    return pick(range, {0, 1e6, false}, dof_gain(rig.servo, p[2], p[3]));
+    double max = 0;
+    double* gain = dof_gain(rig.servo, p[2], p[3], max);
+    return pick(range, {0, max, false}, gain);
   }
   if (p.size() == 2 && servo) {
     if (p[1] == "force_balance_gain")
@@ -98,6 +109,7 @@ SettingChange apply_setting(config::RigConfig& rig, const std::string& path, dou
   if (!std::isfinite(value) || !range.holds(value)) {
     std::ostringstream s;
     s << path << " must be in " << range.str() << ", got " << value;
+    if (split(path).size() == 4) s << " (servo.gain_max of the configuration)";
     change.error = s.str();
     return change;
   }

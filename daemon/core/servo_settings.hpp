@@ -3,7 +3,7 @@
 // swapped into the servo thread between two ticks (RigSession::set_gains); limits apply to
 // the pre-run checks of the next run.
 //
-//   servo.gains.<x|y|z|roll|pitch|yaw>.<kp|kv|ka|ff_v|ff_a>   [0, 1e6]
+//   servo.gains.<x|y|z|roll|pitch|yaw>.<kp|kv|ka|ff_v|ff_a>   [0, servo.gain_max.<kind>]
 //   servo.force_balance_gain [0, 1]   servo.valve_limit (0, 1]   servo.arm_ramp_s [0, 60]
 //   limits.displacement_m.<x|y|z> (0, 2]   limits.velocity_mps.<x|y|z> (0, 10]
 //   limits.acceleration_g.<x|y|z> (0, 50]  limits.rotation_rad (0, 1]

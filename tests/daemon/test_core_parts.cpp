@@ -52,7 +52,7 @@ TEST(ServoSettings, RefusesUnknownPathsAndValuesOutOfRangeWithoutChangingAnythin
   const auto limit = rig.servo.valve_limit;
   EXPECT_NE(apply_setting(rig, "servo.gains.x.kq", 1).error.find("unknown setting"),
             std::string::npos);
-  EXPECT_NE(apply_setting(rig, "servo.gains.x.kp", -1).error.find("[0, 1e+06]"), std::string::npos);
+  EXPECT_NE(apply_setting(rig, "servo.gains.x.kp", -1).error.find("[0, 36]"), std::string::npos);
   EXPECT_NE(apply_setting(rig, "servo.valve_limit", 0.0).error.find("(0, 1]"), std::string::npos);
   EXPECT_FALSE(apply_setting(rig, "servo.valve_limit", std::nan("")).error.empty());
   EXPECT_FALSE(apply_setting(rig, "limits.velocity_mps.w", 1).error.empty());

@@ -2,7 +2,7 @@
 # temporary socket and data folder per test.
 file(GLOB daemon_process_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(test_daemon_process ${daemon_process_tests})
-target_link_libraries(test_daemon_process PRIVATE GTest::gtest_main shake::build_flags
+target_link_libraries(test_daemon_process PRIVATE GTest::gtest_main shake::build_flags shake::control
                       nlohmann_json::nlohmann_json)
 target_include_directories(test_daemon_process PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_daemon_process PRIVATE
