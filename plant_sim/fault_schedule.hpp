@@ -14,7 +14,9 @@
 //                   about it is what the test checks), released after `duration_s` if given;
 //   pressure_switch the power unit's pressure-OK contact opens.
 // A dropout in mode full_scale reads the ADC's top code, as a transducer whose conditioner
-// saturates (broken core or cable) does.
+// saturates (broken core or cable) does. Every kind but io_hang with `duration_s` ends after
+// it (the sensor reads true again, the bias goes, the spool is free, the supply may rise, the
+// contact closes): the cause gone, `reset` can be shown to recover.
 #pragma once
 
 #include <array>
@@ -55,7 +57,11 @@ class FaultSchedule {
   [[nodiscard]] std::size_t fired() const { return next_; }
 
  private:
-  std::vector<config::FaultEvent> events_;  // sorted by time
+  struct Step {
+    config::FaultEvent event;
+    bool ends = false;  ///< the end of a fault with a duration
+  };
+  std::vector<Step> steps_;  // sorted by time
   std::size_t next_ = 0;
 };
 

@@ -93,6 +93,8 @@ void DaemonCore::poll() {
       events_.publish("warning", std::move(body));
     } else {
       spdlog::error("fault latched: {}", describe_fault(f, session_.rig()));
+      // "actuator" stays the index the event always carried; the name goes beside it.
+      body["actuator_name"] = body["actuator"];
       body["actuator"] = f.trip.actuator;
       events_.publish("fault", std::move(body));
     }

@@ -90,6 +90,30 @@ TEST(Faults, FireAtTheirTimesAfterTheFaultClockStarts) {
   EXPECT_GT(std::abs(plant.acceleration(0)[2]), 0.1);
 }
 
+TEST(Faults, AFaultWithADurationEndsAfterIt) {
+  config::RigConfig rig = test::shipped_rig("sim-bare.yaml");
+  auto e = event(rig, 0.1, FaultKind::SensorDropout, "T1_X1");
+  e.sensor = SensorKind::Displacement, e.mode = DropoutMode::NaN, e.duration_s = 0.1;
+  rig.backend.sim.faults.push_back(e);
+  e = event(rig, 0.1, FaultKind::SensorBias, "T1_X2");
+  e.sensor = SensorKind::Displacement, e.bias = 2e-3, e.duration_s = 0.1;
+  rig.backend.sim.faults.push_back(e);
+  Plant plant(rig, {.initial_supply_pa = 25e6});
+  plant.set_supply_target(25e6);
+  std::vector<double> u(16, 0.0);
+  const auto x1 = static_cast<std::size_t>(rig.actuator_index("T1_X1"));
+  const auto x2 = static_cast<std::size_t>(rig.actuator_index("T1_X2"));
+  plant.start_fault_clock();
+  for (int k = 0; k < 150; ++k) plant.step(u);  // 0.15 s: in force
+  Frame f = read(plant);
+  EXPECT_TRUE(std::isnan(f.d[x1]));
+  EXPECT_NEAR(f.d[x2] - plant.elongation(static_cast<int>(x2)), 2e-3, 1e-4);
+  for (int k = 0; k < 100; ++k) plant.step(u);  // 0.25 s: over
+  f = read(plant);
+  EXPECT_NEAR(f.d[x1] - plant.elongation(static_cast<int>(x1)), 0.0, 1e-4);
+  EXPECT_NEAR(f.d[x2] - plant.elongation(static_cast<int>(x2)), 0.0, 1e-4);
+}
+
 TEST(Faults, StuckSpoolIgnoresItsCommand) {
   const config::RigConfig rig = faulty_rig();
   const int stuck = rig.actuator_index("T2_X1"), healthy = rig.actuator_index("T2_X2");

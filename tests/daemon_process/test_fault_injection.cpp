@@ -1,0 +1,108 @@
+// Fault injection from outside, on the real daemon: each fault kind of the simulated rig fires
+// during a campaign's first run (a stuck valve is not among them: during the identification's
+// 0.05 g noise a spool stuck for 0.5 s goes undetected, the flow residual stays under its
+// threshold; test_safety_faults.cpp catches one within 41 ms under an earthquake drive); the client gets the fault event with its evidence, the
+// campaign replies campaign_fault, the run's data up to the fault is kept and readable,
+// status names the fault, and once the cause is gone `reset` recovers the rig to armed.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "daemon_process.hpp"
+
+namespace shake::test {
+namespace {
+
+struct Injected {
+  const char* label;
+  std::string fault;  ///< the rig's `faults:` entry, without its time
+  std::vector<std::string> names;  ///< fault names the trip may carry
+  const char* actuator;            ///< the actuator it must name, or "" for a rig-wide one
+};
+
+void PrintTo(const Injected& c, std::ostream* os) { *os << c.label; }
+
+class DaemonFaultInjection : public ::testing::TestWithParam<Injected> {};
+
+TEST_P(DaemonFaultInjection, TripsKeepsTheDataTellsTheClientAndResetRecovers) {
+  const Injected& c = GetParam();
+  std::string rig = test_rig_text();
+  const std::string from = "faults: []";
+  const auto at = rig.find(from);
+  ASSERT_NE(at, std::string::npos) << "the bare rig's faults list";
+  // 9 s of rig time: inside the identification's noise run; over 0.5 s later.
+  rig.replace(at, from.size(), "faults: [{time_s: 9, duration_s: 0.5, " + c.fault + "}]");
+  DaemonProcess d(rig);
+  const std::string ref = d.make_reference(3.0);
+  UnixClient client(d.socket()), op(d.socket()), events(d.socket());
+  ASSERT_EQ(request(events, {{"cmd", "subscribe"}})["ok"], true);
+  ASSERT_EQ(request(client, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true) << d.log();
+  ASSERT_TRUE(client.send_line(json{{"id", 1},
+                                    {"cmd", "campaign"},
+                                    {"reference", ref},
+                                    {"out", (d.dir() / "camp").string()},
+                                    {"identify", true},
+                                    {"iterations", 1}}
+                                   .dump()));
+  json fault;
+  ASSERT_TRUE(wait_event(events, [&](const json& e) {
+    fault = e;
+    return e["event"] == "fault";
+  })) << d.log();
+  const std::string name = fault["fault"].get<std::string>();
+  EXPECT_NE(std::find(c.names.begin(), c.names.end(), name), c.names.end()) << fault.dump();
+  EXPECT_TRUE(fault.contains("action") && fault.contains("evidence")) << fault.dump();
+  if (*c.actuator != '\0') {
+    EXPECT_EQ(fault["actuator_name"], c.actuator) << fault.dump();
+  }
+
+  const auto reply = client.read_line(std::chrono::seconds(60));
+  ASSERT_TRUE(reply) << d.log();
+  EXPECT_EQ(error_code(json::parse(*reply)), "campaign_fault") << *reply;
+  const json summary = json::parse(read_file(d.dir() / "camp" / "summary.json"));
+  ASSERT_EQ(summary["interrupted_runs"].size(), 1u) << summary.dump();
+  const json& kept = summary["interrupted_runs"][0];
+  EXPECT_EQ(kept["outcome"], "fault");
+  EXPECT_GT(kept["samples"].get<int>(), 1000);
+  const std::string csv = read_file(d.dir() / "camp" / kept["file"].get<std::string>());
+  EXPECT_EQ(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')),
+            kept["samples"].get<int>() + 1);
+
+  json s = request(op, {{"cmd", "status"}});
+  EXPECT_EQ(s["state"], "fault");
+  EXPECT_EQ(s["fault"], name);
+  EXPECT_EQ(s["fault_detail"]["fault"], name) << s.dump();
+  EXPECT_NE(d.log().find("fault latched: " + name), std::string::npos) << d.log();
+
+  // The fault lasted 0.5 s of rig time; reset's own ramp-down outlasts it.
+  const json reset = request(op, {{"cmd", "reset"}});
+  ASSERT_EQ(reset["ok"], true) << reset.dump() << d.log();
+  ASSERT_EQ(request(op, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true) << d.log();
+  s = request(op, {{"cmd", "status"}});
+  EXPECT_EQ(s["state"], "armed") << s.dump();
+  EXPECT_EQ(s["fault"], nullptr);
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+const std::vector<std::string> kFrozenOrImplausible = {"sensor_frozen", "sensor_implausible"};
+
+INSTANTIATE_TEST_SUITE_P(
+    EveryKind, DaemonFaultInjection,
+    ::testing::Values(
+        Injected{"LvdtStuck",
+                 "kind: sensor_dropout, actuator: T1_X1, sensor: displacement, mode: stuck",
+                 kFrozenOrImplausible, "T1_X1"},
+        Injected{"LvdtBias",
+                 "kind: sensor_bias, actuator: T1_X1, sensor: displacement, bias: 0.005",
+                 {"sensor_implausible"}, "T1_X1"},
+        Injected{"AccelZero",
+                 "kind: sensor_dropout, actuator: T1_Z2, sensor: acceleration, mode: zero",
+                 kFrozenOrImplausible, "T1_Z2"},
+        Injected{"SupplyLoss", "kind: supply_loss, pressure_pa: 12.0e6", {"supply_loss"}, ""},
+        Injected{"EStop", "kind: estop", {"estop"}, ""}),
+    [](const auto& param_info) { return std::string(param_info.param.label); });
+
+}  // namespace
+}  // namespace shake::test
