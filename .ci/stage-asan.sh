@@ -10,4 +10,8 @@ sanitizer_build "$dir" -DSHAKE_SANITIZE_ADDRESS=ON -- \
   test_daemon_process shaketabled shakectl fuzz_replay_at2 fuzz_replay_reference_csv \
   fuzz_replay_frf_csv fuzz_replay_state_file fuzz_replay_config fuzz_replay_request
 cd "$dir"
-ctest --output-on-failure -j "$(nproc)" --timeout 900
+# Left out under ASan (each runs in the normal stage): the closed-loop iteration studies and
+# the no-false-trip drives, 10-25 s each there and 3 times that here, which repeat the code
+# paths the shorter tests cover; the soak's 150 steps (its first steps run in the fault tests).
+slow='^(ClosedLoop\.|SafetyNormalOperation\.|DaemonSoak\.)'
+ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow"

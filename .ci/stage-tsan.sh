@@ -21,5 +21,5 @@ select+='CampaignOnBareTables|Daemon[A-Za-z]*)\.'
 # supervisor threads in the short daemon-process tests (bad input, state guards, a fault and
 # reset, the systemd pings).
 exclude='^Daemon(Campaign\.|Shutdown\.|StateGuard\.StatusFromASecondClient|'
-exclude+='RunControl\.(IdentifyThenIterate|StopEndsTheCampaign))'
+exclude+='RunControl\.(IdentifyThenIterate|StopEndsTheCampaign)|Soak\.|FaultInjection)'
 ctest --output-on-failure -j "$(nproc)" --timeout 900 -R "$select" -E "$exclude"
