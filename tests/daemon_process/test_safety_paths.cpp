@@ -32,6 +32,18 @@ std::string slow_pressure_rig() {
   return rig_with(test_rig_text(), "low_to_high_delay_s: 3.0", "low_to_high_delay_s: 600");
 }
 
+/// Polls status until the low stage is reached (the state is pressurising from the moment
+/// the job starts, a moment before the pump is asked for the low stage) or the time is up.
+bool wait_low_stage(UnixClient& c, std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    const json s = request(c, {{"cmd", "status"}});
+    if (s["state"] == "pressurising" && s["hydraulics"] == "low") return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
+
 /// Polls status until `state` or the time is up.
 bool wait_state(UnixClient& c, const std::string& state,
                 std::chrono::milliseconds timeout = std::chrono::seconds(20)) {
@@ -51,7 +63,7 @@ TEST(DaemonSafety, AbortCancelsHydraulicsOnWhilePressurising) {
   DaemonProcess d(slow_pressure_rig());
   UnixClient on(d.socket()), op(d.socket());
   on.send_line(json{{"id", "on"}, {"cmd", "hydraulics"}, {"state", "on"}}.dump());
-  ASSERT_TRUE(wait_state(op, "pressurising")) << d.log();
+  ASSERT_TRUE(wait_low_stage(op)) << d.log();
   const json s = request(op, {{"cmd", "status"}});
   EXPECT_EQ(s["hydraulics"], "low");
   EXPECT_EQ(s["job"], "hydraulics");
