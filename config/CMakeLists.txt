@@ -3,7 +3,7 @@
 include(GNUInstallDirs)
 shake_library(config_model FOLDERS config SOURCES rig_config.cpp stroke_check.cpp)
 shake_library(config FOLDERS config
-  SOURCES diagnostic.cpp did_you_mean.cpp load.cpp read_sections.cpp summary.cpp validate_rig.cpp
+  SOURCES account_check.cpp diagnostic.cpp did_you_mean.cpp load.cpp read_sections.cpp summary.cpp validate_rig.cpp
           yaml_reader.cpp
   PUBLIC shake::config_model yaml-cpp
   PRIVATE Eigen3::Eigen)

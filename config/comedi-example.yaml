@@ -181,7 +181,7 @@ realtime:
   priority: 80                   # SCHED_FIFO of the servo thread (51..98)
   cpu: 1                         # isolate this CPU (isolcpus=1) on the target PC
   require: true                  # a real rig refuses to start without SCHED_FIFO and mlockall
-  max_consecutive_misses: 5
+  max_consecutive_misses: 5     # 5 ms late in a row latches `deadline` (PREEMPT_RT target PC)
 
 channels:                        # the six iterated channels (table translations, in g)
   - {name: X1, table: 0, dof: x}

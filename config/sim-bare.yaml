@@ -98,7 +98,9 @@ realtime:
   priority: 80                   # SCHED_FIFO of the servo thread (51..98)
   cpu: -1                        # -1: no pinning
   require: false                 # true: refuse to start without SCHED_FIFO and mlockall
-  max_consecutive_misses: 5
+  # A desktop's real clock (no PREEMPT_RT): wake-ups of 10-100 ms happen; a simulated rig
+  # tolerates a quarter second (the Comedi example, for the target PC: 5 ms).
+  max_consecutive_misses: 250
 
 channels:                        # the six iterated channels (table translations, in g)
   - {name: X1, table: 0, dof: x}
@@ -135,8 +137,9 @@ iteration:
 
 daemon:
   socket_path: /run/shaketabled/shaketabled.sock
-  socket_group: shaketable
+  # no socket_group: the socket is its owner's only (0600), and the user who starts the
+  # daemon may move the simulated table; the Comedi example names a group
   data_dir: /var/lib/shaketabled
   motion_users: []
-  motion_groups: [shaketable]
+  motion_groups: []
   watchdog_progress_s: 1.0

@@ -16,11 +16,9 @@ echo
 echo "The daemon on the simulated rig (virtual time): hydraulics on, a short adaptive campaign"
 echo "on a synthetic earthquake through shakectl, the campaign summary, a clean shutdown:"
 work=$(mktemp -d /tmp/shaketable-demo.XXXXXX)
-# The shipped rig, with the socket group left out (this machine need not have the group
-# 'shaketable') and this user allowed to move the (simulated) table.
-sed -e '/socket_group:/d' -e "s/motion_users: \[\]/motion_users: [$(id -un)]/" \
-  "$root/config/sim.yaml" > "$work/rig.yaml"
-"$build/daemon/shaketabled" --config "$work/rig.yaml" --socket "$work/shaketabled.sock" \
+# The shipped rig as it is: no socket group (an owner-only socket), and the user who starts
+# the daemon may move the simulated table.
+"$build/daemon/shaketabled" --config "$root/config/sim.yaml" --socket "$work/shaketabled.sock" \
   --data-dir "$work/data" --virtual-time --log-level warn &
 daemon=$!
 trap 'kill "$daemon" 2>/dev/null || true' EXIT
@@ -30,7 +28,7 @@ for _ in $(seq 100); do
   kill -0 "$daemon" 2>/dev/null || { echo "shaketabled did not start" >&2; exit 1; }
   sleep 0.05
 done
-"$build/daemon/shakectl" reference build --config "$work/rig.yaml" --synthetic --seed 1 \
+"$build/daemon/shakectl" reference build --config "$root/config/sim.yaml" --synthetic --seed 1 \
   --duration-s 8 --out "$work/ref.csv" > /dev/null
 ctl hydraulics on
 # The reply says how the campaign ended; show status and the summary either way, then fail

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "config/account_check.hpp"
 #include "config/load.hpp"
 #include "config/summary.hpp"
 #include "daemon/core/daemon_main.hpp"
@@ -14,8 +15,10 @@ constexpr int kExitOk = 0;
 constexpr int kExitUsage = 2;  // also: invalid configuration
 
 int check_config(const shake::daemon::Options& options) {
-  const auto result = shake::config::load_rig_config(options.config_path);
-  if (!result.ok()) {
+  auto result = shake::config::load_rig_config(options.config_path);
+  // What start-up refuses, this refuses too: a named account that does not exist here.
+  if (result.ok()) result.errors = shake::config::check_accounts(*result.rig);
+  if (!result.errors.empty()) {
     std::fprintf(stderr, "%s: invalid configuration (%zu error(s)):\n", options.config_path.c_str(),
                  result.errors.size());
     for (const auto& e : result.errors) std::fprintf(stderr, "  %s\n", e.str().c_str());

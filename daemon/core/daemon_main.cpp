@@ -8,6 +8,7 @@
 #include <memory>
 #include <thread>
 
+#include "config/account_check.hpp"
 #include "config/load.hpp"
 #include "daemon/core/daemon_core.hpp"
 #include "daemon/core/logging.hpp"
@@ -33,12 +34,17 @@ int run_daemon(const Options& options) {
     spdlog::error("{}: invalid configuration", options.config_path);
     return kExitConfig;
   }
+  const auto accounts = config::check_accounts(*loaded.rig);
+  if (!accounts.empty()) {
+    for (const auto& e : accounts) spdlog::error("{}", e.str());
+    spdlog::error("{}: invalid configuration", options.config_path);
+    return kExitConfig;
+  }
   config::RigConfig rig = *loaded.rig;
   if (options.socket_path) rig.daemon.socket_path = *options.socket_path;
   if (options.data_dir) rig.daemon.data_dir = *options.data_dir;
   try {
     const int signal_fd = block_termination_signals();  // before any thread starts
-    std::filesystem::create_directories(rig.daemon.data_dir);
     RigSession session(rig, options.virtual_time);
     DaemonCore core(session, rig.daemon.data_dir);
     SocketServer server(
@@ -54,8 +60,10 @@ int run_daemon(const Options& options) {
     rt::log_report(report);
     if (!report.ok()) {
       spdlog::error("servo thread not started: {}", report.refusal);
-      return kExitFailure;
+      return kExitFailure;  // the server's destructor removes the socket; no folder was made
     }
+    // Only a start that succeeded makes the data folder (a refused one leaves nothing behind).
+    std::filesystem::create_directories(rig.daemon.data_dir);
     telemetry.start();
     std::thread socket_thread([&server] { server.run(); });
     spdlog::info("shaketabled: rig '{}', {} backend{}, socket {}, data {}", rig.name,

@@ -1,4 +1,5 @@
-// Who may move the table: root, the configured users and members of the configured groups.
+// Who may move the table: root, the daemon's own user, the configured users and members of the
+// configured groups.
 #pragma once
 
 #include <string>
@@ -9,7 +10,8 @@
 
 namespace shake::daemon {
 
-/// True when `peer` may send commands that move the table (daemon.motion_users/groups).
+/// True when `peer` may send commands that move the table: root, the daemon's own user,
+/// daemon.motion_users and members of daemon.motion_groups.
 bool may_move(const PeerCredentials& peer, const config::DaemonConfig& daemon);
 
 }  // namespace shake::daemon

@@ -104,6 +104,22 @@ SocketServer::SocketServer(std::string path, const std::string& group_name, Hand
   if (bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
     throw system_error("bind " + path_);
   }
+  try {
+    restrict_and_listen(group_name);
+  } catch (...) {
+    // The destructor does not run for a constructor that throws: a refused start leaves no
+    // socket file behind.
+    close(listen_fd_);
+    unlink(path_.c_str());
+    for (int fd : wake_pipe_) close(fd);
+    throw;
+  }
+}
+
+void SocketServer::restrict_and_listen(const std::string& group_name) {
+  // With a group: owner and group (0660). Without: the owner only (0600), so that a
+  // simulated rig started by a user needs no group of its own.
+  mode_t mode = 0600;
   if (!group_name.empty()) {
     std::vector<char> buffer(16384);
     group gr{};
@@ -114,8 +130,9 @@ SocketServer::SocketServer(std::string path, const std::string& group_name, Hand
     if (chown(path_.c_str(), static_cast<uid_t>(-1), gr.gr_gid) != 0) {
       throw system_error("chown " + path_);
     }
+    mode = 0660;
   }
-  if (chmod(path_.c_str(), 0660) != 0) throw system_error("chmod " + path_);
+  if (chmod(path_.c_str(), mode) != 0) throw system_error("chmod " + path_);
   if (listen(listen_fd_, 16) != 0) throw system_error("listen " + path_);
 }
 

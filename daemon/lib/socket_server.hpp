@@ -74,7 +74,8 @@ class SocketServer {
   /// Called on the poll thread when a connection closes.
   using CloseHandler = std::function<void(ConnectionId)>;
 
-  /// Binds and listens (mode 0660, `group` when not empty); throws std::runtime_error.
+  /// Binds and listens (mode 0660 with `group`, 0600 without); throws std::runtime_error and
+  /// then leaves no socket file.
   SocketServer(std::string path, const std::string& group, Handler handler,
                CloseHandler on_close = {}, SocketLimits limits = {});
   ~SocketServer();
@@ -134,6 +135,8 @@ class SocketServer {
   bool finished(Connection& c, Clock::time_point now);
   void close_connection(ConnectionId id);
   void wake();
+  /// After bind: the socket's group and mode, then listen (throws, naming the cause).
+  void restrict_and_listen(const std::string& group_name);
 
   std::string path_;
   Handler handler_;

@@ -81,6 +81,28 @@ TEST(ShippedConfigs, BareIsTheSimRigWithoutItsSpecimen) {
   EXPECT_EQ(sim, bare);
 }
 
+TEST(ShippedConfigs, TheSimulatedRigsToleranceSuitsADesktopAndTheComediExamplesTheTargetPc) {
+  // A desktop without PREEMPT_RT wakes 12.7 ms late now and then (20 missed periods latched
+  // `deadline` within a second with 5); hypervisors here show 100 ms. The target PC keeps
+  // the tight tolerance: a real table must not run on a late loop.
+  const auto tolerance_s = [](const RigConfig& rig) {
+    return rig.realtime.max_consecutive_misses / rig.fs_hz;
+  };
+  for (const char* sim : {"sim.yaml", "sim-bare.yaml"}) {
+    EXPECT_GE(tolerance_s(load_ok(sim)), 0.2) << sim;
+  }
+  EXPECT_LE(tolerance_s(load_ok("comedi-example.yaml")), 0.01);
+}
+
+TEST(ShippedConfigs, TheSimulatedRigsNeedNoGroupAndTheComediExampleKeepsIt) {
+  for (const char* sim : {"sim.yaml", "sim-bare.yaml"}) {
+    const RigConfig rig = load_ok(sim);
+    EXPECT_TRUE(rig.daemon.socket_group.empty()) << sim;
+    EXPECT_TRUE(rig.daemon.motion_groups.empty()) << sim;
+  }
+  EXPECT_EQ(load_ok("comedi-example.yaml").daemon.socket_group, "shaketable");
+}
+
 TEST(ShippedConfigs, ComediExampleMapsEveryActuator) {
   const RigConfig rig = load_ok("comedi-example.yaml");
   EXPECT_EQ(rig.backend.kind, BackendKind::Comedi);

@@ -1,5 +1,6 @@
 // The socket server over a real Unix socket: many clients, bad lines, deferred replies, and
 // the limits that keep a client from growing the daemon or holding up the others.
+#include <grp.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -75,10 +76,39 @@ std::string numbered_line(std::size_t i, std::size_t bytes) {
   return line + "\n";
 }
 
-TEST_F(SocketServerTest, SocketIsMode0660) {
+TEST_F(SocketServerTest, WithoutAGroupTheSocketIsItsOwnersOnly) {
   struct stat st {};
   ASSERT_EQ(stat(path_.c_str(), &st), 0);
-  EXPECT_EQ(st.st_mode & 0777, 0660u);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+}
+
+TEST(SocketServerGroup, WithAGroupTheSocketIsMode0660AndThatGroups) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("shake-group-" + std::to_string(getpid()) + ".sock");
+  const group* g = getgrgid(getgid());
+  ASSERT_NE(g, nullptr);
+  {
+    SocketServer server(path.string(), g->gr_name,
+                        [](ConnectionId, const PeerCredentials&, std::string_view) {
+                          return std::optional<std::string>{};
+                        });
+    struct stat st {};
+    ASSERT_EQ(stat(path.c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0660u);
+    EXPECT_EQ(st.st_gid, getgid());
+  }
+  EXPECT_FALSE(std::filesystem::exists(path)) << "the destructor removes the socket";
+}
+
+TEST(SocketServerGroup, AMissingGroupRefusesAndLeavesNoSocketFile) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("shake-nogroup-" + std::to_string(getpid()) + ".sock");
+  EXPECT_THROW(SocketServer(path.string(), "no-such-group-shk",
+                            [](ConnectionId, const PeerCredentials&, std::string_view) {
+                              return std::optional<std::string>{};
+                            }),
+               std::runtime_error);
+  EXPECT_FALSE(std::filesystem::exists(path)) << "bound, then refused: the file must go";
 }
 
 TEST_F(SocketServerTest, AnswersEachRequestWithItsIdAndKnowsThePeer) {
@@ -182,9 +212,9 @@ class LimitedServer {
               const auto parsed = protocol::parse_request(line);
               const auto* r = std::get_if<protocol::ParsedRequest>(&parsed.result);
               return std::optional<std::string>(
-                  r != nullptr ? reply_ok(r->id, json{{"cmd", r->spec->name}})
-                               : protocol::reply_error(parsed.id,
-                                                       std::get<protocol::Error>(parsed.result)));
+                  r != nullptr
+                      ? reply_ok(r->id, json{{"cmd", r->spec->name}})
+                      : protocol::reply_error(parsed.id, std::get<protocol::Error>(parsed.result)));
             },
             {}, limits),
         thread_([this] { server_.run(); }) {}

@@ -1,14 +1,27 @@
 # The real shaketabled process over its socket: simulated bare tables, virtual time, a
-# temporary socket and data folder per test.
+# temporary socket and data folder per test. The tests on the real clock (test_realclock_*)
+# are a program of their own, label `realclock` (not `daemon_process`), each run alone
+# (RUN_SERIAL): their margins are wall-clock ones, and the rest of the suite would load the
+# machine under them.
 file(GLOB daemon_process_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-add_executable(test_daemon_process ${daemon_process_tests})
-target_link_libraries(test_daemon_process PRIVATE GTest::gtest_main shake::build_flags
-                      nlohmann_json::nlohmann_json)
-target_include_directories(test_daemon_process PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_compile_definitions(test_daemon_process PRIVATE
-  SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SHAKETABLED="$<TARGET_FILE:shaketabled>"
-  SHAKECTL="$<TARGET_FILE:shakectl>")
-add_dependencies(test_daemon_process shaketabled shakectl)
+file(GLOB realclock_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_realclock_*.cpp)
+list(REMOVE_ITEM daemon_process_tests ${realclock_tests})
+
+function(shake_daemon_process_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main shake::build_flags
+                        nlohmann_json::nlohmann_json)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SHAKETABLED="$<TARGET_FILE:shaketabled>"
+    SHAKECTL="$<TARGET_FILE:shakectl>")
+  add_dependencies(${name} shaketabled shakectl)
+endfunction()
+
+shake_daemon_process_test(test_daemon_process ${daemon_process_tests})
 gtest_discover_tests(test_daemon_process DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS daemon_process TIMEOUT 120)
+shake_daemon_process_test(test_daemon_realclock ${realclock_tests})
+gtest_discover_tests(test_daemon_realclock DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS realclock TIMEOUT 120 RUN_SERIAL TRUE)

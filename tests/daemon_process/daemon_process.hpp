@@ -4,6 +4,7 @@
 #pragma once
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -51,6 +52,14 @@ inline std::string test_rig_text(const std::string& extra_daemon_lines = "") {
     if (line.rfind("daemon:", 0) == 0) out += extra_daemon_lines;
   }
   return out;
+}
+
+/// The bare rig with `from` replaced by `to` (a key of the shipped file).
+inline std::string rig_with(std::string rig, const std::string& from, const std::string& to) {
+  const auto at = rig.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) rig.replace(at, from.size(), to);
+  return rig;
 }
 
 class DaemonProcess {

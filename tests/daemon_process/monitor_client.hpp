@@ -3,10 +3,13 @@
 // gap line before it, and the totals of `monitor_end` equal to what arrived.
 #pragma once
 
+#include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -154,5 +157,34 @@ class StreamCheck {
   std::size_t values_;
   std::uint64_t expected_next_ = 0;
 };
+
+inline nlohmann::json monitor_request(double rate_hz,
+                                      std::optional<double> duration_s = std::nullopt,
+                                      std::vector<std::string> signals = forty_five_signals()) {
+  nlohmann::json r = {{"cmd", "monitor"}, {"signals", signals}, {"rate_hz", rate_hz}};
+  if (duration_s) r["duration_s"] = *duration_s;
+  return r;
+}
+
+/// Reads `c` until monitor_end (or the connection ends, or `timeout`) into `check`.
+inline void read_stream(UnixClient& c, StreamCheck& check,
+                        std::chrono::milliseconds timeout = std::chrono::seconds(60)) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!check.ended && std::chrono::steady_clock::now() < deadline) {
+    const auto line = c.read_line(std::chrono::seconds(10));
+    if (!line) break;
+    check.line(*line);
+  }
+}
+
+inline std::string report(const StreamCheck& s) {
+  std::string r = std::to_string(s.samples) + " samples, " + std::to_string(s.gap_lines) +
+                  " gaps (" + std::to_string(s.gap_ring) + " lost by the ring, " +
+                  std::to_string(s.gap_client) + " by the client's buffer)";
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, s.errors.size()); ++i) {
+    r += "\n  " + s.errors[i];
+  }
+  return r;
+}
 
 }  // namespace shake::test

@@ -1,7 +1,7 @@
 // Monitor streams of the real daemon under load: memory stays flat and `status` fast with 50
 // stalled monitor clients (who are cut off once they take nothing), a stream counts every
-// sample it lost in gap lines and in `monitor_end`, 10 heavy streams lose nothing on the real
-// clock, and SIGTERM ends every stream with complete lines and its `monitor_end`.
+// sample it lost in gap lines and in `monitor_end`, and SIGTERM ends every stream with complete
+// lines and its `monitor_end`.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,34 +14,6 @@
 
 namespace shake::test {
 namespace {
-
-json monitor_request(double rate_hz, std::optional<double> duration_s = std::nullopt,
-                     std::vector<std::string> signals = forty_five_signals()) {
-  json r = {{"cmd", "monitor"}, {"signals", signals}, {"rate_hz", rate_hz}};
-  if (duration_s) r["duration_s"] = *duration_s;
-  return r;
-}
-
-/// Reads `c` until monitor_end (or the connection ends, or `timeout`) into `check`.
-void read_stream(UnixClient& c, StreamCheck& check,
-                 std::chrono::milliseconds timeout = std::chrono::seconds(60)) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!check.ended && std::chrono::steady_clock::now() < deadline) {
-    const auto line = c.read_line(std::chrono::seconds(10));
-    if (!line) break;
-    check.line(*line);
-  }
-}
-
-std::string report(const StreamCheck& s) {
-  std::string r = std::to_string(s.samples) + " samples, " + std::to_string(s.gap_lines) +
-                  " gaps (" + std::to_string(s.gap_ring) + " lost by the ring, " +
-                  std::to_string(s.gap_client) + " by the client's buffer)";
-  for (std::size_t i = 0; i < std::min<std::size_t>(5, s.errors.size()); ++i) {
-    r += "\n  " + s.errors[i];
-  }
-  return r;
-}
 
 json campaign_request(const std::string& ref, const fs::path& out, int iterations) {
   return {{"id", "camp"},       {"cmd", "campaign"},       {"reference", ref},
@@ -182,33 +154,6 @@ TEST(DaemonMonitor, AConnectionMayHaveEightStreamsAndTheNinthIsRefused) {
       std::chrono::seconds(10)));
   const json again = request(c, monitor_request(50, 0.2, {"X1.drive"}));
   EXPECT_EQ(again["ok"], true) << "once they ended, the connection may start another";
-  EXPECT_EQ(d.stop(), 0) << d.log();
-}
-
-TEST(DaemonMonitor, TenHeavyStreamsLoseNothingOnTheRealClock) {
-  DaemonProcess d(test_rig_text(), DaemonProcess::Launch{false, {}});
-  constexpr int kClients = 10;
-  constexpr double kSeconds = 3.0;
-  std::vector<std::unique_ptr<UnixClient>> clients;
-  for (int i = 0; i < kClients; ++i) {
-    clients.push_back(std::make_unique<UnixClient>(d.socket()));
-    ASSERT_EQ(request(*clients.back(), monitor_request(1000, kSeconds))["ok"], true) << i;
-  }
-  std::vector<StreamCheck> checks(kClients, StreamCheck(1, 45));
-  std::vector<std::thread> readers;
-  for (int i = 0; i < kClients; ++i) {
-    readers.emplace_back([&, i] { read_stream(*clients[i], checks[i], std::chrono::seconds(30)); });
-  }
-  for (auto& t : readers) t.join();
-  for (int i = 0; i < kClients; ++i) {
-    StreamCheck& s = checks[static_cast<std::size_t>(i)];
-    s.check_totals();
-    EXPECT_TRUE(s.errors.empty()) << i << ": " << report(s);
-    EXPECT_EQ(s.gap_lines, 0u) << i << ": " << report(s);
-    EXPECT_EQ(s.samples, 3000u) << i << ": " << report(s);
-  }
-  std::printf("real clock, %d clients x 45 signals at 1 kHz for %.0f s: client 0 %s\n", kClients,
-              kSeconds, report(checks[0]).c_str());
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 

@@ -1,5 +1,6 @@
 // The daemon's side of Type=notify, without systemd: a datagram socket stands in for
-// NOTIFY_SOCKET. The servo loop runs on the real clock here (no --virtual-time).
+// NOTIFY_SOCKET. The servo loop runs on the real clock here (no --virtual-time). Label
+// `realclock`: run alone (RUN_SERIAL), with margins of a ping period or more.
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/un.h>
