@@ -261,6 +261,7 @@ void read_iteration(MapReader& top, IterationConfig& it) {
     m.number("noise_floor_factor", it.noise_floor_factor, in(1.0, 1000.0), kOpt);
     m.number("lead_s", it.lead_s, in(0.0, 60.0), kOpt);
     m.boolean("scale_to_limits", it.scale_to_limits, kOpt);
+    m.number("probe_hz", it.probe_hz, positive(10000.0), kOpt);
   });
 }
 

@@ -240,6 +240,9 @@ struct IterationConfig {
   double noise_floor_factor = 3.0;  ///< lines/responses within this factor of noise are held
   double lead_s = 1.0;              ///< quiet lead-in/lead-out padding
   bool scale_to_limits = false;     ///< scale a drive down to the limits instead of refusing
+  /// Line whose alpha_k and impedance diagonal each summary.json entry keeps (the paper's
+  /// Figs. 15-17 plot 14.947 Hz).
+  double probe_hz = 14.947;
 };
 
 struct DaemonConfig {

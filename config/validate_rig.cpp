@@ -174,6 +174,10 @@ void check_ranges(const YAML::Node& top, const RigConfig& rig, YamlContext& ctx)
   };
   check_band("identification", rig.identification.band_hz);
   check_band("iteration", rig.iteration.band_hz);
+  if (rig.iteration.probe_hz >= rig.fs_hz / 2) {
+    ctx.error(mark_at(top, {"iteration", "probe_hz"}), "iteration.probe_hz",
+              "needs a line below fs/2 (" + std::to_string(rig.fs_hz / 2) + " Hz)");
+  }
   const double samples = rig.identification.duration_s * rig.fs_hz;
   if (rig.identification.segment > samples / 2) {
     ctx.error(mark_at(top, {"identification", "segment"}), "identification.segment",

@@ -47,4 +47,10 @@ if(NOT EXISTS ${PROJECT_BINARY_DIR}/include/shakectl/daemon/shakectl)
        ${PROJECT_BINARY_DIR}/include/shakectl/daemon/shakectl SYMBOLIC)
 endif()
 target_link_libraries(shakectl PRIVATE shake::control shake::protocol CLI11::CLI11)
+# `shakectl report` carries its matplotlib script (a header made from the .py at configure time).
+set(report_script ${CMAKE_CURRENT_SOURCE_DIR}/shakectl/report/campaign_report.py)
+file(READ ${report_script} REPORT_SCRIPT)
+configure_file(shakectl/report_script.hpp.in
+               ${PROJECT_BINARY_DIR}/include/shakectl/generated/report_script.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${report_script})
 install(TARGETS shakectl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

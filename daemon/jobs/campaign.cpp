@@ -13,6 +13,7 @@
 #include "control/metrics/run_metrics.hpp"
 #include "control/reference/reference_csv.hpp"
 #include "daemon/jobs/atomic_file.hpp"
+#include "daemon/jobs/campaign_probe.hpp"
 #include "daemon/jobs/identify_job.hpp"
 
 namespace shake::daemon {
@@ -155,6 +156,7 @@ CampaignSummary new_summary(const config::RigConfig& rig, const CampaignSpec& s,
   out.reference_duration_s = s.reference.duration_s();
   out.requested_iterations = s.iterations;
   out.metrics_band_hz = rig.iteration.band_hz;
+  out.probe_hz = probe_line_hz(rig, s.reference.g.rows());
   return out;
 }
 
@@ -321,6 +323,7 @@ CampaignOutcome Campaign::iterate(Context& ctx) {
       settings.band_hz = ctx.rig.iteration.band_hz;
       const auto m = control::metrics::evaluate_run(ref.g, r.response_g, fs_hz, settings);
       ctx.summary.iterations.push_back(entry_of(k, it.table_runs(), plan.scale, m));
+      ctx.summary.iterations.back().probe = probe_of(it.core(), ctx.rig, n);
       ctx.write_summary();
       if (events_) events_("iteration", to_json(iters.back()));
     }

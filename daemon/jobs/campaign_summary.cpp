@@ -43,6 +43,21 @@ IterationEntry entry_from_json(const json& e, const std::string& path, const std
   out.peak_err_rel = e.value("peak_err_rel", std::vector<double>{});
   out.psa_share_outside_10pct = e.value("psa_share_outside_10pct", std::vector<double>{});
   out.drive_scale = e.value("drive_scale", 1.0);
+  if (const auto p = e.find("probe"); p != e.end()) {
+    const auto complex_of = [&](const json& v, const std::string& key) {
+      if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
+        throw config::InputError(
+            config::Diagnostic{path, 0, 0, where + "probe." + key, "needs [re, im]"});
+      }
+      return std::complex<double>(v[0].get<double>(), v[1].get<double>());
+    };
+    ProbeLine probe;
+    probe.alpha = complex_of(p->value("alpha", json()), "alpha");
+    for (const auto& v : p->value("impedance_diag", json::array())) {
+      probe.impedance_diag.push_back(complex_of(v, "impedance_diag"));
+    }
+    out.probe = probe;
+  }
   return out;
 }
 
@@ -77,7 +92,7 @@ double IterationEntry::mean_rmse_rel() const {
 }
 
 json to_json(const IterationEntry& e) {
-  return {{"k", e.k},
+  json j = {{"k", e.k},
           {"table_runs", e.table_runs},
           {"rmse_abs_g", e.rmse_abs_g},
           {"rmse_rel", e.rmse_rel},
@@ -86,6 +101,13 @@ json to_json(const IterationEntry& e) {
           {"peak_err_rel", e.peak_err_rel},
           {"psa_share_outside_10pct", e.psa_share_outside_10pct},
           {"drive_scale", e.drive_scale}};
+  if (e.probe) {
+    json diag = json::array();
+    for (const auto& z : e.probe->impedance_diag) diag.push_back({z.real(), z.imag()});
+    j["probe"] = {{"alpha", {e.probe->alpha.real(), e.probe->alpha.imag()}},
+                  {"impedance_diag", diag}};
+  }
+  return j;
 }
 
 json to_json(const CampaignSummary& s) {
@@ -105,6 +127,7 @@ json to_json(const CampaignSummary& s) {
             {"requested_iterations", s.requested_iterations},
             // rmse_* compare the response band-passed to this band; *_broadband the raw one.
             {"metrics_band_hz", {s.metrics_band_hz[0], s.metrics_band_hz[1]}},
+            {"probe_hz", s.probe_hz},
             {"iterations", iterations},
             {"result", campaign_result_name(s.result)}};
   if (!s.reason.empty()) j["reason"] = s.reason;
@@ -150,6 +173,7 @@ CampaignSummary summary_from_json(const json& j, const std::string& path) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "metrics_band_hz", "needs [lo, hi]"});
   }
   s.metrics_band_hz = {band[0], band[1]};
+  s.probe_hz = j.value("probe_hz", 0.0);
   const json iterations = field<json>(j, "iterations", path, "");
   if (!iterations.is_array()) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "iterations", "must be a list"});

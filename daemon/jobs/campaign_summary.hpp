@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <complex>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -24,6 +25,12 @@ inline bool campaign_succeeded(CampaignResult r) {
   return r == CampaignResult::Completed || r == CampaignResult::Converged;
 }
 
+/// The iteration's state at one line (the report's alpha_k and impedance plots).
+struct ProbeLine {
+  std::complex<double> alpha;
+  std::vector<std::complex<double>> impedance_diag;  ///< J_ii, drive unit per g
+};
+
 /// One control iteration's metrics, per channel (k = 0 is the response to D0 = J0 R).
 struct IterationEntry {
   int k = 0;
@@ -35,6 +42,9 @@ struct IterationEntry {
   std::vector<double> peak_err_rel;
   std::vector<double> psa_share_outside_10pct;
   double drive_scale = 1.0;
+  /// At the probe line after this run: alpha_k, the gain of the step that made this drive
+  /// (the learning gain for D0), and the diagonal of J_k+1 (Broyden-updated by this run).
+  std::optional<ProbeLine> probe;
 
   [[nodiscard]] double worst_rmse_rel() const;
   [[nodiscard]] double mean_rmse_rel() const;
@@ -61,6 +71,7 @@ struct CampaignSummary {
   double reference_duration_s = 0;
   int requested_iterations = 0;
   std::array<double, 2> metrics_band_hz{};
+  double probe_hz = 0;  ///< the run grid's line nearest iteration.probe_hz (0: not kept)
   std::vector<IterationEntry> iterations;
   std::vector<std::string> identification_warnings;
   std::vector<InterruptedRun> interrupted_runs;

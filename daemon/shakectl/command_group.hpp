@@ -35,5 +35,7 @@ const CommandGroup& reference_group();
 const CommandGroup& frf_group();
 /// Offline reading of campaign folders.
 const CommandGroup& results_group();
+/// A campaign folder as plots and an HTML page (offline).
+const CommandGroup& report_group();
 
 }  // namespace shake::daemon::shakectl

@@ -20,7 +20,7 @@ namespace {
 using namespace shake::daemon::shakectl;
 
 std::vector<const CommandGroup*> groups() {
-  return {&reference_group(), &frf_group(), &results_group()};
+  return {&reference_group(), &frf_group(), &results_group(), &report_group()};
 }
 
 }  // namespace
