@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(cmake g++ ninja-build pkg-config libeigen3-dev libfftw3-dev libcomedi-dev
           libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev libgtest-dev libgmock-dev
           libbenchmark-dev libsystemd-dev libcli11-dev socat
+          python3-matplotlib  # shakectl report
           clang-14 libclang-rt-14-dev llvm-14)  # fuzz stage: libFuzzer, llvm-symbolizer
 
 missing=()

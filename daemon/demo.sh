@@ -37,7 +37,11 @@ campaign=0
 ctl campaign --reference "$work/ref.csv" --identify --method adaptive --iterations 3 \
   --out "$work/campaign" || campaign=$?
 ctl status
-[[ -f "$work/campaign/summary.json" ]] && "$build/daemon/shakectl" results show "$work/campaign"
+if [[ -f "$work/campaign/summary.json" ]]; then
+  "$build/daemon/shakectl" results show "$work/campaign"
+  # The campaign's report: PNG plots and one HTML page (it prints where they are).
+  "$build/daemon/shakectl" report "$work/campaign" | tail -1 || campaign=1
+fi
 kill -TERM "$daemon"
 status=0
 wait "$daemon" || status=$?

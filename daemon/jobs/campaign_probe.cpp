@@ -17,8 +17,8 @@ double probe_line_hz(const config::RigConfig& rig, Eigen::Index samples) {
   return control::line_frequency_hz(probe_line(rig, samples), samples, rig.fs_hz);
 }
 
-ProbeLine probe_of(const control::iterate::SpectralIteration& core,
-                   const config::RigConfig& rig, Eigen::Index samples) {
+ProbeLine probe_of(const control::iterate::SpectralIteration& core, const config::RigConfig& rig,
+                   Eigen::Index samples) {
   const Eigen::Index line = probe_line(rig, samples);
   ProbeLine p;
   if (line >= core.alpha().size()) return p;

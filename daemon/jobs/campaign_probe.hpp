@@ -15,7 +15,7 @@ Eigen::Index probe_line(const config::RigConfig& rig, Eigen::Index samples);
 /// Its frequency (what summary.json's probe_hz records).
 double probe_line_hz(const config::RigConfig& rig, Eigen::Index samples);
 /// alpha and diag(J) of `core` at the probe line.
-ProbeLine probe_of(const control::iterate::SpectralIteration& core,
-                   const config::RigConfig& rig, Eigen::Index samples);
+ProbeLine probe_of(const control::iterate::SpectralIteration& core, const config::RigConfig& rig,
+                   Eigen::Index samples);
 
 }  // namespace shake::daemon

@@ -68,8 +68,9 @@ Eigen::MatrixXd read_signals(const fs::path& file, const std::vector<std::string
                                  [&](const auto& r) { return r.channel == channels[c]; });
     if (it == records.end()) throw bad(path, channels[c], "no column for this channel");
     if (std::abs(it->dt_s * fs_hz - 1.0) > 1e-3) {
-      throw bad(path, channels[c], "sampled at " + std::to_string(1.0 / it->dt_s) +
-                                       " Hz, the campaign at " + std::to_string(fs_hz) + " Hz");
+      throw bad(path, channels[c],
+                "sampled at " + std::to_string(1.0 / it->dt_s) + " Hz, the campaign at " +
+                    std::to_string(fs_hz) + " Hz");
     }
     if (c == 0) out.resize(it->g.size(), static_cast<Eigen::Index>(channels.size()));
     if (it->g.size() != out.rows()) throw bad(path, channels[c], "columns of unequal length");
@@ -155,8 +156,9 @@ json campaign_report_data(const std::string& dir_name) {
         control::metrics::pseudo_acceleration_spectrum(response.col(c), fs_hz, periods, 0.05);
     channels_out.push_back(
         {{"name", channels[static_cast<std::size_t>(c)]},
-         {"reference_rms_g", std::sqrt(reference.col(c).squaredNorm() /
-                                       static_cast<double>(std::max<Eigen::Index>(1, reference.rows())))},
+         {"reference_rms_g",
+          std::sqrt(reference.col(c).squaredNorm() /
+                    static_cast<double>(std::max<Eigen::Index>(1, reference.rows())))},
          {"reference_g", rounded(reference.col(c))},
          {"response_g", rounded(response.col(c))},
          {"error_g", rounded(error.col(c))},
@@ -169,10 +171,10 @@ json campaign_report_data(const std::string& dir_name) {
           {"summary", summary},
           {"last_k", last_k},
           {"fs_hz", fs_hz},
-          {"psd_f_hz", to_list(Eigen::VectorXd::LinSpaced(error_psd.cols(), 0.0,
-                                                          static_cast<double>(error_psd.cols() - 1) *
-                                                              fs_hz /
-                                                              static_cast<double>(welch.segment)))},
+          {"psd_f_hz",
+           to_list(Eigen::VectorXd::LinSpaced(error_psd.cols(), 0.0,
+                                              static_cast<double>(error_psd.cols() - 1) * fs_hz /
+                                                  static_cast<double>(welch.segment)))},
           {"psd_segment", welch.segment},
           {"periods_s", to_list(periods)},
           {"damping", 0.05},

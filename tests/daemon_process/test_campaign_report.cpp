@@ -1,0 +1,125 @@
+// `shakectl report DIR` on a real campaign folder (the bare tables in virtual time: identify,
+// D0 and one adaptive iteration): every plot the issue lists comes out, non-empty and at its
+// pixel size, inside one HTML page that needs no network; a folder with a missing or corrupt
+// file gets a message that names it, and no report.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <fstream>
+#include <map>
+
+#include "daemon_process.hpp"
+
+namespace shake::test {
+namespace {
+
+/// Width and height from a PNG's IHDR chunk, or {0, 0} when the file is no PNG.
+std::pair<std::uint32_t, std::uint32_t> png_size(const fs::path& p) {
+  const std::string b = read_file(p);
+  if (b.size() < 24 || b.compare(1, 3, "PNG") != 0) return {0, 0};
+  const auto be32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (std::size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(b[at + i]);
+    return v;
+  };
+  return {be32(16), be32(20)};
+}
+
+class CampaignReport : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    daemon_ = new DaemonProcess();
+    daemon_->make_reference();
+    ASSERT_EQ(daemon_->ctl("hydraulics on").exit_code, 0);
+    const auto r = daemon_->ctl(
+        "campaign --reference ref.csv --identify --method adaptive --iterations 1 --out camp");
+    ASSERT_EQ(r.exit_code, 0) << r.output << daemon_->log();
+  }
+  static void TearDownTestSuite() {
+    delete daemon_;
+    daemon_ = nullptr;
+  }
+  static fs::path campaign() { return daemon_->dir() / "camp"; }
+  /// A copy of the campaign folder to break.
+  static fs::path copy_of_campaign(const std::string& name) {
+    const fs::path to = daemon_->dir() / name;
+    fs::remove_all(to);
+    fs::copy(campaign(), to, fs::copy_options::recursive);
+    fs::remove_all(to / "report");
+    return to;
+  }
+  static ProcessResult report(const fs::path& dir) {
+    return run_process(std::string(SHAKECTL) + " report " + dir.string());
+  }
+  static DaemonProcess* daemon_;
+};
+
+DaemonProcess* CampaignReport::daemon_ = nullptr;
+
+TEST_F(CampaignReport, EveryPlotIsMadeAtItsSizeAndThePageHoldsThemAll) {
+  const auto r = report(campaign());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path out = campaign() / "report";
+  EXPECT_NE(r.output.find("report: " + (out / "index.html").string()), std::string::npos)
+      << r.output;
+  // Each plot at its pixel size (figure inches x 100 dpi): a plot that failed to draw, or drew
+  // into another layout, shows here.
+  std::map<std::string, std::pair<std::uint32_t, std::uint32_t>> expected = {
+      {"rmse_iterations.png", {1200, 450}},   {"rmse_table_runs.png", {800, 450}},
+      {"error_spectra.png", {1000, 600}},     {"frf.png", {1200, 900}},
+      {"response_spectra.png", {1200, 1200}}, {"probe_line.png", {1200, 450}}};
+  for (const char* c : {"X1", "Y1", "Z1", "X2", "Y2", "Z2"}) {
+    expected[std::string("time_") + c + ".png"] = {1200, 600};
+  }
+  const std::string page = read_file(out / "index.html");
+  for (const auto& [name, size] : expected) {
+    ASSERT_TRUE(fs::exists(out / name)) << name;
+    EXPECT_GT(fs::file_size(out / name), 10000u) << name << ": a plot has lines, axes and text";
+    EXPECT_EQ(png_size(out / name), size) << name;
+    EXPECT_NE(page.find("alt=\"" + name + "\" src=\"data:image/png;base64,"), std::string::npos)
+        << name << " is not inline in the page";
+  }
+  EXPECT_EQ(page.find("http"), std::string::npos) << "the page needs no network";
+  EXPECT_NE(page.find("Identification: coherence warnings"), std::string::npos);
+  // The probe line the plots need is in summary.json: alpha_k and diag J_k per entry.
+  const json s = json::parse(read_file(campaign() / "summary.json"));
+  EXPECT_NEAR(s["probe_hz"].get<double>(), 14.947,
+              0.5 / s["reference"]["duration_s"].get<double>());
+  for (const auto& e : s["iterations"]) {
+    ASSERT_TRUE(e.contains("probe")) << e.dump();
+    EXPECT_EQ(e["probe"]["alpha"].size(), 2u);
+    EXPECT_EQ(e["probe"]["impedance_diag"].size(), 6u);
+  }
+  EXPECT_NE(s["iterations"][1]["probe"]["alpha"], json({0.0, 0.0})) << "the step's alpha_1";
+}
+
+TEST_F(CampaignReport, AMissingRunFileIsNamedAndNoReportIsMade) {
+  const fs::path dir = copy_of_campaign("missing-run");
+  fs::remove(dir / "iter_1_response.csv");
+  const auto r = report(dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find((dir / "iter_1_response.csv").string() + ": missing"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "report"));
+}
+
+TEST_F(CampaignReport, ACorruptSummaryOrFrfIsNamed) {
+  const fs::path dir = copy_of_campaign("corrupt");
+  std::string summary = read_file(dir / "summary.json");
+  std::ofstream(dir / "summary.json") << summary.substr(0, summary.size() / 2);
+  auto r = report(dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find((dir / "summary.json").string() + ": not valid JSON"), std::string::npos)
+      << r.output;
+
+  std::ofstream(dir / "summary.json") << summary;
+  const std::string frf = read_file(dir / "frf.csv");
+  std::ofstream(dir / "frf.csv") << frf.substr(0, frf.size() / 3) << "\nnot,a,number\n";
+  r = report(dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find((dir / "frf.csv").string() + ":"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "report"));
+}
+
+}  // namespace
+}  // namespace shake::test
