@@ -93,14 +93,14 @@ double IterationEntry::mean_rmse_rel() const {
 
 json to_json(const IterationEntry& e) {
   json j = {{"k", e.k},
-          {"table_runs", e.table_runs},
-          {"rmse_abs_g", e.rmse_abs_g},
-          {"rmse_rel", e.rmse_rel},
-          {"rmse_abs_g_broadband", e.rmse_abs_g_broadband},
-          {"rmse_rel_broadband", e.rmse_rel_broadband},
-          {"peak_err_rel", e.peak_err_rel},
-          {"psa_share_outside_10pct", e.psa_share_outside_10pct},
-          {"drive_scale", e.drive_scale}};
+            {"table_runs", e.table_runs},
+            {"rmse_abs_g", e.rmse_abs_g},
+            {"rmse_rel", e.rmse_rel},
+            {"rmse_abs_g_broadband", e.rmse_abs_g_broadband},
+            {"rmse_rel_broadband", e.rmse_rel_broadband},
+            {"peak_err_rel", e.peak_err_rel},
+            {"psa_share_outside_10pct", e.psa_share_outside_10pct},
+            {"drive_scale", e.drive_scale}};
   if (e.probe) {
     json diag = json::array();
     for (const auto& z : e.probe->impedance_diag) diag.push_back({z.real(), z.imag()});
