@@ -1,5 +1,7 @@
 #include "daemon/jobs/campaign.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cmath>
 #include <filesystem>
 
@@ -236,6 +238,7 @@ CampaignOutcome Campaign::run(const CampaignSpec& spec) {
     ctx.frf = std::move(id.frf);
     ctx.noise = std::move(id.noise.floor);
     ctx.summary.identification_warnings = id.gate.findings;
+    for (const auto& w : id.gate.findings) spdlog::warn("campaign {}: {}", spec.out_dir, w);
     if (spec.save_frf) control::save_frf_csv(*spec.save_frf, ctx.frf);
   }
   save_frf_atomically(ctx.path("frf.csv"), ctx.frf);

@@ -1,6 +1,8 @@
 #include "daemon/shakectl/daemon_client.hpp"
 
+#include <grp.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
@@ -13,6 +15,24 @@ DaemonClient::~DaemonClient() {
   if (fd_ >= 0) close(fd_);
 }
 
+namespace {
+
+/// The daemon runs, but this user may not use its socket: say who may.
+std::string permission_advice(const std::string& path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) return " (this user may not reach the socket's folder)";
+  const group* g = getgrgid(st.st_gid);
+  const std::string name = g != nullptr ? g->gr_name : std::to_string(st.st_gid);
+  if ((st.st_mode & S_IRWXG) == 0) {
+    return ": the socket is its owner's only (the rig file names no daemon.socket_group); run "
+           "shakectl as the user who started shaketabled";
+  }
+  return ": this user must be in the socket's group '" + name +
+         "' (daemon.socket_group): sudo usermod -aG " + name + " $USER, then log in again";
+}
+
+}  // namespace
+
 std::optional<std::string> DaemonClient::connect(const std::string& path) {
   sockaddr_un addr{};
   if (path.size() >= sizeof addr.sun_path) return "socket path too long: " + path;
@@ -21,9 +41,11 @@ std::optional<std::string> DaemonClient::connect(const std::string& path) {
   addr.sun_family = AF_UNIX;
   std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
   if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    const std::string why = std::strerror(errno);
+    const int err = errno;
+    const std::string why = std::strerror(err);
     close(fd_);
     fd_ = -1;
+    if (err == EACCES) return "cannot connect to " + path + ": " + why + permission_advice(path);
     return "cannot connect to " + path + ": " + why + " (is shaketabled running? --socket PATH)";
   }
   return std::nullopt;

@@ -48,12 +48,24 @@ int show(const std::vector<std::string>& args) {
               s["method"].get<std::string>().c_str(), s["frf"]["source"].get<std::string>().c_str(),
               s["result"].get<std::string>().c_str(),
               s.contains("reason") ? (" (" + s["reason"].get<std::string>() + ")").c_str() : "");
+  for (const auto& w : s.value("identification_warnings", json::array())) {
+    std::printf("coherence warning: %s\n", w.is_string() ? w.get<std::string>().c_str() : "?");
+  }
   std::printf("%4s %10s", "k", "table runs");
-  for (const auto& c : s["channels"]) std::printf(" %7s", c.get<std::string>().c_str());
-  std::printf("   relative RMSE, %%\n");
+  for (const auto& c : s["channels"]) std::printf(" %9s", c.get<std::string>().c_str());
+  std::printf("   relative RMSE, %%; a quiet channel (zero reference): its absolute error, g\n");
   for (const auto& e : s["iterations"]) {
     std::printf("%4d %10d", e["k"].get<int>(), e["table_runs"].get<int>());
-    for (const auto& v : e["rmse_rel"]) std::printf(" %7.1f", 100 * v.get<double>());
+    for (std::size_t c = 0; c < e["rmse_rel"].size(); ++c) {
+      const double rel = e["rmse_rel"][c].get<double>();
+      const double abs = e["rmse_abs_g"].size() > c ? e["rmse_abs_g"][c].get<double>() : 0.0;
+      // The metrics give 0 for a zero reference (nothing to be relative to): never show 0 %.
+      if (rel == 0.0 && abs > 0.0) {
+        std::printf(" %7.4f g", abs);
+      } else {
+        std::printf(" %9.1f", 100 * rel);
+      }
+    }
     std::printf("   worst %.1f\n", 100 * worst(e["rmse_rel"]));
   }
   return kExitOk;

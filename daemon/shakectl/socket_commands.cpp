@@ -5,7 +5,11 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
+
+#include "control/io/text_file.hpp"
 
 #include "daemon/protocol/command_table.hpp"
 #include "daemon/shakectl/command_group.hpp"
@@ -56,15 +60,50 @@ void print_status(const json& r) {
   }
 }
 
+/// The identification's coherence warnings, one a line (they are advice, not errors).
+void print_warnings(const json& warnings) {
+  if (!warnings.is_array()) return;
+  for (const auto& w : warnings) {
+    std::printf("coherence warning: %s\n", scalar(w).c_str());
+  }
+}
+
+/// The campaign folder's identification warnings (summary.json, readable by the operator).
+json campaign_warnings(const json& r) {
+  if (!r.contains("out") || !r["out"].is_string()) return json();
+  try {
+    const json s = json::parse(control::read_text_file(
+        (std::filesystem::path(r["out"].get<std::string>()) / "summary.json").string()));
+    return s.value("identification_warnings", json());
+  } catch (const std::exception&) {
+    return json();  // the reply itself said what happened; the summary is an extra
+  }
+}
+
+/// "3 iterations after D0": the reply's `iterations` counts control runs, D0 included.
+std::string iteration_count(const json& r) {
+  const long runs = r.value("iterations", 0L);
+  const long after = std::max(0L, runs - 1);
+  return std::to_string(after) + (after == 1 ? " iteration" : " iterations") + " after D0";
+}
+
 void print_human(const std::string& cmd, const json& r) {
   if (cmd == "status") return print_status(r);
   if (cmd == "campaign" || cmd == "iterate") {
-    std::printf("%s %s: %s iteration(s) in %s", cmd.c_str(), r["result"].get<std::string>().c_str(),
-                scalar(r["iterations"]).c_str(), r["out"].get<std::string>().c_str());
+    print_warnings(campaign_warnings(r));
+    std::printf("%s %s: %s in %s", cmd.c_str(), r["result"].get<std::string>().c_str(),
+                iteration_count(r).c_str(), r["out"].get<std::string>().c_str());
     if (r.contains("worst_rmse_rel")) {
       std::printf(" (worst relative RMSE %.1f %%)", 100 * r["worst_rmse_rel"].get<double>());
     }
     std::printf("\n");
+    return;
+  }
+  if (cmd == "identify") {
+    std::printf("identify: ok, %s lines", scalar(r["lines"]).c_str());
+    if (r.contains("saved")) std::printf(", saved to %s", scalar(r["saved"]).c_str());
+    std::printf("\n");
+    print_warnings(r.value("warnings", json()));
     return;
   }
   std::printf("%s: ok", cmd.c_str());
@@ -79,7 +118,10 @@ void print_error(const json& r) {
   const auto& e = r["error"];
   std::fprintf(stderr, "shakectl: %s: %s\n", e.value("code", "error").c_str(),
                e.value("message", "").c_str());
-  if (r.contains("out")) std::fprintf(stderr, "campaign folder: %s\n", scalar(r["out"]).c_str());
+  if (r.contains("out")) {
+    print_warnings(campaign_warnings(r));
+    std::fprintf(stderr, "campaign folder: %s\n", scalar(r["out"]).c_str());
+  }
 }
 
 /// A progress line on stderr (a terminal): stage and a bar of the run's fraction.
@@ -94,8 +136,12 @@ void draw_progress(const json& e) {
   std::fflush(stderr);
 }
 
+/// How a long job's progress shows: a bar on a terminal (stderr), else a plain line per run and
+/// per iteration on stdout (a log or a pipe sees progress through a 35-minute campaign).
+enum class Progress : std::uint8_t { None, Bar, Lines };
+
 /// Prints events of a subscribed connection; true when `line` was the reply to `id`.
-bool show_line(const std::string& line, int id, bool bar, json& reply) {
+bool show_line(const std::string& line, int id, Progress progress, json& reply) {
   json j = json::parse(line, nullptr, false);
   if (j.is_discarded()) return false;
   if (j.contains("ok") && j.value("id", json()) == json(id)) {
@@ -104,11 +150,19 @@ bool show_line(const std::string& line, int id, bool bar, json& reply) {
   }
   if (!j.contains("event")) return false;
   const std::string kind = j["event"];
-  if (bar && kind == "progress") {
+  if (progress == Progress::Bar && kind == "progress") {
     draw_progress(j);
-  } else if (bar && kind == "iteration") {
+  } else if (progress == Progress::Bar && kind == "iteration") {
     std::fprintf(stderr, "\riteration %d: %d table runs, worst relative RMSE %.1f %%%20s\n",
                  j["k"].get<int>(), j["table_runs"].get<int>(), 100 * worst(j["rmse_rel"]), "");
+  } else if (progress == Progress::Lines && kind == "run") {
+    std::printf("run: %s %s\n", scalar(j.value("kind", json("?"))).c_str(),
+                scalar(j.value("k", json("?"))).c_str());
+    std::fflush(stdout);
+  } else if (progress == Progress::Lines && kind == "iteration") {
+    std::printf("iteration %d: %d table runs, worst relative RMSE %.1f %%\n", j["k"].get<int>(),
+                j["table_runs"].get<int>(), 100 * worst(j["rmse_rel"]));
+    std::fflush(stdout);
   }
   return false;
 }
@@ -170,15 +224,21 @@ int run_socket_command(const GlobalOptions& o, json request) {
     if (!client.send_line(request.dump())) return kExitNoDaemon;
     return stream(client, cmd, o);
   }
-  const bool bar = runs_long(cmd) && isatty(STDERR_FILENO) == 1;
-  if (bar) {
+  Progress progress = Progress::None;
+  if (runs_long(cmd) && isatty(STDERR_FILENO) == 1) {
+    progress = Progress::Bar;
+  } else if (runs_long(cmd) && !o.json) {
+    progress = Progress::Lines;  // --json prints the reply line alone, for scripts
+  }
+  const bool bar = progress == Progress::Bar;
+  if (progress != Progress::None) {
     // Progress comes as events: subscribe this connection first (its reply has id 0).
     if (!client.send_line(json{{"id", 0}, {"cmd", "subscribe"}}.dump())) return kExitNoDaemon;
   }
   if (!client.send_line(request.dump())) return kExitNoDaemon;
   json reply;
   while (auto line = client.read_line()) {
-    if (show_line(*line, kId, bar, reply)) {
+    if (show_line(*line, kId, progress, reply)) {
       if (bar) std::fprintf(stderr, "\n");
       return finish(cmd, o, reply, *line);
     }

@@ -114,6 +114,25 @@ void write_one_channel_frf(const std::string& path, const std::string& channel =
                       << ",1\n250,1,0,1\n500,1,0,1\n";
 }
 
+TEST(ShakectlResults, AQuietChannelShowsItsAbsoluteErrorAndTheCoherenceWarningsShow) {
+  // A zero reference has no relative error (the metrics give 0): before, it showed "0.0 %"
+  // beside driven channels of 5 % while its absolute error was half of theirs.
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "quiet-campaign";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "summary.json") << R"J({"schema": "shaketable.campaign.v1",
+    "channels": ["X1", "Z1"], "method": "adaptive", "result": "completed",
+    "frf": {"source": "identified", "path": "frf.csv"},
+    "identification_warnings": ["Z1: coherence below 0.8 on 12 of 200 lines (0.1-0.4 Hz)"],
+    "iterations": [{"k": 0, "table_runs": 1, "rmse_abs_g": [0.02, 0.01], "rmse_rel": [0.05, 0.0]}]})J";
+  const auto r = run_process(std::string(SHAKECTL) + " results show " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("coherence warning: Z1: coherence below 0.8"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("   0          1       5.0  0.0100 g"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("0.0 "), std::string::npos) << "never 0 % for a quiet channel\n"
+                                                      << r.output;
+}
+
 TEST(ShakectlFrf, PerturbRotatesThePhaseAndCheckComparesWithTheRig) {
   const std::string in = temp("frf_in.csv"), out = temp("frf_out.csv");
   write_one_channel_frf(in);

@@ -34,10 +34,13 @@ class CampaignReport : public ::testing::Test {
     const auto r = daemon_->ctl(
         "campaign --reference ref.csv --identify --method adaptive --iterations 1 --out camp");
     ASSERT_EQ(r.exit_code, 0) << r.output << daemon_->log();
+    campaign_output_ = new std::string(r.output);
   }
   static void TearDownTestSuite() {
     delete daemon_;
     daemon_ = nullptr;
+    delete campaign_output_;
+    campaign_output_ = nullptr;
   }
   static fs::path campaign() { return daemon_->dir() / "camp"; }
   /// A copy of the campaign folder to break.
@@ -52,9 +55,25 @@ class CampaignReport : public ::testing::Test {
     return run_process(std::string(SHAKECTL) + " report " + dir.string());
   }
   static DaemonProcess* daemon_;
+  static std::string* campaign_output_;  ///< what shakectl printed (stdout is no terminal)
 };
 
 DaemonProcess* CampaignReport::daemon_ = nullptr;
+std::string* CampaignReport::campaign_output_ = nullptr;
+
+TEST_F(CampaignReport, WithoutATerminalTheCampaignPrintsALinePerRunAndSaysItsIterations) {
+  // Before: nothing until the end, then "2 iteration(s)" for --iterations 1.
+  ASSERT_NE(campaign_output_, nullptr);
+  const std::string& out = *campaign_output_;
+  EXPECT_NE(out.find("campaign completed: 1 iteration after D0 in "), std::string::npos) << out;
+  for (const char* line : {"run: control 0\n", "run: learning 0\n", "run: control 1\n",
+                           "iteration 0: 1 table runs, worst relative RMSE ",
+                           "iteration 1: 3 table runs, worst relative RMSE "}) {
+    EXPECT_NE(out.find(line), std::string::npos) << line << " in\n" << out;
+  }
+  EXPECT_LT(out.find("run: control 1"), out.find("campaign completed")) << "as it runs";
+  EXPECT_EQ(out.find('\r'), std::string::npos) << "no bar without a terminal";
+}
 
 TEST_F(CampaignReport, EveryPlotIsMadeAtItsSizeAndThePageHoldsThemAll) {
   const auto r = report(campaign());
