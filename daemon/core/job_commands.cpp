@@ -282,6 +282,13 @@ JobResult DaemonCore::run_campaign(CampaignSpec spec, const protocol::CampaignRe
   done.iterations = iterations.size();
   done.summary = (fs::path(o.out_dir) / "summary.json").string();
   done.reason = o.reason;
+  if (kind == JobKind::Campaign && o.reference.g.size() > 0) {
+    // The campaign's reference stays loaded: `iterate` and `play` go on from it (before:
+    // status said "reference": null and iterate no_reference).
+    const std::lock_guard lock(mutex_);
+    current_.reference = std::make_shared<const control::Reference>(o.reference);
+    current_.reference_source = o.reference_source;
+  }
   if (!iterations.empty()) {
     done.worst_rmse_rel = iterations.back().worst_rmse_rel();
     // The last control drive becomes the current one, and the campaign's FRF with it.

@@ -185,7 +185,13 @@ CampaignOutcome Campaign::finish(Context& ctx, CampaignResult result, std::strin
   ctx.summary.result = result;
   ctx.summary.reason = std::move(reason);
   ctx.write_summary();
-  return {result, ctx.summary.reason, ctx.spec.out_dir, ctx.summary};
+  return {
+      result,
+      ctx.summary.reason,
+      ctx.spec.out_dir,
+      ctx.summary,
+      ctx.spec.reference,
+      ctx.spec.reference_source.empty() ? ctx.summary.reference_source : ctx.spec.reference_source};
 }
 
 CampaignOutcome Campaign::run(const CampaignSpec& spec) {

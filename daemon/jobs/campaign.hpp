@@ -50,6 +50,8 @@ struct CampaignOutcome {
   std::string reason;  ///< for anything but completed/converged
   std::string out_dir;
   CampaignSummary summary;
+  control::Reference reference;  ///< what the campaign played (read back from the folder on resume)
+  std::string reference_source;
 };
 
 class Campaign {

@@ -75,6 +75,15 @@ TEST_F(CampaignReport, WithoutATerminalTheCampaignPrintsALinePerRunAndSaysItsIte
   EXPECT_EQ(out.find('\r'), std::string::npos) << "no bar without a terminal";
 }
 
+TEST_F(CampaignReport, AfterTheCampaignItsReferenceStaysLoaded) {
+  // Before: "reference": null, and `iterate` said no_reference.
+  UnixClient c(daemon_->socket());
+  const json s = request(c, {{"cmd", "status"}});
+  ASSERT_TRUE(s["reference"].is_object()) << s.dump();
+  EXPECT_NE(s["reference"]["source"].get<std::string>().find("ref.csv"), std::string::npos)
+      << s.dump();
+}
+
 TEST_F(CampaignReport, EveryPlotIsMadeAtItsSizeAndThePageHoldsThemAll) {
   const auto r = report(campaign());
   ASSERT_EQ(r.exit_code, 0) << r.output;
