@@ -30,9 +30,12 @@ constexpr const char* kUsage =
     "  build --config RIG.yaml --out REF.csv SOURCE [options]\n"
     "      SOURCE: --map MAP.yaml | --channel CH=FILE[*SCALE][@DELAY] ... | --csv REF.csv\n"
     "              | --synthetic [--seed N] [--duration-s S]\n"
-    "      options: --band LO:HI (default: the rig's iteration band)  --scale S (similitude\n"
-    "               1:S, time / sqrt(S))  --peak-g P (every channel)  --peak CH=P (one)\n"
-    "               --lead-s S  --taper-s S  --force (write even if it does not fit)\n"
+    "      options: --band LO:HI (default: the rig's iteration band)\n"
+    "               --similitude-scale S (a 1:S model: time / sqrt(S); --scale is the same;\n"
+    "               S < 1 stretches time and needs --force)  --peak-g P (every channel)\n"
+    "               --peak CH=P (one)  --lead-s S  --taper-s S\n"
+    "               --force (write even if it does not fit; allow S < 1)\n"
+    "      each --channel names a channel once\n"
     "      writes the conditioned reference (t_s, one column per rig channel, g at fs) and\n"
     "      checks stroke, velocity and acceleration against the rig's limits\n";
 
@@ -90,7 +93,6 @@ int info(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-
 /// Target peaks per rig channel from --peak-g and --peak CH=P (0: keep).
 std::vector<double> target_peaks(const Arguments& a, const std::vector<std::string>& names) {
   std::vector<double> peaks(names.size(), a.number("peak-g").value_or(0.0));
@@ -108,10 +110,35 @@ std::vector<double> target_peaks(const Arguments& a, const std::vector<std::stri
   return peaks;
 }
 
+/// --similitude-scale S (or its short name --scale): time / sqrt(S) for a 1:S model. Below 1
+/// it stretches time (a 0.47 "scale" turned a record 1.46 times longer and its displacement
+/// 2.1 times larger): that takes --force, and any S != 1 is said.
+double similitude_scale(const Arguments& a) {
+  if (a.has("scale") && a.has("similitude-scale")) {
+    throw UsageError("give --similitude-scale or --scale (the same option), not both");
+  }
+  const double s = a.number(a.has("scale") ? "scale" : "similitude-scale").value_or(1.0);
+  if (!(s > 0.0)) throw UsageError("--similitude-scale must be positive");
+  if (s < 1.0 && !a.flag("force")) {
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "--similitude-scale %g is a similitude (a 1:S model, time / sqrt(S)): below 1 "
+                  "it stretches time %.2f times and displacement %.2f times; to scale the "
+                  "amplitude use --peak-g, or --force to stretch anyway",
+                  s, 1.0 / std::sqrt(s), 1.0 / s);
+    throw UsageError(why);
+  }
+  if (s != 1.0) {
+    std::printf("similitude 1:%g: time x %.3f (accelerations unchanged, displacement x %.3f)\n", s,
+                1.0 / std::sqrt(s), 1.0 / s);
+  }
+  return s;
+}
+
 int build(const std::vector<std::string>& args) {
   const Arguments a(args,
-                    {"config", "out", "map", "channel", "csv", "seed", "band", "scale", "peak-g",
-                     "peak", "lead-s", "taper-s", "duration-s"},
+                    {"config", "out", "map", "channel", "csv", "seed", "band", "scale",
+                     "similitude-scale", "peak-g", "peak", "lead-s", "taper-s", "duration-s"},
                     {"synthetic", "force"});
   if (!a.value("config") || !a.value("out"))
     throw UsageError("reference build needs --config and --out");
@@ -123,7 +150,7 @@ int build(const std::vector<std::string>& args) {
   control::ConditioningSpec spec;
   spec.fs_hz = rig.fs_hz;
   spec.band_hz = a.band("band").value_or(rig.iteration.band_hz);
-  spec.similitude_scale = a.number("scale").value_or(1.0);
+  spec.similitude_scale = similitude_scale(a);
   spec.lead_s = a.number("lead-s").value_or(std::max(rig.iteration.lead_s, 1.0));
   spec.taper_s = a.number("taper-s").value_or(1.0);
   spec.target_peak_g = target_peaks(a, names);
@@ -159,7 +186,15 @@ int build(const std::vector<std::string>& args) {
       records = control::records_from_csv(*a.value("csv"), names);
     } else {
       std::vector<control::ChannelSource> list;
-      for (const auto& c : a.values("channel")) list.push_back(control::parse_channel_argument(c));
+      for (const auto& c : a.values("channel")) {
+        list.push_back(control::parse_channel_argument(c));
+        for (std::size_t i = 0; i + 1 < list.size(); ++i) {
+          if (list[i].channel == list.back().channel) {
+            throw UsageError("--channel " + list.back().channel + " is given twice ('" +
+                             a.values("channel")[i] + "' and '" + c + "'): give each channel once");
+          }
+        }
+      }
       records = control::assemble_records(list, names);
     }
     ref = control::condition(records, spec).reference;

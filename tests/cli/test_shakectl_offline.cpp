@@ -97,6 +97,41 @@ TEST(ShakectlReference, BuildFromAt2FilesThatDoNotFitSaysWhatWouldAndWritesNothi
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+TEST(ShakectlReference, ASimilitudeBelowOneIsRefusedWithoutForceAndSaid) {
+  // Before: `--scale 0.47` stretched time 1.46 times without a word (displacement 0.354 m).
+  const std::string out = temp("stretched.csv");
+  std::filesystem::remove(out);
+  std::string channels;
+  for (const char* ch : {"X1", "Y1", "Z1", "X2", "Y2", "Z2"})
+    channels += std::string(" --channel ") + ch + "=" + kMotions + "kobe1995_NIS090.AT2";
+  for (const char* option : {"--scale", "--similitude-scale"}) {
+    const auto r = run_process(ctl("reference build --config " + kRig + channels + " " + option +
+                                   " 0.47 --peak-g 0.1 --out " + out));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("--similitude-scale 0.47 is a similitude (a 1:S model, time / "
+                            "sqrt(S)): below 1 it stretches time 1.46 times"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << option;
+  }
+  const auto forced =
+      run_process(ctl("reference build --config " + kRig + channels +
+                      " --similitude-scale 0.47 --peak-g 0.1 --force --out " + out));
+  EXPECT_NE(forced.output.find("similitude 1:0.47: time x 1.459"), std::string::npos)
+      << forced.output;
+}
+
+TEST(ShakectlReference, AChannelGivenTwiceIsAnError) {
+  // Before: the first X1= won and the second was dropped without a word.
+  std::string channels;
+  for (const char* ch : {"X1", "Y1", "Z1", "X2", "Y2", "Z2", "X1"})
+    channels += std::string(" --channel ") + ch + "=" + kMotions + "kobe1995_NIS090.AT2";
+  const auto r = run_process(
+      ctl("reference build --config " + kRig + channels + " --out " + temp("twice.csv")));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--channel X1 is given twice"), std::string::npos) << r.output;
+}
+
 TEST(ShakectlReference, BuildNamesAMissingChannel) {
   const auto r = run_process(ctl("reference build --config " + kRig + " --channel X1=" + kMotions +
                                  "kobe1995_NIS090.AT2 --out " + temp("x.csv")));
