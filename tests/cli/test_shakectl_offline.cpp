@@ -44,6 +44,19 @@ TEST(ShakectlDispatch, UnknownGroupAndVerbAreUsageErrors) {
   EXPECT_NE(r.output.find("reference"), std::string::npos);
 }
 
+TEST(ShakectlDispatch, HelpAfterAVerbPrintsThatVerbsUsage) {
+  // Before: "unknown option '--help'" and the whole group's usage, exit 2.
+  auto r = run_process(ctl("frf compare --help"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("usage: shakectl frf compare ACTUAL MODEL", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("[--rows-hz W]"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("perturb"), std::string::npos) << "only compare's usage\n" << r.output;
+  r = run_process(ctl("reference build --config x.yaml -h"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("usage: shakectl reference build --config", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("--similitude-scale"), std::string::npos) << r.output;
+}
+
 TEST(ShakectlReference, InfoPrintsNptsDtDurationUnitsAndPeaks) {
   const auto r = run_process(ctl("reference info " + kMotions + "kobe1995_NIS090.AT2 " + kMotions +
                                  "northridge1994_ARL360.at2"));
