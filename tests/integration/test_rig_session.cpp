@@ -220,6 +220,7 @@ TEST(RigSession, ADeadlineFaultLatchesOnAHungReadAndResetClearsIt) {
   hang.kind = config::FaultKind::IoHang;
   hang.duration_s = 0.1;
   rig.backend.sim.faults.push_back(hang);
+  rig.realtime.max_consecutive_misses = 5;  // the target PC's (the simulated rigs tolerate 250)
   RigSession session(rig, /*virtual_time=*/false);
   ASSERT_TRUE(session.start().ok());
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
