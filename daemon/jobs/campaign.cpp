@@ -1,5 +1,7 @@
 #include "daemon/jobs/campaign.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cmath>
 #include <filesystem>
 
@@ -13,6 +15,7 @@
 #include "control/metrics/run_metrics.hpp"
 #include "control/reference/reference_csv.hpp"
 #include "daemon/jobs/atomic_file.hpp"
+#include "daemon/jobs/campaign_probe.hpp"
 #include "daemon/jobs/identify_job.hpp"
 
 namespace shake::daemon {
@@ -155,6 +158,7 @@ CampaignSummary new_summary(const config::RigConfig& rig, const CampaignSpec& s,
   out.reference_duration_s = s.reference.duration_s();
   out.requested_iterations = s.iterations;
   out.metrics_band_hz = rig.iteration.band_hz;
+  out.probe_hz = probe_line_hz(rig, s.reference.g.rows());
   return out;
 }
 
@@ -181,7 +185,13 @@ CampaignOutcome Campaign::finish(Context& ctx, CampaignResult result, std::strin
   ctx.summary.result = result;
   ctx.summary.reason = std::move(reason);
   ctx.write_summary();
-  return {result, ctx.summary.reason, ctx.spec.out_dir, ctx.summary};
+  return {
+      result,
+      ctx.summary.reason,
+      ctx.spec.out_dir,
+      ctx.summary,
+      ctx.spec.reference,
+      ctx.spec.reference_source.empty() ? ctx.summary.reference_source : ctx.spec.reference_source};
 }
 
 CampaignOutcome Campaign::run(const CampaignSpec& spec) {
@@ -234,6 +244,7 @@ CampaignOutcome Campaign::run(const CampaignSpec& spec) {
     ctx.frf = std::move(id.frf);
     ctx.noise = std::move(id.noise.floor);
     ctx.summary.identification_warnings = id.gate.findings;
+    for (const auto& w : id.gate.findings) spdlog::warn("campaign {}: {}", spec.out_dir, w);
     if (spec.save_frf) control::save_frf_csv(*spec.save_frf, ctx.frf);
   }
   save_frf_atomically(ctx.path("frf.csv"), ctx.frf);
@@ -321,6 +332,7 @@ CampaignOutcome Campaign::iterate(Context& ctx) {
       settings.band_hz = ctx.rig.iteration.band_hz;
       const auto m = control::metrics::evaluate_run(ref.g, r.response_g, fs_hz, settings);
       ctx.summary.iterations.push_back(entry_of(k, it.table_runs(), plan.scale, m));
+      ctx.summary.iterations.back().probe = probe_of(it.core(), ctx.rig, n);
       ctx.write_summary();
       if (events_) events_("iteration", to_json(iters.back()));
     }
