@@ -12,3 +12,8 @@ endforeach()
 add_executable(tune_servo tune_servo.cpp)
 target_link_libraries(tune_servo PRIVATE shake::daemon)
 target_compile_definitions(tune_servo PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Drive iteration on a real record, per line (issue 15's diagnosis and method comparison).
+add_executable(iteration_study iteration_study.cpp)
+target_link_libraries(iteration_study PRIVATE shake::daemon)
+target_compile_definitions(iteration_study PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

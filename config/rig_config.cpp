@@ -7,6 +7,23 @@ const char* dof_name(Dof d) {
   return kNames[static_cast<int>(d)];
 }
 
+const char* iteration_method_name(IterationMethod m) {
+  switch (m) {
+    case IterationMethod::Adaptive:
+      return "adaptive";
+    case IterationMethod::Traditional:
+      return "traditional";
+  }
+  return "unknown";
+}
+
+std::optional<IterationMethod> iteration_method_from_name(std::string_view name) {
+  for (IterationMethod m : kIterationMethods) {
+    if (name == iteration_method_name(m)) return m;
+  }
+  return std::nullopt;
+}
+
 int RigConfig::actuator_count() const {
   int n = 0;
   for (const auto& t : tables) n += static_cast<int>(t.actuators.size());

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace shake::config {
@@ -228,6 +229,13 @@ struct IdentificationConfig {
 };
 
 enum class IterationMethod : std::uint8_t { Adaptive, Traditional };
+
+/// Every method, in the order the protocol and the config list them.
+inline constexpr std::array<IterationMethod, 2> kIterationMethods{IterationMethod::Adaptive,
+                                                                  IterationMethod::Traditional};
+/// The one spelling of a method in files, on the socket and on the command line.
+const char* iteration_method_name(IterationMethod m);
+std::optional<IterationMethod> iteration_method_from_name(std::string_view name);
 
 struct IterationConfig {
   IterationMethod method = IterationMethod::Adaptive;

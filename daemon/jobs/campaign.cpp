@@ -35,10 +35,6 @@ namespace {
 // before the drive grows into the limits.
 constexpr double kDivergenceFactor = 5.0;
 
-const char* method_name(config::IterationMethod m) {
-  return m == config::IterationMethod::Adaptive ? "adaptive" : "traditional";
-}
-
 /// A JSON file of the campaign folder; a damaged one is an error naming the file.
 json read_json_file(const std::string& path) {
   try {
@@ -106,7 +102,7 @@ namespace {
 
 json spec_to_json(const CampaignSpec& s) {
   json j = {{"reference_source", s.reference_source},
-            {"method", method_name(s.method)},
+            {"method", config::iteration_method_name(s.method)},
             {"iterations", s.iterations}};
   if (s.frf_path) j["frf_path"] = *s.frf_path;
   if (s.save_frf) j["save_frf"] = *s.save_frf;
@@ -121,8 +117,11 @@ CampaignSpec spec_from_json(const json& j, const std::string& out_dir) {
   s.out_dir = out_dir;
   try {
     s.reference_source = j.at("reference_source").get<std::string>();
-    s.method = j.at("method") == "adaptive" ? config::IterationMethod::Adaptive
-                                            : config::IterationMethod::Traditional;
+    const auto method = config::iteration_method_from_name(j.at("method").get<std::string>());
+    if (!method) {
+      throw config::InputError(config::Diagnostic{path, 0, 0, "method", "unknown method"});
+    }
+    s.method = *method;
     s.iterations = j.at("iterations").get<int>();
     if (j.contains("frf_path")) s.frf_path = j["frf_path"].get<std::string>();
     if (j.contains("gain")) s.gain = j["gain"].get<double>();

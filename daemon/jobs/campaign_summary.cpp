@@ -13,10 +13,6 @@ namespace {
 
 constexpr const char* kSchema = "shaketable.campaign.v1";
 
-const char* method_name(config::IterationMethod m) {
-  return m == config::IterationMethod::Adaptive ? "adaptive" : "traditional";
-}
-
 /// Reads `key` of `j` as T, or throws naming the file and the key.
 template <class T>
 T field(const json& j, const char* key, const std::string& path, const std::string& where) {
@@ -94,7 +90,7 @@ json to_json(const CampaignSummary& s) {
   json j = {{"schema", kSchema},
             {"channels", s.channels},
             {"fs_hz", s.fs_hz},
-            {"method", method_name(s.method)},
+            {"method", config::iteration_method_name(s.method)},
             {"gain", s.gain},
             {"learning_gain", s.learning_gain},
             {"frf", {{"source", s.frf_source}, {"path", s.frf_path}}},
@@ -130,11 +126,11 @@ CampaignSummary summary_from_json(const json& j, const std::string& path) {
   s.channels = field<std::vector<std::string>>(j, "channels", path, "");
   s.fs_hz = field<double>(j, "fs_hz", path, "");
   const auto method = field<std::string>(j, "method", path, "");
-  if (method != "adaptive" && method != "traditional") {
+  const auto parsed = config::iteration_method_from_name(method);
+  if (!parsed) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "method", "unknown method " + method});
   }
-  s.method = method == "adaptive" ? config::IterationMethod::Adaptive
-                                  : config::IterationMethod::Traditional;
+  s.method = *parsed;
   s.gain = field<double>(j, "gain", path, "");
   s.learning_gain = field<double>(j, "learning_gain", path, "");
   const json frf = field<json>(j, "frf", path, "");

@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "config/rig_config.hpp"
+
 namespace shake::protocol {
 namespace {
 
@@ -14,7 +16,11 @@ constexpr StateSet kNotFault{DS::Idle,    DS::Pressurising, DS::Armed,
                              DS::Running, DS::Computing,    DS::Depressurising};
 constexpr const char* kNeedsArmed = "needs hydraulics on at high pressure and no job running";
 
-std::vector<Choice> methods() { return {{"adaptive"}, {"traditional"}}; }
+std::vector<Choice> methods() {
+  std::vector<Choice> out;
+  for (auto m : config::kIterationMethods) out.push_back({config::iteration_method_name(m)});
+  return out;
+}
 
 FieldSpec method_field() {
   return {.name = "method",

@@ -70,14 +70,10 @@ json to_json(const Request& r) {
   return j;
 }
 
-const char* method_name(IterationMethod m) {
-  return m == IterationMethod::Adaptive ? "adaptive" : "traditional";
-}
+const char* method_name(IterationMethod m) { return config::iteration_method_name(m); }
 
 std::optional<IterationMethod> method_from_name(const std::string& name) {
-  if (name == "adaptive") return IterationMethod::Adaptive;
-  if (name == "traditional") return IterationMethod::Traditional;
-  return std::nullopt;
+  return config::iteration_method_from_name(name);
 }
 
 }  // namespace shake::protocol
