@@ -45,7 +45,8 @@ control::Reference el_centro(const config::RigConfig& rig, double duration_s) {
     s.channel = names[c];
     s.file = dir + files[c % 3];
     s.delay_s = c >= 3 ? 0.1 : 0.0;
-    s.scale = 0.7;  // the Y displacement of the raw record is over the 0.1 m limit
+    // The raw 270 component's displacement is over the rig's 0.1 m in y: scaled to fit.
+    s.scale = c % 3 == 1 ? 0.7 : 1.0;
     sources.push_back(s);
   }
   control::ConditioningSpec spec;
@@ -155,6 +156,22 @@ int main(int argc, char** argv) {
               rig.fs_hz / static_cast<double>(n), frf_rig.c_str(), method.c_str());
   control::metrics::MetricsSettings ms;
   ms.band_hz = rig.iteration.band_hz;
+  {
+    // The floor of rmse_rel: the in-band noise of one run against the reference's RMS.
+    const Eigen::Index m = std::min(noise.response_g.rows(), n);
+    // A quiet target of the noise run's length (rmse_abs only: its RMS is that of a tiny sine).
+    Eigen::MatrixXd target(m, ref.g.cols());
+    for (Eigen::Index i = 0; i < m; ++i) target.row(i).setConstant(1e-9 * std::sin(0.01 * static_cast<double>(i)));
+    const auto nm =
+        control::metrics::evaluate_run(target, target + noise.response_g.topRows(m), rig.fs_hz, ms);
+    std::printf("  in-band noise of one run / reference RMS:");
+    for (std::size_t c = 0; c < nm.channels.size(); ++c) {
+      const double rms = std::sqrt(ref.g.col(static_cast<Eigen::Index>(c)).squaredNorm() /
+                                   static_cast<double>(n));
+      std::printf(" %.2f %%", 100 * nm.channels[c].error.rmse_abs / rms);
+    }
+    std::printf("\n");
+  }
   for (;;) {
     const auto& plan = it.next_run();
     if (plan.kind == control::RunKind::Control && plan.iteration > iterations) break;
@@ -170,7 +187,9 @@ int main(int argc, char** argv) {
       const auto m = control::metrics::evaluate_run(ref.g, played.response_g, rig.fs_hz, ms);
       double worst = 0;
       for (const auto& c : m.channels) worst = std::max(worst, c.error.rmse_rel);
-      std::printf("  k=%d runs %d worst rmse_rel %.2f %%\n", k, it.table_runs(), 100 * worst);
+      std::printf("  k=%d runs %d worst rmse_rel %.2f %% (", k, it.table_runs(), 100 * worst);
+      for (const auto& c : m.channels) std::printf(" %.1f", 100 * c.error.rmse_rel);
+      std::printf(" )\n");
     } else {
       std::printf("  learning run %d:\n", k);
       print_lines(it.core(), rig.iteration.learning_gain);

@@ -250,7 +250,9 @@ void read_iteration(MapReader& top, IterationConfig& it) {
   with_section(top, "iteration", kOpt, [&](MapReader& m) {
     m.choice(
         "method", it.method,
-        {{"adaptive", IterationMethod::Adaptive}, {"traditional", IterationMethod::Traditional}},
+        {{"adaptive", IterationMethod::Adaptive},
+         {"traditional", IterationMethod::Traditional},
+         {"secant", IterationMethod::Secant}},
         kOpt);
     m.pair("band_hz", it.band_hz, positive(10000.0), kOpt);
     m.number("gain", it.gain, {0.0, 1.0, true, false}, kOpt);
@@ -260,6 +262,8 @@ void read_iteration(MapReader& top, IterationConfig& it) {
     m.number("broyden_min_cos", it.broyden_min_cos, {0.0, 1.0, false, true}, kOpt);
     m.number("noise_floor_factor", it.noise_floor_factor, in(1.0, 1000.0), kOpt);
     m.number("lead_s", it.lead_s, in(0.0, 60.0), kOpt);
+    m.number("secant_band_hz", it.secant_band_hz, in(0.001, 100.0), kOpt);
+    m.number("secant_first_gain", it.secant_first_gain, {0.0, 1.0, true, false}, kOpt);
     m.boolean("scale_to_limits", it.scale_to_limits, kOpt);
   });
 }

@@ -13,6 +13,8 @@ const char* iteration_method_name(IterationMethod m) {
       return "adaptive";
     case IterationMethod::Traditional:
       return "traditional";
+    case IterationMethod::Secant:
+      return "secant";
   }
   return "unknown";
 }

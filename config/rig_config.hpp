@@ -228,17 +228,20 @@ struct IdentificationConfig {
   std::uint64_t seed = 7;
 };
 
-enum class IterationMethod : std::uint8_t { Adaptive, Traditional };
+/// Adaptive: the paper's per-line complex Broyden with learning runs (two runs per iteration).
+/// Traditional: D_k+1 = D_k + alpha J0 E_k. Secant: every run a control run; the secant pairs
+/// of consecutive runs estimate the FRF's model error over bands of lines (secant_kernels.hpp).
+enum class IterationMethod : std::uint8_t { Adaptive, Traditional, Secant };
 
 /// Every method, in the order the protocol and the config list them.
-inline constexpr std::array<IterationMethod, 2> kIterationMethods{IterationMethod::Adaptive,
-                                                                  IterationMethod::Traditional};
+inline constexpr std::array<IterationMethod, 3> kIterationMethods{
+    IterationMethod::Adaptive, IterationMethod::Traditional, IterationMethod::Secant};
 /// The one spelling of a method in files, on the socket and on the command line.
 const char* iteration_method_name(IterationMethod m);
 std::optional<IterationMethod> iteration_method_from_name(std::string_view name);
 
 struct IterationConfig {
-  IterationMethod method = IterationMethod::Adaptive;
+  IterationMethod method = IterationMethod::Secant;
   std::array<double, 2> band_hz{0.1, 20.0};
   double gain = 0.5;                ///< traditional alpha (real)
   double learning_gain = 0.2;       ///< adaptive learning-run gain (real)
@@ -248,6 +251,8 @@ struct IterationConfig {
   double noise_floor_factor = 3.0;  ///< lines/responses within this factor of noise are held
   double lead_s = 1.0;              ///< quiet lead-in/lead-out padding
   bool scale_to_limits = false;     ///< scale a drive down to the limits instead of refusing
+  double secant_band_hz = 0.3;      ///< secant: width of a band of lines sharing one model error
+  double secant_first_gain = 1.0;   ///< secant: gain of the first step, before any secant pair
 };
 
 struct DaemonConfig {

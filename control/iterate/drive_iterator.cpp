@@ -1,5 +1,6 @@
 #include "control/iterate/drive_iterator.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <utility>
 
@@ -40,7 +41,8 @@ DriveIterator::DriveIterator(const config::RigConfig& rig, const TimeSignals& re
       core_((require_signal(reference, reference.rows(),
                             static_cast<Eigen::Index>(rig.channels.size()), "reference"),
              forward(fft_, reference)),
-            j0, rig.iteration, noise_floor) {}
+            j0, rig.iteration, noise_floor,
+            rig.fs_hz / static_cast<double>(std::max<Eigen::Index>(reference.rows(), 1))) {}
 
 const RunPlan& DriveIterator::next_run() {
   if (plan_) return *plan_;

@@ -58,6 +58,18 @@ struct IterationState {
   Eigen::Array<GainSource, Eigen::Dynamic, 1> gain_source;
   Eigen::Array<BroydenOutcome, Eigen::Dynamic, 1> broyden;
 
+  // Secant method only (empty otherwise). The drive is D = J0 U on every line: U is what J0
+  // believes the drive produces, so a played step's pair (u = U_k - U_k-1, y = C_k - C_k-1)
+  // measures the model error G = H J0 (y = G u) without ever inverting J0. Each band of
+  // `band_lines` neighbouring lines shares one G, fitted to every pair so far through the
+  // normal equations  band_uu = sum u u^H,  band_yu = sum y u^H  (summed over the band's lines
+  // and the runs).
+  Spectra model_input;       ///< U of the last control run played (D0: R)
+  Spectra model_planned;     ///< U of `planned`
+  std::int32_t band_lines = 0;
+  LineMatrices band_uu;      ///< n x n per band
+  LineMatrices band_yu;      ///< n x n per band
+
   [[nodiscard]] Eigen::Index channels() const { return reference.rows(); }
   [[nodiscard]] Eigen::Index lines() const { return reference.cols(); }
   [[nodiscard]] int table_runs() const { return learning_runs + control_runs; }

@@ -1,11 +1,13 @@
 #include "control/iterate/spectral_iteration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
 #include "control/iterate/line_kernels.hpp"
+#include "control/iterate/secant_kernels.hpp"
 
 namespace shake::control::iterate {
 
@@ -56,11 +58,14 @@ void validate_settings(const config::IterationConfig& s) {
   require(s.broyden_min_cos >= 0.0 && s.broyden_min_cos < 1.0,
           "iteration.broyden_min_cos must lie in [0, 1)");
   require(s.noise_floor_factor >= 0.0, "iteration.noise_floor_factor must not be negative");
+  require(s.secant_band_hz > 0.0, "iteration.secant_band_hz must be positive");
+  require(s.secant_first_gain > 0.0 && s.secant_first_gain <= 1.0,
+          "iteration.secant_first_gain must lie in (0, 1]");
 }
 
 SpectralIteration::SpectralIteration(const Spectra& reference, const LineMatrices& j0,
                                      const config::IterationConfig& settings,
-                                     const Spectra& noise_floor)
+                                     const Spectra& noise_floor, double line_spacing_hz)
     : settings_(settings) {
   validate_settings(settings);
   const Index n = reference.rows();
@@ -98,6 +103,18 @@ SpectralIteration::SpectralIteration(const Spectra& reference, const LineMatrice
     const bool above_noise = r > 0.0 && r > settings.noise_floor_factor * scales_.noise_norm[l];
     st.active[l] = (in_band && above_noise) ? 1 : 0;
   }
+  if (settings.method == config::IterationMethod::Secant) {
+    const Index min_lines = 2 * n;
+    const double wanted =
+        line_spacing_hz > 0.0 ? std::round(settings.secant_band_hz / line_spacing_hz) : 0.0;
+    st.band_lines = static_cast<std::int32_t>(
+        std::clamp<Index>(static_cast<Index>(wanted), min_lines, std::max(min_lines, lines)));
+    const Index bands = detail::secant_bands(lines, st.band_lines);
+    st.model_input = reference;
+    st.model_planned = reference;
+    st.band_uu = LineMatrices(n, n, bands);
+    st.band_yu = LineMatrices(n, n, bands);
+  }
 }
 
 SpectralIteration::SpectralIteration(IterationState state, const config::IterationConfig& settings)
@@ -119,6 +136,16 @@ SpectralIteration::SpectralIteration(IterationState state, const config::Iterati
           "saved per-line arrays do not match the reference");
   require(st.iteration >= 0 && st.learning_runs >= 0 && st.control_runs >= 0,
           "saved run counters are negative");
+  if (st.method == config::IterationMethod::Secant) {
+    require(st.band_lines >= 1 && spectra_ok(st.model_input) && spectra_ok(st.model_planned),
+            "saved secant state does not match the reference");
+    const Index bands = detail::secant_bands(lines, st.band_lines);
+    const auto band_ok = [&](const LineMatrices& m) {
+      return m.rows() == n && m.cols() == n && m.lines() == bands;
+    };
+    require(band_ok(st.band_uu) && band_ok(st.band_yu),
+            "saved secant bands do not match the reference");
+  }
   scales_ = line_scales(st);
 }
 
@@ -144,6 +171,18 @@ void SpectralIteration::record_response(const Spectra& response, double drive_sc
 
 void SpectralIteration::record_control(const Spectra& response, double scale) {
   IterationState& st = state_;
+  if (st.method == config::IterationMethod::Secant) {
+    const detail::SecantSettings set{.scale = scale,
+                                     .first_gain = settings_.secant_first_gain,
+                                     .tolerance = settings_.tolerance};
+    detail::dispatch_channels(st.channels(), [&](auto tag) {
+      detail::after_secant_control_run<decltype(tag)::value>(st, response, scales_, set);
+    });
+    st.has_response = true;
+    ++st.control_runs;
+    ++st.iteration;
+    return;
+  }
   const bool adaptive = st.method == config::IterationMethod::Adaptive;
   const double gain = adaptive ? settings_.learning_gain : settings_.gain;
   const detail::StepSettings set = step_settings(settings_, scale, gain, adaptive);

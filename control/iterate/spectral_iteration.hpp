@@ -8,6 +8,9 @@
 //                 control run   D_k+1 = D_k + s_k,  s_k = alpha_k J_k E_k  (Eq. 60)
 //                 y_k = C_k+1 - C_k
 //                 J_k+1 = J_k + (s_k - J_k y_k)(s_k^H J_k)/(s_k^H J_k y_k)  (Eq. 61)
+//   secant:       every run a control run; the model error G = H J0 fitted over bands of lines
+//                 to the secant pairs of consecutive runs, D_k+1 = J0 (U_k + g G^-1 E_k)
+//                 (secant_kernels.hpp)
 //   freeze:       ||E(f)|| / ||R(f)|| < tolerance holds that line's D, J and alpha_k.
 //
 // The step is taken as s_k = (alpha_k / alpha) * (Dh_k - D_k) using the learning drive that was
@@ -44,9 +47,11 @@ class SpectralIteration {
  public:
   /// reference R and noise_floor: channels x lines; j0: channels x channels per line (zero
   /// outside the control band). An empty noise_floor means a noise-free measurement.
-  /// Throws std::invalid_argument on mismatched shapes or settings out of range.
+  /// line_spacing_hz (fs / samples) sizes the secant method's bands of lines (0: the smallest
+  /// band, 2 n lines). Throws std::invalid_argument on mismatched shapes or settings out of range.
   SpectralIteration(const Spectra& reference, const LineMatrices& j0,
-                    const config::IterationConfig& settings, const Spectra& noise_floor = {});
+                    const config::IterationConfig& settings, const Spectra& noise_floor = {},
+                    double line_spacing_hz = 0.0);
   /// Resumes a saved campaign with (possibly changed) gains and tolerances.
   SpectralIteration(IterationState state, const config::IterationConfig& settings);
 

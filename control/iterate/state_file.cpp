@@ -124,6 +124,13 @@ void save_state(const IterationState& st, const std::string& path) {
   out.bytes(st.frozen);
   out.bytes(st.gain_source);
   out.bytes(st.broyden);
+  if (st.method == config::IterationMethod::Secant) {
+    out.pod(static_cast<std::int32_t>(st.band_lines));
+    out.spectra(st.model_input);
+    out.spectra(st.model_planned);
+    out.spectra(st.band_uu.data());
+    out.spectra(st.band_yu.data());
+  }
   out.pod(fnv1a(out.data().data(), out.data().size()));
 
   write_file_atomically(path, std::string_view(out.data().data(), out.data().size()));
@@ -144,7 +151,7 @@ IterationState parse_state(std::string_view bytes, const std::string& name) {
     in.fail("magic", "not an iteration state file");
   }
   const auto version = in.pod<std::uint32_t>("version");
-  if (version != kStateFileVersion) {
+  if (version != kStateFileVersion && version != 1) {
     in.fail("version", "version " + std::to_string(version) +
                            " is not supported (this build reads " +
                            std::to_string(kStateFileVersion) + ")");
@@ -166,7 +173,10 @@ IterationState parse_state(std::string_view bytes, const std::string& name) {
   const auto kind = in.pod<std::uint8_t>("next_kind");
   const auto has_response = in.pod<std::uint8_t>("has_response");
   const auto has_noise = in.pod<std::uint8_t>("noise_floor");
-  if (method > 1) in.fail("method", "unknown iteration method " + std::to_string(method));
+  const unsigned max_method = version == 1 ? 1 : 2;  // version 1 had no secant method
+  if (method > max_method) {
+    in.fail("method", "unknown iteration method " + std::to_string(method));
+  }
   if (kind > 1) in.fail("next_kind", "unknown run kind " + std::to_string(kind));
   st.method = static_cast<config::IterationMethod>(method);
   st.next_kind = static_cast<RunKind>(kind);
@@ -187,9 +197,26 @@ IterationState parse_state(std::string_view bytes, const std::string& name) {
   // (n <= 64 and lines <= 2^26: no product below overflows 64 bits).
   const auto spectra_count = static_cast<std::uint64_t>(4 + (has_noise != 0 ? 1 : 0));
   const auto un = static_cast<std::uint64_t>(n), ul = static_cast<std::uint64_t>(lines);
-  const std::uint64_t expected = in.position() + kChecksum +
-                                 sizeof(cplx) * (spectra_count * un * ul + un * un * ul + ul) +
-                                 ul * (4 * sizeof(std::uint8_t));
+  std::uint64_t expected = in.position() + kChecksum +
+                           sizeof(cplx) * (spectra_count * un * ul + un * un * ul + ul) +
+                           ul * (4 * sizeof(std::uint8_t));
+  const bool secant = st.method == config::IterationMethod::Secant;
+  std::int32_t band_lines = 0;
+  if (secant) {
+    // The band width sits after the per-line arrays; read it where it is, before allocating.
+    const std::size_t at = static_cast<std::size_t>(expected - kChecksum);
+    if (expected + sizeof(band_lines) > bytes.size()) {
+      in.fail("lines", std::to_string(n) + " channels x " + std::to_string(lines) +
+                           " lines need more than " + std::to_string(expected) +
+                           " bytes, the file has " + std::to_string(bytes.size()));
+    }
+    std::memcpy(&band_lines, bytes.data() + at, sizeof(band_lines));
+    if (band_lines < 1 || band_lines > lines) {
+      in.fail("band_lines", "band of " + std::to_string(band_lines) + " lines out of range");
+    }
+    const auto bands = static_cast<std::uint64_t>((lines + band_lines - 1) / band_lines);
+    expected += sizeof(band_lines) + sizeof(cplx) * (2 * un * ul + 2 * un * un * bands);
+  }
   if (expected != bytes.size()) {
     in.fail("lines", std::to_string(n) + " channels x " + std::to_string(lines) + " lines need " +
                          std::to_string(expected) + " bytes, the file has " +
@@ -210,6 +237,18 @@ IterationState parse_state(std::string_view bytes, const std::string& name) {
   in.bytes(st.broyden, lines, "broyden");
   check_enum(in, st.gain_source, static_cast<int>(GainSource::NoiseFallback), "gain_source");
   check_enum(in, st.broyden, static_cast<int>(BroydenOutcome::SkippedNoise), "broyden");
+  if (secant) {
+    st.band_lines = in.pod<std::int32_t>("band_lines");
+    const Eigen::Index bands = (lines + band_lines - 1) / band_lines;
+    in.spectra(st.model_input, n, lines, "model_input");
+    in.spectra(st.model_planned, n, lines, "model_planned");
+    st.band_uu = LineMatrices(n, n, bands);
+    in.raw(st.band_uu.data().data(), sizeof(cplx) * static_cast<std::size_t>(n * n * bands),
+           "band_uu");
+    st.band_yu = LineMatrices(n, n, bands);
+    in.raw(st.band_yu.data().data(), sizeof(cplx) * static_cast<std::size_t>(n * n * bands),
+           "band_yu");
+  }
   if (in.position() != bytes.size() - kChecksum) {
     in.fail("checksum", "unexpected data after the last field");
   }

@@ -1,12 +1,14 @@
 // Writing an iteration campaign's state to disk and reading it back (daemon restarts).
 //
-// Format (version 1), native little-endian: "SHKITER\0", u32 version, u32 byte-order mark
+// Format (version 2), native little-endian: "SHKITER\0", u32 version, u32 byte-order mark
 // 0x01020304, the header (method, next run kind, counters, channels, lines), the spectra,
-// impedance and per-line arrays of IterationState in declaration order, and a trailing FNV-1a
+// impedance and per-line arrays of IterationState in declaration order, for the secant method
+// then i32 band_lines, U, planned U and the bands' two sums, and a trailing FNV-1a
 // 64-bit checksum of everything before it. The sizes the header announces must add up to the
 // file's size before anything is allocated. Writes are atomic (control/io/atomic_write.hpp):
 // a crash leaves either the old or the new state, never a torn one, and a temporary left by a
-// killed process is removed by the next save or load of the same file.
+// killed process is removed by the next save or load of the same file. Version 1 (no secant
+// method, otherwise the same) is read too.
 #pragma once
 
 #include <cstddef>
@@ -17,7 +19,7 @@
 
 namespace shake::control::iterate {
 
-inline constexpr unsigned kStateFileVersion = 1;
+inline constexpr unsigned kStateFileVersion = 2;  ///< 2: the secant method (reads 1 too)
 
 /// Largest state file read (8 channels on 2^20 lines, 1.3 GB, is beyond any campaign here;
 /// 6 channels of a 60 s record at 1 kHz are ~25 MB).

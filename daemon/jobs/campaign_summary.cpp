@@ -1,6 +1,7 @@
 #include "daemon/jobs/campaign_summary.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "config/diagnostic.hpp"
@@ -72,6 +73,13 @@ double IterationEntry::mean_rmse_rel() const {
                                 static_cast<double>(rmse_rel.size());
 }
 
+std::optional<int> table_runs_to(const CampaignSummary& s, double rmse_rel) {
+  for (const auto& e : s.iterations) {
+    if (e.worst_rmse_rel() <= rmse_rel) return e.table_runs;
+  }
+  return std::nullopt;
+}
+
 json to_json(const IterationEntry& e) {
   return {{"k", e.k},
           {"table_runs", e.table_runs},
@@ -103,6 +111,14 @@ json to_json(const CampaignSummary& s) {
             {"metrics_band_hz", {s.metrics_band_hz[0], s.metrics_band_hz[1]}},
             {"iterations", iterations},
             {"result", campaign_result_name(s.result)}};
+  // Derived (never read back): table runs to reach each worst-channel rmse_rel, null if not.
+  json runs_to = json::object();
+  for (double t : kTableRunThresholds) {
+    const auto runs = table_runs_to(s, t);
+    runs_to[std::to_string(static_cast<int>(std::lround(100 * t))) + "%"] =
+        runs ? json(*runs) : json(nullptr);
+  }
+  j["table_runs_to"] = runs_to;
   if (!s.reason.empty()) j["reason"] = s.reason;
   if (!s.identification_warnings.empty()) j["identification_warnings"] = s.identification_warnings;
   if (!s.interrupted_runs.empty()) {

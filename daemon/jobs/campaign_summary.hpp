@@ -69,6 +69,12 @@ struct CampaignSummary {
   int resumed = 0;
 };
 
+/// The figure of merit of a method: cumulative table runs (identification excluded) at the first
+/// control iteration whose worst channel's rmse_rel is at most `rmse_rel`; none if never.
+std::optional<int> table_runs_to(const CampaignSummary& s, double rmse_rel);
+/// The thresholds summary.json's `table_runs_to` reports: 10 %, 5 %, 3 %.
+inline constexpr std::array<double, 3> kTableRunThresholds{0.10, 0.05, 0.03};
+
 nlohmann::json to_json(const IterationEntry& e);
 nlohmann::json to_json(const CampaignSummary& s);
 /// Throws config::InputError naming `path` and the key that is missing or wrong.

@@ -19,7 +19,8 @@ constexpr const char* kUsage =
     "usage: shakectl results <verb> ...\n"
     "  show DIR [--json]\n"
     "      the campaign folder's summary: method, FRF source, result, and per iteration the\n"
-    "      cumulative table runs and the relative RMSE per channel (% of the reference RMS)\n";
+    "      cumulative table runs and the relative RMSE per channel (% of the reference RMS),\n"
+    "      and the table runs the campaign took to reach 10, 5 and 3 %\n";
 
 double worst(const json& values) {
   double w = 0;
@@ -55,6 +56,17 @@ int show(const std::vector<std::string>& args) {
     std::printf("%4d %10d", e["k"].get<int>(), e["table_runs"].get<int>());
     for (const auto& v : e["rmse_rel"]) std::printf(" %7.1f", 100 * v.get<double>());
     std::printf("   worst %.1f\n", 100 * worst(e["rmse_rel"]));
+  }
+  // Written by campaigns since issue 15; older folders have no such key.
+  if (s.contains("table_runs_to") && s["table_runs_to"].is_object()) {
+    std::printf("table runs to reach (worst channel):");
+    for (const char* threshold : {"10%", "5%", "3%"}) {
+      const json runs = s["table_runs_to"].value(threshold, json(nullptr));
+      std::printf(" %s: %s", threshold,
+                  runs.is_number_integer() ? std::to_string(runs.get<int>()).c_str()
+                                           : "not reached");
+    }
+    std::printf("\n");
   }
   return kExitOk;
 }

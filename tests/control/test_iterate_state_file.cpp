@@ -138,9 +138,10 @@ TEST_F(IterateStateFile, CorruptTruncatedForeignAndNewerFilesAreRefused) {
   expect_error(path("foreign.bin"), "magic", "not an iteration state file");
 
   std::vector<char> newer = good;
-  newer[8] = 2;  // the version field follows the 8-byte magic
+  newer[8] = static_cast<char>(kStateFileVersion + 1);  // the version follows the 8-byte magic
   write(path("newer.bin"), newer);
-  expect_error(path("newer.bin"), "version", "version 2 is not supported");
+  expect_error(path("newer.bin"), "version",
+               "version " + std::to_string(kStateFileVersion + 1) + " is not supported");
 
   expect_error(path("missing.bin"), "", "cannot open");
 }

@@ -1,0 +1,161 @@
+// The secant method's pass over the lines after each control run (internal to
+// spectral_iteration.cpp). Every run is a control run; there are no learning runs.
+//
+// On every line the drive is D = J0 U (J0 the FRF's regularised inverse), so U is the response
+// the FRF predicts. Two consecutive control runs give the secant pair u = U_k - U_k-1,
+// y = C_k - C_k-1, and y = G u with G = H J0 the model error (I for an exact FRF). The
+// paper's alpha_k fits a complex scalar to one line's pair; at a long record's line spacing a
+// line's pair is mostly noise (README, "Drive iteration on real records"). Here one n x n G is
+// fitted per band of neighbouring lines, to every pair of every run so far, by ridge regression
+// towards the FRF (G = I):
+//
+//   G_b = (sum y u^H + lambda I)(sum u u^H + lambda I)^-1,   lambda = 2 mean ||N||^2 / n
+//
+// (lambda: the variance of one component of y, the difference of two noisy runs, for a prior
+// of unit variance on G - I), and the next drive inverts it:
+//
+//   U_k+1 = U_k + g W_b E_k,  W_b = (G^H G + mu I)^-1 G^H,  D_k+1 = J0 U_k+1
+//
+// (mu: a ridge of 1e-9 of G's mean squared singular value), and
+// g = g0 (1 - ||N||^2 / ||E||^2)+ per line: a Wiener weight, so a line whose error is at its
+// noise floor is not driven by its noise; g0 = secant_first_gain before the first pair, 1
+// after (Newton). On a linear plant with exact pairs the iteration ends after the first
+// corrected step wherever the pairs span the band (tests/control/test_iterate_secant.cpp).
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+
+#include "control/iterate/line_kernels.hpp"
+
+namespace shake::control::iterate::detail {
+
+template <int N>
+using Mat = Eigen::Matrix<cplx, N, N, Eigen::ColMajor, (N == Eigen::Dynamic ? kMaxChannels : N),
+                          (N == Eigen::Dynamic ? kMaxChannels : N)>;
+
+/// W = (G^H G + mu I)^-1 G^H, mu = this x the mean of G's squared singular values: G^-1 to
+/// round-off where G is well conditioned, bounded where the fit made it (near) singular.
+inline constexpr double kSecantInverseRidge = 1e-9;
+
+struct SecantSettings {
+  double scale = 1.0;        ///< the played drive was scale * planned
+  double first_gain = 1.0;   ///< g0 before the first secant pair
+  double tolerance = 1e-5;   ///< freeze threshold on ||E|| / ||R||
+};
+
+/// Number of bands of `band_lines` lines covering `lines`.
+inline Eigen::Index secant_bands(Eigen::Index lines, Eigen::Index band_lines) {
+  return (lines + band_lines - 1) / band_lines;
+}
+
+/// G of a band from its sums: (yu + lambda I)(uu + lambda I)^-1, through the Hermitian
+/// positive definite uu + lambda I (its Cholesky factor).
+template <int N>
+void band_model_error(const MatMap<N>& uu, const MatMap<N>& yu, double lambda, Mat<N>& g,
+                      Mat<N>& scratch) {
+  scratch = uu;
+  scratch.diagonal().array() += lambda;
+  g = yu;
+  g.diagonal().array() += lambda;
+  // G A = B  <=>  A^H G^H = B^H, and A is Hermitian.
+  Mat<N> gh = scratch.llt().solve(g.adjoint());
+  g = gh.adjoint();
+}
+
+/// After a control run of the secant method: the pairs into the bands' normal equations, each
+/// band's G and W, the freeze test and the next drive. st.impedance holds J0 throughout.
+template <int N>
+void after_secant_control_run(IterationState& st, const Spectra& c_new, const LineScales& scales,
+                              const SecantSettings& set) {
+  const Eigen::Index n = st.channels();
+  const Eigen::Index lines = st.lines();
+  const Eigen::Index band = st.band_lines;
+  const double tol2 = set.tolerance * set.tolerance;
+  const bool paired = st.has_response;
+  const double g0 = paired ? 1.0 : set.first_gain;
+  Vec<N> u(n), y(n), e(n), step(n);
+  Mat<N> g(n, n), w(n, n), scratch(n, n);
+  for (Eigen::Index first = 0; first < lines; first += band) {
+    const Eigen::Index last = std::min(lines, first + band);
+    const Eigen::Index bi = first / band;
+    auto uu = block<N>(st.band_uu, bi);
+    auto yu = block<N>(st.band_yu, bi);
+    // 1. This run's pairs into the band's sums; the played drive becomes D_k, U_k, C_k.
+    double noise2 = 0.0;
+    int live_lines = 0;
+    for (Eigen::Index l = first; l < last; ++l) {
+      auto U = col<N>(st.model_input, l);
+      auto D = col<N>(st.drive, l);
+      auto C = col<N>(st.response, l);
+      const auto Cn = col<N>(c_new, l);
+      const bool live = st.active[l] != 0 && st.frozen[l] == 0;
+      if (live && paired) {
+        u = set.scale * col<N>(st.model_planned, l) - U;
+        y = Cn - C;
+        uu.noalias() += u * u.adjoint();
+        yu.noalias() += y * u.adjoint();
+      }
+      U = set.scale * col<N>(st.model_planned, l);
+      D = set.scale * col<N>(st.planned, l);
+      C = Cn;
+      if (live) {
+        noise2 += scales.noise_norm[l] * scales.noise_norm[l];
+        ++live_lines;
+      }
+    }
+    if (live_lines == 0) {
+      for (Eigen::Index l = first; l < last; ++l) {
+        col<N>(st.planned, l) = col<N>(st.drive, l);
+        col<N>(st.model_planned, l) = col<N>(st.model_input, l);
+        st.gain_source[l] = GainSource::None;
+      }
+      continue;
+    }
+    // 2. The band's model error and its inverse; identity until a pair was measured.
+    const bool measured = uu.diagonal().real().sum() > 0.0;
+    if (measured) {
+      const double trace = uu.diagonal().real().sum() / static_cast<double>(n);
+      const double lambda =
+          std::max(2.0 * noise2 / static_cast<double>(live_lines * n), 1e-12 * trace);
+      band_model_error<N>(uu, yu, lambda, g, scratch);
+      scratch = g.adjoint() * g;
+      const double mean_sv2 = scratch.diagonal().real().sum() / static_cast<double>(n);
+      scratch.diagonal().array() += kSecantInverseRidge * mean_sv2;
+      w = scratch.llt().solve(g.adjoint());
+    } else {
+      w.setIdentity();
+    }
+    // 3. Freeze test and the next drive, D = J0 (U + g W E).
+    for (Eigen::Index l = first; l < last; ++l) {
+      auto U = col<N>(st.model_input, l);
+      auto Up = col<N>(st.model_planned, l);
+      auto P = col<N>(st.planned, l);
+      const auto R = col<N>(static_cast<const Spectra&>(st.reference), l);
+      const auto C = col<N>(static_cast<const Spectra&>(st.response), l);
+      e = R - C;
+      const double e2 = e.squaredNorm();
+      if (st.active[l] != 0 && st.frozen[l] == 0 &&
+          e2 < tol2 * scales.reference_norm[l] * scales.reference_norm[l]) {
+        st.frozen[l] = 1;
+      }
+      if (st.active[l] == 0 || st.frozen[l] != 0) {
+        Up = U;
+        P = col<N>(st.drive, l);
+        st.gain_source[l] = GainSource::None;
+        continue;
+      }
+      const double n2 = scales.noise_norm[l] * scales.noise_norm[l];
+      const double gain = e2 > 0.0 ? g0 * std::max(0.0, 1.0 - n2 / e2) : 0.0;
+      step.noalias() = w * e;
+      Up = U + gain * step;
+      P.noalias() = block<N>(st.impedance, l) * Up;
+      st.alpha[l] = cplx(gain, 0.0);
+      st.gain_source[l] = measured ? GainSource::Measured : GainSource::Nominal;
+    }
+  }
+}
+
+}  // namespace shake::control::iterate::detail

@@ -1,0 +1,159 @@
+// The secant method on linear MIMO models with closed-form behaviour (secant_kernels.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "control/iterate/spectral_iteration.hpp"
+#include "test_iterate_plant.hpp"
+
+namespace shake::control::iterate {
+namespace {
+
+using testing::LinearPlant;
+
+constexpr Eigen::Index kChannels = 6;
+
+config::IterationConfig secant_settings(double first_gain = 1.0) {
+  config::IterationConfig s;
+  s.method = config::IterationMethod::Secant;
+  s.secant_first_gain = first_gain;
+  s.tolerance = 0.0;
+  return s;
+}
+
+void play(SpectralIteration& it, LinearPlant& plant) {
+  ASSERT_EQ(it.next_kind(), RunKind::Control) << "the secant method has no learning runs";
+  it.record_response(plant.respond(it.planned_drive()));
+}
+
+/// H = G_b H0 with one model error G_b per band of `band` lines: what the band fit assumes.
+LineMatrices banded_error(Eigen::Index lines, Eigen::Index band, std::mt19937_64& rng,
+                          double spread) {
+  const LineMatrices per_band =
+      testing::random_near_identity(kChannels, (lines + band - 1) / band, rng, spread);
+  LineMatrices g(kChannels, kChannels, lines);
+  for (Eigen::Index l = 0; l < lines; ++l) g[l] = per_band[l / band];
+  return g;
+}
+
+TEST(IterateSecant, EveryRunIsAControlRun) {
+  std::mt19937_64 rng(1);
+  LinearPlant plant{testing::random_near_identity(kChannels, 120, rng, 0.3)};
+  const Spectra r = testing::random_spectra(kChannels, 120, rng);
+  SpectralIteration it(r, testing::inverse(plant.h), secant_settings());
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(it.iteration(), k);
+    play(it, plant);
+  }
+  EXPECT_EQ(it.table_runs(), 4);
+  EXPECT_EQ(it.state().learning_runs, 0);
+}
+
+TEST(IterateSecant, ExactFrfEndsInOneStep) {
+  // D0 = J0 R gives E0 = -d (the repeatable disturbance); the Newton step U1 = R + E0 plays
+  // C1 = R + E0 + d = R exactly.
+  std::mt19937_64 rng(2);
+  LinearPlant plant{testing::random_near_identity(kChannels, 120, rng, 0.3)};
+  plant.disturbance = testing::random_spectra(kChannels, 120, rng, 0.2);
+  const Spectra r = testing::random_spectra(kChannels, 120, rng);
+  SpectralIteration it(r, testing::inverse(plant.h), secant_settings());
+  play(it, plant);
+  EXPECT_NEAR(it.error().norm(), plant.disturbance.norm(), 1e-9);
+  play(it, plant);
+  EXPECT_LT(it.error().norm(), 1e-10 * r.norm());
+}
+
+TEST(IterateSecant, FirstStepIsTraditionalWithTheFirstGain) {
+  // Before any secant pair the model error is taken as I: D1 = D0 + g0 J0 E0, the traditional
+  // step of alpha = g0 (noise-free, so the Wiener weight is 1).
+  std::mt19937_64 rng(3);
+  LinearPlant plant{testing::random_near_identity(kChannels, 96, rng, 0.4)};
+  const Spectra r = testing::random_spectra(kChannels, 96, rng);
+  const LineMatrices j0 = testing::inverse(testing::random_near_identity(kChannels, 96, rng, 0.2));
+  config::IterationConfig trad = secant_settings();
+  trad.method = config::IterationMethod::Traditional;
+  trad.gain = 0.6;
+  SpectralIteration secant(r, j0, secant_settings(0.6));
+  SpectralIteration traditional(r, j0, trad);
+  LinearPlant twin = plant;
+  play(secant, plant);
+  play(traditional, twin);
+  EXPECT_LT((secant.planned_drive() - traditional.planned_drive()).norm(),
+            1e-12 * traditional.planned_drive().norm());
+}
+
+TEST(IterateSecant, ModelErrorConstantOverEachBandIsLearntFromOnePair) {
+  // H = G_b H0: run 0, a first step of 0.5 (its pair u = 0.5 E0, y = G u spans C^6 over a band
+  // of 12 random lines), then the step with W = G^-1 fitted exactly: C2 = G U1 + E1 = R.
+  std::mt19937_64 rng(4);
+  const Eigen::Index lines = 240;
+  const LineMatrices h0 = testing::random_near_identity(kChannels, lines, rng, 0.3);
+  const LineMatrices g = banded_error(lines, 12, rng, 0.5);
+  LinearPlant plant{testing::product(g, h0)};
+  const Spectra r = testing::random_spectra(kChannels, lines, rng);
+  SpectralIteration it(r, testing::inverse(h0), secant_settings(0.5));
+  ASSERT_EQ(it.state().band_lines, 12);  // no line spacing given: the smallest band, 2 n
+  play(it, plant);
+  const double e0 = it.error().norm();
+  play(it, plant);
+  EXPECT_GT(it.error().norm(), 0.2 * e0);  // a half step on a 50 % model error
+  play(it, plant);
+  EXPECT_LT(it.error().norm(), 1e-6 * r.norm());
+}
+
+TEST(IterateSecant, PhaseErrorOf180DegreesIsUndoneByTheSecondStep) {
+  // J0 = -H^-1 on half the bands (Eq. 13 diverges there for every positive alpha): the first
+  // full step doubles the error there, its pair measures G = -I, and the next step ends it.
+  std::mt19937_64 rng(5);
+  const Eigen::Index lines = 240;
+  LinearPlant plant{testing::random_near_identity(kChannels, lines, rng, 0.3)};
+  LineMatrices j0 = testing::inverse(plant.h);
+  for (Eigen::Index l = 0; l < lines; ++l) {
+    if ((l / 12) % 2 == 1) j0[l] *= -1.0;
+  }
+  const Spectra r = testing::random_spectra(kChannels, lines, rng);
+  SpectralIteration it(r, j0, secant_settings());
+  play(it, plant);
+  const double e0 = it.error().norm();
+  play(it, plant);
+  EXPECT_NEAR(it.error().norm(), 2.0 * e0, 1e-6 * e0);
+  play(it, plant);
+  EXPECT_LT(it.error().norm(), 1e-6 * r.norm());
+}
+
+/// Worst of the per-run relative errors ||E|| / ||R|| over `runs` table runs.
+double error_after(SpectralIteration& it, LinearPlant& plant, int runs) {
+  for (int k = 0; k < runs; ++k) it.record_response(plant.respond(it.planned_drive()));
+  return it.error().norm() / it.reference().norm();
+}
+
+TEST(IterateSecant, AtALongRecordsSignalToNoiseItBeatsThePapersMethodPerTableRun) {
+  // A long record's lines: each carries little energy against the noise of a run, so a line's
+  // learning response is at the noise level and the paper's alpha_k falls back to the learning
+  // gain (README, "Drive iteration on real records"). The bands average the noise out.
+  std::mt19937_64 rng(6);
+  const Eigen::Index lines = 1200;
+  const LineMatrices h0 = testing::random_near_identity(kChannels, lines, rng, 0.3);
+  const LineMatrices g = banded_error(lines, 40, rng, 0.4);
+  const Spectra r = testing::random_spectra(kChannels, lines, rng);
+  LinearPlant plant{testing::product(g, h0)};
+  plant.noise_rms = 0.03;
+  LinearPlant twin = plant;
+  config::IterationConfig sec = secant_settings(0.7);
+  sec.secant_band_hz = 40.0;  // 40 lines at 1 Hz spacing
+  SpectralIteration secant(r, testing::inverse(h0), sec, plant.noise_floor(), 1.0);
+  ASSERT_EQ(secant.state().band_lines, 40);
+  config::IterationConfig ada = sec;
+  ada.method = config::IterationMethod::Adaptive;
+  SpectralIteration adaptive(r, testing::inverse(h0), ada, plant.noise_floor());
+  const double s4 = error_after(secant, plant, 4);
+  const double a7 = error_after(adaptive, twin, 7);
+  const double floor = 0.03 * std::sqrt(static_cast<double>(kChannels * lines)) / r.norm();
+  std::printf("||E||/||R||: secant after 4 runs %.4f, adaptive after 7 %.4f, noise %.4f\n", s4,
+              a7, floor);
+  EXPECT_LT(s4, 2.0 * floor);
+  EXPECT_LT(s4, 0.5 * a7);
+}
+
+}  // namespace
+}  // namespace shake::control::iterate
