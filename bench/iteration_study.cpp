@@ -7,6 +7,7 @@
 // learning gain, how many lines each safeguard took, and the per-line signal-to-noise.
 //   build/bench/iteration_study [--method adaptive|traditional|...] [--iterations N]
 //       [--gain A] [--frf loaded|bare] [--duration-s S]   (S: total length, quiet padded)
+//       [--band-hz B] [--first-gain G]                    (the secant method's settings)
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -46,7 +47,7 @@ control::Reference el_centro(const config::RigConfig& rig, double duration_s) {
     s.file = dir + files[c % 3];
     s.delay_s = c >= 3 ? 0.1 : 0.0;
     // The raw 270 component's displacement is over the rig's 0.1 m in y: scaled to fit.
-    s.scale = c % 3 == 1 ? 0.7 : 1.0;
+    s.scale = c % 3 == 1 ? 0.6 : 1.0;
     sources.push_back(s);
   }
   control::ConditioningSpec spec;
@@ -102,7 +103,7 @@ void print_lines(const control::iterate::SpectralIteration& core, double learnin
 int main(int argc, char** argv) {
   std::string method = "adaptive", frf_rig = "loaded";
   int iterations = 4;
-  double duration_s = 0.0, gain = 0.0;
+  double duration_s = 0.0, gain = 0.0, band_hz = 0.0, first_gain = 0.0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--method") {
@@ -113,6 +114,10 @@ int main(int argc, char** argv) {
       gain = std::atof(argv[i + 1]);
     } else if (flag == "--frf") {
       frf_rig = argv[i + 1];
+    } else if (flag == "--band-hz") {
+      band_hz = std::atof(argv[i + 1]);
+    } else if (flag == "--first-gain") {
+      first_gain = std::atof(argv[i + 1]);
     } else if (flag == "--duration-s") {
       duration_s = std::atof(argv[i + 1]);
     } else {
@@ -128,6 +133,8 @@ int main(int argc, char** argv) {
   }
   rig.iteration.method = *parsed;
   if (gain > 0) rig.iteration.gain = gain;
+  if (band_hz > 0) rig.iteration.secant_band_hz = band_hz;
+  if (first_gain > 0) rig.iteration.secant_first_gain = first_gain;
 
   // The FRF: identified on the loaded rig, or on the bare tables (then used loaded).
   control::Frf frf;

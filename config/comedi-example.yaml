@@ -205,7 +205,7 @@ identification:
   seed: 7
 
 iteration:
-  method: adaptive
+  method: secant                 # adaptive (the paper's) | traditional | secant
   band_hz: [0.1, 20.0]           # paper: 0.1-20 Hz
   gain: 0.5                      # traditional alpha
   learning_gain: 0.2             # paper: 0.2
@@ -215,6 +215,8 @@ iteration:
   noise_floor_factor: 3.0
   lead_s: 1.0
   scale_to_limits: false
+  secant_band_hz: 1.0            # lines sharing one model error (README)
+  secant_first_gain: 1.0         # first step, before any secant pair
 
 daemon:
   socket_path: /run/shaketabled/shaketabled.sock

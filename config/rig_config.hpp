@@ -251,7 +251,7 @@ struct IterationConfig {
   double noise_floor_factor = 3.0;  ///< lines/responses within this factor of noise are held
   double lead_s = 1.0;              ///< quiet lead-in/lead-out padding
   bool scale_to_limits = false;     ///< scale a drive down to the limits instead of refusing
-  double secant_band_hz = 0.3;      ///< secant: width of a band of lines sharing one model error
+  double secant_band_hz = 1.0;      ///< secant: width of a band of lines sharing one model error
   double secant_first_gain = 1.0;   ///< secant: gain of the first step, before any secant pair
 };
 
