@@ -158,6 +158,23 @@ void BM_TraditionalUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_TraditionalUpdate)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
+/// One secant update (a control run): the pairs into the band sums, a 6 x 6 fit and inverse per
+/// band, the next drive. Its lines at 1 Hz / band on the 24 s grid: 24 lines a band.
+void BM_SecantUpdate(benchmark::State& state) {
+  const Problem& p = problem();
+  shake::config::IterationConfig s = settings(shake::config::IterationMethod::Secant);
+  SpectralIteration it(p.reference, p.j0, s, {}, 1000.0 / static_cast<double>(kSamples));
+  it.record_response(p.respond(it.planned_drive()));
+  for (auto _ : state) {
+    state.PauseTiming();
+    const Spectra c = p.respond(it.planned_drive());
+    state.ResumeTiming();
+    it.record_response(c);
+    benchmark::DoNotOptimize(it.planned_drive().data());
+  }
+}
+BENCHMARK(BM_SecantUpdate)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
 }  // namespace
 
 BENCHMARK_MAIN();

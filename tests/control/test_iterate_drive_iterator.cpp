@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <vector>
 #include <filesystem>
 #include <numbers>
 #include <random>
@@ -97,6 +98,7 @@ TEST(IterateDriveIterator, AdaptiveConvergesThroughTheFftDespiteA150DegreeError)
   CircularRig rig;
   const TimeSignals r = reference(rig.fft, 1);
   config::RigConfig cfg = shipped_rig();
+  cfg.iteration.method = config::IterationMethod::Adaptive;  // the shipped rigs say secant
   cfg.iteration.max_alpha = 2.5;
   DriveIterator it(cfg, r, impedance(rig.h, k150));
   const RunKind expected[] = {RunKind::Control, RunKind::Learning, RunKind::Control,
@@ -113,6 +115,30 @@ TEST(IterateDriveIterator, AdaptiveConvergesThroughTheFftDespiteA150DegreeError)
   }
   EXPECT_EQ(it.table_runs(), 5);
   EXPECT_LT(worst_relative_rmse(r, c), 1e-8);
+}
+
+TEST(IterateDriveIterator, SecantConvergesThroughTheFftDespiteA150DegreeErrorInThreeRuns) {
+  // The same error on every line: the first full step grows it by |1 - 0.5 e^150deg| = 1.45, its
+  // secant pair measures G = 0.5 e^150deg I over each band, and the third run is at round-off.
+  CircularRig rig;
+  const TimeSignals r = reference(rig.fft, 1);
+  config::RigConfig cfg = shipped_rig();
+  cfg.iteration.method = config::IterationMethod::Secant;
+  DriveIterator it(cfg, r, impedance(rig.h, k150));
+  TimeSignals c;
+  std::vector<double> worst;
+  for (int run = 0; run < 3; ++run) {
+    const RunPlan& plan = it.next_run();
+    ASSERT_FALSE(plan.refused) << plan.refusal;
+    EXPECT_EQ(plan.kind, RunKind::Control);
+    EXPECT_EQ(plan.iteration, run);
+    c = rig.respond(plan.drive);
+    it.record_response(c);
+    worst.push_back(worst_relative_rmse(r, c));
+  }
+  EXPECT_EQ(it.table_runs(), 3);
+  EXPECT_GT(worst[1], worst[0]);
+  EXPECT_LT(worst[2], 1e-6);
 }
 
 TEST(IterateDriveIterator, TraditionalDivergesOnTheSameError) {

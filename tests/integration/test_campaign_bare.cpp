@@ -68,6 +68,20 @@ TEST(CampaignOnBareTables, AnAdaptiveCampaignWritesTheCampaignFolder) {
     EXPECT_EQ(it[k]["rmse_abs_g"].size(), 6u);
     EXPECT_EQ(it[k]["peak_err_rel"].size(), 6u);
   }
+  // The figure of merit: table runs of the first entry at or under 10, 5, 3 % (null if none).
+  ASSERT_TRUE(s.contains("table_runs_to"));
+  for (const auto& [key, threshold] : {std::pair{"10%", 0.10}, {"5%", 0.05}, {"3%", 0.03}}) {
+    nlohmann::json expected = nullptr;
+    for (const auto& e : it) {
+      double worst = 0;
+      for (const auto& v : e["rmse_rel"]) worst = std::max(worst, v.get<double>());
+      if (worst <= threshold) {
+        expected = e["table_runs"];
+        break;
+      }
+    }
+    EXPECT_EQ(s["table_runs_to"][key], expected) << key;
+  }
   std::printf("bare tables, adaptive: worst-channel relative RMSE per iteration:");
   for (std::size_t k = 0; k < it.size(); ++k) {
     double worst = 0;
