@@ -158,7 +158,8 @@ int main(int argc, char** argv) {
   const auto h = control::interpolate_frf(frf, n, rig.fs_hz);
   const auto j0 = control::regularised_inverse(h, rig.identification.rcond, rig.iteration.band_hz,
                                                control::run_grid(n, rig.fs_hz));
-  control::iterate::DriveIterator it(rig, ref.g, j0, daemon::noise_spectrum_for_run(noise.floor, n));
+  control::iterate::DriveIterator it(rig, ref.g, j0,
+                                     daemon::noise_spectrum_for_run(noise.floor, n));
   std::printf("El Centro 1940, %.1f s (%.4f Hz lines), FRF %s, method %s\n", ref.duration_s(),
               rig.fs_hz / static_cast<double>(n), frf_rig.c_str(), method.c_str());
   control::metrics::MetricsSettings ms;
@@ -168,13 +169,14 @@ int main(int argc, char** argv) {
     const Eigen::Index m = std::min(noise.response_g.rows(), n);
     // A quiet target of the noise run's length (rmse_abs only: its RMS is that of a tiny sine).
     Eigen::MatrixXd target(m, ref.g.cols());
-    for (Eigen::Index i = 0; i < m; ++i) target.row(i).setConstant(1e-9 * std::sin(0.01 * static_cast<double>(i)));
+    for (Eigen::Index i = 0; i < m; ++i)
+      target.row(i).setConstant(1e-9 * std::sin(0.01 * static_cast<double>(i)));
     const auto nm =
         control::metrics::evaluate_run(target, target + noise.response_g.topRows(m), rig.fs_hz, ms);
     std::printf("  in-band noise of one run / reference RMS:");
     for (std::size_t c = 0; c < nm.channels.size(); ++c) {
-      const double rms = std::sqrt(ref.g.col(static_cast<Eigen::Index>(c)).squaredNorm() /
-                                   static_cast<double>(n));
+      const double rms =
+          std::sqrt(ref.g.col(static_cast<Eigen::Index>(c)).squaredNorm() / static_cast<double>(n));
       std::printf(" %.2f %%", 100 * nm.channels[c].error.rmse_abs / rms);
     }
     std::printf("\n");

@@ -248,12 +248,11 @@ void read_identification(MapReader& top, IdentificationConfig& id) {
 
 void read_iteration(MapReader& top, IterationConfig& it) {
   with_section(top, "iteration", kOpt, [&](MapReader& m) {
-    m.choice(
-        "method", it.method,
-        {{"adaptive", IterationMethod::Adaptive},
-         {"traditional", IterationMethod::Traditional},
-         {"secant", IterationMethod::Secant}},
-        kOpt);
+    m.choice("method", it.method,
+             {{"adaptive", IterationMethod::Adaptive},
+              {"traditional", IterationMethod::Traditional},
+              {"secant", IterationMethod::Secant}},
+             kOpt);
     m.pair("band_hz", it.band_hz, positive(10000.0), kOpt);
     m.number("gain", it.gain, {0.0, 1.0, true, false}, kOpt);
     m.number("learning_gain", it.learning_gain, {0.0, 1.0, true, false}, kOpt);

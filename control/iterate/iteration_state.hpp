@@ -64,11 +64,11 @@ struct IterationState {
   // `band_lines` neighbouring lines shares one G, fitted to every pair so far through the
   // normal equations  band_uu = sum u u^H,  band_yu = sum y u^H  (summed over the band's lines
   // and the runs).
-  Spectra model_input;       ///< U of the last control run played (D0: R)
-  Spectra model_planned;     ///< U of `planned`
+  Spectra model_input;    ///< U of the last control run played (D0: R)
+  Spectra model_planned;  ///< U of `planned`
   std::int32_t band_lines = 0;
-  LineMatrices band_uu;      ///< n x n per band
-  LineMatrices band_yu;      ///< n x n per band
+  LineMatrices band_uu;  ///< n x n per band
+  LineMatrices band_yu;  ///< n x n per band
 
   [[nodiscard]] Eigen::Index channels() const { return reference.rows(); }
   [[nodiscard]] Eigen::Index lines() const { return reference.cols(); }

@@ -41,9 +41,9 @@ using Mat = Eigen::Matrix<cplx, N, N, Eigen::ColMajor, (N == Eigen::Dynamic ? kM
 inline constexpr double kSecantInverseRidge = 1e-9;
 
 struct SecantSettings {
-  double scale = 1.0;        ///< the played drive was scale * planned
-  double first_gain = 1.0;   ///< g0 before the first secant pair
-  double tolerance = 1e-5;   ///< freeze threshold on ||E|| / ||R||
+  double scale = 1.0;       ///< the played drive was scale * planned
+  double first_gain = 1.0;  ///< g0 before the first secant pair
+  double tolerance = 1e-5;  ///< freeze threshold on ||E|| / ||R||
 };
 
 /// Number of bands of `band_lines` lines covering `lines`.

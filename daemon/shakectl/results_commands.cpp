@@ -62,9 +62,9 @@ int show(const std::vector<std::string>& args) {
     std::printf("table runs to reach (worst channel):");
     for (const char* threshold : {"10%", "5%", "3%"}) {
       const json runs = s["table_runs_to"].value(threshold, json(nullptr));
-      std::printf(" %s: %s", threshold,
-                  runs.is_number_integer() ? std::to_string(runs.get<int>()).c_str()
-                                           : "not reached");
+      std::printf(
+          " %s: %s", threshold,
+          runs.is_number_integer() ? std::to_string(runs.get<int>()).c_str() : "not reached");
     }
     std::printf("\n");
   }

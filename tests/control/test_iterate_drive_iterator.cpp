@@ -3,10 +3,10 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <vector>
 #include <filesystem>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include "config/diagnostic.hpp"
 #include "config/load.hpp"

@@ -149,8 +149,8 @@ TEST(IterateSecant, AtALongRecordsSignalToNoiseItBeatsThePapersMethodPerTableRun
   const double s4 = error_after(secant, plant, 4);
   const double a7 = error_after(adaptive, twin, 7);
   const double floor = 0.03 * std::sqrt(static_cast<double>(kChannels * lines)) / r.norm();
-  std::printf("||E||/||R||: secant after 4 runs %.4f, adaptive after 7 %.4f, noise %.4f\n", s4,
-              a7, floor);
+  std::printf("||E||/||R||: secant after 4 runs %.4f, adaptive after 7 %.4f, noise %.4f\n", s4, a7,
+              floor);
   EXPECT_LT(s4, 2.0 * floor);
   EXPECT_LT(s4, 0.5 * a7);
 }

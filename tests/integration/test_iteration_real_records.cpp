@@ -118,8 +118,8 @@ class RealRecord : public ::testing::Test {
 
 TEST_F(RealRecord, AccurateFrfSecantMatchesTheBestTraditionalAndBeatsThePapersMethodPerRun) {
   const auto secant = campaign("secant", IterationMethod::Secant, 3, frf_path("sim.yaml"));
-  const auto trad = campaign("traditional-0.7", IterationMethod::Traditional, 3,
-                             frf_path("sim.yaml"), 0.7);
+  const auto trad =
+      campaign("traditional-0.7", IterationMethod::Traditional, 3, frf_path("sim.yaml"), 0.7);
   const auto adaptive = campaign("adaptive", IterationMethod::Adaptive, 3, frf_path("sim.yaml"));
   ASSERT_EQ(secant.summary.iterations.size(), 4u) << secant.reason;
   ASSERT_EQ(trad.summary.iterations.size(), 4u) << trad.reason;
@@ -138,7 +138,8 @@ TEST_F(RealRecord, AccurateFrfSecantMatchesTheBestTraditionalAndBeatsThePapersMe
 }
 
 TEST_F(RealRecord, BareTableFrfSecantReachesTheFloorOfTheHorizontalChannelsIn4Runs) {
-  const auto secant = campaign("secant-bare", IterationMethod::Secant, 6, frf_path("sim-bare.yaml"));
+  const auto secant =
+      campaign("secant-bare", IterationMethod::Secant, 6, frf_path("sim-bare.yaml"));
   const auto adaptive =
       campaign("adaptive-bare", IterationMethod::Adaptive, 3, frf_path("sim-bare.yaml"));
   ASSERT_EQ(secant.summary.iterations.size(), 7u) << secant.reason;
