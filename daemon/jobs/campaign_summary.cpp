@@ -1,6 +1,7 @@
 #include "daemon/jobs/campaign_summary.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "config/diagnostic.hpp"
@@ -12,10 +13,6 @@ using nlohmann::json;
 namespace {
 
 constexpr const char* kSchema = "shaketable.campaign.v1";
-
-const char* method_name(config::IterationMethod m) {
-  return m == config::IterationMethod::Adaptive ? "adaptive" : "traditional";
-}
 
 /// Reads `key` of `j` as T, or throws naming the file and the key.
 template <class T>
@@ -91,6 +88,13 @@ double IterationEntry::mean_rmse_rel() const {
                                 static_cast<double>(rmse_rel.size());
 }
 
+std::optional<int> table_runs_to(const CampaignSummary& s, double rmse_rel) {
+  for (const auto& e : s.iterations) {
+    if (e.worst_rmse_rel() <= rmse_rel) return e.table_runs;
+  }
+  return std::nullopt;
+}
+
 json to_json(const IterationEntry& e) {
   json j = {{"k", e.k},
             {"table_runs", e.table_runs},
@@ -116,7 +120,7 @@ json to_json(const CampaignSummary& s) {
   json j = {{"schema", kSchema},
             {"channels", s.channels},
             {"fs_hz", s.fs_hz},
-            {"method", method_name(s.method)},
+            {"method", config::iteration_method_name(s.method)},
             {"gain", s.gain},
             {"learning_gain", s.learning_gain},
             {"frf", {{"source", s.frf_source}, {"path", s.frf_path}}},
@@ -130,6 +134,14 @@ json to_json(const CampaignSummary& s) {
             {"probe_hz", s.probe_hz},
             {"iterations", iterations},
             {"result", campaign_result_name(s.result)}};
+  // Derived (never read back): table runs to reach each worst-channel rmse_rel, null if not.
+  json runs_to = json::object();
+  for (double t : kTableRunThresholds) {
+    const auto runs = table_runs_to(s, t);
+    runs_to[std::to_string(static_cast<int>(std::lround(100 * t))) + "%"] =
+        runs ? json(*runs) : json(nullptr);
+  }
+  j["table_runs_to"] = runs_to;
   if (!s.reason.empty()) j["reason"] = s.reason;
   if (!s.identification_warnings.empty()) j["identification_warnings"] = s.identification_warnings;
   if (!s.interrupted_runs.empty()) {
@@ -153,11 +165,11 @@ CampaignSummary summary_from_json(const json& j, const std::string& path) {
   s.channels = field<std::vector<std::string>>(j, "channels", path, "");
   s.fs_hz = field<double>(j, "fs_hz", path, "");
   const auto method = field<std::string>(j, "method", path, "");
-  if (method != "adaptive" && method != "traditional") {
+  const auto parsed = config::iteration_method_from_name(method);
+  if (!parsed) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "method", "unknown method " + method});
   }
-  s.method = method == "adaptive" ? config::IterationMethod::Adaptive
-                                  : config::IterationMethod::Traditional;
+  s.method = *parsed;
   s.gain = field<double>(j, "gain", path, "");
   s.learning_gain = field<double>(j, "learning_gain", path, "");
   const json frf = field<json>(j, "frf", path, "");
