@@ -181,7 +181,7 @@ realtime:
   priority: 80                   # SCHED_FIFO of the servo thread (51..98)
   cpu: 1                         # isolate this CPU (isolcpus=1) on the target PC
   require: true                  # a real rig refuses to start without SCHED_FIFO and mlockall
-  max_consecutive_misses: 5
+  max_consecutive_misses: 5     # 5 ms late in a row latches `deadline` (PREEMPT_RT target PC)
 
 safety:                          # the servo thread's trips (README "Safety monitor"); what is
                                  # left out is derived from the rest of this file, as noted
@@ -234,7 +234,7 @@ identification:
   seed: 7
 
 iteration:
-  method: adaptive
+  method: secant                 # adaptive (the paper's) | traditional | secant
   band_hz: [0.1, 20.0]           # paper: 0.1-20 Hz
   gain: 0.5                      # traditional alpha
   learning_gain: 0.2             # paper: 0.2
@@ -244,6 +244,8 @@ iteration:
   noise_floor_factor: 3.0
   lead_s: 1.0
   scale_to_limits: false
+  secant_band_hz: 1.0            # lines sharing one model error (README)
+  secant_first_gain: 1.0         # first step, before any secant pair
 
 daemon:
   socket_path: /run/shaketabled/shaketabled.sock

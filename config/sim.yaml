@@ -109,7 +109,9 @@ realtime:
   priority: 80                   # SCHED_FIFO of the servo thread (51..98)
   cpu: -1                        # -1: no pinning
   require: false                 # true: refuse to start without SCHED_FIFO and mlockall
-  max_consecutive_misses: 5
+  # A desktop's real clock (no PREEMPT_RT): wake-ups of 10-100 ms happen; a simulated rig
+  # tolerates a quarter second (the Comedi example, for the target PC: 5 ms).
+  max_consecutive_misses: 250
 
 safety:                          # the servo thread's trips (README "Safety monitor"); what is
                                  # left out is derived from the rest of this file, as noted
@@ -161,7 +163,7 @@ identification:
   seed: 7
 
 iteration:
-  method: adaptive
+  method: secant                 # adaptive (the paper's) | traditional | secant
   band_hz: [0.1, 20.0]           # paper: 0.1-20 Hz
   gain: 0.5                      # traditional alpha
   learning_gain: 0.2             # paper: 0.2
@@ -171,11 +173,14 @@ iteration:
   noise_floor_factor: 3.0
   lead_s: 1.0
   scale_to_limits: false
+  secant_band_hz: 1.0            # lines sharing one model error (README)
+  secant_first_gain: 1.0         # first step, before any secant pair
 
 daemon:
   socket_path: /run/shaketabled/shaketabled.sock
-  socket_group: shaketable
+  # no socket_group: the socket is its owner's only (0600), and the user who starts the
+  # daemon may move the simulated table; the Comedi example names a group
   data_dir: /var/lib/shaketabled
   motion_users: []
-  motion_groups: [shaketable]
+  motion_groups: []
   watchdog_progress_s: 1.0

@@ -1,5 +1,7 @@
 #include "daemon/jobs/campaign.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cmath>
 #include <filesystem>
 
@@ -13,6 +15,7 @@
 #include "control/metrics/run_metrics.hpp"
 #include "control/reference/reference_csv.hpp"
 #include "daemon/jobs/atomic_file.hpp"
+#include "daemon/jobs/campaign_probe.hpp"
 #include "daemon/jobs/identify_job.hpp"
 
 namespace shake::daemon {
@@ -34,10 +37,6 @@ namespace {
 // A control run whose mean relative RMSE exceeds this multiple of D0's is divergence: stop
 // before the drive grows into the limits.
 constexpr double kDivergenceFactor = 5.0;
-
-const char* method_name(config::IterationMethod m) {
-  return m == config::IterationMethod::Adaptive ? "adaptive" : "traditional";
-}
 
 /// A JSON file of the campaign folder; a damaged one is an error naming the file.
 json read_json_file(const std::string& path) {
@@ -106,7 +105,7 @@ namespace {
 
 json spec_to_json(const CampaignSpec& s) {
   json j = {{"reference_source", s.reference_source},
-            {"method", method_name(s.method)},
+            {"method", config::iteration_method_name(s.method)},
             {"iterations", s.iterations}};
   if (s.frf_path) j["frf_path"] = *s.frf_path;
   if (s.save_frf) j["save_frf"] = *s.save_frf;
@@ -121,8 +120,11 @@ CampaignSpec spec_from_json(const json& j, const std::string& out_dir) {
   s.out_dir = out_dir;
   try {
     s.reference_source = j.at("reference_source").get<std::string>();
-    s.method = j.at("method") == "adaptive" ? config::IterationMethod::Adaptive
-                                            : config::IterationMethod::Traditional;
+    const auto method = config::iteration_method_from_name(j.at("method").get<std::string>());
+    if (!method) {
+      throw config::InputError(config::Diagnostic{path, 0, 0, "method", "unknown method"});
+    }
+    s.method = *method;
     s.iterations = j.at("iterations").get<int>();
     if (j.contains("frf_path")) s.frf_path = j["frf_path"].get<std::string>();
     if (j.contains("gain")) s.gain = j["gain"].get<double>();
@@ -155,6 +157,7 @@ CampaignSummary new_summary(const config::RigConfig& rig, const CampaignSpec& s,
   out.reference_duration_s = s.reference.duration_s();
   out.requested_iterations = s.iterations;
   out.metrics_band_hz = rig.iteration.band_hz;
+  out.probe_hz = probe_line_hz(rig, s.reference.g.rows());
   return out;
 }
 
@@ -181,7 +184,13 @@ CampaignOutcome Campaign::finish(Context& ctx, CampaignResult result, std::strin
   ctx.summary.result = result;
   ctx.summary.reason = std::move(reason);
   ctx.write_summary();
-  return {result, ctx.summary.reason, ctx.spec.out_dir, ctx.summary};
+  return {
+      result,
+      ctx.summary.reason,
+      ctx.spec.out_dir,
+      ctx.summary,
+      ctx.spec.reference,
+      ctx.spec.reference_source.empty() ? ctx.summary.reference_source : ctx.spec.reference_source};
 }
 
 CampaignOutcome Campaign::run(const CampaignSpec& spec) {
@@ -234,6 +243,7 @@ CampaignOutcome Campaign::run(const CampaignSpec& spec) {
     ctx.frf = std::move(id.frf);
     ctx.noise = std::move(id.noise.floor);
     ctx.summary.identification_warnings = id.gate.findings;
+    for (const auto& w : id.gate.findings) spdlog::warn("campaign {}: {}", spec.out_dir, w);
     if (spec.save_frf) control::save_frf_csv(*spec.save_frf, ctx.frf);
   }
   save_frf_atomically(ctx.path("frf.csv"), ctx.frf);
@@ -321,6 +331,7 @@ CampaignOutcome Campaign::iterate(Context& ctx) {
       settings.band_hz = ctx.rig.iteration.band_hz;
       const auto m = control::metrics::evaluate_run(ref.g, r.response_g, fs_hz, settings);
       ctx.summary.iterations.push_back(entry_of(k, it.table_runs(), plan.scale, m));
+      ctx.summary.iterations.back().probe = probe_of(it.core(), ctx.rig, n);
       ctx.write_summary();
       if (events_) events_("iteration", to_json(iters.back()));
     }

@@ -1,6 +1,7 @@
 #include "daemon/jobs/campaign_summary.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "config/diagnostic.hpp"
@@ -12,10 +13,6 @@ using nlohmann::json;
 namespace {
 
 constexpr const char* kSchema = "shaketable.campaign.v1";
-
-const char* method_name(config::IterationMethod m) {
-  return m == config::IterationMethod::Adaptive ? "adaptive" : "traditional";
-}
 
 /// Reads `key` of `j` as T, or throws naming the file and the key.
 template <class T>
@@ -43,6 +40,21 @@ IterationEntry entry_from_json(const json& e, const std::string& path, const std
   out.peak_err_rel = e.value("peak_err_rel", std::vector<double>{});
   out.psa_share_outside_10pct = e.value("psa_share_outside_10pct", std::vector<double>{});
   out.drive_scale = e.value("drive_scale", 1.0);
+  if (const auto p = e.find("probe"); p != e.end()) {
+    const auto complex_of = [&](const json& v, const std::string& key) {
+      if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
+        throw config::InputError(
+            config::Diagnostic{path, 0, 0, where + "probe." + key, "needs [re, im]"});
+      }
+      return std::complex<double>(v[0].get<double>(), v[1].get<double>());
+    };
+    ProbeLine probe;
+    probe.alpha = complex_of(p->value("alpha", json()), "alpha");
+    for (const auto& v : p->value("impedance_diag", json::array())) {
+      probe.impedance_diag.push_back(complex_of(v, "impedance_diag"));
+    }
+    out.probe = probe;
+  }
   return out;
 }
 
@@ -76,16 +88,30 @@ double IterationEntry::mean_rmse_rel() const {
                                 static_cast<double>(rmse_rel.size());
 }
 
+std::optional<int> table_runs_to(const CampaignSummary& s, double rmse_rel) {
+  for (const auto& e : s.iterations) {
+    if (e.worst_rmse_rel() <= rmse_rel) return e.table_runs;
+  }
+  return std::nullopt;
+}
+
 json to_json(const IterationEntry& e) {
-  return {{"k", e.k},
-          {"table_runs", e.table_runs},
-          {"rmse_abs_g", e.rmse_abs_g},
-          {"rmse_rel", e.rmse_rel},
-          {"rmse_abs_g_broadband", e.rmse_abs_g_broadband},
-          {"rmse_rel_broadband", e.rmse_rel_broadband},
-          {"peak_err_rel", e.peak_err_rel},
-          {"psa_share_outside_10pct", e.psa_share_outside_10pct},
-          {"drive_scale", e.drive_scale}};
+  json j = {{"k", e.k},
+            {"table_runs", e.table_runs},
+            {"rmse_abs_g", e.rmse_abs_g},
+            {"rmse_rel", e.rmse_rel},
+            {"rmse_abs_g_broadband", e.rmse_abs_g_broadband},
+            {"rmse_rel_broadband", e.rmse_rel_broadband},
+            {"peak_err_rel", e.peak_err_rel},
+            {"psa_share_outside_10pct", e.psa_share_outside_10pct},
+            {"drive_scale", e.drive_scale}};
+  if (e.probe) {
+    json diag = json::array();
+    for (const auto& z : e.probe->impedance_diag) diag.push_back({z.real(), z.imag()});
+    j["probe"] = {{"alpha", {e.probe->alpha.real(), e.probe->alpha.imag()}},
+                  {"impedance_diag", diag}};
+  }
+  return j;
 }
 
 json to_json(const CampaignSummary& s) {
@@ -94,7 +120,7 @@ json to_json(const CampaignSummary& s) {
   json j = {{"schema", kSchema},
             {"channels", s.channels},
             {"fs_hz", s.fs_hz},
-            {"method", method_name(s.method)},
+            {"method", config::iteration_method_name(s.method)},
             {"gain", s.gain},
             {"learning_gain", s.learning_gain},
             {"frf", {{"source", s.frf_source}, {"path", s.frf_path}}},
@@ -105,8 +131,17 @@ json to_json(const CampaignSummary& s) {
             {"requested_iterations", s.requested_iterations},
             // rmse_* compare the response band-passed to this band; *_broadband the raw one.
             {"metrics_band_hz", {s.metrics_band_hz[0], s.metrics_band_hz[1]}},
+            {"probe_hz", s.probe_hz},
             {"iterations", iterations},
             {"result", campaign_result_name(s.result)}};
+  // Derived (never read back): table runs to reach each worst-channel rmse_rel, null if not.
+  json runs_to = json::object();
+  for (double t : kTableRunThresholds) {
+    const auto runs = table_runs_to(s, t);
+    runs_to[std::to_string(static_cast<int>(std::lround(100 * t))) + "%"] =
+        runs ? json(*runs) : json(nullptr);
+  }
+  j["table_runs_to"] = runs_to;
   if (!s.reason.empty()) j["reason"] = s.reason;
   if (!s.identification_warnings.empty()) j["identification_warnings"] = s.identification_warnings;
   if (!s.interrupted_runs.empty()) {
@@ -130,11 +165,11 @@ CampaignSummary summary_from_json(const json& j, const std::string& path) {
   s.channels = field<std::vector<std::string>>(j, "channels", path, "");
   s.fs_hz = field<double>(j, "fs_hz", path, "");
   const auto method = field<std::string>(j, "method", path, "");
-  if (method != "adaptive" && method != "traditional") {
+  const auto parsed = config::iteration_method_from_name(method);
+  if (!parsed) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "method", "unknown method " + method});
   }
-  s.method = method == "adaptive" ? config::IterationMethod::Adaptive
-                                  : config::IterationMethod::Traditional;
+  s.method = *parsed;
   s.gain = field<double>(j, "gain", path, "");
   s.learning_gain = field<double>(j, "learning_gain", path, "");
   const json frf = field<json>(j, "frf", path, "");
@@ -150,6 +185,7 @@ CampaignSummary summary_from_json(const json& j, const std::string& path) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "metrics_band_hz", "needs [lo, hi]"});
   }
   s.metrics_band_hz = {band[0], band[1]};
+  s.probe_hz = j.value("probe_hz", 0.0);
   const json iterations = field<json>(j, "iterations", path, "");
   if (!iterations.is_array()) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "iterations", "must be a list"});

@@ -44,6 +44,19 @@ TEST(ShakectlDispatch, UnknownGroupAndVerbAreUsageErrors) {
   EXPECT_NE(r.output.find("reference"), std::string::npos);
 }
 
+TEST(ShakectlDispatch, HelpAfterAVerbPrintsThatVerbsUsage) {
+  // Before: "unknown option '--help'" and the whole group's usage, exit 2.
+  auto r = run_process(ctl("frf compare --help"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("usage: shakectl frf compare ACTUAL MODEL", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("[--rows-hz W]"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("perturb"), std::string::npos) << "only compare's usage\n" << r.output;
+  r = run_process(ctl("reference build --config x.yaml -h"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.rfind("usage: shakectl reference build --config", 0), 0u) << r.output;
+  EXPECT_NE(r.output.find("--similitude-scale"), std::string::npos) << r.output;
+}
+
 TEST(ShakectlReference, InfoPrintsNptsDtDurationUnitsAndPeaks) {
   const auto r = run_process(ctl("reference info " + kMotions + "kobe1995_NIS090.AT2 " + kMotions +
                                  "northridge1994_ARL360.at2"));
@@ -97,6 +110,41 @@ TEST(ShakectlReference, BuildFromAt2FilesThatDoNotFitSaysWhatWouldAndWritesNothi
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+TEST(ShakectlReference, ASimilitudeBelowOneIsRefusedWithoutForceAndSaid) {
+  // Before: `--scale 0.47` stretched time 1.46 times without a word (displacement 0.354 m).
+  const std::string out = temp("stretched.csv");
+  std::filesystem::remove(out);
+  std::string channels;
+  for (const char* ch : {"X1", "Y1", "Z1", "X2", "Y2", "Z2"})
+    channels += std::string(" --channel ") + ch + "=" + kMotions + "kobe1995_NIS090.AT2";
+  for (const char* option : {"--scale", "--similitude-scale"}) {
+    const auto r = run_process(ctl("reference build --config " + kRig + channels + " " + option +
+                                   " 0.47 --peak-g 0.1 --out " + out));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("--similitude-scale 0.47 is a similitude (a 1:S model, time / "
+                            "sqrt(S)): below 1 it stretches time 1.46 times"),
+              std::string::npos)
+        << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << option;
+  }
+  const auto forced =
+      run_process(ctl("reference build --config " + kRig + channels +
+                      " --similitude-scale 0.47 --peak-g 0.1 --force --out " + out));
+  EXPECT_NE(forced.output.find("similitude 1:0.47: time x 1.459"), std::string::npos)
+      << forced.output;
+}
+
+TEST(ShakectlReference, AChannelGivenTwiceIsAnError) {
+  // Before: the first X1= won and the second was dropped without a word.
+  std::string channels;
+  for (const char* ch : {"X1", "Y1", "Z1", "X2", "Y2", "Z2", "X1"})
+    channels += std::string(" --channel ") + ch + "=" + kMotions + "kobe1995_NIS090.AT2";
+  const auto r = run_process(
+      ctl("reference build --config " + kRig + channels + " --out " + temp("twice.csv")));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--channel X1 is given twice"), std::string::npos) << r.output;
+}
+
 TEST(ShakectlReference, BuildNamesAMissingChannel) {
   const auto r = run_process(ctl("reference build --config " + kRig + " --channel X1=" + kMotions +
                                  "kobe1995_NIS090.AT2 --out " + temp("x.csv")));
@@ -112,6 +160,25 @@ void write_one_channel_frf(const std::string& path, const std::string& channel =
                       << "\n# inputs: " << c << "\nf_hz,H_" << c << "_" << c << "_re,H_" << c << "_"
                       << c << "_im,coh_" << c << "\n0,1,0,1\n10," << h10
                       << ",1\n250,1,0,1\n500,1,0,1\n";
+}
+
+TEST(ShakectlResults, AQuietChannelShowsItsAbsoluteErrorAndTheCoherenceWarningsShow) {
+  // A zero reference has no relative error (the metrics give 0): before, it showed "0.0 %"
+  // beside driven channels of 5 % while its absolute error was half of theirs.
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "quiet-campaign";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "summary.json") << R"J({"schema": "shaketable.campaign.v1",
+    "channels": ["X1", "Z1"], "method": "adaptive", "result": "completed",
+    "frf": {"source": "identified", "path": "frf.csv"},
+    "identification_warnings": ["Z1: coherence below 0.8 on 12 of 200 lines (0.1-0.4 Hz)"],
+    "iterations": [{"k": 0, "table_runs": 1, "rmse_abs_g": [0.02, 0.01], "rmse_rel": [0.05, 0.0]}]})J";
+  const auto r = run_process(std::string(SHAKECTL) + " results show " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("coherence warning: Z1: coherence below 0.8"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("   0          1       5.0  0.0100 g"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("0.0 "), std::string::npos) << "never 0 % for a quiet channel\n"
+                                                      << r.output;
 }
 
 TEST(ShakectlFrf, PerturbRotatesThePhaseAndCheckComparesWithTheRig) {
