@@ -7,11 +7,14 @@ source "$root/.ci/sanitizer-env.sh"
 dir="$root/build-asan"
 sanitizer_build "$dir" -DSHAKE_SANITIZE_ADDRESS=ON -- \
   test_config test_plant_sim test_hal test_control test_daemon test_integration test_cli \
-  test_daemon_process shaketabled shakectl fuzz_replay_at2 fuzz_replay_reference_csv \
+  test_daemon_process test_daemon_realclock shaketabled shakectl fuzz_replay_at2 fuzz_replay_reference_csv \
   fuzz_replay_frf_csv fuzz_replay_state_file fuzz_replay_config fuzz_replay_request
 cd "$dir"
-# Left out under ASan (each runs in the normal stage): the closed-loop iteration studies and
-# the no-false-trip drives, 10-25 s each there and 3 times that here, which repeat the code
-# paths the shorter tests cover; the soak's 150 steps (its first steps run in the fault tests).
-slow='^(ClosedLoop\.|SafetyNormalOperation\.|DaemonSoak\.)'
-ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow"
+# Left out under ASan (each runs in the normal stage): the closed-loop iteration studies, the
+# no-false-trip drives and the full-length real-record campaigns, 10-40 s each there and 3
+# times that here, which repeat the code paths the shorter tests cover; the soak's 150 steps
+# (its first steps run in the fault tests).
+# The real-clock tests (label realclock) keep wall-clock margins that ASan's slowdown breaks;
+# they run alone in the normal stage.
+slow='^(ClosedLoop\.|SafetyNormalOperation\.|DaemonSoak\.|RealRecord\.)'
+ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE realclock
