@@ -28,8 +28,9 @@ class SeqPublished {
     std::memcpy(w.data(), &value, sizeof(T));
     const std::uint32_t s = seq_.load(std::memory_order_relaxed);
     seq_.store(s + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    for (std::size_t i = 0; i < kWords; ++i) words_[i].store(w[i], std::memory_order_relaxed);
+    // Release on each word, not a fence (ThreadSanitizer does not model fences; GCC refuses
+    // them under -fsanitize=thread): a reader that sees a new word also sees the odd sequence.
+    for (std::size_t i = 0; i < kWords; ++i) words_[i].store(w[i], std::memory_order_release);
     seq_.store(s + 2, std::memory_order_release);
   }
 
@@ -39,8 +40,8 @@ class SeqPublished {
     for (;;) {
       const std::uint32_t before = seq_.load(std::memory_order_acquire);
       if ((before & 1u) != 0) continue;
-      for (std::size_t i = 0; i < kWords; ++i) w[i] = words_[i].load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
+      // Acquire on each word keeps the second read of the sequence after them.
+      for (std::size_t i = 0; i < kWords; ++i) w[i] = words_[i].load(std::memory_order_acquire);
       if (seq_.load(std::memory_order_relaxed) == before) break;
     }
     T value;
