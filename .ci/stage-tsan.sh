@@ -21,5 +21,8 @@ select+='CampaignOnBareTables|Daemon[A-Za-z]*)\.'
 # supervisor threads in the short daemon-process tests (bad input, state guards, a fault and
 # reset, the systemd pings).
 exclude='^Daemon(Campaign\.|Shutdown\.|StateGuard\.StatusFromASecondClient|'
-exclude+='RunControl\.(IdentifyThenIterate|StopEndsTheCampaign)|Soak\.|FaultInjection)'
+# Monitor.FiftyStalled... measures the daemon's resident memory: TSan's shadow memory is in it
+# (459 MB against its 388 MB bound, no report), a figure for the normal stage.
+exclude+='RunControl\.(IdentifyThenIterate|StopEndsTheCampaign)|Soak\.|FaultInjection|'
+exclude+='Monitor\.FiftyStalled)'
 ctest --output-on-failure -j "$(nproc)" --timeout 900 -R "$select" -E "$exclude"
