@@ -12,7 +12,12 @@ set_target_properties(shake_config shake_config_model shake_plant_sim PROPERTIES
                       POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(shake_comedi_emulator PRIVATE shake::config shake::plant_sim
                       PkgConfig::comedilib)
-target_link_options(shake_comedi_emulator PRIVATE -Wl,--exclude-libs,ALL -Wl,-z,defs)
+# -z defs only without sanitizers: their runtimes live in the executable that loads the library.
+if(SHAKE_SANITIZE_ADDRESS OR SHAKE_SANITIZE_THREAD OR SHAKE_FUZZ)
+  target_link_options(shake_comedi_emulator PRIVATE -Wl,--exclude-libs,ALL)
+else()
+  target_link_options(shake_comedi_emulator PRIVATE -Wl,--exclude-libs,ALL -Wl,-z,defs)
+endif()
 
 # Tests through the emulated boards: the backend as shipped (linked with the real libcomedi),
 # the emulator preloaded over it.

@@ -23,7 +23,7 @@ TEST(DaemonMonitor, TenHeavyStreamsLoseNothingOnTheRealClock) {
   }
   std::vector<StreamCheck> checks(kClients, StreamCheck(1, 45));
   std::vector<std::thread> readers;
-  for (int i = 0; i < kClients; ++i) {
+  for (std::size_t i = 0; i < checks.size(); ++i) {
     readers.emplace_back([&, i] { read_stream(*clients[i], checks[i], std::chrono::seconds(30)); });
   }
   for (auto& t : readers) t.join();

@@ -7,7 +7,16 @@
 #include <cstdlib>
 #include <new>
 
+// Under a sanitizer its own malloc must stay the only one (it owns every block). gcc says so
+// with __SANITIZE_*__, clang (before 17) only through __has_feature.
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SHAKE_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define SHAKE_SANITIZED 1
+#endif
+#endif
+#if defined(SHAKE_SANITIZED)
 #define SHAKE_INTERPOSE_MALLOC 0
 #else
 #define SHAKE_INTERPOSE_MALLOC 1
