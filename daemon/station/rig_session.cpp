@@ -92,13 +92,22 @@ void RigSession::post(const StationCommand& c) {
 
 bool RigSession::wait_rig_time(double seconds, const std::function<bool()>& done) {
   const double start = status().time_s;
-  const auto wall_start = std::chrono::steady_clock::now();
-  // Virtual time runs faster than the wall; the wall bound only catches a stalled thread.
-  const double wall_limit = seconds * 2 + 5;
+  // The wall clock only catches a stalled servo thread: no tick for kStalled. A bound on the
+  // whole wait's wall time would misjudge a virtual-time rig that runs slower than the wall
+  // (a sanitizer build on a loaded machine) as stalled.
+  constexpr std::chrono::seconds kStalled{5};
+  std::uint64_t last_tick = status().tick;
+  auto last_progress = std::chrono::steady_clock::now();
   while (!done()) {
-    if (status().time_s - start >= seconds) return done();
-    const std::chrono::duration<double> wall = std::chrono::steady_clock::now() - wall_start;
-    if (wall.count() > wall_limit) return false;
+    const StationStatus now = status();
+    if (now.time_s - start >= seconds) return done();
+    const auto wall = std::chrono::steady_clock::now();
+    if (now.tick != last_tick) {
+      last_tick = now.tick;
+      last_progress = wall;
+    } else if (wall - last_progress > kStalled) {
+      return false;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return true;

@@ -117,7 +117,9 @@ TEST(SafetyRegressions, AStrokeTripStopsInsideTheStrokeAndTheTableCanBeArmedTher
   EXPECT_EQ(session.status().fault, FaultCode::StrokeLimit);
   session.reset();
   // Armed where it stopped (near the end), the servo holds it: no new trip at once.
-  EXPECT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached) << fault_name(session.status().fault);
+  const HydraulicsOn rearmed = session.hydraulics_on(session.ticket());
+  EXPECT_EQ(rearmed.result, HydraulicsOn::Result::Reached)
+      << rearmed.message << " (fault " << fault_name(session.status().fault) << ")";
   done = true;
   drain.join();
   EXPECT_LT(furthest, rig.tables[0].actuators[4].stroke_m / 2 - rig.safety.stroke.margin_m)
