@@ -70,6 +70,11 @@ void read_digital(MapReader& m, const char* key, bool default_active_low,
 }  // namespace
 
 void read_comedi_backend(MapReader& c, ComediBackendConfig& b) {
+  if (c.choice("pacing", b.pacing,
+               {{"software", ComediPacing::Software}, {"daq", ComediPacing::Daq}}, kOpt)) {
+    const YAML::Mark mark = c.node()["pacing"].Mark();
+    b.pacing_line = mark.line >= 0 ? mark.line + 1 : 0;
+  }
   for_each_item(c, "devices", kOpt, [&](MapReader& d, int) {
     ComediDeviceExpect e;
     d.string("path", e.path);

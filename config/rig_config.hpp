@@ -210,8 +210,15 @@ struct ComediDeviceExpect {
   int line = 0;
 };
 
+/// What paces the servo loop on Comedi boards: the CPU's clock (each tick's inputs read by
+/// instructions) or the input board's own scan clock (a hardware-timed analogue-input command
+/// whose end of scan starts the tick).
+enum class ComediPacing : std::uint8_t { Software, Daq };
+
 /// Comedi channel map: one entry per actuator for each quantity, in actuator order.
 struct ComediBackendConfig {
+  ComediPacing pacing = ComediPacing::Software;
+  int pacing_line = 0;  ///< 1-based line of `pacing` (0: not given)
   std::vector<ComediDeviceExpect> devices;
   std::vector<ComediChannel> valve_outputs;
   std::vector<ComediChannel> displacement_inputs;

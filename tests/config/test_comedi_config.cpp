@@ -94,5 +94,24 @@ TEST(ComediConfig, BadPolarityIsNamed) {
                line_of(text, "polarity: reverse"), "'reverse' is not one of: normal, inverted");
 }
 
+TEST(ComediConfig, PacingIsSoftwareUnlessTheFileSaysDaq) {
+  const auto shipped = parse_rig_config(comedi_text(), kName);
+  ASSERT_TRUE(shipped.ok()) << join(shipped.errors);
+  EXPECT_EQ(shipped.rig->backend.comedi.pacing, ComediPacing::Software);
+  const std::string text =
+      replace_once(comedi_text(), "  comedi:\n", "  comedi:\n    pacing: daq\n");
+  const auto parsed = parse_rig_config(text, kName);
+  ASSERT_TRUE(parsed.ok()) << join(parsed.errors);
+  EXPECT_EQ(parsed.rig->backend.comedi.pacing, ComediPacing::Daq);
+  EXPECT_EQ(parsed.rig->backend.comedi.pacing_line, line_of(text, "pacing: daq"));
+}
+
+TEST(ComediConfig, UnknownPacingIsNamedWithItsLine) {
+  const std::string text =
+      replace_once(comedi_text(), "  comedi:\n", "  comedi:\n    pacing: hardware\n");
+  expect_error(errors_of(text), "backend.comedi.pacing", line_of(text, "pacing: hardware"),
+               "'hardware' is not one of: software, daq");
+}
+
 }  // namespace
 }  // namespace shake::config
