@@ -99,6 +99,7 @@ std::optional<std::string> Backend::configure(const config::RigConfig& rig) {
     return err;
   }
   error_.clear();
+  tick_ioctls_ = 0;
   io_ticks_.store(0, std::memory_order_relaxed);
   io_max_ns_.store(0, std::memory_order_relaxed);
   io_sum_ns_.store(0, std::memory_order_relaxed);
@@ -128,13 +129,27 @@ std::optional<std::string> Backend::deactivate() {
   return std::nullopt;
 }
 
+PeriodWait Backend::wait_next_period() noexcept {
+  const State s = state();
+  if (s != State::Inactive && s != State::Active) return {};
+  try {
+    const PeriodWait w = do_wait_next_period();
+    if (w.failed) fail_rt("pacing: the board's hardware-timed scan failed");
+    return w.failed ? PeriodWait{false, true, false, 0} : w;
+  } catch (const std::exception& e) {
+    fail_rt(e.what());
+  } catch (...) {
+    fail_rt("pacing: unknown exception");
+  }
+  return {false, true, false, 0};
+}
+
 IoStatus Backend::read(SensorFrame& frame) noexcept {
   const State s = state();
   if (s != State::Inactive && s != State::Active) return IoStatus::Error;
   try {
     frame.actuators = static_cast<int>(names_.size());
     const std::int64_t start = now_ns();
-    tick_ioctls_ = 0;
     const IoStatus st = do_read(frame);
     tick_read_ns_ = now_ns() - start;
     if (st != IoStatus::Ok) fail_rt("read: sensor input failed");

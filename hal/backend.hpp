@@ -41,6 +41,14 @@ struct IoStats {
   std::uint32_t ioctls_per_tick = 0;  ///< system calls into the driver in the last tick
 };
 
+/// What waiting for the hardware's next period found (Backend::wait_next_period).
+struct PeriodWait {
+  bool paced = false;         ///< false: this backend does not pace now (or the wait failed)
+  bool failed = false;        ///< the wait failed: the backend latched Error (last_error says why)
+  bool waited = false;        ///< blocked until the period began
+  std::uint64_t skipped = 0;  ///< periods the hardware completed that were not taken (missed)
+};
+
 const char* state_name(State s);
 
 class Backend {
@@ -77,6 +85,16 @@ class Backend {
   /// consistent, the set may mix two ticks).
   [[nodiscard]] IoStats io_stats() const;
 
+  /// Whether the hardware's own clock paces the servo loop (Comedi `pacing: daq`); the loop
+  /// then waits in wait_next_period() instead of sleeping on the CPU's clock. Non-RT, after
+  /// configure.
+  [[nodiscard]] virtual bool paces() const { return false; }
+  /// Blocks until the hardware's next period has begun (DAQ pacing: a complete scan is in the
+  /// board's buffer, which the next read() takes), at most the backend's watchdog time; a
+  /// stalled or overrun board latches Error (outputs null). Not pacing: returns at once with
+  /// `paced` false. RT-safe; only on the thread that calls read() and write().
+  PeriodWait wait_next_period() noexcept;
+
   /// Samples every sensor into `frame`. RT-safe. Ok in Inactive and Active.
   IoStatus read(SensorFrame& frame) noexcept;
   /// Sends the valve commands (null unless Active). RT-safe. The frame must carry exactly
@@ -92,6 +110,8 @@ class Backend {
   /// Valves to null now (deactivate, error). Must not throw.
   virtual void do_hold_null() noexcept = 0;
   virtual IoStatus do_read(SensorFrame& frame) = 0;
+  /// Only a backend whose paces() is true; `failed` latches Error with last_error's detail.
+  virtual PeriodWait do_wait_next_period() { return {}; }
   /// `valve` has names().size() entries; null already applied unless Active.
   virtual IoStatus do_write(const std::array<double, kMaxActuators>& valve, int count) = 0;
 

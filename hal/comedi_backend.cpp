@@ -97,6 +97,16 @@ bool ComediBackend::bind_analog(const std::string& key, const config::ComediChan
     out->gain = c.polarity * c.scale;
     out->offset = c.offset;
     out->null_v = c.null_v;
+  } else if (daq_) {
+    *in = AnalogIn{};
+    in->device = dev;
+    in->scanned = true;
+    in->slot = static_cast<int>(scan_entries_.size());
+    scan_entries_.push_back({dev, sub, chanspec, key});
+    in->report = static_cast<int>(reports_.size());
+    in->conv = conv;
+    in->gain = c.polarity * c.scale;
+    in->offset = c.offset;
   } else {
     *in = AnalogIn{};
     in->device = dev;
@@ -164,7 +174,8 @@ void ComediBackend::bind_digital(const char* key, const std::optional<config::Co
 void ComediBackend::resolve_pointers() {
   for (auto& d : devices_) d->finish();
   const auto in = [&](AnalogIn& a) {
-    a.raw = devices_[static_cast<std::size_t>(a.device)]->read_data(a.slot);
+    a.raw = a.scanned ? scan_->word(a.slot)
+                      : devices_[static_cast<std::size_t>(a.device)]->read_data(a.slot);
   };
   const auto out = [&](AnalogOut& a) {
     a.raw = devices_[static_cast<std::size_t>(a.device)]->write_data(a.slot);
@@ -185,6 +196,38 @@ void ComediBackend::resolve_pointers() {
   }
 }
 
+void ComediBackend::setup_scan(const config::ComediBackendConfig& m) {
+  const std::string where = located(file_, m.pacing_line, "backend.comedi.pacing");
+  if (scan_entries_.empty()) {
+    problems_.push_back(where + ": daq: no analogue input to scan");
+    return;
+  }
+  const ScanEntry& first = scan_entries_.front();
+  for (const ScanEntry& e : scan_entries_) {
+    if (e.device == first.device && e.subdevice == first.subdevice) continue;
+    const auto name = [&](const ScanEntry& x) {
+      return devices_[static_cast<std::size_t>(x.device)]->path() + " subdevice " +
+             std::to_string(x.subdevice) + " (" + x.key + ")";
+    };
+    problems_.push_back(where + ": daq scans one analogue-input subdevice, and the inputs are on " +
+                        name(first) + " and " + name(e) +
+                        ": put them on one board, or use pacing: software");
+    return;
+  }
+  std::vector<unsigned> chanspecs;
+  chanspecs.reserve(scan_entries_.size());
+  for (const ScanEntry& e : scan_entries_) chanspecs.push_back(e.chanspec);
+  ComediDeviceIo& io = *devices_[static_cast<std::size_t>(first.device)];
+  scan_ = std::make_unique<ComediScan>();
+  if (auto err = scan_->setup(io.handle(), io.path(), first.subdevice, chanspecs,
+                              static_cast<std::int64_t>(std::llround(period_s_ * 1e9)))) {
+    problems_.push_back(where + ": " + *err);
+    scan_.reset();
+    return;
+  }
+  scan_device_ = first.device;
+}
+
 std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& rig,
                                                        std::vector<std::string>& names) {
   for (const auto& t : rig.tables) {
@@ -194,6 +237,9 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   problems_.clear();
   unopened_.clear();
   const auto& m = rig.backend.comedi;
+  // --probe reads once by instructions: it starts no acquisition on the boards.
+  daq_ = m.pacing == config::ComediPacing::Daq && !read_only_;
+  period_s_ = 1.0 / rig.fs_hz;
   for (const auto& e : m.devices) {
     const int dev = device_index(e.path);
     const std::string where = located(file_, e.line, "backend.comedi.devices (" + e.path + ")");
@@ -233,6 +279,7 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   bind_digital("pressure_ok", m.digital.pressure_ok, false, pressure_ok_);
   bind_digital("pump_enable", m.digital.pump_enable, true, pump_);
   bind_digital("hp_solenoid", m.digital.hp_solenoid, true, hp_solenoid_);
+  if (daq_ && problems_.empty()) setup_scan(m);
   if (!problems_.empty()) {
     std::string all = "the Comedi boards do not match the config (" +
                       std::to_string(problems_.size()) + " problem" +
@@ -242,16 +289,24 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   }
   resolve_pointers();
   low_pressure_pa_ = rig.hydraulics.low_pressure_pa;
-  period_s_ = 1.0 / rig.fs_hz;
   reads_ = 0;
   failed_device_.store(-1, std::memory_order_relaxed);
+  failed_on_scan_.store(false, std::memory_order_relaxed);
   do_hold_null();
+  scan_fresh_ = false;
+  if (scan_) {
+    if (auto err = scan_->start()) return located(file_, m.pacing_line, "backend.comedi.pacing") + ": " + *err;
+  }
   return std::nullopt;
 }
 
 void ComediBackend::do_release() {
   // Leave the boards safe before letting go of them (a close does not reset a DAC).
   if (!valves_.empty() && valves_.front().raw != nullptr) do_hold_null();
+  if (scan_) scan_->cancel();  // before its device closes
+  scan_.reset();
+  scan_entries_.clear();
+  scan_device_ = -1;
   for (comedi_calibration_t* c : calibrations_) {
     if (c != nullptr) comedi_cleanup_calibration(c);
   }
@@ -323,7 +378,25 @@ void ComediBackend::do_hold_null() noexcept {
   write_devices();
 }
 
+PeriodWait ComediBackend::do_wait_next_period() {
+  if (!scan_) return {};
+  const ComediScan::Wait w = scan_->wait();
+  count_ioctls(w.calls);
+  if (!w.ok) {
+    if (failed_device_.load(std::memory_order_relaxed) < 0) {
+      failed_on_scan_.store(true, std::memory_order_relaxed);
+      failed_device_.store(scan_device_, std::memory_order_release);
+    }
+    return {false, true, false, 0};
+  }
+  scan_fresh_ = true;
+  return {true, false, w.waited, w.skipped};
+}
+
 IoStatus ComediBackend::do_read(SensorFrame& frame) {
+  // A caller that does not wait for the period (a test, a tool) takes the next scan here.
+  if (scan_ && !scan_fresh_ && do_wait_next_period().failed) return IoStatus::Error;
+  scan_fresh_ = false;
   bool ok = true;
   for (std::size_t i = 0; i < devices_.size(); ++i) {
     if (!devices_[i]->has_reads()) continue;
@@ -390,6 +463,10 @@ std::string ComediBackend::describe_rt_failure() const {
   const int i = failed_device_.load(std::memory_order_acquire);
   if (i < 0 || static_cast<std::size_t>(i) >= devices_.size()) return {};
   const ComediDeviceIo& d = *devices_[static_cast<std::size_t>(i)];
+  if (failed_on_scan_.load(std::memory_order_relaxed) && scan_) {
+    return scan_->describe() + " (" + file_ + ": backend.comedi.pacing, " +
+           device_keys_[static_cast<std::size_t>(i)] + ")";
+  }
   const char* driver = comedi_get_driver_name(d.handle());
   const char* board = comedi_get_board_name(d.handle());
   const bool write = failed_on_write_.load(std::memory_order_relaxed);

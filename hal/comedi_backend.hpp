@@ -13,6 +13,12 @@
 // pressure-OK input go into every frame; the pump-enable and high-pressure solenoid outputs
 // follow the supply set-point while Active (pump: set-point > 0; solenoid: above the low
 // pressure) and are off in every other state.
+// Pacing (backend.comedi.pacing): `software` reads the inputs by instructions when the CPU's
+// clock starts the tick; `daq` runs a hardware-timed scan of every analogue input on their
+// one input subdevice (comedi_scan.hpp), started at configure: the end of each scan starts
+// the tick (paces(), wait_next_period()), read() takes that scan from the buffer, and the
+// digital inputs and all outputs stay instruction lists. A buffer overflow and a scan clock
+// that stops (no scan within two periods: the board's watchdog) latch Error, valves to null.
 // Safe state (valves at null_v, pump and solenoid off) on deactivate, on an I/O error (where
 // the board still answers), on release and destruction. A crash runs no code: the boards
 // hold their last output; README "Hardware" says what the interlock must then do.
@@ -27,6 +33,7 @@
 #include "hal/backend.hpp"
 #include "hal/comedi_conversion.hpp"
 #include "hal/comedi_device_io.hpp"
+#include "hal/comedi_scan.hpp"
 
 namespace shake::hal {
 
@@ -61,6 +68,9 @@ class ComediBackend final : public Backend {
     comedi_t* handle = nullptr;
   };
   [[nodiscard]] std::vector<DeviceReport> devices() const;
+  /// `pacing: daq`: the hardware-timed scan as the board accepted it (null otherwise).
+  [[nodiscard]] const ComediScan* scan() const { return scan_.get(); }
+  [[nodiscard]] bool paces() const override { return scan_ != nullptr && !read_only_; }
 
  protected:
   std::optional<std::string> do_configure(const config::RigConfig& rig,
@@ -72,12 +82,14 @@ class ComediBackend final : public Backend {
   }
   void do_hold_null() noexcept override;
   IoStatus do_read(SensorFrame& frame) override;
+  PeriodWait do_wait_next_period() override;
   IoStatus do_write(const std::array<double, kMaxActuators>& valve, int count) override;
   [[nodiscard]] std::string describe_rt_failure() const override;
 
  private:
   struct AnalogIn {
     int device = 0, slot = 0, report = -1;
+    bool scanned = false;  ///< pacing: daq: `slot` is its place in the hardware-timed scan
     lsampl_t* raw = nullptr;
     Conversion conv;
     double gain = 1, offset = 0;
@@ -106,6 +118,9 @@ class ComediBackend final : public Backend {
   void bind_digital(const char* key, const std::optional<config::ComediDigital>& d, bool output,
                     std::optional<Digital>& out);
   void resolve_pointers();
+  /// pacing: daq: the scan of every analogue input, checked by the board. A problem goes to
+  /// problems_.
+  void setup_scan(const config::ComediBackendConfig& m);
   void set_outputs(const std::array<double, kMaxActuators>& valve, int count, bool hydraulics,
                    double supply_pa) noexcept;
   bool write_devices() noexcept;
@@ -123,6 +138,19 @@ class ComediBackend final : public Backend {
   std::vector<AnalogOut> valves_;
   std::optional<AnalogOut> supply_out_;
   std::optional<Digital> estop_, pressure_ok_, pump_, hp_solenoid_;
+  // pacing: daq: the inputs' place in the scan (device, subdevice, chanspec), the scan itself,
+  // and whether the last wait left a scan that read() has not taken yet.
+  struct ScanEntry {
+    int device = 0;
+    unsigned subdevice = 0, chanspec = 0;
+    std::string key;
+  };
+  bool daq_ = false;
+  std::vector<ScanEntry> scan_entries_;
+  std::unique_ptr<ComediScan> scan_;
+  int scan_device_ = -1;
+  bool scan_fresh_ = false;
+  std::atomic<bool> failed_on_scan_{false};
   double low_pressure_pa_ = 0;
   bool read_only_ = false;
   double period_s_ = 1e-3;

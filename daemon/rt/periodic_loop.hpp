@@ -10,10 +10,19 @@
 // the loop keeps running so that the body (which sees TickInfo::faulted) can hold the valves
 // safe, and `reset` clears the flag (RigSession::reset) once the valves are at null.
 //
+// Paced by hardware (a Pacer: the DAQ board's scan clock, `pacing: daq`), the loop waits on
+// the pacer instead of the clock, and the grid is the hardware's: a tick whose wait blocked
+// was scheduled at its wake (the period began during the wait); one whose period had already
+// begun (the tick before ran late) was scheduled one period after the last, and its wake-up
+// latency is that lateness. Missed periods are the ones the pacer reports skipped (scans older
+// than the one taken), not the CPU clock's. When the pacer does not pace (the hardware is being
+// reconfigured, or failed) the loop falls back to the clock for that period.
+//
 // Nothing here allocates, locks or throws; the body must be noexcept. Log through the optional
 // event ring, never from the RT thread itself.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -22,6 +31,7 @@
 #include "config/rig_config.hpp"
 #include "daemon/rt/clock.hpp"
 #include "daemon/rt/latency_stats.hpp"
+#include "daemon/rt/pacer.hpp"
 #include "daemon/rt/spsc_ring.hpp"
 
 namespace shake::daemon::rt {
@@ -66,8 +76,13 @@ class PeriodicLoop {
 
  public:
   PeriodicLoop(Clock& clock, LoopTiming timing, Tick& tick, LatencyStats& stats,
-               LoopEventRing* events = nullptr) noexcept
-      : clock_(clock), timing_(timing), tick_(tick), stats_(stats), events_(events) {}
+               LoopEventRing* events = nullptr, Pacer* pacer = nullptr) noexcept
+      : clock_(clock),
+        timing_(timing),
+        tick_(tick),
+        stats_(stats),
+        events_(events),
+        pacer_(pacer) {}
 
   /// Runs on the calling thread until request_stop() or `max_ticks` executed ticks (0: no
   /// limit). The grid starts one period after the call. \note real-time safe.
@@ -77,17 +92,28 @@ class PeriodicLoop {
     std::uint64_t k = 0;
     for (std::uint64_t executed = 0; max_ticks == 0 || executed < max_ticks; ++executed) {
       if (stop_.load(std::memory_order_acquire)) break;
-      const int rc = clock_.sleep_until_ns(next);
-      if (rc != 0) emit(LoopEventKind::ClockError, k, rc);
+      const Pace pace = pacer_ != nullptr ? pacer_->wait_next_period() : Pace{};
+      std::uint64_t missed = 0;
+      if (pace.paced) {
+        missed = pace.skipped;
+        next += static_cast<std::int64_t>(missed) * period;
+        k += missed;
+      } else {
+        const int rc = clock_.sleep_until_ns(next);
+        if (rc != 0) emit(LoopEventKind::ClockError, k, rc);
+      }
       const std::int64_t wake = clock_.now_ns();
-      const std::int64_t scheduled = next;
+      // Paced: the hardware's period began at the wake if the wait blocked, else no later.
+      const std::int64_t scheduled =
+          pace.paced ? (pace.waited ? wake : std::min(next, wake)) : next;
       tick_(TickInfo{ticks_done_, k, scheduled, wake, fault_.load(std::memory_order_relaxed)});
       const std::int64_t done = clock_.now_ns();
 
-      next += period;
+      next = scheduled + period;
       ++k;
-      std::uint64_t missed = 0;
-      while (done > next) {  // cyclictest's skip: stay on the grid, count what was lost
+      // cyclictest's skip on the clock: stay on the grid, count what was lost. Paced, the
+      // hardware counts it (the next wait's skipped periods).
+      while (!pace.paced && done > next) {
         next += period;
         ++k;
         ++missed;
@@ -125,6 +151,7 @@ class PeriodicLoop {
   Tick& tick_;
   LatencyStats& stats_;
   LoopEventRing* events_;
+  Pacer* pacer_;
   std::uint64_t ticks_done_ = 0;  // RT thread only
   std::atomic<std::uint64_t> progress_{0};
   std::atomic<bool> stop_{false};

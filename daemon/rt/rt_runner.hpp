@@ -8,6 +8,8 @@
 // Real time (RunnerOptions::virtual_time false): process hardening, /dev/cpu_dma_latency held
 // at 0, SCHED_FIFO thread, RealClock. Virtual time (simulated backend only): a SCHED_OTHER
 // thread on a VirtualClock that jumps to each tick, so the run goes as fast as the CPU allows.
+// A pacer (RunnerOptions::pacer: the DAQ board's scan clock) replaces the real clock's sleep;
+// in virtual time the virtual clock paces (an emulated board's scans follow the plant's tick).
 #pragma once
 
 #include <memory>
@@ -16,6 +18,7 @@
 #include "config/rig_config.hpp"
 #include "daemon/rt/clock.hpp"
 #include "daemon/rt/hardening.hpp"
+#include "daemon/rt/pacer.hpp"
 #include "daemon/rt/latency_stats.hpp"
 #include "daemon/rt/periodic_loop.hpp"
 #include "daemon/rt/rt_report.hpp"
@@ -29,6 +32,7 @@ struct RunnerOptions {
   bool virtual_time = false;
   std::uint64_t max_ticks = 0;  ///< 0: until stop()
   HardeningOptions hardening;   ///< its `require` is implied by realtime.require
+  Pacer* pacer = nullptr;       ///< real time only: what ends each period (outlives the runner)
 
   /// From the rig: realtime section, fs_hz; `virtual_time` for the simulated backend.
   static RunnerOptions from_rig(const config::RigConfig& rig, bool virtual_time) {
@@ -49,7 +53,8 @@ class RtRunner {
                                     : std::unique_ptr<Clock>(std::make_unique<RealClock>())),
         stats_(std::make_unique<LatencyStats>()),
         events_(std::make_unique<LoopEventRing>()),
-        loop_(*clock_, options.timing, tick, *stats_, events_.get()) {}
+        loop_(*clock_, options.timing, tick, *stats_, events_.get(),
+              options.virtual_time ? nullptr : options.pacer) {}
   ~RtRunner() { stop(); }
   RtRunner(const RtRunner&) = delete;
   RtRunner& operator=(const RtRunner&) = delete;

@@ -36,8 +36,9 @@ RigSession::RigSession(const config::RigConfig& rig, bool virtual_time)
   backend_ = hal::make_backend(rig_);
   if (auto error = backend_->configure(rig_)) throw std::runtime_error(*error);
   station_ = std::make_unique<ServoStation>(rig_, *backend_, virtual_time_);
-  runner_ = std::make_unique<rt::RtRunner<ServoStation>>(
-      rt::RunnerOptions::from_rig(rig_, virtual_time_), *station_);
+  rt::RunnerOptions options = rt::RunnerOptions::from_rig(rig_, virtual_time_);
+  if (backend_->paces()) options.pacer = station_.get();  // pacing: daq, the board's scan clock
+  runner_ = std::make_unique<rt::RtRunner<ServoStation>>(options, *station_);
 }
 
 RigSession::~RigSession() {

@@ -368,6 +368,12 @@ StationStatus ServoStation::status() const noexcept {
   return s;
 }
 
+rt::Pace ServoStation::wait_next_period() noexcept {
+  if (io_suspended_) return {};
+  const hal::PeriodWait w = backend_.wait_next_period();
+  return {w.paced, w.waited, w.skipped};
+}
+
 void ServoStation::operator()(const rt::TickInfo& info) noexcept {
   if (virtual_time_) wait_while_idle(info.tick);
   loop_faulted_ = info.faulted;  // before the commands: a reset sees the loop as it is now

@@ -26,6 +26,7 @@
 #include "config/rig_config.hpp"
 #include "control/safety/safety_monitor.hpp"
 #include "control/servo/servo_controller.hpp"
+#include "daemon/rt/pacer.hpp"
 #include "daemon/rt/periodic_loop.hpp"
 #include "daemon/rt/seq_published.hpp"
 #include "daemon/rt/spsc_ring.hpp"
@@ -58,7 +59,7 @@ struct StationStatus {
   control::safety::Margins margins;             ///< how close each safety test came to tripping
 };
 
-class ServoStation {
+class ServoStation final : public rt::Pacer {
  public:
   ServoStation(const config::RigConfig& rig, hal::Backend& backend, bool virtual_time);
   ServoStation(const ServoStation&) = delete;
@@ -66,6 +67,10 @@ class ServoStation {
 
   /// The tick body. \note real-time safe.
   void operator()(const rt::TickInfo& info) noexcept;
+  /// The loop's pacer when the backend paces (`pacing: daq`): the board's next scan, unless a
+  /// reset has the backend (SuspendIo), when the loop's clock paces. RT thread only.
+  /// \note real-time safe.
+  rt::Pace wait_next_period() noexcept override;
 
   /// Job thread (single producer): queue a command for the next tick. False when full.
   bool post(const StationCommand& command) noexcept;

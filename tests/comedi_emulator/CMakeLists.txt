@@ -3,7 +3,7 @@
 # never links it. plant_sim and the config loader are linked in whole and hidden
 # (--exclude-libs), so the library carries its own copy and exports only comedilib's
 # functions and its controls (emu_control.h).
-add_library(shake_comedi_emulator SHARED emu_api.cpp emu_board.cpp emu_control.cpp emulator.cpp
+add_library(shake_comedi_emulator SHARED emu_api.cpp emu_board.cpp emu_command.cpp emu_control.cpp emulator.cpp
             emu_rig.cpp)
 set_target_properties(shake_comedi_emulator PROPERTIES OUTPUT_NAME shake_comedi_emulator
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

@@ -15,9 +15,6 @@
 
 #define SHAKE_EMU_API extern "C" __attribute__((visibility("default")))
 
-struct comedi_t_struct {
-  shake::emu::EmuDevice* dev;
-};
 
 namespace {
 
@@ -25,12 +22,9 @@ using shake::emu::EmuDevice;
 using shake::emu::Emulator;
 using shake::emu::EmuSubdevice;
 
-thread_local int g_errno = 0;
-
-int fail(int e) {
-  g_errno = e;
-  return -1;
-}
+using shake::emu::adc;
+using shake::emu::fail;
+using shake::emu::g_errno;
 
 EmuSubdevice* sub_of(comedi_t* it, unsigned subdevice) {
   if (it == nullptr || it->dev == nullptr) return nullptr;
@@ -38,7 +32,16 @@ EmuSubdevice* sub_of(comedi_t* it, unsigned subdevice) {
   return subdevice < subs.size() ? &subs[subdevice] : nullptr;
 }
 
-lsampl_t adc(EmuSubdevice& s, unsigned chan, unsigned range) {
+}  // namespace
+
+thread_local int shake::emu::g_errno = 0;
+
+int shake::emu::fail(int e) {
+  g_errno = e;
+  return -1;
+}
+
+lsampl_t shake::emu::adc(EmuSubdevice& s, unsigned chan, unsigned range) {
   if (s.stuck[chan] != 0) return s.last_raw[chan];
   const comedi_range& r = s.ranges[range];
   const double v = (s.volts[chan] - s.offset_v) / s.gain;
@@ -48,6 +51,8 @@ lsampl_t adc(EmuSubdevice& s, unsigned chan, unsigned range) {
   s.last_raw[chan] = static_cast<lsampl_t>(raw);
   return s.last_raw[chan];
 }
+
+namespace {
 
 /// One instruction; outputs set `wrote`.
 int run(comedi_t* it, comedi_insn& insn, bool& wrote) {
@@ -152,6 +157,8 @@ SHAKE_EMU_API comedi_t* comedi_open(const char* fn) {
 
 SHAKE_EMU_API int comedi_close(comedi_t* it) {
   Emulator& e = Emulator::instance();
+  // A close ends the acquisition, as the driver's release does.
+  if (it != nullptr && it->dev != nullptr) shake::emu::stop_command(*it->dev);
   const std::lock_guard lock(e.mutex());
   if (it == nullptr) return fail(EBADF);
   if (it->dev != nullptr) {
@@ -172,10 +179,6 @@ SHAKE_EMU_API const char* comedi_strerror(int errnum) {
 
 SHAKE_EMU_API void comedi_perror(const char* s) {
   std::fprintf(stderr, "%s: %s\n", s != nullptr ? s : "comedi", std::strerror(g_errno));
-}
-
-SHAKE_EMU_API int comedi_fileno(comedi_t* it) {
-  return it != nullptr ? 1000 : fail(EBADF);
 }
 
 SHAKE_EMU_API const char* comedi_get_driver_name(comedi_t* it) {

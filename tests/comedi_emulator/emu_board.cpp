@@ -54,6 +54,7 @@ bool make_board(const std::string& board, EmuBoard& out) {
                {volts(-10.0, 10.0), volts(-5.0, 5.0), volts(-1.0, 1.0), volts(-0.2, 0.2)},
                SDF_READABLE | SDF_GROUND | SDF_COMMON | SDF_DIFF | SDF_OTHER | SDF_CMD_READ |
                    SDF_SOFT_CALIBRATED);
+    ai.ai_speed_ns = 4000;  // 250 kS/s aggregate
     ai.gain = 1.003;
     ai.offset_v = 0.004;
     out.subdevices.push_back(ai);

@@ -20,6 +20,7 @@ struct EmuSubdevice {
   // The converter's own error, which the board's calibration corrects: volts at the pin =
   // nominal(raw) * gain + offset (AO), raw = nominal^-1((volts - offset) / gain) (AI).
   double gain = 1.0, offset_v = 0.0;
+  int ai_speed_ns = 0;  ///< hardware-timed input: the fastest conversion (0: no command)
   // State: per channel the pin voltage (AI set by the rig or a test, AO as last written)
   // and the digital lines (bit per channel) with their direction (1 = output).
   std::vector<double> volts;

@@ -67,6 +67,20 @@ void RigLink::set(const Line& l, bool on) {
 
 void RigLink::before_inputs_read() {
   if (dirty_) {
+    step();
+  } else if (!published_) {
+    publish();
+  }
+  published_ = true;
+}
+
+void RigLink::before_scan() {
+  step();
+  published_ = true;
+}
+
+void RigLink::step() {
+  {
     dirty_ = false;
     // What the servo amplifiers and the power unit see: the inverse of the channel map.
     const auto command_of = [](const Pin& p) {
@@ -89,10 +103,7 @@ void RigLink::before_inputs_read() {
     plant_->step(command_);
     pressed_ = estop_at_ >= 0 && static_cast<long>(plant_->tick()) >= estop_at_;
     publish();
-  } else if (!published_) {
-    publish();
   }
-  published_ = true;
 }
 
 void RigLink::publish() {

@@ -17,6 +17,8 @@ class RigLink {
   void outputs_written() { dirty_ = true; }
   /// Steps the plant once if outputs were written since the last step, then sets the pins.
   void before_inputs_read();
+  /// A hardware-timed scan: the board's clock ticks the plant whether or not outputs changed.
+  void before_scan();
   void set_estop_at(long tick) { estop_at_ = tick; }
   [[nodiscard]] plant::Plant& plant() { return *plant_; }
 
@@ -36,6 +38,7 @@ class RigLink {
   [[nodiscard]] static bool asserted(const Line& l);
   static void set(const Line& l, bool on);
   void publish();
+  void step();
 
   config::RigConfig rig_;
   Emulator& emu_;

@@ -29,6 +29,12 @@ void Emulator::ensure_started() {
 
 void Emulator::reset(const char* faults) {
   started_ = true;
+  for (auto& d : devices_) {  // their scan clocks take the mutex: let go of it meanwhile
+    mutex_.unlock();
+    stop_command(*d);
+    mutex_.lock();
+    if (d->command.read_fd >= 0) forget_command_fd(*d);
+  }
   rig_.reset();
   devices_.clear();
   setup_error_.clear();
@@ -60,6 +66,13 @@ void Emulator::reset(const char* faults) {
       if (item.compare(0, eq, "ioctl_us") == 0) cost_.ioctl_us = v;
       if (item.compare(0, eq, "chan_us") == 0) cost_.chan_us = v;
     }
+  }
+  scan_clock_ = ScanClock{};
+  if (const char* clock = std::getenv("SHAKE_EMU_SCAN_CLOCK")) {
+    const std::string c(clock);
+    scan_clock_.wall = c.rfind("wall", 0) == 0;
+    if (scan_clock_.wall && c.size() > 5 && c[4] == ':') scan_clock_.scale = std::atof(c.c_str() + 5);
+    if (!(scan_clock_.scale > 0)) scan_clock_.scale = 1.0;
   }
   const char* plant = std::getenv("SHAKE_EMU_PLANT");
   if (plant == nullptr || std::string(plant) != "0") {
@@ -101,6 +114,12 @@ void Emulator::add_fault(const std::string& item) {
       if (sub < d->board.subdevices.size() && chan < d->board.subdevices[sub].stuck.size()) {
         d->board.subdevices[sub].stuck[chan] = 1;
       }
+    }
+  } else if (kind == "scan_overrun_at" || kind == "scan_stall_at") {
+    const auto at = arg.find('@');
+    if (EmuDevice* d = find(arg.substr(0, at))) {
+      (kind == "scan_overrun_at" ? d->command.overrun_at : d->command.stall_at) =
+          std::atol(arg.c_str() + at + 1);
     }
   } else if (kind == "estop_at") {
     estop_at_ = std::atol(arg.c_str());

@@ -19,17 +19,28 @@
 //                     so a test can see what the boards hold after the daemon has exited
 //   SHAKE_EMU_COST    "ioctl_us=X,chan_us=Y": each instruction list or per-channel call
 //                     busy-waits X us plus Y us per channel (bench: a board's cost modelled)
+//   SHAKE_EMU_SCAN_CLOCK  what times a hardware-timed scan (comedi_command, emu_command.cpp):
+//                     `tick` (default): the board's clock is the plant's tick: a reader that
+//                     waits (ppoll) on an empty buffer gets the next scan at once (virtual
+//                     time); `wall` or `wall:S`: a board thread scans every scan_begin_arg
+//                     (times S: an oscillator S times slower) on CLOCK_MONOTONIC
+// Faults of the hardware-timed scan (SHAKE_EMU_FAULTS), counted in scans from the command:
+//     scan_overrun_at=DEV@N   at scan N the buffer overflows: the acquisition stops and read()
+//                             fails with EPIPE once the buffer is drained, as comedi's does
+//     scan_stall_at=DEV@N     after scan N the board's scan clock stops (no more scans)
 // The plant ticks at the first analogue input read after outputs were written: one servo
 // tick (read, law, write) is one plant tick, in the plant's own time (as fast as the caller
-// runs). A backend's configure() writes the valves' null once, so its first read already
+// runs); with a hardware-timed scan running, it ticks at each scan instead. A backend's configure() writes the valves' null once, so its first read already
 // sees the plant one tick on.
 #pragma once
 
 #include <comedilib.h>
 
+#include <atomic>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "emu_board.hpp"
@@ -38,8 +49,25 @@ namespace shake::emu {
 
 class RigLink;
 
+/// A hardware-timed scan (comedi_command) and its buffer: a pipe, whose read end is the
+/// device's comedi_fileno, so that the backend's ppoll and read are real system calls.
+struct EmuCommand {
+  bool running = false;
+  comedi_cmd cmd{};
+  std::vector<unsigned> chanlist;
+  int read_fd = -1, write_fd = -1;
+  std::atomic<unsigned long> written{0}, taken{0};  ///< bytes into / out of the buffer
+  std::atomic<bool> overrun{false};
+  long scans = 0;  ///< since the command started
+  unsigned long commands = 0;
+  long stall_at = -1, overrun_at = -1;  ///< injected, in scans from the command's start
+  std::thread clock;                    ///< `wall`: the board's scan clock
+  std::atomic<bool> clock_stop{false};
+};
+
 struct EmuDevice {
   std::string path;
+  EmuCommand command;
   EmuBoard board;
   bool open = false;
   bool missing = false;
@@ -54,6 +82,11 @@ struct Cost {
   double ioctl_us = 0, chan_us = 0;
 };
 
+struct ScanClock {
+  bool wall = false;
+  double scale = 1.0;
+};
+
 class Emulator {
  public:
   static Emulator& instance();
@@ -66,6 +99,7 @@ class Emulator {
   EmuDevice* find(const std::string& path);
   std::vector<std::unique_ptr<EmuDevice>>& devices() { return devices_; }
   [[nodiscard]] const Cost& cost() const { return cost_; }
+  [[nodiscard]] const ScanClock& scan_clock() const { return scan_clock_; }
   RigLink* rig() { return rig_.get(); }
   void add_fault(const std::string& spec);
   [[nodiscard]] const std::string& setup_error() const { return setup_error_; }
@@ -77,9 +111,22 @@ class Emulator {
   std::vector<std::unique_ptr<EmuDevice>> devices_;
   std::unique_ptr<RigLink> rig_;
   Cost cost_;
+  ScanClock scan_clock_;
   std::string setup_error_;
   long estop_at_ = -1;
 };
+
+/// comedilib's errno of this thread; fail() sets it and returns -1.
+extern thread_local int g_errno;
+int fail(int e);
+/// The converter: the raw sample of an analogue input pin (a stuck input repeats itself).
+lsampl_t adc(EmuSubdevice& s, unsigned chan, unsigned range);
+/// Ends the device's hardware-timed scan, if any (comedi_cancel, comedi_close, reset). Takes
+/// the emulator's mutex itself: call it without.
+void stop_command(EmuDevice& d);
+/// The device's buffer (pipe), created once per device; forget closes it (emulator's mutex held).
+int command_fd(EmuDevice& d);
+void forget_command_fd(EmuDevice& d);
 
 /// SHAKE_EMU_DUMP: the output pins of `d` to a file (nothing if unset).
 void dump_pins(const EmuDevice& d);
@@ -88,3 +135,8 @@ void dump_pins(const EmuDevice& d);
 void spend(const Cost& c, unsigned channels);
 
 }  // namespace shake::emu
+
+/// comedilib's handle: the emulated device it opened.
+struct comedi_t_struct {
+  shake::emu::EmuDevice* dev;
+};

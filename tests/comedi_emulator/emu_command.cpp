@@ -1,0 +1,287 @@
+// The emulated boards' hardware-timed input (emulator.hpp, SHAKE_EMU_SCAN_CLOCK): comedi_command,
+// comedi_command_test and comedi_cancel as ni_pcimio answers them for an M-series AI subdevice,
+// the buffer as a pipe (comedi_fileno is its read end), and ppoll and read interposed for that
+// fd only: ppoll makes the `tick` clock scan on demand, read fails with EPIPE after an overflow
+// as comedi's read does. Every other fd goes straight to libc.
+#include <comedilib.h>
+#include <dlfcn.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+
+#include "emu_rig.hpp"
+#include "emulator.hpp"
+
+#define SHAKE_EMU_API extern "C" __attribute__((visibility("default")))
+
+namespace shake::emu {
+namespace {
+
+constexpr unsigned kTimebaseNs = 50;  // ni_pcimio's 20 MHz timebase
+constexpr int kMaxFd = 4096;
+std::array<std::atomic<EmuDevice*>, kMaxFd> g_fd_device{};
+
+using ReadFn = ssize_t (*)(int, void*, size_t);
+using PpollFn = int (*)(pollfd*, nfds_t, const timespec*, const sigset_t*);
+ReadFn real_read() {
+  static const auto f = reinterpret_cast<ReadFn>(dlsym(RTLD_NEXT, "read"));
+  return f;
+}
+PpollFn real_ppoll() {
+  static const auto f = reinterpret_cast<PpollFn>(dlsym(RTLD_NEXT, "ppoll"));
+  return f;
+}
+__attribute__((constructor)) void resolve_libc() {
+  real_read();
+  real_ppoll();
+}
+
+EmuDevice* device_of_fd(int fd) {
+  return fd >= 0 && fd < kMaxFd ? g_fd_device[static_cast<std::size_t>(fd)].load() : nullptr;
+}
+
+EmuSubdevice* ai_of(EmuDevice& d, unsigned sub) {
+  if (sub >= d.board.subdevices.size()) return nullptr;
+  EmuSubdevice& s = d.board.subdevices[sub];
+  return s.type == COMEDI_SUBD_AI && s.ai_speed_ns > 0 ? &s : nullptr;
+}
+
+void end_buffer(EmuCommand& c) {
+  if (c.write_fd >= 0) close(c.write_fd);  // the reader's ppoll wakes (POLLHUP)
+  c.write_fd = -1;
+}
+
+/// One scan of the running command (the emulator's mutex held): the plant's tick, then every
+/// channel of the list through the converter into the buffer.
+void scan(EmuDevice& d) {
+  EmuCommand& c = d.command;
+  if (!c.running || c.write_fd < 0) return;
+  if (c.stall_at >= 0 && c.scans >= c.stall_at) return;  // the scan clock stopped
+  if (c.overrun_at >= 0 && c.scans >= c.overrun_at) {
+    c.overrun = true;  // comedi stops an acquisition whose buffer overflowed
+    end_buffer(c);
+    return;
+  }
+  Emulator& e = Emulator::instance();
+  if (e.rig() != nullptr) e.rig()->before_scan();
+  EmuSubdevice& s = d.board.subdevices[c.cmd.subdev];
+  const bool wide = (s.flags & SDF_LSAMPL) != 0;
+  std::array<unsigned char, 4 * 256> bytes{};
+  std::size_t n = 0;
+  for (unsigned chanspec : c.chanlist) {
+    const lsampl_t raw = adc(s, CR_CHAN(chanspec), CR_RANGE(chanspec));
+    if (wide) {
+      std::memcpy(bytes.data() + n, &raw, sizeof raw);
+      n += sizeof raw;
+    } else {
+      const auto v = static_cast<sampl_t>(raw);
+      std::memcpy(bytes.data() + n, &v, sizeof v);
+      n += sizeof v;
+    }
+  }
+  const ssize_t w = write(c.write_fd, bytes.data(), n);
+  if (w != static_cast<ssize_t>(n)) {  // the buffer is full: the reader fell behind
+    c.overrun = true;
+    end_buffer(c);
+    return;
+  }
+  c.written += n;
+  ++c.scans;
+}
+
+void wall_clock(EmuDevice* d, std::int64_t period_ns) {
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  while (!d->command.clock_stop.load()) {
+    next.tv_nsec += period_ns;
+    while (next.tv_nsec >= 1'000'000'000) {
+      next.tv_nsec -= 1'000'000'000;
+      ++next.tv_sec;
+    }
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
+    }
+    if (d->command.clock_stop.load()) break;
+    const std::lock_guard lock(Emulator::instance().mutex());
+    scan(*d);
+  }
+}
+
+/// ni_pcimio's ai_cmdtest, for the parts the backend uses; 0 or the step that changed `cmd`.
+int test_command(EmuDevice& d, comedi_cmd& cmd) {
+  EmuSubdevice* s = ai_of(d, cmd.subdev);
+  if (s == nullptr) return fail(EIO);
+  int err = 0;
+  const auto src = [&](unsigned& v, unsigned allowed) {
+    const unsigned kept = v & allowed;
+    if (kept == 0 || kept != v) err = 1;
+    v = kept;
+  };
+  src(cmd.start_src, TRIG_NOW | TRIG_INT | TRIG_EXT);
+  src(cmd.scan_begin_src, TRIG_TIMER | TRIG_EXT);
+  src(cmd.convert_src, TRIG_TIMER | TRIG_EXT);
+  src(cmd.scan_end_src, TRIG_COUNT);
+  src(cmd.stop_src, TRIG_COUNT | TRIG_NONE);
+  if (err != 0) return 1;
+  const auto fix = [&](unsigned& v, unsigned want) {
+    if (v != want) err = 3;
+    v = want;
+  };
+  const auto at_least = [&](unsigned& v, unsigned min) {
+    if (v < min) {
+      v = min;
+      err = 3;
+    }
+  };
+  fix(cmd.start_arg, 0);
+  at_least(cmd.convert_arg, static_cast<unsigned>(s->ai_speed_ns));
+  at_least(cmd.scan_begin_arg, static_cast<unsigned>(s->ai_speed_ns) * cmd.chanlist_len);
+  fix(cmd.scan_end_arg, cmd.chanlist_len);
+  if (cmd.stop_src == TRIG_NONE) fix(cmd.stop_arg, 0);
+  if (err != 0) return 3;
+  const auto round = [&](unsigned& v) {
+    const unsigned r = (v + kTimebaseNs / 2) / kTimebaseNs * kTimebaseNs;
+    if (r != v) err = 4;
+    v = r;
+  };
+  if (cmd.scan_begin_src == TRIG_TIMER) round(cmd.scan_begin_arg);
+  if (cmd.convert_src == TRIG_TIMER) round(cmd.convert_arg);
+  if (err != 0) return 4;
+  if (cmd.chanlist == nullptr || cmd.chanlist_len == 0 || cmd.chanlist_len > 256) return 5;
+  for (unsigned i = 0; i < cmd.chanlist_len; ++i) {
+    if (CR_CHAN(cmd.chanlist[i]) >= static_cast<unsigned>(s->n_channels) ||
+        CR_RANGE(cmd.chanlist[i]) >= s->ranges.size()) {
+      return 5;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int command_fd(EmuDevice& d) {
+  EmuCommand& c = d.command;
+  if (c.read_fd >= 0) return c.read_fd;
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) return -1;
+  c.read_fd = fds[0];
+  c.write_fd = fds[1];
+  fcntl(c.write_fd, F_SETFL, O_NONBLOCK);  // a full buffer is an overrun, not a wait
+  if (c.read_fd < kMaxFd) g_fd_device[static_cast<std::size_t>(c.read_fd)].store(&d);
+  return c.read_fd;
+}
+
+void forget_command_fd(EmuDevice& d) {
+  EmuCommand& c = d.command;
+  if (c.read_fd >= 0 && c.read_fd < kMaxFd) {
+    g_fd_device[static_cast<std::size_t>(c.read_fd)].store(nullptr);
+  }
+  if (c.read_fd >= 0) close(c.read_fd);
+  end_buffer(c);
+  c.read_fd = -1;
+}
+
+void stop_command(EmuDevice& d) {
+  EmuCommand& c = d.command;
+  c.clock_stop = true;
+  if (c.clock.joinable()) c.clock.join();
+  const std::lock_guard lock(Emulator::instance().mutex());
+  c.running = false;
+}
+
+}  // namespace shake::emu
+
+using shake::emu::EmuDevice;
+using shake::emu::Emulator;
+
+SHAKE_EMU_API int comedi_fileno(comedi_t* it) {
+  if (it == nullptr || it->dev == nullptr) return shake::emu::fail(EBADF);
+  const std::lock_guard lock(Emulator::instance().mutex());
+  const int fd = shake::emu::command_fd(*it->dev);
+  return fd >= 0 ? fd : shake::emu::fail(errno);
+}
+
+SHAKE_EMU_API int comedi_command_test(comedi_t* it, comedi_cmd* cmd) {
+  if (it == nullptr || it->dev == nullptr || cmd == nullptr) return shake::emu::fail(EINVAL);
+  const std::lock_guard lock(Emulator::instance().mutex());
+  return shake::emu::test_command(*it->dev, *cmd);
+}
+
+SHAKE_EMU_API int comedi_command(comedi_t* it, comedi_cmd* cmd) {
+  if (it == nullptr || it->dev == nullptr || cmd == nullptr) return shake::emu::fail(EINVAL);
+  EmuDevice& d = *it->dev;
+  shake::emu::stop_command(d);
+  Emulator& e = Emulator::instance();
+  const std::lock_guard lock(e.mutex());
+  comedi_cmd checked = *cmd;
+  if (shake::emu::test_command(d, checked) != 0) return shake::emu::fail(EINVAL);
+  if (d.failing) return shake::emu::fail(EIO);
+  shake::emu::EmuCommand& c = d.command;
+  // A fresh buffer on the same fd (the backend holds it; the last one may have overflowed).
+  if (c.read_fd >= 0) {
+    int fds[2];
+    if (pipe2(fds, O_CLOEXEC) != 0) return shake::emu::fail(errno);
+    dup2(fds[0], c.read_fd);
+    close(fds[0]);
+    shake::emu::end_buffer(c);
+    c.write_fd = fds[1];
+    fcntl(c.write_fd, F_SETFL, O_NONBLOCK);
+  } else if (shake::emu::command_fd(d) < 0) {
+    return shake::emu::fail(errno);
+  }
+  c.cmd = checked;
+  c.chanlist.assign(cmd->chanlist, cmd->chanlist + cmd->chanlist_len);
+  c.cmd.chanlist = c.chanlist.data();
+  c.written = 0;
+  c.taken = 0;
+  c.overrun = false;
+  c.scans = 0;
+  c.running = true;
+  ++c.commands;
+  if (e.scan_clock().wall) {
+    c.clock_stop = false;
+    const auto period = static_cast<std::int64_t>(
+        std::llround(static_cast<double>(c.cmd.scan_begin_arg) * e.scan_clock().scale));
+    c.clock = std::thread(shake::emu::wall_clock, &d, period);
+  }
+  return 0;
+}
+
+SHAKE_EMU_API int comedi_cancel(comedi_t* it, unsigned int subdevice) {
+  if (it == nullptr || it->dev == nullptr) return shake::emu::fail(EINVAL);
+  (void)subdevice;
+  shake::emu::stop_command(*it->dev);
+  return 0;
+}
+
+// The buffer's side of the backend's system calls (interposed; other fds untouched).
+extern "C" __attribute__((visibility("default"))) ssize_t read(int fd, void* buf, size_t n) {
+  EmuDevice* d = shake::emu::device_of_fd(fd);
+  const ssize_t r = shake::emu::real_read()(fd, buf, n);
+  if (d == nullptr) return r;
+  if (r > 0) d->command.taken += static_cast<unsigned long>(r);
+  if (r == 0 && d->command.overrun.load()) {
+    errno = EPIPE;  // comedi_read after COMEDI_CB_OVERFLOW, once the buffer is drained
+    return -1;
+  }
+  return r;
+}
+
+extern "C" __attribute__((visibility("default"))) int ppoll(pollfd* fds, nfds_t n,
+                                                            const timespec* timeout,
+                                                            const sigset_t* sigmask) {
+  Emulator& e = Emulator::instance();
+  for (nfds_t i = 0; i < n; ++i) {
+    EmuDevice* d = shake::emu::device_of_fd(fds[i].fd);
+    if (d == nullptr || e.scan_clock().wall) continue;
+    // `tick`: the board's clock is the loop's; a reader waiting on an empty buffer gets a scan.
+    const std::lock_guard lock(e.mutex());
+    if (d->command.written.load() == d->command.taken.load()) shake::emu::scan(*d);
+  }
+  return shake::emu::real_ppoll()(fds, n, timeout, sigmask);
+}
