@@ -295,7 +295,8 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   do_hold_null();
   scan_fresh_ = false;
   if (scan_) {
-    if (auto err = scan_->start()) return located(file_, m.pacing_line, "backend.comedi.pacing") + ": " + *err;
+    if (auto err = scan_->start())
+      return located(file_, m.pacing_line, "backend.comedi.pacing") + ": " + *err;
   }
   return std::nullopt;
 }

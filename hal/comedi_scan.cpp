@@ -5,6 +5,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -100,8 +101,9 @@ std::optional<std::string> ComediScan::setup(comedi_t* dev, const std::string& p
   const std::string where = path + " subdevice " + std::to_string(subdevice);
   const int flags = comedi_get_subdevice_flags(dev, subdevice);
   if (flags < 0 || (flags & SDF_CMD_READ) == 0) {
-    return where + ": pacing: daq needs a hardware-timed input command (SDF_CMD_READ), which "
-                   "this subdevice does not offer";
+    return where +
+           ": pacing: daq needs a hardware-timed input command (SDF_CMD_READ), which "
+           "this subdevice does not offer";
   }
   sample_bytes_ = (flags & SDF_LSAMPL) != 0 ? sizeof(lsampl_t) : sizeof(sampl_t);
   chanlist_ = chanspecs;
@@ -221,12 +223,10 @@ ComediScan::Wait ComediScan::wait() noexcept {
   std::uint64_t scans = 0;
   for (;;) {
     if (poll_first) {
-      const std::int64_t left = deadline - now_ns();
-      if (left <= 0) {
-        w.ok = fail(Failure::Stalled, ETIMEDOUT);
-        return w;
-      }
-      const timespec timeout{static_cast<time_t>(left / kNsPerS), static_cast<long>(left % kNsPerS)};
+      // Past the deadline, one last look without waiting (a scan may have just arrived).
+      const std::int64_t left = std::max<std::int64_t>(deadline - now_ns(), 0);
+      const timespec timeout{static_cast<time_t>(left / kNsPerS),
+                             static_cast<long>(left % kNsPerS)};
       pollfd p{fd_, POLLIN, 0};
       ++w.calls;
       const int rc = ppoll(&p, 1, &timeout, nullptr);

@@ -131,8 +131,7 @@ void ServoStation::apply(const StationCommand& c) noexcept {
         c.run->outcome.store(RunOutcome::Aborted, std::memory_order_release);
       } else if (c.run->ticket.stops < stops_seen_) {
         c.run->outcome.store(RunOutcome::Stopped, std::memory_order_release);
-      } else if (run_ != nullptr || fault_ != FaultCode::None ||
-                 servo_.mode() != ServoMode::Hold) {
+      } else if (run_ != nullptr || fault_ != FaultCode::None || servo_.mode() != ServoMode::Hold) {
         c.run->outcome.store(RunOutcome::Aborted, std::memory_order_release);
       } else {
         run_ = c.run;

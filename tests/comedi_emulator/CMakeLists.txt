@@ -18,7 +18,7 @@ target_link_options(shake_comedi_emulator PRIVATE -Wl,--exclude-libs,ALL -Wl,-z,
 # the emulator preloaded over it.
 file(GLOB emulated_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(test_comedi_emulated ${emulated_tests})
-target_link_libraries(test_comedi_emulated PRIVATE shake::hal shake::config shake::test_support
+target_link_libraries(test_comedi_emulated PRIVATE shake::hal shake::rt shake::config shake::test_support
                       GTest::gtest_main ${CMAKE_DL_LIBS})
 target_include_directories(test_comedi_emulated PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_comedi_emulated PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -15,7 +15,6 @@
 
 #define SHAKE_EMU_API extern "C" __attribute__((visibility("default")))
 
-
 namespace {
 
 using shake::emu::EmuDevice;

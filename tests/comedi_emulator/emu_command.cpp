@@ -62,8 +62,12 @@ void end_buffer(EmuCommand& c) {
 void scan(EmuDevice& d) {
   EmuCommand& c = d.command;
   if (!c.running || c.write_fd < 0) return;
-  if (c.stall_at >= 0 && c.scans >= c.stall_at) return;  // the scan clock stopped
+  if (c.stall_at >= 0 && c.scans >= c.stall_at) {  // the scan clock stopped
+    c.stall_fired = true;
+    return;
+  }
   if (c.overrun_at >= 0 && c.scans >= c.overrun_at) {
+    c.overrun_at = -1;
     c.overrun = true;  // comedi stops an acquisition whose buffer overflowed
     end_buffer(c);
     return;
@@ -95,20 +99,24 @@ void scan(EmuDevice& d) {
   ++c.scans;
 }
 
+std::int64_t monotonic_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+}
+
+/// `wall`: the board's oscillator. A thread woken late makes every scan that fell due, as the
+/// board's DMA would have delivered them on time while nobody looked.
 void wall_clock(EmuDevice* d, std::int64_t period_ns) {
-  timespec next{};
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  std::int64_t next = monotonic_ns() + period_ns;
   while (!d->command.clock_stop.load()) {
-    next.tv_nsec += period_ns;
-    while (next.tv_nsec >= 1'000'000'000) {
-      next.tv_nsec -= 1'000'000'000;
-      ++next.tv_sec;
-    }
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) == EINTR) {
+    const timespec at{static_cast<time_t>(next / 1'000'000'000),
+                      static_cast<long>(next % 1'000'000'000)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, nullptr) == EINTR) {
     }
     if (d->command.clock_stop.load()) break;
     const std::lock_guard lock(Emulator::instance().mutex());
-    scan(*d);
+    for (const std::int64_t now = monotonic_ns(); next <= now; next += period_ns) scan(*d);
   }
 }
 
@@ -226,14 +234,19 @@ SHAKE_EMU_API int comedi_command(comedi_t* it, comedi_cmd* cmd) {
   if (c.read_fd >= 0) {
     int fds[2];
     if (pipe2(fds, O_CLOEXEC) != 0) return shake::emu::fail(errno);
+    // The backend's file status flags (O_NONBLOCK) belong to the old pipe: carry them over.
+    const int flags = fcntl(c.read_fd, F_GETFL);
     dup2(fds[0], c.read_fd);
     close(fds[0]);
+    if (flags >= 0) fcntl(c.read_fd, F_SETFL, flags);
     shake::emu::end_buffer(c);
     c.write_fd = fds[1];
     fcntl(c.write_fd, F_SETFL, O_NONBLOCK);
   } else if (shake::emu::command_fd(d) < 0) {
     return shake::emu::fail(errno);
   }
+  if (c.stall_fired) c.stall_at = -1;
+  c.stall_fired = false;
   c.cmd = checked;
   c.chanlist.assign(cmd->chanlist, cmd->chanlist + cmd->chanlist_len);
   c.cmd.chanlist = c.chanlist.data();

@@ -75,9 +75,27 @@ SHAKE_EMU_API unsigned long shake_emu_count(const char* dev, int what) {
       return d->channel_calls;
     case 2:
       return d->insns;
+    case 4:
+      return static_cast<unsigned long>(d->command.scans);
+    case 5:
+      return d->command.commands;
     default:
       return d->opens;
   }
+}
+
+SHAKE_EMU_API int shake_emu_command(const char* dev, comedi_cmd* cmd, unsigned* chanlist,
+                                    unsigned max) {
+  Emulator& e = Emulator::instance();
+  const std::lock_guard lock(e.mutex());
+  e.ensure_started();
+  const EmuDevice* d = e.find(dev);
+  if (d == nullptr || !d->command.running) return -1;
+  *cmd = d->command.cmd;
+  cmd->chanlist = nullptr;
+  const auto n = static_cast<unsigned>(d->command.chanlist.size());
+  for (unsigned i = 0; i < n && i < max; ++i) chanlist[i] = d->command.chanlist[i];
+  return static_cast<int>(n);
 }
 
 SHAKE_EMU_API long shake_emu_tick(void) {

@@ -2,6 +2,8 @@
  * dlsym(RTLD_DEFAULT, ...): a binary run without the emulator has none and says so). */
 #pragma once
 
+#include <comedilib.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -17,8 +19,13 @@ typedef double (*shake_emu_volts_fn)(const char* dev, unsigned sub, unsigned cha
 /* Level (0/1) of a digital line; set drives an input line. */
 typedef void (*shake_emu_set_line_fn)(const char* dev, unsigned sub, unsigned chan, int level);
 typedef int (*shake_emu_line_fn)(const char* dev, unsigned sub, unsigned chan);
-/* Calls into the device: 0 instruction lists, 1 per-channel calls, 2 instructions, 3 opens. */
+/* Calls into the device: 0 instruction lists, 1 per-channel calls, 2 instructions, 3 opens,
+ * 4 scans of the hardware-timed command, 5 commands started. */
 typedef unsigned long (*shake_emu_count_fn)(const char* dev, int what);
+/* The device's running command as the board took it, its channel list into `chanlist` (at
+ * most `max`): the list's length, or -1 when no command runs. */
+typedef int (*shake_emu_command_fn)(const char* dev, comedi_cmd* cmd, unsigned* chanlist,
+                                    unsigned max);
 /* The plant's tick (-1 without a plant). */
 typedef long (*shake_emu_tick_fn)(void);
 

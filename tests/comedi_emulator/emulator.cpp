@@ -71,7 +71,8 @@ void Emulator::reset(const char* faults) {
   if (const char* clock = std::getenv("SHAKE_EMU_SCAN_CLOCK")) {
     const std::string c(clock);
     scan_clock_.wall = c.rfind("wall", 0) == 0;
-    if (scan_clock_.wall && c.size() > 5 && c[4] == ':') scan_clock_.scale = std::atof(c.c_str() + 5);
+    if (scan_clock_.wall && c.size() > 5 && c[4] == ':')
+      scan_clock_.scale = std::atof(c.c_str() + 5);
     if (!(scan_clock_.scale > 0)) scan_clock_.scale = 1.0;
   }
   const char* plant = std::getenv("SHAKE_EMU_PLANT");

@@ -28,10 +28,11 @@
 //     scan_overrun_at=DEV@N   at scan N the buffer overflows: the acquisition stops and read()
 //                             fails with EPIPE once the buffer is drained, as comedi's does
 //     scan_stall_at=DEV@N     after scan N the board's scan clock stops (no more scans)
+//   each once: the next command (a reconfigure, what `reset` does) scans normally
 // The plant ticks at the first analogue input read after outputs were written: one servo
 // tick (read, law, write) is one plant tick, in the plant's own time (as fast as the caller
-// runs); with a hardware-timed scan running, it ticks at each scan instead. A backend's configure() writes the valves' null once, so its first read already
-// sees the plant one tick on.
+// runs); with a hardware-timed scan running, it ticks at each scan instead. A backend's configure()
+// writes the valves' null once, so its first read already sees the plant one tick on.
 #pragma once
 
 #include <comedilib.h>
@@ -61,6 +62,7 @@ struct EmuCommand {
   long scans = 0;  ///< since the command started
   unsigned long commands = 0;
   long stall_at = -1, overrun_at = -1;  ///< injected, in scans from the command's start
+  bool stall_fired = false;             ///< a fired stall is gone at the next command (reset)
   std::thread clock;                    ///< `wall`: the board's scan clock
   std::atomic<bool> clock_stop{false};
 };
