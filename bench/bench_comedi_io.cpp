@@ -5,6 +5,13 @@
 // calls). The model, stated as an assumption (no board here to measure): 2 us of kernel entry
 // and comedi dispatch per call, 5 us per software-timed channel (the PCI-6225 converts at
 // 250 kS/s, 4 us, plus settling); zero cost gives the software overhead alone.
+// DAQ pacing (BM_DaqPacedTick, `pacing: daq`): the 49 inputs are one hardware-timed scan,
+// converted by the board while the CPU sleeps; the tick waits for it (ppoll), reads it
+// (read), and reads the DIO word and writes the outputs by instruction lists. Same model: 2 us
+// per driver call (ppoll and read included), 5 us per software-timed channel (the outputs and
+// the DIO word), nothing per scanned channel. The board scans on its own clock (the emulator's
+// `wall` scan clock, a thread), so a tick takes the 1 ms period in real time; the CPU time is
+// the servo thread's own (Google Benchmark's per-thread CPU clock), which excludes the wait.
 // Run it as is: it re-executes itself with the emulator preloaded.
 #include <benchmark/benchmark.h>
 #include <comedilib.h>
@@ -25,7 +32,8 @@ using shake::hal::ComediBackend;
 
 const std::string kRig = std::string(SHAKE_SOURCE_DIR) + "/config/comedi-emulated.yaml";
 
-void restart_boards(double ioctl_us, double chan_us) {
+void restart_boards(double ioctl_us, double chan_us, const char* scan_clock = "tick") {
+  setenv("SHAKE_EMU_SCAN_CLOCK", scan_clock, 1);
   const std::string cost =
       "ioctl_us=" + std::to_string(ioctl_us) + ",chan_us=" + std::to_string(chan_us);
   setenv("SHAKE_EMU_COST", cost.c_str(), 1);
@@ -52,6 +60,32 @@ void BM_BatchedTick(benchmark::State& state) {
     benchmark::DoNotOptimize(s);
   }
   state.counters["ioctls"] = b.io_stats().ioctls_per_tick;
+}
+
+/// pacing: daq: the wait for the board's scan, the read from its buffer, the output lists.
+void BM_DaqPacedTick(benchmark::State& state) {
+  restart_boards(static_cast<double>(state.range(0)), static_cast<double>(state.range(1)), "wall");
+  auto rig = shake::config::load_rig_config_or_throw(kRig);
+  rig.backend.comedi.pacing = shake::config::ComediPacing::Daq;
+  ComediBackend b;
+  if (auto err = b.configure(rig)) {
+    state.SkipWithError(err->c_str());
+    return;
+  }
+  (void)b.activate();
+  shake::hal::SensorFrame s;
+  shake::hal::CommandFrame c;
+  c.actuators = 16;
+  std::uint64_t skipped = 0;
+  for (auto _ : state) {
+    skipped += b.wait_next_period().skipped;
+    b.read(s);
+    b.write(c);
+    benchmark::DoNotOptimize(s);
+  }
+  state.counters["ioctls"] = b.io_stats().ioctls_per_tick;  // system calls into the driver
+  state.counters["skipped"] = static_cast<double>(skipped);
+  if (b.state() != shake::hal::State::Active) state.SkipWithError(b.last_error().c_str());
 }
 
 /// The sketch's tick: every channel its own call.
@@ -90,6 +124,7 @@ void BM_PerChannelTick(benchmark::State& state) {
 // {ioctl_us, chan_us}: the software alone, then the modelled NI board.
 BENCHMARK(BM_BatchedTick)->Args({0, 0})->Args({2, 5})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PerChannelTick)->Args({0, 0})->Args({2, 5})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DaqPacedTick)->Args({0, 0})->Args({2, 5})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

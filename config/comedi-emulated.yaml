@@ -88,6 +88,7 @@ backend:
     substeps: 3
     seed: 1
   comedi:
+    pacing: software             # or daq: the input board's hardware-timed scan paces the loop
     # The start-up check: each device must be this board (comedi_get_driver_name / _board_name).
     devices:
       - {path: /dev/comedi0, driver: ni_pcimio, board: pci-6733}   # T1 valves, 8 AO

@@ -45,7 +45,8 @@ gtest_discover_tests(test_emulated_daemon DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS comedi_emulated TIMEOUT 120 RUN_SERIAL TRUE)
 
 # The closed loop through the emulated boards, in process (RigSession in virtual time).
-add_executable(test_emulated_campaign campaign/test_emulated_campaign.cpp)
+add_executable(test_emulated_campaign campaign/test_emulated_campaign.cpp
+               campaign/test_emulated_daq_session.cpp)
 target_link_libraries(test_emulated_campaign PRIVATE shake::daemon GTest::gtest_main)
 target_include_directories(test_emulated_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_emulated_campaign PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -277,6 +277,7 @@ extern "C" __attribute__((visibility("default"))) ssize_t read(int fd, void* buf
   EmuDevice* d = shake::emu::device_of_fd(fd);
   const ssize_t r = shake::emu::real_read()(fd, buf, n);
   if (d == nullptr) return r;
+  shake::emu::spend(Emulator::instance().cost(), 0);  // SHAKE_EMU_COST: a driver call
   if (r > 0) d->command.taken += static_cast<unsigned long>(r);
   if (r == 0 && d->command.overrun.load()) {
     errno = EPIPE;  // comedi_read after COMEDI_CB_OVERFLOW, once the buffer is drained
@@ -291,7 +292,9 @@ extern "C" __attribute__((visibility("default"))) int ppoll(pollfd* fds, nfds_t 
   Emulator& e = Emulator::instance();
   for (nfds_t i = 0; i < n; ++i) {
     EmuDevice* d = shake::emu::device_of_fd(fds[i].fd);
-    if (d == nullptr || e.scan_clock().wall) continue;
+    if (d == nullptr) continue;
+    shake::emu::spend(e.cost(), 0);  // SHAKE_EMU_COST: a driver call
+    if (e.scan_clock().wall) continue;
     // `tick`: the board's clock is the loop's; a reader waiting on an empty buffer gets a scan.
     const std::lock_guard lock(e.mutex());
     if (d->command.written.load() == d->command.taken.load()) shake::emu::scan(*d);

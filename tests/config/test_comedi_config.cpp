@@ -98,8 +98,7 @@ TEST(ComediConfig, PacingIsSoftwareUnlessTheFileSaysDaq) {
   const auto shipped = parse_rig_config(comedi_text(), kName);
   ASSERT_TRUE(shipped.ok()) << join(shipped.errors);
   EXPECT_EQ(shipped.rig->backend.comedi.pacing, ComediPacing::Software);
-  const std::string text =
-      replace_once(comedi_text(), "  comedi:\n", "  comedi:\n    pacing: daq\n");
+  const std::string text = replace_once(comedi_text(), "pacing: software", "pacing: daq");
   const auto parsed = parse_rig_config(text, kName);
   ASSERT_TRUE(parsed.ok()) << join(parsed.errors);
   EXPECT_EQ(parsed.rig->backend.comedi.pacing, ComediPacing::Daq);
@@ -107,8 +106,7 @@ TEST(ComediConfig, PacingIsSoftwareUnlessTheFileSaysDaq) {
 }
 
 TEST(ComediConfig, UnknownPacingIsNamedWithItsLine) {
-  const std::string text =
-      replace_once(comedi_text(), "  comedi:\n", "  comedi:\n    pacing: hardware\n");
+  const std::string text = replace_once(comedi_text(), "pacing: software", "pacing: hardware");
   expect_error(errors_of(text), "backend.comedi.pacing", line_of(text, "pacing: hardware"),
                "'hardware' is not one of: software, daq");
 }

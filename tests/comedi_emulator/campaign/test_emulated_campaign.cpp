@@ -2,7 +2,8 @@
 // two-iteration adaptive campaign, the real servo thread in virtual time (the emulator's clock
 // is the plant's tick), against the same campaign on config/sim.yaml. The boards add only
 // their converters (16-bit ADCs and DACs, calibrated) and the channel map: the worst channel's
-// RMSE agrees within 1 percentage point.
+// RMSE agrees within 1 percentage point, with the inputs read by instructions (pacing:
+// software) and from the board's hardware-timed scan (pacing: daq) alike.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -47,7 +48,7 @@ CampaignOutcome run_campaign(const config::RigConfig& rig, const fs::path& out) 
   return o;
 }
 
-TEST(EmulatedCampaign, WorstChannelRmseWithinOnePointOfTheSimulatedRig) {
+TEST(EmulatedCampaign, WorstChannelRmseWithinOnePointOfTheSimulatedRigWithEitherPacing) {
   test::Emu emu;
   emu.restart(true);
   ASSERT_TRUE(hal::comedi_boards_emulated());
@@ -58,11 +59,21 @@ TEST(EmulatedCampaign, WorstChannelRmseWithinOnePointOfTheSimulatedRig) {
   const auto emulated = test::emulated_rig();
   const CampaignOutcome a = run_campaign(sim, dir / "sim");
   const CampaignOutcome b = run_campaign(emulated, dir / "emulated");
+  EXPECT_GT(emu.tick(), 100000) << "the emulated plant ran the campaign";
+  emu.restart(true);  // a fresh plant behind the boards
+  auto daq = emulated;
+  daq.backend.comedi.pacing = config::ComediPacing::Daq;
+  daq.name += ", pacing: daq";
+  const CampaignOutcome c = run_campaign(daq, dir / "daq");
+  EXPECT_GT(emu.count("/dev/comedi2", 4), 100000u) << "the campaign read the board's scans";
   ASSERT_EQ(a.summary.iterations.size(), 3u) << a.reason;
   ASSERT_EQ(b.summary.iterations.size(), 3u) << b.reason;
+  ASSERT_EQ(c.summary.iterations.size(), 3u) << c.reason;
   EXPECT_NEAR(worst(b, 2), worst(a, 2), 0.01);
   EXPECT_NEAR(worst(b, 1), worst(a, 1), 0.01);
-  EXPECT_GT(emu.tick(), 100000) << "the emulated plant ran the campaign";
+  EXPECT_NEAR(worst(c, 2), worst(b, 2), 0.01) << "daq against software pacing";
+  EXPECT_NEAR(worst(c, 1), worst(b, 1), 0.01);
+  EXPECT_NEAR(worst(c, 2), worst(a, 2), 0.01);
   fs::remove_all(dir);
 }
 
