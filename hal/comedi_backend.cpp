@@ -301,6 +301,18 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   return std::nullopt;
 }
 
+std::optional<std::string> ComediBackend::do_activate() {
+  if (read_only_) return std::string("activate: the backend was opened read-only (--probe)");
+  if (scan_) {
+    // A fresh acquisition: the buffer filled while Inactive and unread (configure to start
+    // of the loop) must not overflow, nor its stale scans count as missed periods.
+    scan_->cancel();
+    scan_fresh_ = false;
+    if (auto err = scan_->start()) return "activate: " + *err;
+  }
+  return std::nullopt;
+}
+
 void ComediBackend::do_release() {
   // Leave the boards safe before letting go of them (a close does not reset a DAC).
   if (!valves_.empty() && valves_.front().raw != nullptr) do_hold_null();

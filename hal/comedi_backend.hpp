@@ -76,10 +76,7 @@ class ComediBackend final : public Backend {
   std::optional<std::string> do_configure(const config::RigConfig& rig,
                                           std::vector<std::string>& names) override;
   void do_release() override;
-  std::optional<std::string> do_activate() override {
-    if (read_only_) return std::string("activate: the backend was opened read-only (--probe)");
-    return std::nullopt;
-  }
+  std::optional<std::string> do_activate() override;
   void do_hold_null() noexcept override;
   IoStatus do_read(SensorFrame& frame) override;
   PeriodWait do_wait_next_period() override;

@@ -264,10 +264,10 @@ ComediScan::Wait ComediScan::wait() noexcept {
     if (scans > 0) break;
   }
   w.skipped = scans - 1;
-  const std::int64_t now = now_ns();
-  // The scan ended during the wait (the wake), or the periods after the last one did.
-  last_scan_ns_ = w.waited ? now : last_scan_ns_ + static_cast<std::int64_t>(scans) * period_ns_;
-  if (last_scan_ns_ > now) last_scan_ns_ = now;
+  // The watchdog counts from now, when the board was last seen scanning: a backlog's own end
+  // is unknown (counting periods from the last wake drifts from the board's start and jitter,
+  // and after a long stall of the loop would trip a watchdog on a board that is fine).
+  last_scan_ns_ = now_ns();
   return w;
 }
 

@@ -8,8 +8,8 @@
 // own clock. wait() blocks (ppoll on comedi_fileno, then read()) until at least one complete
 // scan is there and keeps the newest: older complete scans are skipped periods. A buffer
 // overflow (read() fails with EPIPE), an acquisition that ended (read() returns 0) and no scan
-// by the watchdog deadline (two periods after the last scan) are failures; the RT path keeps
-// only their kind and errno (describe() words them off the servo thread).
+// by the watchdog deadline (two periods after a scan was last taken) are failures; the RT path
+// keeps only their kind and errno (describe() words them off the servo thread).
 #pragma once
 
 #include <comedilib.h>
@@ -70,7 +70,7 @@ class ComediScan {
   std::size_t sample_bytes_ = 2;  ///< sampl_t, or lsampl_t on an SDF_LSAMPL subdevice
   std::size_t scan_bytes_ = 0;
   std::int64_t period_ns_ = 0;
-  std::int64_t last_scan_ns_ = 0;  ///< when the last complete scan was taken (the watchdog's start)
+  std::int64_t last_scan_ns_ = 0;       ///< when a scan was last taken (the watchdog's start)
   std::vector<unsigned char> staging_;  ///< bytes read, a partial scan at the front between waits
   std::size_t staged_ = 0;
   std::vector<lsampl_t> scan_;

@@ -7,6 +7,8 @@
 #include <dlfcn.h>
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -108,6 +110,10 @@ std::int64_t monotonic_ns() {
 /// `wall`: the board's oscillator. A thread woken late makes every scan that fell due, as the
 /// board's DMA would have delivered them on time while nobody looked.
 void wall_clock(EmuDevice* d, std::int64_t period_ns) {
+  // A board's clock is hardware: nothing on the CPU delays it. Above the servo thread's
+  // SCHED_FIFO priority where the process may (root, CAP_SYS_NICE); else as it comes.
+  const sched_param above_servo{90};
+  pthread_setschedparam(pthread_self(), SCHED_FIFO, &above_servo);
   std::int64_t next = monotonic_ns() + period_ns;
   while (!d->command.clock_stop.load()) {
     const timespec at{static_cast<time_t>(next / 1'000'000'000),

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <thread>
 #include <vector>
 
 #include "comedi_emulator/emulated_board.hpp"
@@ -104,6 +105,19 @@ TEST_F(EmulatedDaq, TheCommandScansEveryMappedInputAtTheLoopPeriod) {
   EXPECT_TRUE(b.paces());
 }
 
+TEST_F(EmulatedDaq, ActivatingStartsAFreshAcquisitionSoTheScansOfInactiveTimeAreNoBacklog) {
+  setenv("SHAKE_EMU_SCAN_CLOCK", "wall", 1);
+  emu.restart(false);
+  ASSERT_EQ(b.configure(rig), std::nullopt);
+  // Configured and unread for 0.8 s: 800 scans, more than the 64 KiB buffer holds (668).
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  ASSERT_EQ(b.activate(), std::nullopt) << b.last_error();
+  const PeriodWait w = b.wait_next_period();
+  EXPECT_TRUE(w.paced) << b.last_error();
+  EXPECT_LT(w.skipped, 20u) << "the scans made while Inactive were dropped with that command";
+  tick();
+}
+
 TEST_F(EmulatedDaq, EachTickTakesOneScanAndTheInputsComeFromIt) {
   start(false);
   const unsigned long scans0 = emu.count(kAi, 4), insns0 = emu.count(kAi, 2);
@@ -171,10 +185,11 @@ TEST_F(EmulatedDaq, ABufferOverrunIsAFaultNamingTheDeviceWithTheValvesAtNull) {
   expect_has(err, "backend.comedi.pacing");
   expect_valves_at_null();
   // Reconfiguring (what `reset` does) starts a new acquisition.
+  const unsigned long commands = emu.count(kAi, 5);
   ASSERT_EQ(b.configure(rig), std::nullopt) << b.last_error();
   ASSERT_EQ(b.activate(), std::nullopt);
   for (int i = 0; i < 50; ++i) tick();
-  EXPECT_EQ(emu.count(kAi, 5), 2u) << "two commands: the first, and the one after the reset";
+  EXPECT_GT(emu.count(kAi, 5), commands) << "a new command after the reset";
 }
 
 TEST_F(EmulatedDaq, AStalledScanClockIsTheWatchdogWithinTwoPeriods) {

@@ -35,7 +35,10 @@ TEST(EmulatedDaqSession, AStalledScanClockLatchesIoErrorWithValvesAtNullAndReset
     RigSession session(rig, /*virtual_time=*/false);
     ASSERT_TRUE(session.start().ok());
     ASSERT_TRUE(wait_for([&] { return session.progress_ticks() > 100; }, 5.0));
-    EXPECT_EQ(session.status().fault, FaultCode::None) << session.backend_error();
+    EXPECT_EQ(session.status().fault, FaultCode::None)
+        << session.backend_error() << " ticks " << session.progress_ticks() << " scans "
+        << emu.count(kAi, 4) << " missed " << session.latency().missed << " max wake us "
+        << session.latency().wakeup.max_ns / 1000;
     // The board paces: the loop's ticks are its scans (the first wait skipped those made
     // before the loop started).
     const unsigned long scans = emu.count(kAi, 4);
@@ -50,12 +53,13 @@ TEST(EmulatedDaqSession, AStalledScanClockLatchesIoErrorWithValvesAtNullAndReset
       EXPECT_NEAR(emu.volts("/dev/comedi0", 1, ch), rig.backend.comedi.valve_outputs[ch].null_v,
                   1e-3);
     }
+    const unsigned long commands = emu.count(kAi, 5);
     EXPECT_EQ(session.reset(), std::nullopt);
     ASSERT_TRUE(wait_for([&] { return session.status().fault == FaultCode::None; }, 5.0));
     const std::uint64_t ticks = session.progress_ticks();
     ASSERT_TRUE(wait_for([&] { return session.progress_ticks() > ticks + 100; }, 5.0));
     EXPECT_EQ(session.status().fault, FaultCode::None) << session.backend_error();
-    EXPECT_EQ(emu.count(kAi, 5), 2u) << "the reset started a new acquisition";
+    EXPECT_GT(emu.count(kAi, 5), commands) << "the reset started a new acquisition";
   }
   unsetenv("SHAKE_EMU_SCAN_CLOCK");
 }
