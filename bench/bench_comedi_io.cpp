@@ -124,7 +124,12 @@ void BM_PerChannelTick(benchmark::State& state) {
 // {ioctl_us, chan_us}: the software alone, then the modelled NI board.
 BENCHMARK(BM_BatchedTick)->Args({0, 0})->Args({2, 5})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PerChannelTick)->Args({0, 0})->Args({2, 5})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_DaqPacedTick)->Args({0, 0})->Args({2, 5})->Unit(benchmark::kMicrosecond);
+// 2000 ticks of the 1 ms scan clock: 2 s of real time per run.
+BENCHMARK(BM_DaqPacedTick)
+    ->Args({0, 0})
+    ->Args({2, 5})
+    ->Iterations(2000)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

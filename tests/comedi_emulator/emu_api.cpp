@@ -109,6 +109,11 @@ bool reads_analog(comedi_t* it, const comedi_insn* insns, unsigned n) {
 /// A list or a per-channel call: the fault, the plant's tick, the instructions.
 int execute(comedi_t* it, comedi_insn* insns, unsigned n, bool list) {
   Emulator& e = Emulator::instance();
+  // The modelled driver time is the caller's, spent before the board's lock: a scan clock
+  // thread must not wait behind it.
+  unsigned channels = 0;
+  for (unsigned i = 0; i < n; ++i) channels += insns[i].insn == INSN_BITS ? 1 : insns[i].n;
+  shake::emu::spend(e.cost(), channels);
   const std::lock_guard lock(e.mutex());
   if (it == nullptr || it->dev == nullptr || !it->dev->open) return fail(EBADF);
   EmuDevice& d = *it->dev;
@@ -117,9 +122,6 @@ int execute(comedi_t* it, comedi_insn* insns, unsigned n, bool list) {
   d.insns += n;
   if (d.fail_from >= 0 && static_cast<long>(index) >= d.fail_from) d.failing = true;
   if (d.failing) return fail(EIO);
-  unsigned channels = 0;
-  for (unsigned i = 0; i < n; ++i) channels += insns[i].insn == INSN_BITS ? 1 : insns[i].n;
-  shake::emu::spend(e.cost(), channels);
   if (e.rig() != nullptr && reads_analog(it, insns, n)) e.rig()->before_inputs_read();
   bool wrote = false;
   for (unsigned i = 0; i < n; ++i) {
