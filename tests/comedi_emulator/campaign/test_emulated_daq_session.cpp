@@ -31,6 +31,9 @@ TEST(EmulatedDaqSession, AStalledScanClockLatchesIoErrorWithValvesAtNullAndReset
   emu.restart(true);
   auto rig = test::emulated_rig();
   rig.backend.comedi.pacing = config::ComediPacing::Daq;
+  // 500 Hz: the watchdog's 2 periods are 4 ms, above the pauses of this shared VM that stop
+  // the emulated board's clock thread (a real board's DMA does not pause).
+  rig.fs_hz = 500;
   {
     RigSession session(rig, /*virtual_time=*/false);
     ASSERT_TRUE(session.start().ok());
@@ -47,7 +50,9 @@ TEST(EmulatedDaqSession, AStalledScanClockLatchesIoErrorWithValvesAtNullAndReset
     ASSERT_TRUE(wait_for([&] { return session.status().fault != FaultCode::None; }, 5.0));
     EXPECT_EQ(session.status().fault, FaultCode::Io);
     const std::string err = session.backend_error();
-    EXPECT_NE(err.find("/dev/comedi2 (pacing: daq"), std::string::npos) << err;
+    EXPECT_NE(err.find("/dev/comedi2 (pacing: daq, subdevice 0, 49 channels every 2000000 ns)"),
+              std::string::npos)
+        << err;
     EXPECT_NE(err.find("no scan within 2 periods"), std::string::npos) << err;
     for (unsigned ch = 0; ch < 8; ++ch) {
       EXPECT_NEAR(emu.volts("/dev/comedi0", 1, ch), rig.backend.comedi.valve_outputs[ch].null_v,
