@@ -131,8 +131,7 @@ void ServoStation::apply(const StationCommand& c) noexcept {
         c.run->outcome.store(RunOutcome::Aborted, std::memory_order_release);
       } else if (c.run->ticket.stops < stops_seen_) {
         c.run->outcome.store(RunOutcome::Stopped, std::memory_order_release);
-      } else if (run_ != nullptr || fault_ != FaultCode::None ||
-                 servo_.mode() != ServoMode::Hold) {
+      } else if (run_ != nullptr || fault_ != FaultCode::None || servo_.mode() != ServoMode::Hold) {
         c.run->outcome.store(RunOutcome::Aborted, std::memory_order_release);
       } else {
         run_ = c.run;
@@ -366,6 +365,12 @@ StationStatus ServoStation::status() const noexcept {
   s.margins = st_margins_.load();
   s.supply_stage = static_cast<SupplyStage>(st_supply_stage_.load(std::memory_order_relaxed));
   return s;
+}
+
+rt::Pace ServoStation::wait_next_period() noexcept {
+  if (io_suspended_) return {};
+  const hal::PeriodWait w = backend_.wait_next_period();
+  return {w.paced, w.waited, w.skipped};
 }
 
 void ServoStation::operator()(const rt::TickInfo& info) noexcept {

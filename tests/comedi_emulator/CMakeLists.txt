@@ -3,7 +3,7 @@
 # never links it. plant_sim and the config loader are linked in whole and hidden
 # (--exclude-libs), so the library carries its own copy and exports only comedilib's
 # functions and its controls (emu_control.h).
-add_library(shake_comedi_emulator SHARED emu_api.cpp emu_board.cpp emu_control.cpp emulator.cpp
+add_library(shake_comedi_emulator SHARED emu_api.cpp emu_board.cpp emu_command.cpp emu_control.cpp emulator.cpp
             emu_rig.cpp)
 set_target_properties(shake_comedi_emulator PROPERTIES OUTPUT_NAME shake_comedi_emulator
                       CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
@@ -23,7 +23,7 @@ endif()
 # the emulator preloaded over it.
 file(GLOB emulated_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(test_comedi_emulated ${emulated_tests})
-target_link_libraries(test_comedi_emulated PRIVATE shake::hal shake::config shake::test_support
+target_link_libraries(test_comedi_emulated PRIVATE shake::hal shake::rt shake::config shake::test_support
                       GTest::gtest_main ${CMAKE_DL_LIBS})
 target_include_directories(test_comedi_emulated PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_comedi_emulated PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -50,7 +50,8 @@ gtest_discover_tests(test_emulated_daemon DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS comedi_emulated TIMEOUT 120 RUN_SERIAL TRUE)
 
 # The closed loop through the emulated boards, in process (RigSession in virtual time).
-add_executable(test_emulated_campaign campaign/test_emulated_campaign.cpp)
+add_executable(test_emulated_campaign campaign/test_emulated_campaign.cpp
+               campaign/test_emulated_daq_session.cpp)
 target_link_libraries(test_emulated_campaign PRIVATE shake::daemon GTest::gtest_main)
 target_include_directories(test_emulated_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_emulated_campaign PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

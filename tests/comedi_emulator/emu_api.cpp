@@ -15,22 +15,15 @@
 
 #define SHAKE_EMU_API extern "C" __attribute__((visibility("default")))
 
-struct comedi_t_struct {
-  shake::emu::EmuDevice* dev;
-};
-
 namespace {
 
 using shake::emu::EmuDevice;
 using shake::emu::Emulator;
 using shake::emu::EmuSubdevice;
 
-thread_local int g_errno = 0;
-
-int fail(int e) {
-  g_errno = e;
-  return -1;
-}
+using shake::emu::adc;
+using shake::emu::fail;
+using shake::emu::g_errno;
 
 EmuSubdevice* sub_of(comedi_t* it, unsigned subdevice) {
   if (it == nullptr || it->dev == nullptr) return nullptr;
@@ -38,7 +31,16 @@ EmuSubdevice* sub_of(comedi_t* it, unsigned subdevice) {
   return subdevice < subs.size() ? &subs[subdevice] : nullptr;
 }
 
-lsampl_t adc(EmuSubdevice& s, unsigned chan, unsigned range) {
+}  // namespace
+
+thread_local int shake::emu::g_errno = 0;
+
+int shake::emu::fail(int e) {
+  g_errno = e;
+  return -1;
+}
+
+lsampl_t shake::emu::adc(EmuSubdevice& s, unsigned chan, unsigned range) {
   if (s.stuck[chan] != 0) return s.last_raw[chan];
   const comedi_range& r = s.ranges[range];
   const double v = (s.volts[chan] - s.offset_v) / s.gain;
@@ -48,6 +50,8 @@ lsampl_t adc(EmuSubdevice& s, unsigned chan, unsigned range) {
   s.last_raw[chan] = static_cast<lsampl_t>(raw);
   return s.last_raw[chan];
 }
+
+namespace {
 
 /// One instruction; outputs set `wrote`.
 int run(comedi_t* it, comedi_insn& insn, bool& wrote) {
@@ -105,6 +109,11 @@ bool reads_analog(comedi_t* it, const comedi_insn* insns, unsigned n) {
 /// A list or a per-channel call: the fault, the plant's tick, the instructions.
 int execute(comedi_t* it, comedi_insn* insns, unsigned n, bool list) {
   Emulator& e = Emulator::instance();
+  // The modelled driver time is the caller's, spent before the board's lock: a scan clock
+  // thread must not wait behind it.
+  unsigned channels = 0;
+  for (unsigned i = 0; i < n; ++i) channels += insns[i].insn == INSN_BITS ? 1 : insns[i].n;
+  shake::emu::spend(e.cost(), channels);
   const std::lock_guard lock(e.mutex());
   if (it == nullptr || it->dev == nullptr || !it->dev->open) return fail(EBADF);
   EmuDevice& d = *it->dev;
@@ -113,9 +122,6 @@ int execute(comedi_t* it, comedi_insn* insns, unsigned n, bool list) {
   d.insns += n;
   if (d.fail_from >= 0 && static_cast<long>(index) >= d.fail_from) d.failing = true;
   if (d.failing) return fail(EIO);
-  unsigned channels = 0;
-  for (unsigned i = 0; i < n; ++i) channels += insns[i].insn == INSN_BITS ? 1 : insns[i].n;
-  shake::emu::spend(e.cost(), channels);
   if (e.rig() != nullptr && reads_analog(it, insns, n)) e.rig()->before_inputs_read();
   bool wrote = false;
   for (unsigned i = 0; i < n; ++i) {
@@ -152,6 +158,8 @@ SHAKE_EMU_API comedi_t* comedi_open(const char* fn) {
 
 SHAKE_EMU_API int comedi_close(comedi_t* it) {
   Emulator& e = Emulator::instance();
+  // A close ends the acquisition, as the driver's release does.
+  if (it != nullptr && it->dev != nullptr) shake::emu::stop_command(*it->dev);
   const std::lock_guard lock(e.mutex());
   if (it == nullptr) return fail(EBADF);
   if (it->dev != nullptr) {
@@ -172,10 +180,6 @@ SHAKE_EMU_API const char* comedi_strerror(int errnum) {
 
 SHAKE_EMU_API void comedi_perror(const char* s) {
   std::fprintf(stderr, "%s: %s\n", s != nullptr ? s : "comedi", std::strerror(g_errno));
-}
-
-SHAKE_EMU_API int comedi_fileno(comedi_t* it) {
-  return it != nullptr ? 1000 : fail(EBADF);
 }
 
 SHAKE_EMU_API const char* comedi_get_driver_name(comedi_t* it) {
