@@ -39,3 +39,7 @@ target_compile_definitions(vertical_floor PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SO
 add_executable(paper_table paper_table.cpp)
 target_link_libraries(paper_table PRIVATE shake::daemon)
 target_compile_definitions(paper_table PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(secant_large_error secant_large_error.cpp)
+target_link_libraries(secant_large_error PRIVATE shake::daemon)
+target_compile_definitions(secant_large_error PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

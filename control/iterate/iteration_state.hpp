@@ -38,6 +38,22 @@ enum class BroydenOutcome : std::uint8_t {
 
 using LineFlags = Eigen::Array<std::uint8_t, Eigen::Dynamic, 1>;
 
+/// Rows of IterationState::line_fit (sums over the line's secant pairs; real ones in .real()).
+inline constexpr Eigen::Index kLineFitUy = 0;         ///< sum u^H y
+inline constexpr Eigen::Index kLineFitUu = 1;         ///< sum |u|^2
+inline constexpr Eigen::Index kLineFitYy = 2;         ///< sum |y|^2
+inline constexpr Eigen::Index kLineFitBandMiss = 3;   ///< sum |y - G_b u|^2, G_b of each pair's run
+inline constexpr Eigen::Index kLineFitPairs = 4;      ///< number of pairs
+inline constexpr Eigen::Index kLineFitTrust = 5;      ///< t in [1/16, 1]
+inline constexpr Eigen::Index kLineFitRows = 6;
+
+/// The secant method's per-line fits before any pair: no correction (c = 1), full trust.
+inline Spectra neutral_line_fit(Eigen::Index lines) {
+  Spectra fit = Spectra::Zero(kLineFitRows, lines);
+  fit.row(kLineFitTrust).setConstant(cplx(1.0, 0.0));
+  return fit;
+}
+
 struct IterationState {
   config::IterationMethod method = config::IterationMethod::Adaptive;
   RunKind next_kind = RunKind::Control;  ///< kind of the run whose drive is `planned`
@@ -69,6 +85,13 @@ struct IterationState {
   std::int32_t band_lines = 0;
   LineMatrices band_uu;  ///< n x n per band
   LineMatrices band_yu;  ///< n x n per band
+  /// kLineFitRows x lines: per line, what its own pairs say (rows kLineFit*). A band's G
+  /// cannot fit lines whose model error turns inside the band (a phase that swings by 180
+  /// degrees over 1 Hz): where a scalar of the line's own, G_l = c I with
+  /// c = (sum u^H y + lambda) / (sum |u|^2 + lambda), explains its pairs clearly better than
+  /// the band's G, the line steps with c; and a step that made the line worse halves its
+  /// trust t (the step's multiplier), one that worked doubles it back towards 1.
+  Spectra line_fit;
   /// 1: the bands' sums were carried from a lower level (campaign --levels): the first step
   /// uses the model with gain 1 although this level has no pair yet. Not in the state file:
   /// it only shapes the step computed from a level's first run, before any save.

@@ -40,6 +40,11 @@ using Mat = Eigen::Matrix<cplx, N, N, Eigen::ColMajor, (N == Eigen::Dynamic ? kM
 /// round-off where G is well conditioned, bounded where the fit made it (near) singular.
 inline constexpr double kSecantInverseRidge = 1e-9;
 
+/// Bounds of a line's correction and trust: the step on a line is at most this many times
+/// the band model's, and a line whose steps keep failing still moves by 1/16 of it.
+inline constexpr double kSecantMaxLineCorrection = 4.0;
+inline constexpr double kSecantMinTrust = 1.0 / 16.0;
+
 struct SecantSettings {
   double scale = 1.0;       ///< the played drive was scale * planned
   double first_gain = 1.0;  ///< g0 before the first secant pair
@@ -65,8 +70,30 @@ void band_model_error(const MatMap<N>& uu, const MatMap<N>& yu, double lambda, M
   g = gh.adjoint();
 }
 
+/// The line's own scalar model c (G_l = c I, ridge towards 1 with the noise variance
+/// `lambda` of one component of a run difference) when it explains the line's pairs clearly
+/// better than its band's G (residual under half the band's, beyond the noise), else nothing.
+inline bool line_scalar_model(const IterationState& st, Eigen::Index l, double lambda,
+                              double noise2, cplx& c) {
+  const double pairs = st.line_fit(kLineFitPairs, l).real();
+  if (pairs < 1.0) return false;
+  const cplx uy = st.line_fit(kLineFitUy, l);
+  const double uu = st.line_fit(kLineFitUu, l).real();
+  const double yy = st.line_fit(kLineFitYy, l).real();
+  const double scalar_miss = std::max(0.0, yy - std::norm(uy) / uu);
+  const double band_miss = st.line_fit(kLineFitBandMiss, l).real();
+  if (!(band_miss > 2.0 * scalar_miss + 4.0 * pairs * noise2)) return false;
+  c = (uy + lambda) / (uu + lambda);
+  if (!(std::abs(c) >= 1.0 / kSecantMaxLineCorrection)) {
+    c = std::abs(c) > 0.0 ? c / (std::abs(c) * kSecantMaxLineCorrection)
+                          : cplx(1.0 / kSecantMaxLineCorrection, 0.0);
+  }
+  return true;
+}
+
 /// After a control run of the secant method: the pairs into the bands' normal equations, each
-/// band's G and W, the freeze test and the next drive. st.impedance holds J0 throughout.
+/// band's G and W, each line's correction and trust, the freeze test and the next drive.
+/// st.impedance holds J0 throughout.
 template <int N>
 void after_secant_control_run(IterationState& st, const Spectra& c_new, const LineScales& scales,
                               const SecantSettings& set) {
@@ -76,46 +103,29 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
   const double tol2 = set.tolerance * set.tolerance;
   const bool paired = st.has_response;
   const double g0 = paired || st.carried_model != 0 ? 1.0 : set.first_gain;
-  Vec<N> u(n), y(n), e(n), step(n);
+  Vec<N> u(n), y(n), e(n), step(n), p(n);
   Mat<N> g(n, n), w(n, n), scratch(n, n);
   for (Eigen::Index first = 0; first < lines; first += band) {
     const Eigen::Index last = std::min(lines, first + band);
     const Eigen::Index bi = first / band;
     auto uu = block<N>(st.band_uu, bi);
     auto yu = block<N>(st.band_yu, bi);
-    // 1. This run's pairs into the band's sums; the played drive becomes D_k, U_k, C_k.
+    // 1. This run's pairs into the band's sums.
     double noise2 = 0.0;
     int live_lines = 0;
     for (Eigen::Index l = first; l < last; ++l) {
-      auto U = col<N>(st.model_input, l);
-      auto D = col<N>(st.drive, l);
-      auto C = col<N>(st.response, l);
-      const auto Cn = col<N>(c_new, l);
-      const bool live = st.active[l] != 0 && st.frozen[l] == 0;
-      if (live && paired) {
-        u = set.scale * col<N>(st.model_planned, l) - U;
-        y = Cn - C;
+      if (st.active[l] == 0 || st.frozen[l] != 0) continue;
+      if (paired) {
+        u = set.scale * col<N>(st.model_planned, l) - col<N>(st.model_input, l);
+        y = col<N>(c_new, l) - col<N>(st.response, l);
         uu.noalias() += u * u.adjoint();
         yu.noalias() += y * u.adjoint();
       }
-      U = set.scale * col<N>(st.model_planned, l);
-      D = set.scale * col<N>(st.planned, l);
-      C = Cn;
-      if (live) {
-        noise2 += scales.noise_norm[l] * scales.noise_norm[l];
-        ++live_lines;
-      }
-    }
-    if (live_lines == 0) {
-      for (Eigen::Index l = first; l < last; ++l) {
-        col<N>(st.planned, l) = col<N>(st.drive, l);
-        col<N>(st.model_planned, l) = col<N>(st.model_input, l);
-        st.gain_source[l] = GainSource::None;
-      }
-      continue;
+      noise2 += scales.noise_norm[l] * scales.noise_norm[l];
+      ++live_lines;
     }
     // 2. The band's model error and its inverse; identity until a pair was measured.
-    const bool measured = uu.diagonal().real().sum() > 0.0;
+    const bool measured = live_lines > 0 && uu.diagonal().real().sum() > 0.0;
     if (measured) {
       const double trace = uu.diagonal().real().sum() / static_cast<double>(n);
       const double lambda =
@@ -126,9 +136,53 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
       scratch.diagonal().array() += kSecantInverseRidge * mean_sv2;
       w = scratch.llt().solve(g.adjoint());
     } else {
+      g.setIdentity();
       w.setIdentity();
     }
-    // 3. Freeze test and the next drive, D = J0 (U + g W E).
+    // 3. Per line: the pair against the band's model (the line's correction), the trust test
+    //    of the step just played, then the played drive becomes D_k, U_k, C_k.
+    for (Eigen::Index l = first; l < last; ++l) {
+      auto U = col<N>(st.model_input, l);
+      auto C = col<N>(st.response, l);
+      const auto Cn = col<N>(c_new, l);
+      const bool live = st.active[l] != 0 && st.frozen[l] == 0;
+      if (live && paired) {
+        const double n2 = scales.noise_norm[l] * scales.noise_norm[l];
+        u = set.scale * col<N>(st.model_planned, l) - U;
+        y = Cn - C;
+        p.noalias() = y - g * u;
+        st.line_fit(kLineFitUy, l) += u.dot(y);  // u^H y
+        st.line_fit(kLineFitUu, l) += u.squaredNorm();
+        st.line_fit(kLineFitYy, l) += y.squaredNorm();
+        st.line_fit(kLineFitBandMiss, l) += p.squaredNorm();
+        st.line_fit(kLineFitPairs, l) += 1.0;
+        // A step planned from a measured model that left the line worse than it found it
+        // (beyond the noise of a run difference) halves the line's trust; one that worked
+        // restores it.
+        if (st.gain_source[l] == GainSource::Measured) {
+          const auto R = col<N>(static_cast<const Spectra&>(st.reference), l);
+          const double before = (R - C).squaredNorm();
+          const double after = (R - Cn).squaredNorm();
+          cplx& t = st.line_fit(kLineFitTrust, l);
+          const double trust = after > before + 2.0 * n2
+                                   ? std::max(kSecantMinTrust, 0.5 * t.real())
+                                   : std::min(1.0, 2.0 * t.real());
+          t = cplx(trust, 0.0);
+        }
+      }
+      U = set.scale * col<N>(st.model_planned, l);
+      col<N>(st.drive, l) = set.scale * col<N>(st.planned, l);
+      C = Cn;
+    }
+    if (live_lines == 0) {
+      for (Eigen::Index l = first; l < last; ++l) {
+        col<N>(st.planned, l) = col<N>(st.drive, l);
+        col<N>(st.model_planned, l) = col<N>(st.model_input, l);
+        st.gain_source[l] = GainSource::None;
+      }
+      continue;
+    }
+    // 4. Freeze test and the next drive, D = J0 (U + g t W E), W = G_b^-1 or 1 / c.
     for (Eigen::Index l = first; l < last; ++l) {
       auto U = col<N>(st.model_input, l);
       auto Up = col<N>(st.model_planned, l);
@@ -149,10 +203,17 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
       }
       const double n2 = scales.noise_norm[l] * scales.noise_norm[l];
       const double gain = e2 > 0.0 ? g0 * std::max(0.0, 1.0 - n2 / e2) : 0.0;
-      step.noalias() = w * e;
-      Up = U + gain * step;
+      const double trust = st.line_fit(kLineFitTrust, l).real();
+      cplx c;
+      if (measured && line_scalar_model(st, l, 2.0 * n2 / static_cast<double>(n), n2, c)) {
+        step = e / c;
+      } else {
+        step.noalias() = w * e;
+      }
+      const double factor = gain * trust;
+      Up = U + factor * step;
       P.noalias() = block<N>(st.impedance, l) * Up;
-      st.alpha[l] = cplx(gain, 0.0);
+      st.alpha[l] = cplx(factor, 0.0);
       st.gain_source[l] = measured ? GainSource::Measured : GainSource::Nominal;
     }
   }

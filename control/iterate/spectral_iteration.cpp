@@ -119,6 +119,7 @@ SpectralIteration::SpectralIteration(const Spectra& reference, const LineMatrice
     st.model_planned = reference;
     st.band_uu = LineMatrices(n, n, bands);
     st.band_yu = LineMatrices(n, n, bands);
+    st.line_fit = neutral_line_fit(lines);
   }
 }
 
@@ -150,6 +151,8 @@ SpectralIteration::SpectralIteration(IterationState state, const config::Iterati
     };
     require(band_ok(st.band_uu) && band_ok(st.band_yu),
             "saved secant bands do not match the reference");
+    require(st.line_fit.rows() == kLineFitRows && st.line_fit.cols() == lines,
+            "saved secant line fits do not match the reference");
   }
   scales_ = line_scales(st);
 }
@@ -177,6 +180,7 @@ void SpectralIteration::carry_from(const SpectralIteration& lower, double ratio)
   if (st.method == config::IterationMethod::Secant) {
     st.band_uu = from.band_uu;
     st.band_yu = from.band_yu;
+    st.line_fit = from.line_fit;
     st.carried_model = 1;
   }
   if (adaptive) st.impedance = from.impedance;

@@ -134,6 +134,7 @@ void save_state(const IterationState& st, const std::string& path, StateEncoding
     out.spectra(st.model_planned);
     out.spectra(st.band_uu.data());
     out.spectra(st.band_yu.data());
+    out.spectra(st.line_fit);
   }
   out.pod(fnv1a(out.data().data(), out.data().size()));
 
@@ -163,7 +164,7 @@ namespace {
 /// A packed file (save_state's StateEncoding::Packed) after its magic and version word.
 IterationState parse_packed(Reader& in, std::string_view bytes, std::uint32_t inner,
                             const std::string& name) {
-  if (inner != kStateFileVersion && inner != 1) {
+  if (inner < 1 || inner > kStateFileVersion) {
     in.fail("version", "version " + std::to_string(inner) + " is not supported (this build reads " +
                            std::to_string(kStateFileVersion) + ")");
   }
@@ -205,7 +206,7 @@ IterationState parse_state(std::string_view bytes, const std::string& name) {
   }
   const auto version = in.pod<std::uint32_t>("version");
   if ((version & kPackedFlag) != 0) return parse_packed(in, bytes, version & ~kPackedFlag, name);
-  if (version != kStateFileVersion && version != 1) {
+  if (version < 1 || version > kStateFileVersion) {
     in.fail("version", "version " + std::to_string(version) +
                            " is not supported (this build reads " +
                            std::to_string(kStateFileVersion) + ")");
@@ -269,7 +270,8 @@ IterationState parse_state(std::string_view bytes, const std::string& name) {
       in.fail("band_lines", "band of " + std::to_string(band_lines) + " lines out of range");
     }
     const auto bands = static_cast<std::uint64_t>((lines + band_lines - 1) / band_lines);
-    expected += sizeof(band_lines) + sizeof(cplx) * (2 * un * ul + 2 * un * un * bands);
+    const std::uint64_t fit_rows = version >= 3 ? kLineFitRows : 0;
+    expected += sizeof(band_lines) + sizeof(cplx) * ((2 * un + fit_rows) * ul + 2 * un * un * bands);
   }
   if (expected != bytes.size()) {
     in.fail("lines", std::to_string(n) + " channels x " + std::to_string(lines) + " lines need " +
@@ -302,6 +304,11 @@ IterationState parse_state(std::string_view bytes, const std::string& name) {
     st.band_yu = LineMatrices(n, n, bands);
     in.raw(st.band_yu.data().data(), sizeof(cplx) * static_cast<std::size_t>(n * n * bands),
            "band_yu");
+    if (version >= 3) {
+      in.spectra(st.line_fit, kLineFitRows, lines, "line_fit");
+    } else {
+      st.line_fit = neutral_line_fit(lines);
+    }
   }
   if (in.position() != bytes.size() - kChecksum) {
     in.fail("checksum", "unexpected data after the last field");

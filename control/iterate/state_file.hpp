@@ -24,7 +24,9 @@
 
 namespace shake::control::iterate {
 
-inline constexpr unsigned kStateFileVersion = 2;  ///< 2: the secant method (reads 1 too)
+/// 2: the secant method; 3: its per-line fits (reads 1 and 2 too: a version 2 secant state
+/// resumes with no per-line correction).
+inline constexpr unsigned kStateFileVersion = 3;
 
 /// Largest state file read (8 channels on 2^20 lines, 1.3 GB, is beyond any campaign here;
 /// 6 channels of a 60 s record at 1 kHz are ~25 MB).
