@@ -1,7 +1,9 @@
 // The secant method on linear MIMO models with closed-form behaviour (secant_kernels.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
 
 #include "control/iterate/spectral_iteration.hpp"
 #include "test_iterate_plant.hpp"
@@ -118,6 +120,28 @@ TEST(IterateSecant, PhaseErrorOf180DegreesIsUndoneByTheSecondStep) {
   play(it, plant);
   EXPECT_NEAR(it.error().norm(), 2.0 * e0, 1e-6 * e0);
   play(it, plant);
+  EXPECT_LT(it.error().norm(), 1e-6 * r.norm());
+}
+
+TEST(IterateSecant, PhaseErrorThatTurnsInsideABandIsUndone) {
+  // Regression (issue 15): J0 = exp(-i theta) H^-1 with theta ramping from 0 to 180 degrees
+  // across one band of 12 lines (the smooth edge of an FRF turned by 180 degrees). No single
+  // G fits that band, and its step alone left lines far from the band's mean phase with a
+  // radius |1 - W G_l| > 1 (without it: 0.49, 0.42, 0.60, 0.97 ||R|| after runs 3-6); each
+  // line's own scalar model ends it.
+  std::mt19937_64 rng(8);
+  const Eigen::Index lines = 48;
+  LinearPlant plant{testing::random_near_identity(kChannels, lines, rng, 0.3)};
+  LineMatrices j0 = testing::inverse(plant.h);
+  for (Eigen::Index l = 0; l < lines; ++l) {
+    const double turn = std::clamp(static_cast<double>(l - 12) / 11.0, 0.0, 1.0);
+    j0[l] *= std::polar(1.0, -M_PI * turn);
+  }
+  const Spectra r = testing::random_spectra(kChannels, lines, rng);
+  SpectralIteration it(r, j0, secant_settings());
+  ASSERT_EQ(it.state().band_lines, 12);
+  play(it, plant);
+  for (int k = 0; k < 5; ++k) play(it, plant);
   EXPECT_LT(it.error().norm(), 1e-6 * r.norm());
 }
 

@@ -182,5 +182,30 @@ TEST_F(ClosedLoop, FrfPerturbedBy180DegreesTraditionalDivergesAdaptiveConverges)
   expect_large_error_figures(adaptive);
 }
 
+TEST_F(ClosedLoop, SecantUndoesThe180DegreeErrorWhosePhaseTurnsInsideItsBands) {
+  // Regression (issue 15): secant diverged here (150, 300, 36, 45, 59, 111 % at runs 1-6).
+  // At the perturbation's smooth edges (4-5 and 15-16 Hz) the phase of G = H J0 turns by 170
+  // degrees inside one 1 Hz band, so no single G per band fits and the band's step grew those
+  // lines' error 1.3-1.6 times per run (bench/secant_large_error). Lines whose own scalar
+  // model explains their pairs better now step with it.
+  control::FrfPerturbation p;
+  p.phase_deg = 180;
+  p.band_hz = {5.0, 15.0};
+  const std::string path = (dir_ / "perturbed-secant.frf.csv").string();
+  control::save_frf_csv(path, control::perturb_frf(control::load_frf_csv(frf_path("sim.yaml")), p));
+  const auto o = campaign("secant-perturbed", config::IterationMethod::Secant, 6, path);
+  ASSERT_EQ(o.summary.iterations.size(), 7u) << o.reason;
+  EXPECT_TRUE(campaign_succeeded(o.result)) << o.reason;
+  // The first full step doubles the error where J0 is turned, as the closed form says.
+  EXPECT_NEAR(worst(o, 1), 2.0 * worst(o, 0), 0.1 * worst(o, 0));
+  // The issue's large-error goal, <= 5 % within 7 table runs, and no run worse than the last
+  // after the model is measured.
+  EXPECT_LE(worst(o, 6), 0.05);
+  EXPECT_EQ(o.summary.iterations[6].table_runs, 7);
+  for (std::size_t k = 2; k < o.summary.iterations.size(); ++k) {
+    EXPECT_LE(worst(o, k), 1.05 * worst(o, k - 1)) << "iteration " << k;
+  }
+}
+
 }  // namespace
 }  // namespace shake::daemon
