@@ -72,7 +72,8 @@ void band_model_error(const MatMap<N>& uu, const MatMap<N>& yu, double lambda, M
 
 /// The line's own scalar model c (G_l = c I, ridge towards 1 with the noise variance
 /// `lambda` of one component of a run difference) when it explains the line's pairs clearly
-/// better than its band's G (residual under half the band's, beyond the noise), else nothing.
+/// better than its band's G (residual under a quarter of the band's, beyond the noise), else
+/// nothing.
 inline bool line_scalar_model(const IterationState& st, Eigen::Index l, double lambda,
                               double noise2, cplx& c) {
   const double pairs = st.line_fit(kLineFitPairs, l).real();
@@ -82,7 +83,9 @@ inline bool line_scalar_model(const IterationState& st, Eigen::Index l, double l
   const double yy = st.line_fit(kLineFitYy, l).real();
   const double scalar_miss = std::max(0.0, yy - std::norm(uy) / uu);
   const double band_miss = st.line_fit(kLineFitBandMiss, l).real();
-  if (!(band_miss > 2.0 * scalar_miss + 4.0 * pairs * noise2)) return false;
+  // Strict: on a long record's noisy lines a scalar that wins by chance loses the band's
+  // coupling between channels (El Centro, accurate FRF: 6.1 % at 4 runs against 5.9 %).
+  if (!(band_miss > 4.0 * (scalar_miss + 4.0 * pairs * noise2))) return false;
   c = (uy + lambda) / (uu + lambda);
   if (!(std::abs(c) >= 1.0 / kSecantMaxLineCorrection)) {
     c = std::abs(c) > 0.0 ? c / (std::abs(c) * kSecantMaxLineCorrection)
@@ -157,14 +160,15 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
         st.line_fit(kLineFitBandMiss, l) += p.squaredNorm();
         st.line_fit(kLineFitPairs, l) += 1.0;
         // A step planned from a measured model that left the line worse than it found it
-        // (beyond the noise of a run difference) halves the line's trust; one that worked
-        // restores it.
+        // halves the line's trust; one that worked restores it.
         if (st.gain_source[l] == GainSource::Measured) {
           const auto R = col<N>(static_cast<const Spectra&>(st.reference), l);
-          const double before = (R - C).squaredNorm();
-          const double after = (R - Cn).squaredNorm();
+          const double before = (R - C).norm();
+          const double after = (R - Cn).norm();
           cplx& t = st.line_fit(kLineFitTrust, l);
-          const double trust = after > before + 2.0 * n2
+          // Worse: by 10 % and twice the noise of a run difference (a line at its floor moves
+          // by its noise either way; a looser test halved the trust of converged lines by chance).
+          const double trust = after > 1.1 * before + 2.0 * std::sqrt(2.0 * n2)
                                    ? std::max(kSecantMinTrust, 0.5 * t.real())
                                    : std::min(1.0, 2.0 * t.real());
           t = cplx(trust, 0.0);

@@ -293,6 +293,11 @@ JobResult DaemonCore::run_campaign(CampaignSpec spec, const protocol::CampaignRe
   done.iterations = iterations.size();
   done.summary = (fs::path(o.out_dir) / "summary.json").string();
   done.reason = o.reason;
+  for (const LevelSummary& l : o.summary.levels) {
+    CampaignLevelDone level{.level = l.level, .table_runs = l.table_runs, .worst_rmse_rel = {}};
+    if (!l.worst_rmse_rel.empty()) level.worst_rmse_rel = l.worst_rmse_rel.back();
+    done.levels.push_back(level);
+  }
   if (kind == JobKind::Campaign && o.reference.g.size() > 0) {
     // The campaign's reference stays loaded: `iterate` and `play` go on from it (before:
     // status said "reference": null and iterate no_reference).

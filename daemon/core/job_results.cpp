@@ -60,6 +60,15 @@ struct BodyOf {
               {"summary", c.summary}};
     if (!c.reason.empty()) j["reason"] = c.reason;
     if (c.worst_rmse_rel) j["worst_rmse_rel"] = *c.worst_rmse_rel;
+    if (!c.levels.empty()) {
+      json levels = json::array();
+      for (const CampaignLevelDone& l : c.levels) {
+        json e = {{"level", l.level}, {"table_runs", l.table_runs}};
+        if (l.worst_rmse_rel) e["worst_rmse_rel"] = *l.worst_rmse_rel;
+        levels.push_back(std::move(e));
+      }
+      j["levels"] = std::move(levels);
+    }
     return j;
   }
   json operator()(const ResetDone& r) const {

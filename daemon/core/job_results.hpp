@@ -38,6 +38,11 @@ struct PlayDone {
   std::int64_t samples = 0;
   std::string response;
 };
+struct CampaignLevelDone {
+  double level = 1.0;
+  int table_runs = 0;                    ///< spent at this level
+  std::optional<double> worst_rmse_rel;  ///< of its last control run
+};
 struct CampaignDone {
   CampaignResult result = CampaignResult::Completed;
   std::string out;
@@ -45,6 +50,7 @@ struct CampaignDone {
   std::string summary;
   std::string reason;
   std::optional<double> worst_rmse_rel;
+  std::vector<CampaignLevelDone> levels;  ///< campaign --levels only
 };
 struct ResetDone {
   FaultCode cleared = FaultCode::None;

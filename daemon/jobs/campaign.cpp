@@ -156,6 +156,11 @@ std::string level_prefix(std::size_t index, bool last) {
   return last ? std::string() : "level" + std::to_string(index) + "_";
 }
 
+/// The iterator state of a level: state.bin for the full level, level<i>_state.bin below it.
+std::string state_file_name(std::size_t index, bool last) {
+  return level_prefix(index, last) + "state.bin";
+}
+
 IterationEntry entry_of(int k, int table_runs, double drive_scale,
                         const control::metrics::RunMetrics& m) {
   IterationEntry e;
@@ -303,11 +308,6 @@ CampaignOutcome Campaign::resume(const std::string& out_dir) {
                              "summary.json)");
   }
   ctx.spec = spec_from_json(read_json_file((dir / "campaign.json").string()), out_dir);
-  if (!ctx.spec.levels.empty()) {
-    throw std::runtime_error(out_dir +
-                             ": a campaign with levels cannot be resumed yet (its lower levels' "
-                             "state is not kept); start a new one");
-  }
   ctx.rig = with_campaign_settings(rig_, ctx.spec);
   const std::string summary_path = (dir / "summary.json").string();
   ctx.summary = summary_from_json(read_json_file(summary_path), summary_path);
@@ -353,10 +353,13 @@ CampaignOutcome Campaign::iterate(Context& ctx) {
     level.last = i + 1 == levels.size();
     auto it = std::make_unique<control::iterate::DriveIterator>(
         ctx.rig, control::TimeSignals(levels[i] * ref.g), j0, noise);
-    if (lower) {
+    // Resume: a level that saved its state goes on from it (a finished lower level plays
+    // nothing more); a level that had not yet saved starts from the one below.
+    const std::string state = ctx.path(state_file_name(i, level.last));
+    if (fs::exists(state)) {
+      it->load_state(state);
+    } else if (lower) {
       it->carry_from(*lower, levels[i] / levels[i - 1]);
-    } else if (level.last && fs::exists(ctx.path("state.bin"))) {
-      it->load_state(ctx.path("state.bin"));  // resume (campaigns without levels only)
     }
     if (auto end = iterate_level(ctx, *it, level)) return *end;
     level.runs_before += it->table_runs();
@@ -378,10 +381,15 @@ std::optional<CampaignOutcome> Campaign::iterate_level(Context& ctx,
   const std::string prefix = level_prefix(level.index, level.last);
 
   // Entries of control runs the state does not hold (killed between summary and state) go.
-  if (level.last) {
+  {
     const int recorded =
         it.next_kind() == control::RunKind::Control ? it.iteration() : it.iteration() + 1;
     std::erase_if(iters, [&](const IterationEntry& e) { return e.k >= recorded; });
+    if (level_summary != nullptr) {
+      auto& worst = level_summary->worst_rmse_rel;
+      worst.resize(std::min(worst.size(), static_cast<std::size_t>(recorded)));
+      level_summary->table_runs = it.table_runs();
+    }
   }
 
   const std::vector<std::string> channels = config::channel_names(ctx.rig);
@@ -433,7 +441,7 @@ std::optional<CampaignOutcome> Campaign::iterate_level(Context& ctx,
         events_("iteration", body);
       }
     }
-    if (level.last) it.save_state(ctx.path("state.bin"));
+    it.save_state(ctx.path(state_file_name(level.index, level.last)));
 
     if (control_run && iters.size() >= 2 &&
         iters.back().mean_rmse_rel() > kDivergenceFactor * iters.front().mean_rmse_rel()) {

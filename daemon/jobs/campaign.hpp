@@ -10,6 +10,7 @@
 //   interrupted_runs): the signals of each run, HDF5 (daemon/jobs/run_files.hpp)
 //   frf.csv              the Welch-grid FRF used (identified, or a copy of the file given)
 //   campaign.json        what was asked (for --resume);  state.bin  the iterator state
+//   (level<i>_state.bin: a lower level's, campaign --levels)
 // Every file is written atomically after its run, so a SIGKILL loses at most the run in
 // progress; resume() continues from the last completed run.
 #pragma once

@@ -279,9 +279,11 @@ std::vector<CommandSpec> make_table() {
                    .cli_sets = "out",
                    .excludes = {"reference", "channel", "frf", "identify", "save_frf", "method",
                                 "iterations", "gain", "learning_gain", "levels"}}},
-       .reply = "`{\"result\", \"out\", \"iterations\", \"summary\", \"worst_rmse_rel\"}`; `ok` "
-                "for `completed`/`converged`; `diverged`, `aborted`, `fault` reply `ok: false` "
-                "with code `campaign_<result>` and the same fields"});
+       .reply = "`{\"result\", \"out\", \"iterations\", \"summary\", \"worst_rmse_rel\", "
+                "\"levels\"}` (`levels` with `--levels`: `[{\"level\", \"table_runs\", "
+                "\"worst_rmse_rel\"}]`); `ok` for `completed`/`converged`; `diverged`, "
+                "`aborted`, `fault` reply `ok: false` with code `campaign_<result>` and the same "
+                "fields"});
   t.push_back({.id = Command::Stop,
                .name = "stop",
                .help = "bring the table to rest: the run fades out to hold",

@@ -97,6 +97,14 @@ void print_human(const std::string& cmd, const json& r) {
       std::printf(" (worst relative RMSE %.1f %%)", 100 * r["worst_rmse_rel"].get<double>());
     }
     std::printf("\n");
+    // campaign --levels: the table runs each level spent, and where it ended.
+    for (const auto& l : r.value("levels", json::array())) {
+      std::printf("  level %g: %d table runs", l.value("level", 1.0), l.value("table_runs", 0));
+      if (l.contains("worst_rmse_rel")) {
+        std::printf(", worst relative RMSE %.1f %%", 100 * l["worst_rmse_rel"].get<double>());
+      }
+      std::printf("\n");
+    }
     return;
   }
   if (cmd == "identify") {

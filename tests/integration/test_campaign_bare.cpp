@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "config/diagnostic.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
@@ -128,6 +129,58 @@ TEST(CampaignOnBareTables, ResumeOfADamagedFolderNamesTheFile) {
     EXPECT_NE(std::string(e.what()).find("not valid JSON"), std::string::npos) << e.what();
   }
   EXPECT_EQ(session.status().tick, 0u) << "nothing moved";
+  fs::remove_all(out);
+}
+
+TEST(CampaignOnBareTables, ACampaignWithLevelsResumesAtTheLevelAndRunWhereItStopped) {
+  // Issue 15 (was refused: "a campaign with levels cannot be resumed yet"): levels 0.5, 1 with
+  // 2 iterations each, stopped by the operator at the full level's second run (the 5th); the
+  // resume plays only the full level's last two runs, from the saved states of both levels.
+  const auto rig = test::shipped_rig("sim-bare.yaml");
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
+  const fs::path out = fs::temp_directory_path() / ("shake-campaign-l-" + std::to_string(getpid()));
+  fs::remove_all(out);
+  CampaignSpec spec;
+  spec.out_dir = out.string();
+  spec.reference = control::synthetic_earthquake({}, 1);
+  spec.reference_source = "synthetic seed 1";
+  spec.method = config::IterationMethod::Secant;
+  spec.iterations = 2;
+  spec.levels = {0.5};
+  int runs = 0;
+  {
+    SessionPlayer player(session, session.ticket());
+    Campaign campaign(rig, player, [&](const std::string& kind, nlohmann::json) {
+      if (kind == "run" && ++runs == 5) session.request_stop();
+    });
+    const CampaignOutcome o = campaign.run(spec);
+    ASSERT_EQ(o.result, CampaignResult::Aborted) << o.reason;  // what a stopped run ends in
+    ASSERT_EQ(o.summary.levels.size(), 2u);
+    EXPECT_EQ(o.summary.levels[0].table_runs, 3);
+    EXPECT_EQ(o.summary.levels[1].table_runs, 1);
+  }
+  EXPECT_TRUE(fs::exists(out / "level0_state.bin"));
+  EXPECT_TRUE(fs::exists(out / "state.bin"));
+  std::vector<int> resumed_runs;
+  SessionPlayer player(session, session.ticket());
+  Campaign campaign(rig, player, [&](const std::string& kind, nlohmann::json body) {
+    if (kind == "run") resumed_runs.push_back(body["k"].get<int>());
+  });
+  const CampaignOutcome o = campaign.resume(out.string());
+  ASSERT_TRUE(campaign_succeeded(o.result)) << campaign_result_name(o.result) << ": " << o.reason;
+  EXPECT_EQ(resumed_runs, (std::vector<int>{1, 2})) << "only the full level's runs k = 1, 2";
+  ASSERT_EQ(o.summary.levels.size(), 2u);
+  EXPECT_EQ(o.summary.levels[0].table_runs, 3);
+  EXPECT_EQ(o.summary.levels[1].table_runs, 3);
+  EXPECT_EQ(o.summary.levels[0].worst_rmse_rel.size(), 3u);
+  EXPECT_EQ(o.summary.levels[1].worst_rmse_rel.size(), 3u);
+  ASSERT_EQ(o.summary.iterations.size(), 3u);
+  EXPECT_EQ(o.summary.iterations.back().table_runs, 6);
+  EXPECT_EQ(o.summary.resumed, 1);
+  // The full level still goes on from its model: its last run is under its first.
+  EXPECT_LT(o.summary.iterations[2].worst_rmse_rel(), o.summary.iterations[0].worst_rmse_rel());
   fs::remove_all(out);
 }
 
