@@ -100,10 +100,9 @@ int main(int argc, char** argv) {
   const Index samples = ref.g.rows();
   const double df = rig.fs_hz / static_cast<double>(samples);
   const auto h = control::interpolate_frf(id.frf, samples, rig.fs_hz);
-  const auto j0 =
-      control::regularised_inverse(control::interpolate_frf(wrong, samples, rig.fs_hz),
-                                   rig.identification.rcond, rig.iteration.band_hz,
-                                   control::run_grid(samples, rig.fs_hz));
+  const auto j0 = control::regularised_inverse(control::interpolate_frf(wrong, samples, rig.fs_hz),
+                                               rig.identification.rcond, rig.iteration.band_hz,
+                                               control::run_grid(samples, rig.fs_hz));
   control::iterate::DriveIterator it(rig, ref.g, j0,
                                      daemon::noise_spectrum_for_run(id.noise.floor, samples));
   control::metrics::MetricsSettings ms;
@@ -139,17 +138,18 @@ int main(int argc, char** argv) {
     for (const auto& c : m.channels) worst = std::max(worst, c.error.rmse_rel);
     std::printf(
         "k=%d runs %d worst rmse_rel %.1f %%, drive scale %.3f, tightest limit %s margin %.1f %%\n",
-        plan.iteration, it.table_runs(), 100 * worst, plan.scale, worst_item.c_str(),
-        worst_margin);
+        plan.iteration, it.table_runs(), 100 * worst, plan.scale, worst_item.c_str(), worst_margin);
     const auto& st = it.core().state();
     const Eigen::VectorXd e_now = it.core().error().colwise().norm().transpose();
     std::printf(
-        "  band Hz | G phase (min..max) | fit | rho>1 of lines | own | grow | lin | step/||E|| | E/R |\n");
+        "  band Hz | G phase (min..max) | fit | rho>1 of lines | own | grow | lin | step/||E|| | "
+        "E/R |\n");
     for (double f0 = 3.0; f0 < 17.0; f0 += 1.0) {
       std::vector<double> fit, grow, ph, steprel;
       int diverging = 0, lines = 0, own_lines = 0;
       double lin_num = 0, lin_den = 0, e_num = 0, r_den = 0;
-      for (Index l = static_cast<Index>(std::ceil(f0 / df)); static_cast<double>(l) * df < f0 + 1.0; ++l) {
+      for (Index l = static_cast<Index>(std::ceil(f0 / df)); static_cast<double>(l) * df < f0 + 1.0;
+           ++l) {
         if (st.active[l] == 0) continue;
         ++lines;
         const Eigen::MatrixXcd g_true = h[l] * j0[l];
@@ -184,11 +184,13 @@ int main(int argc, char** argv) {
         r_den += st.reference.col(l).squaredNorm();
       }
       if (lines == 0) continue;
-      std::printf("  %4.0f-%-3.0f | %7.1f (%6.1f..%6.1f) | %.2f | %3d of %3d | %3d | %.2f | %.3f | %.2f | %.3f |\n",
-                  f0, f0 + 1, median(ph), *std::min_element(ph.begin(), ph.end()),
-                  *std::max_element(ph.begin(), ph.end()), median(fit), diverging, lines, own_lines,
-                  median(grow), std::sqrt(lin_num / std::max(lin_den, 1e-300)), median(steprel),
-                  std::sqrt(e_num / std::max(r_den, 1e-300)));
+      std::printf(
+          "  %4.0f-%-3.0f | %7.1f (%6.1f..%6.1f) | %.2f | %3d of %3d | %3d | %.2f | %.3f | %.2f | "
+          "%.3f |\n",
+          f0, f0 + 1, median(ph), *std::min_element(ph.begin(), ph.end()),
+          *std::max_element(ph.begin(), ph.end()), median(fit), diverging, lines, own_lines,
+          median(grow), std::sqrt(lin_num / std::max(lin_den, 1e-300)), median(steprel),
+          std::sqrt(e_num / std::max(r_den, 1e-300)));
     }
     e_prev = e_now;
   }

@@ -39,12 +39,12 @@ enum class BroydenOutcome : std::uint8_t {
 using LineFlags = Eigen::Array<std::uint8_t, Eigen::Dynamic, 1>;
 
 /// Rows of IterationState::line_fit (sums over the line's secant pairs; real ones in .real()).
-inline constexpr Eigen::Index kLineFitUy = 0;         ///< sum u^H y
-inline constexpr Eigen::Index kLineFitUu = 1;         ///< sum |u|^2
-inline constexpr Eigen::Index kLineFitYy = 2;         ///< sum |y|^2
-inline constexpr Eigen::Index kLineFitBandMiss = 3;   ///< sum |y - G_b u|^2, G_b of each pair's run
-inline constexpr Eigen::Index kLineFitPairs = 4;      ///< number of pairs
-inline constexpr Eigen::Index kLineFitTrust = 5;      ///< t in [1/16, 1]
+inline constexpr Eigen::Index kLineFitUy = 0;        ///< sum u^H y
+inline constexpr Eigen::Index kLineFitUu = 1;        ///< sum |u|^2
+inline constexpr Eigen::Index kLineFitYy = 2;        ///< sum |y|^2
+inline constexpr Eigen::Index kLineFitBandMiss = 3;  ///< sum |y - G_b u|^2, G_b of each pair's run
+inline constexpr Eigen::Index kLineFitPairs = 4;     ///< number of pairs
+inline constexpr Eigen::Index kLineFitTrust = 5;     ///< t in [1/16, 1]
 inline constexpr Eigen::Index kLineFitRows = 6;
 
 /// The secant method's per-line fits before any pair: no correction (c = 1), full trust.

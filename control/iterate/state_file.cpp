@@ -271,7 +271,8 @@ IterationState parse_state(std::string_view bytes, const std::string& name) {
     }
     const auto bands = static_cast<std::uint64_t>((lines + band_lines - 1) / band_lines);
     const std::uint64_t fit_rows = version >= 3 ? kLineFitRows : 0;
-    expected += sizeof(band_lines) + sizeof(cplx) * ((2 * un + fit_rows) * ul + 2 * un * un * bands);
+    expected +=
+        sizeof(band_lines) + sizeof(cplx) * ((2 * un + fit_rows) * ul + 2 * un * un * bands);
   }
   if (expected != bytes.size()) {
     in.fail("lines", std::to_string(n) + " channels x " + std::to_string(lines) + " lines need " +

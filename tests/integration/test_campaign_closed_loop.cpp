@@ -2,9 +2,9 @@
 // synthetic reference (20 s, +-0.4 g, 0.1-20 Hz), the real servo thread in virtual time.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <filesystem>
 
 #include "control/identify/frf_csv.hpp"
@@ -95,8 +95,7 @@ class ClosedLoop : public ::testing::Test {
   static void print(const std::string& label, const CampaignOutcome& o) {
     std::printf("%-28s result %-9s", label.c_str(), campaign_result_name(o.result));
     for (std::size_t k = 0; k < o.summary.iterations.size(); ++k) {
-      std::printf(" k%zu:%.1f%%(%d)", k, 100 * worst(o, k),
-                  o.summary.iterations[k].table_runs);
+      std::printf(" k%zu:%.1f%%(%d)", k, 100 * worst(o, k), o.summary.iterations[k].table_runs);
     }
     const std::size_t last = o.summary.iterations.size() - 1;
     std::printf("  broadband at k%zu: %.1f%%\n", last, 100 * worst(o, last, true));
