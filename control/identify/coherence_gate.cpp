@@ -30,9 +30,8 @@ CoherenceGateResult check_coherence(const Frf& frf, const CoherenceGateSpec& spe
     if (below == 0) continue;
     char text[320];
     std::snprintf(text, sizeof text,
-                  "%s output %s: multiple coherence below %.3g on %d of %d lines in %.3g-%.3g Hz "
+                  "output %s: multiple coherence below %.3g on %d of %d lines in %.3g-%.3g Hz "
                   "(between %.3g and %.3g Hz; worst %.3f at %.3g Hz)",
-                  spec.refuse ? "error:" : "warning:",
                   frf.outputs[static_cast<std::size_t>(i)].c_str(), spec.threshold, below, in_band,
                   spec.band_hz[0], spec.band_hz[1], first_f, last_f, worst, worst_f);
     result.findings.emplace_back(text);

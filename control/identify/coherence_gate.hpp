@@ -22,7 +22,10 @@ struct CoherenceGateSpec {
 
 struct CoherenceGateResult {
   bool passed = true;                         ///< false only when refusing and some line failed
-  std::vector<std::string> findings;          ///< one line per output that has low-coherence lines
+  /// One line per output that has low-coherence lines, `output Z1: multiple coherence below
+  /// ...`: without a severity word, which each reader adds once (a warning printed as
+  /// "coherence warning: warning: ..." before).
+  std::vector<std::string> findings;
   [[nodiscard]] std::string message() const;  ///< all findings, one per line
 };
 

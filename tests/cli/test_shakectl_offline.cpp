@@ -236,11 +236,12 @@ TEST(ShakectlResults, AQuietChannelShowsItsAbsoluteErrorAndTheCoherenceWarningsS
   std::ofstream(dir / "summary.json") << R"J({"schema": "shaketable.campaign.v1",
     "channels": ["X1", "Z1"], "method": "adaptive", "result": "completed",
     "frf": {"source": "identified", "path": "frf.csv"},
-    "identification_warnings": ["Z1: coherence below 0.8 on 12 of 200 lines (0.1-0.4 Hz)"],
+    "identification_warnings": ["output Z1: multiple coherence below 0.8 on 12 of 200 lines in 0.1-20 Hz (between 0.1 and 0.4 Hz; worst 0.612 at 0.2 Hz)"],
     "iterations": [{"k": 0, "table_runs": 1, "rmse_abs_g": [0.02, 0.01], "rmse_rel": [0.05, 0.0]}]})J";
   const auto r = run_process(std::string(SHAKECTL) + " results show " + dir.string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("coherence warning: Z1: coherence below 0.8"), std::string::npos)
+  EXPECT_NE(r.output.find("coherence warning: output Z1: multiple coherence below 0.8"),
+            std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("   0          1       5.0  0.0100 g"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("0.0 "), std::string::npos) << "never 0 % for a quiet channel\n"

@@ -82,10 +82,12 @@ TEST(IdentifyH1, CoherenceGateWarnsOrRefusesNamingTheOutputAndBand) {
   const auto warn = check_coherence(id.frf, {0.8, {0.5, 100.0}, false});
   EXPECT_TRUE(warn.passed);
   ASSERT_EQ(warn.findings.size(), 1u) << warn.message();
-  EXPECT_NE(warn.findings[0].find("warning: output Y1"), std::string::npos) << warn.message();
+  // No severity word of its own: the readers add one ("coherence warning: output Y1: ...").
+  EXPECT_EQ(warn.findings[0].rfind("output Y1: multiple coherence below 0.8", 0), 0u)
+      << warn.message();
   const auto refuse = check_coherence(id.frf, {0.8, {0.5, 100.0}, true});
   EXPECT_FALSE(refuse.passed);
-  EXPECT_NE(refuse.message().find("error: output Y1"), std::string::npos);
+  EXPECT_EQ(refuse.message().rfind("output Y1: multiple coherence below 0.8", 0), 0u);
   // Outside the noisy band the gate is clean.
   EXPECT_TRUE(check_coherence(id.frf, {0.8, {0.5, 20.0}, true}).findings.empty());
 }
