@@ -23,12 +23,12 @@ fi
 cmake --build "$dir" -j "$(nproc)" --target fuzzers
 
 # target: max input length, then the read-only corpus folders besides its own.
-declare -A max_len=([at2]=8192 [reference_csv]=8192 [frf_csv]=65536 [state_file]=4096
+declare -A max_len=([at2]=8192 [rpc3]=16384 [reference_csv]=8192 [frf_csv]=65536 [state_file]=4096
                     [config]=16384 [request]=4096)
 declare -A extra=([at2]="$root/tests/control/fixtures"
                   [config]="$root/config $root/tests/cli/fixtures")
 failed=()
-for target in at2 reference_csv frf_csv state_file config request; do
+for target in at2 rpc3 reference_csv frf_csv state_file config request; do
   corpus="$dir/corpus/$target" artifacts="$dir/artifacts/$target"
   mkdir -p "$corpus" "$artifacts"
   inputs=()

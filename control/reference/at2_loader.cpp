@@ -8,6 +8,7 @@
 
 #include "config/diagnostic.hpp"
 #include "control/io/text_file.hpp"
+#include "control/reference/acceleration_units.hpp"
 #include "control/reference/record_bounds.hpp"
 
 namespace shake::control {
@@ -85,16 +86,6 @@ bool parse_npts_dt(std::string_view text, double& npts, double& dt) {
   return t.size() >= 2 && parse_double(t[0].first, npts) && parse_double(t[1].first, dt);
 }
 
-/// Factor from the file's units to g, or 0 when the units are not known.
-double to_g(const std::string& units) {
-  if (units == "G") return 1.0;
-  if (units == "CM/S/S" || units == "CM/SEC/SEC" || units == "CM/S^2" || units == "CM/S2" ||
-      units == "GAL" || units == "CM/SEC2") {
-    return 1.0 / 980.665;
-  }
-  return 0.0;
-}
-
 }  // namespace
 
 GroundMotion load_at2(const std::string& path) {
@@ -148,11 +139,13 @@ GroundMotion parse_at2(const std::string& text, const std::string& name) {
   }
   m.npts = static_cast<int>(npts);
   if (m.units.empty()) m.units = "G";
-  const double factor = to_g(m.units);
-  if (factor == 0.0) {
-    throw InputError(
-        Diagnostic{name, 0, 0, "units", "unknown units '" + m.units + "' (expected G or CM/S/S)"});
+  const auto per_unit = g_per_unit(m.units);
+  if (!per_unit) {
+    throw InputError(Diagnostic{name, 0, 0, "units",
+                                "unknown units '" + m.units + "' (expected an acceleration: " +
+                                    acceleration_units_list() + ")"});
   }
+  const double factor = *per_unit;
   // Grown by the values found, not by NPTS: a header cannot make the loader allocate more than
   // the data it carries.
   std::vector<double> values;

@@ -8,7 +8,8 @@
 //
 // Lines 1-3 are free text (line 3 names the units: `... IN UNITS OF G`); after the NPTS/DT
 // line come NPTS numbers in any number per row (Fortran E format, e.g. `-.6028715E-02`).
-// Units of g are kept; cm/s^2 (CM/S/S, CM/SEC/SEC, CM/S^2, GAL) are converted to g.
+// Units of g are kept; other accelerations (cm/s^2 as CM/S/S, CM/SEC/SEC or GAL, m/s^2, ...:
+// acceleration_units.hpp) are converted to g.
 // Any problem (empty file, no NPTS/DT line, a non-numeric field, fewer or more values than
 // NPTS) is an InputError naming the file and the line.
 #pragma once

@@ -9,8 +9,7 @@
 #include "config/diagnostic.hpp"
 #include "config/yaml_reader.hpp"
 #include "control/io/text_file.hpp"
-#include "control/reference/at2_loader.hpp"
-#include "control/reference/reference_csv.hpp"
+#include "control/reference/record_file.hpp"
 
 namespace shake::control {
 namespace {
@@ -18,24 +17,8 @@ namespace {
 using config::Diagnostic;
 using config::InputError;
 
-bool is_csv(const std::string& file) {
-  const auto ext = std::filesystem::path(file).extension().string();
-  return ext == ".csv" || ext == ".CSV";
-}
-
 Record load_source(const ChannelSource& s) {
-  Record r;
-  if (is_csv(s.file)) {
-    const std::string column = s.column.empty() ? s.channel : s.column;
-    for (auto& candidate : load_reference_csv(s.file)) {
-      if (candidate.channel == column) r = std::move(candidate);
-    }
-    if (r.g.size() == 0) {
-      throw InputError(Diagnostic{s.file, 0, 0, column, "no such column in the reference CSV"});
-    }
-  } else {
-    r = to_record(load_at2(s.file));
-  }
+  Record r = load_record_channel(s.file, s.column, s.channel);
   r.channel = s.channel;
   r.scale = s.scale;
   r.delay_s = s.delay_s;
@@ -65,7 +48,7 @@ ChannelSource parse_channel_argument(const std::string& argument) {
   number_after('*', s.scale);
   if (rest == "zero") return s;
   const std::size_t colon = rest.rfind(':');
-  if (colon != std::string::npos && is_csv(rest.substr(0, colon))) {
+  if (colon != std::string::npos && holds_channels(rest.substr(0, colon))) {
     s.file = rest.substr(0, colon);
     s.column = rest.substr(colon + 1);
   } else {

@@ -1,8 +1,10 @@
 // Which file drives which rig channel.
 //
 // Command line: one `CHANNEL=SOURCE` per channel, SOURCE being an AT2 file, `FILE.csv:COLUMN`
-// (a column of a reference CSV), or `zero` (a quiet channel); optional `*SCALE` and
-// `@DELAY_S` suffixes, e.g. `X2=elcentro.AT2*0.8@0.05`.
+// (a column of a reference CSV), `FILE.rsp:N` or `FILE.rsp:DESC` (a channel of an RPC III
+// file, .rsp/.drv/.tim, by 1-based index or DESC.CHAN_n; without one: the channel whose DESC
+// is the rig channel's name, or the file's only channel), or `zero` (a quiet channel);
+// optional `*SCALE` and `@DELAY_S` suffixes, e.g. `X2=elcentro.AT2*0.8@0.05`.
 // YAML (paths relative to the YAML file):
 //     channels:
 //       X1: elcentro1940_RSN6_ELC180.AT2
@@ -10,6 +12,7 @@
 //       Z1: {file: elcentro1940_RSN6_ELC-UP.AT2}
 //       X2: {file: elcentro1940_RSN6_ELC180.AT2, delay_s: 0.05}
 //       Y2: zero
+//       Z2: {file: run.rsp, column: 3}     # RPC III channel 3 (or its DESC)
 // A whole reference CSV (`t_s,X1,...`) maps by column name.
 #pragma once
 
@@ -22,8 +25,8 @@ namespace shake::control {
 
 struct ChannelSource {
   std::string channel;
-  std::string file;    ///< AT2 or CSV; empty for a quiet channel
-  std::string column;  ///< CSV column; empty: the channel's own name (CSV) or an AT2 file
+  std::string file;    ///< AT2, CSV or RPC III; empty for a quiet channel
+  std::string column;  ///< CSV column, RPC III DESC or index; empty: the channel's own name
   double scale = 1.0;
   double delay_s = 0.0;
 };

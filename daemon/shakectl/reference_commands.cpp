@@ -5,16 +5,15 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
-#include <filesystem>
 
 #include "config/diagnostic.hpp"
 #include "config/load.hpp"
 #include "control/io/text_file.hpp"
-#include "control/reference/at2_loader.hpp"
 #include "control/reference/channel_map.hpp"
 #include "control/reference/conditioning.hpp"
 #include "control/reference/fit_advice.hpp"
 #include "control/reference/motion_check.hpp"
+#include "control/reference/record_file.hpp"
 #include "control/reference/record_window.hpp"
 #include "control/reference/reference_csv.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
@@ -27,10 +26,13 @@ namespace {
 constexpr const char* kUsage =
     "usage: shakectl reference <verb> ...\n"
     "  info FILE... [--json] [--band LO:HI]\n"
-    "      npts, dt, duration, units and peak of each AT2 / CSV file, and pgv / pgd after\n"
+    "      npts, dt, duration, units and peak of each channel of each AT2, CSV or RPC III\n"
+    "      (.rsp, .drv, .tim) file, and pgv / pgd after\n"
     "      conditioning (detrend, taper, band-pass, baseline) at the file's own rate\n"
     "  build --config RIG.yaml --out REF.csv SOURCE [options]\n"
     "      SOURCE: --map MAP.yaml | --channel CH=FILE[*SCALE][@DELAY] ... | --csv REF.csv\n"
+    "              (FILE: an AT2, FILE.csv:COLUMN, FILE.rsp:N or FILE.rsp:DESC for a channel\n"
+    "              of an RPC III file; FILE.rsp alone: the channel whose DESC is CH)\n"
     "              | --synthetic [--seed N] [--duration-s S]\n"
     "      options: --band LO:HI (default: the rig's iteration band)\n"
     "               --similitude-scale S (a 1:S model: time / sqrt(S); --scale is the same;\n"
@@ -46,25 +48,13 @@ constexpr const char* kUsage =
     "      that does not fit gets the common --amplitude-scale (5 % margin) and the lowest\n"
     "      --band high-pass that fit when given as printed\n";
 
-bool is_csv(const std::string& f) {
-  const auto ext = std::filesystem::path(f).extension().string();
-  return ext == ".csv" || ext == ".CSV";
-}
-
 int info(const std::vector<std::string>& args) {
   const Arguments a(args, {"band"}, {"json"});
   if (a.positionals().empty()) throw UsageError("reference info needs at least one FILE");
   const auto band = a.band("band").value_or(std::array<double, 2>{0.1, 20.0});
   nlohmann::json out = nlohmann::json::array();
   for (const auto& file : a.positionals()) {
-    control::RecordSet records;
-    if (is_csv(file)) {
-      records = control::load_reference_csv(file);
-    } else {
-      records.push_back(control::to_record(control::load_at2(file)));
-      records.back().channel = std::filesystem::path(file).filename().string();
-    }
-    for (const auto& r : records) {
+    for (const auto& r : control::load_record_file(file)) {
       control::ConditioningSpec spec;
       spec.fs_hz = 1.0 / r.dt_s;
       spec.band_hz = {band[0], std::min(band[1], 0.4 * spec.fs_hz)};

@@ -2,6 +2,7 @@
 file(GLOB shakectl_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_shakectl_*.cpp)
 add_executable(test_cli test_check_config.cpp ${shakectl_tests})
 target_link_libraries(test_cli PRIVATE GTest::gtest_main shake::build_flags)
+target_include_directories(test_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)  # support/
 target_compile_definitions(test_cli PRIVATE
   SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SHAKETABLED="$<TARGET_FILE:shaketabled>"

@@ -2,12 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "run_process.hpp"
+#include "support/rpc3_writer.hpp"
 
 namespace {
 
@@ -82,6 +84,59 @@ TEST(ShakectlReference, InfoJsonAndABadFileNamingItsLine) {
   r = run_process(ctl("reference info " + bad));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find(bad + ":5:9: 'zap' is not a number"), std::string::npos) << r.output;
+}
+
+// An MTS RPC III file (written to the published layout) through info and build as AT2 and CSV
+// files go: every channel listed with its units converted; channels mapped by DESC or index.
+TEST(ShakectlReference, RpcThreeFilesGoThroughInfoAndBuild) {
+  shake::test::Rpc3File f;
+  f.channels = {{"X1", "g", {}}, {"Y1", "m/s^2", {}}, {"Z1", "cm/s^2", {}}};
+  for (int i = 0; i < 1200; ++i) {
+    const double t = i * f.dt_s, taper = std::sin(M_PI * t / 6.0);
+    f.channels[0].values.push_back(0.2 * taper * std::sin(2 * M_PI * 2.0 * t));
+    f.channels[1].values.push_back(1.0 * taper * std::sin(2 * M_PI * 3.0 * t));
+    f.channels[2].values.push_back(100.0 * taper * std::sin(2 * M_PI * 4.0 * t));
+  }
+  const std::string rsp = temp("run.rsp");
+  f.write(rsp);
+  auto r = run_process(ctl("reference info " + rsp));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // 1200 samples fill 5 frames of 256: 1280 per channel, as the file stores them. The peaks
+  // in g: 0.2 g, 1 m/s^2 and 100 cm/s^2 under the sine taper at the sampled crests (0.998,
+  // 0.998 and 0.997 of them).
+  EXPECT_NE(r.output.find(rsp + " [X1]: npts 1280, dt 0.005 s, duration 6.40 s, units g, peak "
+                                "0.1996 g"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(
+      r.output.find("[Y1]: npts 1280, dt 0.005 s, duration 6.40 s, units m/s^2, peak 0.1018 g"),
+      std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("[Z1]: npts 1280, dt 0.005 s, duration 6.40 s, units cm/s^2, peak "
+                          "0.1017 g"),
+            std::string::npos)
+      << r.output;
+  const std::string out = temp("from_rsp.csv");
+  std::filesystem::remove(out);
+  r = run_process(ctl("reference build --config " + kRig + " --channel X1=" + rsp +
+                      " --channel Y1=" + rsp + " --channel Z1=" + rsp + " --channel X2=" + rsp +
+                      ":1@0.05 --channel Y2=" + rsp + ":Y1 --channel Z2=zero --out " + out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("wrote " + out + ": 6 channels"), std::string::npos) << r.output;
+  r = run_process(
+      ctl("reference build --config " + kRig + " --channel X1=" + rsp + ":4 --out " + out));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(
+      r.output.find(rsp + ": DESC.CHAN_n: no channel '4'; the file has channels 1-3 [X1 Y1 Z1]"),
+      std::string::npos)
+      << r.output;
+  const std::string bytes = f.bytes();
+  std::ofstream(rsp, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), 3172);  // the header and 100 bytes
+  r = run_process(ctl("reference info " + rsp));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(rsp + ": FRAMES: at byte 3172: truncated data"), std::string::npos)
+      << r.output;
 }
 
 TEST(ShakectlReference, BuildSyntheticWritesASixChannelReferenceThatFits) {

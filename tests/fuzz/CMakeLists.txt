@@ -8,6 +8,7 @@ set(fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR})
 # The code under test of each target (the request target: the socket's line framer and the
 # protocol library, without the rest of the daemon).
 set(fuzz_libs_at2 shake::control)
+set(fuzz_libs_rpc3 shake::control)
 set(fuzz_libs_reference_csv shake::control)
 set(fuzz_libs_frf_csv shake::control)
 set(fuzz_libs_state_file shake::control)
@@ -21,7 +22,7 @@ set(fuzz_files_config ${PROJECT_SOURCE_DIR}/config/sim.yaml
     ${PROJECT_SOURCE_DIR}/config/sim-bare.yaml ${PROJECT_SOURCE_DIR}/config/comedi-example.yaml
     ${PROJECT_SOURCE_DIR}/tests/cli/fixtures/tabels.yaml)
 
-set(SHAKE_FUZZ_TARGETS at2 reference_csv frf_csv state_file config request)
+set(SHAKE_FUZZ_TARGETS at2 rpc3 reference_csv frf_csv state_file config request)
 set(SHAKE_FUZZ_TARGETS ${SHAKE_FUZZ_TARGETS} PARENT_SCOPE)
 
 function(shake_fuzz_program name kind)
