@@ -28,7 +28,8 @@ shake_library(jobs FOLDERS daemon/jobs SOURCES ${jobs_sources}
 shake_folder_sources(core_sources core)
 shake_library(daemon FOLDERS daemon/core daemon/options.hpp SOURCES options.cpp ${core_sources}
   PUBLIC shake::jobs shake::socket shake::protocol shake::config spdlog::spdlog
-         PkgConfig::libsystemd)
+         PkgConfig::libsystemd
+  PRIVATE CLI11::CLI11)
 
 add_executable(shaketabled shaketabled_main.cpp)
 target_link_libraries(shaketabled PRIVATE shake::daemon)

@@ -1,59 +1,87 @@
 #include "daemon/options.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <array>
+#include <memory>
 
 namespace shake::daemon {
+namespace {
+
+constexpr std::array<const char*, 5> kLevels = {"trace", "debug", "info", "warn", "error"};
+
+/// The command line, bound to `o`. Every option takes its last value when given twice, as the
+/// hand-written parser did; unknown words are left for the caller to name.
+std::unique_ptr<CLI::App> make_app(Options& o) {
+  auto app = std::make_unique<CLI::App>(
+      "shaketabled: real-time control of the shaking-table rig (exit status: 0 ok, 1 the "
+      "daemon failed, 2 usage or an invalid configuration).",
+      "shaketabled");
+  app->allow_extras();
+  app->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  app->add_option("--config", o.config_path, "the rig's YAML file")->type_name("FILE");
+  app->add_flag("--check-config", o.check_config,
+                "check the file as start-up does, print its summary, and exit");
+  app->add_flag("--probe", o.probe,
+                "describe the Comedi boards and read every input once (nothing written)");
+  app->add_option("--socket", o.socket_path, "the operator socket (overrides daemon.socket_path)")
+      ->type_name("PATH");
+  app->add_option("--data-dir", o.data_dir, "campaign folders (overrides daemon.data_dir)")
+      ->type_name("DIR");
+  app->add_flag("--virtual-time", o.virtual_time,
+                "the simulated rig on a virtual clock, as fast as the CPU allows");
+  app->add_option("--log-level", o.log_level, "trace, debug, info, warn or error")
+      ->type_name("LEVEL")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](const std::string& level) -> std::string {
+            for (const char* l : kLevels) {
+              if (level == l) return "";
+            }
+            return "unknown --log-level '" + level + "' (trace, debug, info, warn or error)";
+          },
+          "", "log level"));
+  return app;
+}
+
+/// `--config: 1 required FILE missing` -> `--config needs a value`.
+std::string missing_value(const std::string& what) {
+  const auto colon = what.find(':');
+  return colon == std::string::npos ? what : what.substr(0, colon) + " needs a value";
+}
+
+}  // namespace
 
 std::string usage() {
-  return "usage: shaketabled --config FILE [--check-config] [--probe] [--socket PATH]\n"
-         "                   [--data-dir DIR] [--virtual-time]\n"
-         "                   [--log-level trace|debug|info|warn|error]\n";
+  Options o;
+  return make_app(o)->help();
 }
 
 ParsedOptions parse_options(const std::vector<std::string>& args) {
   ParsedOptions parsed;
   Options o;
-  static constexpr std::array<const char*, 5> kLevels = {"trace", "debug", "info", "warn", "error"};
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    const auto value = [&](std::string& out) {
-      if (i + 1 >= args.size()) {
-        parsed.error = a + " needs a value";
-        return false;
-      }
-      out = args[++i];
-      return true;
-    };
-    std::string v;
-    if (a == "--help" || a == "-h") {
-      parsed.help = true;
-      return parsed;
-    } else if (a == "--config") {
-      if (!value(o.config_path)) return parsed;
-    } else if (a == "--socket") {
-      if (!value(v)) return parsed;
-      o.socket_path = v;
-    } else if (a == "--data-dir") {
-      if (!value(v)) return parsed;
-      o.data_dir = v;
-    } else if (a == "--log-level") {
-      if (!value(o.log_level)) return parsed;
-      bool known = false;
-      for (const char* l : kLevels) known = known || o.log_level == l;
-      if (!known) {
-        parsed.error = "unknown --log-level '" + o.log_level + "'";
-        return parsed;
-      }
-    } else if (a == "--virtual-time") {
-      o.virtual_time = true;
-    } else if (a == "--check-config") {
-      o.check_config = true;
-    } else if (a == "--probe") {
-      o.probe = true;
-    } else {
-      parsed.error = "unknown argument '" + a + "'";
-      return parsed;
-    }
+  const auto app = make_app(o);
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
+  try {
+    app->parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    parsed.help = true;
+    return parsed;
+  } catch (const CLI::ArgumentMismatch& e) {
+    parsed.error = missing_value(e.what());
+    return parsed;
+  } catch (const CLI::ValidationError& e) {
+    const std::string what = e.what();  // `--log-level: unknown --log-level ...`
+    const auto at = what.find(": ");
+    parsed.error = at == std::string::npos ? what : what.substr(at + 2);
+    return parsed;
+  } catch (const CLI::ParseError& e) {
+    parsed.error = e.what();
+    return parsed;
+  }
+  if (const auto extras = app->remaining(); !extras.empty()) {
+    parsed.error = "unknown argument '" + extras.front() + "'";
+    return parsed;
   }
   if (o.config_path.empty()) {
     parsed.error = "--config FILE is required";

@@ -99,6 +99,21 @@ TEST(CheckConfig, UnknownArgumentIsAUsageError) {
   EXPECT_NE(r.output.find("unknown argument '--frobnicate'"), std::string::npos) << r.output;
 }
 
+TEST(CheckConfig, HelpListsEveryFlagAndAMissingValueIsAUsageError) {
+  auto r = run_process(daemon("--help"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  for (const char* flag : {"--config FILE", "--check-config", "--probe", "--socket PATH",
+                           "--data-dir DIR", "--virtual-time", "--log-level LEVEL"}) {
+    EXPECT_NE(r.output.find(flag), std::string::npos) << flag << "\n" << r.output;
+  }
+  r = run_process(daemon("--check-config --config"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("shaketabled: --config needs a value"), std::string::npos) << r.output;
+  r = run_process(daemon("--config x.yaml --log-level loud"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown --log-level 'loud'"), std::string::npos) << r.output;
+}
+
 TEST(CheckConfig, MissingFileExitsTwo) {
   const auto r = run_process(daemon("--config /nonexistent.yaml --check-config"));
   EXPECT_EQ(r.exit_code, 2);
