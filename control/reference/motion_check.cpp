@@ -42,12 +42,12 @@ std::string MotionCheck::report() const {
   char line[400];
   for (const auto& c : channels) {
     std::snprintf(line, sizeof line,
-                  "%s: peak %.3f g / %.3f m/s / %.4f m (limits %.2f g / %.2f m/s / %.3f m)",
+                  "%s: peak %.3f g / %.3f m/s / %.4f m (limits %.3f g / %.3f m/s / %.4f m)",
                   c.channel.c_str(), c.peak_g, c.peak_velocity_mps, c.peak_displacement_m,
                   c.limit_g, c.limit_velocity_mps, c.limit_displacement_m);
     out += line;
     if (c.fits()) {
-      std::snprintf(line, sizeof line, ": fits (%.0f %% of the tightest limit)\n",
+      std::snprintf(line, sizeof line, ": fits (%.1f %% of the tightest limit)\n",
                     100.0 * c.worst_ratio);
       out += line;
       continue;

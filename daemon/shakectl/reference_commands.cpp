@@ -19,6 +19,7 @@
 #include "control/reference/synthetic_earthquake.hpp"
 #include "daemon/shakectl/arguments.hpp"
 #include "daemon/shakectl/command_group.hpp"
+#include "daemon/shakectl/number_format.hpp"
 
 namespace shake::daemon::shakectl {
 namespace {
@@ -79,13 +80,14 @@ int info(const std::vector<std::string>& args) {
   }
   for (const auto& e : out) {
     std::printf(
-        "%s [%s]: npts %d, dt %g s, duration %.2f s, units %s, peak %.4f g; "
-        "after conditioning (%g-%g Hz): pgv %.3f m/s, pgd %.3f m\n",
+        "%s [%s]: npts %d, dt %g s, duration %.3f s, units %s, peak %s g; "
+        "after conditioning (%g-%g Hz): pgv %s m/s, pgd %s m\n",
         e["file"].get<std::string>().c_str(), e["channel"].get<std::string>().c_str(),
         e["npts"].get<int>(), e["dt_s"].get<double>(), e["duration_s"].get<double>(),
-        e["units"].get<std::string>().c_str(), e["peak_g"].get<double>(),
+        e["units"].get<std::string>().c_str(), significant(e["peak_g"].get<double>()).c_str(),
         e["conditioned_band_hz"][0].get<double>(), e["conditioned_band_hz"][1].get<double>(),
-        e["pgv_mps"].get<double>(), e["pgd_m"].get<double>());
+        significant(e["pgv_mps"].get<double>()).c_str(),
+        significant(e["pgd_m"].get<double>()).c_str());
   }
   return kExitOk;
 }
@@ -244,7 +246,7 @@ int build(const std::vector<std::string>& args) {
     return kExitFailure;
   }
   control::write_reference_csv(*a.value("out"), ref);
-  std::printf("wrote %s: %zu channels, %lld samples at %g Hz (%.2f s)\n", a.value("out")->c_str(),
+  std::printf("wrote %s: %zu channels, %lld samples at %g Hz (%.3f s)\n", a.value("out")->c_str(),
               ref.channels.size(), static_cast<long long>(ref.g.rows()), ref.fs_hz,
               ref.duration_s());
   return check.fits() ? kExitOk : kExitFailure;

@@ -12,6 +12,7 @@
 #include "control/io/text_file.hpp"
 #include "daemon/shakectl/arguments.hpp"
 #include "daemon/shakectl/command_group.hpp"
+#include "daemon/shakectl/number_format.hpp"
 
 namespace shake::daemon::shakectl {
 namespace {
@@ -66,7 +67,7 @@ int show(const std::vector<std::string>& args) {
       const double abs = e["rmse_abs_g"].size() > c ? e["rmse_abs_g"][c].get<double>() : 0.0;
       // The metrics give 0 for a zero reference (nothing to be relative to): never show 0 %.
       if (rel == 0.0 && abs > 0.0) {
-        std::printf(" %7.4f g", abs);
+        std::printf(" %7s g", significant(abs).c_str());  // 3 digits: 0.00123, not 0.0012
       } else {
         std::printf(" %9.1f", 100 * rel);
       }

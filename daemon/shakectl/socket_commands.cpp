@@ -14,6 +14,7 @@
 #include "daemon/protocol/command_table.hpp"
 #include "daemon/shakectl/command_group.hpp"
 #include "daemon/shakectl/daemon_client.hpp"
+#include "daemon/shakectl/number_format.hpp"
 
 namespace shake::daemon::shakectl {
 namespace {
@@ -51,12 +52,25 @@ void print_status(const json& r) {
   std::printf("rig time:    %.3f s (tick %s)%s\n", r["time_s"].get<double>(),
               scalar(r["tick"]).c_str(), r["virtual_time"].get<bool>() ? ", virtual time" : "");
   const auto& loop = r["loop"];
-  std::printf("servo loop:  %s ticks, %s missed, wake-up max %s us\n",
+  std::printf("servo loop:  %s ticks, %s missed, wake-up max %.1f us\n",
               scalar(loop["ticks"]).c_str(), scalar(loop["missed"]).c_str(),
-              scalar(loop["wakeup_us"]["max"]).c_str());
+              loop["wakeup_us"]["max"].get<double>());
+  // What is loaded, in words (not the reply's JSON): its source and size.
+  const auto loaded = [&](const char* k) -> std::string {
+    const json& v = r[k];
+    if (!v.is_object()) return "none";
+    std::string out = human(v.value("source", json("?")));
+    if (v.contains("samples")) {
+      char size[96];
+      std::snprintf(size, sizeof size, ", %s samples (%.3f s)", human(v["samples"]).c_str(),
+                    v.value("duration_s", 0.0));
+      out += size;
+    }
+    if (v.contains("lines")) out += ", " + human(v["lines"]) + " lines";
+    return out;
+  };
   for (const char* k : {"reference", "frf", "drive"}) {
-    std::printf("%-12s %s\n", (std::string(k) + ":").c_str(),
-                r[k].is_null() ? "none" : r[k].dump().c_str());
+    std::printf("%-12s %s\n", (std::string(k) + ":").c_str(), loaded(k).c_str());
   }
 }
 
@@ -109,7 +123,7 @@ void print_human(const std::string& cmd, const json& r) {
   std::printf("%s: ok", cmd.c_str());
   for (auto it = r.begin(); it != r.end(); ++it) {
     if (it.key() == "id" || it.key() == "ok") continue;
-    std::printf("  %s=%s", it.key().c_str(), scalar(it.value()).c_str());
+    std::printf("  %s=%s", it.key().c_str(), human(it.value()).c_str());
   }
   std::printf("\n");
 }

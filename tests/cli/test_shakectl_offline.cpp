@@ -65,10 +65,10 @@ TEST(ShakectlReference, InfoPrintsNptsDtDurationUnitsAndPeaks) {
   const auto r = run_process(ctl("reference info " + kMotions + "kobe1995_NIS090.AT2 " + kMotions +
                                  "northridge1994_ARL360.at2"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("npts 4096, dt 0.01 s, duration 40.96 s, units G, peak 0.5027 g"),
+  EXPECT_NE(r.output.find("npts 4096, dt 0.01 s, duration 40.960 s, units G, peak 0.503 g"),
             std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find("npts 2000, dt 0.02 s, duration 40.00 s, units G, peak 0.3081 g"),
+  EXPECT_NE(r.output.find("npts 2000, dt 0.02 s, duration 40.000 s, units G, peak 0.308 g"),
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("pgv"), std::string::npos);
@@ -104,16 +104,16 @@ TEST(ShakectlReference, RpcThreeFilesGoThroughInfoAndBuild) {
   // 1200 samples fill 5 frames of 256: 1280 per channel, as the file stores them. The peaks
   // in g: 0.2 g, 1 m/s^2 and 100 cm/s^2 under the sine taper at the sampled crests (0.998,
   // 0.998 and 0.997 of them).
-  EXPECT_NE(r.output.find(rsp + " [X1]: npts 1280, dt 0.005 s, duration 6.40 s, units g, peak "
-                                "0.1996 g"),
+  EXPECT_NE(r.output.find(rsp + " [X1]: npts 1280, dt 0.005 s, duration 6.400 s, units g, peak "
+                                "0.200 g"),
             std::string::npos)
       << r.output;
   EXPECT_NE(
-      r.output.find("[Y1]: npts 1280, dt 0.005 s, duration 6.40 s, units m/s^2, peak 0.1018 g"),
+      r.output.find("[Y1]: npts 1280, dt 0.005 s, duration 6.400 s, units m/s^2, peak 0.102 g"),
       std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find("[Z1]: npts 1280, dt 0.005 s, duration 6.40 s, units cm/s^2, peak "
-                          "0.1017 g"),
+  EXPECT_NE(r.output.find("[Z1]: npts 1280, dt 0.005 s, duration 6.400 s, units cm/s^2, peak "
+                          "0.102 g"),
             std::string::npos)
       << r.output;
   const std::string out = temp("from_rsp.csv");
@@ -292,13 +292,16 @@ TEST(ShakectlResults, AQuietChannelShowsItsAbsoluteErrorAndTheCoherenceWarningsS
     "channels": ["X1", "Z1"], "method": "adaptive", "result": "completed",
     "frf": {"source": "identified", "path": "frf.csv"},
     "identification_warnings": ["output Z1: multiple coherence below 0.8 on 12 of 200 lines in 0.1-20 Hz (between 0.1 and 0.4 Hz; worst 0.612 at 0.2 Hz)"],
-    "iterations": [{"k": 0, "table_runs": 1, "rmse_abs_g": [0.02, 0.01], "rmse_rel": [0.05, 0.0]}]})J";
+    "iterations": [{"k": 0, "table_runs": 1, "rmse_abs_g": [0.02, 0.01], "rmse_rel": [0.05, 0.0]},
+                   {"k": 1, "table_runs": 2, "rmse_abs_g": [0.004, 0.00123], "rmse_rel": [0.0123, 0.0]}]})J";
   const auto r = run_process(std::string(SHAKECTL) + " results show " + dir.string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("coherence warning: output Z1: multiple coherence below 0.8"),
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("   0          1       5.0  0.0100 g"), std::string::npos) << r.output;
+  // g with 3 significant digits: before, "0.0012 g" for 0.00123 g.
+  EXPECT_NE(r.output.find("   1          2       1.2 0.00123 g"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("0.0 "), std::string::npos) << "never 0 % for a quiet channel\n"
                                                       << r.output;
 }

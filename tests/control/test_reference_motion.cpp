@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <regex>
 
 #include "config/load.hpp"
 #include "control/reference/conditioning.hpp"
@@ -44,6 +45,12 @@ TEST(ReferenceMotionCheck, SinePeaksMatchTheClosedForm) {
   EXPECT_NEAR(c.peak_displacement_m, amp * g / (w * w), 0.05 * amp * g / (w * w));
   EXPECT_TRUE(check.fits()) << check.report();  // 7.5 cm of 10 cm
   EXPECT_NE(check.report().find("X1: peak 0.300 g"), std::string::npos) << check.report();
+  // A limit with the digits of the peak beside it (before: 0.0746 m against 0.100 m), and how
+  // close to it with one decimal.
+  EXPECT_TRUE(
+      std::regex_search(check.report(), std::regex(R"(m \(limits \d+\.\d{3} g / \d+\.\d{3} m/s / )"
+                                                   R"(\d+\.\d{4} m\): fits \(\d+\.\d %)")))
+      << check.report();
 }
 
 TEST(ReferenceMotionCheck, TooMuchStrokeSaysByHowMuch) {
