@@ -8,35 +8,17 @@
 namespace shake::config {
 namespace {
 
+using shake::test::errors_of;
+using shake::test::expect_error;
 using shake::test::line_of;
 using shake::test::read_text;
 using shake::test::replace_once;
 using shake::test::shipped_config_path;
 
-const std::string kName = "broken.yaml";
+const std::string& kName = shake::test::kRigFileName;
 
 std::string sim_text() {
   return read_text(shipped_config_path("sim.yaml"));
-}
-
-/// Loads `text` expecting failure; returns the diagnostics.
-std::vector<Diagnostic> errors_of(const std::string& text) {
-  const auto r = parse_rig_config(text, kName);
-  EXPECT_FALSE(r.ok()) << "expected the configuration to be rejected";
-  return r.errors;
-}
-
-/// The one diagnostic for `key`, checked for file, line and message fragment.
-void expect_error(const std::vector<Diagnostic>& errors, const std::string& key, int line,
-                  const std::string& fragment) {
-  for (const auto& e : errors) {
-    if (e.key != key) continue;
-    EXPECT_EQ(e.file, kName);
-    EXPECT_EQ(e.line, line) << e.str();
-    EXPECT_NE(e.message.find(fragment), std::string::npos) << e.str();
-    return;
-  }
-  ADD_FAILURE() << "no error for key '" << key << "'; got:\n" << join(errors);
 }
 
 TEST(ConfigErrors, TypoKeySuggestsTheRightOne) {
