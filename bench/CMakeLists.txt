@@ -17,6 +17,7 @@ target_compile_definitions(tune_servo PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE
 add_executable(iteration_study iteration_study.cpp)
 target_link_libraries(iteration_study PRIVATE shake::daemon)
 target_compile_definitions(iteration_study PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(iteration_study PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/
 
 # The Comedi backend's I/O on the emulated boards (tests/comedi_emulator): needs the emulator.
 if(TARGET shake_comedi_emulator)
@@ -34,6 +35,7 @@ endif()
 add_executable(vertical_floor vertical_floor.cpp)
 target_link_libraries(vertical_floor PRIVATE shake::daemon)
 target_compile_definitions(vertical_floor PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(vertical_floor PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # support/
 
 # The paper's table, reproduced on the simulated rig (issue 15): its scenarios beside its figures.
 add_executable(paper_table paper_table.cpp)

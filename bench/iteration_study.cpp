@@ -27,7 +27,7 @@
 namespace {
 
 using namespace shake;
-using bench::el_centro;
+using bench::el_centro_reference;
 using bench::rig_named;
 using control::iterate::BroydenOutcome;
 using control::iterate::GainSource;
@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
   daemon::RunOutcome outcome{};
   const auto noise = daemon::measure_noise(rig, player, {}, outcome);
 
-  const control::Reference ref = el_centro(rig, duration_s);
+  const control::Reference ref = el_centro_reference(rig, duration_s);
   const Eigen::Index n = ref.g.rows();
   const auto h = control::interpolate_frf(frf, n, rig.fs_hz);
   const auto j0 = control::regularised_inverse(h, rig.identification.rcond, rig.iteration.band_hz,

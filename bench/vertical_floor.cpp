@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
   daemon::SessionPlayer player(session, session.ticket());
   daemon::RunOutcome outcome{};
   const auto noise = daemon::measure_noise(rig, player, {}, outcome);
-  const control::Reference ref = bench::el_centro(rig, 0.0);
+  const control::Reference ref = bench::el_centro_reference(rig);
   const Eigen::Index n = ref.g.rows();
   const auto h = control::interpolate_frf(frf, n, rig.fs_hz);
   const auto j0 = control::regularised_inverse(h, rig.identification.rcond, rig.iteration.band_hz,

@@ -9,13 +9,12 @@
 #include <filesystem>
 
 #include "control/identify/frf_csv.hpp"
-#include "control/reference/channel_map.hpp"
-#include "control/reference/conditioning.hpp"
 #include "daemon/jobs/campaign.hpp"
 #include "daemon/jobs/identify_job.hpp"
 #include "daemon/jobs/table_player.hpp"
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
+#include "support/el_centro_reference.hpp"
 
 namespace shake::daemon {
 namespace {
@@ -23,34 +22,13 @@ namespace {
 namespace fs = std::filesystem;
 using config::IterationMethod;
 
-control::Reference el_centro(const config::RigConfig& rig) {
-  const std::string dir = std::string(SHAKE_DATA_DIR) + "/ground_motions/";
-  const char* files[] = {"elcentro1940_RSN6_ELC180.AT2", "elcentro1940_RSN6_ELC270.AT2",
-                         "elcentro1940_RSN6_ELC-UP.AT2"};
-  std::vector<control::ChannelSource> sources;
-  const auto names = config::channel_names(rig);
-  for (std::size_t c = 0; c < names.size(); ++c) {
-    control::ChannelSource s;
-    s.channel = names[c];
-    s.file = dir + files[c % 3];
-    s.delay_s = c >= 3 ? 0.1 : 0.0;
-    // The 270 component's iterated drive needs more than the rig's 0.1 m in y at full scale.
-    s.scale = c % 3 == 1 ? 0.6 : 1.0;
-    sources.push_back(s);
-  }
-  control::ConditioningSpec spec;
-  spec.fs_hz = rig.fs_hz;
-  spec.band_hz = rig.iteration.band_hz;
-  return control::condition(control::assemble_records(sources, names), spec).reference;
-}
-
 class RealRecord : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = fs::temp_directory_path() / ("shake-real-record-" + std::to_string(getpid()));
     fs::create_directories(dir_);
     rig_ = new config::RigConfig(test::shipped_rig("sim.yaml"));
-    reference_ = new control::Reference(el_centro(*rig_));
+    reference_ = new control::Reference(test::el_centro_reference(*rig_));
     for (const char* name : {"sim.yaml", "sim-bare.yaml"}) {
       const auto rig = test::shipped_rig(name);
       RigSession session(rig, true);
