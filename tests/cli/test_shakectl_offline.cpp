@@ -2,12 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "run_process.hpp"
+#include "support/rpc3_writer.hpp"
 
 namespace {
 
@@ -63,10 +65,10 @@ TEST(ShakectlReference, InfoPrintsNptsDtDurationUnitsAndPeaks) {
   const auto r = run_process(ctl("reference info " + kMotions + "kobe1995_NIS090.AT2 " + kMotions +
                                  "northridge1994_ARL360.at2"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("npts 4096, dt 0.01 s, duration 40.96 s, units G, peak 0.5027 g"),
+  EXPECT_NE(r.output.find("npts 4096, dt 0.01 s, duration 40.960 s, units G, peak 0.503 g"),
             std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find("npts 2000, dt 0.02 s, duration 40.00 s, units G, peak 0.3081 g"),
+  EXPECT_NE(r.output.find("npts 2000, dt 0.02 s, duration 40.000 s, units G, peak 0.308 g"),
             std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("pgv"), std::string::npos);
@@ -82,6 +84,59 @@ TEST(ShakectlReference, InfoJsonAndABadFileNamingItsLine) {
   r = run_process(ctl("reference info " + bad));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find(bad + ":5:9: 'zap' is not a number"), std::string::npos) << r.output;
+}
+
+// An MTS RPC III file (written to the published layout) through info and build as AT2 and CSV
+// files go: every channel listed with its units converted; channels mapped by DESC or index.
+TEST(ShakectlReference, RpcThreeFilesGoThroughInfoAndBuild) {
+  shake::test::Rpc3File f;
+  f.channels = {{"X1", "g", {}}, {"Y1", "m/s^2", {}}, {"Z1", "cm/s^2", {}}};
+  for (int i = 0; i < 1200; ++i) {
+    const double t = i * f.dt_s, taper = std::sin(M_PI * t / 6.0);
+    f.channels[0].values.push_back(0.2 * taper * std::sin(2 * M_PI * 2.0 * t));
+    f.channels[1].values.push_back(1.0 * taper * std::sin(2 * M_PI * 3.0 * t));
+    f.channels[2].values.push_back(100.0 * taper * std::sin(2 * M_PI * 4.0 * t));
+  }
+  const std::string rsp = temp("run.rsp");
+  f.write(rsp);
+  auto r = run_process(ctl("reference info " + rsp));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // 1200 samples fill 5 frames of 256: 1280 per channel, as the file stores them. The peaks
+  // in g: 0.2 g, 1 m/s^2 and 100 cm/s^2 under the sine taper at the sampled crests (0.998,
+  // 0.998 and 0.997 of them).
+  EXPECT_NE(r.output.find(rsp + " [X1]: npts 1280, dt 0.005 s, duration 6.400 s, units g, peak "
+                                "0.200 g"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(
+      r.output.find("[Y1]: npts 1280, dt 0.005 s, duration 6.400 s, units m/s^2, peak 0.102 g"),
+      std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("[Z1]: npts 1280, dt 0.005 s, duration 6.400 s, units cm/s^2, peak "
+                          "0.102 g"),
+            std::string::npos)
+      << r.output;
+  const std::string out = temp("from_rsp.csv");
+  std::filesystem::remove(out);
+  r = run_process(ctl("reference build --config " + kRig + " --channel X1=" + rsp +
+                      " --channel Y1=" + rsp + " --channel Z1=" + rsp + " --channel X2=" + rsp +
+                      ":1@0.05 --channel Y2=" + rsp + ":Y1 --channel Z2=zero --out " + out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("wrote " + out + ": 6 channels"), std::string::npos) << r.output;
+  r = run_process(
+      ctl("reference build --config " + kRig + " --channel X1=" + rsp + ":4 --out " + out));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(
+      r.output.find(rsp + ": DESC.CHAN_n: no channel '4'; the file has channels 1-3 [X1 Y1 Z1]"),
+      std::string::npos)
+      << r.output;
+  const std::string bytes = f.bytes();
+  std::ofstream(rsp, std::ios::binary | std::ios::trunc)
+      .write(bytes.data(), 3172);  // the header and 100 bytes
+  r = run_process(ctl("reference info " + rsp));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(rsp + ": FRAMES: at byte 3172: truncated data"), std::string::npos)
+      << r.output;
 }
 
 TEST(ShakectlReference, BuildSyntheticWritesASixChannelReferenceThatFits) {
@@ -236,13 +291,17 @@ TEST(ShakectlResults, AQuietChannelShowsItsAbsoluteErrorAndTheCoherenceWarningsS
   std::ofstream(dir / "summary.json") << R"J({"schema": "shaketable.campaign.v1",
     "channels": ["X1", "Z1"], "method": "adaptive", "result": "completed",
     "frf": {"source": "identified", "path": "frf.csv"},
-    "identification_warnings": ["Z1: coherence below 0.8 on 12 of 200 lines (0.1-0.4 Hz)"],
-    "iterations": [{"k": 0, "table_runs": 1, "rmse_abs_g": [0.02, 0.01], "rmse_rel": [0.05, 0.0]}]})J";
+    "identification_warnings": ["output Z1: multiple coherence below 0.8 on 12 of 200 lines in 0.1-20 Hz (between 0.1 and 0.4 Hz; worst 0.612 at 0.2 Hz)"],
+    "iterations": [{"k": 0, "table_runs": 1, "rmse_abs_g": [0.02, 0.01], "rmse_rel": [0.05, 0.0]},
+                   {"k": 1, "table_runs": 2, "rmse_abs_g": [0.004, 0.00123], "rmse_rel": [0.0123, 0.0]}]})J";
   const auto r = run_process(std::string(SHAKECTL) + " results show " + dir.string());
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("coherence warning: Z1: coherence below 0.8"), std::string::npos)
+  EXPECT_NE(r.output.find("coherence warning: output Z1: multiple coherence below 0.8"),
+            std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("   0          1       5.0  0.0100 g"), std::string::npos) << r.output;
+  // g with 3 significant digits: before, "0.0012 g" for 0.00123 g.
+  EXPECT_NE(r.output.find("   1          2       1.2 0.00123 g"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("0.0 "), std::string::npos) << "never 0 % for a quiet channel\n"
                                                       << r.output;
 }
