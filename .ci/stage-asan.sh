@@ -11,7 +11,7 @@ dir="$root/build-asan"
 sanitizer_build "$dir" -DSHAKE_SANITIZE_ADDRESS=ON -DCMAKE_CXX_COMPILER=clang++-14 \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -- \
   test_config test_plant_sim test_hal test_control test_daemon test_integration test_cli \
-  test_daemon_process shaketabled shakectl fuzz_replay_at2 fuzz_replay_reference_csv \
+  test_daemon_process shaketabled shakectl fuzz_replay_at2 fuzz_replay_rpc3 fuzz_replay_reference_csv \
   fuzz_replay_frf_csv fuzz_replay_state_file fuzz_replay_config fuzz_replay_request
 cd "$dir"
 # Left out under ASan (each runs in the normal stage): the closed-loop iteration studies, the
@@ -19,7 +19,8 @@ cd "$dir"
 # times that here, which repeat the code paths the shorter tests cover; the soak's 150 steps
 # (its first steps run in the fault tests).
 # The real-clock tests (label realclock) keep wall-clock margins that ASan's slowdown breaks;
-# they run alone in the normal stage. The emulated Comedi boards (label comedi_emulated) are
-# a library preloaded before ASan's runtime, which ASan refuses: normal stage only.
+# they run alone in the normal stage. The emulated Comedi boards (label comedi_emulated, a
+# library preloaded into the test programs and the daemon) run in the normal stage only: they
+# have not been tried under ASan.
 slow='^(ClosedLoop\.|SafetyNormalOperation\.|DaemonSoak\.|RealRecord\.|FlexibleDeck\.)'
 ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE 'realclock|comedi_emulated'

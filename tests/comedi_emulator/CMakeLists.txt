@@ -31,7 +31,12 @@ add_dependencies(test_comedi_emulated shake_comedi_emulator)
 set(SHAKE_COMEDI_EMULATOR ${CMAKE_CURRENT_BINARY_DIR}/libshake_comedi_emulator.so
     CACHE INTERNAL "the emulated Comedi boards, for LD_PRELOAD")
 # The rig file (SHAKE_EMU_RIG) is set by the tests themselves (emulated_board.hpp).
-gtest_discover_tests(test_comedi_emulated DISCOVERY_TIMEOUT 60 PROPERTIES LABELS comedi_emulated
+# Suites named *RealClock scan on the wall clock: run alone (RUN_SERIAL); their one label
+# (gtest_discover_tests takes one) matches both -L comedi_emulated and -L realclock.
+gtest_discover_tests(test_comedi_emulated DISCOVERY_TIMEOUT 60 TEST_FILTER "-*RealClock.*"
+  PROPERTIES LABELS comedi_emulated ENVIRONMENT "LD_PRELOAD=${SHAKE_COMEDI_EMULATOR}")
+gtest_discover_tests(test_comedi_emulated DISCOVERY_TIMEOUT 60 TEST_FILTER "*RealClock.*"
+  PROPERTIES LABELS comedi_emulated_realclock RUN_SERIAL TRUE
   ENVIRONMENT "LD_PRELOAD=${SHAKE_COMEDI_EMULATOR}")
 
 # shaketabled on the emulated boards (the real clock; the emulator preloaded into the daemon
@@ -56,5 +61,8 @@ target_link_libraries(test_emulated_campaign PRIVATE shake::daemon GTest::gtest_
 target_include_directories(test_emulated_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_emulated_campaign PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_emulated_campaign shake_comedi_emulator)
-gtest_discover_tests(test_emulated_campaign DISCOVERY_TIMEOUT 60
+gtest_discover_tests(test_emulated_campaign DISCOVERY_TIMEOUT 60 TEST_FILTER "-*RealClock.*"
   PROPERTIES LABELS comedi_emulated TIMEOUT 600 ENVIRONMENT "LD_PRELOAD=${SHAKE_COMEDI_EMULATOR}")
+gtest_discover_tests(test_emulated_campaign DISCOVERY_TIMEOUT 60 TEST_FILTER "*RealClock.*"
+  PROPERTIES LABELS comedi_emulated_realclock TIMEOUT 600 RUN_SERIAL TRUE
+  ENVIRONMENT "LD_PRELOAD=${SHAKE_COMEDI_EMULATOR}")

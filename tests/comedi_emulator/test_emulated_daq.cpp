@@ -70,6 +70,11 @@ class EmulatedDaq : public ::testing::Test {
   } k;
 };
 
+/// The tests whose board scans on the wall clock (SHAKE_EMU_SCAN_CLOCK=wall): CTest runs them
+/// alone, as the other real-clock tests (label realclock), so a busy machine cannot starve the
+/// emulated board's clock thread past the 2-period watchdog.
+class EmulatedDaqRealClock : public EmulatedDaq {};
+
 TEST_F(EmulatedDaq, TheCommandScansEveryMappedInputAtTheLoopPeriod) {
   rig.backend.comedi.pressure_inputs[4].aref = config::ComediAref::Differential;
   rig.backend.comedi.acceleration_inputs[2].range = 1;  // +-5 V
@@ -105,7 +110,7 @@ TEST_F(EmulatedDaq, TheCommandScansEveryMappedInputAtTheLoopPeriod) {
   EXPECT_TRUE(b.paces());
 }
 
-TEST_F(EmulatedDaq, ActivatingStartsAFreshAcquisitionSoTheScansOfInactiveTimeAreNoBacklog) {
+TEST_F(EmulatedDaqRealClock, ActivatingStartsAFreshAcquisitionSoTheScansOfInactiveTimeAreNoBacklog) {
   setenv("SHAKE_EMU_SCAN_CLOCK", "wall", 1);
   emu.restart(false);
   ASSERT_EQ(b.configure(rig), std::nullopt);
@@ -134,7 +139,7 @@ TEST_F(EmulatedDaq, EachTickTakesOneScanAndTheInputsComeFromIt) {
   EXPECT_EQ(b.io_stats().ioctls_per_tick, 6u);
 }
 
-TEST_F(EmulatedDaq, TheBoardsScanClockPacesTheLoopInPlaceOfTheCpuClock) {
+TEST_F(EmulatedDaqRealClock, TheBoardsScanClockPacesTheLoopInPlaceOfTheCpuClock) {
   // The board's oscillator runs twice as fast as the loop's period says (a 4 ms loop, scans
   // every 2 ms, on the real clock). Paced by the board, every scan is a tick or a missed period
   // the loop counts; a loop on the CPU's 4 ms clock would take 100 ticks while 200 scans went

@@ -141,8 +141,9 @@ TEST(ConfigErrors, AComediRigNeedsItsSupplyTransducer) {
   const auto at = text.find("    supply_pressure_input:");
   ASSERT_NE(at, std::string::npos);
   text.erase(at, text.find('\n', at) + 1 - at);
+  // A missing key is placed where its map starts: the comedi map's first key.
   expect_error(errors_of(text), "backend.comedi.supply_pressure_input",
-               line_of(text, "    devices:"), "missing required key");
+               line_of(text, "    pacing:"), "missing required key");
 }
 
 TEST(ConfigErrors, MoreChannelsThanTheServoThreadRecordsAreRefused) {

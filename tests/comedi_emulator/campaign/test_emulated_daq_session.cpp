@@ -25,7 +25,7 @@ bool wait_for(F done, double seconds) {
   return true;
 }
 
-TEST(EmulatedDaqSession, AStalledScanClockLatchesIoErrorWithValvesAtNullAndResetRecovers) {
+TEST(EmulatedDaqSessionRealClock, AStalledScanClockLatchesIoErrorWithValvesAtNullAndResetRecovers) {
   setenv("SHAKE_EMU_SCAN_CLOCK", "wall", 1);
   test::Emu emu;
   emu.restart(true);
