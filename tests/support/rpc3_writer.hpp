@@ -74,13 +74,13 @@ struct Rpc3File {
       records.push_back({"UNITS.CHAN_" + n, channels[c].units});
       records.push_back({"SCALE.CHAN_" + n, fmt(floating ? 1.0 : scale(c))});
     }
-    for (const auto& [key, value] : extra) {
+    for (const auto& record : extra) {  // not a structured binding: clang 14 cannot capture one
       const auto it = std::find_if(records.begin(), records.end(),
-                                   [&](const auto& r) { return r.first == key; });
+                                   [&](const auto& r) { return r.first == record.first; });
       if (it == records.end()) {
-        records.push_back({key, value});
+        records.push_back(record);
       } else {
-        it->second = value;
+        it->second = record.second;
       }
     }
     const std::size_t blocks = (records.size() + 3) / 4;
