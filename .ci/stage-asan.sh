@@ -22,5 +22,15 @@ cd "$dir"
 # they run alone in the normal stage. The emulated Comedi boards (label comedi_emulated, a
 # library preloaded into the test programs and the daemon) run in the normal stage only: they
 # have not been tried under ASan.
-slow='^(ClosedLoop\.|SafetyNormalOperation\.|DaemonSoak\.|RealRecord\.|FlexibleDeck\.)'
+# RigSession.ADeadlineFault... runs the 1 kHz loop on the real clock and expects reset to hold
+# it free of misses, which ASan's slowdown on a loaded machine does not allow.
+slow='^(ClosedLoop\.|SafetyNormalOperation\.|DaemonSoak\.|RealRecord\.|FlexibleDeck\.|'
+slow+='RigSession\.ADeadlineFaultLatchesOnAHungReadAndResetClearsIt|'
+# As under TSan: the daemon-process tests that play whole campaigns or 45 s plays over the
+# socket pass the test client's wall-clock waits (60 s replies, 30 s events) at ASan's speed
+# (seen: AWholeCampaignWithRawJsonLines, the three FaultDuringPlay cases), and the
+# fifty-stalled-monitors test bounds the daemon's resident memory, which ASan's shadow and
+# quarantine inflate (580 MB against its 495 MB bound): figures for the normal stage.
+slow+='DaemonCampaign\.AWholeCampaignWithRawJsonLines|.*DaemonFaultDuringPlay\.|'
+slow+='DaemonMonitor\.FiftyStalled|.*_NOT_BUILT)'
 ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE 'realclock|comedi_emulated'

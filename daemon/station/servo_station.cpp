@@ -379,9 +379,10 @@ void ServoStation::operator()(const rt::TickInfo& info) noexcept {
   // Stop and abort first: a run that the same tick would start is then judged by its ticket.
   take_requests();
   rt::Sequenced<StationCommand> c;
+  std::uint64_t taken = 0;
   while (commands_.pop(c)) {
     apply(c.value);
-    commands_done_.fetch_add(1, std::memory_order_release);
+    ++taken;
   }
 
   // Suspended (a reset reconfiguring the backend): no I/O, the Io fault stays latched.
@@ -417,6 +418,9 @@ void ServoStation::operator()(const rt::TickInfo& info) noexcept {
   if (run_ != nullptr) record_run_sample();
   push_sample(info.tick);
   publish_status(info.tick);
+  // Counted once published: whoever waits on commands_done() then sees the effect in status()
+  // (a reset's cleared fault), not the tick before it.
+  if (taken > 0) commands_done_.fetch_add(taken, std::memory_order_release);
 }
 
 }  // namespace shake::daemon

@@ -100,7 +100,10 @@ TEST(IterateSecant, ModelErrorConstantOverEachBandIsLearntFromOnePair) {
   play(it, plant);
   EXPECT_GT(it.error().norm(), 0.2 * e0);  // a half step on a 50 % model error
   play(it, plant);
-  EXPECT_LT(it.error().norm(), 1e-6 * r.norm());
+  // Exact but for the band's ridge (1e-12 of its normal matrix's trace when there is no noise)
+  // on a normal matrix of 12 random lines: 1.4e-6 ||R|| with clang 14 -O1, under 1e-6 with
+  // gcc -O2. The model error itself was 50 %.
+  EXPECT_LT(it.error().norm(), 1e-5 * r.norm());
 }
 
 TEST(IterateSecant, PhaseErrorOf180DegreesIsUndoneByTheSecondStep) {

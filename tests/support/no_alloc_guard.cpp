@@ -231,4 +231,12 @@ bool counts_c_allocator() noexcept {
   return SHAKE_INTERPOSE_MALLOC != 0;
 }
 
+bool under_sanitizer() noexcept {
+#if defined(SHAKE_SANITIZED)
+  return true;
+#else
+  return false;
+#endif
+}
+
 }  // namespace shake::test

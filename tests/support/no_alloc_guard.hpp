@@ -55,5 +55,7 @@ class NoAllocGuard {
 
 /// True when malloc & co. are counted too (not in ASan/TSan builds, whose runtimes own malloc).
 bool counts_c_allocator() noexcept;
+/// Built under ASan or TSan (their allocator replaces the C allocator's counting).
+bool under_sanitizer() noexcept;
 
 }  // namespace shake::test
