@@ -269,7 +269,8 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   bind_analog("backend.comedi.supply_pressure_input", m.supply_pressure_input, &supply_in_,
               nullptr);
   if (m.supply_pressure_output) {
-    supply_out_ = AnalogOut{};  // not emplace(): clang judges the nested type before the class is complete
+    supply_out_ =
+        AnalogOut{};  // not emplace(): clang judges the nested type before the class is complete
     if (!bind_analog("backend.comedi.supply_pressure_output", *m.supply_pressure_output, nullptr,
                      &*supply_out_)) {
       supply_out_.reset();

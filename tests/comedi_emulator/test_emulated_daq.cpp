@@ -110,7 +110,8 @@ TEST_F(EmulatedDaq, TheCommandScansEveryMappedInputAtTheLoopPeriod) {
   EXPECT_TRUE(b.paces());
 }
 
-TEST_F(EmulatedDaqRealClock, ActivatingStartsAFreshAcquisitionSoTheScansOfInactiveTimeAreNoBacklog) {
+TEST_F(EmulatedDaqRealClock,
+       ActivatingStartsAFreshAcquisitionSoTheScansOfInactiveTimeAreNoBacklog) {
   setenv("SHAKE_EMU_SCAN_CLOCK", "wall", 1);
   emu.restart(false);
   ASSERT_EQ(b.configure(rig), std::nullopt);

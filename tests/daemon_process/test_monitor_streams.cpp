@@ -170,8 +170,12 @@ TEST(DaemonMonitor, SigtermEndsEveryStreamWithCompleteLinesAndMonitorEnd) {
   StreamCheck h(1, 45), t(20, 1);
   std::vector<std::string> event_lines;
   std::atomic<bool> in_run{false};
-  std::thread reader_h([&] { read_stream(heavy, h); });
-  std::thread reader_t([&] { read_stream(thin, t); });
+  // The streams run from before identification to the SIGTERM in iter_0: 40 s under TSan alone,
+  // 81 s beside another build, past read_stream's default 60 s. A dead stream still ends a
+  // reader within its 10 s per line.
+  constexpr std::chrono::minutes kWholeStream{4};
+  std::thread reader_h([&] { read_stream(heavy, h, kWholeStream); });
+  std::thread reader_t([&] { read_stream(thin, t, kWholeStream); });
   std::thread reader_e([&] {
     while (auto line = events.read_line(std::chrono::seconds(20))) {
       const json e = json::parse(*line, nullptr, false);
@@ -187,7 +191,7 @@ TEST(DaemonMonitor, SigtermEndsEveryStreamWithCompleteLinesAndMonitorEnd) {
   for (StreamCheck* s : {&h, &t}) {
     s->check_totals();
     EXPECT_TRUE(s->errors.empty()) << report(*s);
-    EXPECT_EQ(s->end.value("reason", ""), "shutdown") << s->end.dump();
+    EXPECT_EQ(s->end.is_object() ? s->end.value("reason", "") : "", "shutdown") << s->end.dump();
     EXPECT_GT(s->samples, 0u);
   }
   bool job_ended = false;
