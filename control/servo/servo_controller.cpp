@@ -18,6 +18,8 @@ const char* mode_name(ServoMode m) {
       return "fade-out";
     case ServoMode::Abort:
       return "abort";
+    case ServoMode::OpenLoop:
+      return "open-loop";
   }
   return "?";
 }
@@ -46,6 +48,7 @@ ServoModel ServoModel::from_config(const config::RigConfig& rig) {
     m.offset[ti] = offset;
     offset += m.kinematics[ti].actuators;
   }
+  m.actuators = offset;
   return m;
 }
 
@@ -64,6 +67,10 @@ void ServoController::arm() noexcept {
   // No hold pose to capture from a measurement that is not finite: stay Off.
   for (int t = 0; t < model_.tables; ++t)
     if (!state_.telemetry[static_cast<std::size_t>(t)].q.allFinite()) return;
+  hold_here();
+}
+
+void ServoController::hold_here() noexcept {
   // The filters ran through the Off ticks (bumpless) and estimate() keeps them finite.
   for (int t = 0; t < model_.tables; ++t) {
     const auto ti = static_cast<std::size_t>(t);
@@ -71,6 +78,31 @@ void ServoController::arm() noexcept {
     state_.last_valve[ti].setZero();  // what an abort right after arming would ramp: the null of Off
   }
   state_.mode = ServoMode::Hold;
+}
+
+bool ServoController::open_loop(int actuator, double offset, std::int64_t ticks) noexcept {
+  if (state_.mode != ServoMode::Hold || actuator < 0 || actuator >= model_.actuators ||
+      !std::isfinite(offset)) {
+    return false;
+  }
+  state_.mode = ServoMode::OpenLoop;
+  state_.open_actuator = actuator;
+  state_.open_offset = offset;
+  state_.fade_ticks = 0;
+  state_.fade_length = std::max<std::int64_t>(1, ticks);
+  return true;
+}
+
+double ServoController::open_loop_weight() const noexcept {
+  const double ramp = std::max(1.0, std::round(kOpenLoopRampS / model_.dt));
+  const auto rise = [ramp](double ticks) {
+    const double s = std::clamp(ticks / ramp, 0.0, 1.0);
+    return 0.5 * (1.0 - std::cos(std::numbers::pi * s));
+  };
+  // Tick i of n: up over the first ramp ticks from the first, down to the last (never 0, so
+  // the first and last ticks move the valve: no tick of the offset is wasted at null).
+  const auto i = static_cast<double>(state_.fade_ticks);
+  return std::min(rise(i + 1), rise(static_cast<double>(state_.fade_length) - i));
 }
 
 void ServoController::start_drive() noexcept {
@@ -81,6 +113,14 @@ void ServoController::start_drive() noexcept {
 }
 
 void ServoController::fade_out() noexcept {
+  if (state_.mode == ServoMode::OpenLoop) {
+    // Fade out from the weight of the last output (tick i - 1 had rise(i)): down from just
+    // below it, a whole ramp from the plateau, and no later than planned.
+    const auto ramp = std::max<std::int64_t>(1, std::llround(kOpenLoopRampS / model_.dt));
+    const std::int64_t i = state_.fade_ticks;
+    state_.fade_length = std::min(state_.fade_length, i + std::min(std::max<std::int64_t>(i - 1, 0), ramp));
+    return;
+  }
   if (state_.mode != ServoMode::Drive) return;
   // Continue from the current blend so that a fade-out during the fade-in does not jump: the
   // raised cosine is symmetric, f(1 - s) = 1 - f(s), so the fade-out starts at 1 - s.
@@ -123,7 +163,8 @@ double ServoController::fade_weight_rate() const noexcept {
 }
 
 double ServoController::fade_progress() const noexcept {
-  if (state_.mode != ServoMode::Drive && state_.mode != ServoMode::FadeOut && state_.mode != ServoMode::Abort) {
+  if (state_.mode != ServoMode::Drive && state_.mode != ServoMode::FadeOut && state_.mode != ServoMode::Abort &&
+      state_.mode != ServoMode::OpenLoop) {
     return 1.0;
   }
   return std::min(1.0, static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length));
@@ -168,6 +209,19 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
     tel.q_ref = tel.q;
     return;
   }
+  if (state_.mode == ServoMode::OpenLoop) {  // no loop: one valve at its offset, the rest null
+    const double u = std::clamp(open_loop_weight() * state_.open_offset, -limit, limit);
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool open = static_cast<int>(offset + i) == state_.open_actuator;
+      valve[offset + i] = open ? u : 0.0;
+      state_.last_valve[ti](static_cast<Eigen::Index>(i)) = valve[offset + i];  // what an abort ramps
+    }
+    tel.q_ref = tel.q;
+    const Eigen::Map<const ActuatorVector> p_load(sensors.pressure_pa.subspan(offset, n).data(),
+                                                  k.actuators);
+    tel.internal_pressure_pa = (k.internal * p_load).cwiseAbs().maxCoeff();  // the force fight
+    return;
+  }
 
   // Reference followed this tick: hold, the command, or a raised-cosine blend of the two.
   Vector6 q_ref = hold, v_ref = Vector6::Zero(), a_ref = Vector6::Zero();
@@ -207,6 +261,8 @@ void ServoController::advance_mode() noexcept {
   } else if (state_.mode == ServoMode::FadeOut || state_.mode == ServoMode::Abort) {
     if (++state_.fade_ticks >= state_.fade_length)
       state_.mode = state_.mode == ServoMode::FadeOut ? ServoMode::Hold : ServoMode::Off;
+  } else if (state_.mode == ServoMode::OpenLoop) {
+    if (++state_.fade_ticks >= state_.fade_length) hold_here();
   }
 }
 

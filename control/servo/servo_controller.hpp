@@ -19,6 +19,10 @@
 // ramp open-loop to null within kAbortRampS, then Off). Abort does not close the loop on any
 // reference: falling back to the hold pose would command kp (hold - q) at once, a jump that
 // reverses a moving table; ramping what the valves were doing only decelerates it.
+// OpenLoop (commissioning: `valve`): every valve at null but one, which holds a small offset
+// for a set time, faded in and out over kOpenLoopRampS; then Hold at the pose measured then
+// (the table has moved, and pulling it back is not what was asked). A stop ends the offset
+// through the same fade; an abort ramps it to null like any other output.
 //
 // The estimator's filters skip a tick whose measurement is not finite (the station faults on
 // it), so one bad sample never outlives a reset; arming refuses a pose that is not finite.
@@ -34,7 +38,7 @@
 
 namespace shake::control::servo {
 
-enum class ServoMode : std::uint8_t { Off, Hold, Drive, FadeOut, Abort };
+enum class ServoMode : std::uint8_t { Off, Hold, Drive, FadeOut, Abort, OpenLoop };
 const char* mode_name(ServoMode m);
 
 /// Gains that may be swapped between ticks (validated and prepared off the RT thread).
@@ -65,6 +69,7 @@ struct TableTelemetry {
 /// What the controller knows of the rig, fixed when it is built: no tick changes it.
 struct ServoModel {
   int tables = 0;
+  int actuators = 0;  ///< over all tables
   double dt = 1e-3;
   double gravity = 9.80665;
   double velocity_alpha = 0.0;      ///< pole of the differentiator's low-pass
@@ -85,7 +90,9 @@ struct ServoState {
   std::array<ActuatorVector, kMaxTables> last_valve{};
   ServoMode mode = ServoMode::Off;
   std::int64_t fade_ticks = 0;   ///< ticks since the current fade began
-  std::int64_t fade_length = 1;  ///< ticks the current fade lasts
+  std::int64_t fade_length = 1;  ///< ticks the current fade lasts (OpenLoop: the whole offset)
+  int open_actuator = -1;        ///< OpenLoop: the valve offset (global actuator index)
+  double open_offset = 0;        ///< OpenLoop: its command at the plateau
   bool first_tick = true;
 };
 
@@ -93,6 +100,7 @@ struct ServoState {
 class ServoController {
  public:
   static constexpr double kAbortRampS = 0.05;
+  static constexpr double kOpenLoopRampS = 0.02;
 
   /// Non-RT: precomputes kinematics of every table.
   explicit ServoController(const config::RigConfig& rig);
@@ -102,10 +110,14 @@ class ServoController {
   void arm() noexcept;
   /// Hold -> Drive, fading the command in from the hold pose.
   void start_drive() noexcept;
-  /// Drive -> FadeOut -> Hold.
+  /// Drive -> FadeOut -> Hold; OpenLoop: the offset fades out now, then Hold.
   void fade_out() noexcept;
   /// Any -> Abort -> Off: valve commands ramp to null within kAbortRampS.
   void abort() noexcept;
+  /// Hold -> OpenLoop: valve `actuator` (global index) at `offset` for `ticks` (fades included),
+  /// every other valve at null; then Hold at the pose measured then. False when not in Hold or
+  /// the actuator is not the rig's.
+  bool open_loop(int actuator, double offset, std::int64_t ticks) noexcept;
   /// Any -> Off at once (valves null).
   void disarm() noexcept;
   void set_gains(const ServoGains& gains) noexcept { gains_ = gains; }
@@ -134,6 +146,9 @@ class ServoController {
   void control(int t, const TableCommand& command, const SensorView& sensors,
                std::span<double> valve) noexcept;
   void advance_mode() noexcept;
+  /// Hold at the measured pose (arm(), and the end of an open-loop offset).
+  void hold_here() noexcept;
+  [[nodiscard]] double open_loop_weight() const noexcept;  ///< fade in, plateau, fade out
   [[nodiscard]] double fade_weight() const noexcept;       ///< raised cosine 0 -> 1
   [[nodiscard]] double fade_weight_rate() const noexcept;  ///< d/dt of it, 1/s
 

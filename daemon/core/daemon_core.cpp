@@ -55,6 +55,8 @@ DaemonState DaemonCore::state() const {
       case JobKind::HydraulicsOff:
       case JobKind::Reset:
         return DaemonState::Depressurising;
+      case JobKind::Valve:
+        return DaemonState::Running;
       default:
         if (plays_runs(*job)) return st.run_id != 0 ? DaemonState::Running : DaemonState::Computing;
         break;

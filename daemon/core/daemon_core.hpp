@@ -100,6 +100,8 @@ class DaemonCore {
   Reply on(const Caller& c, const protocol::IterateRequest& r);
   Reply on(const Caller& c, const protocol::CampaignRequest& r);
   Reply on(const Caller& c, const protocol::ResetRequest& r);
+  // commissioning (valve_command.cpp)
+  Reply on(const Caller& c, const protocol::ValveRequest& r);
 
   /// Runs `work` on `thread` (the job or file thread) with the ticket of this moment; its
   /// result is the reply to `c`. Refuses with `busy` when that thread has a job.

@@ -16,6 +16,7 @@ enum class JobKind : std::uint8_t {
   LoadReference,   ///< file thread
   LoadFrf,         ///< file thread
   SaveFrf,         ///< file thread
+  Valve,           ///< running: an open-loop valve offset (commissioning)
 };
 
 /// The name status and events give a job ("hydraulics" for both directions).
@@ -40,6 +41,8 @@ constexpr const char* job_name(JobKind k) {
       return "load-frf";
     case JobKind::SaveFrf:
       return "save-frf";
+    case JobKind::Valve:
+      return "valve";
   }
   return "?";
 }

@@ -1,5 +1,6 @@
 #include "daemon/core/job_results.hpp"
 
+#include "daemon/jobs/open_loop_verdict.hpp"
 #include "daemon/protocol/replies.hpp"
 
 namespace shake::daemon {
@@ -24,6 +25,22 @@ struct ErrorOf {
                            : c.result == CampaignResult::Fault  ? ErrorCode::CampaignFault
                                                                 : ErrorCode::CampaignAborted;
     return Error{code, c.reason.empty() ? campaign_result_name(c.result) : c.reason};
+  }
+  std::optional<Error> operator()(const ValveDone& v) const {
+    using O = OpenLoopRecord::Outcome;
+    switch (v.record.outcome) {
+      case O::Completed:
+        return std::nullopt;
+      case O::Refused:
+        return Error{ErrorCode::WrongState, "the servo was not holding with no fault: nothing moved"};
+      case O::Pending:
+        return Error{ErrorCode::RunEnded,
+                     "the servo thread did not end the offset in time: aborted (valves ramp to "
+                     "null, then pressure off)"};
+      default:
+        return Error{ErrorCode::RunEnded,
+                     std::string("the valve offset ended: ") + open_loop_outcome_name(v.record.outcome)};
+    }
   }
   template <class T>
   std::optional<Error> operator()(const T&) const {
@@ -83,6 +100,22 @@ struct BodyOf {
     return {{"path", f.path}, {"lines", f.lines}, {"outputs", f.outputs}};
   }
   json operator()(const FrfSaved& f) const { return {{"path", f.path}}; }
+  json operator()(const ValveDone& v) const {
+    const OpenLoopVerdict verdict = judge_open_loop(v.record, v.fs_hz);
+    json j = {{"actuator", v.actuator},
+              {"offset", v.record.offset},
+              {"seconds", v.seconds},
+              {"outcome", open_loop_outcome_name(v.record.outcome)}};
+    if (v.record.outcome == OpenLoopRecord::Outcome::Refused) return j;
+    j["displacement_change_mm"] = verdict.displacement_change_m * 1e3;
+    j["velocity_mm_s"] = verdict.velocity_mps * 1e3;
+    j["pressure_change_mpa"] = verdict.pressure_change_pa / 1e6;
+    j["max_internal_pressure_mpa"] = v.record.max_internal_pressure_pa / 1e6;
+    j["moved"] = verdict.moved;
+    j["ended"] = open_loop_ended_name(v.record.ended);
+    if (!verdict.polarity.empty()) j["polarity"] = verdict.polarity;
+    return j;
+  }
 };
 
 }  // namespace

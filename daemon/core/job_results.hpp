@@ -55,6 +55,13 @@ struct CampaignDone {
 struct ResetDone {
   FaultCode cleared = FaultCode::None;
 };
+/// `valve`: the station's record of the offset and what it says of the actuator.
+struct ValveDone {
+  std::string actuator;
+  double seconds = 0;
+  OpenLoopRecord record;
+  double fs_hz = 1000;
+};
 struct ReferenceLoaded {
   std::string source;
   std::vector<std::string> channels;
@@ -74,7 +81,7 @@ struct FrfSaved {
 
 using JobResult = std::variant<JobFailed, HydraulicsOnDone, HydraulicsOffDone, IdentifyDone,
                                PlayDone, CampaignDone, ResetDone, ReferenceLoaded, FrfLoaded,
-                               FrfSaved>;
+                               FrfSaved, ValveDone>;
 
 /// The error a result replies with, if it is not a success.
 std::optional<protocol::Error> error_of(const JobResult& r);

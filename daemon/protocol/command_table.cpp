@@ -356,6 +356,44 @@ std::vector<CommandSpec> make_table() {
                .reply = "conditioned as `shakectl reference build` does unless already "
                         "conditioned, then checked against the limits: `{\"source\", "
                         "\"channels\", \"samples\", \"fs_hz\", \"duration_s\", \"conditioned\"}`"});
+  t.push_back(
+      {.id = Command::Valve,
+       .name = "valve",
+       .help = "commissioning: one valve at a small open-loop offset, the others at null",
+       .access = Access::MotionUsers,
+       .moves_table = true,
+       .execution = Execution::Job,
+       .allowed = kArmed,
+       .needs = kNeedsArmed,
+       .fields = {{.name = "actuator",
+                   .type = FT::String,
+                   .required = true,
+                   .help = "actuator name, e.g. T1_X1",
+                   .positional = 0,
+                   .metavar = "ACTUATOR"},
+                  {.name = "offset",
+                   .type = FT::Number,
+                   .required = true,
+                   .help = "valve command (-1..1 is full flow; 0 shows the drift at null)",
+                   .range = Range{-kMaxOpenLoopOffset, kMaxOpenLoopOffset},
+                   .positional = 1,
+                   .metavar = "OFFSET"},
+                  {.name = "seconds",
+                   .type = FT::Number,
+                   .required = false,
+                   .help = "how long, 20 ms fades in and out included (default 0.5)",
+                   .range = Range{0.05, kMaxOpenLoopSeconds},
+                   .metavar = "S"}},
+       .reply = "the servo lets go, that valve holds the offset while every other valve is at "
+                "null, then the servo holds where the table is; the offset fades out early once "
+                "the force fight or the actuator's load pressure is half way to its trip limit "
+                "(`ended`): `{\"actuator\", \"offset\", "
+                "\"seconds\", \"outcome\", \"displacement_change_mm\", \"velocity_mm_s\", "
+                "\"pressure_change_mpa\", \"max_internal_pressure_mpa\", \"ended\": \"time\"|\"force_fight\"|"
+                "\"load_pressure\", \"moved\": "
+                "\"extends\"|\"retracts\"|\"still\", \"polarity\": \"as commanded\"|"
+                "\"inverted\"|\"unclear\"}`; `stop` fades the offset out, `abort` ramps it to "
+                "null; `run_ended` unless it completed"});
   return t;
 }
 

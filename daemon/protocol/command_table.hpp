@@ -34,8 +34,14 @@ enum class Command : std::uint8_t {
   SaveFrf,
   LoadFrf,
   LoadReference,
+  Valve,
 };
-inline constexpr int kCommandCount = 15;
+inline constexpr int kCommandCount = 16;
+
+/// `valve`'s bounds: a wrong polarity at these moves a table millimetres, not into its stops.
+inline constexpr double kMaxOpenLoopOffset = 0.05;
+inline constexpr double kMaxOpenLoopSeconds = 2.0;
+inline constexpr double kDefaultOpenLoopSeconds = 0.5;
 
 enum class FieldType : std::uint8_t {
   String,

@@ -192,6 +192,9 @@ Request build(Command c, const json& j) {
       return LoadFrfRequest{j.at("path").get<std::string>()};
     case Command::LoadReference:
       return LoadReferenceRequest{j.at("path").get<std::string>(), opt_string(j, "channel")};
+    case Command::Valve:
+      return ValveRequest{j.at("actuator").get<std::string>(), j.at("offset").get<double>(),
+                          opt_number(j, "seconds")};
   }
   return StatusRequest{};
 }

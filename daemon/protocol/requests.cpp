@@ -61,6 +61,11 @@ struct ToJson {
     j["path"] = r.path;
     put(j, "channel", r.channel);
   }
+  void operator()(const ValveRequest& r) const {
+    j["actuator"] = r.actuator;
+    j["offset"] = r.offset;
+    put(j, "seconds", r.seconds);
+  }
 };
 
 }  // namespace

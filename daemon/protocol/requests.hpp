@@ -69,12 +69,18 @@ struct LoadReferenceRequest {
   std::string path;
   std::optional<std::string> channel;
 };
+struct ValveRequest {
+  std::string actuator;
+  double offset = 0;
+  std::optional<double> seconds;
+};
 
 /// Index i holds the request of Command(i).
 using Request =
     std::variant<StatusRequest, SubscribeRequest, MonitorRequest, HydraulicsRequest, SetRequest,
                  IdentifyRequest, PlayRequest, IterateRequest, CampaignRequest, StopRequest,
-                 AbortRequest, ResetRequest, SaveFrfRequest, LoadFrfRequest, LoadReferenceRequest>;
+                 AbortRequest, ResetRequest, SaveFrfRequest, LoadFrfRequest, LoadReferenceRequest,
+                 ValveRequest>;
 static_assert(std::variant_size_v<Request> == kCommandCount);
 
 inline Command command_of(const Request& r) { return static_cast<Command>(r.index()); }

@@ -25,7 +25,8 @@ using nlohmann::json;
 bool runs_long(const std::string& cmd) {
   const auto* spec = protocol::find_command(cmd);
   return spec != nullptr && spec->execution == protocol::Execution::Job && spec->moves_table &&
-         spec->id != protocol::Command::Hydraulics && spec->id != protocol::Command::Reset;
+         spec->id != protocol::Command::Hydraulics && spec->id != protocol::Command::Reset &&
+         spec->id != protocol::Command::Valve;
 }
 
 std::string scalar(const json& v) {
@@ -101,8 +102,26 @@ std::string iteration_count(const json& r) {
   return std::to_string(after) + (after == 1 ? " iteration" : " iterations") + " after D0";
 }
 
+/// "valve T1_X1 +0.02 for 0.5 s: completed; extends 3.2 mm (6.4 mm/s), ..., polarity as commanded"
+void print_valve(const json& r) {
+  std::printf("valve %s %+g for %g s: %s", scalar(r["actuator"]).c_str(), r.value("offset", 0.0),
+              r.value("seconds", 0.0), scalar(r["outcome"]).c_str());
+  if (r.contains("moved")) {
+    std::printf("; %s %+.2f mm (%+.2f mm/s), load pressure %+.2f MPa, force fight up to %.2f MPa",
+                scalar(r["moved"]).c_str(), r.value("displacement_change_mm", 0.0),
+                r.value("velocity_mm_s", 0.0), r.value("pressure_change_mpa", 0.0),
+                r.value("max_internal_pressure_mpa", 0.0));
+  }
+  if (r.contains("polarity")) std::printf(", polarity %s", scalar(r["polarity"]).c_str());
+  if (r.value("ended", std::string("time")) != "time") {
+    std::printf(" (ended early: %s half way to its trip)", scalar(r["ended"]).c_str());
+  }
+  std::printf("\n");
+}
+
 void print_human(const std::string& cmd, const json& r) {
   if (cmd == "status") return print_status(r);
+  if (cmd == "valve") return print_valve(r);
   if (cmd == "campaign" || cmd == "iterate") {
     print_warnings(campaign_warnings(r));
     std::printf("%s %s: %s in %s", cmd.c_str(), r["result"].get<std::string>().c_str(),

@@ -1,5 +1,6 @@
 #include "daemon/station/rig_session.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <mutex>
@@ -224,6 +225,35 @@ PlayResult RigSession::play(RunKind kind, const Eigen::MatrixXd& drive_m, const 
   result.response_g = std::move(run->response_g);
   result.feedback_m = std::move(run->feedback_m);
   return result;
+}
+
+OpenLoopRecord RigSession::open_loop(int actuator, double offset, double seconds,
+                                     const RunTicket& ticket) {
+  // The hold settles first: the force fight a previous offset left relaxes under the servo's
+  // force balance, so that this one starts from the rig at rest (up to 2 s of rig time).
+  const double settled = 0.1 * rig_.safety.force_fight_pa.limit;
+  run_for(kOpenLoopSettleS, [&] {
+    return cancellation(ticket).has_value() || status().max_internal_pressure_pa < settled;
+  });
+  const std::uint64_t serial = status().open_loop.serial;
+  StationCommand c{StationCommandKind::OpenLoop};
+  c.actuator = actuator;
+  c.offset = offset;
+  c.ticks = std::max<std::int64_t>(1, std::llround(seconds * rig_.fs_hz));
+  c.ticket = ticket;
+  post(c);
+  const auto ended = [&] {
+    const OpenLoopRecord r = status().open_loop;
+    return r.serial > serial && r.outcome != OpenLoopRecord::Outcome::Pending;
+  };
+  // The offset, its fade-out and an abort ramp are well inside a second more.
+  wait_rig_time(seconds + 1.0, ended);
+  OpenLoopRecord r = status().open_loop;
+  if (!ended()) {  // a stalled servo thread: it must not come back to an offset still open
+    request_abort();
+    r.outcome = OpenLoopRecord::Outcome::Pending;
+  }
+  return r;
 }
 
 std::optional<std::string> RigSession::reset() {

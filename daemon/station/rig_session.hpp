@@ -69,6 +69,13 @@ class RigSession {
   /// Builds the run (off the RT path) and plays it under `ticket`.
   PlayResult play(RunKind kind, const Eigen::MatrixXd& drive_m, const RunTicket& ticket,
                   const std::function<void(double)>& progress = {});
+  /// How long open_loop() lets the hold settle before the offset, at most.
+  static constexpr double kOpenLoopSettleS = 2.0;
+  /// Commissioning: valve `actuator` (global index) at `offset` for `seconds` with every other
+  /// valve at null and no servo loop, then the servo holds where the table is. Refused by the
+  /// station unless it holds with no fault; a stop fades the offset out, an abort ramps it to
+  /// null, a trip ends it as the fault's action says. Returns the station's record of it.
+  OpenLoopRecord open_loop(int actuator, double offset, double seconds, const RunTicket& ticket);
   /// Clears a latched fault once the valves are null and the pressure off. A backend that is not
   /// active (an I/O failure: Error, or a failed reconfigure) is reconfigured first (close, reopen,
   /// bind, check) and made active again; if that fails, the fault stays and the board's message is

@@ -24,6 +24,7 @@ ServoStation::ServoStation(const config::RigConfig& rig, hal::Backend& backend, 
   actuators_ = rig.actuator_count();
   st_record_.store(record_);
   st_warning_.store(warning_);
+  st_open_loop_.store(open_loop_);
   channels_ = std::min(static_cast<int>(rig.channels.size()), kMaxChannels);
   for (int c = 0; c < channels_; ++c) {
     channel_table_[static_cast<std::size_t>(c)] = rig.channels[static_cast<std::size_t>(c)].table;
@@ -31,6 +32,13 @@ ServoStation::ServoStation(const config::RigConfig& rig, hal::Backend& backend, 
         static_cast<int>(rig.channels[static_cast<std::size_t>(c)].dof);
   }
   command_.actuators = actuators_;
+  int index = 0;
+  for (int t = 0; t < static_cast<int>(rig.tables.size()); ++t) {
+    for (std::size_t k = 0; k < rig.tables[static_cast<std::size_t>(t)].actuators.size(); ++k) {
+      if (index < hal::kMaxActuators) actuator_table_[static_cast<std::size_t>(index)] = t;
+      ++index;
+    }
+  }
 }
 
 void ServoStation::wake() noexcept {
@@ -80,6 +88,10 @@ void ServoStation::take_requests() noexcept {
     // the run then): dropping it at once would freeze the command mid-motion and feed forward
     // one sample's velocity and acceleration for the whole fade.
     if (run_ != nullptr && servo_.mode() == ServoMode::Drive) servo_.fade_out();
+    if (servo_.mode() == ServoMode::OpenLoop) {  // the offset fades out, then the servo holds
+      open_loop_stopped_ = true;
+      servo_.fade_out();
+    }
   }
   rt::Sequenced<control::servo::ServoGains> g;
   while (gains_.pop(g)) servo_.set_gains(g.value);
@@ -94,7 +106,7 @@ void ServoStation::release() noexcept {
 bool ServoStation::busy(std::uint64_t tick) const noexcept {
   const ServoMode m = servo_.mode();
   return run_ != nullptr || m == ServoMode::Drive || m == ServoMode::FadeOut ||
-         m == ServoMode::Abort || tick < keep_alive_until_ || commands_.size() > 0 ||
+         m == ServoMode::Abort || m == ServoMode::OpenLoop || tick < keep_alive_until_ || commands_.size() > 0 ||
          gains_.size() > 0 || stop_requests_.load(std::memory_order_acquire) != stops_seen_ ||
          abort_requests_.load(std::memory_order_acquire) != aborts_seen_;
 }
@@ -114,7 +126,7 @@ void ServoStation::wait_while_idle(std::uint64_t tick) noexcept {
   }
 }
 
-void ServoStation::apply(const StationCommand& c) noexcept {
+void ServoStation::apply(const StationCommand& c, std::uint64_t tick) noexcept {
   switch (c.kind) {
     case StationCommandKind::Arm:
       if (fault_ == FaultCode::None && servo_.mode() == ServoMode::Off) servo_.arm();
@@ -151,6 +163,86 @@ void ServoStation::apply(const StationCommand& c) noexcept {
     case StationCommandKind::ResumeIo:
       io_suspended_ = false;
       break;
+    case StationCommandKind::OpenLoop:
+      start_open_loop(c, tick);
+      break;
+  }
+}
+
+void ServoStation::start_open_loop(const StationCommand& c, std::uint64_t tick) noexcept {
+  using Outcome = OpenLoopRecord::Outcome;
+  OpenLoopRecord r;
+  r.serial = open_loop_.serial + 1;
+  r.actuator = c.actuator;
+  r.offset = c.offset;
+  r.start_tick = tick;
+  r.end_tick = tick;
+  if (c.ticket.aborts < aborts_seen_) {
+    r.outcome = Outcome::Aborted;
+  } else if (c.ticket.stops < stops_seen_) {
+    r.outcome = Outcome::Stopped;
+  } else if (run_ != nullptr || fault_ != FaultCode::None ||
+             !servo_.open_loop(c.actuator, c.offset, c.ticks)) {
+    r.outcome = Outcome::Refused;
+  } else {
+    r.outcome = Outcome::Pending;
+    open_loop_active_ = true;
+    open_loop_stopped_ = false;
+  }
+  open_loop_ = r;  // the readings are taken after this tick's read (track_open_loop)
+}
+
+void ServoStation::end_open_loop_near_limits(std::size_t actuator) noexcept {
+  using Ended = OpenLoopRecord::Ended;
+  if (open_loop_stopped_ || open_loop_.ended != Ended::Time) return;  // fading out already
+  constexpr double kFraction = 0.5;
+  const auto& safety = rig_.safety;
+  // Judged on what the offset added: a fight left over from before (the job lets the hold
+  // settle first) must not end the offset before it began.
+  const double fight_now = monitor_.force_fight(actuator_table_[actuator]);
+  const double fight_limit = safety.force_fight_pa.limit;
+  const bool fight = fight_now >= std::max(kFraction * fight_limit,
+                                           open_loop_fight_start_ + 0.2 * fight_limit);
+  const bool pressure =
+      std::abs(sensors_.pressure_pa[actuator]) >= kFraction * safety.actuator_pressure_pa.limit;
+  if (!fight && !pressure) return;
+  open_loop_.ended = fight ? Ended::ForceFight : Ended::LoadPressure;
+  servo_.fade_out();
+}
+
+void ServoStation::track_open_loop(std::uint64_t tick) noexcept {
+  if (!open_loop_active_) return;
+  using Outcome = OpenLoopRecord::Outcome;
+  const auto a = static_cast<std::size_t>(open_loop_.actuator);
+  const double x = sensors_.displacement_m[a];
+  const double p = sensors_.pressure_pa[a];
+  if (open_loop_.start_tick == tick) {
+    open_loop_.displacement_start_m = x;
+    open_loop_.pressure_start_pa = p;
+    open_loop_fight_start_ = monitor_.force_fight(actuator_table_[a]);
+  }
+  const ServoMode m = servo_.mode();
+  if (m == ServoMode::OpenLoop || m == ServoMode::Hold) {
+    // This tick's output was open loop still (Hold is entered at the end of its last tick).
+    open_loop_.displacement_end_m = x;
+    open_loop_.pressure_end_pa = p;
+    for (int t = 0; t < servo_.tables(); ++t) {
+      open_loop_.max_internal_pressure_pa =
+          std::max(open_loop_.max_internal_pressure_pa, servo_.telemetry(t).internal_pressure_pa);
+    }
+  }
+  if (m == ServoMode::OpenLoop) {
+    end_open_loop_near_limits(a);
+    return;
+  }
+  open_loop_active_ = false;
+  open_loop_.end_tick = tick;
+  if (fault_ != FaultCode::None) {
+    open_loop_.outcome = Outcome::Faulted;
+  } else if (m == ServoMode::Hold) {
+    open_loop_.outcome = open_loop_stopped_ ? Outcome::Stopped : Outcome::Completed;
+  } else {
+    open_loop_.outcome = Outcome::Aborted;  // abort ramp or Off (hydraulics off)
   }
 }
 
@@ -342,6 +434,7 @@ void ServoStation::publish_status(std::uint64_t tick) noexcept {
   st_warning_.store(warning_);
   st_warnings_.store(warnings_, std::memory_order_relaxed);
   st_margins_.store(monitor_.margins());
+  st_open_loop_.store(open_loop_);
   st_supply_stage_.store(static_cast<std::uint8_t>(monitor_.supply_stage()),
                          std::memory_order_relaxed);
   st_internal_.store(internal, std::memory_order_release);
@@ -363,6 +456,7 @@ StationStatus ServoStation::status() const noexcept {
   s.last_warning = st_warning_.load();
   s.warnings = st_warnings_.load(std::memory_order_relaxed);
   s.margins = st_margins_.load();
+  s.open_loop = st_open_loop_.load();
   s.supply_stage = static_cast<SupplyStage>(st_supply_stage_.load(std::memory_order_relaxed));
   return s;
 }
@@ -381,7 +475,7 @@ void ServoStation::operator()(const rt::TickInfo& info) noexcept {
   rt::Sequenced<StationCommand> c;
   std::uint64_t taken = 0;
   while (commands_.pop(c)) {
-    apply(c.value);
+    apply(c.value, info.tick);
     ++taken;
   }
 
@@ -416,6 +510,7 @@ void ServoStation::operator()(const rt::TickInfo& info) noexcept {
   track_fault(info.tick);
 
   if (run_ != nullptr) record_run_sample();
+  track_open_loop(info.tick);
   push_sample(info.tick);
   publish_status(info.tick);
   // Counted once published: whoever waits on commands_done() then sees the effect in status()

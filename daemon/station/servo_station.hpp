@@ -3,7 +3,8 @@
 // ServoStation is what the RT runner calls every period. Everything it touches is allocated
 // in the constructor; the tick is noexcept and calls nothing but the backend's read/write.
 // Non-RT threads talk to it only through lock-free structures, and none of them ever waits:
-//   post()             job thread -> RT commands (SPSC ring; its one producer)
+//   post()             job thread -> RT commands (SPSC ring; its one producer), e.g. a run to
+//                      play or an open-loop valve offset (commissioning)
 //   request_stop/abort any thread -> RT: counters the tick compares with what it has seen, so
 //                      no request is lost and none is applied twice
 //   offer_gains()      socket thread -> RT: new servo gains (SPSC ring; its one producer)
@@ -57,6 +58,7 @@ struct StationStatus {
   std::uint64_t warnings = 0;                   ///< warnings started so far
   SupplyStage supply_stage = SupplyStage::Off;  ///< measured, not asked for
   control::safety::Margins margins;             ///< how close each safety test came to tripping
+  OpenLoopRecord open_loop;                     ///< the last open-loop valve offset
 };
 
 class ServoStation final : public rt::Pacer {
@@ -97,7 +99,7 @@ class ServoStation final : public rt::Pacer {
   }
 
  private:
-  void apply(const StationCommand& command) noexcept;
+  void apply(const StationCommand& command, std::uint64_t tick) noexcept;
   /// Stop and abort requests not seen yet; gains offered.
   void take_requests() noexcept;
   void wake() noexcept;
@@ -118,6 +120,12 @@ class ServoStation final : public rt::Pacer {
   /// A stop was received: the run plays on through the servo's fade-out.
   [[nodiscard]] bool stopping() const noexcept;
   void record_run_sample() noexcept;
+  /// OpenLoop command: refused (ticket, fault, not holding) or begun.
+  void start_open_loop(const StationCommand& c, std::uint64_t tick) noexcept;
+  /// After the servo's tick: the open-loop offset's readings, and its end.
+  void track_open_loop(std::uint64_t tick) noexcept;
+  /// Fades the offset out once the fight it causes is half way to tripping (Ended).
+  void end_open_loop_near_limits(std::size_t actuator) noexcept;
   void push_sample(std::uint64_t tick) noexcept;
   void publish_status(std::uint64_t tick) noexcept;
   [[nodiscard]] bool busy(std::uint64_t tick) const noexcept;
@@ -133,6 +141,7 @@ class ServoStation final : public rt::Pacer {
   control::safety::SafetyMonitor monitor_;
   std::array<double, hal::kMaxActuators> applied_{};  ///< valve commands written last tick
   std::array<int, kMaxChannels> channel_table_{};
+  std::array<int, hal::kMaxActuators> actuator_table_{};
   std::array<int, kMaxChannels> channel_dof_{};
   int channels_ = 0;
   int actuators_ = 0;
@@ -149,6 +158,10 @@ class ServoStation final : public rt::Pacer {
   bool io_suspended_ = false;  ///< SuspendIo..ResumeIo: the backend is not ours to call
   bool loop_faulted_ = false;  ///< the runner's miss fault, as of this tick
   std::uint64_t keep_alive_until_ = 0;
+  OpenLoopRecord open_loop_{};  // RT thread only; published through st_open_loop_
+  bool open_loop_active_ = false;
+  bool open_loop_stopped_ = false;
+  double open_loop_fight_start_ = 0;
 
   StationCommandRing commands_;
   GainsRing gains_;
@@ -177,6 +190,7 @@ class ServoStation final : public rt::Pacer {
   std::atomic<std::uint64_t> st_warnings_{0};
   std::atomic<std::uint8_t> st_supply_stage_{0};
   rt::SeqPublished<control::safety::Margins> st_margins_;
+  rt::SeqPublished<OpenLoopRecord> st_open_loop_;
 };
 
 }  // namespace shake::daemon

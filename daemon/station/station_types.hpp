@@ -26,12 +26,7 @@ enum class StationCommandKind : std::uint8_t {
   KeepAlive,  ///< virtual time: keep ticking until tick `until_tick`
   SuspendIo,  ///< stop calling the backend (it is being reconfigured off the servo thread)
   ResumeIo,   ///< call it again
-};
-
-struct StationCommand {
-  StationCommandKind kind = StationCommandKind::Arm;
-  PlayRun* run = nullptr;
-  std::uint64_t until_tick = 0;
+  OpenLoop,   ///< Hold -> one valve at `offset` for `ticks`, the rest null; then Hold
 };
 
 /// The stop and abort requests counted when a job was accepted. A run whose ticket is older
@@ -40,6 +35,40 @@ struct StationCommand {
 struct RunTicket {
   std::uint64_t stops = 0;
   std::uint64_t aborts = 0;
+};
+
+struct StationCommand {
+  StationCommandKind kind = StationCommandKind::Arm;
+  PlayRun* run = nullptr;
+  std::uint64_t until_tick = 0;
+  // OpenLoop: the actuator (global index), its valve command, how long (fades included), and
+  // the job's ticket (a stop or abort since refuses it, as it refuses a run).
+  int actuator = -1;
+  double offset = 0;
+  std::int64_t ticks = 0;
+  RunTicket ticket{};
+};
+
+/// How an open-loop valve offset went, from the station's own readings of that actuator.
+/// Published whole; `serial` counts the offsets asked for (refused ones included).
+struct OpenLoopRecord {
+  enum class Outcome : std::uint8_t { Pending, Completed, Stopped, Aborted, Faulted, Refused };
+  /// Why a completed offset ended: its time ran out, or (the redundant table fighting the one
+  /// valve) the force fight or the actuator's load pressure reached half its trip limit; the
+  /// polarity reads clearly by then, and the offset fades out before anything trips.
+  enum class Ended : std::uint8_t { Time, ForceFight, LoadPressure };
+  std::uint64_t serial = 0;
+  Outcome outcome = Outcome::Pending;
+  Ended ended = Ended::Time;
+  int actuator = -1;
+  double offset = 0;
+  std::uint64_t start_tick = 0;
+  std::uint64_t end_tick = 0;           ///< the tick the servo held again (or went off)
+  double displacement_start_m = 0;      ///< the actuator's LVDT when the offset began
+  double displacement_end_m = 0;        ///< and at its last open-loop tick
+  double pressure_start_pa = 0;         ///< its load pressure, likewise
+  double pressure_end_pa = 0;
+  double max_internal_pressure_pa = 0;  ///< the force fight with the valves at null
 };
 
 /// What the servo thread latches (control/safety/fault_code.hpp: the names are a contract).

@@ -5,6 +5,8 @@
 
 #include <fstream>
 #include <regex>
+#include <string>
+#include <vector>
 
 #include "control/io/signal_file.hpp"
 #include "daemon_process.hpp"
@@ -68,12 +70,19 @@ TEST(DaemonShutdown, SigkillMidCampaignThenResumeKeepsEveryCompletedIteration) {
     }));
     EXPECT_EQ(d.stop(SIGKILL), 128 + SIGKILL);
   }
+  // The kill lands a moment after iter_2's progress event. On a virtual clock the rest of that
+  // run can finish first (CI saw k = 2 complete), so the test takes what completed from the
+  // folder: two or three iterations, and the run after them lost.
   const json before = json::parse(read_file(out / "summary.json"));
-  ASSERT_EQ(before["iterations"].size(), 2u) << "k = 0, 1 completed; k = 2 was playing";
+  const std::size_t done = before["iterations"].size();
+  ASSERT_TRUE(done == 2u || done == 3u) << "k = 0, 1 completed; k = 2 was playing: " << done;
   EXPECT_EQ(before["result"], "running");
-  const std::string run0 = read_file(out / "iter_0.h5");
-  const std::string run1 = read_file(out / "iter_1.h5");
-  EXPECT_FALSE(fs::exists(out / "iter_2.h5")) << "the run in progress is lost";
+  std::vector<std::string> runs;
+  for (std::size_t k = 0; k < done; ++k) {
+    runs.push_back(read_file(out / ("iter_" + std::to_string(k) + ".h5")));
+  }
+  EXPECT_FALSE(fs::exists(out / ("iter_" + std::to_string(done) + ".h5")))
+      << "the run in progress is lost";
 
   d.start();
   ASSERT_EQ(d.ctl("hydraulics on").exit_code, 0);
@@ -82,13 +91,12 @@ TEST(DaemonShutdown, SigkillMidCampaignThenResumeKeepsEveryCompletedIteration) {
   const json after = json::parse(read_file(out / "summary.json"));
   ASSERT_EQ(after["iterations"].size(), 4u);
   EXPECT_EQ(after["resumed"], 1);
-  for (std::size_t k = 0; k < 2; ++k) {
+  for (std::size_t k = 0; k < done; ++k) {
     EXPECT_EQ(after["iterations"][k], before["iterations"][k]) << "iteration " << k << " intact";
+    EXPECT_EQ(read_file(out / ("iter_" + std::to_string(k) + ".h5")), runs[k]) << "iter_" << k;
   }
   for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(after["iterations"][k]["k"], k);
   EXPECT_EQ(after["iterations"][3]["table_runs"], 7);
-  EXPECT_EQ(read_file(out / "iter_0.h5"), run0);
-  EXPECT_EQ(read_file(out / "iter_1.h5"), run1);
   EXPECT_TRUE(fs::exists(out / "iter_3.h5"));
 
   // A campaign folder whose reference no longer has the rig's channels is refused by name.

@@ -1,0 +1,47 @@
+// `valve`: commissioning's open-loop valve offset. One actuator's valve at a small command for
+// a short time with every other valve at null and the servo loop open, then the servo holds
+// where the table is; the reply says whether the actuator extended for a positive command
+// (README "Commissioning checklist", step 3).
+#include <spdlog/spdlog.h>
+
+#include "config/did_you_mean.hpp"
+#include "daemon/core/daemon_core.hpp"
+#include "daemon/jobs/open_loop_verdict.hpp"
+#include "daemon/protocol/replies.hpp"
+
+namespace shake::daemon {
+
+using protocol::ErrorCode;
+
+DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ValveRequest& r) {
+  const config::RigConfig& rig = session_.rig();
+  const int actuator = rig.actuator_index(r.actuator);
+  if (actuator < 0) {
+    std::vector<std::string> names;
+    for (const auto& t : rig.tables)
+      for (const auto& a : t.actuators) names.push_back(a.name);
+    std::string message = "unknown actuator '" + r.actuator + "'";
+    const std::string guess = config::closest_match(r.actuator, names);
+    if (!guess.empty()) message += "; did you mean '" + guess + "'?";
+    return protocol::reply_error(c.id, {ErrorCode::BadValue, message});
+  }
+  const double seconds = r.seconds.value_or(protocol::kDefaultOpenLoopSeconds);
+  return start(jobs_, JobKind::Valve, c,
+               [this, actuator, seconds, name = r.actuator,
+                offset = r.offset](const RunTicket& ticket) -> JobResult {
+                 spdlog::warn("valve: {} open loop at {:+.3f} for {:.2f} s, every other valve at "
+                              "null",
+                              name, offset, seconds);
+                 ValveDone done{name, seconds, session_.open_loop(actuator, offset, seconds, ticket),
+                                session_.rig().fs_hz};
+                 const OpenLoopVerdict v = judge_open_loop(done.record, done.fs_hz);
+                 spdlog::info("valve: {} {}: moved {:+.2f} mm ({}), load pressure {:+.2f} MPa, "
+                              "polarity {}",
+                              name, open_loop_outcome_name(done.record.outcome),
+                              v.displacement_change_m * 1e3, v.moved, v.pressure_change_pa / 1e6,
+                              v.polarity.empty() ? "-" : v.polarity);
+                 return done;
+               });
+}
+
+}  // namespace shake::daemon
