@@ -20,7 +20,7 @@ void SafetyMonitor::check_valves(const Readings& r, bool live) noexcept {
     // Below that floor (small motion), the flow's response to the valve's own command.
     const bool excited = flow_[k].response_excitation() >= p.flow_response_min_mps;
     const double slope = flow_[k].response_slope();
-    const bool judged = readable && !suspect(i);
+    const bool judged = readable && !suspect(i) && i != open_actuator_;
     if (judged) note(Margins::Flow, std::abs(res) / allowed);
     if (judged && excited) note(Margins::FlowResponse, -slope / p.flow_response_slope);
     const bool too_far = std::abs(res) >= allowed;

@@ -134,6 +134,15 @@ void SafetyMonitor::update(const Readings& r, const servo::ServoController& serv
   suspect_kind_.fill(0);
   const bool live = servo.mode() != servo::ServoMode::Off;
   live_ = live;
+  // An open-loop valve offset (commissioning) pushes one actuator against the others at null:
+  // blocked, its chambers pressurised with the servo off, it leaves the load-flow model the
+  // stuck-valve tests rest on. That valve is judged by the offset's own reading (moved or
+  // pushed, or neither) instead; its flow check starts afresh once the offset has ended.
+  const int open = servo.mode() == servo::ServoMode::OpenLoop ? servo.state().open_actuator : -1;
+  if (open != open_actuator_ && open_actuator_ >= 0) {
+    flow_[static_cast<std::size_t>(open_actuator_)].reset();
+  }
+  open_actuator_ = open;
   check_interlocks(r, live);
   lvdt_velocities(servo);
   check_sensors(r);

@@ -200,6 +200,7 @@ class SafetyMonitor {
   std::uint32_t suspect_ = 0;  ///< actuators with a failing sensor test this tick
   std::array<std::uint32_t, kSensorKinds> suspect_kind_{};  ///< the same, per sensor kind
   bool live_ = false;  ///< the servo drives the valves this tick
+  int open_actuator_ = -1;  ///< the valve of an open-loop offset (servo OpenLoop), -1 if none
   Margins margins_{};
   std::array<Mask, kFaultCodes> failing_{};
   Trip trip_{}, warning_{};

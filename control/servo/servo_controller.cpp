@@ -81,10 +81,9 @@ void ServoController::hold_here() noexcept {
 }
 
 bool ServoController::open_loop(int actuator, double offset, std::int64_t ticks) noexcept {
-  if (state_.mode != ServoMode::Hold || actuator < 0 || actuator >= model_.actuators ||
-      !std::isfinite(offset)) {
-    return false;
-  }
+  const bool from = state_.mode == ServoMode::Hold || state_.mode == ServoMode::Off;
+  if (!from || actuator < 0 || actuator >= model_.actuators || !std::isfinite(offset)) return false;
+  state_.open_return = state_.mode;
   state_.mode = ServoMode::OpenLoop;
   state_.open_actuator = actuator;
   state_.open_offset = offset;
@@ -262,7 +261,13 @@ void ServoController::advance_mode() noexcept {
     if (++state_.fade_ticks >= state_.fade_length)
       state_.mode = state_.mode == ServoMode::FadeOut ? ServoMode::Hold : ServoMode::Off;
   } else if (state_.mode == ServoMode::OpenLoop) {
-    if (++state_.fade_ticks >= state_.fade_length) hold_here();
+    if (++state_.fade_ticks >= state_.fade_length) {
+      if (state_.open_return == ServoMode::Hold) {
+        hold_here();
+      } else {
+        state_.mode = ServoMode::Off;
+      }
+    }
   }
 }
 

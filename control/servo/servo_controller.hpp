@@ -20,9 +20,10 @@
 // reference: falling back to the hold pose would command kp (hold - q) at once, a jump that
 // reverses a moving table; ramping what the valves were doing only decelerates it.
 // OpenLoop (commissioning: `valve`): every valve at null but one, which holds a small offset
-// for a set time, faded in and out over kOpenLoopRampS; then Hold at the pose measured then
-// (the table has moved, and pulling it back is not what was asked). A stop ends the offset
-// through the same fade; an abort ramps it to null like any other output.
+// for a set time, faded in and out over kOpenLoopRampS; then back to the mode it came from:
+// Off (valve polarity is checked before any loop is closed on it), or Hold at the pose
+// measured then (the table has moved, and pulling it back is not what was asked). A stop ends
+// the offset through the same fade; an abort ramps it to null like any other output.
 //
 // The estimator's filters skip a tick whose measurement is not finite (the station faults on
 // it), so one bad sample never outlives a reset; arming refuses a pose that is not finite.
@@ -93,6 +94,7 @@ struct ServoState {
   std::int64_t fade_length = 1;  ///< ticks the current fade lasts (OpenLoop: the whole offset)
   int open_actuator = -1;        ///< OpenLoop: the valve offset (global actuator index)
   double open_offset = 0;        ///< OpenLoop: its command at the plateau
+  ServoMode open_return = ServoMode::Hold;  ///< OpenLoop: Hold or Off after it
   bool first_tick = true;
 };
 
@@ -114,9 +116,9 @@ class ServoController {
   void fade_out() noexcept;
   /// Any -> Abort -> Off: valve commands ramp to null within kAbortRampS.
   void abort() noexcept;
-  /// Hold -> OpenLoop: valve `actuator` (global index) at `offset` for `ticks` (fades included),
-  /// every other valve at null; then Hold at the pose measured then. False when not in Hold or
-  /// the actuator is not the rig's.
+  /// Hold or Off -> OpenLoop: valve `actuator` (global index) at `offset` for `ticks` (fades
+  /// included), every other valve at null; then back: Hold at the pose measured then, or Off.
+  /// False in any other mode or for an actuator that is not the rig's.
   bool open_loop(int actuator, double offset, std::int64_t ticks) noexcept;
   /// Any -> Off at once (valves null).
   void disarm() noexcept;

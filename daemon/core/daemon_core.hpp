@@ -100,6 +100,8 @@ class DaemonCore {
   Reply on(const Caller& c, const protocol::IterateRequest& r);
   Reply on(const Caller& c, const protocol::CampaignRequest& r);
   Reply on(const Caller& c, const protocol::ResetRequest& r);
+  /// `hydraulics low`: the low stage with the servo off (commissioning).
+  Reply hydraulics_low(const Caller& c);
   // commissioning (valve_command.cpp)
   Reply on(const Caller& c, const protocol::ValveRequest& r);
 

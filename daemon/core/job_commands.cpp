@@ -43,6 +43,7 @@ JobResult failed(ErrorCode code, std::string message) {
 }  // namespace
 
 DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::HydraulicsRequest& r) {
+  if (r.low) return hydraulics_low(c);
   if (r.on) {
     if (state() == DaemonState::Armed) {
       return reply_line(c.id, HydraulicsOnDone{session_.status().supply_pressure_pa / 1e6, true});
@@ -86,6 +87,30 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::HydraulicsRequ
     session_.hydraulics_off();
     spdlog::info("hydraulics off: valves at null, pressure off");
     return JobResult{HydraulicsOffDone{}};
+  });
+}
+
+DaemonCore::Reply DaemonCore::hydraulics_low(const Caller& c) {
+  const StationStatus st = session_.status();
+  if (session_.hydraulics() == HydraulicsState::Low &&
+      st.servo_mode == control::servo::ServoMode::Off) {
+    return reply_line(c.id, HydraulicsOnDone{st.supply_pressure_pa / 1e6, true, true});
+  }
+  return start(jobs_, JobKind::HydraulicsOn, c, [this](const RunTicket& ticket) -> JobResult {
+    spdlog::info("hydraulics low: low pressure, servo off, valves at null");
+    const HydraulicsOn low = session_.hydraulics_low(ticket);
+    if (low.result == HydraulicsOn::Result::Cancelled) {
+      spdlog::warn("hydraulics low: cancelled; valves at null, pressure off");
+      return failed(ErrorCode::RunEnded, "hydraulics low was cancelled: valves at null, "
+                                         "pressure off");
+    }
+    if (low.result == HydraulicsOn::Result::Failed) {
+      spdlog::error("hydraulics low: {}", low.message);
+      return failed(ErrorCode::HydraulicsFailed, low.message);
+    }
+    const double mpa = session_.status().supply_pressure_pa / 1e6;
+    spdlog::info("hydraulics low: low pressure reached ({:.1f} MPa), servo off", mpa);
+    return HydraulicsOnDone{mpa, false, true};
   });
 }
 

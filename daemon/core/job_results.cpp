@@ -28,7 +28,8 @@ struct ErrorOf {
   }
   std::optional<Error> operator()(const ValveDone& v) const {
     using O = OpenLoopRecord::Outcome;
-    switch (v.record.outcome) {
+    const O outcome = v.outcome();
+    switch (outcome) {
       case O::Completed:
         return std::nullopt;
       case O::Refused:
@@ -39,7 +40,7 @@ struct ErrorOf {
                      "null, then pressure off)"};
       default:
         return Error{ErrorCode::RunEnded,
-                     std::string("the valve offset ended: ") + open_loop_outcome_name(v.record.outcome)};
+                     std::string("the valve offset ended: ") + open_loop_outcome_name(outcome)};
     }
   }
   template <class T>
@@ -51,7 +52,7 @@ struct ErrorOf {
 struct BodyOf {
   json operator()(const JobFailed&) const { return json::object(); }
   json operator()(const HydraulicsOnDone& h) const {
-    json j = {{"hydraulics", "high"}, {"supply_pressure_mpa", h.supply_pressure_mpa}};
+    json j = {{"hydraulics", h.low ? "low" : "high"}, {"supply_pressure_mpa", h.supply_pressure_mpa}};
     if (h.already) j["already"] = true;
     return j;
   }
@@ -101,19 +102,31 @@ struct BodyOf {
   }
   json operator()(const FrfSaved& f) const { return {{"path", f.path}}; }
   json operator()(const ValveDone& v) const {
-    const OpenLoopVerdict verdict = judge_open_loop(v.record, v.fs_hz);
+    const OpenLoopVerdict verdict =
+        judge_open_loop(v.record, v.reverse ? &*v.reverse : nullptr, v.fs_hz);
     json j = {{"actuator", v.actuator},
               {"offset", v.record.offset},
               {"seconds", v.seconds},
-              {"outcome", open_loop_outcome_name(v.record.outcome)}};
+              {"outcome", open_loop_outcome_name(v.outcome())}};
     if (v.record.outcome == OpenLoopRecord::Outcome::Refused) return j;
     j["displacement_change_mm"] = verdict.displacement_change_m * 1e3;
     j["velocity_mm_s"] = verdict.velocity_mps * 1e3;
     j["pressure_change_mpa"] = verdict.pressure_change_pa / 1e6;
-    j["max_internal_pressure_mpa"] = v.record.max_internal_pressure_pa / 1e6;
+    if (v.reverse) {
+      j["drift_mm"] = verdict.drift_m * 1e3;
+      j["drift_mpa"] = verdict.drift_pa / 1e6;
+    }
+    j["max_internal_pressure_mpa"] =
+        std::max(v.record.max_internal_pressure_pa,
+                 v.reverse ? v.reverse->max_internal_pressure_pa : 0.0) / 1e6;
     j["moved"] = verdict.moved;
-    j["ended"] = open_loop_ended_name(v.record.ended);
-    if (!verdict.polarity.empty()) j["polarity"] = verdict.polarity;
+    j["ended"] = open_loop_ended_name(v.record.ended != OpenLoopRecord::Ended::Time || !v.reverse
+                                          ? v.record.ended
+                                          : v.reverse->ended);
+    if (!verdict.polarity.empty()) {
+      j["polarity"] = verdict.polarity;
+      j["evidence"] = verdict.evidence;
+    }
     return j;
   }
 };

@@ -23,6 +23,7 @@ struct JobFailed {
 struct HydraulicsOnDone {
   double supply_pressure_mpa = 0;
   bool already = false;
+  bool low = false;  ///< `hydraulics low`: the low stage, servo off
 };
 struct HydraulicsOffDone {
   std::optional<std::string> cancelled;  ///< the job it cancelled (e.g. "hydraulics" on)
@@ -59,8 +60,14 @@ struct ResetDone {
 struct ValveDone {
   std::string actuator;
   double seconds = 0;
-  OpenLoopRecord record;
+  OpenLoopRecord record;                  ///< the offset (the outcome is the first that failed)
+  std::optional<OpenLoopRecord> reverse;  ///< its reversal, when it was played
   double fs_hz = 1000;
+  /// The first that did not complete, else completed.
+  [[nodiscard]] OpenLoopRecord::Outcome outcome() const {
+    const bool first = record.outcome == OpenLoopRecord::Outcome::Completed;
+    return first && reverse ? reverse->outcome : record.outcome;
+  }
 };
 struct ReferenceLoaded {
   std::string source;

@@ -25,19 +25,35 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ValveRequest& 
     if (!guess.empty()) message += "; did you mean '" + guess + "'?";
     return protocol::reply_error(c.id, {ErrorCode::BadValue, message});
   }
+  // Idle is allowed only at the low stage (servo off); armed, the servo lets go for it.
+  if (state() == DaemonState::Idle && session_.hydraulics() != HydraulicsState::Low) {
+    return protocol::reply_error(
+        c.id, {ErrorCode::WrongState,
+               "'valve' needs pressure: hydraulics low (servo off: valve polarity) or hydraulics "
+               "on (servo holding)"});
+  }
   const double seconds = r.seconds.value_or(protocol::kDefaultOpenLoopSeconds);
   return start(jobs_, JobKind::Valve, c,
                [this, actuator, seconds, name = r.actuator,
                 offset = r.offset](const RunTicket& ticket) -> JobResult {
-                 spdlog::warn("valve: {} open loop at {:+.3f} for {:.2f} s, every other valve at "
-                              "null",
+                 spdlog::warn("valve: {} open loop at {:+.3f}, then reversed, for {:.2f} s, every "
+                              "other valve at null",
                               name, offset, seconds);
-                 ValveDone done{name, seconds, session_.open_loop(actuator, offset, seconds, ticket),
-                                session_.rig().fs_hz};
-                 const OpenLoopVerdict v = judge_open_loop(done.record, done.fs_hz);
+                 // The offset for half the time, then its reversal (drift cancels in the
+                 // difference); offset 0 is one span: the drift at null.
+                 const double span = offset == 0.0 ? seconds : 0.5 * seconds;
+                 ValveDone done{name, seconds, session_.open_loop(actuator, offset, span, ticket),
+                                std::nullopt, session_.rig().fs_hz};
+                 if (offset != 0.0 && done.record.outcome == OpenLoopRecord::Outcome::Completed &&
+                     !session_.cancellation(ticket)) {
+                   done.reverse = session_.open_loop(actuator, -offset, span, ticket);
+                 }
+                 const OpenLoopVerdict v =
+                     judge_open_loop(done.record, done.reverse ? &*done.reverse : nullptr,
+                                     done.fs_hz);
                  spdlog::info("valve: {} {}: moved {:+.2f} mm ({}), load pressure {:+.2f} MPa, "
                               "polarity {}",
-                              name, open_loop_outcome_name(done.record.outcome),
+                              name, open_loop_outcome_name(done.outcome()),
                               v.displacement_change_m * 1e3, v.moved, v.pressure_change_pa / 1e6,
                               v.polarity.empty() ? "-" : v.polarity);
                  return done;

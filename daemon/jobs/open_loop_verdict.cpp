@@ -4,24 +4,37 @@
 
 namespace shake::daemon {
 
-OpenLoopVerdict judge_open_loop(const OpenLoopRecord& r, double fs_hz) {
+OpenLoopVerdict judge_open_loop(const OpenLoopRecord& forward, const OpenLoopRecord* reverse,
+                                double fs_hz) {
   OpenLoopVerdict v;
-  v.displacement_change_m = r.displacement_end_m - r.displacement_start_m;
-  v.pressure_change_pa = r.pressure_end_pa - r.pressure_start_pa;
-  const double seconds = static_cast<double>(r.end_tick - r.start_tick) / fs_hz;
+  const double dx_f = forward.displacement_end_m - forward.displacement_start_m;
+  const double dp_f = forward.pressure_end_pa - forward.pressure_start_pa;
+  v.displacement_change_m = dx_f;
+  v.pressure_change_pa = dp_f;
+  if (reverse != nullptr) {
+    // What the valve did is what changes sign with the command; the drift does not.
+    const double dx_r = reverse->displacement_end_m - reverse->displacement_start_m;
+    const double dp_r = reverse->pressure_end_pa - reverse->pressure_start_pa;
+    v.displacement_change_m = 0.5 * (dx_f - dx_r);
+    v.pressure_change_pa = 0.5 * (dp_f - dp_r);
+    v.drift_m = 0.5 * (dx_f + dx_r);
+    v.drift_pa = 0.5 * (dp_f + dp_r);
+  }
+  const double seconds = static_cast<double>(forward.end_tick - forward.start_tick) / fs_hz;
   v.velocity_mps = seconds > 0 ? v.displacement_change_m / seconds : 0.0;
   const double dx = v.displacement_change_m;
   v.moved = dx >= kMovedM ? "extends" : dx <= -kMovedM ? "retracts" : "still";
-  if (r.offset == 0.0) return v;
-  const double sign = r.offset > 0 ? 1.0 : -1.0;
-  const double along = sign * dx;
-  const double pushed = sign * v.pressure_change_pa;
-  if (std::abs(dx) >= kMovedM) {
-    v.polarity = along > 0 ? "as commanded" : "inverted";
-  } else if (std::abs(v.pressure_change_pa) >= kPressureChangedPa) {
-    v.polarity = pushed > 0 ? "as commanded" : "inverted";
+  if (forward.offset == 0.0) return v;
+  const double sign = forward.offset > 0 ? 1.0 : -1.0;
+  if (std::abs(v.pressure_change_pa) >= kPressureChangedPa) {
+    v.polarity = sign * v.pressure_change_pa > 0 ? "as commanded" : "inverted";
+    v.evidence = "load_pressure";
+  } else if (std::abs(dx) >= kMovedM) {
+    v.polarity = sign * dx > 0 ? "as commanded" : "inverted";
+    v.evidence = "displacement";
   } else {
     v.polarity = "unclear";
+    v.evidence = "none";
   }
   return v;
 }

@@ -15,6 +15,8 @@ constexpr StateSet kArmed{DS::Armed};
 constexpr StateSet kNotFault{DS::Idle,    DS::Pressurising, DS::Armed,
                              DS::Running, DS::Computing,    DS::Depressurising};
 constexpr const char* kNeedsArmed = "needs hydraulics on at high pressure and no job running";
+constexpr const char* kNeedsPressure =
+    "needs hydraulics low (servo off: valve polarity) or on (servo holding), and no job running";
 
 std::vector<Choice> methods() {
   std::vector<Choice> out;
@@ -146,17 +148,21 @@ std::vector<CommandSpec> make_table() {
        .fields = {{.name = "state",
                    .type = FT::String,
                    .required = true,
-                   .help = "on: low pressure, dwell, high pressure, servo holding; off: valves "
-                           "to null, then pressure off (in any state: it cancels what runs)",
+                   .help = "on: low pressure, dwell, high pressure, servo holding; low "
+                           "(commissioning): the low stage only, servo off, valves at null; off: "
+                           "valves to null, then pressure off (in any state: it cancels what runs)",
                    .choices = {{"on", kIdleArmed,
                                 "reset the fault first, or wait until the pressure is down"},
-                               {"off"}},
+                               {"off"},
+                               {"low", StateSet{DS::Idle},
+                                "only from idle: hydraulics off first, or reset the fault"}},
                    .positional = 0,
-                   .metavar = "on|off"}},
+                   .metavar = "on|off|low"}},
        .reply = "on: once high pressure is reached `{\"hydraulics\": \"high\", "
                 "\"supply_pressure_mpa\"}`, or `hydraulics_failed`, or `run_ended` when a stop, "
-                "abort or `hydraulics off` cancelled it; off: `{\"hydraulics\": \"off\"}` once "
-                "the pressure is off"});
+                "abort or `hydraulics off` cancelled it; low: `{\"hydraulics\": \"low\", "
+                "\"supply_pressure_mpa\"}` once the low stage is reached (state idle, servo off); "
+                "off: `{\"hydraulics\": \"off\"}` once the pressure is off"});
   t.push_back(
       {.id = Command::Set,
        .name = "set",
@@ -363,8 +369,8 @@ std::vector<CommandSpec> make_table() {
        .access = Access::MotionUsers,
        .moves_table = true,
        .execution = Execution::Job,
-       .allowed = kArmed,
-       .needs = kNeedsArmed,
+       .allowed = kIdleArmed,
+       .needs = kNeedsPressure,
        .fields = {{.name = "actuator",
                    .type = FT::String,
                    .required = true,
@@ -381,18 +387,25 @@ std::vector<CommandSpec> make_table() {
                   {.name = "seconds",
                    .type = FT::Number,
                    .required = false,
-                   .help = "how long, 20 ms fades in and out included (default 0.5)",
+                   .help = "how long, both halves and their 20 ms fades (default 0.5)",
                    .range = Range{0.05, kMaxOpenLoopSeconds},
                    .metavar = "S"}},
-       .reply = "the servo lets go, that valve holds the offset while every other valve is at "
-                "null, then the servo holds where the table is; the offset fades out early once "
+       .reply = "after `hydraulics low` (servo off) or `hydraulics on` (the servo lets go): that "
+                "valve holds the offset for half the time and its reversal for the other half "
+                "while every other valve is at null, then the valves are at null again or the "
+                "servo holds where the table is; what changed sign with the command is the "
+                "valve's doing (half the difference: `displacement_change_mm`, "
+                "`pressure_change_mpa`), half the sum is the drift (`drift_mm`, `drift_mpa`); "
+                "offset 0 is one span, the drift at null; each offset fades out early once "
                 "the force fight or the actuator's load pressure is half way to its trip limit "
                 "(`ended`): `{\"actuator\", \"offset\", "
                 "\"seconds\", \"outcome\", \"displacement_change_mm\", \"velocity_mm_s\", "
                 "\"pressure_change_mpa\", \"max_internal_pressure_mpa\", \"ended\": \"time\"|\"force_fight\"|"
                 "\"load_pressure\", \"moved\": "
                 "\"extends\"|\"retracts\"|\"still\", \"polarity\": \"as commanded\"|"
-                "\"inverted\"|\"unclear\"}`; `stop` fades the offset out, `abort` ramps it to "
+                "\"inverted\"|\"unclear\", \"evidence\": \"load_pressure\"|\"displacement\"|"
+                "\"none\"}` (polarity from the load pressure when it changed 0.5 MPa or more, "
+                "else from a displacement of 0.1 mm or more; none for offset 0); `stop` fades the offset out, `abort` ramps it to "
                 "null; `run_ended` unless it completed"});
   return t;
 }

@@ -154,7 +154,7 @@ Request build(Command c, const json& j) {
       return MonitorRequest{j.at("signals").get<std::vector<std::string>>(),
                             opt_number(j, "rate_hz"), opt_number(j, "duration_s")};
     case Command::Hydraulics:
-      return HydraulicsRequest{j.at("state") == "on"};
+      return HydraulicsRequest{j.at("state") == "on", j.at("state") == "low"};
     case Command::Set:
       return SetRequest{j.at("path").get<std::string>(), j.at("value").get<double>()};
     case Command::Identify:

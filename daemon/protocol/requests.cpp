@@ -25,7 +25,9 @@ struct ToJson {
     put(j, "rate_hz", r.rate_hz);
     put(j, "duration_s", r.duration_s);
   }
-  void operator()(const HydraulicsRequest& r) const { j["state"] = r.on ? "on" : "off"; }
+  void operator()(const HydraulicsRequest& r) const {
+    j["state"] = r.on ? "on" : r.low ? "low" : "off";
+  }
   void operator()(const SetRequest& r) const {
     j["path"] = r.path;
     j["value"] = r.value;

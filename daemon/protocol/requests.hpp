@@ -27,6 +27,7 @@ struct MonitorRequest {
 };
 struct HydraulicsRequest {
   bool on = false;
+  bool low = false;  ///< `low`: the low stage only, servo off (on is false)
 };
 struct SetRequest {
   std::string path;

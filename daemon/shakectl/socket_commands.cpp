@@ -111,8 +111,16 @@ void print_valve(const json& r) {
                 scalar(r["moved"]).c_str(), r.value("displacement_change_mm", 0.0),
                 r.value("velocity_mm_s", 0.0), r.value("pressure_change_mpa", 0.0),
                 r.value("max_internal_pressure_mpa", 0.0));
+    if (r.contains("drift_mm")) {
+      std::printf(", drift %+.2f mm %+.2f MPa", r.value("drift_mm", 0.0), r.value("drift_mpa", 0.0));
+    }
   }
-  if (r.contains("polarity")) std::printf(", polarity %s", scalar(r["polarity"]).c_str());
+  if (r.contains("polarity")) {
+    std::printf(", polarity %s (%s)", scalar(r["polarity"]).c_str(),
+                r.value("evidence", std::string("none")) == "none"
+                    ? "no response: stuck, unpowered or unconnected valve, or too small an offset"
+                    : ("from the " + scalar(r["evidence"])).c_str());
+  }
   if (r.value("ended", std::string("time")) != "time") {
     std::printf(" (ended early: %s half way to its trip)", scalar(r["ended"]).c_str());
   }

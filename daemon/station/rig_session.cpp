@@ -130,29 +130,47 @@ bool RigSession::run_for(double seconds, const std::function<bool()>& stop) {
   return !stopped;
 }
 
-HydraulicsOn RigSession::hydraulics_on(const RunTicket& ticket) {
-  const auto failed = [](std::string message) {
-    return HydraulicsOn{HydraulicsOn::Result::Failed, std::move(message)};
-  };
+namespace {
+HydraulicsOn hydraulics_failed(std::string message) {
+  return HydraulicsOn{HydraulicsOn::Result::Failed, std::move(message)};
+}
+}  // namespace
+
+HydraulicsOn RigSession::low_stage(const RunTicket& ticket) {
   if (status().fault != FaultCode::None) {
-    return failed(std::string("fault latched (") + fault_name(status().fault) + "): reset first");
+    return hydraulics_failed(std::string("fault latched (") + fault_name(status().fault) +
+                             "): reset first");
   }
   const auto cancelled = [&] { return cancellation(ticket).has_value(); };
-  const auto cancel = [&] {
-    cut_supply();
-    depressurise();
-    return HydraulicsOn{HydraulicsOn::Result::Cancelled, "cancelled while pressurising"};
-  };
   const auto& h = rig_.hydraulics;
   backend_->set_supply_pressure_target(h.low_pressure_pa);
   hydraulics_ = HydraulicsState::Low;
-  if (!run_for(h.pressure_ramp_s + h.low_to_high_delay_s, cancelled)) return cancel();
+  if (!run_for(h.pressure_ramp_s + h.low_to_high_delay_s, cancelled)) return cancel_pressure();
   if (!(status().supply_pressure_pa >= 0.9 * h.low_pressure_pa)) {  // NaN: not reached
     cut_supply();
     hydraulics_ = HydraulicsState::Off;
-    return failed("low pressure not reached: supply at " +
-                  std::to_string(status().supply_pressure_pa / 1e6) + " MPa");
+    return hydraulics_failed("low pressure not reached: supply at " +
+                             std::to_string(status().supply_pressure_pa / 1e6) + " MPa");
   }
+  return {HydraulicsOn::Result::Reached, ""};
+}
+
+HydraulicsOn RigSession::cancel_pressure() {
+  cut_supply();
+  depressurise();
+  return HydraulicsOn{HydraulicsOn::Result::Cancelled, "cancelled while pressurising"};
+}
+
+HydraulicsOn RigSession::hydraulics_low(const RunTicket& ticket) {
+  return low_stage(ticket);  // the servo stays off: valves at null
+}
+
+HydraulicsOn RigSession::hydraulics_on(const RunTicket& ticket) {
+  const auto failed = hydraulics_failed;
+  const auto cancelled = [&] { return cancellation(ticket).has_value(); };
+  const auto cancel = [&] { return cancel_pressure(); };
+  const auto& h = rig_.hydraulics;
+  if (HydraulicsOn low = low_stage(ticket); low.result != HydraulicsOn::Result::Reached) return low;
   // The servo takes over at low pressure, so that the table holds while the pressure rises.
   post({StationCommandKind::Arm});
   if (cancelled()) return cancel();
@@ -231,10 +249,13 @@ OpenLoopRecord RigSession::open_loop(int actuator, double offset, double seconds
                                      const RunTicket& ticket) {
   // The hold settles first: the force fight a previous offset left relaxes under the servo's
   // force balance, so that this one starts from the rig at rest (up to 2 s of rig time).
+  // (With the servo off nothing relaxes it: the station judges the offset on what it adds.)
   const double settled = 0.1 * rig_.safety.force_fight_pa.limit;
-  run_for(kOpenLoopSettleS, [&] {
-    return cancellation(ticket).has_value() || status().max_internal_pressure_pa < settled;
-  });
+  if (status().servo_mode == ServoMode::Hold) {
+    run_for(kOpenLoopSettleS, [&] {
+      return cancellation(ticket).has_value() || status().max_internal_pressure_pa < settled;
+    });
+  }
   const std::uint64_t serial = status().open_loop.serial;
   StationCommand c{StationCommandKind::OpenLoop};
   c.actuator = actuator;

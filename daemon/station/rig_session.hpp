@@ -61,6 +61,9 @@ class RigSession {
   /// Low pressure, dwell, high pressure; then the servo holds position. Polls `ticket`: a stop
   /// or abort since it was taken cancels at once (valves at null, pressure off).
   HydraulicsOn hydraulics_on(const RunTicket& ticket);
+  /// Commissioning: the low stage only (pressure, dwell), the servo off and the valves at null,
+  /// for valve polarity before any loop is closed; cancelled as hydraulics_on() is.
+  HydraulicsOn hydraulics_low(const RunTicket& ticket);
   /// Valves to null, then pressure off.
   void hydraulics_off();
   /// Plays `run` to its end (or until stopped, aborted or faulted); `progress` is called with
@@ -116,6 +119,10 @@ class RigSession {
   /// Waits until `done()` or `seconds` of rig time have passed; true if done.
   bool wait_rig_time(double seconds, const std::function<bool()>& done);
   void depressurise();
+  /// Low pressure and its dwell (hydraulics_on's first stage, hydraulics_low's whole).
+  HydraulicsOn low_stage(const RunTicket& ticket);
+  /// Cancelled while pressurising: supply cut, valves at null, pressure off.
+  HydraulicsOn cancel_pressure();
 
   config::RigConfig rig_;
   bool virtual_time_;

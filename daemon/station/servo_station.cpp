@@ -133,6 +133,7 @@ void ServoStation::apply(const StationCommand& c, std::uint64_t tick) noexcept {
       break;
     case StationCommandKind::Disarm:
       if (run_ != nullptr) end_run(RunOutcome::Aborted);
+      if (servo_.mode() == ServoMode::OpenLoop) open_loop_cut_ = true;
       // An abort ramp in progress finishes (50 ms, to Off): `abort` then `hydraulics off`
       // must not snap the valves shut. Faults that need null at once disarm directly.
       if (servo_.mode() != ServoMode::Abort) servo_.disarm();
@@ -188,6 +189,7 @@ void ServoStation::start_open_loop(const StationCommand& c, std::uint64_t tick) 
     r.outcome = Outcome::Pending;
     open_loop_active_ = true;
     open_loop_stopped_ = false;
+    open_loop_cut_ = false;
   }
   open_loop_ = r;  // the readings are taken after this tick's read (track_open_loop)
 }
@@ -222,8 +224,10 @@ void ServoStation::track_open_loop(std::uint64_t tick) noexcept {
     open_loop_fight_start_ = monitor_.force_fight(actuator_table_[a]);
   }
   const ServoMode m = servo_.mode();
-  if (m == ServoMode::OpenLoop || m == ServoMode::Hold) {
-    // This tick's output was open loop still (Hold is entered at the end of its last tick).
+  const bool ended_here = (m == ServoMode::Hold || m == ServoMode::Off) && !open_loop_cut_;
+  if (m == ServoMode::OpenLoop || ended_here) {
+    // This tick's output was open loop still (the mode after it is entered at the end of its
+    // last tick).
     open_loop_.displacement_end_m = x;
     open_loop_.pressure_end_pa = p;
     for (int t = 0; t < servo_.tables(); ++t) {
@@ -239,10 +243,10 @@ void ServoStation::track_open_loop(std::uint64_t tick) noexcept {
   open_loop_.end_tick = tick;
   if (fault_ != FaultCode::None) {
     open_loop_.outcome = Outcome::Faulted;
-  } else if (m == ServoMode::Hold) {
-    open_loop_.outcome = open_loop_stopped_ ? Outcome::Stopped : Outcome::Completed;
+  } else if (open_loop_cut_ || m == ServoMode::Abort) {
+    open_loop_.outcome = Outcome::Aborted;  // an abort's ramp, or hydraulics off
   } else {
-    open_loop_.outcome = Outcome::Aborted;  // abort ramp or Off (hydraulics off)
+    open_loop_.outcome = open_loop_stopped_ ? Outcome::Stopped : Outcome::Completed;
   }
 }
 
@@ -297,6 +301,7 @@ void ServoStation::latch_fault(const Trip& trip, std::uint64_t tick) noexcept {
     return;
   }
   if (run_ != nullptr) end_run(RunOutcome::Faulted);
+  if (servo_.mode() == ServoMode::OpenLoop) open_loop_cut_ = true;
   // The fastest safe stop: valve outputs null in this very tick (README "Safety monitor":
   // it stops shorter than the 50 ms ramp or closed-loop braking on the simulated rig).
   servo_.disarm();

@@ -161,6 +161,7 @@ class ServoStation final : public rt::Pacer {
   OpenLoopRecord open_loop_{};  // RT thread only; published through st_open_loop_
   bool open_loop_active_ = false;
   bool open_loop_stopped_ = false;
+  bool open_loop_cut_ = false;  ///< ended by Disarm or a trip that nulls the valves
   double open_loop_fight_start_ = 0;
 
   StationCommandRing commands_;

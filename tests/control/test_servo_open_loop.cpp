@@ -96,14 +96,22 @@ TEST(ServoOpenLoop, AnAbortRampsTheOffsetToNullThenOff) {
   for (double v : s.valve) EXPECT_EQ(v, 0.0);
 }
 
-TEST(ServoOpenLoop, OnlyFromHoldAndOnlyForAnActuatorOfTheRig) {
+TEST(ServoOpenLoop, FromOffItGoesBackToOffWithTheValvesAtNull) {
+  OpenLoopServo s;
+  s.servo.disarm();  // pressure on, no loop closed yet: where valve polarity is checked
+  ASSERT_TRUE(s.servo.open_loop(3, -0.01, 100));
+  const auto u = s.run(100, 3);
+  EXPECT_DOUBLE_EQ(u[50], -0.01);
+  EXPECT_EQ(s.servo.mode(), ServoMode::Off);
+  s.tick();
+  for (double v : s.valve) EXPECT_EQ(v, 0.0);
+}
+
+TEST(ServoOpenLoop, OnlyFromHoldOrOffAndOnlyForAnActuatorOfTheRig) {
   OpenLoopServo s;
   EXPECT_FALSE(s.servo.open_loop(16, 0.01, 100)) << "sim.yaml has 16 actuators";
   EXPECT_FALSE(s.servo.open_loop(-1, 0.01, 100));
   EXPECT_FALSE(s.servo.open_loop(0, std::nan(""), 100));
-  s.servo.disarm();
-  EXPECT_FALSE(s.servo.open_loop(0, 0.01, 100)) << "not from Off";
-  s.servo.arm();
   s.servo.start_drive();
   EXPECT_FALSE(s.servo.open_loop(0, 0.01, 100)) << "not while a drive plays";
 }

@@ -141,6 +141,30 @@ TEST(EmulatedDaemon, SigtermAfterHydraulicsOnLeavesValvesAtNullAndThePumpOff) {
   std::filesystem::remove_all(dump);
 }
 
+TEST(EmulatedDaemon, AValveWiredTheWrongWayShowsAsInvertedAtTheLowStage) {
+  // The boards are wired as the shipped file says; the daemon's copy has T1_X1's valve output
+  // inverted, as a servo amplifier with its coil leads swapped would be: closing a loop on it
+  // would run away, so this is found with the servo off.
+  const std::string from = "channel: 4, range: 0, scale: 10.0}   # T1_X1";
+  std::string rig = rig_text();
+  const auto at = rig.find(from);
+  ASSERT_NE(at, std::string::npos);
+  rig.replace(at, from.size(), "channel: 4, range: 0, scale: 10.0, polarity: inverted}   # T1_X1");
+  DaemonProcess d(rig, emulated(""));
+  auto r = d.ctl("hydraulics low");
+  ASSERT_EQ(r.exit_code, 0) << r.output << d.log();
+  r = d.ctl("--json valve T1_X1 0.02");
+  ASSERT_EQ(r.exit_code, 0) << r.output << d.log();
+  json v = json::parse(r.output);
+  EXPECT_EQ(v["polarity"], "inverted") << v.dump();
+  EXPECT_EQ(v["moved"], "retracts") << v.dump();
+  r = d.ctl("--json valve T1_X2 0.02");
+  ASSERT_EQ(r.exit_code, 0) << r.output << d.log();
+  v = json::parse(r.output);
+  EXPECT_EQ(v["polarity"], "as commanded") << "its neighbour, wired right: " << v.dump();
+  EXPECT_EQ(d.stop(SIGTERM), 0) << d.log();
+}
+
 TEST(EmulatedDaemon, AMissingBoardStopsTheStartNamingDeviceAndKey) {
   const std::string cmd = std::string("SHAKE_BUILD_DIR=") + SHAKE_BINARY_DIR +
                           " SHAKE_EMU_FAULTS='missing=/dev/comedi1' " + SHAKE_SOURCE_DIR +
