@@ -113,10 +113,14 @@ TEST_F(EmulatedDaq, TheCommandScansEveryMappedInputAtTheLoopPeriod) {
 TEST_F(EmulatedDaqRealClock,
        ActivatingStartsAFreshAcquisitionSoTheScansOfInactiveTimeAreNoBacklog) {
   setenv("SHAKE_EMU_SCAN_CLOCK", "wall", 1);
+  // At 250 Hz the board's watchdog (2 periods) allows 8 ms for the emulator's first scan after
+  // activate: at 1 kHz, 2 ms, which a loaded 2-core machine's scheduler does not always give
+  // the emulator's scan thread (seen with a sanitizer build beside the suite).
+  rig.fs_hz = 250;
   emu.restart(false);
   ASSERT_EQ(b.configure(rig), std::nullopt);
-  // Configured and unread for 0.8 s: 800 scans, more than the 64 KiB buffer holds (668).
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  // Configured and unread for 3.2 s: 800 scans, more than the 64 KiB buffer holds (668).
+  std::this_thread::sleep_for(std::chrono::milliseconds(3200));
   ASSERT_EQ(b.activate(), std::nullopt) << b.last_error();
   const PeriodWait w = b.wait_next_period();
   EXPECT_TRUE(w.paced) << b.last_error();
