@@ -6,16 +6,15 @@
 #   fuzz    build-fuzz/ (clang): each libFuzzer target for a bounded time over its corpus
 # Usage: tests/run.sh [--quick | --stage normal|asan|tsan|fuzz ...]
 #   --quick        the normal stage only (what a developer runs while working)
-#   --stage S ...  only the stages named (e.g. --stage asan); default: normal, tsan, fuzz.
-#                  The asan stage is not in the default (so not in CI) yet: it has not had a
-#                  green run on the final tree, and CI's time is tight for it (README).
+#   --stage S ...  only the stages named (e.g. --stage asan); default: all four, in the order
+#                  normal, tsan, fuzz, asan (the quickest findings first; README "Test stages").
 # Environment: SHAKE_FUZZ_SECONDS (per target, default 30), SHAKE_BUILD_DIR (normal stage).
 # Installs missing packages first (.ci/install-deps.sh). Any test failure or sanitizer report
 # fails its stage, and the script stops at the first failing stage.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
-stages=(normal tsan fuzz)
+stages=(normal tsan fuzz asan)
 if [[ $# -gt 0 ]]; then
   case "$1" in
     --quick) stages=(normal) ;;
