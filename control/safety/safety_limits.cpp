@@ -21,8 +21,8 @@ void SafetyMonitor::check_valves(const Readings& r, bool live) noexcept {
     const bool excited = flow_[k].response_excitation() >= p.flow_response_min_mps;
     const double slope = flow_[k].response_slope();
     const bool judged = readable && !suspect(i) && i != open_actuator_;
-    if (judged) note(Margins::Flow, std::abs(res) / allowed);
-    if (judged && excited) note(Margins::FlowResponse, -slope / p.flow_response_slope);
+    if (judged) note(Margins::Flow, std::abs(res) / allowed, live);
+    if (judged && excited) note(Margins::FlowResponse, -slope / p.flow_response_slope, live);
     const bool too_far = std::abs(res) >= allowed;
     const bool unresponsive = excited && slope <= -p.flow_response_slope;
     const bool fails = judged && live && (too_far || unresponsive);
@@ -57,7 +57,7 @@ void SafetyMonitor::check_stroke(const Readings& r, bool live) noexcept {
     stroke_.update(i, r.displacement_m[k], velocity_[k]);
     // A lying sensor of the table trips as a sensor fault, not as an end of stroke.
     if (table_suspect(table_of_[k])) continue;
-    note(Margins::Stroke, stroke_.stop_position(i) / stroke_.line(i));
+    note(Margins::Stroke, stroke_.stop_position(i) / stroke_.line(i), live);
     if (!stroke_.tripped(i)) continue;
     Trip t = make(FaultCode::StrokeLimit, cfg_.stroke_action);
     t.actuator = static_cast<std::int16_t>(i);

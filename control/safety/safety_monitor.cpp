@@ -133,12 +133,24 @@ void SafetyMonitor::update(const Readings& r, const servo::ServoController& serv
   suspect_ = 0;
   suspect_kind_.fill(0);
   const bool live = servo.mode() != servo::ServoMode::Off;
+  // Stroke and flow are judged also while the pump is asked for pressure with the valves at
+  // null (the low stage of `hydraulics on`, and `hydraulics low` for commissioning, which may
+  // last): a valve that sticks open there must trip before its actuator reaches the end stop.
+  // The other limits ask something of the servo and wait for it.
+  const bool pressurised = live || r.supply_target_pa > 0;
   live_ = live;
   // An open-loop valve offset (commissioning) pushes one actuator against the others at null:
   // blocked, its chambers pressurised with the servo off, it leaves the load-flow model the
   // stuck-valve tests rest on. That valve is judged by the offset's own reading (moved or
-  // pushed, or neither) instead; its flow check starts afresh once the offset has ended.
-  const int open = servo.mode() == servo::ServoMode::OpenLoop ? servo.state().open_actuator : -1;
+  // pushed, or neither) instead, through the offset and an abort's ramp of it; its flow check
+  // starts afresh once its command is back at null (Off) or the servo holds again.
+  const servo::ServoMode mode = servo.mode();
+  int open = -1;
+  if (mode == servo::ServoMode::OpenLoop) {
+    open = servo.state().open_actuator;
+  } else if (mode == servo::ServoMode::Abort) {
+    open = open_actuator_;
+  }
   if (open != open_actuator_ && open_actuator_ >= 0) {
     flow_[static_cast<std::size_t>(open_actuator_)].reset();
   }
@@ -147,9 +159,9 @@ void SafetyMonitor::update(const Readings& r, const servo::ServoController& serv
   lvdt_velocities(servo);
   check_sensors(r);
   check_redundancy(r);
-  check_valves(r, live);
+  check_valves(r, pressurised);
   check_supply(r, live);
-  check_stroke(r, live);
+  check_stroke(r, pressurised);
   check_actuator_limits(r, servo, live);
   check_dof_limits(servo, live);
   track_rest();

@@ -122,8 +122,10 @@ class SafetyMonitor {
   }
   static Mask trip_mask(const Trip& t);
 
-  void note(Margins::Of m, double ratio) noexcept {
-    if (live_ && ratio > margins_.peak[m]) margins_.peak[m] = ratio;
+  void note(Margins::Of m, double ratio) noexcept { note(m, ratio, live_); }
+  /// For the tests judged also with the servo off (stroke and flow, while pressurised).
+  void note(Margins::Of m, double ratio, bool judged) noexcept {
+    if (judged && ratio > margins_.peak[m]) margins_.peak[m] = ratio;
   }
   /// Records a test that fails now (call it only then); trips it if `tripped` (the first
   /// trip of the tick wins).

@@ -33,11 +33,13 @@ struct ErrorOf {
       case O::Completed:
         return std::nullopt;
       case O::Refused:
-        return Error{ErrorCode::WrongState, "the servo was not holding with no fault: nothing moved"};
+        return Error{ErrorCode::WrongState,
+                     "the servo thread refused it (a fault latched, or the servo neither off nor "
+                     "holding): nothing moved"};
       case O::Pending:
         return Error{ErrorCode::RunEnded,
                      "the servo thread did not end the offset in time: aborted (valves ramp to "
-                     "null, then pressure off)"};
+                     "null)"};
       default:
         return Error{ErrorCode::RunEnded,
                      std::string("the valve offset ended: ") + open_loop_outcome_name(outcome)};

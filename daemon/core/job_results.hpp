@@ -63,10 +63,13 @@ struct ValveDone {
   OpenLoopRecord record;                  ///< the offset (the outcome is the first that failed)
   std::optional<OpenLoopRecord> reverse;  ///< its reversal, when it was played
   double fs_hz = 1000;
+  /// A stop or abort between the two: the reversal was not played.
+  std::optional<OpenLoopRecord::Outcome> cancelled;
   /// The first that did not complete, else completed.
   [[nodiscard]] OpenLoopRecord::Outcome outcome() const {
-    const bool first = record.outcome == OpenLoopRecord::Outcome::Completed;
-    return first && reverse ? reverse->outcome : record.outcome;
+    if (record.outcome != OpenLoopRecord::Outcome::Completed) return record.outcome;
+    if (cancelled) return *cancelled;
+    return reverse ? reverse->outcome : record.outcome;
   }
 };
 struct ReferenceLoaded {

@@ -43,10 +43,14 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ValveRequest& 
                  // difference); offset 0 is one span: the drift at null.
                  const double span = offset == 0.0 ? seconds : 0.5 * seconds;
                  ValveDone done{name, seconds, session_.open_loop(actuator, offset, span, ticket),
-                                std::nullopt, session_.rig().fs_hz};
-                 if (offset != 0.0 && done.record.outcome == OpenLoopRecord::Outcome::Completed &&
-                     !session_.cancellation(ticket)) {
-                   done.reverse = session_.open_loop(actuator, -offset, span, ticket);
+                                std::nullopt, session_.rig().fs_hz, std::nullopt};
+                 if (offset != 0.0 && done.record.outcome == OpenLoopRecord::Outcome::Completed) {
+                   if (const auto why = session_.cancellation(ticket)) {
+                     done.cancelled = *why == RunOutcome::Aborted ? OpenLoopRecord::Outcome::Aborted
+                                                                : OpenLoopRecord::Outcome::Stopped;
+                   } else {
+                     done.reverse = session_.open_loop(actuator, -offset, span, ticket);
+                   }
                  }
                  const OpenLoopVerdict v =
                      judge_open_loop(done.record, done.reverse ? &*done.reverse : nullptr,

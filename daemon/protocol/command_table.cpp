@@ -388,7 +388,7 @@ std::vector<CommandSpec> make_table() {
                    .type = FT::Number,
                    .required = false,
                    .help = "how long, both halves and their 20 ms fades (default 0.5)",
-                   .range = Range{0.05, kMaxOpenLoopSeconds},
+                   .range = Range{0.1, kMaxOpenLoopSeconds},
                    .metavar = "S"}},
        .reply = "after `hydraulics low` (servo off) or `hydraulics on` (the servo lets go): that "
                 "valve holds the offset for half the time and its reversal for the other half "
@@ -405,8 +405,9 @@ std::vector<CommandSpec> make_table() {
                 "\"extends\"|\"retracts\"|\"still\", \"polarity\": \"as commanded\"|"
                 "\"inverted\"|\"unclear\", \"evidence\": \"load_pressure\"|\"displacement\"|"
                 "\"none\"}` (polarity from the load pressure when it changed 0.5 MPa or more, "
-                "else from a displacement of 0.1 mm or more; none for offset 0); `stop` fades the offset out, `abort` ramps it to "
-                "null; `run_ended` unless it completed"});
+                "else from a displacement of 0.1 mm or more; no polarity for offset 0); `stop` fades the offset out, `abort` ramps it to "
+                "null; `run_ended` when stopped, aborted or faulted (a stop between the two halves "
+                "skips the reversal), `wrong_state` when the servo thread refused it"});
   return t;
 }
 

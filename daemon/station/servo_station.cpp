@@ -203,8 +203,11 @@ void ServoStation::end_open_loop_near_limits(std::size_t actuator) noexcept {
   // settle first) must not end the offset before it began.
   const double fight_now = monitor_.force_fight(actuator_table_[actuator]);
   const double fight_limit = safety.force_fight_pa.limit;
-  const bool fight = fight_now >= std::max(kFraction * fight_limit,
-                                           open_loop_fight_start_ + 0.2 * fight_limit);
+  // Never above three quarters of the trip: a fight left high ends the offset at once.
+  const double end_at = std::min(
+      std::max(kFraction * fight_limit, open_loop_fight_start_ + 0.2 * fight_limit),
+      0.75 * fight_limit);
+  const bool fight = fight_now >= end_at;
   const bool pressure =
       std::abs(sensors_.pressure_pa[actuator]) >= kFraction * safety.actuator_pressure_pa.limit;
   if (!fight && !pressure) return;

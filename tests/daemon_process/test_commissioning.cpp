@@ -54,7 +54,7 @@ TEST(DaemonCommissioning, HydraulicsLowThenValveOffsetsShowPolarityWithinTheirBo
   EXPECT_NE(r.output.find("must be in [-0.05, 0.05], got 0.2"), std::string::npos) << r.output;
   r = d.ctl("valve T1_X1 0.01 --seconds 5");
   EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find("must be in [0.05, 2], got 5"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("must be in [0.1, 2], got 5"), std::string::npos) << r.output;
   r = d.ctl("hydraulics low");
   EXPECT_EQ(r.exit_code, 0) << "already there: " << r.output;
 

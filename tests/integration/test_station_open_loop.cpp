@@ -148,8 +148,10 @@ TEST_F(OpenLoop, AStopFadesItOutAnAbortRampsItAndHydraulicsOffCutsIt) {
   rec = finish("T1_Y1", 0.1);
   EXPECT_EQ(rec.outcome, Outcome::Aborted);
   EXPECT_EQ(r_.status().servo_mode, ServoMode::Abort) << "the 50 ms ramp, as for any output";
-  r_.run(0.06);
+  r_.run(0.2);
   EXPECT_EQ(r_.status().servo_mode, ServoMode::Off);
+  EXPECT_EQ(r_.status().fault, daemon::FaultCode::None)
+      << "the valve under test stays out of the stuck-valve tests through the abort's ramp";
 
   ask("T1_Y1", 0.03, 2.0);
   r_.run(0.3);
@@ -157,6 +159,29 @@ TEST_F(OpenLoop, AStopFadesItOutAnAbortRampsItAndHydraulicsOffCutsIt) {
   rec = finish("T1_Y1", 0.1);
   EXPECT_EQ(rec.outcome, Outcome::Aborted);
   EXPECT_EQ(r_.status().servo_mode, ServoMode::Off) << "hydraulics off: null at once";
+}
+
+TEST_F(OpenLoop, FromHoldAnAbortRampsTheOffsetWithoutAStuckValveTrip) {
+  r_.hydraulics_on();
+  ask("T1_X1", 0.02, 2.0);
+  r_.run(0.06);  // on the plateau, before the fight ends it (about 140 ms at 0.02)
+  ASSERT_EQ(r_.status().servo_mode, ServoMode::OpenLoop);
+  r_.station().request_abort();
+  const OpenLoopRecord rec = finish("T1_X1", 0.1);
+  EXPECT_EQ(rec.outcome, Outcome::Aborted);
+  r_.run(0.5);
+  EXPECT_EQ(r_.status().servo_mode, ServoMode::Off);
+  EXPECT_EQ(r_.status().fault, daemon::FaultCode::None) << daemon::fault_name(r_.status().fault);
+}
+
+TEST_F(OpenLoop, TheLowStageIsJudgedByTheSafetyMonitorThoughTheServoIsOff) {
+  // `hydraulics low` may last the whole commissioning: a valve that sticks open must trip on
+  // stroke and flow then, as under servo control. The margins are kept only while judged.
+  pressurise_low();
+  r_.run(0.5);
+  const auto& m = r_.status().margins;
+  EXPECT_GT(m.peak[control::safety::Margins::Stroke], 0.0);
+  EXPECT_GT(m.peak[control::safety::Margins::Flow], 0.0);
 }
 
 TEST_F(OpenLoop, AStopAcknowledgedBeforeTheStationTakesItRefusesItWithNothingMoved) {
