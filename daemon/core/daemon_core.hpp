@@ -102,6 +102,8 @@ class DaemonCore {
   Reply on(const Caller& c, const protocol::ResetRequest& r);
   /// `hydraulics low`: the low stage with the servo off (commissioning).
   Reply hydraulics_low(const Caller& c);
+  /// How `hydraulics on` or `low` (`stage`) ended, logged, as the job's result.
+  JobResult pressurised(const char* stage, const HydraulicsOn& r);
   // commissioning (valve_command.cpp)
   Reply on(const Caller& c, const protocol::ValveRequest& r);
 

@@ -50,19 +50,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::HydraulicsRequ
     }
     return start(jobs_, JobKind::HydraulicsOn, c, [this](const RunTicket& ticket) -> JobResult {
       spdlog::info("hydraulics on: low pressure, then high pressure");
-      const HydraulicsOn on = session_.hydraulics_on(ticket);
-      if (on.result == HydraulicsOn::Result::Cancelled) {
-        spdlog::warn("hydraulics on: cancelled; valves at null, pressure off");
-        return failed(ErrorCode::RunEnded, "hydraulics on was cancelled: valves at null, "
-                                           "pressure off");
-      }
-      if (on.result == HydraulicsOn::Result::Failed) {
-        spdlog::error("hydraulics on: {}", on.message);
-        return failed(ErrorCode::HydraulicsFailed, on.message);
-      }
-      const double mpa = session_.status().supply_pressure_pa / 1e6;
-      spdlog::info("hydraulics on: high pressure reached ({:.1f} MPa), servo holding", mpa);
-      return HydraulicsOnDone{mpa, false};
+      return pressurised("on", session_.hydraulics_on(ticket));
     });
   }
   // Off: at once when a job runs (it is cancelled, and the pressure goes off when it ended;
@@ -98,20 +86,25 @@ DaemonCore::Reply DaemonCore::hydraulics_low(const Caller& c) {
   }
   return start(jobs_, JobKind::HydraulicsOn, c, [this](const RunTicket& ticket) -> JobResult {
     spdlog::info("hydraulics low: low pressure, servo off, valves at null");
-    const HydraulicsOn low = session_.hydraulics_low(ticket);
-    if (low.result == HydraulicsOn::Result::Cancelled) {
-      spdlog::warn("hydraulics low: cancelled; valves at null, pressure off");
-      return failed(ErrorCode::RunEnded, "hydraulics low was cancelled: valves at null, "
-                                         "pressure off");
-    }
-    if (low.result == HydraulicsOn::Result::Failed) {
-      spdlog::error("hydraulics low: {}", low.message);
-      return failed(ErrorCode::HydraulicsFailed, low.message);
-    }
-    const double mpa = session_.status().supply_pressure_pa / 1e6;
-    spdlog::info("hydraulics low: low pressure reached ({:.1f} MPa), servo off", mpa);
-    return HydraulicsOnDone{mpa, false, true};
+    return pressurised("low", session_.hydraulics_low(ticket));
   });
+}
+
+JobResult DaemonCore::pressurised(const char* stage, const HydraulicsOn& r) {
+  const bool low = std::string_view(stage) == "low";
+  if (r.result == HydraulicsOn::Result::Cancelled) {
+    spdlog::warn("hydraulics {}: cancelled; valves at null, pressure off", stage);
+    return failed(ErrorCode::RunEnded, std::string("hydraulics ") + stage +
+                                           " was cancelled: valves at null, pressure off");
+  }
+  if (r.result == HydraulicsOn::Result::Failed) {
+    spdlog::error("hydraulics {}: {}", stage, r.message);
+    return failed(ErrorCode::HydraulicsFailed, r.message);
+  }
+  const double mpa = session_.status().supply_pressure_pa / 1e6;
+  spdlog::info("hydraulics {}: {} pressure reached ({:.1f} MPa), {}", stage, low ? "low" : "high",
+               mpa, low ? "servo off" : "servo holding");
+  return HydraulicsOnDone{mpa, false, low};
 }
 
 DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::IdentifyRequest& r) {

@@ -36,30 +36,35 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ValveRequest& 
   return start(jobs_, JobKind::Valve, c,
                [this, actuator, seconds, name = r.actuator,
                 offset = r.offset](const RunTicket& ticket) -> JobResult {
-                 spdlog::warn("valve: {} open loop at {:+.3f}, then reversed, for {:.2f} s, every "
-                              "other valve at null",
-                              name, offset, seconds);
+                 spdlog::warn(
+                     "valve: {} open loop at {:+.3f}, then reversed, for {:.2f} s, every "
+                     "other valve at null",
+                     name, offset, seconds);
                  // The offset for half the time, then its reversal (drift cancels in the
                  // difference); offset 0 is one span: the drift at null.
                  const double span = offset == 0.0 ? seconds : 0.5 * seconds;
-                 ValveDone done{name, seconds, session_.open_loop(actuator, offset, span, ticket),
-                                std::nullopt, session_.rig().fs_hz, std::nullopt};
+                 ValveDone done{name,
+                                seconds,
+                                session_.open_loop(actuator, offset, span, ticket),
+                                std::nullopt,
+                                session_.rig().fs_hz,
+                                std::nullopt};
                  if (offset != 0.0 && done.record.outcome == OpenLoopRecord::Outcome::Completed) {
                    if (const auto why = session_.cancellation(ticket)) {
-                     done.cancelled = *why == RunOutcome::Aborted ? OpenLoopRecord::Outcome::Aborted
-                                                                : OpenLoopRecord::Outcome::Stopped;
+                     done.cancelled = *why == RunOutcome::Aborted
+                                          ? OpenLoopRecord::Outcome::Aborted
+                                          : OpenLoopRecord::Outcome::Stopped;
                    } else {
                      done.reverse = session_.open_loop(actuator, -offset, span, ticket);
                    }
                  }
-                 const OpenLoopVerdict v =
-                     judge_open_loop(done.record, done.reverse ? &*done.reverse : nullptr,
-                                     done.fs_hz);
-                 spdlog::info("valve: {} {}: moved {:+.2f} mm ({}), load pressure {:+.2f} MPa, "
-                              "polarity {}",
-                              name, open_loop_outcome_name(done.outcome()),
-                              v.displacement_change_m * 1e3, v.moved, v.pressure_change_pa / 1e6,
-                              v.polarity.empty() ? "-" : v.polarity);
+                 const OpenLoopVerdict v = judge_open_loop(
+                     done.record, done.reverse ? &*done.reverse : nullptr, done.fs_hz);
+                 spdlog::info(
+                     "valve: {} {}: moved {:+.2f} mm ({}), load pressure {:+.2f} MPa, "
+                     "polarity {}",
+                     name, open_loop_outcome_name(done.outcome()), v.displacement_change_m * 1e3,
+                     v.moved, v.pressure_change_pa / 1e6, v.polarity.empty() ? "-" : v.polarity);
                  return done;
                });
 }

@@ -21,7 +21,7 @@ namespace shake::daemon {
 struct OpenLoopVerdict {
   double displacement_change_m = 0;  ///< the valve's doing (with a reversal: its half difference)
   double pressure_change_pa = 0;
-  double drift_m = 0;   ///< with a reversal: what moved either way
+  double drift_m = 0;  ///< with a reversal: what moved either way
   double drift_pa = 0;
   double velocity_mps = 0;  ///< mean over the offset (with 0: the drift at null)
   std::string moved;        ///< "extends", "retracts", "still"

@@ -17,8 +17,8 @@ struct OpenLoopServo {
   std::vector<double> p = std::vector<double>(16, 0.0);
   std::vector<double> a = std::vector<double>(16, 0.0);
   std::vector<double> valve = std::vector<double>(16, 0.0);
-  ServoController servo{config::load_rig_config_or_throw(std::string(SHAKE_SOURCE_DIR) +
-                                                         "/config/sim.yaml")};
+  ServoController servo{
+      config::load_rig_config_or_throw(std::string(SHAKE_SOURCE_DIR) + "/config/sim.yaml")};
   OpenLoopServo() {
     tick();
     servo.arm();
@@ -53,9 +53,11 @@ TEST(ServoOpenLoop, OneValveHoldsItsOffsetBetweenFadesTheOthersStayAtNull) {
   // 20 ms raised-cosine fades: rising from the first tick, the plateau, falling to the last.
   EXPECT_GT(u[0], 0.0);
   EXPECT_LT(u[0], 0.001);
-  for (int i = 1; i < 20; ++i) EXPECT_GT(u[static_cast<std::size_t>(i)], u[static_cast<std::size_t>(i - 1)]);
+  for (int i = 1; i < 20; ++i)
+    EXPECT_GT(u[static_cast<std::size_t>(i)], u[static_cast<std::size_t>(i - 1)]);
   for (int i = 19; i <= 280; ++i) EXPECT_DOUBLE_EQ(u[static_cast<std::size_t>(i)], 0.02) << i;
-  for (int i = 281; i < 300; ++i) EXPECT_LT(u[static_cast<std::size_t>(i)], u[static_cast<std::size_t>(i - 1)]);
+  for (int i = 281; i < 300; ++i)
+    EXPECT_LT(u[static_cast<std::size_t>(i)], u[static_cast<std::size_t>(i - 1)]);
   EXPECT_GT(u.back(), 0.0);
   EXPECT_LT(u.back(), 0.001);
   // Then Hold at the pose measured at the end, not the one before: no pull back.
@@ -72,7 +74,8 @@ TEST(ServoOpenLoop, AStopFadesTheOffsetOutFromWhereItIsThenHolds) {
   const auto fall = s.run(8, 0);
   EXPECT_EQ(s.servo.mode(), ServoMode::Hold) << "as many ticks down as it took up";
   EXPECT_LT(std::abs(fall.front()), std::abs(rise.back())) << "no jump";
-  for (std::size_t i = 1; i + 1 < fall.size(); ++i) EXPECT_LT(std::abs(fall[i]), std::abs(fall[i - 1]));
+  for (std::size_t i = 1; i + 1 < fall.size(); ++i)
+    EXPECT_LT(std::abs(fall[i]), std::abs(fall[i - 1]));
 
   // From the plateau: one whole fade.
   ASSERT_TRUE(s.servo.open_loop(0, -0.03, 2000));

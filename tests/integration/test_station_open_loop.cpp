@@ -195,45 +195,45 @@ TEST_F(OpenLoop, AStopAcknowledgedBeforeTheStationTakesItRefusesItWithNothingMov
   EXPECT_EQ(r_.status().servo_mode, ServoMode::Off);
 }
 
-TEST(OpenLoopTrips, AnEstopDuringTheOffsetNullsEveryValveInItsTick) {
+/// The shipped rig with one fault of the simulated plant at `t` (s after activation).
+config::RigConfig with_fault(double t, config::FaultKind kind, const std::string& actuator = "") {
   config::RigConfig rig = shipped_rig("sim.yaml");
-  const auto& h = rig.hydraulics;
-  const double t_estop = h.pressure_ramp_s + h.low_to_high_delay_s + 0.3;
-  rig.backend.sim.faults.push_back(fault_event(rig, t_estop, config::FaultKind::EStop));
-  StationRig r(rig);
-  r.backend().set_supply_pressure_target(h.low_pressure_pa);
-  r.run(h.pressure_ramp_s + h.low_to_high_delay_s);
-  daemon::StationCommand c{daemon::StationCommandKind::OpenLoop};
-  c.actuator = rig.actuator_index("T2_X1");
-  c.offset = 0.03;
-  c.ticks = 1000;
-  c.ticket = r.station().ticket();
-  ASSERT_TRUE(r.station().post(c));
-  r.run_until(1.0, [&] { return r.status().fault != daemon::FaultCode::None; });
-  ASSERT_EQ(r.status().fault, daemon::FaultCode::EStop);
-  EXPECT_EQ(r.status().fault_record.null_tick, static_cast<std::int64_t>(r.status().fault_record.tick))
-      << "valves at null in the tick of the trip";
-  r.tick();
-  EXPECT_EQ(r.status().open_loop.outcome, Outcome::Faulted);
+  rig.backend.sim.faults.push_back(fault_event(rig, t, kind, actuator));
+  return rig;
 }
 
-TEST(OpenLoopTrips, AStuckValveShowsAsNoResponse) {
-  config::RigConfig rig = shipped_rig("sim.yaml");
-  rig.backend.sim.faults.push_back(fault_event(rig, 0.5, config::FaultKind::ValveStuck, "T1_X2"));
-  StationRig r(rig);
-  const auto& h = rig.hydraulics;
-  r.backend().set_supply_pressure_target(h.low_pressure_pa);
-  r.run(h.pressure_ramp_s + h.low_to_high_delay_s);
-  daemon::StationCommand c{daemon::StationCommandKind::OpenLoop};
-  c.actuator = rig.actuator_index("T1_X2");
-  c.offset = 0.03;
-  c.ticks = 500;
-  c.ticket = r.station().ticket();
-  ASSERT_TRUE(r.station().post(c));
-  r.run_until(1.0, [&] { return r.status().open_loop.outcome != Outcome::Pending; });
-  const OpenLoopRecord rec = r.status().open_loop;
+class OpenLoopEstop : public OpenLoop {
+ protected:
+  // 0.3 s after the low stage's dwell, during the offset asked for then.
+  OpenLoopEstop() : OpenLoop(with_fault(low_stage_s() + 0.3, config::FaultKind::EStop)) {}
+  static double low_stage_s() {
+    const auto& h = shipped_rig("sim.yaml").hydraulics;
+    return h.pressure_ramp_s + h.low_to_high_delay_s;
+  }
+};
+
+TEST_F(OpenLoopEstop, AnEstopDuringTheOffsetNullsEveryValveInItsTick) {
+  pressurise_low();
+  ask("T2_X1", 0.03, 1.0);
+  r_.run_until(1.0, [&] { return r_.status().fault != daemon::FaultCode::None; });
+  ASSERT_EQ(r_.status().fault, daemon::FaultCode::EStop);
+  EXPECT_EQ(r_.status().fault_record.null_tick,
+            static_cast<std::int64_t>(r_.status().fault_record.tick))
+      << "valves at null in the tick of the trip";
+  EXPECT_EQ(finish("T2_X1", 0.1).outcome, Outcome::Faulted);
+}
+
+class OpenLoopStuckValve : public OpenLoop {
+ protected:
+  OpenLoopStuckValve() : OpenLoop(with_fault(0.5, config::FaultKind::ValveStuck, "T1_X2")) {}
+};
+
+TEST_F(OpenLoopStuckValve, AStuckValveShowsAsNoResponse) {
+  pressurise_low();  // the spool stuck at null, before any pressure
+  ask("T1_X2", 0.03, 0.5);
+  const OpenLoopRecord rec = finish("T1_X2");
   ASSERT_EQ(rec.outcome, Outcome::Completed);
-  const auto v = daemon::judge_open_loop(rec, nullptr, rig.fs_hz);
+  const auto v = daemon::judge_open_loop(rec, nullptr, r_.rig().fs_hz);
   EXPECT_EQ(v.polarity, "unclear");
   EXPECT_EQ(v.evidence, "none") << "moved " << v.displacement_change_m << " m, pushed "
                                 << v.pressure_change_pa << " Pa";
