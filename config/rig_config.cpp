@@ -50,4 +50,11 @@ std::vector<std::string> channel_names(const RigConfig& rig) {
   return names;
 }
 
+std::vector<std::string> actuator_names(const RigConfig& rig) {
+  std::vector<std::string> names;
+  for (const auto& t : rig.tables)
+    for (const auto& a : t.actuators) names.push_back(a.name);
+  return names;
+}
+
 }  // namespace shake::config

@@ -373,5 +373,7 @@ struct RigConfig {
 
 /// The iterated channels' names, in config order (the columns of every drive and response).
 std::vector<std::string> channel_names(const RigConfig& rig);
+/// The actuators' names in global actuator order (table by table).
+std::vector<std::string> actuator_names(const RigConfig& rig);
 
 }  // namespace shake::config

@@ -92,8 +92,12 @@ bool ServoController::open_loop(int actuator, double offset, std::int64_t ticks)
   return true;
 }
 
+std::int64_t ServoController::open_loop_ramp_ticks() const noexcept {
+  return std::max<std::int64_t>(1, std::llround(kOpenLoopRampS / model_.dt));
+}
+
 double ServoController::open_loop_weight() const noexcept {
-  const double ramp = std::max(1.0, std::round(kOpenLoopRampS / model_.dt));
+  const auto ramp = static_cast<double>(open_loop_ramp_ticks());
   const auto rise = [ramp](double ticks) {
     const double s = std::clamp(ticks / ramp, 0.0, 1.0);
     return 0.5 * (1.0 - std::cos(std::numbers::pi * s));
@@ -115,7 +119,7 @@ void ServoController::fade_out() noexcept {
   if (state_.mode == ServoMode::OpenLoop) {
     // Fade out from the weight of the last output (tick i - 1 had rise(i)): down from just
     // below it, a whole ramp from the plateau, and no later than planned.
-    const auto ramp = std::max<std::int64_t>(1, std::llround(kOpenLoopRampS / model_.dt));
+    const std::int64_t ramp = open_loop_ramp_ticks();
     const std::int64_t i = state_.fade_ticks;
     state_.fade_length = std::min(state_.fade_length, i + std::min(std::max<std::int64_t>(i - 1, 0), ramp));
     return;

@@ -151,6 +151,7 @@ class ServoController {
   /// Hold at the measured pose (arm(), and the end of an open-loop offset).
   void hold_here() noexcept;
   [[nodiscard]] double open_loop_weight() const noexcept;  ///< fade in, plateau, fade out
+  [[nodiscard]] std::int64_t open_loop_ramp_ticks() const noexcept;  ///< kOpenLoopRampS
   [[nodiscard]] double fade_weight() const noexcept;       ///< raised cosine 0 -> 1
   [[nodiscard]] double fade_weight_rate() const noexcept;  ///< d/dt of it, 1/s
 

@@ -1,6 +1,5 @@
 #include "daemon/core/job_results.hpp"
 
-#include "daemon/jobs/open_loop_verdict.hpp"
 #include "daemon/protocol/replies.hpp"
 
 namespace shake::daemon {
@@ -104,8 +103,7 @@ struct BodyOf {
   }
   json operator()(const FrfSaved& f) const { return {{"path", f.path}}; }
   json operator()(const ValveDone& v) const {
-    const OpenLoopVerdict verdict =
-        judge_open_loop(v.record, v.reverse ? &*v.reverse : nullptr, v.fs_hz);
+    const OpenLoopVerdict& verdict = v.verdict;
     json j = {{"actuator", v.actuator},
               {"offset", v.record.offset},
               {"seconds", v.seconds},

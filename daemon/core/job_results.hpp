@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon/jobs/campaign_summary.hpp"
+#include "daemon/jobs/open_loop_verdict.hpp"
 #include "daemon/protocol/error_code.hpp"
 #include "daemon/station/play_run.hpp"
 #include "daemon/station/station_types.hpp"
@@ -62,9 +63,9 @@ struct ValveDone {
   double seconds = 0;
   OpenLoopRecord record;                  ///< the offset (the outcome is the first that failed)
   std::optional<OpenLoopRecord> reverse;  ///< its reversal, when it was played
-  double fs_hz = 1000;
   /// A stop or abort between the two: the reversal was not played.
   std::optional<OpenLoopRecord::Outcome> cancelled;
+  OpenLoopVerdict verdict;  ///< judge_open_loop() of the two
   /// The first that did not complete, else completed.
   [[nodiscard]] OpenLoopRecord::Outcome outcome() const {
     if (record.outcome != OpenLoopRecord::Outcome::Completed) return record.outcome;

@@ -17,11 +17,8 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ValveRequest& 
   const config::RigConfig& rig = session_.rig();
   const int actuator = rig.actuator_index(r.actuator);
   if (actuator < 0) {
-    std::vector<std::string> names;
-    for (const auto& t : rig.tables)
-      for (const auto& a : t.actuators) names.push_back(a.name);
     std::string message = "unknown actuator '" + r.actuator + "'";
-    const std::string guess = config::closest_match(r.actuator, names);
+    const std::string guess = config::closest_match(r.actuator, config::actuator_names(rig));
     if (!guess.empty()) message += "; did you mean '" + guess + "'?";
     return protocol::reply_error(c.id, {ErrorCode::BadValue, message});
   }
@@ -43,12 +40,9 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ValveRequest& 
                  // The offset for half the time, then its reversal (drift cancels in the
                  // difference); offset 0 is one span: the drift at null.
                  const double span = offset == 0.0 ? seconds : 0.5 * seconds;
-                 ValveDone done{name,
-                                seconds,
-                                session_.open_loop(actuator, offset, span, ticket),
-                                std::nullopt,
-                                session_.rig().fs_hz,
-                                std::nullopt};
+                 ValveDone done{
+                     name,         seconds,      session_.open_loop(actuator, offset, span, ticket),
+                     std::nullopt, std::nullopt, {}};
                  if (offset != 0.0 && done.record.outcome == OpenLoopRecord::Outcome::Completed) {
                    if (const auto why = session_.cancellation(ticket)) {
                      done.cancelled = *why == RunOutcome::Aborted
@@ -58,8 +52,9 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ValveRequest& 
                      done.reverse = session_.open_loop(actuator, -offset, span, ticket);
                    }
                  }
-                 const OpenLoopVerdict v = judge_open_loop(
-                     done.record, done.reverse ? &*done.reverse : nullptr, done.fs_hz);
+                 done.verdict = judge_open_loop(
+                     done.record, done.reverse ? &*done.reverse : nullptr, session_.rig().fs_hz);
+                 const OpenLoopVerdict& v = done.verdict;
                  spdlog::info(
                      "valve: {} {}: moved {:+.2f} mm ({}), load pressure {:+.2f} MPa, "
                      "polarity {}",

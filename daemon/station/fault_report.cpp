@@ -12,12 +12,7 @@ const char* sensor_name(int s) {
   return s >= 0 && s < 3 ? kNames[s] : nullptr;
 }
 
-std::vector<std::string> actuator_names(const config::RigConfig& rig) {
-  std::vector<std::string> names;
-  for (const auto& t : rig.tables)
-    for (const auto& a : t.actuators) names.push_back(a.name);
-  return names;
-}
+using config::actuator_names;
 
 std::string name_of(const std::vector<std::string>& names, int i) {
   return i >= 0 && i < static_cast<int>(names.size()) ? names[static_cast<std::size_t>(i)] : "?";

@@ -32,13 +32,6 @@ ServoStation::ServoStation(const config::RigConfig& rig, hal::Backend& backend, 
         static_cast<int>(rig.channels[static_cast<std::size_t>(c)].dof);
   }
   command_.actuators = actuators_;
-  int index = 0;
-  for (int t = 0; t < static_cast<int>(rig.tables.size()); ++t) {
-    for (std::size_t k = 0; k < rig.tables[static_cast<std::size_t>(t)].actuators.size(); ++k) {
-      if (index < hal::kMaxActuators) actuator_table_[static_cast<std::size_t>(index)] = t;
-      ++index;
-    }
-  }
 }
 
 void ServoStation::wake() noexcept {
@@ -190,6 +183,12 @@ void ServoStation::start_open_loop(const StationCommand& c, std::uint64_t tick) 
     open_loop_active_ = true;
     open_loop_stopped_ = false;
     open_loop_cut_ = false;
+    // The table whose force fight the offset raises: the last one starting at or before it.
+    const auto& model = servo_.model();
+    open_loop_table_ = 0;
+    for (int t = 0; t < model.tables; ++t) {
+      if (model.offset[static_cast<std::size_t>(t)] <= c.actuator) open_loop_table_ = t;
+    }
   }
   open_loop_ = r;  // the readings are taken after this tick's read (track_open_loop)
 }
@@ -201,7 +200,7 @@ void ServoStation::end_open_loop_near_limits(std::size_t actuator) noexcept {
   const auto& safety = rig_.safety;
   // Judged on what the offset added: a fight left over from before (the job lets the hold
   // settle first) must not end the offset before it began.
-  const double fight_now = monitor_.force_fight(actuator_table_[actuator]);
+  const double fight_now = monitor_.force_fight(open_loop_table_);
   const double fight_limit = safety.force_fight_pa.limit;
   // Never above three quarters of the trip: a fight left high ends the offset at once.
   const double end_at = std::min(
@@ -224,7 +223,7 @@ void ServoStation::track_open_loop(std::uint64_t tick) noexcept {
   if (open_loop_.start_tick == tick) {
     open_loop_.displacement_start_m = x;
     open_loop_.pressure_start_pa = p;
-    open_loop_fight_start_ = monitor_.force_fight(actuator_table_[a]);
+    open_loop_fight_start_ = monitor_.force_fight(open_loop_table_);
   }
   const ServoMode m = servo_.mode();
   const bool ended_here = (m == ServoMode::Hold || m == ServoMode::Off) && !open_loop_cut_;

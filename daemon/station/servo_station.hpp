@@ -141,7 +141,6 @@ class ServoStation final : public rt::Pacer {
   control::safety::SafetyMonitor monitor_;
   std::array<double, hal::kMaxActuators> applied_{};  ///< valve commands written last tick
   std::array<int, kMaxChannels> channel_table_{};
-  std::array<int, hal::kMaxActuators> actuator_table_{};
   std::array<int, kMaxChannels> channel_dof_{};
   int channels_ = 0;
   int actuators_ = 0;
@@ -163,6 +162,7 @@ class ServoStation final : public rt::Pacer {
   bool open_loop_stopped_ = false;
   bool open_loop_cut_ = false;  ///< ended by Disarm or a trip that nulls the valves
   double open_loop_fight_start_ = 0;
+  int open_loop_table_ = 0;  ///< the table of the valve under test
 
   StationCommandRing commands_;
   GainsRing gains_;
