@@ -12,7 +12,9 @@
 //   lin       || C - H D || / || C ||: what the linear model with the accurate FRF misses
 //             (the FRF's own error plus the rig's nonlinearity at this drive level)
 // and the drive's scale and limit margins.
-//   build/bench/secant_large_error [--iterations N] [--method M] [--phase-deg P]
+//   build/bench/secant_large_error [--iterations N] [--method M] [--phase-deg P] [--reference CSV]
+// (--reference: a six-channel reference CSV, e.g. from `shakectl reference build`, instead of
+// the synthetic one.)
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -30,6 +32,7 @@
 #include "control/iterate/secant_kernels.hpp"
 #include "control/metrics/run_metrics.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
+#include "daemon/core/rig_inputs.hpp"
 #include "daemon/jobs/identify_job.hpp"
 #include "daemon/jobs/table_player.hpp"
 
@@ -67,6 +70,7 @@ int main(int argc, char** argv) {
   int iterations = 6;
   double phase = 180.0;
   std::string method = "secant";
+  std::string reference_csv;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--iterations") {
@@ -75,6 +79,8 @@ int main(int argc, char** argv) {
       method = argv[i + 1];
     } else if (flag == "--phase-deg") {
       phase = std::atof(argv[i + 1]);
+    } else if (flag == "--reference") {
+      reference_csv = argv[i + 1];
     } else {
       std::fprintf(stderr, "unknown option %s\n", argv[i]);
       return 2;
@@ -96,7 +102,9 @@ int main(int argc, char** argv) {
   p.band_hz = {5.0, 15.0};
   const control::Frf wrong = control::perturb_frf(id.frf, p);
 
-  const control::Reference ref = control::synthetic_earthquake({}, 1);
+  const control::Reference ref = reference_csv.empty()
+                                     ? control::synthetic_earthquake({}, 1)
+                                     : daemon::load_rig_reference(rig, reference_csv, {}).reference;
   const Index samples = ref.g.rows();
   const double df = rig.fs_hz / static_cast<double>(samples);
   const auto h = control::interpolate_frf(id.frf, samples, rig.fs_hz);

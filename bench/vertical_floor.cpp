@@ -7,7 +7,9 @@
 //   repeatable  the error of the mean of two plays, its noise (noise / sqrt 2) removed
 //   nonlinear   ||C(D) - 2 C(D / 2)||, its noise (sqrt 5 noise) removed: what does not scale
 // and where the error's energy lies against the reference's, per frequency band.
-//   build/bench/vertical_floor [--runs N] [--frf loaded|bare]
+//   build/bench/vertical_floor [--runs N] [--frf loaded|bare] [--reference CSV]
+// (--reference: a six-channel reference CSV, e.g. from `shakectl reference build`; El Centro
+// by default.)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +20,7 @@
 #include "control/identify/impedance.hpp"
 #include "control/iterate/drive_iterator.hpp"
 #include "control/signal/fft.hpp"
+#include "daemon/core/rig_inputs.hpp"
 #include "daemon/jobs/identify_job.hpp"
 #include "daemon/jobs/table_player.hpp"
 #include "el_centro.hpp"
@@ -55,12 +58,15 @@ Eigen::VectorXd in_band(control::RealFft& fft, const Eigen::MatrixXd& x, double 
 int main(int argc, char** argv) {
   int runs = 6;
   std::string frf_rig = "loaded";
+  std::string reference_csv;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
     if (flag == "--runs") {
       runs = std::atoi(argv[i + 1]);
     } else if (flag == "--frf") {
       frf_rig = argv[i + 1];
+    } else if (flag == "--reference") {
+      reference_csv = argv[i + 1];
     } else {
       std::fprintf(stderr, "unknown option %s\n", argv[i]);
       return 2;
@@ -83,7 +89,9 @@ int main(int argc, char** argv) {
   daemon::SessionPlayer player(session, session.ticket());
   daemon::RunOutcome outcome{};
   const auto noise = daemon::measure_noise(rig, player, {}, outcome);
-  const control::Reference ref = bench::el_centro_reference(rig);
+  const control::Reference ref = reference_csv.empty()
+                                     ? bench::el_centro_reference(rig)
+                                     : daemon::load_rig_reference(rig, reference_csv, {}).reference;
   const Eigen::Index n = ref.g.rows();
   const auto h = control::interpolate_frf(frf, n, rig.fs_hz);
   const auto j0 = control::regularised_inverse(h, rig.identification.rcond, rig.iteration.band_hz,
@@ -98,8 +106,9 @@ int main(int argc, char** argv) {
     for (Eigen::Index c = 0; c < v.size(); ++c) std::printf(" %6.2f", 100 * v[c]);
     std::printf("   %%\n");
   };
-  std::printf("El Centro 1940, %.1f s, FRF %s, secant; per channel X1 Y1 Z1 X2 Y2 Z2\n",
-              ref.duration_s(), frf_rig.c_str());
+  std::printf("%s, %.1f s, FRF %s, secant; per channel X1 Y1 Z1 X2 Y2 Z2\n",
+              reference_csv.empty() ? "El Centro 1940" : reference_csv.c_str(), ref.duration_s(),
+              frf_rig.c_str());
   Eigen::MatrixXd drive, last;
   for (int k = 0; k < runs; ++k) {
     const auto& plan = it.next_run();

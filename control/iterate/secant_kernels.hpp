@@ -21,6 +21,17 @@
 // noise floor is not driven by its noise; g0 = secant_first_gain before the first pair, 1
 // after (Newton). On a linear plant with exact pairs the iteration ends after the first
 // corrected step wherever the pairs span the band (tests/control/test_iterate_secant.cpp).
+//
+// The first step, before any pair, has one more measurement: D0's run against the rest state
+// (no drive, no response). Around each line (+-kSecantRestWindow of a band) it fits one
+// complex gain c = sum u^H C0 / sum u^H u (u = U0 = R), and where c explains at least
+// kSecantRestMinExplained of D0's error there (|sum u^H E0|^2 / (sum ||u||^2 sum ||E0||^2)),
+// the first step is E / c instead of E: an FRF turned by 180 degrees over a band is then
+// undone by the first step instead of doubling the error. Elsewhere the FRF is trusted: on an
+// accurate FRF D0's error is mostly the rig's repeatable distortion, not a gain error, and a
+// gain fitted to it would only add the distortion's chance correlation with R. This pair
+// does not enter the bands' sums: it is a secant from the rest state, not the local slope
+// that Newton's later steps need.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -44,6 +55,11 @@ inline constexpr double kSecantInverseRidge = 1e-9;
 /// the band model's, and a line whose steps keep failing still moves by 1/16 of it.
 inline constexpr double kSecantMaxLineCorrection = 4.0;
 inline constexpr double kSecantMinTrust = 1.0 / 16.0;
+
+/// The first step's gains from D0's run against rest: the window around a line, as a share
+/// of a band (+-0.15 Hz with 1 Hz bands), and the share of D0's error a gain must explain.
+inline constexpr double kSecantRestWindow = 0.15;
+inline constexpr double kSecantRestMinExplained = 0.5;
 
 struct SecantSettings {
   double scale = 1.0;       ///< the played drive was scale * planned
@@ -94,6 +110,48 @@ inline bool line_scalar_model(const IterationState& st, Eigen::Index l, double l
   return true;
 }
 
+/// The first step's gain per line from D0's run (response c_new) against the rest state: c
+/// where one complex gain explains at least kSecantRestMinExplained of D0's error around the
+/// line, 1 elsewhere (above).
+template <int N>
+Eigen::VectorXcd rest_gains(const IterationState& st, const Spectra& c_new,
+                            const LineScales& scales, double scale) {
+  const Eigen::Index lines = st.lines();
+  // Per line: u^H y, u^H e, ||u||^2, ||e||^2, ||N||^2; prefix sums give every window's sums.
+  using Sums = Eigen::Matrix<cplx, 5, Eigen::Dynamic>;
+  Sums sums = Sums::Zero(5, lines + 1);
+  Vec<N> u(st.channels()), e(st.channels());
+  for (Eigen::Index l = 0; l < lines; ++l) {
+    sums.col(l + 1) = sums.col(l);
+    if (st.active[l] == 0 || st.frozen[l] != 0) continue;
+    const auto y = col<N>(c_new, l);
+    u = scale * col<N>(st.model_planned, l);
+    e = col<N>(static_cast<const Spectra&>(st.reference), l) - y;
+    sums(0, l + 1) += u.dot(y);
+    sums(1, l + 1) += u.dot(e);
+    sums(2, l + 1) += u.squaredNorm();
+    sums(3, l + 1) += e.squaredNorm();
+    sums(4, l + 1) += scales.noise_norm[l] * scales.noise_norm[l];
+  }
+  const auto half = std::max<Eigen::Index>(
+      1, std::lround(kSecantRestWindow * static_cast<double>(st.band_lines)));
+  Eigen::VectorXcd c = Eigen::VectorXcd::Ones(lines);
+  for (Eigen::Index l = 0; l < lines; ++l) {
+    const Eigen::Index a = std::max<Eigen::Index>(0, l - half);
+    const Eigen::Index b = std::min(lines, l + half + 1);
+    const auto w = (sums.col(b) - sums.col(a)).eval();
+    const double uu = w(2).real(), ee = w(3).real(), nn = w(4).real();
+    if (!(uu > 0.0 && ee > 0.0)) continue;
+    const double explained = std::norm(w(1)) / (uu * ee);
+    const cplx gain = (w(0) + nn) / (uu + nn);  // ridge towards 1 by the noise
+    if (explained >= kSecantRestMinExplained &&
+        std::abs(gain) >= 1.0 / kSecantMaxLineCorrection) {
+      c[l] = gain;
+    }
+  }
+  return c;
+}
+
 /// After a control run of the secant method: the pairs into the bands' normal equations, each
 /// band's G and W, each line's correction and trust, the freeze test and the next drive.
 /// st.impedance holds J0 throughout.
@@ -108,6 +166,9 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
   const double g0 = paired || st.carried_model != 0 ? 1.0 : set.first_gain;
   Vec<N> u(n), y(n), e(n), step(n), p(n);
   Mat<N> g(n, n), w(n, n), scratch(n, n);
+  const bool first_step = !paired && st.carried_model == 0;
+  const Eigen::VectorXcd rest =
+      first_step ? rest_gains<N>(st, c_new, scales, set.scale) : Eigen::VectorXcd();
   for (Eigen::Index first = 0; first < lines; first += band) {
     const Eigen::Index last = std::min(lines, first + band);
     const Eigen::Index bi = first / band;
@@ -211,13 +272,15 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
       cplx c;
       if (measured && line_scalar_model(st, l, 2.0 * n2 / static_cast<double>(n), n2, c)) {
         step = e / c;
+      } else if (first_step) {
+        step = e / rest[l];
       } else {
         step.noalias() = w * e;
       }
       const double factor = gain * trust;
       Up = U + factor * step;
       P.noalias() = block<N>(st.impedance, l) * Up;
-      st.alpha[l] = cplx(factor, 0.0);
+      st.alpha[l] = first_step ? factor / rest[l] : cplx(factor, 0.0);
       st.gain_source[l] = measured ? GainSource::Measured : GainSource::Nominal;
     }
   }

@@ -4,9 +4,14 @@
 #include <string>
 
 #include "control/metrics/response_spectrum.hpp"
-#include "control/signal/band_pass.hpp"
 
 namespace shake::control::metrics {
+
+BandPassSpec metrics_band_pass(const std::array<double, 2>& band_hz) {
+  // 0.2 Hz at 20 Hz: some lines even at a short record's spacing (0.05 Hz at 20 s), so that
+  // the edge rings for a few seconds, inside band_pass's padding of 1 / (lo / 2).
+  return {band_hz[0], band_hz[1], 0.5 * band_hz[0], 0.01 * band_hz[1]};
+}
 
 RunMetrics evaluate_run(const Eigen::Ref<const Eigen::MatrixXd>& target,
                         const Eigen::Ref<const Eigen::MatrixXd>& achieved, double fs_hz,
@@ -20,7 +25,7 @@ RunMetrics evaluate_run(const Eigen::Ref<const Eigen::MatrixXd>& target,
   // Zero-phase band-limit of the achieved motion: flat on the band, edges outside it.
   Eigen::MatrixXd in_band;
   if (settings.band_hz) {
-    in_band = band_pass(achieved, fs_hz, {(*settings.band_hz)[0], (*settings.band_hz)[1]});
+    in_band = band_pass(achieved, fs_hz, metrics_band_pass(*settings.band_hz));
   }
   RunMetrics m;
   m.periods_s = log_periods(settings.period_min_s, settings.period_max_s, settings.periods);

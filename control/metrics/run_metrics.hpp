@@ -6,7 +6,10 @@
 // band-passed (zero phase, flat on the band, band_pass.hpp) before it is compared, as a TWR
 // controller's error is. The measured motion also holds what no drive correction can touch:
 // sensor noise and the loop's own high-frequency content above the band. That part stays in
-// `error_broadband` (the raw comparison), reported beside it.
+// `error_broadband` (the raw comparison), reported beside it. The band-pass's edges are narrow
+// (metrics_band_pass): with band_pass's default low-pass edge (hi / 4 wide) the loaded rig's
+// own vertical motion at 20-25 Hz, which the iteration never drives, was 3-4 % of El Centro's
+// Z in the "in-band" error (README, "Drive iteration on real records").
 #pragma once
 
 #include <Eigen/Core>
@@ -15,6 +18,7 @@
 #include <vector>
 
 #include "control/metrics/tracking_error.hpp"
+#include "control/signal/band_pass.hpp"
 
 namespace shake::control::metrics {
 
@@ -39,6 +43,9 @@ struct RunMetrics {
   Eigen::MatrixXd psa_target;    ///< periods x channels, unit of the signals (g)
   Eigen::MatrixXd psa_achieved;  ///< periods x channels
 };
+
+/// The metric's band-pass of a control band: flat on [lo, hi], to 0 at lo / 2 and at 1.01 hi.
+BandPassSpec metrics_band_pass(const std::array<double, 2>& band_hz);
 
 /// target and achieved: samples x channels (g) of the same run, e.g. with the padding cut off.
 /// Throws std::invalid_argument on mismatched shapes.

@@ -117,9 +117,10 @@ TEST(IterateDriveIterator, AdaptiveConvergesThroughTheFftDespiteA150DegreeError)
   EXPECT_LT(worst_relative_rmse(r, c), 1e-8);
 }
 
-TEST(IterateDriveIterator, SecantConvergesThroughTheFftDespiteA150DegreeErrorInThreeRuns) {
-  // The same error on every line: the first full step grows it by |1 - 0.5 e^150deg| = 1.45, its
-  // secant pair measures G = 0.5 e^150deg I over each band, and the third run is at round-off.
+TEST(IterateDriveIterator, SecantConvergesThroughTheFftDespiteA150DegreeErrorInTwoRuns) {
+  // The same error on every line, G = 0.5 e^150deg I: a first full step of E0 would grow it by
+  // |1 - 0.5 e^150deg| = 1.45. D0's run against rest measures that gain, the first step
+  // inverts it, and the second run is at round-off.
   CircularRig rig;
   const TimeSignals r = reference(rig.fft, 1);
   config::RigConfig cfg = shipped_rig();
@@ -137,7 +138,8 @@ TEST(IterateDriveIterator, SecantConvergesThroughTheFftDespiteA150DegreeErrorInT
     worst.push_back(worst_relative_rmse(r, c));
   }
   EXPECT_EQ(it.table_runs(), 3);
-  EXPECT_GT(worst[1], worst[0]);
+  EXPECT_GT(worst[0], 1.0);
+  EXPECT_LT(worst[1], 1e-6);
   EXPECT_LT(worst[2], 1e-6);
 }
 

@@ -67,7 +67,9 @@ TEST(IterateSecant, ExactFrfEndsInOneStep) {
 
 TEST(IterateSecant, FirstStepIsTraditionalWithTheFirstGain) {
   // Before any secant pair the model error is taken as I: D1 = D0 + g0 J0 E0, the traditional
-  // step of alpha = g0 (noise-free, so the Wiener weight is 1).
+  // step of alpha = g0 (noise-free, so the Wiener weight is 1). The model error here is a
+  // random matrix per line: no one gain explains half of D0's error around any line, so D0's
+  // run against rest leaves the first step alone.
   std::mt19937_64 rng(3);
   LinearPlant plant{testing::random_near_identity(kChannels, 96, rng, 0.4)};
   const Spectra r = testing::random_spectra(kChannels, 96, rng);
@@ -82,6 +84,22 @@ TEST(IterateSecant, FirstStepIsTraditionalWithTheFirstGain) {
   play(traditional, twin);
   EXPECT_LT((secant.planned_drive() - traditional.planned_drive()).norm(),
             1e-12 * traditional.planned_drive().norm());
+}
+
+TEST(IterateSecant, AGainErrorSharedByNeighbouringLinesIsUndoneByTheFirstStep) {
+  // H J0 = c I with c = 0.5 exp(2i) on every line (an FRF off by half its gain and 115
+  // degrees): D0's run against rest gives C0 = c R, the first step U1 = R + E0 / c = R / c,
+  // and C1 = R. A step of E0 alone multiplies the error by 1 - c, |1 - c| = 1.29: it diverges.
+  std::mt19937_64 rng(9);
+  const Eigen::Index lines = 96;
+  LinearPlant plant{testing::random_near_identity(kChannels, lines, rng, 0.3)};
+  LineMatrices j0 = testing::inverse(plant.h);
+  for (Eigen::Index l = 0; l < lines; ++l) j0[l] *= std::polar(0.5, 2.0);
+  const Spectra r = testing::random_spectra(kChannels, lines, rng);
+  SpectralIteration it(r, j0, secant_settings());
+  play(it, plant);
+  play(it, plant);
+  EXPECT_LT(it.error().norm(), 1e-9 * r.norm());
 }
 
 TEST(IterateSecant, ModelErrorConstantOverEachBandIsLearntFromOnePair) {
@@ -106,9 +124,12 @@ TEST(IterateSecant, ModelErrorConstantOverEachBandIsLearntFromOnePair) {
   EXPECT_LT(it.error().norm(), 1e-5 * r.norm());
 }
 
-TEST(IterateSecant, PhaseErrorOf180DegreesIsUndoneByTheSecondStep) {
-  // J0 = -H^-1 on half the bands (Eq. 13 diverges there for every positive alpha): the first
-  // full step doubles the error there, its pair measures G = -I, and the next step ends it.
+TEST(IterateSecant, PhaseErrorOf180DegreesIsUndoneByTheFirstStepWhereD0ShowsIt) {
+  // J0 = -H^-1 on half the bands (Eq. 13 diverges there for every positive alpha). D0's run
+  // against rest shows C0 = -R there: one gain (-1) explains all of D0's error around those
+  // lines, and the first step E0 / c ends it, where a step of E0 alone doubled the error. On
+  // the two lines next to each band's edge the window (+-2 lines) mixes both signs: they are
+  // left to the second step, whose pair measures each band's G exactly.
   std::mt19937_64 rng(5);
   const Eigen::Index lines = 240;
   LinearPlant plant{testing::random_near_identity(kChannels, lines, rng, 0.3)};
@@ -121,7 +142,13 @@ TEST(IterateSecant, PhaseErrorOf180DegreesIsUndoneByTheSecondStep) {
   play(it, plant);
   const double e0 = it.error().norm();
   play(it, plant);
-  EXPECT_NEAR(it.error().norm(), 2.0 * e0, 1e-6 * e0);
+  double inner = 0.0;  // lines whose window lies inside their band
+  for (Eigen::Index l = 0; l < lines; ++l) {
+    const Eigen::Index edge = std::min(l % 12, 11 - l % 12);
+    if (edge >= 2) inner += it.error().col(l).squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(inner), 1e-9 * r.norm());
+  EXPECT_LT(it.error().norm(), 1.8 * e0);  // a first step of E0 alone: 2 e0
   play(it, plant);
   EXPECT_LT(it.error().norm(), 1e-6 * r.norm());
 }

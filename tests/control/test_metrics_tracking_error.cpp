@@ -77,5 +77,29 @@ TEST(MetricsTrackingError, InTheControlBandOnlyInBandDifferencesCount) {
   EXPECT_DOUBLE_EQ(plain.channels[0].error.rmse_rel, plain.channels[0].error_broadband.rmse_rel);
 }
 
+TEST(MetricsTrackingError, TheBandEndsAtItsEdgeNotAQuarterAbove) {
+  // A 22 Hz ripple (the loaded rig's own vertical motion lies at 20-25 Hz, where the drive is
+  // never corrected) does not count in the 0.1-20 Hz error; one at 19.5 Hz counts in full.
+  const Eigen::Index n = 20000;  // 20 s at 1 kHz
+  const Eigen::VectorXd two_hz = sine_periods(n, 40, 0.3);
+  const auto error_with = [&](double ripple_hz) {
+    const Eigen::VectorXd ripple = sine_periods(n, static_cast<int>(ripple_hz * 20.0), 0.03);
+    Eigen::MatrixXd target(n, 1), achieved(n, 1);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double s = std::sin(std::numbers::pi * static_cast<double>(i) / static_cast<double>(n));
+      target(i, 0) = s * s * two_hz[i];
+      achieved(i, 0) = target(i, 0) + s * s * ripple[i];
+    }
+    MetricsSettings settings;
+    settings.band_hz = std::array<double, 2>{0.1, 20.0};
+    return evaluate_run(target, achieved, 1000.0, settings).channels[0];
+  };
+  const ChannelMetrics above = error_with(22.0), inside = error_with(19.5);
+  EXPECT_LT(above.error.rmse_rel, 1e-3);
+  EXPECT_NEAR(above.error_broadband.rmse_rel, 0.1, 2e-3);
+  EXPECT_NEAR(inside.error.rmse_rel, inside.error_broadband.rmse_rel, 1e-3);
+  EXPECT_NEAR(inside.error.rmse_rel, 0.1, 2e-3);
+}
+
 }  // namespace
 }  // namespace shake::control::metrics

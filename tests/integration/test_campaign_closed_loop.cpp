@@ -186,7 +186,8 @@ TEST_F(ClosedLoop, SecantUndoesThe180DegreeErrorWhosePhaseTurnsInsideItsBands) {
   // At the perturbation's smooth edges (4-5 and 15-16 Hz) the phase of G = H J0 turns by 170
   // degrees inside one 1 Hz band, so no single G per band fits and the band's step grew those
   // lines' error 1.3-1.6 times per run (bench/secant_large_error). Lines whose own scalar
-  // model explains their pairs better now step with it.
+  // model explains their pairs better now step with it; since the first step's gains from
+  // D0's run against rest: 150, 14, 6.5, 2.9, 1.0 % at runs 1-5.
   control::FrfPerturbation p;
   p.phase_deg = 180;
   p.band_hz = {5.0, 15.0};
@@ -195,13 +196,14 @@ TEST_F(ClosedLoop, SecantUndoesThe180DegreeErrorWhosePhaseTurnsInsideItsBands) {
   const auto o = campaign("secant-perturbed", config::IterationMethod::Secant, 6, path);
   ASSERT_EQ(o.summary.iterations.size(), 7u) << o.reason;
   EXPECT_TRUE(campaign_succeeded(o.result)) << o.reason;
-  // The first full step doubles the error where J0 is turned, as the closed form says.
-  EXPECT_NEAR(worst(o, 1), 2.0 * worst(o, 0), 0.1 * worst(o, 0));
-  // The large-error goal, <= 5 % within 7 table runs, and no run worse than the last
-  // after the model is measured.
-  EXPECT_LE(worst(o, 6), 0.05);
-  EXPECT_EQ(o.summary.iterations[6].table_runs, 7);
-  for (std::size_t k = 2; k < o.summary.iterations.size(); ++k) {
+  // D0's run against rest shows the turned gain (C0 = -R there), and the first step inverts
+  // it: a tenth of D0's error after it, where a first step of E0 alone doubled it (300 %).
+  EXPECT_LT(worst(o, 1), 0.15 * worst(o, 0));
+  // The large-error goal, <= 5 % within 7 table runs (here within 4), and no run worse
+  // than the last.
+  EXPECT_LE(worst(o, 3), 0.05);
+  EXPECT_EQ(o.summary.iterations[3].table_runs, 4);
+  for (std::size_t k = 1; k < o.summary.iterations.size(); ++k) {
     EXPECT_LE(worst(o, k), 1.05 * worst(o, k - 1)) << "iteration " << k;
   }
 }
