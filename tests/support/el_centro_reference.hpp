@@ -5,13 +5,7 @@
 // scale), conditioned at the rig's rate and iteration band.
 #pragma once
 
-#include <algorithm>
-#include <string>
-#include <vector>
-
-#include "config/load.hpp"
-#include "control/reference/channel_map.hpp"
-#include "control/reference/conditioning.hpp"
+#include "support/shipped_record_reference.hpp"
 
 namespace shake::test {
 
@@ -19,25 +13,8 @@ namespace shake::test {
 /// that the reference lasts about that long.
 inline control::Reference el_centro_reference(const config::RigConfig& rig,
                                               double duration_s = 0.0) {
-  const std::string dir = std::string(SHAKE_SOURCE_DIR) + "/data/ground_motions/";
-  const char* files[] = {"elcentro1940_RSN6_ELC180.AT2", "elcentro1940_RSN6_ELC270.AT2",
-                         "elcentro1940_RSN6_ELC-UP.AT2"};
-  std::vector<control::ChannelSource> sources;
-  const auto names = config::channel_names(rig);
-  for (std::size_t c = 0; c < names.size(); ++c) {
-    control::ChannelSource s;
-    s.channel = names[c];
-    s.file = dir + files[c % 3];
-    s.delay_s = c >= 3 ? 0.1 : 0.0;
-    s.scale = c % 3 == 1 ? 0.6 : 1.0;
-    sources.push_back(s);
-  }
-  control::ConditioningSpec spec;
-  spec.fs_hz = rig.fs_hz;
-  spec.band_hz = rig.iteration.band_hz;
   const double record_s = 53.72 + 0.1;  // the record and table 2's delay
-  spec.lead_s = std::max(1.0, (duration_s - record_s) / 2.0);
-  return control::condition(control::assemble_records(sources, names), spec).reference;
+  return shipped_record_reference(rig, shipped_record("elcentro"), (duration_s - record_s) / 2.0);
 }
 
 }  // namespace shake::test
