@@ -51,16 +51,20 @@ double phase_deg(const Eigen::MatrixXcd& g) {
   return std::arg(g.trace()) * 180.0 / M_PI;
 }
 
-/// G_b of a band from the iterator's sums, as secant_kernels.hpp fits it (lambda omitted:
-/// the noise ridge is small against the large error's pairs).
+/// G_b of a band from the iterator's sums and its prior c0 (the mean of its lines'), as
+/// secant_kernels.hpp fits it (its ridge replaced by a small one: the large error's pairs
+/// dominate it).
 Eigen::MatrixXcd band_fit(const control::iterate::IterationState& st, Index b) {
   const Index n = st.channels();
   const Eigen::MatrixXcd uu = st.band_uu[b];
   const Eigen::MatrixXcd yu = st.band_yu[b];
   if (uu.diagonal().real().sum() <= 0.0) return Eigen::MatrixXcd::Identity(n, n);
+  const Index first = b * st.band_lines, last = std::min(st.lines(), first + st.band_lines);
+  const std::complex<double> c0 =
+      st.line_fit.row(control::iterate::kLineFitPrior).segment(first, last - first).mean();
   const double lambda = 1e-6 * uu.diagonal().real().sum() / static_cast<double>(n);
   const Eigen::MatrixXcd a = uu + lambda * Eigen::MatrixXcd::Identity(n, n);
-  const Eigen::MatrixXcd y = yu + lambda * Eigen::MatrixXcd::Identity(n, n);
+  const Eigen::MatrixXcd y = yu + lambda * c0 * Eigen::MatrixXcd::Identity(n, n);
   return (a.adjoint().ldlt().solve(y.adjoint())).adjoint();
 }
 

@@ -45,12 +45,15 @@ inline constexpr Eigen::Index kLineFitYy = 2;        ///< sum |y|^2
 inline constexpr Eigen::Index kLineFitBandMiss = 3;  ///< sum |y - G_b u|^2, G_b of each pair's run
 inline constexpr Eigen::Index kLineFitPairs = 4;     ///< number of pairs
 inline constexpr Eigen::Index kLineFitTrust = 5;     ///< t in [1/16, 1]
-inline constexpr Eigen::Index kLineFitRows = 6;
+inline constexpr Eigen::Index kLineFitPrior = 6;     ///< G's prior c0 (D0's gain against rest)
+inline constexpr Eigen::Index kLineFitRows = 7;
 
-/// The secant method's per-line fits before any pair: no correction (c = 1), full trust.
+/// The secant method's per-line fits before any pair: no correction (c = 1), full trust, the
+/// FRF as the prior (c0 = 1).
 inline Spectra neutral_line_fit(Eigen::Index lines) {
   Spectra fit = Spectra::Zero(kLineFitRows, lines);
   fit.row(kLineFitTrust).setConstant(cplx(1.0, 0.0));
+  fit.row(kLineFitPrior).setConstant(cplx(1.0, 0.0));
   return fit;
 }
 

@@ -7,12 +7,15 @@
 // paper's alpha_k fits a complex scalar to one line's pair; at a long record's line spacing a
 // line's pair is mostly noise (README, "Drive iteration on real records"). Here one n x n G is
 // fitted per band of neighbouring lines, to every pair of every run so far, by ridge regression
-// towards the FRF (G = I):
+// towards a prior c0 I (c0 = 1, the FRF, or the gain D0's run showed: below):
 //
-//   G_b = (sum y u^H + lambda I)(sum u u^H + lambda I)^-1,   lambda = 2 mean ||N||^2 / n
+//   G_b = (sum y u^H + lambda c0 I)(sum u u^H + lambda I)^-1
 //
-// (lambda: the variance of one component of y, the difference of two noisy runs, for a prior
-// of unit variance on G - I), and the next drive inverts it:
+// lambda = sigma^2 / tau^2: sigma^2 the variance of one component of y that the fit leaves
+// unexplained, at least the noise of a run difference (2 mean ||N||^2 / n), but on the rig
+// mostly the distortion that moves with the drive on lines the step did not aim at (this
+// run's pairs against the band's G, refitted with it); tau^2 = kSecantPriorVariance, the
+// prior's variance per entry of G - c0 I. The next drive inverts G:
 //
 //   U_k+1 = U_k + g W_b E_k,  W_b = (G^H G + mu I)^-1 G^H,  D_k+1 = J0 U_k+1
 //
@@ -31,7 +34,9 @@
 // accurate FRF D0's error is mostly the rig's repeatable distortion, not a gain error, and a
 // gain fitted to it would only add the distortion's chance correlation with R. This pair
 // does not enter the bands' sums: it is a secant from the rest state, not the local slope
-// that Newton's later steps need.
+// that Newton's later steps need. It stays as their prior (line_fit's kLineFitPrior, c0 of a
+// band the mean of its lines'), so that where few pairs excite a direction of G the fit
+// leans on D0's gain there, not on the FRF that D0 showed wrong.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -61,6 +66,10 @@ inline constexpr double kSecantMinTrust = 1.0 / 16.0;
 inline constexpr double kSecantRestWindow = 0.15;
 inline constexpr double kSecantRestMinExplained = 0.5;
 
+/// Prior variance of each entry of G - c0 I (an rms deviation of 0.22): against it the ridge
+/// weighs what a band's pairs leave unexplained.
+inline constexpr double kSecantPriorVariance = 0.05;
+
 struct SecantSettings {
   double scale = 1.0;       ///< the played drive was scale * planned
   double first_gain = 1.0;  ///< g0 before the first secant pair
@@ -72,21 +81,21 @@ inline Eigen::Index secant_bands(Eigen::Index lines, Eigen::Index band_lines) {
   return (lines + band_lines - 1) / band_lines;
 }
 
-/// G of a band from its sums: (yu + lambda I)(uu + lambda I)^-1, through the Hermitian
-/// positive definite uu + lambda I (its Cholesky factor).
+/// G of a band from its sums, ridge towards the prior c0 I: (yu + lambda c0 I)(uu + lambda I)^-1,
+/// through the Hermitian positive definite uu + lambda I (its Cholesky factor).
 template <int N>
-void band_model_error(const MatMap<N>& uu, const MatMap<N>& yu, double lambda, Mat<N>& g,
-                      Mat<N>& scratch) {
+void band_model_error(const MatMap<N>& uu, const MatMap<N>& yu, double lambda, cplx c0,
+                      Mat<N>& g, Mat<N>& scratch) {
   scratch = uu;
   scratch.diagonal().array() += lambda;
   g = yu;
-  g.diagonal().array() += lambda;
+  g.diagonal().array() += lambda * c0;
   // G A = B  <=>  A^H G^H = B^H, and A is Hermitian.
   Mat<N> gh = scratch.llt().solve(g.adjoint());
   g = gh.adjoint();
 }
 
-/// The line's own scalar model c (G_l = c I, ridge towards 1 with the noise variance
+/// The line's own scalar model c (G_l = c I, ridge towards its prior c0 with the noise variance
 /// `lambda` of one component of a run difference) when it explains the line's pairs clearly
 /// better than its band's G (residual under a quarter of the band's, beyond the noise), else
 /// nothing.
@@ -102,7 +111,7 @@ inline bool line_scalar_model(const IterationState& st, Eigen::Index l, double l
   // Strict: on a long record's noisy lines a scalar that wins by chance loses the band's
   // coupling between channels (El Centro, accurate FRF: 6.1 % at 4 runs against 5.9 %).
   if (!(band_miss > 4.0 * (scalar_miss + 4.0 * pairs * noise2))) return false;
-  c = (uy + lambda) / (uu + lambda);
+  c = (uy + lambda * st.line_fit(kLineFitPrior, l)) / (uu + lambda);
   if (!(std::abs(c) >= 1.0 / kSecantMaxLineCorrection)) {
     c = std::abs(c) > 0.0 ? c / (std::abs(c) * kSecantMaxLineCorrection)
                           : cplx(1.0 / kSecantMaxLineCorrection, 0.0);
@@ -152,6 +161,14 @@ Eigen::VectorXcd rest_gains(const IterationState& st, const Spectra& c_new,
   return c;
 }
 
+/// Line l's secant pair of the run just played: u = U_k - U_k-1, y = C_k - C_k-1.
+template <int N>
+void pair_at(const IterationState& st, const Spectra& c_new, double scale, Eigen::Index l,
+             Vec<N>& u, Vec<N>& y) {
+  u = scale * col<N>(st.model_planned, l) - col<N>(st.model_input, l);
+  y = col<N>(c_new, l) - col<N>(st.response, l);
+}
+
 /// After a control run of the secant method: the pairs into the bands' normal equations, each
 /// band's G and W, each line's correction and trust, the freeze test and the next drive.
 /// st.impedance holds J0 throughout.
@@ -169,6 +186,7 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
   const bool first_step = !paired && st.carried_model == 0;
   const Eigen::VectorXcd rest =
       first_step ? rest_gains<N>(st, c_new, scales, set.scale) : Eigen::VectorXcd();
+  if (first_step) st.line_fit.row(kLineFitPrior) = rest.transpose();
   for (Eigen::Index first = 0; first < lines; first += band) {
     const Eigen::Index last = std::min(lines, first + band);
     const Eigen::Index bi = first / band;
@@ -180,8 +198,7 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
     for (Eigen::Index l = first; l < last; ++l) {
       if (st.active[l] == 0 || st.frozen[l] != 0) continue;
       if (paired) {
-        u = set.scale * col<N>(st.model_planned, l) - col<N>(st.model_input, l);
-        y = col<N>(c_new, l) - col<N>(st.response, l);
+        pair_at<N>(st, c_new, set.scale, l, u, y);
         uu.noalias() += u * u.adjoint();
         yu.noalias() += y * u.adjoint();
       }
@@ -191,10 +208,29 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
     // 2. The band's model error and its inverse; identity until a pair was measured.
     const bool measured = live_lines > 0 && uu.diagonal().real().sum() > 0.0;
     if (measured) {
+      cplx c0(0.0, 0.0);  // the band's prior: the mean of its lines' (D0's gain against rest)
+      for (Eigen::Index l = first; l < last; ++l) {
+        if (st.active[l] != 0 && st.frozen[l] == 0) c0 += st.line_fit(kLineFitPrior, l);
+      }
+      c0 /= static_cast<double>(live_lines);
       const double trace = uu.diagonal().real().sum() / static_cast<double>(n);
       const double lambda =
           std::max(2.0 * noise2 / static_cast<double>(live_lines * n), 1e-12 * trace);
-      band_model_error<N>(uu, yu, lambda, g, scratch);
+      band_model_error<N>(uu, yu, lambda, c0, g, scratch);
+      // What this run's pairs leave unexplained beyond the noise (the rig's distortion, which
+      // moves with the drive on lines the step did not aim at) is noise to the fit too: the
+      // ridge becomes its variance over the prior's, and the fit is made again.
+      if (paired) {
+        double miss = 0.0;
+        for (Eigen::Index l = first; l < last; ++l) {
+          if (st.active[l] == 0 || st.frozen[l] != 0) continue;
+          pair_at<N>(st, c_new, set.scale, l, u, y);
+          miss += (y - g * u).squaredNorm();
+        }
+        const double model_lambda =
+            miss / static_cast<double>(live_lines * n) / kSecantPriorVariance;
+        if (model_lambda > lambda) band_model_error<N>(uu, yu, model_lambda, c0, g, scratch);
+      }
       scratch = g.adjoint() * g;
       const double mean_sv2 = scratch.diagonal().real().sum() / static_cast<double>(n);
       scratch.diagonal().array() += kSecantInverseRidge * mean_sv2;
@@ -212,8 +248,7 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
       const bool live = st.active[l] != 0 && st.frozen[l] == 0;
       if (live && paired) {
         const double n2 = scales.noise_norm[l] * scales.noise_norm[l];
-        u = set.scale * col<N>(st.model_planned, l) - U;
-        y = Cn - C;
+        pair_at<N>(st, c_new, set.scale, l, u, y);
         p.noalias() = y - g * u;
         st.line_fit(kLineFitUy, l) += u.dot(y);  // u^H y
         st.line_fit(kLineFitUu, l) += u.squaredNorm();

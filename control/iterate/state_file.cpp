@@ -270,7 +270,7 @@ IterationState parse_state(std::string_view bytes, const std::string& name) {
       in.fail("band_lines", "band of " + std::to_string(band_lines) + " lines out of range");
     }
     const auto bands = static_cast<std::uint64_t>((lines + band_lines - 1) / band_lines);
-    const std::uint64_t fit_rows = version >= 3 ? kLineFitRows : 0;
+    const std::uint64_t fit_rows = version >= 4 ? kLineFitRows : version == 3 ? kLineFitPrior : 0;
     expected +=
         sizeof(band_lines) + sizeof(cplx) * ((2 * un + fit_rows) * ul + 2 * un * un * bands);
   }
@@ -305,10 +305,13 @@ IterationState parse_state(std::string_view bytes, const std::string& name) {
     st.band_yu = LineMatrices(n, n, bands);
     in.raw(st.band_yu.data().data(), sizeof(cplx) * static_cast<std::size_t>(n * n * bands),
            "band_yu");
-    if (version >= 3) {
+    st.line_fit = neutral_line_fit(lines);
+    if (version >= 4) {
       in.spectra(st.line_fit, kLineFitRows, lines, "line_fit");
-    } else {
-      st.line_fit = neutral_line_fit(lines);
+    } else if (version == 3) {  // no prior row: the FRF is the prior
+      Spectra fits;
+      in.spectra(fits, kLineFitPrior, lines, "line_fit");
+      st.line_fit.topRows(kLineFitPrior) = fits;
     }
   }
   if (in.position() != bytes.size() - kChecksum) {

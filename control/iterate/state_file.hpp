@@ -24,9 +24,9 @@
 
 namespace shake::control::iterate {
 
-/// 2: the secant method; 3: its per-line fits (reads 1 and 2 too: a version 2 secant state
-/// resumes with no per-line correction).
-inline constexpr unsigned kStateFileVersion = 3;
+/// 2: the secant method; 3: its per-line fits; 4: their prior (reads 1 to 3 too: a version 2
+/// secant state resumes with no per-line correction, a version 3 one with the FRF as prior).
+inline constexpr unsigned kStateFileVersion = 4;
 
 /// Largest state file read (8 channels on 2^20 lines, 1.3 GB, is beyond any campaign here;
 /// 6 channels of a 60 s record at 1 kHz are ~25 MB).
