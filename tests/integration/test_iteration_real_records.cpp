@@ -102,7 +102,7 @@ TEST_F(RealRecord, AccurateFrfSecantReachesFivePercentThreeRunsAfterD0AndBeatsEv
   ASSERT_EQ(secant.summary.iterations.size(), 4u) << secant.reason;
   ASSERT_EQ(trad.summary.iterations.size(), 4u) << trad.reason;
   ASSERT_EQ(adaptive.summary.iterations.size(), 4u) << adaptive.reason;
-  // The goal: every channel <= 5 % within 3 table runs after D0's (4.3 % at run 4).
+  // The goal: every channel <= 5 % within 3 table runs after D0's (4.2 % at run 4).
   EXPECT_LE(worst_at(secant, 4), 0.05);
   const auto secant_to5 = table_runs_to(secant.summary, 0.05);
   ASSERT_TRUE(secant_to5.has_value());
@@ -129,7 +129,7 @@ TEST_F(RealRecord, BareTableFrfSecantReachesFivePercentWithinSevenRuns) {
       campaign("adaptive-bare", IterationMethod::Adaptive, 3, frf_path("sim-bare.yaml"));
   ASSERT_EQ(secant.summary.iterations.size(), 7u) << secant.reason;
   ASSERT_EQ(adaptive.summary.iterations.size(), 4u) << adaptive.reason;
-  EXPECT_LE(worst_at(secant, 7), 0.05);        // the issue's <= 5 % within 7 runs (3.1 %)
+  EXPECT_LE(worst_at(secant, 7), 0.05);        // the issue's <= 5 % within 7 runs (2.8 %)
   EXPECT_LE(worst_at(secant, 4, true), 0.05);  // horizontally already at 4
   EXPECT_LT(worst_at(secant, 4), worst_at(adaptive, 7));
   // No run worse than the last by more than 5 %, or at the floor by more than half a point

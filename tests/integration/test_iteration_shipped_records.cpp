@@ -24,16 +24,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct RecordGoal {
-  const char* record;
-  int accurate_runs_to_5;  ///< the issue's goal: 4 (D0's and three more)
-};
+// The issue's goals: <= 5 % within D0's run and three more with the accurate FRF, within 7
+// runs with the large error.
+constexpr int kAccurateRunsTo5 = 4;
+constexpr int kLargeErrorRunsTo5 = 7;
 
-class ShippedRecord : public ::testing::TestWithParam<RecordGoal> {
+class ShippedRecord : public ::testing::TestWithParam<const char*> {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("shake-shipped-" + std::string(GetParam().record) + "-" + std::to_string(getpid()));
+           ("shake-shipped-" + std::string(GetParam()) + "-" + std::to_string(getpid()));
     fs::create_directories(dir_);
     rig_ = test::shipped_rig("sim.yaml");
     session_ = std::make_unique<RigSession>(rig_, true);
@@ -60,15 +60,15 @@ class ShippedRecord : public ::testing::TestWithParam<RecordGoal> {
   int secant_runs_to_5(const std::string& frf, int iterations) {
     CampaignSpec spec;
     spec.out_dir = (dir_ / frf).string();
-    spec.reference = test::shipped_record_reference(rig_, test::shipped_record(GetParam().record));
-    spec.reference_source = GetParam().record;
+    spec.reference = test::shipped_record_reference(rig_, test::shipped_record(GetParam()));
+    spec.reference_source = GetParam();
     spec.frf_path = frf_path(frf);
     spec.method = config::IterationMethod::Secant;
     spec.iterations = iterations;
     SessionPlayer player(*session_, session_->ticket());
     Campaign c(rig_, player);
     const CampaignOutcome out = c.run(spec);
-    std::printf("%-10s %-9s %-9s", GetParam().record, frf.c_str(),
+    std::printf("%-10s %-9s %-9s", GetParam(), frf.c_str(),
                 campaign_result_name(out.result));
     for (const auto& e : out.summary.iterations) {
       std::printf(" %.1f%%(%d)", 100 * e.worst_rmse_rel(), e.table_runs);
@@ -85,22 +85,20 @@ class ShippedRecord : public ::testing::TestWithParam<RecordGoal> {
 };
 
 TEST_P(ShippedRecord, SecantReachesFivePercentWithinTheIssuesTableRuns) {
-  const int accurate = secant_runs_to_5("accurate", GetParam().accurate_runs_to_5 - 1);
+  const int accurate = secant_runs_to_5("accurate", kAccurateRunsTo5 - 1);
   EXPECT_GE(accurate, 1);
-  EXPECT_LE(accurate, GetParam().accurate_runs_to_5);
-  // The large error: <= 5 % within 7 table runs, on every record.
-  const int perturbed = secant_runs_to_5("perturbed", 6);
+  EXPECT_LE(accurate, kAccurateRunsTo5);
+  const int perturbed = secant_runs_to_5("perturbed", kLargeErrorRunsTo5 - 1);
   EXPECT_GE(perturbed, 1);
-  EXPECT_LE(perturbed, 7);
+  EXPECT_LE(perturbed, kLargeErrorRunsTo5);
 }
 
-// Northridge's accurate-FRF goal (4 runs) is not met: 5.4 % at run 4, 3.7 % at run 5 (README,
-// "Every shipped record": its Z, one horizontal component at 0.3, keeps the rig's distortion
-// at 10-20 Hz a run longer). Asserted as it stands, so that it cannot get worse unseen.
+// Measured at run 4, accurate FRF: 4.4 / 2.9 / 4.2 / 4.7 %; at run 7, 180 degrees: 3.3 / 1.8 /
+// 3.6 / 3.0 % (El Centro, Loma Prieta, Kobe, Northridge). Northridge's margin is the smallest:
+// its Z, one horizontal component at 0.3, carries the rig's distortion at 10-20 Hz.
 INSTANTIATE_TEST_SUITE_P(Every, ShippedRecord,
-                         ::testing::Values(RecordGoal{"elcentro", 4}, RecordGoal{"lomaprieta", 4},
-                                           RecordGoal{"kobe", 4}, RecordGoal{"northridge", 5}),
-                         [](const auto& case_info) { return std::string(case_info.param.record); });
+                         ::testing::Values("elcentro", "lomaprieta", "kobe", "northridge"),
+                         [](const auto& case_info) { return std::string(case_info.param); });
 
 }  // namespace
 }  // namespace shake::daemon
