@@ -187,7 +187,7 @@ TEST_F(ClosedLoop, SecantUndoesThe180DegreeErrorWhosePhaseTurnsInsideItsBands) {
   // degrees inside one 1 Hz band, so no single G per band fits and the band's step grew those
   // lines' error 1.3-1.6 times per run (bench/secant_large_error). Lines whose own scalar
   // model explains their pairs better now step with it; since the first step's gains from
-  // D0's run against rest: 150, 14, 6.5, 2.9, 1.0 % at runs 1-5.
+  // D0's run against rest and its band prior: 150, 14, 3.9, 1.4, 0.8 % at runs 1-5.
   control::FrfPerturbation p;
   p.phase_deg = 180;
   p.band_hz = {5.0, 15.0};
@@ -199,10 +199,10 @@ TEST_F(ClosedLoop, SecantUndoesThe180DegreeErrorWhosePhaseTurnsInsideItsBands) {
   // D0's run against rest shows the turned gain (C0 = -R there), and the first step inverts
   // it: a tenth of D0's error after it, where a first step of E0 alone doubled it (300 %).
   EXPECT_LT(worst(o, 1), 0.15 * worst(o, 0));
-  // The large-error goal, <= 5 % within 7 table runs (here within 4), and no run worse
+  // The large-error goal, <= 5 % within 7 table runs (here within 3), and no run worse
   // than the last.
-  EXPECT_LE(worst(o, 3), 0.05);
-  EXPECT_EQ(o.summary.iterations[3].table_runs, 4);
+  EXPECT_LE(worst(o, 2), 0.05);
+  EXPECT_EQ(o.summary.iterations[2].table_runs, 3);
   for (std::size_t k = 1; k < o.summary.iterations.size(); ++k) {
     EXPECT_LE(worst(o, k), 1.05 * worst(o, k - 1)) << "iteration " << k;
   }

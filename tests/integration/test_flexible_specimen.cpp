@@ -14,6 +14,7 @@
 #include "control/identify/frf_model_error.hpp"
 #include "control/io/text_file.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
+#include "support/el_centro_reference.hpp"
 #include "daemon/jobs/campaign.hpp"
 #include "daemon/jobs/identify_job.hpp"
 #include "daemon/jobs/table_player.hpp"
@@ -59,11 +60,12 @@ class FlexibleDeck : public ::testing::Test {
 
   static CampaignOutcome campaign(const std::string& label, IterationMethod method, int iterations,
                                   const std::string& frf, std::optional<double> gain = {},
-                                  std::vector<double> levels = {}) {
+                                  std::vector<double> levels = {},
+                                  const control::Reference* reference = nullptr) {
     CampaignSpec spec;
     spec.out_dir = (dir_ / label).string();
-    spec.reference = *reference_;
-    spec.reference_source = "synthetic seed 1";
+    spec.reference = reference != nullptr ? *reference : *reference_;
+    spec.reference_source = reference != nullptr ? "El Centro 1940" : "synthetic seed 1";
     spec.frf_path = frf;
     spec.method = method;
     spec.iterations = iterations;
@@ -224,6 +226,19 @@ TEST(CampaignLevels, MustIncreaseWithinZeroToOneAndEndAtFullLevel) {
     EXPECT_NE(std::string(e.what()).find("1.2"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("position 2"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(FlexibleDeck, ElCentroWithTheBareTableFrfReachesFivePercentWithinSevenRuns) {
+  // Issue 15's bare-FRF goal on a shipped record at full length: the deck's modes in the
+  // control band, the model from the tables without it (20.8, 14.3, 6.5, 4.2 % at runs 1-4).
+  const control::Reference el_centro = test::el_centro_reference(*rig_);
+  const auto o = campaign("secant-bare-el-centro", IterationMethod::Secant, 6,
+                          frf_path("sim-bare.yaml"), {}, {}, &el_centro);
+  ASSERT_EQ(o.summary.iterations.size(), 7u) << o.reason;
+  EXPECT_TRUE(campaign_succeeded(o.result)) << o.reason;
+  const auto to5 = table_runs_to(o.summary, 0.05);
+  ASSERT_TRUE(to5.has_value());
+  EXPECT_LE(*to5, 7);
 }
 
 }  // namespace
