@@ -4,6 +4,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <complex>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -104,6 +106,54 @@ TEST_F(IterateStateFile, RoundTripIsExactAndTheCampaignResumes) {
   EXPECT_TRUE(resumed.impedance().data() == c.it.impedance().data());
   // Only the target file remains: the temporary was renamed over it.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
+}
+
+TEST_F(IterateStateFile, AVersion3SecantStateResumesWithTheFrfAsItsPrior) {
+  // Version 3 kept six rows of per-line fits; version 4 adds the band fit's prior (D0's gain
+  // against rest). A campaign saved by version 3 resumes with the FRF as its prior, c0 = 1.
+  std::mt19937_64 rng{37};
+  const Eigen::Index lines = 120;
+  LinearPlant plant{testing::random_near_identity(4, lines, rng, 0.3)};
+  const Spectra r = testing::random_spectra(4, lines, rng);
+  LineMatrices j0 = testing::inverse(plant.h);
+  for (Eigen::Index l = 0; l < lines; ++l) j0[l] *= std::polar(0.5, 2.0);  // D0 shows a gain
+  config::IterationConfig settings;
+  settings.method = config::IterationMethod::Secant;
+  SpectralIteration it(r, j0, settings);
+  for (int i = 0; i < 2; ++i) it.record_response(plant.respond(it.planned_drive()));
+  const auto prior = it.state().line_fit.row(kLineFitPrior).array();
+  ASSERT_GT((prior - cplx(1.0, 0.0)).abs().maxCoeff(), 0.5);
+  save_state(it.state(), path("v4.bin"), StateEncoding::Raw);
+  // The same file as version 3 wrote it: the fits without their last row, a new checksum.
+  const std::vector<char> v4 = read(path("v4.bin"));
+  const std::size_t row = sizeof(cplx), checksum = sizeof(std::uint64_t);
+  const std::size_t fits = row * static_cast<std::size_t>(kLineFitRows * lines);
+  std::vector<char> v3(v4.begin(), v4.end() - static_cast<std::ptrdiff_t>(checksum + fits));
+  const char* fit = v4.data() + v4.size() - checksum - fits;
+  for (Eigen::Index l = 0; l < lines; ++l) {
+    const char* column = fit + row * static_cast<std::size_t>(l * kLineFitRows);
+    v3.insert(v3.end(), column, column + row * static_cast<std::size_t>(kLineFitPrior));
+  }
+  const std::uint32_t three = 3;
+  std::memcpy(v3.data() + 8, &three, sizeof(three));  // the version follows the 8-byte magic
+  std::uint64_t h = 1469598103934665603ull;           // FNV-1a, as the file's checksum
+  for (const char ch : v3) {
+    h ^= static_cast<unsigned char>(ch);
+    h *= 1099511628211ull;
+  }
+  const char* hb = reinterpret_cast<const char*>(&h);
+  v3.insert(v3.end(), hb, hb + checksum);
+  write(path("v3.bin"), v3);
+
+  const IterationState loaded = load_state(path("v3.bin"));
+  ASSERT_EQ(loaded.line_fit.rows(), kLineFitRows);
+  EXPECT_TRUE(loaded.line_fit.topRows(kLineFitPrior) ==
+              it.state().line_fit.topRows(kLineFitPrior));
+  EXPECT_TRUE((loaded.line_fit.row(kLineFitPrior).array() == cplx(1.0, 0.0)).all());
+  SpectralIteration resumed(loaded, settings);
+  EXPECT_TRUE(resumed.planned_drive() == it.planned_drive());
+  resumed.record_response(plant.respond(resumed.planned_drive()));
+  EXPECT_TRUE(resumed.planned_drive().allFinite());
 }
 
 TEST_F(IterateStateFile, OverwritingKeepsAValidFile) {

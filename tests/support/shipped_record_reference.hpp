@@ -26,7 +26,8 @@ struct ShippedRecord {
 
 inline constexpr std::array<ShippedRecord, 4> kShippedRecords{{
     {"elcentro",
-     {"elcentro1940_RSN6_ELC180.AT2", "elcentro1940_RSN6_ELC270.AT2", "elcentro1940_RSN6_ELC-UP.AT2"},
+     {"elcentro1940_RSN6_ELC180.AT2", "elcentro1940_RSN6_ELC270.AT2",
+      "elcentro1940_RSN6_ELC-UP.AT2"},
      0.6, 0.0, 1.0},
     {"lomaprieta",
      {"lomaprieta1989_RSN753_CLS000.AT2", "lomaprieta1989_RSN753_CLS090.AT2",
