@@ -115,6 +115,23 @@ TEST_F(ClosedLoop, AdaptiveWithAnAccurateFrfReaches5PercentIn2Iterations) {
   EXPECT_LE(worst(o, std::min<std::size_t>(3, o.summary.iterations.size() - 1)), 0.05);
 }
 
+TEST_F(ClosedLoop, SecantMeetsIssue15sGoalsOnTheSyntheticReference) {
+  // <= 5 % within 3 table runs after D0's with the accurate FRF, within 7 with the bare
+  // tables' (measured: 3.2 % at run 2; bare: 13.8 % at run 2, 2.9 % at run 3).
+  const auto accurate =
+      campaign("secant-accurate", config::IterationMethod::Secant, 3, frf_path("sim.yaml"));
+  const auto bare =
+      campaign("secant-bare", config::IterationMethod::Secant, 6, frf_path("sim-bare.yaml"));
+  ASSERT_EQ(accurate.summary.iterations.size(), 4u) << accurate.reason;
+  ASSERT_EQ(bare.summary.iterations.size(), 7u) << bare.reason;
+  const auto to5 = table_runs_to(accurate.summary, 0.05);
+  ASSERT_TRUE(to5.has_value());
+  EXPECT_LE(*to5, 2);
+  const auto bare_to5 = table_runs_to(bare.summary, 0.05);
+  ASSERT_TRUE(bare_to5.has_value());
+  EXPECT_LE(*bare_to5, 7);
+}
+
 TEST_F(ClosedLoop, TraditionalWithAnAccurateFrfIsSlower) {
   const auto slow = campaign("traditional-0.2", config::IterationMethod::Traditional, 5,
                              frf_path("sim.yaml"), 0.2);
