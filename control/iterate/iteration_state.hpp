@@ -91,9 +91,10 @@ struct IterationState {
   /// kLineFitRows x lines: per line, what its own pairs say (rows kLineFit*). A band's G
   /// cannot fit lines whose model error turns inside the band (a phase that swings by 180
   /// degrees over 1 Hz): where a scalar of the line's own, G_l = c I with
-  /// c = (sum u^H y + lambda) / (sum |u|^2 + lambda), explains its pairs clearly better than
-  /// the band's G, the line steps with c; and a step that made the line worse halves its
-  /// trust t (the step's multiplier), one that worked doubles it back towards 1.
+  /// c = (sum u^H y + lambda c0) / (sum |u|^2 + lambda), explains its pairs clearly better
+  /// than the band's G, the line steps with c; and a step that made the line worse halves its
+  /// trust t (the step's multiplier), one that worked doubles it back towards 1. c0 is the
+  /// line's prior: D0's gain against rest where it explained D0's error, else 1 (the FRF).
   Spectra line_fit;
   /// 1: the bands' sums were carried from a lower level (campaign --levels): the first step
   /// uses the model with gain 1 although this level has no pair yet. Not in the state file:

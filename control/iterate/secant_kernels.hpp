@@ -11,11 +11,12 @@
 //
 //   G_b = (sum y u^H + lambda c0 I)(sum u u^H + lambda I)^-1
 //
-// lambda = sigma^2 / tau^2: sigma^2 the variance of one component of y that the fit leaves
-// unexplained, at least the noise of a run difference (2 mean ||N||^2 / n), but on the rig
-// mostly the distortion that moves with the drive on lines the step did not aim at (this
-// run's pairs against the band's G, refitted with it); tau^2 = kSecantPriorVariance, the
-// prior's variance per entry of G - c0 I. The next drive inverts G:
+// lambda = max(sigma_N^2, sigma^2 / tau^2): sigma_N^2 the noise variance of one component of
+// a run difference (2 mean ||N||^2 / n, the ridge of a prior of unit variance), sigma^2 the
+// variance of one component of y that the fit leaves unexplained (this run's pairs against
+// the band's G, then refitted with it: on the rig mostly the distortion that moves with the
+// drive on lines the step did not aim at), tau^2 = kSecantPriorVariance, the prior's
+// variance per entry of G - c0 I. The next drive inverts G:
 //
 //   U_k+1 = U_k + g W_b E_k,  W_b = (G^H G + mu I)^-1 G^H,  D_k+1 = J0 U_k+1
 //
@@ -152,7 +153,9 @@ Eigen::VectorXcd rest_gains(const IterationState& st, const Spectra& c_new,
     const double uu = w(2).real(), ee = w(3).real(), nn = w(4).real();
     if (!(uu > 0.0 && ee > 0.0)) continue;
     const double explained = std::norm(w(1)) / (uu * ee);
-    const cplx gain = (w(0) + nn) / (uu + nn);  // ridge towards 1 by the noise
+    // Ridge towards 1 by the window's whole noise energy (not a component's variance): a
+    // strong pull where the window's signal is near its noise, none where D0 shows a gain.
+    const cplx gain = (w(0) + nn) / (uu + nn);
     if (explained >= kSecantRestMinExplained &&
         std::abs(gain) >= 1.0 / kSecantMaxLineCorrection) {
       c[l] = gain;
@@ -213,13 +216,17 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
         if (st.active[l] != 0 && st.frozen[l] == 0) c0 += st.line_fit(kLineFitPrior, l);
       }
       c0 /= static_cast<double>(live_lines);
+      // Lines of both signs in one band (a 180-degree turn that starts inside it) average to
+      // about 0, a prior that would pull G towards singular: the FRF is the prior there.
+      if (!(std::abs(c0) >= 1.0 / kSecantMaxLineCorrection)) c0 = cplx(1.0, 0.0);
       const double trace = uu.diagonal().real().sum() / static_cast<double>(n);
       const double lambda =
           std::max(2.0 * noise2 / static_cast<double>(live_lines * n), 1e-12 * trace);
       band_model_error<N>(uu, yu, lambda, c0, g, scratch);
-      // What this run's pairs leave unexplained beyond the noise (the rig's distortion, which
-      // moves with the drive on lines the step did not aim at) is noise to the fit too: the
-      // ridge becomes its variance over the prior's, and the fit is made again.
+      // What this run's pairs leave unexplained (their noise and the rig's distortion, which
+      // moves with the drive on lines the step did not aim at) is noise to the fit too: where
+      // its variance over the prior's exceeds the noise ridge above (that of a unit prior),
+      // the fit is made again with it.
       if (paired) {
         double miss = 0.0;
         for (Eigen::Index l = first; l < last; ++l) {

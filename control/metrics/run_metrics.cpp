@@ -8,8 +8,8 @@
 namespace shake::control::metrics {
 
 BandPassSpec metrics_band_pass(const std::array<double, 2>& band_hz) {
-  // 0.2 Hz at 20 Hz: some lines even at a short record's spacing (0.05 Hz at 20 s), so that
-  // the edge rings for a few seconds, inside band_pass's padding of 1 / (lo / 2).
+  // 0.2 Hz at 20 Hz: some lines even at a short record's spacing (0.05 Hz at 20 s); the edge
+  // rings for a few seconds, which band_pass pads for.
   return {band_hz[0], band_hz[1], 0.5 * band_hz[0], 0.01 * band_hz[1]};
 }
 

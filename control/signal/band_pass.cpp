@@ -1,5 +1,6 @@
 #include "control/signal/band_pass.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -23,9 +24,12 @@ TimeSignals band_pass(const TimeSignals& x, double fs_hz, const BandPassSpec& sp
   }
   if (x.rows() == 0) return x;
   const double lo_w = lo_edge_width(spec), hi_w = hi_edge_width(spec);
-  // The high-pass edge rings for about 1 / lo_width seconds; pad that much (and at least the
-  // record itself for a sharp edge, which rings for ever).
-  const double ring_s = lo_w > 0.0 ? 1.0 / lo_w : static_cast<double>(x.rows()) / fs_hz;
+  // An edge rings for about 1 / its width seconds: pad for the high-pass edge (at least the
+  // record itself for a sharp one, which rings for ever), or the low-pass edge if it is the
+  // narrower (the tracking error's, 1 % of the band's top).
+  const double lo_ring_s = lo_w > 0.0 ? 1.0 / lo_w : static_cast<double>(x.rows()) / fs_hz;
+  const double hi_ring_s = hi_w > 0.0 && spec.hi_hz < 0.5 * fs_hz ? 1.0 / hi_w : 0.0;
+  const double ring_s = std::max(lo_ring_s, hi_ring_s);
   const auto pad = static_cast<Eigen::Index>(std::ceil(ring_s * fs_hz));
   const Eigen::Index n = fast_fft_length(x.rows() + pad);
   // One single-channel plan reused per column: contiguous spectra, cache-friendly.

@@ -153,6 +153,28 @@ TEST(IterateSecant, PhaseErrorOf180DegreesIsUndoneByTheFirstStepWhereD0ShowsIt) 
   EXPECT_LT(it.error().norm(), 1e-6 * r.norm());
 }
 
+TEST(IterateSecant, ABandHalfTurnedBy180DegreesIsUndone) {
+  // J0 = -H^-1 on the first half of every band's lines, with noise: D0's gains are -1 and 1
+  // inside each band and their mean is about 0, a prior that the band falls back from (to
+  // the FRF); the lines' own scalars take the error down to the noise of the runs (2.1 times
+  // one run's noise after 6 runs). The fallback matters where few pairs excite a direction of
+  // G, which this random reference does not have: here the error is the same without it.
+  std::mt19937_64 rng(10);
+  const Eigen::Index lines = 240;
+  LinearPlant plant{testing::random_near_identity(kChannels, lines, rng, 0.3)};
+  LineMatrices j0 = testing::inverse(plant.h);
+  for (Eigen::Index l = 0; l < lines; ++l) {
+    if (l % 12 < 6) j0[l] *= -1.0;
+  }
+  plant.noise_rms = 0.01;
+  const Spectra r = testing::random_spectra(kChannels, lines, rng);
+  SpectralIteration it(r, j0, secant_settings(), plant.noise_floor());
+  ASSERT_EQ(it.state().band_lines, 12);
+  for (int k = 0; k < 6; ++k) play(it, plant);
+  const double noise = plant.noise_rms * std::sqrt(static_cast<double>(kChannels * lines));
+  EXPECT_LT(it.error().norm(), 3.0 * noise);
+}
+
 TEST(IterateSecant, PhaseErrorThatTurnsInsideABandIsUndone) {
   // Regression (issue 15): J0 = exp(-i theta) H^-1 with theta ramping from 0 to 180 degrees
   // across one band of 12 lines (the smooth edge of an FRF turned by 180 degrees). No single

@@ -119,7 +119,8 @@ TEST_F(IterateStateFile, AVersion3SecantStateResumesWithTheFrfAsItsPrior) {
   for (Eigen::Index l = 0; l < lines; ++l) j0[l] *= std::polar(0.5, 2.0);  // D0 shows a gain
   config::IterationConfig settings;
   settings.method = config::IterationMethod::Secant;
-  SpectralIteration it(r, j0, settings);
+  plant.noise_rms = 0.01;  // a ridge that the prior shows in
+  SpectralIteration it(r, j0, settings, plant.noise_floor());
   for (int i = 0; i < 2; ++i) it.record_response(plant.respond(it.planned_drive()));
   const auto prior = it.state().line_fit.row(kLineFitPrior).array();
   ASSERT_GT((prior - cplx(1.0, 0.0)).abs().maxCoeff(), 0.5);
@@ -150,10 +151,15 @@ TEST_F(IterateStateFile, AVersion3SecantStateResumesWithTheFrfAsItsPrior) {
   EXPECT_TRUE(loaded.line_fit.topRows(kLineFitPrior) ==
               it.state().line_fit.topRows(kLineFitPrior));
   EXPECT_TRUE((loaded.line_fit.row(kLineFitPrior).array() == cplx(1.0, 0.0)).all());
-  SpectralIteration resumed(loaded, settings);
-  EXPECT_TRUE(resumed.planned_drive() == it.planned_drive());
-  resumed.record_response(plant.respond(resumed.planned_drive()));
-  EXPECT_TRUE(resumed.planned_drive().allFinite());
+  // Its next step is that of the version 4 state with the prior set to 1, not the saved one.
+  IterationState with_frf_prior = load_state(path("v4.bin"));
+  with_frf_prior.line_fit.row(kLineFitPrior).setConstant(cplx(1.0, 0.0));
+  SpectralIteration resumed(loaded, settings), expected(with_frf_prior, settings),
+      saved(load_state(path("v4.bin")), settings);
+  const Spectra response = plant.respond(resumed.planned_drive());
+  for (SpectralIteration* s : {&resumed, &expected, &saved}) s->record_response(response);
+  EXPECT_TRUE(resumed.planned_drive() == expected.planned_drive());
+  EXPECT_FALSE(resumed.planned_drive() == saved.planned_drive());
 }
 
 TEST_F(IterateStateFile, OverwritingKeepsAValidFile) {

@@ -94,7 +94,7 @@ class RealRecord : public ::testing::Test {
   static inline RigSession* session_ = nullptr;
 };
 
-TEST_F(RealRecord, AccurateFrfSecantReachesFivePercentThreeRunsAfterD0AndBeatsEveryOtherMethod) {
+TEST_F(RealRecord, AccurateFrfSecantReachesFivePercentThreeRunsAfterD0AheadOfTraditionalAndAdaptive) {
   const auto secant = campaign("secant", IterationMethod::Secant, 3, frf_path("sim.yaml"));
   const auto trad =
       campaign("traditional-0.7", IterationMethod::Traditional, 3, frf_path("sim.yaml"), 0.7);
@@ -107,13 +107,14 @@ TEST_F(RealRecord, AccurateFrfSecantReachesFivePercentThreeRunsAfterD0AndBeatsEv
   const auto secant_to5 = table_runs_to(secant.summary, 0.05);
   ASSERT_TRUE(secant_to5.has_value());
   EXPECT_LE(*secant_to5, 4);
-  // Never later to 5 % than traditional alpha 0.7 (the best of 0.2 / 0.5 / 0.7 here), within
-  // 5 % of it at 4 runs, and better at 4 runs than the paper's method after 7.
+  // Never later to 5 % than traditional alpha 0.7 (the best of 0.2 / 0.5 / 0.7 here; it is
+  // not there within these 4 runs), below it at 4 runs (4.2 against 5.2 %), and better at 4
+  // runs than the paper's method after 7.
   const auto trad_to5 = table_runs_to(trad.summary, 0.05);
   if (trad_to5) {
     EXPECT_LE(*secant_to5, *trad_to5);
   }
-  EXPECT_LE(worst_at(secant, 4), 1.05 * worst_at(trad, 4));
+  EXPECT_LT(worst_at(secant, 4), worst_at(trad, 4));
   EXPECT_LT(worst_at(secant, 4), worst_at(adaptive, 7));
   // The summary's figure of merit is that of the entries.
   const auto to10 = table_runs_to(secant.summary, 0.10);
@@ -133,7 +134,8 @@ TEST_F(RealRecord, BareTableFrfSecantReachesFivePercentWithinSevenRuns) {
   EXPECT_LE(worst_at(secant, 4, true), 0.05);  // horizontally already at 4
   EXPECT_LT(worst_at(secant, 4), worst_at(adaptive, 7));
   // No run worse than the last by more than 5 %, or at the floor by more than half a point
-  // (a run's own in-band noise is 1.1 % of Z's RMS: 2.95 % then 3.10 % at runs 6 and 7).
+  // (a run's own in-band noise is 1.1 % of Z's RMS; before the band prior runs 6 and 7 read
+  // 2.95 % then 3.10 %).
   for (std::size_t k = 1; k < secant.summary.iterations.size(); ++k) {
     const double last = secant.summary.iterations[k - 1].worst_rmse_rel();
     EXPECT_LE(secant.summary.iterations[k].worst_rmse_rel(), std::max(1.05 * last, last + 0.005))
