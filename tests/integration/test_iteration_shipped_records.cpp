@@ -68,8 +68,7 @@ class ShippedRecord : public ::testing::TestWithParam<const char*> {
     SessionPlayer player(*session_, session_->ticket());
     Campaign c(rig_, player);
     const CampaignOutcome out = c.run(spec);
-    std::printf("%-10s %-9s %-9s", GetParam(), frf.c_str(),
-                campaign_result_name(out.result));
+    std::printf("%-10s %-9s %-9s", GetParam(), frf.c_str(), campaign_result_name(out.result));
     for (const auto& e : out.summary.iterations) {
       std::printf(" %.1f%%(%d)", 100 * e.worst_rmse_rel(), e.table_runs);
     }
