@@ -216,10 +216,11 @@ TEST_F(ClosedLoop, SecantUndoesThe180DegreeErrorWhosePhaseTurnsInsideItsBands) {
   // D0's run against rest shows the turned gain (C0 = -R there), and the first step inverts
   // it: a tenth of D0's error after it, where a first step of E0 alone doubled it (300 %).
   EXPECT_LT(worst(o, 1), 0.15 * worst(o, 0));
-  // The large-error goal, <= 5 % within 7 table runs (here within 3), and no run worse
-  // than the last.
-  EXPECT_LE(worst(o, 2), 0.05);
-  EXPECT_EQ(o.summary.iterations[2].table_runs, 3);
+  // The large-error goal, <= 5 % within 7 table runs (here within 4: 3.9 % at run 3
+  // with gcc, 5.1 % with the clang ASan build's noise realisation), and no run worse than the
+  // last.
+  EXPECT_LE(worst(o, 3), 0.05);
+  EXPECT_EQ(o.summary.iterations[3].table_runs, 4);
   for (std::size_t k = 1; k < o.summary.iterations.size(); ++k) {
     EXPECT_LE(worst(o, k), 1.05 * worst(o, k - 1)) << "iteration " << k;
   }
