@@ -38,6 +38,16 @@ LineMatrices banded_error(Eigen::Index lines, Eigen::Index band, std::mt19937_64
   return g;
 }
 
+/// J0 = H^-1, turned by 180 degrees (-H^-1) on the lines where `turned` holds.
+template <class Pred>
+LineMatrices inverse_turned(const LinearPlant& plant, Pred turned) {
+  LineMatrices j0 = testing::inverse(plant.h);
+  for (Eigen::Index l = 0; l < j0.lines(); ++l) {
+    if (turned(l)) j0[l] *= -1.0;
+  }
+  return j0;
+}
+
 TEST(IterateSecant, EveryRunIsAControlRun) {
   std::mt19937_64 rng(1);
   LinearPlant plant{testing::random_near_identity(kChannels, 120, rng, 0.3)};
@@ -133,10 +143,7 @@ TEST(IterateSecant, PhaseErrorOf180DegreesIsUndoneByTheFirstStepWhereD0ShowsIt) 
   std::mt19937_64 rng(5);
   const Eigen::Index lines = 240;
   LinearPlant plant{testing::random_near_identity(kChannels, lines, rng, 0.3)};
-  LineMatrices j0 = testing::inverse(plant.h);
-  for (Eigen::Index l = 0; l < lines; ++l) {
-    if ((l / 12) % 2 == 1) j0[l] *= -1.0;
-  }
+  const LineMatrices j0 = inverse_turned(plant, [](Eigen::Index l) { return (l / 12) % 2 == 1; });
   const Spectra r = testing::random_spectra(kChannels, lines, rng);
   SpectralIteration it(r, j0, secant_settings());
   play(it, plant);
@@ -162,10 +169,7 @@ TEST(IterateSecant, ABandHalfTurnedBy180DegreesIsUndone) {
   std::mt19937_64 rng(10);
   const Eigen::Index lines = 240;
   LinearPlant plant{testing::random_near_identity(kChannels, lines, rng, 0.3)};
-  LineMatrices j0 = testing::inverse(plant.h);
-  for (Eigen::Index l = 0; l < lines; ++l) {
-    if (l % 12 < 6) j0[l] *= -1.0;
-  }
+  const LineMatrices j0 = inverse_turned(plant, [](Eigen::Index l) { return l % 12 < 6; });
   plant.noise_rms = 0.01;
   const Spectra r = testing::random_spectra(kChannels, lines, rng);
   SpectralIteration it(r, j0, secant_settings(), plant.noise_floor());
