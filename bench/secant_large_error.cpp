@@ -60,15 +60,7 @@ Eigen::MatrixXcd band_fit(const control::iterate::IterationState& st, Index b) {
   const Eigen::MatrixXcd yu = st.band_yu[b];
   if (uu.diagonal().real().sum() <= 0.0) return Eigen::MatrixXcd::Identity(n, n);
   const Index first = b * st.band_lines, last = std::min(st.lines(), first + st.band_lines);
-  std::complex<double> c0 = 0.0;  // over the band's live lines, as the kernel takes it
-  int live = 0;
-  for (Index l = first; l < last; ++l) {
-    if (st.active[l] == 0 || st.frozen[l] != 0) continue;
-    c0 += st.line_fit(control::iterate::kLineFitPrior, l);
-    ++live;
-  }
-  c0 = live > 0 ? c0 / static_cast<double>(live) : 1.0;
-  if (!(std::abs(c0) >= 1.0 / control::iterate::detail::kSecantMaxLineCorrection)) c0 = 1.0;
+  const std::complex<double> c0 = control::iterate::detail::band_prior(st, first, last);
   const double lambda = 1e-6 * uu.diagonal().real().sum() / static_cast<double>(n);
   const Eigen::MatrixXcd a = uu + lambda * Eigen::MatrixXcd::Identity(n, n);
   const Eigen::MatrixXcd y = yu + lambda * c0 * Eigen::MatrixXcd::Identity(n, n);

@@ -120,12 +120,12 @@ inline bool line_scalar_model(const IterationState& st, Eigen::Index l, double l
   return true;
 }
 
-/// The first step's gain per line from D0's run (response c_new) against the rest state: c
-/// where one complex gain explains at least kSecantRestMinExplained of D0's error around the
-/// line, 1 elsewhere (above).
+/// The first step's gain per line from D0's run (response c_new) against the rest state, into
+/// line_fit's kLineFitPrior: c where one complex gain explains at least
+/// kSecantRestMinExplained of D0's error around the line, 1 elsewhere (above).
 template <int N>
-Eigen::VectorXcd rest_gains(const IterationState& st, const Spectra& c_new,
-                            const LineScales& scales, double scale) {
+void rest_gains(IterationState& st, const Spectra& c_new, const LineScales& scales,
+                double scale) {
   const Eigen::Index lines = st.lines();
   // Per line: u^H y, u^H e, ||u||^2, ||e||^2, ||N||^2; prefix sums give every window's sums.
   using Sums = Eigen::Matrix<cplx, 5, Eigen::Dynamic>;
@@ -145,8 +145,9 @@ Eigen::VectorXcd rest_gains(const IterationState& st, const Spectra& c_new,
   }
   const auto half = std::max<Eigen::Index>(
       1, std::lround(kSecantRestWindow * static_cast<double>(st.band_lines)));
-  Eigen::VectorXcd c = Eigen::VectorXcd::Ones(lines);
   for (Eigen::Index l = 0; l < lines; ++l) {
+    cplx& c = st.line_fit(kLineFitPrior, l);
+    c = cplx(1.0, 0.0);
     const Eigen::Index a = std::max<Eigen::Index>(0, l - half);
     const Eigen::Index b = std::min(lines, l + half + 1);
     const auto w = (sums.col(b) - sums.col(a)).eval();
@@ -158,10 +159,25 @@ Eigen::VectorXcd rest_gains(const IterationState& st, const Spectra& c_new,
     const cplx gain = (w(0) + nn) / (uu + nn);
     if (explained >= kSecantRestMinExplained &&
         std::abs(gain) >= 1.0 / kSecantMaxLineCorrection) {
-      c[l] = gain;
+      c = gain;
     }
   }
-  return c;
+}
+
+/// A band's prior c0 for its G: the mean of its live lines' (kLineFitPrior). Lines of both
+/// signs in one band (a 180-degree turn that starts inside it) average to about 0, a prior
+/// that would pull G towards singular: the FRF (1) is the prior there, and in a band with no
+/// live line.
+inline cplx band_prior(const IterationState& st, Eigen::Index first, Eigen::Index last) {
+  cplx c0(0.0, 0.0);
+  int live = 0;
+  for (Eigen::Index l = first; l < last; ++l) {
+    if (st.active[l] == 0 || st.frozen[l] != 0) continue;
+    c0 += st.line_fit(kLineFitPrior, l);
+    ++live;
+  }
+  if (live > 0) c0 /= static_cast<double>(live);
+  return std::abs(c0) >= 1.0 / kSecantMaxLineCorrection ? c0 : cplx(1.0, 0.0);
 }
 
 /// Line l's secant pair of the run just played: u = U_k - U_k-1, y = C_k - C_k-1.
@@ -187,9 +203,7 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
   Vec<N> u(n), y(n), e(n), step(n), p(n);
   Mat<N> g(n, n), w(n, n), scratch(n, n);
   const bool first_step = !paired && st.carried_model == 0;
-  const Eigen::VectorXcd rest =
-      first_step ? rest_gains<N>(st, c_new, scales, set.scale) : Eigen::VectorXcd();
-  if (first_step) st.line_fit.row(kLineFitPrior) = rest.transpose();
+  if (first_step) rest_gains<N>(st, c_new, scales, set.scale);
   for (Eigen::Index first = 0; first < lines; first += band) {
     const Eigen::Index last = std::min(lines, first + band);
     const Eigen::Index bi = first / band;
@@ -211,14 +225,7 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
     // 2. The band's model error and its inverse; identity until a pair was measured.
     const bool measured = live_lines > 0 && uu.diagonal().real().sum() > 0.0;
     if (measured) {
-      cplx c0(0.0, 0.0);  // the band's prior: the mean of its lines' (D0's gain against rest)
-      for (Eigen::Index l = first; l < last; ++l) {
-        if (st.active[l] != 0 && st.frozen[l] == 0) c0 += st.line_fit(kLineFitPrior, l);
-      }
-      c0 /= static_cast<double>(live_lines);
-      // Lines of both signs in one band (a 180-degree turn that starts inside it) average to
-      // about 0, a prior that would pull G towards singular: the FRF is the prior there.
-      if (!(std::abs(c0) >= 1.0 / kSecantMaxLineCorrection)) c0 = cplx(1.0, 0.0);
+      const cplx c0 = band_prior(st, first, last);
       const double trace = uu.diagonal().real().sum() / static_cast<double>(n);
       const double lambda =
           std::max(2.0 * noise2 / static_cast<double>(live_lines * n), 1e-12 * trace);
@@ -315,14 +322,14 @@ void after_secant_control_run(IterationState& st, const Spectra& c_new, const Li
       if (measured && line_scalar_model(st, l, 2.0 * n2 / static_cast<double>(n), n2, c)) {
         step = e / c;
       } else if (first_step) {
-        step = e / rest[l];
+        step = e / st.line_fit(kLineFitPrior, l);
       } else {
         step.noalias() = w * e;
       }
       const double factor = gain * trust;
       Up = U + factor * step;
       P.noalias() = block<N>(st.impedance, l) * Up;
-      st.alpha[l] = first_step ? factor / rest[l] : cplx(factor, 0.0);
+      st.alpha[l] = first_step ? factor / st.line_fit(kLineFitPrior, l) : cplx(factor, 0.0);
       st.gain_source[l] = measured ? GainSource::Measured : GainSource::Nominal;
     }
   }
