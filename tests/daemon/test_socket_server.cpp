@@ -324,22 +324,29 @@ TEST(SocketServerLimits, ASlowClientThatKeepsReadingStaysConnected) {
   UnixClient slow(s.path());
   const ConnectionId id = s.connect(slow);
   s.fill(id);
-  // 4 kB (one read of the client's) every 100 ms, as much sent again: output waits the whole
-  // time, and only the client's reads (a 16 KiB message freed every 0.4 s) tell it from a
-  // stalled one.
-  std::size_t lines = 0;
+  // Every 100 ms the client reads 4 kB (one read of its own) and the queue is topped up to the
+  // budget again: output waits the whole time, and only the client's reads (a 16 KiB message
+  // freed every 0.4 s) tell it from a stalled one. Topping up rather than sending a fixed 4 kB:
+  // the kernel admits a whole message while it is under its buffer's size, so now and then it
+  // takes more than the client freed (CI, loaded: the whole 64 KiB queue once, after which a
+  // fixed top-up never waited again and the test no longer tested anything).
+  std::size_t lines = 0, rounds = 0, rounds_waiting = 0, next = 0;
   const auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(3)) {
+    ++rounds;
+    const std::size_t room = s.server().stream_room(id);
+    if (room < limits.stream_budget) ++rounds_waiting;
     std::string more;
-    for (int i = 0; i < 41; ++i) more += numbered_line(0, 100);
-    ASSERT_TRUE(s.server().send(id, more)) << "let go after " << lines;
+    while (more.size() + 100 <= room) more += numbered_line(next++, 100);
+    ASSERT_TRUE(more.empty() || s.server().send(id, more)) << "let go after " << lines;
     for (int i = 0; i < 41; ++i) {
       ASSERT_TRUE(slow.read_line(std::chrono::seconds(1)).has_value());
       ++lines;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  EXPECT_LT(s.server().stream_room(id), limits.stream_budget) << "output waited throughout";
+  EXPECT_GE(2 * rounds_waiting, rounds) << "output waited in only " << rounds_waiting << " of "
+                                        << rounds << " rounds";
   EXPECT_TRUE(s.server().send(id, "x\n")) << "still connected";
   EXPECT_FALSE(slow.eof());
 }
