@@ -8,8 +8,11 @@
 //   nonlinear   ||C(D) - 2 C(D / 2)||, its noise (sqrt 5 noise) removed: what does not scale
 // and where the error's energy lies against the reference's, per frequency band.
 //   build/bench/vertical_floor [--runs N] [--frf loaded|bare] [--reference CSV]
+//                              [--coulomb-friction N] [--per-run-bands]
 // (--reference: a six-channel reference CSV, e.g. from `shakectl reference build`; El Centro
-// by default.)
+// by default. --coulomb-friction: every actuator's Coulomb friction instead of the config's,
+// on the rig identified and iterated alike: 0 shows what the friction makes of the vertical
+// error. --per-run-bands: each run's error per band too, relative to the channel's RMS.)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -59,9 +62,19 @@ int main(int argc, char** argv) {
   int runs = 6;
   std::string frf_rig = "loaded";
   std::string reference_csv;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  double coulomb_n = -1.0;  // the config's
+  bool per_run_bands = false;
+  for (int i = 1; i < argc; i += 2) {
     const std::string flag = argv[i];
-    if (flag == "--runs") {
+    if (flag == "--per-run-bands") {
+      per_run_bands = true;
+      --i;
+    } else if (i + 1 >= argc) {
+      std::fprintf(stderr, "%s needs a value\n", argv[i]);
+      return 2;
+    } else if (flag == "--coulomb-friction") {
+      coulomb_n = std::atof(argv[i + 1]);
+    } else if (flag == "--runs") {
       runs = std::atoi(argv[i + 1]);
     } else if (flag == "--frf") {
       frf_rig = argv[i + 1];
@@ -74,9 +87,11 @@ int main(int argc, char** argv) {
   }
   config::RigConfig rig = bench::rig_named("sim.yaml");
   rig.iteration.method = config::IterationMethod::Secant;
+  if (coulomb_n >= 0.0) rig.actuator.coulomb_friction_n = coulomb_n;
   control::Frf frf;
   {
-    const auto id_rig = bench::rig_named(frf_rig == "bare" ? "sim-bare.yaml" : "sim.yaml");
+    auto id_rig = bench::rig_named(frf_rig == "bare" ? "sim-bare.yaml" : "sim.yaml");
+    if (coulomb_n >= 0.0) id_rig.actuator.coulomb_friction_n = coulomb_n;
     daemon::RigSession session(id_rig, true);
     if (!session.start().ok()) return 1;
     session.hydraulics_on(session.ticket());
@@ -121,6 +136,16 @@ int main(int argc, char** argv) {
     it.record_response(last);
     row(("run " + std::to_string(k + 1) + " error").c_str(),
         rel(in_band(fft, ref.g - last, rig.fs_hz)));
+    if (per_run_bands) {
+      for (const Band& b : kBands) {
+        const Eigen::VectorXd ee = band_energy(fft, ref.g - last, rig.fs_hz, b.lo, b.hi);
+        std::printf("   %5.1f-%4.1f Hz", b.lo, b.hi);
+        for (Eigen::Index c = 0; c < ee.size(); ++c) {
+          std::printf(" %6.2f", 100 * std::sqrt(ee[c] / r2[c]));
+        }
+        std::printf("\n");
+      }
+    }
   }
   const Eigen::MatrixXd ca = player.play(control::RunKind::Control, drive, {}).response_g;
   const Eigen::MatrixXd cb = player.play(control::RunKind::Control, drive, {}).response_g;
