@@ -8,6 +8,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <ostream>
 #include <string>
 
 #include "control/identify/frf_csv.hpp"
@@ -32,6 +33,11 @@ struct RecordGoal {
   const char* record;
   int accurate_runs_to_5;  ///< the issue's goal is 4
 };
+
+// Named in CTest's listing and logs, not printed as 16 bytes of memory.
+void PrintTo(const RecordGoal& g, std::ostream* os) {
+  *os << g.record << ", accurate FRF by run " << g.accurate_runs_to_5;
+}
 
 class ShippedRecord : public ::testing::TestWithParam<RecordGoal> {
  protected:
