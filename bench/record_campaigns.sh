@@ -5,10 +5,8 @@
 # channel's relative RMSE after each table run and the table runs to 10 / 5 / 3 %.
 #   bench/record_campaigns.sh [ITERATIONS] [RECORD...]   (build dir: $SHAKE_BUILD_DIR or build)
 #   FRF=perturbed: the identified FRF turned by 180 degrees over 5-15 Hz (the paper's large error)
-# Records: elcentro, lomaprieta (three components each: X / Y / Z of table 1, table 2 the same
-# 0.1 s later, Y scaled so that its iterated drive stays inside the rig's 0.1 m), kobe,
-# northridge (one horizontal component each: X, Y the same record 1.5 s later at 0.7, Z at 0.3,
-# a multi-axis use of a single component, named as such).
+# Records: elcentro, lomaprieta, kobe, northridge, as data/ground_motions/six_channel_records.txt
+# defines them (three components each, or one horizontal component used on three axes).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build="${SHAKE_BUILD_DIR:-$root/build}"
@@ -25,24 +23,15 @@ trap 'kill "$daemon" 2>/dev/null || true; [[ -n "${KEEP:-}" ]] || rm -rf "$work"
 for _ in $(seq 200); do [[ -S "$work/s.sock" ]] && break; sleep 0.05; done
 ctl() { "$build/daemon/shakectl" --socket "$work/s.sock" "$@"; }
 
-# The six channels of a record: three components, or one used on three axes.
-channels() {
-  local x=$1 y=$2 z=$3 yscale=$4 ydelay=$5 zscale=$6
+# The six channels of a record (data/ground_motions/six_channel_records.txt, which CTest's
+# campaigns read too): X / Y / Z of table 1, table 2 the same 0.1 s later.
+sources() {
+  local name x y z yscale ydelay zscale
+  read -r name x y z yscale ydelay zscale < <(sed 's/#.*//' "$gm/six_channel_records.txt" |
+    awk -v r="$1" '$1 == r') || { echo "unknown record '$1'" >&2; exit 2; }
   echo --channel "X1=$gm/$x" --channel "Y1=$gm/$y*$yscale@$ydelay" --channel "Z1=$gm/$z*$zscale" \
     --channel "X2=$gm/$x@0.1" --channel "Y2=$gm/$y*$yscale@$(python3 -c "print($ydelay + 0.1)")" \
     --channel "Z2=$gm/$z*$zscale@0.1"
-}
-sources() {
-  case "$1" in
-    elcentro) channels elcentro1940_RSN6_ELC180.AT2 elcentro1940_RSN6_ELC270.AT2 \
-                elcentro1940_RSN6_ELC-UP.AT2 0.6 0 1 ;;
-    lomaprieta) channels lomaprieta1989_RSN753_CLS000.AT2 lomaprieta1989_RSN753_CLS090.AT2 \
-                  lomaprieta1989_RSN753_CLS-UP.AT2 0.6 0 1 ;;
-    kobe) channels kobe1995_NIS090.AT2 kobe1995_NIS090.AT2 kobe1995_NIS090.AT2 0.7 1.5 0.3 ;;
-    northridge) channels northridge1994_ARL360.at2 northridge1994_ARL360.at2 \
-                  northridge1994_ARL360.at2 0.7 1.5 0.3 ;;
-    *) echo "unknown record '$1' (elcentro, lomaprieta, kobe, northridge)" >&2; exit 2 ;;
-  esac
 }
 
 ctl hydraulics on > /dev/null

@@ -1,13 +1,13 @@
 // The shipped ground-motion records (data/ground_motions) as six-channel references, as
-// bench/record_campaigns.sh builds them with `shakectl reference build`: X / Y / Z of table 1,
-// table 2 the same 0.1 s later. El Centro and Loma Prieta: three recorded components, Y scaled
-// by 0.6 so that its iterated drive stays inside the rig's 0.1 m. Kobe and Northridge: one
-// horizontal component, on X, on Y 1.5 s later at 0.7 and on Z at 0.3 (a multi-axis use of a
-// single component, named as such). Conditioned at the rig's rate and iteration band.
+// data/ground_motions/six_channel_records.txt defines them for this helper and for
+// bench/record_campaigns.sh alike: X / Y / Z of table 1, table 2 the same 0.1 s later,
+// conditioned at the rig's rate and iteration band.
 #pragma once
 
 #include <algorithm>
 #include <array>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -19,44 +19,42 @@
 namespace shake::test {
 
 struct ShippedRecord {
-  const char* name;
-  std::array<const char*, 3> files;  ///< X, Y, Z
-  double y_scale, y_delay_s, z_scale;
+  std::string name;
+  std::array<std::string, 3> files;  ///< X, Y, Z
+  double y_scale = 1, y_delay_s = 0, z_scale = 1;
 };
 
-inline constexpr std::array<ShippedRecord, 4> kShippedRecords{{
-    {"elcentro",
-     {"elcentro1940_RSN6_ELC180.AT2", "elcentro1940_RSN6_ELC270.AT2",
-      "elcentro1940_RSN6_ELC-UP.AT2"},
-     0.6,
-     0.0,
-     1.0},
-    {"lomaprieta",
-     {"lomaprieta1989_RSN753_CLS000.AT2", "lomaprieta1989_RSN753_CLS090.AT2",
-      "lomaprieta1989_RSN753_CLS-UP.AT2"},
-     0.6,
-     0.0,
-     1.0},
-    {"kobe", {"kobe1995_NIS090.AT2", "kobe1995_NIS090.AT2", "kobe1995_NIS090.AT2"}, 0.7, 1.5, 0.3},
-    {"northridge",
-     {"northridge1994_ARL360.at2", "northridge1994_ARL360.at2", "northridge1994_ARL360.at2"},
-     0.7,
-     1.5,
-     0.3},
-}};
+inline std::string ground_motions_dir() {
+  return std::string(SHAKE_SOURCE_DIR) + "/data/ground_motions/";
+}
 
-inline const ShippedRecord& shipped_record(const std::string& name) {
-  for (const auto& r : kShippedRecords) {
-    if (name == r.name) return r;
+/// The record `name` of six_channel_records.txt (one line each: name, X / Y / Z file, Y's
+/// scale and delay, Z's scale; '#' starts a comment).
+inline ShippedRecord shipped_record(const std::string& name) {
+  const std::string path = ground_motions_dir() + "six_channel_records.txt";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot be read");
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream words(line);
+    ShippedRecord r;
+    if (!(words >> r.name) || r.name != name) continue;
+    if (!(words >> r.files[0] >> r.files[1] >> r.files[2] >> r.y_scale >> r.y_delay_s >>
+          r.z_scale)) {
+      throw std::runtime_error(path + ":" + std::to_string(number) + ": record '" + name +
+                               "' wants three files and three numbers");
+    }
+    return r;
   }
-  throw std::invalid_argument("no shipped record named " + name);
+  throw std::invalid_argument(path + ": no record named '" + name + "'");
 }
 
 /// `lead_s`: quiet before and after (at least 1 s).
 inline control::Reference shipped_record_reference(const config::RigConfig& rig,
                                                    const ShippedRecord& record,
                                                    double lead_s = 1.0) {
-  const std::string dir = std::string(SHAKE_SOURCE_DIR) + "/data/ground_motions/";
+  const std::string dir = ground_motions_dir();
   const auto names = config::channel_names(rig);
   std::vector<control::ChannelSource> sources;
   for (std::size_t c = 0; c < names.size(); ++c) {
