@@ -5,7 +5,7 @@
 # channel's relative RMSE after each table run and the table runs to 10 / 5 / 3 %.
 #   bench/record_campaigns.sh [ITERATIONS] [RECORD...]   (build dir: $SHAKE_BUILD_DIR or build)
 #   FRF=perturbed: the identified FRF turned by 180 degrees over 5-15 Hz (the paper's large error)
-# Records: elcentro, lomaprieta, kobe, northridge, as data/ground_motions/six_channel_records.txt
+# Records: elcentro, lomaprieta, kobe, northridge, as data/six_channel_records.txt
 # defines them (three components each, or one horizontal component used on three axes).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -23,11 +23,11 @@ trap 'kill "$daemon" 2>/dev/null || true; [[ -n "${KEEP:-}" ]] || rm -rf "$work"
 for _ in $(seq 200); do [[ -S "$work/s.sock" ]] && break; sleep 0.05; done
 ctl() { "$build/daemon/shakectl" --socket "$work/s.sock" "$@"; }
 
-# The six channels of a record (data/ground_motions/six_channel_records.txt, which CTest's
+# The six channels of a record (data/six_channel_records.txt, which CTest's
 # campaigns read too): X / Y / Z of table 1, table 2 the same 0.1 s later.
 sources() {
   local name x y z yscale ydelay zscale
-  read -r name x y z yscale ydelay zscale < <(sed 's/#.*//' "$gm/six_channel_records.txt" |
+  read -r name x y z yscale ydelay zscale < <(sed 's/#.*//' "$root/data/six_channel_records.txt" |
     awk -v r="$1" '$1 == r') || { echo "unknown record '$1'" >&2; exit 2; }
   echo --channel "X1=$gm/$x" --channel "Y1=$gm/$y*$yscale@$ydelay" --channel "Z1=$gm/$z*$zscale" \
     --channel "X2=$gm/$x@0.1" --channel "Y2=$gm/$y*$yscale@$(python3 -c "print($ydelay + 0.1)")" \

@@ -1,5 +1,5 @@
 // The shipped ground-motion records (data/ground_motions) as six-channel references, as
-// data/ground_motions/six_channel_records.txt defines them for this helper and for
+// data/six_channel_records.txt defines them for this helper and for
 // bench/record_campaigns.sh alike: X / Y / Z of table 1, table 2 the same 0.1 s later,
 // conditioned at the rig's rate and iteration band.
 #pragma once
@@ -31,7 +31,7 @@ inline std::string ground_motions_dir() {
 /// The record `name` of six_channel_records.txt (one line each: name, X / Y / Z file, Y's
 /// scale and delay, Z's scale; '#' starts a comment).
 inline ShippedRecord shipped_record(const std::string& name) {
-  const std::string path = ground_motions_dir() + "six_channel_records.txt";
+  const std::string path = std::string(SHAKE_SOURCE_DIR) + "/data/six_channel_records.txt";
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot be read");
   std::string line;
