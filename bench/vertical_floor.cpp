@@ -8,11 +8,13 @@
 //   nonlinear   ||C(D) - 2 C(D / 2)||, its noise (sqrt 5 noise) removed: what does not scale
 // and where the error's energy lies against the reference's, per frequency band.
 //   build/bench/vertical_floor [--runs N] [--frf loaded|bare] [--reference CSV]
-//                              [--coulomb-friction N] [--per-run-bands]
+//                              [--coulomb-friction N] [--friction-compensation N]
+//                              [--compensation-smoothing MPS] [--per-run-bands]
 // (--reference: a six-channel reference CSV, e.g. from `shakectl reference build`; El Centro
 // by default. --coulomb-friction: every actuator's Coulomb friction instead of the config's,
 // on the rig identified and iterated alike: 0 shows what the friction makes of the vertical
-// error. --per-run-bands: each run's error per band too, relative to the channel's RMS.)
+// error. --friction-compensation: the servo's friction feed-forward at N per actuator
+// (servo.friction_compensation; --compensation-smoothing its vs). --per-run-bands: each run's error per band too, relative to the channel's RMS.)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -63,6 +65,7 @@ int main(int argc, char** argv) {
   std::string frf_rig = "loaded";
   std::string reference_csv;
   double coulomb_n = -1.0;  // the config's
+  double compensation_n = -1.0, compensation_vs = -1.0;
   bool per_run_bands = false;
   for (int i = 1; i < argc; i += 2) {
     const std::string flag = argv[i];
@@ -74,6 +77,10 @@ int main(int argc, char** argv) {
       return 2;
     } else if (flag == "--coulomb-friction") {
       coulomb_n = std::atof(argv[i + 1]);
+    } else if (flag == "--friction-compensation") {
+      compensation_n = std::atof(argv[i + 1]);
+    } else if (flag == "--compensation-smoothing") {
+      compensation_vs = std::atof(argv[i + 1]);
     } else if (flag == "--runs") {
       runs = std::atoi(argv[i + 1]);
     } else if (flag == "--frf") {
@@ -87,11 +94,16 @@ int main(int argc, char** argv) {
   }
   config::RigConfig rig = bench::rig_named("sim.yaml");
   rig.iteration.method = config::IterationMethod::Secant;
-  if (coulomb_n >= 0.0) rig.actuator.coulomb_friction_n = coulomb_n;
+  const auto as_asked = [&](config::RigConfig& r) {
+    if (coulomb_n >= 0.0) r.actuator.coulomb_friction_n = coulomb_n;
+    if (compensation_n >= 0.0) r.servo.friction_compensation.coulomb_n = compensation_n;
+    if (compensation_vs > 0.0) r.servo.friction_compensation.smoothing_mps = compensation_vs;
+  };
+  as_asked(rig);
   control::Frf frf;
   {
     auto id_rig = bench::rig_named(frf_rig == "bare" ? "sim-bare.yaml" : "sim.yaml");
-    if (coulomb_n >= 0.0) id_rig.actuator.coulomb_friction_n = coulomb_n;
+    as_asked(id_rig);
     daemon::RigSession session(id_rig, true);
     if (!session.start().ok()) return 1;
     session.hydraulics_on(session.ticket());

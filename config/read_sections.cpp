@@ -216,6 +216,10 @@ void read_servo(MapReader& top, ServoConfig& s) {
       k.number("ff_a", s.gain_max.ff_a, non_negative(1e6), kOpt);
     });
     m.number("min_gain_margin", s.min_gain_margin, in(1.0, 10.0), kOpt);
+    with_section(m, "friction_compensation", kOpt, [&](MapReader& f) {
+      f.number("coulomb_n", s.friction_compensation.coulomb_n, in(0.0, 1e5), kOpt);
+      f.number("smoothing_mps", s.friction_compensation.smoothing_mps, in(1e-5, 1.0), kOpt);
+    });
   });
 }
 

@@ -248,6 +248,16 @@ struct DofGains {
   double ff_a = 0.0;  ///< command-acceleration feed-forward, s^2/m
 };
 
+/// Feed-forward of the actuators' Coulomb friction (off at 0 N). Where the commanded piston
+/// velocity reverses, the friction force flips by 2 F; the chambers must change their pressure
+/// difference by 2 F / A before the piston moves on, and the valve gives that oil ahead of
+/// time: the rate of the friction force the command implies, through the oil column's
+/// compliance at mid-stroke (servo_controller.hpp).
+struct FrictionCompensationConfig {
+  double coulomb_n = 0.0;         ///< per actuator, as measured on the rig (0: off)
+  double smoothing_mps = 2.0e-3;  ///< width of the reversal in commanded velocity
+};
+
 struct ServoConfig {
   std::array<DofGains, kDofs> gains{};   ///< per DOF: x y z roll pitch yaw
   double force_balance_gain = 0.0;       ///< null-space load pressure -> valve, 1/Pa
@@ -261,6 +271,7 @@ struct ServoConfig {
   /// `set` refuses gains whose loop keeps less than this common factor to instability
   /// (control/tuning/loop_stability.hpp); the shipped gains have 1.94.
   double min_gain_margin = 1.5;
+  FrictionCompensationConfig friction_compensation;
 };
 
 struct LimitsConfig {

@@ -30,6 +30,8 @@ ServoGains ServoGains::from_config(const config::ServoConfig& servo) {
   g.force_balance_gain = servo.force_balance_gain;
   g.valve_limit = servo.valve_limit;
   g.ramp_s = servo.arm_ramp_s;
+  g.friction_n = servo.friction_compensation.coulomb_n;
+  g.friction_smoothing_mps = servo.friction_compensation.smoothing_mps;
   return g;
 }
 
@@ -41,12 +43,25 @@ ServoModel ServoModel::from_config(const config::RigConfig& rig) {
   m.velocity_alpha = std::exp(-2.0 * std::numbers::pi * rig.servo.velocity_filter_hz / rig.fs_hz);
   m.acceleration_alpha =
       std::exp(-2.0 * std::numbers::pi * rig.servo.acceleration_filter_hz / rig.fs_hz);
+  // The valve's no-load velocity (DriveLimits' v0) and each chamber's volume at mid-stroke.
+  const auto& act = rig.actuator;
+  const double v0 = act.valve.rated_flow_lpm / 60000.0 /
+                    std::sqrt(act.valve.rated_pressure_drop_pa) *
+                    std::sqrt(rig.hydraulics.supply_pressure_pa) / act.area_m2;
   int offset = 0;
   for (int t = 0; t < m.tables; ++t) {
     const auto ti = static_cast<std::size_t>(t);
     m.kinematics[ti] = TableKinematics::from_config(rig.tables[ti]);
     m.offset[ti] = offset;
     offset += m.kinematics[ti].actuators;
+    m.friction_valve[ti] = ActuatorVector::Zero(m.kinematics[ti].actuators);
+    for (int i = 0; i < m.kinematics[ti].actuators; ++i) {
+      const double stroke = rig.tables[ti].actuators[static_cast<std::size_t>(i)].stroke_m;
+      const double volume = act.hose_volume_m3 + act.area_m2 * 0.5 * stroke;
+      const double compliance =
+          volume / (2.0 * rig.hydraulics.bulk_modulus_pa * act.area_m2 * act.area_m2);
+      m.friction_valve[ti](i) = v0 > 0.0 && std::isfinite(v0) ? compliance / v0 : 0.0;
+    }
   }
   m.actuators = offset;
   return m;
@@ -250,7 +265,17 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
                                                 k.actuators);
   const ActuatorVector internal = k.internal * p_load;
   tel.internal_pressure_pa = internal.cwiseAbs().maxCoeff();
-  const ActuatorVector u = k.jacobian * u_dof - gains_.force_balance_gain * internal;
+  ActuatorVector u = k.jacobian * u_dof - gains_.force_balance_gain * internal;
+  if (gains_.friction_n > 0.0) {
+    const ActuatorVector v = k.jacobian * v_ref;
+    const ActuatorVector a = k.jacobian * a_ref;
+    const double vs2 = gains_.friction_smoothing_mps * gains_.friction_smoothing_mps;
+    for (Eigen::Index i = 0; i < u.size(); ++i) {
+      const double r = v(i) * v(i) + vs2;
+      const double slope = vs2 / (r * std::sqrt(r));  // s'(v)
+      u(i) += model_.friction_valve[ti](i) * gains_.friction_n * slope * a(i);
+    }
+  }
 
   for (std::size_t i = 0; i < n; ++i) {
     valve[offset + i] = std::clamp(u(static_cast<Eigen::Index>(i)), -limit, limit);

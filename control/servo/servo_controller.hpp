@@ -7,11 +7,19 @@
 // The acceleration feedback is low-passed: unfiltered, its loop through valve, oil column and
 // the platform alone (the specimen decouples at high frequency) has a gain near 1 at ~100 Hz
 // with more than 180 degrees of lag, and large drives set it ringing.
-//   u     = J u_dof - k_fb N p_L                           valve commands, clamped to +-limit
+//   u     = J u_dof - k_fb N p_L + u_f                     valve commands, clamped to +-limit
 // J u_dof turns DOF velocity demands into actuator velocity demands (a valve command is, to
 // first order, an actuator velocity). N p_L is the load pressure that produces no platform
 // wrench: the force fight of the redundant actuators, driven to zero by valve commands in the
 // same null space (they compress oil, they move nothing).
+//   u_f,i = c_i / v0 * Fc * d/dt s(v_i),  s(v) = v / sqrt(v^2 + vs^2),  v_i = (J v_ref)_i
+// is the friction feed-forward (off when Fc = 0): where actuator i's commanded velocity
+// reverses, its Coulomb friction flips by 2 Fc, and the chambers must first change their
+// pressure difference by 2 Fc / A. The valve gives that oil as the command reverses, not after
+// the piston has stuck: the piston velocity c_i dF/dt (c_i = V / (2 beta A^2), the oil
+// column's compliance at mid-stroke), in valve units through the no-load velocity v0.
+// d/dt s(v) = s'(v) (J a_ref)_i with s' = vs^2 / (v^2 + vs^2)^1.5, so a command with no
+// reversal gets none.
 //
 // Modes: Off (valves at null), Hold (position hold at the captured hold pose), Drive (follow
 // the command, faded in from hold over arm_ramp_s: bumpless), FadeOut (the command fades back
@@ -48,6 +56,8 @@ struct ServoGains {
   double force_balance_gain = 0.0;
   double valve_limit = 1.0;
   double ramp_s = 1.0;
+  double friction_n = 0.0;             ///< Fc of the friction feed-forward (0: off)
+  double friction_smoothing_mps = 1.0;  ///< vs
   static ServoGains from_config(const config::ServoConfig& servo);
 };
 
@@ -77,6 +87,8 @@ struct ServoModel {
   double acceleration_alpha = 0.0;  ///< pole of the acceleration feedback's low-pass
   std::array<TableKinematics, kMaxTables> kinematics{};
   std::array<int, kMaxTables> offset{};  ///< first global actuator index of each table
+  /// Per actuator: c_i / v0, valve command per N/s of friction force rate (see u_f above).
+  std::array<ActuatorVector, kMaxTables> friction_valve{};
   static ServoModel from_config(const config::RigConfig& rig);
 };
 

@@ -81,6 +81,17 @@ TEST(ConfigErrors, OutOfRangeRateAndPriority) {
   expect_error(errors, "realtime.priority", line_of(text, "priority: 20"), "[51, 98]");
 }
 
+TEST(ConfigErrors, FrictionCompensationOutOfRange) {
+  const std::string text =
+      replace_once(sim_text(), "  velocity_filter_hz: 200\n",
+                   "  velocity_filter_hz: 200\n  friction_compensation: {coulomb_n: -5, "
+                   "smoothing_mps: 0}\n");
+  const auto errors = errors_of(text);
+  const int line = line_of(text, "friction_compensation:");
+  expect_error(errors, "servo.friction_compensation.coulomb_n", line, "must be in");
+  expect_error(errors, "servo.friction_compensation.smoothing_mps", line, "must be in");
+}
+
 TEST(ConfigErrors, DuplicateChannelName) {
   const std::string text =
       replace_once(sim_text(), "{name: Y2, table: 1, dof: y}", "{name: X2, table: 1, dof: y}");

@@ -225,5 +225,95 @@ TEST(ServoController, ClampsToTheValveLimit) {
   EXPECT_DOUBLE_EQ(valve[5], -1.0);
 }
 
+/// Valve commands of table 1 over a commanded vertical reversal, -vmax to +vmax at a constant
+/// acceleration, on frozen sensors, for the rig's friction compensation of `coulomb_n`.
+std::vector<std::vector<double>> valves_over_a_vertical_reversal(double coulomb_n, double vmax,
+                                                                 double accel) {
+  auto rig = ArmedServo::with_ramp(0.0);
+  rig.servo.friction_compensation.coulomb_n = coulomb_n;
+  ServoController servo(rig);
+  Sensors s;
+  std::vector<double> valve(16, 0.0);
+  servo.tick(s.view(), RigCommand{}, valve);
+  servo.arm();
+  servo.start_drive();
+  const double dt = 1.0 / rig.fs_hz;
+  const auto ticks = static_cast<int>(std::lround(2.0 * vmax / accel / dt));
+  std::vector<std::vector<double>> out;
+  for (int k = 0; k < ticks; ++k) {
+    RigCommand cmd{};
+    cmd[0].v(2) = -vmax + accel * dt * (k + 0.5);  // the midpoint of tick k's interval
+    cmd[0].a(2) = accel;
+    servo.tick(s.view(), cmd, valve);
+    out.push_back(valve);
+  }
+  return out;
+}
+
+TEST(ServoController, FrictionCompensationGivesTheOilOfTheFrictionsReversalAndNothingElse) {
+  // The vertical actuators' commands differ by u_f = c / v0 Fc s'(v) a (servo_controller.hpp):
+  // over the reversal its integral is c / v0 Fc (s(vmax) - s(-vmax)), the oil that changes the
+  // chambers' pressure difference by 2 Fc / A, in valve units.
+  const auto rig = sim_rig();
+  const double fc = 500.0, vmax = 0.02, accel = 0.2;
+  const auto off = valves_over_a_vertical_reversal(0.0, vmax, accel);
+  const auto on = valves_over_a_vertical_reversal(fc, vmax, accel);
+  ASSERT_EQ(off.size(), on.size());
+  const auto& act = rig.actuator;
+  const double area = act.area_m2;
+  const double volume = act.hose_volume_m3 + area * 0.5 * rig.tables[0].actuators[0].stroke_m;
+  const double compliance = volume / (2.0 * rig.hydraulics.bulk_modulus_pa * area * area);
+  const double v0 = act.valve.rated_flow_lpm / 60000.0 /
+                    std::sqrt(act.valve.rated_pressure_drop_pa) *
+                    std::sqrt(rig.hydraulics.supply_pressure_pa) / area;
+  const double vs = rig.servo.friction_compensation.smoothing_mps;
+  const double swing = 2.0 * vmax / std::sqrt(vmax * vmax + vs * vs);  // s(vmax) - s(-vmax)
+  const double expected = compliance / v0 * fc * swing;
+  const double dt = 1.0 / rig.fs_hz;
+  for (std::size_t i = 0; i < 8; ++i) {
+    double integral = 0.0, peak = 0.0;
+    for (std::size_t k = 0; k < on.size(); ++k) {
+      integral += (on[k][i] - off[k][i]) * dt;
+      peak = std::max(peak, std::abs(on[k][i] - off[k][i]));
+    }
+    if (i < 4) {  // T1_Z1..Z4: all four along z
+      EXPECT_NEAR(integral, expected, 0.01 * expected) << "actuator " << i;
+      // Its peak, at v = 0: c / v0 Fc a / vs.
+      EXPECT_NEAR(peak, compliance / v0 * fc * accel / vs, 0.01 * peak) << "actuator " << i;
+    } else {
+      EXPECT_EQ(integral, 0.0) << "actuator " << i << " is not commanded to move";
+      EXPECT_EQ(peak, 0.0) << "actuator " << i;
+    }
+  }
+  // Table 2 was not commanded: no compensation there either.
+  for (std::size_t k = 0; k < on.size(); ++k) {
+    for (std::size_t i = 8; i < 16; ++i) EXPECT_EQ(on[k][i], off[k][i]);
+  }
+}
+
+TEST(ServoController, FrictionCompensationIsNothingWithoutAReversal) {
+  // At a steady 0.05 m/s (25 times vs) the feed-forward is below 1e-3 of its peak.
+  auto rig = ArmedServo::with_ramp(0.0);
+  rig.servo.friction_compensation.coulomb_n = 500.0;
+  ServoController on(rig);
+  rig.servo.friction_compensation.coulomb_n = 0.0;
+  ServoController off(rig);
+  Sensors s;
+  std::vector<double> v_on(16, 0.0), v_off(16, 0.0);
+  for (ServoController* c : {&on, &off}) {
+    c->tick(s.view(), RigCommand{}, c == &on ? v_on : v_off);
+    c->arm();
+    c->start_drive();
+  }
+  RigCommand cmd{};
+  cmd[0].v(2) = 0.05;
+  cmd[0].a(2) = 0.2;
+  on.tick(s.view(), cmd, v_on);
+  off.tick(s.view(), cmd, v_off);
+  const double vs = rig.servo.friction_compensation.smoothing_mps;
+  const double peak = on.model().friction_valve[0](0) * 500.0 * 0.2 / vs;
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_LT(std::abs(v_on[i] - v_off[i]), 1e-3 * peak);
+}
+
 }  // namespace
 }  // namespace shake::control::servo

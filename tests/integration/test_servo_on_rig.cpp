@@ -116,7 +116,9 @@ TEST(ServoOnRig, HoldsStillAtRestWithHydraulicsOn) {
 }
 
 TEST(ServoOnRig, TheTickAllocatesNothing) {
-  test::SimServoLoop loop(test::shipped_rig());
+  auto rig = test::shipped_rig();
+  rig.servo.friction_compensation.coulomb_n = 500.0;  // its path too (the sine reverses)
+  test::SimServoLoop loop(rig);
   loop.pressurise();
   Eigen::MatrixXd drive = Eigen::MatrixXd::Zero(2000, 6);
   for (int i = 0; i < 2000; ++i) drive(i, 1) = 0.01 * std::sin(0.01 * i);
