@@ -14,7 +14,8 @@
 // by default. --coulomb-friction: every actuator's Coulomb friction instead of the config's,
 // on the rig identified and iterated alike: 0 shows what the friction makes of the vertical
 // error. --friction-compensation: the servo's friction feed-forward at N per actuator
-// (servo.friction_compensation; --compensation-smoothing its vs). --per-run-bands: each run's error per band too, relative to the channel's RMS.)
+// (servo.friction_compensation; --compensation-smoothing its vs). --per-run-bands: each
+// run's error per band too, relative to the channel's RMS.)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>

@@ -56,7 +56,7 @@ struct ServoGains {
   double force_balance_gain = 0.0;
   double valve_limit = 1.0;
   double ramp_s = 1.0;
-  double friction_n = 0.0;             ///< Fc of the friction feed-forward (0: off)
+  double friction_n = 0.0;              ///< Fc of the friction feed-forward (0: off)
   double friction_smoothing_mps = 1.0;  ///< vs
   static ServoGains from_config(const config::ServoConfig& servo);
 };

@@ -32,15 +32,14 @@ constexpr int kLargeErrorRunsTo5 = 7;
 struct RecordGoal {
   const char* record;
   int accurate_runs_to_5;  ///< the issue's goal is 4
-  /// The servo's friction feed-forward set to the actuators' friction (as measured on a rig):
-  /// servo.friction_compensation.coulomb_n = actuator.coulomb_friction_n.
-  bool friction_compensation = false;
+  /// The servo's friction feed-forward (on in sim.yaml) turned off.
+  bool without_friction_compensation = false;
 };
 
 // Named in CTest's listing and logs, not printed as 16 bytes of memory.
 void PrintTo(const RecordGoal& g, std::ostream* os) {
   *os << g.record << ", accurate FRF by run " << g.accurate_runs_to_5
-      << (g.friction_compensation ? ", friction compensated" : "");
+      << (g.without_friction_compensation ? ", without friction compensation" : "");
 }
 
 class ShippedRecord : public ::testing::TestWithParam<RecordGoal> {
@@ -50,9 +49,7 @@ class ShippedRecord : public ::testing::TestWithParam<RecordGoal> {
            ("shake-shipped-" + std::string(GetParam().record) + "-" + std::to_string(getpid()));
     fs::create_directories(dir_);
     rig_ = test::shipped_rig("sim.yaml");
-    if (GetParam().friction_compensation) {
-      rig_.servo.friction_compensation.coulomb_n = rig_.actuator.coulomb_friction_n;
-    }
+    if (GetParam().without_friction_compensation) rig_.servo.friction_compensation.coulomb_n = 0;
     session_ = std::make_unique<RigSession>(rig_, true);
     ASSERT_TRUE(session_->start().ok());
     ASSERT_EQ(session_->hydraulics_on(session_->ticket()).result, HydraulicsOn::Result::Reached);
@@ -86,8 +83,8 @@ class ShippedRecord : public ::testing::TestWithParam<RecordGoal> {
     Campaign c(rig_, player);
     const CampaignOutcome out = c.run(spec);
     std::printf("%-10s%s %-9s %-9s", GetParam().record,
-                GetParam().friction_compensation ? " (friction compensated)" : "", frf.c_str(),
-                campaign_result_name(out.result));
+                GetParam().without_friction_compensation ? " (no friction compensation)" : "",
+                frf.c_str(), campaign_result_name(out.result));
     for (const auto& e : out.summary.iterations) {
       std::printf(" %.1f%%(%d)", 100 * e.worst_rmse_rel(), e.table_runs);
     }
@@ -113,20 +110,21 @@ TEST_P(ShippedRecord, SecantReachesFivePercentWithinTheIssuesTableRuns) {
 
 // Measured at run 4, accurate FRF: 4.4 / 2.9 / 4.2 / 4.7 %; at run 7, 180 degrees: 3.3 / 1.8 /
 // 3.6 / 3.0 % (El Centro, Loma Prieta, Kobe, Northridge; gcc -O2). Northridge's 3-run goal is
-// not met robustly on the shipped servo settings: 4.7 % at run 4 here, 5.0 % through the
-// daemon, 5.4 % in the clang ASan build. Its Z, one horizontal component at 0.3, is where the
-// vertical actuators' Coulomb friction weighs most (README, "The vertical floor"): asserted by
-// run 5 (3.4-3.7 %) so that it cannot get worse unseen, and by run 4 with the servo's friction
-// feed-forward on.
-INSTANTIATE_TEST_SUITE_P(
-    Every, ShippedRecord,
-    ::testing::Values(RecordGoal{"elcentro", 4}, RecordGoal{"lomaprieta", 4},
-                      RecordGoal{"kobe", 4}, RecordGoal{"northridge", 5},
-                      RecordGoal{"northridge", 4, true}),
-    [](const auto& case_info) {
-      return std::string(case_info.param.record) +
-             (case_info.param.friction_compensation ? "_friction_compensated" : "");
-    });
+// not met robustly without the servo's friction feed-forward: 4.7 % at run 4 here, 5.0 %
+// through the daemon, 5.4 % in the clang ASan build. Its Z, one horizontal component at 0.3,
+// is where the vertical actuators' Coulomb friction weighs most (README, "The vertical
+// floor"); that case is asserted as it stands, by run 5 (3.4-3.7 %), so that it cannot get
+// worse unseen.
+INSTANTIATE_TEST_SUITE_P(Every, ShippedRecord,
+                         ::testing::Values(RecordGoal{"elcentro", 4}, RecordGoal{"lomaprieta", 4},
+                                           RecordGoal{"kobe", 4}, RecordGoal{"northridge", 4},
+                                           RecordGoal{"northridge", 5, true}),
+                         [](const auto& case_info) {
+                           return std::string(case_info.param.record) +
+                                  (case_info.param.without_friction_compensation
+                                       ? "_without_friction_compensation"
+                                       : "");
+                         });
 
 }  // namespace
 }  // namespace shake::daemon
