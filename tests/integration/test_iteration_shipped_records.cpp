@@ -1,7 +1,8 @@
 // Issue 15's table-run goals on every shipped record at full length (data/ground_motions, six
 // channels: tests/support/shipped_record_reference.hpp), the secant method on the loaded
 // simulated rig through the real servo thread in virtual time: with the FRF identified on that
-// rig, and with the same FRF turned by 180 degrees over 5-15 Hz (the paper's large error).
+// rig, with the same FRF turned by 180 degrees over 5-15 Hz (the paper's large error), and with
+// the FRF of the bare tables.
 // bench/record_campaigns.sh measures the same campaigns through the daemon, beside the
 // traditional gains and the paper's method (README, "Every shipped record").
 #include <gtest/gtest.h>
@@ -26,7 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // The issue's goals: <= 5 % within D0's run and three more with the accurate FRF, within 7
-// runs with the large error.
+// runs with the large error or the bare tables' FRF.
 constexpr int kLargeErrorRunsTo5 = 7;
 
 struct RecordGoal {
@@ -61,6 +62,16 @@ class ShippedRecord : public ::testing::TestWithParam<RecordGoal> {
     p.phase_deg = 180;
     p.band_hz = {5.0, 15.0};
     control::save_frf_csv(frf_path("perturbed"), control::perturb_frf(id.frf, p));
+    // The bare tables' FRF (sim-bare.yaml), used with the specimen on.
+    auto bare_rig = test::shipped_rig("sim-bare.yaml");
+    bare_rig.servo.friction_compensation = rig_.servo.friction_compensation;
+    RigSession bare(bare_rig, true);
+    ASSERT_TRUE(bare.start().ok());
+    ASSERT_EQ(bare.hydraulics_on(bare.ticket()).result, HydraulicsOn::Result::Reached);
+    SessionPlayer bare_player(bare, bare.ticket());
+    const IdentifyResult bare_id = identify_rig(bare_rig, bare_player, {});
+    ASSERT_EQ(bare_id.outcome, RunOutcome::Completed);
+    control::save_frf_csv(frf_path("bare"), bare_id.frf);
   }
   void TearDown() override {
     session_.reset();
@@ -106,6 +117,9 @@ TEST_P(ShippedRecord, SecantReachesFivePercentWithinTheIssuesTableRuns) {
   const int perturbed = secant_runs_to_5("perturbed", kLargeErrorRunsTo5 - 1);
   EXPECT_GE(perturbed, 1);
   EXPECT_LE(perturbed, kLargeErrorRunsTo5);
+  const int bare = secant_runs_to_5("bare", kLargeErrorRunsTo5 - 1);
+  EXPECT_GE(bare, 1);
+  EXPECT_LE(bare, kLargeErrorRunsTo5);
 }
 
 // Measured at run 4, accurate FRF: 4.4 / 2.9 / 4.2 / 4.7 %; at run 7, 180 degrees: 3.3 / 1.8 /
