@@ -5,6 +5,7 @@
 # channel's relative RMSE after each table run and the table runs to 10 / 5 / 3 %.
 #   bench/record_campaigns.sh [ITERATIONS] [RECORD...]   (build dir: $SHAKE_BUILD_DIR or build)
 #   FRF=perturbed: the identified FRF turned by 180 degrees over 5-15 Hz (the paper's large error)
+#   FRF=bare: the FRF identified on the bare tables (config/sim-bare.yaml, a second daemon)
 # Records: elcentro, lomaprieta, kobe, northridge, as data/six_channel_records.txt
 # defines them (three components each, or one horizontal component used on three axes).
 set -euo pipefail
@@ -16,12 +17,24 @@ records=("$@")
 [[ ${#records[@]} -gt 0 ]] || records=(elcentro lomaprieta kobe northridge)
 gm="$root/data/ground_motions"
 work=$(mktemp -d /tmp/shaketable-records.XXXXXX)
-"$build/daemon/shaketabled" --config "$root/config/sim.yaml" --socket "$work/s.sock" \
-  --data-dir "$work/data" --virtual-time --log-level warn 2> "$work/daemon.log" &
-daemon=$!
-trap 'kill "$daemon" 2>/dev/null || true; [[ -n "${KEEP:-}" ]] || rm -rf "$work"' EXIT
-for _ in $(seq 200); do [[ -S "$work/s.sock" ]] && break; sleep 0.05; done
+daemons=()
+trap 'kill "${daemons[@]}" 2>/dev/null || true; [[ -n "${KEEP:-}" ]] || rm -rf "$work"' EXIT
+# A daemon on config/$1 in virtual time at $work/$2.sock, pressurised.
+start_daemon() {
+  "$build/daemon/shaketabled" --config "$root/config/$1" --socket "$work/$2.sock" \
+    --data-dir "$work/$2-data" --virtual-time --log-level warn 2> "$work/$2-daemon.log" &
+  daemons+=($!)
+  for _ in $(seq 200); do [[ -S "$work/$2.sock" ]] && break; sleep 0.05; done
+  "$build/daemon/shakectl" --socket "$work/$2.sock" hydraulics on > /dev/null
+}
 ctl() { "$build/daemon/shakectl" --socket "$work/s.sock" "$@"; }
+bare_ctl() { "$build/daemon/shakectl" --socket "$work/bare.sock" "$@"; }
+start_daemon sim.yaml s
+identify_ctl=ctl
+if [[ "${FRF:-accurate}" == bare ]]; then
+  start_daemon sim-bare.yaml bare
+  identify_ctl=bare_ctl
+fi
 
 # The six channels of a record (data/six_channel_records.txt, which CTest's
 # campaigns read too): X / Y / Z of table 1, table 2 the same 0.1 s later.
@@ -34,12 +47,11 @@ sources() {
     --channel "Z2=$gm/$z*$zscale@0.1"
 }
 
-ctl hydraulics on > /dev/null
 for record in "${records[@]}"; do
   # shellcheck disable=SC2046  # the channel options are words on purpose
   "$build/daemon/shakectl" reference build --config "$root/config/sim.yaml" \
     --out "$work/$record.csv" $(sources "$record") > "$work/$record.build.txt"
-  ctl identify --save-frf "$work/$record.frf.csv" > /dev/null
+  "$identify_ctl" identify --save-frf "$work/$record.frf.csv" > /dev/null
   if [[ "${FRF:-accurate}" == perturbed ]]; then
     "$build/daemon/shakectl" frf perturb "$work/$record.frf.csv" "$work/$record.frf.csv" \
       --phase-deg 180 --band 5:15 > /dev/null
