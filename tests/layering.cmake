@@ -7,7 +7,8 @@
 # offending line.
 
 # module: the paths (prefixes) it owns
-set(owns_config_model "config/rig_config.hpp;config/safety_config.hpp;config/stroke_check.hpp")
+set(owns_config_model
+    "config/rig_config.hpp;config/safety_config.hpp;config/stroke_check.hpp;config/hydraulic_constants.hpp")
 set(owns_config "config/")
 set(owns_servo "control/servo/;control/safety/")
 set(owns_control "control/")

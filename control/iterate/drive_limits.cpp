@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "config/hydraulic_constants.hpp"
+
 namespace shake::control::iterate {
 
 namespace {
@@ -80,10 +82,7 @@ std::string LimitReport::describe() const {
 
 DriveLimits::DriveLimits(const config::RigConfig& rig)
     : fs_hz_(rig.fs_hz), gravity_(rig.gravity_mps2), valve_limit_(rig.limits.valve_command) {
-  const config::ValveConfig& valve = rig.actuator.valve;
-  const double q_rated = valve.rated_flow_lpm / 60000.0;  // m^3/s
-  const double kq = q_rated / std::sqrt(valve.rated_pressure_drop_pa);
-  v0_ = kq * std::sqrt(rig.hydraulics.supply_pressure_pa) / rig.actuator.area_m2;
+  v0_ = config::no_load_velocity_mps(rig);
   if (!(v0_ > 0.0) || !std::isfinite(v0_)) {
     throw std::invalid_argument(
         "drive limits: the valve and actuator data give no no-load velocity");

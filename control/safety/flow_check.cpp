@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "config/hydraulic_constants.hpp"
 namespace shake::control::safety {
 
 namespace {
@@ -32,11 +33,11 @@ void spool_step(double w, double zeta, double dt, double u, double s[2]) {
 FlowConstants FlowConstants::from_config(const config::RigConfig& rig, double stroke_m) {
   const auto& a = rig.actuator;
   FlowConstants c;
-  c.kq = a.valve.rated_flow_lpm / 60000.0 / std::sqrt(a.valve.rated_pressure_drop_pa);
+  c.kq = config::valve_flow_gain(a.valve);
   c.area = a.area_m2;
   c.leakage = a.leakage_m3ps_per_pa;
   c.compliance =
-      (2.0 * a.hose_volume_m3 + a.area_m2 * stroke_m) / (4.0 * rig.hydraulics.bulk_modulus_pa);
+      config::mid_stroke_chamber_m3(a, stroke_m) / (2.0 * rig.hydraulics.bulk_modulus_pa);
   c.tank_pa = rig.hydraulics.return_pressure_pa;
   c.fs = rig.fs_hz;
   const double w = 2.0 * std::numbers::pi * a.valve.natural_frequency_hz;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "config/hydraulic_constants.hpp"
 namespace shake::control::servo {
 
 const char* mode_name(ServoMode m) {
@@ -43,11 +44,8 @@ ServoModel ServoModel::from_config(const config::RigConfig& rig) {
   m.velocity_alpha = std::exp(-2.0 * std::numbers::pi * rig.servo.velocity_filter_hz / rig.fs_hz);
   m.acceleration_alpha =
       std::exp(-2.0 * std::numbers::pi * rig.servo.acceleration_filter_hz / rig.fs_hz);
-  // The valve's no-load velocity (DriveLimits' v0) and each chamber's volume at mid-stroke.
-  const auto& act = rig.actuator;
-  const double v0 = act.valve.rated_flow_lpm / 60000.0 /
-                    std::sqrt(act.valve.rated_pressure_drop_pa) *
-                    std::sqrt(rig.hydraulics.supply_pressure_pa) / act.area_m2;
+  const double v0 = config::no_load_velocity_mps(rig);
+  const double area = rig.actuator.area_m2;
   int offset = 0;
   for (int t = 0; t < m.tables; ++t) {
     const auto ti = static_cast<std::size_t>(t);
@@ -57,9 +55,8 @@ ServoModel ServoModel::from_config(const config::RigConfig& rig) {
     m.friction_valve[ti] = ActuatorVector::Zero(m.kinematics[ti].actuators);
     for (int i = 0; i < m.kinematics[ti].actuators; ++i) {
       const double stroke = rig.tables[ti].actuators[static_cast<std::size_t>(i)].stroke_m;
-      const double volume = act.hose_volume_m3 + act.area_m2 * 0.5 * stroke;
-      const double compliance =
-          volume / (2.0 * rig.hydraulics.bulk_modulus_pa * act.area_m2 * act.area_m2);
+      const double compliance = config::mid_stroke_chamber_m3(rig.actuator, stroke) /
+                                (2.0 * rig.hydraulics.bulk_modulus_pa * area * area);
       m.friction_valve[ti](i) = v0 > 0.0 && std::isfinite(v0) ? compliance / v0 : 0.0;
     }
   }

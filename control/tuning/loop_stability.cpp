@@ -8,6 +8,7 @@
 #include <sstream>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "config/hydraulic_constants.hpp"
 #include "control/servo/table_kinematics.hpp"
 
 namespace shake::control::tuning {
@@ -39,9 +40,8 @@ SampledPlant sample_table(const config::RigConfig& rig, std::size_t t) {
   const double beta = rig.hydraulics.bulk_modulus_pa;
   const double wv = 2 * std::numbers::pi * act.valve.natural_frequency_hz;
   const double zeta = act.valve.damping_ratio;
-  const double kq = act.valve.rated_flow_lpm / 60000.0 /
-                    std::sqrt(act.valve.rated_pressure_drop_pa) *
-                    std::sqrt(rig.hydraulics.supply_pressure_pa);
+  const double kq =
+      config::valve_flow_gain(act.valve) * std::sqrt(rig.hydraulics.supply_pressure_pa);
 
   const double mass = table.platform.mass_kg;
   const auto& s = table.platform.size_m;
@@ -60,7 +60,7 @@ SampledPlant sample_table(const config::RigConfig& rig, std::size_t t) {
   for (int i = 0; i < m; ++i) {
     const int x = 12 + 3 * i;  // xv, xv', pL of actuator i
     const double v0 =
-        act.hose_volume_m3 + area * 0.5 * table.actuators[static_cast<std::size_t>(i)].stroke_m;
+        config::mid_stroke_chamber_m3(act, table.actuators[static_cast<std::size_t>(i)].stroke_m);
     const double c = 2 * beta / v0;
     A.block(6, x + 2, 6, 1) = area * kMpa * Minv * J.row(i).transpose();
     A(x, x + 1) = 1;
