@@ -15,7 +15,8 @@ sanitizer_build "$dir" -DSHAKE_SANITIZE_ADDRESS=ON -DCMAKE_CXX_COMPILER=clang++-
   fuzz_replay_frf_csv fuzz_replay_state_file fuzz_replay_config fuzz_replay_request
 cd "$dir"
 # Left out under ASan (each runs in the normal stage): the closed-loop iteration studies, the
-# no-false-trip drives and the full-length real-record campaigns (RealRecord, ShippedRecord:
+# no-false-trip drives and the full-length real-record campaigns (RealRecord, ShippedRecord,
+# FlexibleDeckRecord:
 # 190-240 s each here, 7 of the stage's 13.5 min when they ran), 10-40 s each there and 3-10
 # times that here, which repeat the code paths the shorter tests cover; the soak's 150 steps
 # (its first steps run in the fault tests).
@@ -25,7 +26,7 @@ cd "$dir"
 # have not been tried under ASan.
 # RigSession.ADeadlineFault... runs the 1 kHz loop on the real clock and expects reset to hold
 # it free of misses, which ASan's slowdown on a loaded machine does not allow.
-slow='^(ClosedLoop\.|SafetyNormalOperation\.|DaemonSoak\.|RealRecord\.|FlexibleDeck\.|.*ShippedRecord\.|'
+slow='^(ClosedLoop\.|SafetyNormalOperation\.|DaemonSoak\.|RealRecord\.|FlexibleDeck\.|.*FlexibleDeckRecord\.|.*ShippedRecord\.|'
 slow+='RigSession\.ADeadlineFaultLatchesOnAHungReadAndResetClearsIt|'
 # As under TSan: the daemon-process tests that play whole campaigns or 45 s plays over the
 # socket pass the test client's wall-clock waits (60 s replies, 30 s events) at ASan's speed

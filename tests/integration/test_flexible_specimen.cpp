@@ -14,7 +14,7 @@
 #include "control/identify/frf_model_error.hpp"
 #include "control/io/text_file.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
-#include "support/el_centro_reference.hpp"
+#include "support/shipped_record_reference.hpp"
 #include "daemon/jobs/campaign.hpp"
 #include "daemon/jobs/identify_job.hpp"
 #include "daemon/jobs/table_player.hpp"
@@ -65,7 +65,7 @@ class FlexibleDeck : public ::testing::Test {
     CampaignSpec spec;
     spec.out_dir = (dir_ / label).string();
     spec.reference = reference != nullptr ? *reference : *reference_;
-    spec.reference_source = reference != nullptr ? "El Centro 1940" : "synthetic seed 1";
+    spec.reference_source = reference != nullptr ? label : "synthetic seed 1";
     spec.frf_path = frf;
     spec.method = method;
     spec.iterations = iterations;
@@ -228,18 +228,32 @@ TEST(CampaignLevels, MustIncreaseWithinZeroToOneAndEndAtFullLevel) {
   }
 }
 
-TEST_F(FlexibleDeck, ElCentroWithTheBareTableFrfReachesFivePercentWithinSevenRuns) {
-  // Issue 15's bare-FRF goal on a shipped record at full length: the deck's modes in the
-  // control band, the model from the tables without it (20.8, 14.3, 6.5, 4.2 % at runs 1-4).
-  const control::Reference el_centro = test::el_centro_reference(*rig_);
-  const auto o = campaign("secant-bare-el-centro", IterationMethod::Secant, 6,
-                          frf_path("sim-bare.yaml"), {}, {}, &el_centro);
+// Issue 15's bare-FRF goal on every shipped record at full length: the deck's modes in the
+// control band, the model from the tables without it. El Centro read 20.8, 14.3, 6.5, 4.2 % at
+// runs 1-4 before the servo's friction feed-forward.
+class FlexibleDeckRecord : public FlexibleDeck,
+                           public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(FlexibleDeckRecord, TheBareTableFrfReachesFivePercentWithinSevenRuns) {
+  const control::Reference reference =
+      test::shipped_record_reference(*rig_, test::shipped_record(GetParam()));
+  const auto o = campaign(std::string("secant-bare-") + GetParam(), IterationMethod::Secant, 6,
+                          frf_path("sim-bare.yaml"), {}, {}, &reference);
   ASSERT_EQ(o.summary.iterations.size(), 7u) << o.reason;
   EXPECT_TRUE(campaign_succeeded(o.result)) << o.reason;
+  std::printf("%-10s flexible deck, bare-table FRF:", GetParam());
+  for (const auto& e : o.summary.iterations) {
+    std::printf(" %.1f%%(%d)", 100 * e.worst_rmse_rel(), e.table_runs);
+  }
+  std::printf("\n");
   const auto to5 = table_runs_to(o.summary, 0.05);
   ASSERT_TRUE(to5.has_value());
   EXPECT_LE(*to5, 7);
 }
+
+INSTANTIATE_TEST_SUITE_P(Every, FlexibleDeckRecord,
+                         ::testing::Values("elcentro", "lomaprieta", "kobe", "northridge"),
+                         [](const auto& case_info) { return std::string(case_info.param); });
 
 }  // namespace
 }  // namespace shake::daemon
