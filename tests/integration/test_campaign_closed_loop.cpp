@@ -16,6 +16,7 @@
 #include "daemon/jobs/table_player.hpp"
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
+#include "support/identified_frf.hpp"
 
 namespace shake::daemon {
 namespace {
@@ -32,14 +33,7 @@ class ClosedLoop : public ::testing::Test {
     rig_ = new config::RigConfig(test::shipped_rig("sim.yaml"));
     reference_ = new control::Reference(control::synthetic_earthquake({}, 1));
     for (const char* name : {"sim.yaml", "sim-bare.yaml"}) {
-      const auto rig = test::shipped_rig(name);
-      RigSession session(rig, true);
-      ASSERT_TRUE(session.start().ok());
-      ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
-      SessionPlayer player(session, session.ticket());
-      const IdentifyResult id = identify_rig(rig, player, {});
-      ASSERT_EQ(id.outcome, RunOutcome::Completed);
-      control::save_frf_csv(frf_path(name), id.frf);
+      control::save_frf_csv(frf_path(name), test::identified_frf(test::shipped_rig(name)));
     }
     session_ = new RigSession(*rig_, true);
     ASSERT_TRUE(session_->start().ok());

@@ -14,6 +14,7 @@
 #include "control/identify/frf_model_error.hpp"
 #include "control/io/text_file.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
+#include "support/identified_frf.hpp"
 #include "support/shipped_record_reference.hpp"
 #include "daemon/jobs/campaign.hpp"
 #include "daemon/jobs/identify_job.hpp"
@@ -35,14 +36,7 @@ class FlexibleDeck : public ::testing::Test {
     rig_ = new config::RigConfig(test::shipped_rig("sim-flexible.yaml"));
     reference_ = new control::Reference(control::synthetic_earthquake({}, 1));
     for (const char* name : {"sim-flexible.yaml", "sim-bare.yaml"}) {
-      const auto rig = test::shipped_rig(name);
-      RigSession session(rig, true);
-      ASSERT_TRUE(session.start().ok());
-      ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
-      SessionPlayer player(session, session.ticket());
-      const IdentifyResult id = identify_rig(rig, player, {});
-      ASSERT_EQ(id.outcome, RunOutcome::Completed);
-      control::save_frf_csv(frf_path(name), id.frf);
+      control::save_frf_csv(frf_path(name), test::identified_frf(test::shipped_rig(name)));
     }
     session_ = new RigSession(*rig_, true);
     ASSERT_TRUE(session_->start().ok());

@@ -19,6 +19,7 @@
 #include "daemon/jobs/table_player.hpp"
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
+#include "support/identified_frf.hpp"
 #include "support/shipped_record_reference.hpp"
 
 namespace shake::daemon {
@@ -51,27 +52,19 @@ class ShippedRecord : public ::testing::TestWithParam<RecordGoal> {
     fs::create_directories(dir_);
     rig_ = test::shipped_rig("sim.yaml");
     if (GetParam().without_friction_compensation) rig_.servo.friction_compensation.coulomb_n = 0;
-    session_ = std::make_unique<RigSession>(rig_, true);
-    ASSERT_TRUE(session_->start().ok());
-    ASSERT_EQ(session_->hydraulics_on(session_->ticket()).result, HydraulicsOn::Result::Reached);
-    SessionPlayer player(*session_, session_->ticket());
-    const IdentifyResult id = identify_rig(rig_, player, {});
-    ASSERT_EQ(id.outcome, RunOutcome::Completed);
-    control::save_frf_csv(frf_path("accurate"), id.frf);
+    const control::Frf frf = test::identified_frf(rig_);
+    control::save_frf_csv(frf_path("accurate"), frf);
     control::FrfPerturbation p;
     p.phase_deg = 180;
     p.band_hz = {5.0, 15.0};
-    control::save_frf_csv(frf_path("perturbed"), control::perturb_frf(id.frf, p));
+    control::save_frf_csv(frf_path("perturbed"), control::perturb_frf(frf, p));
     // The bare tables' FRF (sim-bare.yaml), used with the specimen on.
     auto bare_rig = test::shipped_rig("sim-bare.yaml");
     bare_rig.servo.friction_compensation = rig_.servo.friction_compensation;
-    RigSession bare(bare_rig, true);
-    ASSERT_TRUE(bare.start().ok());
-    ASSERT_EQ(bare.hydraulics_on(bare.ticket()).result, HydraulicsOn::Result::Reached);
-    SessionPlayer bare_player(bare, bare.ticket());
-    const IdentifyResult bare_id = identify_rig(bare_rig, bare_player, {});
-    ASSERT_EQ(bare_id.outcome, RunOutcome::Completed);
-    control::save_frf_csv(frf_path("bare"), bare_id.frf);
+    control::save_frf_csv(frf_path("bare"), test::identified_frf(bare_rig));
+    session_ = std::make_unique<RigSession>(rig_, true);
+    ASSERT_TRUE(session_->start().ok());
+    ASSERT_EQ(session_->hydraulics_on(session_->ticket()).result, HydraulicsOn::Result::Reached);
   }
   void TearDown() override {
     session_.reset();
