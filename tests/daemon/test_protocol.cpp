@@ -253,7 +253,7 @@ TEST(Protocol, RepliesAreSingleLines) {
 }
 
 TEST(Protocol, TheReadmeTableIsTheCommandTable) {
-  std::ifstream in(std::string(SHAKE_SOURCE_DIR) + "/README.md");
+  std::ifstream in(std::string(SHAKE_SOURCE_DIR) + "/docs/protocol.md");
   std::stringstream text;
   text << in.rdbuf();
   const std::string readme = text.str();
@@ -261,10 +261,10 @@ TEST(Protocol, TheReadmeTableIsTheCommandTable) {
   const std::string end = "<!-- protocol-table end -->";
   const auto b = readme.find(begin);
   const auto e = readme.find(end);
-  ASSERT_NE(b, std::string::npos) << "README.md has no protocol table marker";
+  ASSERT_NE(b, std::string::npos) << "docs/protocol.md has no protocol table marker";
   ASSERT_NE(e, std::string::npos);
   EXPECT_EQ(readme.substr(b + begin.size(), e - b - begin.size()), markdown_table())
-      << "README.md's protocol table differs from the command table: paste the output of "
+      << "docs/protocol.md's protocol table differs from the command table: paste the output of "
          "`build/daemon/shakectl protocol-table` between the markers";
 }
 
