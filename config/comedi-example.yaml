@@ -4,7 +4,7 @@
 # 16 LVDTs, 16 differential-pressure transducers and 16 accelerometers. Adapt devices,
 # subdevices, channels, ranges and scales to your signal-conditioning unit.
 # Units are SI unless a key's suffix says otherwise (_g: standard gravity, _hz, _lpm).
-# Every key is described in README.md, section "Configuration reference".
+# Every key is described in docs/configuration.md, section "Configuration reference".
 rig:
   name: "two 6-DOF tables with a 13 t specimen (Comedi)"
   fs_hz: 1000                    # servo loop rate (paper: sample time 0.001 s)
@@ -170,7 +170,7 @@ backend:
       pressure_ok: {device: /dev/comedi2, subdevice: 2, channel: 9}    # HPU pressure-OK contact
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
-  gains:                         # tuned on sim.yaml, specimen on (README "Servo tuning")
+  gains:                         # tuned on sim.yaml, specimen on (docs/servo.md, "Servo tuning")
     x:     {kp: 12.0, ka: 0.015, ff_v: 0.6, ff_a: 0.015}
     y:     {kp: 12.0, ka: 0.014, ff_v: 0.6, ff_a: 0.014}
     z:     {kp: 12.0, ka: 0.005, ff_v: 0.6, ff_a: 0.003}
@@ -196,7 +196,7 @@ realtime:
   require: true                  # a real rig refuses to start without SCHED_FIFO and mlockall
   max_consecutive_misses: 5     # 5 ms late in a row latches `deadline` (PREEMPT_RT target PC)
 
-safety:                          # the servo thread's trips (README "Safety monitor"); what is
+safety:                          # the servo thread's trips (docs/safety.md); what is
                                  # left out is derived from the rest of this file, as noted
   stroke: {margin_m: 0.005, reaction_s: 0.004, action: abort}   # deceleration_mps2: force/mass,
                                  # oil_column_hz: trapped oil/mass (measure both on the rig)
@@ -211,8 +211,8 @@ safety:                          # the servo thread's trips (README "Safety moni
     velocity_mps: {action: stop}
     acceleration_g: {action: stop}
   sync_error_m: {limit: 0.015, action: stop}   # the tables' tracking errors apart (specimen)
-  plausibility:                  # thresholds: README; a real rig's geometry is not linear: the
-                                 # parity needs the margin README "Safety monitor" gives
+  plausibility:                  # thresholds: docs/safety.md; a real rig's geometry is not
+                                 # linear: the parity needs the margin docs/safety.md gives
     action: abort                # sensor faults: valves null at once (never stop)
     valve_action: hydraulics_off # a stuck valve cannot be nulled by the servo
     frozen_ticks: 50             # identical readings in a row (0: off, for quiet channels)
@@ -257,7 +257,7 @@ iteration:
   noise_floor_factor: 3.0
   lead_s: 1.0
   scale_to_limits: false
-  secant_band_hz: 1.0            # lines sharing one model error (README)
+  secant_band_hz: 1.0            # lines sharing one model error (docs/iteration.md)
   secant_first_gain: 1.0         # first step, before any secant pair
 
 daemon:

@@ -1,5 +1,5 @@
 // backend.comedi of the rig YAML: the channel map, the interlock lines and the devices the
-// start-up check expects (schema in README "Configuration", `backend`).
+// start-up check expects (schema in docs/configuration.md, `backend`).
 #include "config/comedi_read.hpp"
 
 #include "config/read_sections.hpp"

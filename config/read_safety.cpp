@@ -1,5 +1,6 @@
-// The `safety:` section (README "Configuration reference"). Every key is optional: what is not
-// given keeps derive_safety_defaults(), so this runs after the sections those come from.
+// The `safety:` section (docs/configuration.md, "Configuration reference"). Every key is
+// optional: what is not given keeps derive_safety_defaults(), so this runs after the sections
+// those come from.
 #include "config/read_sections.hpp"
 
 namespace shake::config {

@@ -1,4 +1,4 @@
-// One reader per top-level section of the rig YAML (schema in README "Configuration").
+// One reader per top-level section of the rig YAML (schema in docs/configuration.md).
 #pragma once
 
 #include "config/rig_config.hpp"

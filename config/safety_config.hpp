@@ -3,9 +3,10 @@
 // Every limit carries its action. `indicate` publishes and logs a warning and the run goes on;
 // `stop` fades the run out to hold (closed loop); `abort` is the fastest safe stop: the valve
 // commands go to null in the tick of the trip (measured on the simulated rig to stop shorter
-// than the 50 ms ramp and than closed-loop braking: README "Safety monitor"); `hydraulics_off`
+// than the 50 ms ramp and than closed-loop braking: docs/safety.md); `hydraulics_off`
 // is an abort that also sets the supply target to 0. Values the loader does not find keep the
-// defaults of derive_safety_defaults(), which follow from the rest of the rig (README says how).
+// defaults of derive_safety_defaults(), which follow from the rest of the rig (docs/safety.md
+// says how).
 #pragma once
 
 #include <array>
@@ -46,7 +47,7 @@ struct StrokeGuardConfig {
   double velocity_filter_hz = 50;   ///< low-pass of the velocity the guard extrapolates
 };
 
-/// Sensor plausibility from the rig's own redundancy (README "Safety monitor" for each test).
+/// Sensor plausibility from the rig's own redundancy (docs/safety.md for each test).
 struct PlausibilityConfig {
   TripAction action = TripAction::Abort;  ///< never `stop`: that closes the loop on the liar
   int frozen_ticks = 50;                  ///< identical readings in a row: stuck (0: off)
@@ -98,8 +99,9 @@ struct SafetyConfig {
   double rest_velocity_mps = 0.01;  ///< every actuator slower than this: the table is at rest
 };
 
-/// The defaults that follow from the rest of `rig` (its limits, supply, masses, valve): README
-/// "Safety monitor" derives each. The loader starts from these before it reads `safety:`.
+/// The defaults that follow from the rest of `rig` (its limits, supply, masses, valve):
+/// docs/safety.md, "The safety monitor", derives each. The loader starts from these before it
+/// reads `safety:`.
 SafetyConfig derive_safety_defaults(const RigConfig& rig);
 
 }  // namespace shake::config

@@ -1,6 +1,6 @@
 # The two-table rig of Zhang et al. 2023 (paper Table 1), on the simulated backend.
 # Units are SI unless a key's suffix says otherwise (_g: standard gravity, _hz, _lpm).
-# Every key is described in README.md, section "Configuration reference".
+# Every key is described in docs/configuration.md, section "Configuration reference".
 rig:
   name: "two 6-DOF tables, bare (simulated)"
   fs_hz: 1000                    # servo loop rate (paper: sample time 0.001 s)
@@ -74,7 +74,7 @@ backend:
     faults: []                   # e.g. {time_s: 5, kind: sensor_dropout, actuator: T1_X1, sensor: displacement, mode: nan}
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
-  gains:                         # tuned on sim.yaml, specimen on (README "Servo tuning")
+  gains:                         # tuned on sim.yaml, specimen on (docs/servo.md, "Servo tuning")
     x:     {kp: 12.0, ka: 0.015, ff_v: 0.6, ff_a: 0.015}
     y:     {kp: 12.0, ka: 0.014, ff_v: 0.6, ff_a: 0.014}
     z:     {kp: 12.0, ka: 0.005, ff_v: 0.6, ff_a: 0.003}
@@ -87,7 +87,7 @@ servo:                           # three-variable control per DOF (valve units p
   velocity_filter_hz: 200
   acceleration_filter_hz: 250     # low-pass of the acceleration feedback
   # The actuators' Coulomb friction (actuator.coulomb_friction_n: on a real rig, measured):
-  # its feed-forward gives the oil of each reversal as the command reverses (README).
+  # its feed-forward gives the oil of each reversal as the command reverses (docs/configuration.md).
   friction_compensation: {coulomb_n: 500, smoothing_mps: 0.002}
 
 limits:                          # peaks a drive may reach, checked before every run
@@ -105,7 +105,7 @@ realtime:
   # tolerates a quarter second (the Comedi example, for the target PC: 5 ms).
   max_consecutive_misses: 250
 
-safety:                          # the servo thread's trips (README "Safety monitor"); what is
+safety:                          # the servo thread's trips (docs/safety.md); what is
                                  # left out is derived from the rest of this file, as noted
   stroke: {margin_m: 0.005, reaction_s: 0.004, action: abort}   # deceleration_mps2: force/mass
                                  # (35.7 loaded), oil_column_hz: trapped oil/mass (14.0 loaded)
@@ -120,7 +120,7 @@ safety:                          # the servo thread's trips (README "Safety moni
     velocity_mps: {action: stop}
     acceleration_g: {action: stop}
   sync_error_m: {limit: 0.015, action: stop}   # the tables' tracking errors apart (specimen)
-  plausibility:                  # thresholds: README, from the sensor noise and the physics
+  plausibility:                  # thresholds: docs/safety.md, from the sensor noise and the physics
     action: abort                # sensor faults: valves null at once (never stop)
     valve_action: hydraulics_off # a stuck valve cannot be nulled by the servo
     frozen_ticks: 50             # identical readings in a row (0: off, for quiet channels)
@@ -165,7 +165,7 @@ iteration:
   noise_floor_factor: 3.0
   lead_s: 1.0
   scale_to_limits: false
-  secant_band_hz: 1.0            # lines sharing one model error (README)
+  secant_band_hz: 1.0            # lines sharing one model error (docs/iteration.md)
   secant_first_gain: 1.0         # first step, before any secant pair
 
 daemon:

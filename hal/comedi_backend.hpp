@@ -21,7 +21,8 @@
 // that stops (no scan within two periods: the board's watchdog) latch Error, valves to null.
 // Safe state (valves at null_v, pump and solenoid off) on deactivate, on an I/O error (where
 // the board still answers), on release and destruction. A crash runs no code: the boards
-// hold their last output; README "Hardware" says what the interlock must then do.
+// hold their last output; docs/safety.md, "What the software cannot do", says what the
+// interlock must then do.
 #pragma once
 
 #include <atomic>

@@ -7,7 +7,8 @@
 # Usage: tests/run.sh [--quick | --stage normal|asan|tsan|fuzz ...]
 #   --quick        the normal stage only (what a developer runs while working)
 #   --stage S ...  only the stages named (e.g. --stage asan); default: all four, in the order
-#                  normal, tsan, fuzz, asan (the quickest findings first; README "Test stages").
+#                  normal, tsan, fuzz, asan (the quickest findings first;
+#                  docs/development.md, "Test stages").
 # Environment: SHAKE_FUZZ_SECONDS (per target, default 30), SHAKE_BUILD_DIR (normal stage).
 # Installs missing packages first (.ci/install-deps.sh). Any test failure or sanitizer report
 # fails its stage, and the script stops at the first failing stage.

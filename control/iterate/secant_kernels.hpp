@@ -5,9 +5,10 @@
 // the FRF predicts. Two consecutive control runs give the secant pair u = U_k - U_k-1,
 // y = C_k - C_k-1, and y = G u with G = H J0 the model error (I for an exact FRF). The
 // paper's alpha_k fits a complex scalar to one line's pair; at a long record's line spacing a
-// line's pair is mostly noise (README, "Drive iteration on real records"). Here one n x n G is
-// fitted per band of neighbouring lines, to every pair of every run so far, by ridge regression
-// towards a prior c0 I (c0 = 1, the FRF, or the gain D0's run showed: below):
+// line's pair is mostly noise (docs/iteration.md, "The adaptive method on long records").
+// Here one n x n G is fitted per band of neighbouring lines, to every pair of every run so far,
+// by ridge regression towards a prior c0 I (c0 = 1, the FRF, or the gain D0's run showed:
+// below):
 //
 //   G_b = (sum y u^H + lambda c0 I)(sum u u^H + lambda I)^-1
 //

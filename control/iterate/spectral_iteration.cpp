@@ -102,9 +102,9 @@ SpectralIteration::SpectralIteration(const Spectra& reference, const LineMatrice
     const double r = scales_.reference_norm[l];
     const bool above_noise = r > 0.0 && r > settings.noise_floor_factor * scales_.noise_norm[l];
     // The secant method also iterates lines where the reference is quiet: the rig's own
-    // repeatable response there (harmonics of the vertical motion at the band's top, README
-    // "Drive iteration on real records") is an error it can remove, and its Wiener weight
-    // keeps it from driving a line at the noise floor by its noise.
+    // repeatable response there (harmonics of the vertical motion at the band's top,
+    // docs/iteration.md, "The vertical floor, diagnosed") is an error it can remove, and its
+    // Wiener weight keeps it from driving a line at the noise floor by its noise.
     const bool secant = settings.method == config::IterationMethod::Secant;
     st.active[l] = (in_band && (above_noise || secant)) ? 1 : 0;
   }

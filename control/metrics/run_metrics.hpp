@@ -9,7 +9,7 @@
 // `error_broadband` (the raw comparison), reported beside it. The band-pass's edges are narrow
 // (metrics_band_pass): with band_pass's default low-pass edge (hi / 4 wide) the loaded rig's
 // own vertical motion at 20-25 Hz, which the iteration never drives, was 3-4 % of El Centro's
-// Z in the "in-band" error (README, "Drive iteration on real records").
+// Z in the "in-band" error (docs/iteration.md, "How the error is measured").
 #pragma once
 
 #include <Eigen/Core>

@@ -1,8 +1,8 @@
 // The servo thread's safety monitor: interlocks, sensor plausibility, limits, in one tick.
 //
 // Every tick, after the servo law has run on the readings (so that its estimates are fresh),
-// the monitor runs every test of README "Safety monitor" and offers what fails, in this order
-// of priority (the first one that trips is the trip of the tick):
+// the monitor runs every test of docs/safety.md, "The safety monitor", and offers what fails,
+// in this order of priority (the first one that trips is the trip of the tick):
 //   interlocks    e-stop, the power unit's pressure-OK contact
 //   sensors       not finite, at full scale, frozen, LVDT beyond the end stops, the LVDT and
 //                 accelerometer parities of each table (parity_check.hpp), each actuator's

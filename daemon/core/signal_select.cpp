@@ -14,7 +14,7 @@ char* write_float(float v, char* first) {
   return std::to_chars(first, first + SignalRef::kMaxJsonChars, v).ptr;
 }
 
-/// Pressures go out in MPa, the unit of `status` and of the README (the record holds Pa).
+/// Pressures go out in MPa, the unit of `status` and of docs/protocol.md (the record holds Pa).
 float mpa(float pa) { return static_cast<float>(static_cast<double>(pa) / 1e6); }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // `valve`: commissioning's open-loop valve offset. One actuator's valve at a small command for
 // a short time with every other valve at null and the servo loop open, then the servo holds
 // where the table is; the reply says whether the actuator extended for a positive command
-// (README "Commissioning checklist", step 3).
+// (docs/commissioning.md, "Commissioning checklist", step 3).
 #include <spdlog/spdlog.h>
 
 #include "config/did_you_mean.hpp"

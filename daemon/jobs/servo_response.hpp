@@ -1,8 +1,8 @@
 // Closed-loop response of one table DOF on the simulated rig, by stepped sines.
 //
-// The tuning procedure of the servo gains (README, "Servo tuning") measures, per translational
-// DOF with the specimen on, the displacement response q_measured / q_command at a set of
-// frequencies; the bandwidth is the first frequency where |H| falls 3 dB below its 1 Hz value,
+// The tuning procedure of the servo gains (docs/servo.md, "Servo tuning") measures, per
+// translational DOF with the specimen on, the displacement response q_measured / q_command at a set
+// of frequencies; the bandwidth is the first frequency where |H| falls 3 dB below its 1 Hz value,
 // the peaking the largest |H| over it, in dB. Runs in virtual time on a private SimBackend.
 #pragma once
 

@@ -4,7 +4,8 @@
 //
 // Everything else is made from this table: request validation and the typed requests
 // (parse_request.hpp), the daemon's permission and state guards, shakectl's subcommands and
-// usage, and the README's protocol table (checked by a test against markdown_table()).
+// usage, and the protocol table of docs/protocol.md (checked by a test against
+// markdown_table()).
 #pragma once
 
 #include <cstdint>
@@ -114,7 +115,7 @@ struct CommandSpec {
   StateSet allowed;
   const char* needs;  ///< what the operator has to do first, for a refusal
   std::vector<FieldSpec> fields;
-  const char* reply;  ///< what the reply holds (README, shakectl help)
+  const char* reply;  ///< what the reply holds (docs/protocol.md, shakectl help)
 
   [[nodiscard]] const FieldSpec* field(std::string_view name) const;
 };
@@ -125,7 +126,7 @@ const CommandSpec& spec_of(Command c);
 const CommandSpec* find_command(std::string_view name);
 std::vector<std::string> command_names();
 
-/// The README's protocol table (GitHub markdown), made from the table.
+/// The protocol table of docs/protocol.md (GitHub markdown), made from the table.
 std::string markdown_table();
 
 }  // namespace shake::protocol

@@ -304,8 +304,9 @@ void ServoStation::latch_fault(const Trip& trip, std::uint64_t tick) noexcept {
   }
   if (run_ != nullptr) end_run(RunOutcome::Faulted);
   if (servo_.mode() == ServoMode::OpenLoop) open_loop_cut_ = true;
-  // The fastest safe stop: valve outputs null in this very tick (README "Safety monitor":
-  // it stops shorter than the 50 ms ramp or closed-loop braking on the simulated rig).
+  // The fastest safe stop: valve outputs null in this very tick (docs/safety.md, "The safety
+  // monitor": it stops shorter than the 50 ms ramp or closed-loop braking on the simulated
+  // rig).
   servo_.disarm();
   if (trip.action == TripAction::HydraulicsOff) backend_.set_supply_pressure_target(0);
   record_.trip.action = trip.action;

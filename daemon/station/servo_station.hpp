@@ -113,7 +113,7 @@ class ServoStation final : public rt::Pacer {
   void clear_fault() noexcept;
   /// After a latch: the ticks the valves reached null and the table came to rest; the cause.
   void track_fault(std::uint64_t tick) noexcept;
-  /// What "the cause is gone" means, per fault: README "Safety monitor".
+  /// What "the cause is gone" means, per fault: docs/safety.md, "Faults, status and reset".
   [[nodiscard]] bool cause_present() const noexcept;
   /// Publishes the run's outcome and lets go of it (the owner may free it from then on).
   void end_run(RunOutcome outcome) noexcept;

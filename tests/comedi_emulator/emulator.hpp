@@ -1,5 +1,5 @@
 // The emulated Comedi devices of one process: the boards of a rig file, the simulated rig
-// behind them and the injected faults (README "Hardware: the emulated board").
+// behind them and the injected faults (docs/commissioning.md, "The emulated board").
 //
 // Set up from the environment at the first comedi_open, or again by shake_emu_reset():
 //   SHAKE_EMU_RIG     the rig YAML: its backend.comedi.devices give the boards (by board name),

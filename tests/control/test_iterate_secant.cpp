@@ -230,7 +230,8 @@ double error_after(SpectralIteration& it, LinearPlant& plant, int runs) {
 TEST(IterateSecant, AtALongRecordsSignalToNoiseItBeatsThePapersMethodPerTableRun) {
   // A long record's lines: each carries little energy against the noise of a run, so a line's
   // learning response is at the noise level and the paper's alpha_k falls back to the learning
-  // gain (README, "Drive iteration on real records"). The bands average the noise out.
+  // gain (docs/iteration.md, "The adaptive method on long records"). The bands average the
+  // noise out.
   std::mt19937_64 rng(6);
   const Eigen::Index lines = 1200;
   const LineMatrices h0 = testing::random_near_identity(kChannels, lines, rng, 0.3);

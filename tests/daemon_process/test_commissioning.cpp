@@ -1,6 +1,7 @@
-// Commissioning over the socket, as the README's checklist runs it: `hydraulics low` (the low
-// stage, servo off), then `valve` offsets that say each actuator's polarity; the refusals
-// that keep it small; then `hydraulics on` from there, and a `valve` from hold.
+// Commissioning over the socket, as the checklist of docs/commissioning.md runs it:
+// `hydraulics low` (the low stage, servo off), then `valve` offsets that say each actuator's
+// polarity; the refusals that keep it small; then `hydraulics on` from there, and a `valve`
+// from hold.
 #include <gtest/gtest.h>
 
 #include "daemon_process.hpp"

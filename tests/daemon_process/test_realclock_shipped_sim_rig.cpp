@@ -1,6 +1,7 @@
-// The README's simulated rig as a new user starts it: `shaketabled --config config/sim.yaml`,
-// no group created first, no --virtual-time. It starts with a socket only its owner may use
-// and keeps time on an ordinary machine's clock (its deadline tolerance suits a desktop).
+// The simulated rig of docs/operator-guide.md as a new user starts it:
+// `shaketabled --config config/sim.yaml`, no group created first, no --virtual-time. It starts
+// with a socket only its owner may use and keeps time on an ordinary machine's clock (its
+// deadline tolerance suits a desktop).
 // Label `realclock`: run alone (RUN_SERIAL); 2 s of a loaded 2-core machine's clock.
 #include <gtest/gtest.h>
 #include <sys/stat.h>

@@ -140,9 +140,10 @@ TEST_F(ClosedLoop, BareTableFrfAdaptiveConvergesFarFasterThanTraditional) {
   // The paper's traditional alpha 0.1 does not converge on its large-error FRF. With the
   // bare-table FRF on this rig it does, slowly, and Eq. 13 says why: under the servo loop the
   // error matrix H_loaded J_bare keeps its eigenvalues within 61 degrees of the real axis
-  // (worst at 12 Hz), so |1 - alpha lambda| < 1 on every line (README, "Drive iteration on
-  // the simulated rig"). Asserted is what holds: the prediction, the measured convergence
-  // that agrees with it, the adaptive figures, and how much further they get.
+  // (worst at 12 Hz), so |1 - alpha lambda| < 1 on every line (docs/iteration.md,
+  // "On the simulated rig (synthetic reference)"). Asserted is what holds: the prediction, the
+  // measured convergence that agrees with it, the adaptive figures, and how much further they
+  // get.
   const control::ModelError predicted = control::model_error(
       control::load_frf_csv(frf_path("sim.yaml")), control::load_frf_csv(frf_path("sim-bare.yaml")),
       {.alpha = 0.1, .band_hz = rig_->iteration.band_hz});

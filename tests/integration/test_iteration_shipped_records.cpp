@@ -4,7 +4,7 @@
 // rig, with the same FRF turned by 180 degrees over 5-15 Hz (the paper's large error), and with
 // the FRF of the bare tables.
 // bench/record_campaigns.sh measures the same campaigns through the daemon, beside the
-// traditional gains and the paper's method (README, "Every shipped record").
+// traditional gains and the paper's method (docs/iteration.md, "Every shipped record").
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -119,9 +119,9 @@ TEST_P(ShippedRecord, SecantReachesFivePercentWithinTheIssuesTableRuns) {
 // 3.6 / 3.0 % (El Centro, Loma Prieta, Kobe, Northridge; gcc -O2). Northridge's 3-run goal is
 // not met robustly without the servo's friction feed-forward: 4.7 % at run 4 here, 5.0 %
 // through the daemon, 5.4 % in the clang ASan build. Its Z, one horizontal component at 0.3,
-// is where the vertical actuators' Coulomb friction weighs most (README, "The vertical
-// floor"); that case is asserted as it stands, by run 5 (3.4-3.7 %), so that it cannot get
-// worse unseen.
+// is where the vertical actuators' Coulomb friction weighs most (docs/iteration.md, "The
+// vertical floor, diagnosed"); that case is asserted as it stands, by run 5 (3.4-3.7 %), so
+// that it cannot get worse unseen.
 INSTANTIATE_TEST_SUITE_P(Every, ShippedRecord,
                          ::testing::Values(RecordGoal{"elcentro", 4}, RecordGoal{"lomaprieta", 4},
                                            RecordGoal{"kobe", 4}, RecordGoal{"northridge", 4},
