@@ -8,6 +8,13 @@ option(SHAKE_SANITIZE_ADDRESS "Build with AddressSanitizer + UndefinedBehaviorSa
 option(SHAKE_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 option(SHAKE_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(SHAKE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan)" OFF)
+# Build speed (docs/development.md, "Build time"): each target's sources compiled in batches,
+# so that the headers (Eigen, nlohmann-json, spdlog, gtest) are parsed and their templates
+# instantiated once per batch instead of once per file; lld and ccache where present.
+option(SHAKE_UNITY_BUILD "Compile each target's sources in batches of SHAKE_UNITY_BATCH" ON)
+set(SHAKE_UNITY_BATCH 8 CACHE STRING "Sources per unity batch")
+option(SHAKE_USE_LLD "Link with lld when the compiler and the machine have it" ON)
+option(SHAKE_USE_CCACHE "Compile through ccache when it is installed" ON)
 include(CTest)  # defines BUILD_TESTING (ON by default)
 
 if(SHAKE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -23,6 +30,21 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_UNITY_BUILD ${SHAKE_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE ${SHAKE_UNITY_BATCH})
+if(SHAKE_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(SHAKE_CCACHE ccache)
+  if(SHAKE_CCACHE)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${SHAKE_CCACHE})
+  endif()
+endif()
+if(SHAKE_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=lld SHAKE_HAVE_LLD)
+  if(SHAKE_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
 
 # ---- dependencies: Debian packages only; a missing one names the package to install -----------
 find_package(PkgConfig QUIET)

@@ -7,9 +7,6 @@
 namespace shake::config {
 namespace {
 
-constexpr Need kOpt = Need::Optional;
-constexpr Need kReq = Need::Required;
-
 int line_of(const MapReader& m) {
   const YAML::Mark mark = m.node().Mark();
   return mark.line >= 0 ? mark.line + 1 : 0;

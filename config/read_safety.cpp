@@ -6,8 +6,6 @@
 namespace shake::config {
 namespace {
 
-constexpr Need kOpt = Need::Optional;
-
 bool read_action(MapReader& m, const char* key, TripAction& out) {
   return m.choice(key, out,
                   {{"indicate", TripAction::Indicate},

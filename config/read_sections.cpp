@@ -5,10 +5,6 @@
 #include <algorithm>
 
 namespace shake::config {
-namespace {
-constexpr Need kOpt = Need::Optional;
-constexpr Need kReq = Need::Required;
-}  // namespace
 
 void read_rig(MapReader& top, RigConfig& rig) {
   with_section(top, "rig", kReq, [&](MapReader& m) {

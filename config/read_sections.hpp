@@ -6,6 +6,10 @@
 
 namespace shake::config {
 
+/// Shorthands of the section readers.
+inline constexpr Need kOpt = Need::Optional;
+inline constexpr Need kReq = Need::Required;
+
 void read_rig(MapReader& top, RigConfig& rig);
 void read_hydraulics(MapReader& top, HydraulicsConfig& h);
 void read_actuator_model(MapReader& top, ActuatorModelConfig& a);

@@ -21,7 +21,7 @@ shake_folder_sources(protocol_sources protocol)
 shake_library(protocol FOLDERS daemon/protocol SOURCES ${protocol_sources}
               PUBLIC shake::config nlohmann_json::nlohmann_json)
 shake_folder_sources(socket_sources lib)
-shake_library(socket FOLDERS daemon/lib SOURCES ${socket_sources} PUBLIC shake::protocol)
+shake_library(socket FOLDERS daemon/lib SOURCES ${socket_sources} PUBLIC shake::protocol shake::rt)
 shake_folder_sources(jobs_sources jobs)
 shake_library(jobs FOLDERS daemon/jobs SOURCES ${jobs_sources}
               PUBLIC shake::station shake::control nlohmann_json::nlohmann_json)

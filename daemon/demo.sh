@@ -5,7 +5,8 @@
 # and runs a short campaign through shakectl.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-"$root/.ci/build.sh"
+# Only the three programs it runs (no tests, no benchmarks).
+"$root/.ci/build.sh" -- shaketabled shakectl tune_servo
 build="${SHAKE_BUILD_DIR:-$root/build}"
 "$build/daemon/shaketabled" --config "$root/config/sim.yaml" --check-config
 echo

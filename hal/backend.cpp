@@ -1,6 +1,6 @@
 #include "hal/backend.hpp"
 
-#include <time.h>
+#include "hal/monotonic_ns.hpp"
 
 #include <cstring>
 #include <exception>
@@ -20,14 +20,6 @@ const char* state_name(State s) {
   }
   return "?";
 }
-
-namespace {
-std::int64_t now_ns() noexcept {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);  // vDSO: no system call
-  return static_cast<std::int64_t>(t.tv_sec) * 1000000000LL + t.tv_nsec;
-}
-}  // namespace
 
 std::string Backend::last_error() const {
   if (rt_error_set_.load(std::memory_order_acquire)) {
@@ -149,9 +141,9 @@ IoStatus Backend::read(SensorFrame& frame) noexcept {
   if (s != State::Inactive && s != State::Active) return IoStatus::Error;
   try {
     frame.actuators = static_cast<int>(names_.size());
-    const std::int64_t start = now_ns();
+    const std::int64_t start = monotonic_ns();
     const IoStatus st = do_read(frame);
-    tick_read_ns_ = now_ns() - start;
+    tick_read_ns_ = monotonic_ns() - start;
     if (st != IoStatus::Ok) fail_rt("read: sensor input failed");
     return st;
   } catch (const std::exception& e) {
@@ -169,9 +161,9 @@ IoStatus Backend::write(const CommandFrame& frame) noexcept {
   const bool shape_ok = frame.actuators == n;
   const bool live = s == State::Active && shape_ok;
   try {
-    const std::int64_t start = now_ns();
+    const std::int64_t start = monotonic_ns();
     const IoStatus st = do_write(live ? frame.valve : null_valves_, n);
-    publish_io(now_ns() - start);
+    publish_io(monotonic_ns() - start);
     if (st != IoStatus::Ok) fail_rt("write: valve output failed");
     if (s == State::Error || !shape_ok) return IoStatus::Error;
     return st;

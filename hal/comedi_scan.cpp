@@ -1,5 +1,7 @@
 #include "hal/comedi_scan.hpp"
 
+#include "hal/monotonic_ns.hpp"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <time.h>
@@ -15,12 +17,6 @@ namespace {
 
 constexpr std::int64_t kNsPerS = 1'000'000'000;
 constexpr std::size_t kStagedScans = 64;  // read per call at most; more waiting is drained
-
-std::int64_t now_ns() noexcept {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);  // vDSO: no system call
-  return static_cast<std::int64_t>(t.tv_sec) * kNsPerS + t.tv_nsec;
-}
 
 const char* trigger_name(unsigned src) {
   switch (src) {
@@ -172,7 +168,7 @@ std::optional<std::string> ComediScan::start() {
   running_ = true;
   staged_ = 0;
   failure_ = Failure::None;
-  last_scan_ns_ = now_ns();
+  last_scan_ns_ = monotonic_ns();
   return std::nullopt;
 }
 
@@ -219,12 +215,12 @@ ComediScan::Wait ComediScan::wait() noexcept {
   const std::int64_t deadline = last_scan_ns_ + 2 * period_ns_;  // the board's watchdog
   // Early (the usual case: the tick ended before the next scan is due): block at once.
   // Late: the scan is probably there already; read before blocking.
-  bool poll_first = now_ns() < last_scan_ns_ + period_ns_;
+  bool poll_first = monotonic_ns() < last_scan_ns_ + period_ns_;
   std::uint64_t scans = 0;
   for (;;) {
     if (poll_first) {
       // Past the deadline, one last look without waiting (a scan may have just arrived).
-      const std::int64_t left = std::max<std::int64_t>(deadline - now_ns(), 0);
+      const std::int64_t left = std::max<std::int64_t>(deadline - monotonic_ns(), 0);
       const timespec timeout{static_cast<time_t>(left / kNsPerS),
                              static_cast<long>(left % kNsPerS)};
       pollfd p{fd_, POLLIN, 0};
@@ -267,7 +263,7 @@ ComediScan::Wait ComediScan::wait() noexcept {
   // The watchdog counts from now, when the board was last seen scanning: a backlog's own end
   // is unknown (counting periods from the last wake drifts from the board's start and jitter,
   // and after a long stall of the loop would trip a watchdog on a board that is fine).
-  last_scan_ns_ = now_ns();
+  last_scan_ns_ = monotonic_ns();
   return w;
 }
 

@@ -2,10 +2,10 @@
 
 #include <fcntl.h>
 #include <grp.h>
+#include <linux/sockios.h>
 #include <poll.h>
 #include <pwd.h>
 #include <spdlog/spdlog.h>
-#include <linux/sockios.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -19,16 +19,13 @@
 #include <system_error>
 
 #include "daemon/protocol/replies.hpp"
+#include "daemon/rt/errno_text.hpp"
 
 namespace shake::daemon {
 namespace {
 
-std::string errno_text(int err) {
-  return std::error_code(err, std::generic_category()).message();
-}
-
 std::runtime_error system_error(const std::string& what) {
-  return std::runtime_error(what + ": " + errno_text(errno));
+  return std::runtime_error(what + ": " + rt::errno_text(errno));
 }
 
 PeerCredentials credentials_of(int fd) {
@@ -239,12 +236,12 @@ void SocketServer::accept_clients() {
       open = connections_.size();
     }
     if (open >= limits_.max_connections) {
-      const std::string refusal =
-          protocol::reply_error(nullptr, protocol::Error{protocol::ErrorCode::TooManyConnections,
-                                                         "the daemon serves at most " +
-                                                             std::to_string(limits_.max_connections) +
-                                                             " connections at once; close one "
-                                                             "and retry"});
+      const std::string refusal = protocol::reply_error(
+          nullptr,
+          protocol::Error{protocol::ErrorCode::TooManyConnections,
+                          "the daemon serves at most " + std::to_string(limits_.max_connections) +
+                              " connections at once; close one "
+                              "and retry"});
       [[maybe_unused]] const auto n = ::send(fd, refusal.data(), refusal.size(), MSG_NOSIGNAL);
       close(fd);
       continue;
@@ -263,8 +260,8 @@ void SocketServer::handle_line(ConnectionId id, Connection& c, const FramedLine&
   std::optional<std::string> reply;
   if (line.oversized) {
     reply = protocol::reply_error(
-        nullptr, Error{ErrorCode::LineTooLong, "request lines are limited to " +
-                                                   std::to_string(kMaxLineBytes) + " bytes"});
+        nullptr, Error{ErrorCode::LineTooLong,
+                       "request lines are limited to " + std::to_string(kMaxLineBytes) + " bytes"});
   } else if (line.text.empty()) {
     return;  // blank lines are keep-alives
   } else if (!is_valid_utf8(line.text)) {
@@ -301,7 +298,7 @@ void SocketServer::read_from(ConnectionId id, Connection& c) {
     c.read_closed = true;  // half-close (e.g. socat at end of input): still owed replies
   } else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
     const std::lock_guard lock(mutex_);
-    if (c.closing.empty()) c.closing = "read failed: " + errno_text(errno);
+    if (c.closing.empty()) c.closing = "read failed: " + rt::errno_text(errno);
   }
 }
 

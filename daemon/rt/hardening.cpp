@@ -14,15 +14,13 @@
 #include <cstring>
 #include <string>
 
+#include "daemon/rt/errno_text.hpp"
+
 namespace shake::daemon::rt {
 
 namespace {
 
 constexpr std::size_t kPageBytes = 4096;
-
-std::string errno_text(int err) {
-  return std::string(std::strerror(err)) + " (errno " + std::to_string(err) + ")";
-}
 
 // Keeps the compiler from dropping writes to memory it could prove dead.
 inline void escape(const void* p) {

@@ -6,15 +6,12 @@
 #include <cstring>
 #include <string>
 
+#include "daemon/rt/errno_text.hpp"
 #include "daemon/rt/hardening.hpp"
 
 namespace shake::daemon::rt {
 
 namespace {
-
-std::string errno_text(int err) {
-  return std::string(std::strerror(err)) + " (errno " + std::to_string(err) + ")";
-}
 
 // One attempt at pthread_create with the requested policy and affinity; returns its errno.
 int create(pthread_t& thread, bool fifo, int priority, int cpu, void* (*entry)(void*), void* arg) {

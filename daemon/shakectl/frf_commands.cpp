@@ -15,7 +15,7 @@
 #include "daemon/shakectl/command_group.hpp"
 
 namespace shake::daemon::shakectl {
-namespace {
+namespace frf_verbs {
 
 constexpr const char* kUsage =
     "usage: shakectl frf <verb> ...\n"
@@ -163,11 +163,11 @@ int run(const std::vector<std::string>& args) {
                         {{"perturb", &perturb}, {"check", &check}, {"compare", &compare}}, args);
 }
 
-}  // namespace
+}  // namespace frf_verbs
 
 const CommandGroup& frf_group() {
-  static const CommandGroup group{"frf", "FRF files: perturb, check, compare (offline)", kUsage,
-                                  &run};
+  static const CommandGroup group{"frf", "FRF files: perturb, check, compare (offline)",
+                                  frf_verbs::kUsage, &frf_verbs::run};
   return group;
 }
 

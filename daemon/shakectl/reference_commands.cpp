@@ -22,7 +22,7 @@
 #include "daemon/shakectl/number_format.hpp"
 
 namespace shake::daemon::shakectl {
-namespace {
+namespace reference_verbs {
 
 constexpr const char* kUsage =
     "usage: shakectl reference <verb> ...\n"
@@ -256,11 +256,11 @@ int run(const std::vector<std::string>& args) {
   return dispatch_verbs("reference", kUsage, {{"info", &info}, {"build", &build}}, args);
 }
 
-}  // namespace
+}  // namespace reference_verbs
 
 const CommandGroup& reference_group() {
-  static const CommandGroup group{"reference", "reference motions: info, build (offline)", kUsage,
-                                  &run};
+  static const CommandGroup group{"reference", "reference motions: info, build (offline)",
+                                  reference_verbs::kUsage, &reference_verbs::run};
   return group;
 }
 

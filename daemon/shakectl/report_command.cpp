@@ -22,7 +22,7 @@
 extern char** environ;
 
 namespace shake::daemon::shakectl {
-namespace {
+namespace report_verbs {
 
 namespace fs = std::filesystem;
 
@@ -107,11 +107,11 @@ int run(const std::vector<std::string>& args) {
   return kExitUsage;
 }
 
-}  // namespace
+}  // namespace report_verbs
 
 const CommandGroup& report_group() {
   static const CommandGroup group{"report", "a campaign folder as plots and an HTML page (offline)",
-                                  kUsage, &run};
+                                  report_verbs::kUsage, &report_verbs::run};
   return group;
 }
 

@@ -15,7 +15,7 @@
 #include "daemon/shakectl/number_format.hpp"
 
 namespace shake::daemon::shakectl {
-namespace {
+namespace results_verbs {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
@@ -143,11 +143,11 @@ int run(const std::vector<std::string>& args) {
   return dispatch_verbs("results", kUsage, {{"show", &show}, {"export", &export_csv}}, args);
 }
 
-}  // namespace
+}  // namespace results_verbs
 
 const CommandGroup& results_group() {
-  static const CommandGroup group{"results", "campaign folders: show, export (offline)", kUsage,
-                                  &run};
+  static const CommandGroup group{"results", "campaign folders: show, export (offline)",
+                                  results_verbs::kUsage, &results_verbs::run};
   return group;
 }
 

@@ -26,10 +26,11 @@ std::vector<const CommandGroup*> groups() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"shakectl: the operator's tool for shaketabled.\n"
-               "Daemon commands go over its socket; exit status: 0 ok, 1 the daemon refused (or "
-               "the campaign did not complete), 2 usage, 3 cannot connect.",
-               "shakectl"};
+  CLI::App app{
+      "shakectl: the operator's tool for shaketabled.\n"
+      "Daemon commands go over its socket; exit status: 0 ok, 1 the daemon refused (or "
+      "the campaign did not complete), 2 usage, 3 cannot connect.",
+      "shakectl"};
   GlobalOptions options{kDefaultSocket, false};
   app.add_option("--socket", options.socket, "the daemon's socket")
       ->type_name("PATH")
@@ -47,7 +48,8 @@ int main(int argc, char** argv) {
     offline.emplace_back(g, sub);
   }
   CLI::App* table = app.add_subcommand(
-      "protocol-table", "the README's protocol table, made from the protocol's command table");
+      "protocol-table",
+      "docs/protocol.md's protocol table, made from the protocol's command table");
   table->group("Offline (no daemon needed)");
   // The first word that is not a global option names the command: say so when it is none.
   for (int i = 1; i < argc; ++i) {

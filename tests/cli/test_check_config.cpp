@@ -8,6 +8,7 @@
 
 #include "run_process.hpp"
 
+namespace check_config_test {
 namespace {
 
 using shake::test::run_process;
@@ -141,3 +142,4 @@ TEST(CheckConfig, VirtualTimeIsRefusedWithComediBeforeAnythingStarts) {
 }
 
 }  // namespace
+}  // namespace check_config_test

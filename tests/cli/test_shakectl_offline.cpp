@@ -11,6 +11,7 @@
 #include "run_process.hpp"
 #include "support/rpc3_writer.hpp"
 
+namespace shakectl_offline_test {
 namespace {
 
 using shake::test::run_process;
@@ -384,3 +385,4 @@ TEST(ShakectlFrf, CompareSaysWhetherTraditionalIterationConvergesOnTheModel) {
 }
 
 }  // namespace
+}  // namespace shakectl_offline_test

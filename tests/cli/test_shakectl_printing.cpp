@@ -14,6 +14,7 @@
 
 #include "run_process.hpp"
 
+namespace shakectl_printing_test {
 namespace {
 
 /// Accepts one connection, reads the request line, writes `reply` and a newline.
@@ -62,7 +63,8 @@ std::string socket_path(const char* name) {
 TEST(ShakectlPrinting, StatusSaysWhatIsLoadedInWordsWithItsUnits) {
   const std::string path = socket_path("shakectl_status.sock");
   const OneReplyDaemon daemon(
-      path, R"({"id": 1, "ok": true, "state": "idle", "hydraulics": "on", "supply_pressure_mpa": 20.9999,
+      path,
+      R"({"id": 1, "ok": true, "state": "idle", "hydraulics": "on", "supply_pressure_mpa": 20.9999,
         "servo_mode": "displacement", "job": null, "fault": null, "run": null,
         "time_s": 12.3456789, "tick": 12345, "virtual_time": true,
         "loop": {"ticks": 12345, "missed": 0, "wakeup_us": {"min": 1.0, "avg": 2.5,
@@ -86,7 +88,8 @@ TEST(ShakectlPrinting, StatusSaysWhatIsLoadedInWordsWithItsUnits) {
 TEST(ShakectlPrinting, AReplysNumbersCarryTheirDigitsNotJsons) {
   const std::string path = socket_path("shakectl_reply.sock");
   const OneReplyDaemon daemon(
-      path, R"({"id": 1, "ok": true, "duration_s": 20.000000000000004, "peak_g": 0.30000000000000004,
+      path,
+      R"({"id": 1, "ok": true, "duration_s": 20.000000000000004, "peak_g": 0.30000000000000004,
                 "samples": 20001, "source": "ref.csv"})");
   const auto r = shake::test::run_process(std::string(SHAKECTL) + " --socket " + path +
                                           " load-reference ref.csv");
@@ -97,3 +100,4 @@ TEST(ShakectlPrinting, AReplysNumbersCarryTheirDigitsNotJsons) {
 }
 
 }  // namespace
+}  // namespace shakectl_printing_test

@@ -16,7 +16,7 @@
 #include "hal/comedi_backend.hpp"
 #include "support/no_alloc_guard.hpp"
 
-namespace shake::hal {
+namespace shake::hal::emulated_daq_test {
 namespace {
 
 using test::Emu;
@@ -246,4 +246,4 @@ TEST_F(EmulatedDaq, ThePacedTickAllocatesNothing) {
 }
 
 }  // namespace
-}  // namespace shake::hal
+}  // namespace shake::hal::emulated_daq_test

@@ -8,7 +8,7 @@
 #include "config/config_text.hpp"
 #include "hal/comedi_backend.hpp"
 
-namespace shake::hal {
+namespace shake::hal::emulated_errors_test {
 namespace {
 
 using test::Emu;
@@ -141,4 +141,4 @@ TEST_F(EmulatedErrors, ReleaseLeavesTheValvesAtNull) {
 }
 
 }  // namespace
-}  // namespace shake::hal
+}  // namespace shake::hal::emulated_errors_test

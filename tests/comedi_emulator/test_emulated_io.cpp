@@ -9,7 +9,7 @@
 #include "hal/comedi_backend.hpp"
 #include "support/no_alloc_guard.hpp"
 
-namespace shake::hal {
+namespace shake::hal::emulated_io_test {
 namespace {
 
 using test::Emu;
@@ -196,4 +196,4 @@ TEST_F(EmulatedIo, AStuckInputRepeatsItsSample) {
 }
 
 }  // namespace
-}  // namespace shake::hal
+}  // namespace shake::hal::emulated_io_test

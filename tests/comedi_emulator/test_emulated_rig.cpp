@@ -10,7 +10,7 @@
 #include "hal/comedi_backend.hpp"
 #include "hal/sim_backend.hpp"
 
-namespace shake::hal {
+namespace shake::hal::emulated_rig_test {
 namespace {
 
 constexpr double kLsbV = 20.0 / 65535;
@@ -93,4 +93,4 @@ TEST(EmulatedRig, TheEstopLineAssertsAtItsTickAndStopsThePump) {
 }
 
 }  // namespace
-}  // namespace shake::hal
+}  // namespace shake::hal::emulated_rig_test

@@ -4,7 +4,7 @@
 #include "config/config_text.hpp"
 #include "config/load.hpp"
 
-namespace shake::config {
+namespace shake::config::comedi_config_test {
 namespace {
 
 using shake::test::errors_of;
@@ -96,4 +96,4 @@ TEST(ComediConfig, UnknownPacingIsNamedWithItsLine) {
 }
 
 }  // namespace
-}  // namespace shake::config
+}  // namespace shake::config::comedi_config_test

@@ -6,7 +6,7 @@
 #include "config/config_text.hpp"
 #include "config/load.hpp"
 
-namespace shake::config {
+namespace shake::config::config_duplicates_test {
 namespace {
 
 using shake::test::line_of;
@@ -54,4 +54,4 @@ TEST(ConfigDuplicates, AliasesAreNotDuplicates) {
 }
 
 }  // namespace
-}  // namespace shake::config
+}  // namespace shake::config::config_duplicates_test

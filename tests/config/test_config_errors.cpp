@@ -5,7 +5,7 @@
 #include "config/did_you_mean.hpp"
 #include "config/load.hpp"
 
-namespace shake::config {
+namespace shake::config::config_errors_test {
 namespace {
 
 using shake::test::errors_of;
@@ -210,4 +210,4 @@ TEST(DidYouMean, SuggestsOnlyNearMisses) {
 }
 
 }  // namespace
-}  // namespace shake::config
+}  // namespace shake::config::config_errors_test

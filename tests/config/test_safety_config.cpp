@@ -11,7 +11,7 @@
 #include "config/load.hpp"
 #include "config/summary.hpp"
 
-namespace shake::config {
+namespace shake::config::safety_config_test {
 namespace {
 
 using shake::test::line_of;
@@ -243,4 +243,4 @@ TEST(SafetyConfig, TheNewFaultEventsLoad) {
 }
 
 }  // namespace
-}  // namespace shake::config
+}  // namespace shake::config::safety_config_test

@@ -7,7 +7,7 @@
 #include "config/load.hpp"
 #include "config/summary.hpp"
 
-namespace shake::config {
+namespace shake::config::shipped_configs_test {
 namespace {
 
 using shake::test::shipped_config_path;
@@ -143,4 +143,4 @@ TEST(ShippedConfigs, SummaryNamesTablesChannelsBackendAndLimits) {
 }
 
 }  // namespace
-}  // namespace shake::config
+}  // namespace shake::config::shipped_configs_test

@@ -7,16 +7,14 @@
 #include "control/identify/excitation.hpp"
 #include "control/signal/fft.hpp"
 #include "control/signal/welch.hpp"
+#include "support/shipped_rig.hpp"
 
+namespace identify_excitation_test {
 namespace {
 
 using namespace shake::control;
 
-const shake::config::RigConfig& sim_rig() {
-  static const auto rig =
-      shake::config::load_rig_config_or_throw(SHAKE_SOURCE_DIR "/config/sim.yaml");
-  return rig;
-}
+using shake::test::sim_rig;
 
 /// Acceleration (g) of a displacement drive by central differences.
 TimeSignals acceleration_g(const TimeSignals& d, double fs, double g) {
@@ -92,3 +90,4 @@ TEST(IdentifyExcitation, AnOversizedRequestIsScaledToTheLimitsWithANote) {
 }
 
 }  // namespace
+}  // namespace identify_excitation_test

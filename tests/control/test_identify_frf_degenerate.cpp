@@ -10,18 +10,16 @@
 #include "config/load.hpp"
 #include "control/identify/frf_check.hpp"
 #include "control/identify/frf_csv.hpp"
+#include "support/shipped_rig.hpp"
 
+namespace identify_frf_degenerate_test {
 namespace {
 
 using namespace shake::control;
 
 const std::string kFound = SHAKE_SOURCE_DIR "/tests/fuzz/frf_csv/regressions/";
 
-const shake::config::RigConfig& sim_rig() {
-  static const auto rig =
-      shake::config::load_rig_config_or_throw(SHAKE_SOURCE_DIR "/config/sim.yaml");
-  return rig;
-}
+using shake::test::sim_rig;
 
 std::string load_error(const std::string& text) {
   try {
@@ -113,3 +111,4 @@ TEST(IdentifyFrfDegenerate, EveryHeaderValueIsRangeChecked) {
 }
 
 }  // namespace
+}  // namespace identify_frf_degenerate_test

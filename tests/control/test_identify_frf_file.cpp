@@ -10,7 +10,9 @@
 #include "control/identify/frf_check.hpp"
 #include "control/identify/frf_csv.hpp"
 #include "control/identify/frf_perturb.hpp"
+#include "support/shipped_rig.hpp"
 
+namespace identify_frf_file_test {
 namespace {
 
 using namespace shake::control;
@@ -46,11 +48,7 @@ std::string temp_path(const std::string& name) {
   return (std::filesystem::temp_directory_path() / ("shake_dsp_" + name)).string();
 }
 
-const shake::config::RigConfig& sim_rig() {
-  static const auto rig =
-      shake::config::load_rig_config_or_throw(SHAKE_SOURCE_DIR "/config/sim.yaml");
-  return rig;
-}
+using shake::test::sim_rig;
 
 std::string load_error(const std::string& text) {
   try {
@@ -153,3 +151,4 @@ TEST(IdentifyFrfPerturb, RotatesThePhaseInTheBandAndScalesTheMagnitude) {
 }
 
 }  // namespace
+}  // namespace identify_frf_file_test

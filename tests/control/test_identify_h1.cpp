@@ -9,6 +9,7 @@
 #include "mimo_test_system.hpp"
 #include "signal_test_util.hpp"
 
+namespace identify_h1_test {
 namespace {
 
 using namespace shake::control;
@@ -104,3 +105,4 @@ TEST(IdentifyNoiseFloor, MeasuresTheHeldRecordsPsdAndRms) {
 }
 
 }  // namespace
+}  // namespace identify_h1_test

@@ -8,6 +8,7 @@
 #include "control/identify/frf_interpolate.hpp"
 #include "control/identify/impedance.hpp"
 
+namespace identify_impedance_test {
 namespace {
 
 using namespace shake::control;
@@ -80,3 +81,4 @@ TEST(IdentifyInterpolate, LinearInFrequencyIsReproducedExactlyOnTheRunGrid) {
 }
 
 }  // namespace
+}  // namespace identify_impedance_test

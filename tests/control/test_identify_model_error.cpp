@@ -11,6 +11,7 @@
 #include "control/signal/spectra.hpp"
 #include "mimo_test_system.hpp"
 
+namespace identify_model_error_test {
 namespace {
 
 using namespace shake::control;
@@ -133,3 +134,4 @@ TEST(ModelError, FrfsThatCannotBeComparedAreRefusedNamingTheFile) {
 }
 
 }  // namespace
+}  // namespace identify_model_error_test

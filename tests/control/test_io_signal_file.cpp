@@ -14,7 +14,7 @@
 #include "control/io/signal_file.hpp"
 #include "control/io/text_file.hpp"
 
-namespace shake::control {
+namespace shake::control::io_signal_file_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -174,4 +174,4 @@ TEST_F(SignalFile, AnEmptyRunIsAValidFile) {
 }
 
 }  // namespace
-}  // namespace shake::control
+}  // namespace shake::control::io_signal_file_test

@@ -9,6 +9,7 @@
 #include "config/diagnostic.hpp"
 #include "control/io/text_file.hpp"
 
+namespace io_text_file_test {
 namespace {
 
 using namespace shake::control;
@@ -57,3 +58,4 @@ TEST(IoTextFile, NumbersAreFiniteAndIntegersInRange) {
 }
 
 }  // namespace
+}  // namespace io_text_file_test

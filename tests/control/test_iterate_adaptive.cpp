@@ -8,7 +8,7 @@
 #include "control/iterate/spectral_iteration.hpp"
 #include "test_iterate_plant.hpp"
 
-namespace shake::control::iterate {
+namespace shake::control::iterate::iterate_adaptive_test {
 namespace {
 
 using testing::LinearPlant;
@@ -382,9 +382,9 @@ TEST(IterateAdaptive, BadResponsesAreRejectedAndChangeNothing) {
 }
 
 }  // namespace
-}  // namespace shake::control::iterate
+}  // namespace shake::control::iterate::iterate_adaptive_test
 
-namespace shake::control::iterate {
+namespace shake::control::iterate::iterate_adaptive_test {
 namespace {
 
 // The kernels are specialised for 1..6 channels and bounded-dynamic above: both paths must give
@@ -419,4 +419,4 @@ TEST(IterateAdaptive, FixedAndDynamicChannelCountsAgreeWithTheClosedForm) {
 }
 
 }  // namespace
-}  // namespace shake::control::iterate
+}  // namespace shake::control::iterate::iterate_adaptive_test

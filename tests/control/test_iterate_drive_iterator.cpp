@@ -15,7 +15,7 @@
 #include "control/signal/fft.hpp"
 #include "support/shipped_rig.hpp"
 
-namespace shake::control::iterate {
+namespace shake::control::iterate::iterate_drive_iterator_test {
 namespace {
 
 constexpr Eigen::Index kSamples = 4096;
@@ -244,4 +244,4 @@ TEST(IterateDriveIterator, BadResponsesChangeNothing) {
 }
 
 }  // namespace
-}  // namespace shake::control::iterate
+}  // namespace shake::control::iterate::iterate_drive_iterator_test

@@ -8,7 +8,7 @@
 #include "control/iterate/drive_limits.hpp"
 #include "support/shipped_rig.hpp"
 
-namespace shake::control::iterate {
+namespace shake::control::iterate::iterate_drive_limits_test {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -95,4 +95,4 @@ TEST(IterateDriveLimits, VelocityAndValveCommandLimitTheScale) {
 }
 
 }  // namespace
-}  // namespace shake::control::iterate
+}  // namespace shake::control::iterate::iterate_drive_limits_test

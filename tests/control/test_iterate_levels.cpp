@@ -7,7 +7,7 @@
 #include "control/iterate/spectral_iteration.hpp"
 #include "test_iterate_plant.hpp"
 
-namespace shake::control::iterate {
+namespace shake::control::iterate::iterate_levels_test {
 namespace {
 
 using testing::LinearPlant;
@@ -141,4 +141,4 @@ TEST(IterateLevels, RefusesWhatCannotBeCarried) {
 }
 
 }  // namespace
-}  // namespace shake::control::iterate
+}  // namespace shake::control::iterate::iterate_levels_test

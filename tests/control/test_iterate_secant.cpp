@@ -8,7 +8,7 @@
 #include "control/iterate/spectral_iteration.hpp"
 #include "test_iterate_plant.hpp"
 
-namespace shake::control::iterate {
+namespace shake::control::iterate::iterate_secant_test {
 namespace {
 
 using testing::LinearPlant;
@@ -257,4 +257,4 @@ TEST(IterateSecant, AtALongRecordsSignalToNoiseItBeatsThePapersMethodPerTableRun
 }
 
 }  // namespace
-}  // namespace shake::control::iterate
+}  // namespace shake::control::iterate::iterate_secant_test

@@ -18,7 +18,7 @@
 #include "control/iterate/state_file.hpp"
 #include "test_iterate_plant.hpp"
 
-namespace shake::control::iterate {
+namespace shake::control::iterate::iterate_state_file_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -148,8 +148,7 @@ TEST_F(IterateStateFile, AVersion3SecantStateResumesWithTheFrfAsItsPrior) {
 
   const IterationState loaded = load_state(path("v3.bin"));
   ASSERT_EQ(loaded.line_fit.rows(), kLineFitRows);
-  EXPECT_TRUE(loaded.line_fit.topRows(kLineFitPrior) ==
-              it.state().line_fit.topRows(kLineFitPrior));
+  EXPECT_TRUE(loaded.line_fit.topRows(kLineFitPrior) == it.state().line_fit.topRows(kLineFitPrior));
   EXPECT_TRUE((loaded.line_fit.row(kLineFitPrior).array() == cplx(1.0, 0.0)).all());
   // Its next step is that of the version 4 state with the prior set to 1, not the saved one.
   IterationState with_frf_prior = load_state(path("v4.bin"));
@@ -278,4 +277,4 @@ TEST_F(IterateStateFile, UnwritablePathRaisesASystemError) {
 }
 
 }  // namespace
-}  // namespace shake::control::iterate
+}  // namespace shake::control::iterate::iterate_state_file_test

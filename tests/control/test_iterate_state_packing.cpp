@@ -13,7 +13,7 @@
 #include "control/io/text_file.hpp"
 #include "control/iterate/state_file.hpp"
 
-namespace shake::control::iterate {
+namespace shake::control::iterate::iterate_state_packing_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -168,4 +168,4 @@ TEST(ShuffleDeflate, ShufflingPacksDoublesTighterThanDeflateAlone) {
 }
 
 }  // namespace
-}  // namespace shake::control::iterate
+}  // namespace shake::control::iterate::iterate_state_packing_test

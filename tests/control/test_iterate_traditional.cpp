@@ -7,7 +7,7 @@
 #include "control/iterate/spectral_iteration.hpp"
 #include "test_iterate_plant.hpp"
 
-namespace shake::control::iterate {
+namespace shake::control::iterate::iterate_traditional_test {
 namespace {
 
 using testing::LinearPlant;
@@ -82,4 +82,4 @@ TEST(IterateTraditional, PhaseErrorOf150DegreesDivergesForEveryPositiveAlpha) {
 }
 
 }  // namespace
-}  // namespace shake::control::iterate
+}  // namespace shake::control::iterate::iterate_traditional_test

@@ -6,7 +6,7 @@
 
 #include "control/metrics/response_spectrum.hpp"
 
-namespace shake::control::metrics {
+namespace shake::control::metrics::metrics_response_spectrum_test {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -90,4 +90,4 @@ TEST(MetricsResponseSpectrum, LogPeriodsAndShareOutside) {
 }
 
 }  // namespace
-}  // namespace shake::control::metrics
+}  // namespace shake::control::metrics::metrics_response_spectrum_test

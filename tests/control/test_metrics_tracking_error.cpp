@@ -7,7 +7,7 @@
 #include "control/metrics/run_metrics.hpp"
 #include "control/metrics/tracking_error.hpp"
 
-namespace shake::control::metrics {
+namespace shake::control::metrics::metrics_tracking_error_test {
 namespace {
 
 Eigen::VectorXd sine_periods(Eigen::Index n, int periods, double amplitude) {
@@ -102,4 +102,4 @@ TEST(MetricsTrackingError, TheBandEndsAtItsEdgeNotAQuarterAbove) {
 }
 
 }  // namespace
-}  // namespace shake::control::metrics
+}  // namespace shake::control::metrics::metrics_tracking_error_test

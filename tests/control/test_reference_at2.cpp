@@ -12,6 +12,7 @@
 #include "control/io/text_file.hpp"
 #include "control/reference/at2_loader.hpp"
 
+namespace reference_at2_test {
 namespace {
 
 using namespace shake::control;
@@ -141,3 +142,4 @@ TEST(ReferenceAt2, FixtureFilesInTheFourDialectsParse) {
 }
 
 }  // namespace
+}  // namespace reference_at2_test

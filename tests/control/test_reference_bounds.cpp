@@ -12,6 +12,7 @@
 #include "control/reference/conditioning.hpp"
 #include "control/reference/reference_csv.hpp"
 
+namespace reference_bounds_test {
 namespace {
 
 using namespace shake::control;
@@ -135,3 +136,4 @@ TEST(ReferenceBounds, ConditioningRefusesABandOutsideNyquist) {
 }
 
 }  // namespace
+}  // namespace reference_bounds_test

@@ -14,6 +14,7 @@
 #include "control/signal/welch.hpp"
 #include "signal_test_util.hpp"
 
+namespace reference_conditioning_test {
 namespace {
 
 using namespace shake::control;
@@ -186,3 +187,4 @@ TEST(ReferenceChannelMap, YamlMapAssemblesSixChannelsRelativeToItsFolder) {
 }
 
 }  // namespace
+}  // namespace reference_conditioning_test

@@ -11,16 +11,14 @@
 #include "control/reference/fit_advice.hpp"
 #include "control/reference/motion_check.hpp"
 #include "signal_test_util.hpp"
+#include "support/shipped_rig.hpp"
 
+namespace reference_fit_advice_test {
 namespace {
 
 using namespace shake::control;
 
-const shake::config::RigConfig& sim_rig() {
-  static const auto rig =
-      shake::config::load_rig_config_or_throw(std::string(SHAKE_SOURCE_DIR) + "/config/sim.yaml");
-  return rig;
-}
+using shake::test::sim_rig;
 
 /// 0.05 g at 0.25 Hz (0.2 m of stroke) under a 0.2 g 4 Hz motion that fits on its own, on Y1;
 /// and on X1 the 4 Hz motion alone at half the amplitude.
@@ -98,3 +96,4 @@ TEST(ReferenceFitAdvice, NoHighPassWhenTheAccelerationIsWhatDoesNotFit) {
 }
 
 }  // namespace
+}  // namespace reference_fit_advice_test

@@ -11,16 +11,14 @@
 #include "control/reference/synthetic_earthquake.hpp"
 #include "control/signal/welch.hpp"
 #include "signal_test_util.hpp"
+#include "support/shipped_rig.hpp"
 
+namespace reference_motion_test {
 namespace {
 
 using namespace shake::control;
 
-const shake::config::RigConfig& sim_rig() {
-  static const auto rig =
-      shake::config::load_rig_config_or_throw(SHAKE_SOURCE_DIR "/config/sim.yaml");
-  return rig;
-}
+using shake::test::sim_rig;
 
 /// A conditioned single-sine reference on channel `name`: a = A sin(w t). The taper is long
 /// against the period, so the ramps leave no velocity offset and d = A g / w^2 in between.
@@ -118,3 +116,4 @@ TEST(ReferenceSynthetic, SeededAndBandLimited) {
 }
 
 }  // namespace
+}  // namespace reference_motion_test

@@ -12,6 +12,7 @@
 #include "control/reference/rpc3_loader.hpp"
 #include "support/rpc3_writer.hpp"
 
+namespace reference_rpc3_test {
 namespace {
 
 using namespace shake::control;
@@ -229,3 +230,4 @@ TEST(ReferenceRpc3, AValueBeyondAHundredGIsAWrongUnitNamedWithItsChannelAndSampl
 }
 
 }  // namespace
+}  // namespace reference_rpc3_test

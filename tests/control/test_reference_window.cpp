@@ -8,6 +8,7 @@
 #include "control/reference/record_window.hpp"
 #include "signal_test_util.hpp"
 
+namespace reference_window_test {
 namespace {
 
 using namespace shake::control;
@@ -100,3 +101,4 @@ TEST(ReferenceWindow, AWindowOutsideAChannelAndAllZeroRecordsAreNamed) {
 }
 
 }  // namespace
+}  // namespace reference_window_test

@@ -18,7 +18,7 @@
 #include "control/servo/table_kinematics.hpp"
 #include "support/shipped_rig.hpp"
 
-namespace shake::control::safety {
+namespace shake::control::safety::safety_checks_test {
 namespace {
 
 using servo::ActuatorVector;
@@ -319,4 +319,4 @@ TEST(SafetySensors, FiftyIdenticalReadingsAreFrozen) {
 }
 
 }  // namespace
-}  // namespace shake::control::safety
+}  // namespace shake::control::safety::safety_checks_test

@@ -11,7 +11,7 @@
 #include "control/safety/safety_monitor.hpp"
 #include "support/shipped_rig.hpp"
 
-namespace shake::control::safety {
+namespace shake::control::safety::safety_monitor_test {
 namespace {
 
 /// A rig held still at a pose, read through noisy 16-bit sensors, with the servo holding.
@@ -174,4 +174,4 @@ TEST(SafetyMonitor, ADriftingLvdtIsNamedWithItsGroupOnceTheWaitIsOver) {
 }
 
 }  // namespace
-}  // namespace shake::control::safety
+}  // namespace shake::control::safety::safety_monitor_test

@@ -9,13 +9,12 @@
 
 #include "config/load.hpp"
 #include "control/servo/servo_controller.hpp"
+#include "support/shipped_rig.hpp"
 
-namespace shake::control::servo {
+namespace shake::control::servo::servo_controller_test {
 namespace {
 
-config::RigConfig sim_rig() {
-  return config::load_rig_config_or_throw(std::string(SHAKE_SOURCE_DIR) + "/config/sim.yaml");
-}
+using shake::test::sim_rig;
 
 struct Sensors {
   std::vector<double> l = std::vector<double>(16, 0.0);
@@ -316,4 +315,4 @@ TEST(ServoController, FrictionCompensationIsNothingWithoutAReversal) {
 }
 
 }  // namespace
-}  // namespace shake::control::servo
+}  // namespace shake::control::servo::servo_controller_test

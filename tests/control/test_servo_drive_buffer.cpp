@@ -7,7 +7,7 @@
 #include "config/load.hpp"
 #include "control/servo/drive_buffer.hpp"
 
-namespace shake::control::servo {
+namespace shake::control::servo::servo_drive_buffer_test {
 namespace {
 
 TEST(DriveBuffer, MapsChannelsAndDifferentiatesASine) {
@@ -41,4 +41,4 @@ TEST(DriveBuffer, RejectsAChannelCountMismatch) {
 }
 
 }  // namespace
-}  // namespace shake::control::servo
+}  // namespace shake::control::servo::servo_drive_buffer_test

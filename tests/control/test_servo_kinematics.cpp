@@ -5,13 +5,12 @@
 
 #include "config/load.hpp"
 #include "control/servo/table_kinematics.hpp"
+#include "support/shipped_rig.hpp"
 
-namespace shake::control::servo {
+namespace shake::control::servo::servo_kinematics_test {
 namespace {
 
-config::RigConfig sim_rig() {
-  return config::load_rig_config_or_throw(std::string(SHAKE_SOURCE_DIR) + "/config/sim.yaml");
-}
+using shake::test::sim_rig;
 
 TEST(TableKinematics, LeastSquaresInvertsTheJacobian) {
   const auto k = TableKinematics::from_config(sim_rig().tables[0]);
@@ -48,4 +47,4 @@ TEST(TableKinematics, MeasuresAKnownPose) {
 }
 
 }  // namespace
-}  // namespace shake::control::servo
+}  // namespace shake::control::servo::servo_kinematics_test

@@ -9,7 +9,7 @@
 #include "config/load.hpp"
 #include "control/servo/servo_controller.hpp"
 
-namespace shake::control::servo {
+namespace shake::control::servo::servo_open_loop_test {
 namespace {
 
 struct OpenLoopServo {
@@ -120,4 +120,4 @@ TEST(ServoOpenLoop, OnlyFromHoldOrOffAndOnlyForAnActuatorOfTheRig) {
 }
 
 }  // namespace
-}  // namespace shake::control::servo
+}  // namespace shake::control::servo::servo_open_loop_test

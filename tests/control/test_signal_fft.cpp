@@ -7,6 +7,7 @@
 
 #include "control/signal/fft.hpp"
 
+namespace signal_fft_test {
 namespace {
 
 using shake::control::RealFft;
@@ -83,3 +84,4 @@ TEST(SignalFft, ACosineLandsOnItsLineWithHalfTheAmplitudeTimesN) {
 }
 
 }  // namespace
+}  // namespace signal_fft_test

@@ -7,6 +7,7 @@
 #include "control/signal/taper.hpp"
 #include "signal_test_util.hpp"
 
+namespace signal_filters_test {
 namespace {
 
 using namespace shake::control;
@@ -131,3 +132,4 @@ TEST(SignalTaper, FastFftLengthsHaveOnlySmallPrimeFactors) {
 }
 
 }  // namespace
+}  // namespace signal_filters_test

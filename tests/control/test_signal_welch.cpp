@@ -6,6 +6,7 @@
 #include "control/signal/welch.hpp"
 #include "signal_test_util.hpp"
 
+namespace signal_welch_test {
 namespace {
 
 using namespace shake::control;
@@ -63,3 +64,4 @@ TEST(SignalWelch, RecordShorterThanASegmentIsRefused) {
 }
 
 }  // namespace
+}  // namespace signal_welch_test

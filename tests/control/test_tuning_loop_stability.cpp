@@ -6,7 +6,7 @@
 #include "control/tuning/loop_stability.hpp"
 #include "support/shipped_rig.hpp"
 
-namespace shake::control::tuning {
+namespace shake::control::tuning::tuning_loop_stability_test {
 namespace {
 
 servo::ServoGains scaled(const config::RigConfig& rig, double factor) {
@@ -58,4 +58,4 @@ TEST(LoopStability, TheMarginIsWhereTheScaledGainsGoUnstable) {
 }
 
 }  // namespace
-}  // namespace shake::control::tuning
+}  // namespace shake::control::tuning::tuning_loop_stability_test

@@ -3,7 +3,7 @@
 
 #include "daemon/core/job_results.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::campaign_reply_test {
 namespace {
 
 TEST(CampaignReply, LevelsCarryTheirTableRunsAndLastError) {
@@ -29,4 +29,4 @@ TEST(CampaignReply, ACampaignWithoutLevelsHasNoLevelsKey) {
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::campaign_reply_test

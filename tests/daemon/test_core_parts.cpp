@@ -7,7 +7,7 @@
 #include "daemon/core/servo_settings.hpp"
 #include "daemon/core/signal_select.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::core_parts_test {
 namespace {
 
 config::RigConfig bare_rig() {
@@ -103,4 +103,4 @@ TEST(Permissions, RootConfiguredUsersAndGroupMembersMayMove) {
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::core_parts_test

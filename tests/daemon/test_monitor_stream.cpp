@@ -14,7 +14,7 @@
 #include "daemon/rt/spsc_ring.hpp"
 #include "support/no_alloc_guard.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::monitor_stream_test {
 namespace {
 
 using K = SignalRef::Kind;
@@ -32,7 +32,7 @@ SampleRecord record(std::uint64_t tick) {
 }
 
 MonitorSpec request(std::uint64_t decimation, std::optional<double> duration_s = std::nullopt,
-                       std::vector<SignalRef> signals = {{K::Displacement, 0}, {K::Valve, 1}}) {
+                    std::vector<SignalRef> signals = {{K::Displacement, 0}, {K::Valve, 1}}) {
   MonitorSpec m;
   m.connection = 7;
   m.signals = std::move(signals);
@@ -300,4 +300,4 @@ TEST(MonitorStream, FormatsWithoutAllocatingOnceItsBatchHasGrown) {
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::monitor_stream_test

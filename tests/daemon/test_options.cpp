@@ -4,6 +4,7 @@
 
 #include "daemon/options.hpp"
 
+namespace options_test {
 namespace {
 
 using shake::daemon::parse_options;
@@ -71,3 +72,4 @@ TEST(DaemonOptions, UnknownFlagsMissingValuesAndBadLevelsAreNamed) {
 }
 
 }  // namespace
+}  // namespace options_test

@@ -9,7 +9,7 @@
 #include "daemon/protocol/parse_request.hpp"
 #include "daemon/protocol/replies.hpp"
 
-namespace shake::protocol {
+namespace shake::protocol::protocol_test {
 namespace {
 
 using daemon::FramedLine;
@@ -23,13 +23,14 @@ Error error_of(std::string_view line) {
   return e ? *e : Error{};
 }
 
-std::string code_of(std::string_view line) { return error_code_name(error_of(line).code); }
+std::string code_of(std::string_view line) {
+  return error_code_name(error_of(line).code);
+}
 
 ParsedRequest request_of(std::string_view line) {
   auto parsed = parse_request(line);
   const auto* r = std::get_if<ParsedRequest>(&parsed.result);
-  EXPECT_NE(r, nullptr) << line << ": "
-                        << (r ? "" : std::get<Error>(parsed.result).message);
+  EXPECT_NE(r, nullptr) << line << ": " << (r ? "" : std::get<Error>(parsed.result).message);
   return r ? *r : ParsedRequest{};
 }
 
@@ -110,8 +111,7 @@ TEST(Protocol, NumbersAreRangeCheckedBeforeTheyAreNarrowed) {
   // JSON has no infinity: a number beyond double is refused as the line it is.
   EXPECT_EQ(code_of(R"({"cmd":"monitor","signals":["X1.response"],"rate_hz":1e400})"),
             "malformed_json");
-  EXPECT_EQ(code_of(R"({"cmd":"monitor","signals":["X1.response"],"duration_s":-3})"),
-            "bad_value");
+  EXPECT_EQ(code_of(R"({"cmd":"monitor","signals":["X1.response"],"duration_s":-3})"), "bad_value");
   EXPECT_EQ(std::get<IterateRequest>(request_of(R"({"cmd":"iterate","iterations":1000})").request)
                 .iterations,
             1000);
@@ -120,16 +120,16 @@ TEST(Protocol, NumbersAreRangeCheckedBeforeTheyAreNarrowed) {
 TEST(Protocol, CombinationsOfFieldsFollowTheTable) {
   EXPECT_EQ(code_of(R"({"cmd":"campaign","out":"/c","iterations":2})"), "missing_field");
   EXPECT_EQ(code_of(R"({"cmd":"campaign","out":"/c","reference":"/r.csv"})"), "missing_field");
-  EXPECT_EQ(code_of(R"({"cmd":"campaign","out":"/c","resume":true,"iterations":2})"),
-            "bad_field");
+  EXPECT_EQ(code_of(R"({"cmd":"campaign","out":"/c","resume":true,"iterations":2})"), "bad_field");
   const auto both = error_of(
       R"({"cmd":"campaign","out":"/c","reference":"/r","iterations":2,"frf":"/f","identify":true})");
   EXPECT_EQ(both.code, ErrorCode::BadField);
   EXPECT_NE(both.message.find("'frf' or 'identify'"), std::string::npos) << both.message;
   // identify: false is not given.
-  request_of(R"({"cmd":"campaign","out":"/c","reference":"/r","iterations":2,"frf":"/f","identify":false})");
-  EXPECT_TRUE(std::get<CampaignRequest>(request_of(R"({"cmd":"campaign","out":"/c","resume":true})")
-                                            .request)
+  request_of(
+      R"({"cmd":"campaign","out":"/c","reference":"/r","iterations":2,"frf":"/f","identify":false})");
+  EXPECT_TRUE(std::get<CampaignRequest>(
+                  request_of(R"({"cmd":"campaign","out":"/c","resume":true})").request)
                   .resume);
 }
 
@@ -238,8 +238,8 @@ TEST(Protocol, EveryWayToStopWorksInEveryState) {
 TEST(Protocol, ErrorRepliesCarryTheIdAndTheirFields) {
   const auto parsed = parse_request(R"({"id":"abc","cmd":"nope"})");
   EXPECT_EQ(parsed.id, "abc");
-  const json reply = json::parse(
-      reply_error(parsed.id, {ErrorCode::CampaignDiverged, "x"}, {{"out", "/c"}}));
+  const json reply =
+      json::parse(reply_error(parsed.id, {ErrorCode::CampaignDiverged, "x"}, {{"out", "/c"}}));
   EXPECT_EQ(reply["id"], "abc");
   EXPECT_EQ(reply["ok"], false);
   EXPECT_EQ(reply["error"]["code"], "campaign_diverged");
@@ -269,4 +269,4 @@ TEST(Protocol, TheReadmeTableIsTheCommandTable) {
 }
 
 }  // namespace
-}  // namespace shake::protocol
+}  // namespace shake::protocol::protocol_test

@@ -13,6 +13,7 @@
 #include "daemon/rt/latency_json.hpp"
 #include "daemon/rt/latency_stats.hpp"
 
+namespace rt_latency_stats_test {
 namespace {
 
 using shake::daemon::rt::histogram_quantile;
@@ -129,3 +130,4 @@ TEST(LatencyStats, StatusJsonReportsMicroseconds) {
 }
 
 }  // namespace
+}  // namespace rt_latency_stats_test

@@ -13,6 +13,7 @@
 
 #include "support/no_alloc_guard.hpp"
 
+namespace rt_no_alloc_guard_test {
 namespace {
 
 using shake::test::AllocationProbe;
@@ -136,3 +137,4 @@ TEST(NoAllocGuard, FailsTheTestWhenSomethingAllocates) {
 }
 
 }  // namespace
+}  // namespace rt_no_alloc_guard_test

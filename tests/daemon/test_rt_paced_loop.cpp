@@ -11,6 +11,7 @@
 #include "daemon/rt/pacer.hpp"
 #include "daemon/rt/periodic_loop.hpp"
 
+namespace rt_paced_loop_test {
 namespace {
 
 using namespace shake::daemon::rt;
@@ -120,3 +121,4 @@ TEST(PacedLoop, APeriodTheHardwareDoesNotPaceIsSleptOnTheClock) {
 }
 
 }  // namespace
+}  // namespace rt_paced_loop_test

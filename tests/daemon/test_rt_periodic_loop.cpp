@@ -15,6 +15,7 @@
 #include "daemon/rt/spsc_ring.hpp"
 #include "support/no_alloc_guard.hpp"
 
+namespace rt_periodic_loop_test {
 namespace {
 
 using namespace shake::daemon::rt;
@@ -240,3 +241,4 @@ TEST(PeriodicLoop, ServoShapedTicksNeverAllocateAndConvergeToTheClosedForm) {
 }
 
 }  // namespace
+}  // namespace rt_periodic_loop_test

@@ -22,6 +22,7 @@
 #include "daemon/rt/rt_runner.hpp"
 #include "daemon/rt/rt_thread.hpp"
 
+namespace rt_privilege_test {
 namespace {
 
 using namespace shake::daemon::rt;
@@ -224,3 +225,4 @@ TEST(RtPrivilege, AnAffinityTheKernelRejectsWarnsOrRefuses) {
 }
 
 }  // namespace
+}  // namespace rt_privilege_test

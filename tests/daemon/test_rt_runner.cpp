@@ -9,6 +9,7 @@
 #include "config/rig_config.hpp"
 #include "daemon/rt/rt_runner.hpp"
 
+namespace rt_runner_test {
 namespace {
 
 using namespace shake::daemon::rt;
@@ -58,3 +59,4 @@ TEST(RtRunner, StopEndsAnUnboundedRun) {
 }
 
 }  // namespace
+}  // namespace rt_runner_test

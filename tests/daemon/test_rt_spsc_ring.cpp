@@ -8,6 +8,7 @@
 
 #include "daemon/rt/spsc_ring.hpp"
 
+namespace rt_spsc_ring_test {
 namespace {
 
 using shake::daemon::rt::Sequenced;
@@ -117,3 +118,4 @@ TEST(SpscRing, LaggingConsumerCostsCountedRecordsAndTheProducerNeverWaits) {
 }
 
 }  // namespace
+}  // namespace rt_spsc_ring_test

@@ -14,7 +14,7 @@
 #include "daemon/protocol/replies.hpp"
 #include "support/unix_client.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::socket_server_test {
 namespace {
 
 using nlohmann::json;
@@ -345,8 +345,8 @@ TEST(SocketServerLimits, ASlowClientThatKeepsReadingStaysConnected) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
-  EXPECT_GE(2 * rounds_waiting, rounds) << "output waited in only " << rounds_waiting << " of "
-                                        << rounds << " rounds";
+  EXPECT_GE(2 * rounds_waiting, rounds)
+      << "output waited in only " << rounds_waiting << " of " << rounds << " rounds";
   EXPECT_TRUE(s.server().send(id, "x\n")) << "still connected";
   EXPECT_FALSE(slow.eof());
 }
@@ -428,4 +428,4 @@ TEST(SocketServer, UnknownGroupIsNamed) {
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::socket_server_test

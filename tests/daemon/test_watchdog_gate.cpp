@@ -3,7 +3,7 @@
 
 #include "daemon/core/watchdog_gate.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::watchdog_gate_test {
 namespace {
 
 TEST(WatchdogGate, PingsWhileTheLoopAdvancesAndStopsWhenItStalls) {
@@ -32,4 +32,4 @@ TEST(WatchdogGate, AStallRightAfterStartCountsFromStart) {
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::watchdog_gate_test

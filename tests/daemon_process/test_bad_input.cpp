@@ -4,7 +4,7 @@
 
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::bad_input_test {
 namespace {
 
 /// The rig has not ticked (no valve moved) and the daemon still answers.
@@ -142,7 +142,7 @@ TEST(DaemonBadInput, BadFilesAreNamedAndChangeNothing) {
     EXPECT_FALSE(fs::exists(out / f)) << f;
   }
   EXPECT_EQ(s["tick"].get<std::uint64_t>(), tick) << "in virtual time the rig stood still: "
-                                                      "nothing played";
+                                                     "nothing played";
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
@@ -170,4 +170,4 @@ TEST(DaemonStreams, ASubscriptionOutlivesTheClientsEndOfInput) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::bad_input_test

@@ -12,7 +12,7 @@
 #include "control/reference/reference_csv.hpp"
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::campaign_report_test {
 namespace {
 
 /// Width and height from a PNG's IHDR chunk, or {0, 0} when the file is no PNG.
@@ -203,4 +203,4 @@ TEST_F(CampaignReport, ResultsExportWritesTheRunsAsCsv) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::campaign_report_test

@@ -8,14 +8,14 @@
 #include "control/io/signal_file.hpp"
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::campaign_socket_test {
 namespace {
 
 /// The folder contract of issue 7 for a campaign of `iterations` control iterations.
 void expect_campaign_folder(const fs::path& out, const std::string& method, int iterations,
                             const std::string& frf_source) {
-  for (const char* f : {"summary.json", "campaign.json", "reference.h5", "noise.h5", "frf.csv",
-                        "state.bin"}) {
+  for (const char* f :
+       {"summary.json", "campaign.json", "reference.h5", "noise.h5", "frf.csv", "state.bin"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   if (frf_source == "identified") {
@@ -206,4 +206,4 @@ TEST(DaemonCampaign, ShakectlDrawsAProgressBarOnATerminal) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::campaign_socket_test

@@ -6,7 +6,7 @@
 
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::commissioning_test {
 namespace {
 
 TEST(DaemonCommissioning, HydraulicsLowThenValveOffsetsShowPolarityWithinTheirBounds) {
@@ -78,4 +78,4 @@ TEST(DaemonCommissioning, HydraulicsLowThenValveOffsetsShowPolarityWithinTheirBo
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::commissioning_test

@@ -5,7 +5,7 @@
 
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::connect_permission_test {
 namespace {
 
 TEST(ConnectPermission, AUserTheOwnerOnlySocketShutsOutIsToldWhoMayConnect) {
@@ -25,4 +25,4 @@ TEST(ConnectPermission, AUserTheOwnerOnlySocketShutsOutIsToldWhoMayConnect) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::connect_permission_test

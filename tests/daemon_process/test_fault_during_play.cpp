@@ -13,7 +13,7 @@
 #include "daemon_process.hpp"
 #include "injected_fault.hpp"
 
-namespace shake::test {
+namespace shake::test::fault_during_play_test {
 namespace {
 
 /// Rig time at the end of the campaign below on the bare test rig: hydraulics on, the noise run
@@ -94,4 +94,4 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& param_info) { return std::string(param_info.param.label); });
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::fault_during_play_test

@@ -15,7 +15,7 @@
 #include "daemon_process.hpp"
 #include "injected_fault.hpp"
 
-namespace shake::test {
+namespace shake::test::fault_injection_test {
 namespace {
 
 using Injected = InjectedFault;
@@ -86,4 +86,4 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& param_info) { return std::string(param_info.param.label); });
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::fault_injection_test

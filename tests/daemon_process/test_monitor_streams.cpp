@@ -12,7 +12,7 @@
 #include "daemon_process.hpp"
 #include "monitor_client.hpp"
 
-namespace shake::test {
+namespace shake::test::monitor_streams_test {
 namespace {
 
 json campaign_request(const std::string& ref, const fs::path& out, int iterations) {
@@ -204,4 +204,4 @@ TEST(DaemonMonitor, SigtermEndsEveryStreamWithCompleteLinesAndMonitorEnd) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::monitor_streams_test

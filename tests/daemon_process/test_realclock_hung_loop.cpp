@@ -9,7 +9,7 @@
 
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::realclock_hung_loop_test {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -66,4 +66,4 @@ TEST(DaemonSafety, AHungServoLoopDoesNotFreezeStatusSetStopOrAbort) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::realclock_hung_loop_test

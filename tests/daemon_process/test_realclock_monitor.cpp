@@ -9,7 +9,7 @@
 #include "daemon_process.hpp"
 #include "monitor_client.hpp"
 
-namespace shake::test {
+namespace shake::test::realclock_monitor_test {
 namespace {
 
 TEST(DaemonMonitor, TenHeavyStreamsLoseNothingOnTheRealClock) {
@@ -40,4 +40,4 @@ TEST(DaemonMonitor, TenHeavyStreamsLoseNothingOnTheRealClock) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::realclock_monitor_test

@@ -11,7 +11,7 @@
 
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::realclock_shipped_sim_rig_test {
 namespace {
 
 TEST(ShippedSimRig, StartsWithoutAGroupOnAnOwnerOnlySocketAndKeepsTimeOnTheRealClock) {
@@ -32,4 +32,4 @@ TEST(ShippedSimRig, StartsWithoutAGroupOnAnOwnerOnlySocketAndKeepsTimeOnTheRealC
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::realclock_shipped_sim_rig_test

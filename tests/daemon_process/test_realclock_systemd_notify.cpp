@@ -7,7 +7,7 @@
 
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::realclock_systemd_notify_test {
 namespace {
 
 class NotifySocket {
@@ -144,4 +144,4 @@ TEST(DaemonSystemd, AHungServoLoopStopsTheWatchdogAndLatchesTheDeadlineFault) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::realclock_systemd_notify_test

@@ -7,7 +7,7 @@
 #include "control/io/signal_file.hpp"
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::run_control_test {
 namespace {
 
 json start_campaign(UnixClient& c, const DaemonProcess& d, const std::string& ref, int iterations) {
@@ -165,4 +165,4 @@ TEST(DaemonRunControl, AFaultLatchesAndResetSaysWhenItsCauseRemains) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::run_control_test

@@ -1,8 +1,8 @@
 // Every way to stop works at every moment, and the socket thread never waits for the servo or
 // job threads: pressurising is a state that abort, stop and `hydraulics off` cancel at once;
 // anyone connected may stop (a hung servo loop: test_realclock_hung_loop.cpp).
-#include <gtest/gtest.h>
 #include <grp.h>
+#include <gtest/gtest.h>
 #include <pwd.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -13,7 +13,7 @@
 
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::safety_paths_test {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -150,9 +150,9 @@ TEST(DaemonSafety, AnyoneConnectedMayStopAndAbortAndIsLogged) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::safety_paths_test
 
-namespace shake::test {
+namespace shake::test::safety_paths_test {
 namespace {
 
 /// A folder of `owner` with mode 0700.
@@ -193,9 +193,9 @@ TEST(DaemonSafety, FilesARequestNamesAreOpenedWithThePeersRights) {
     if (setgroups(0, nullptr) != 0 || setgid(gid) != 0 || setuid(uid) != 0) _exit(10);
     UnixClient c(socket);
     if (!c.connected()) _exit(11);
-    for (const json& ask : {json{{"cmd", "load-frf"}, {"path", "/etc/shadow"}},
-                            json{{"cmd", "load-reference"}, {"path", "/etc/shadow"},
-                                 {"channel", "X1"}}}) {
+    for (const json& ask :
+         {json{{"cmd", "load-frf"}, {"path", "/etc/shadow"}},
+          json{{"cmd", "load-reference"}, {"path", "/etc/shadow"}, {"channel", "X1"}}}) {
       const json r = request(c, ask);
       if (error_code(r) != "bad_file") _exit(12);
       if (error_message(r).find("ermission denied") == std::string::npos) _exit(13);
@@ -245,4 +245,4 @@ TEST(DaemonSafety, FilesARequestNamesAreOpenedWithThePeersRights) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::safety_paths_test

@@ -6,7 +6,7 @@
 #include "control/tuning/loop_stability.hpp"
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::set_bounds_test {
 namespace {
 
 /// The smallest x.ka within servo.gain_max whose loop keeps less than min_gain_margin.
@@ -50,4 +50,4 @@ TEST(DaemonSet, AGainBeyondItsRangeOrItsStabilityMarginIsRefusedAndChangesNothin
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::set_bounds_test

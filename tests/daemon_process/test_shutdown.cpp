@@ -11,7 +11,7 @@
 #include "control/io/signal_file.hpp"
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::shutdown_test {
 namespace {
 
 TEST(DaemonShutdown, SigtermDuringARunExitsZeroWithValvesAtNull) {
@@ -117,4 +117,4 @@ TEST(DaemonShutdown, SigkillMidCampaignThenResumeKeepsEveryCompletedIteration) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::shutdown_test

@@ -16,7 +16,7 @@
 
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::soak_test {
 namespace {
 
 long resident_kib(pid_t pid) {
@@ -34,10 +34,10 @@ long resident_kib(pid_t pid) {
 }
 
 /// The refusals an operator's random commands may meet; anything else is a defect.
-const std::set<std::string> kErrors = {
-    "wrong_state", "busy",      "no_drive",   "bad_value",         "queue_full",
-    "limits_exceeded", "run_ended", /* a play or pressurising stopped or aborted */
-    "hydraulics_failed"};
+const std::set<std::string> kErrors = {"wrong_state",      "busy",       "no_drive",
+                                       "bad_value",        "queue_full", "limits_exceeded",
+                                       "run_ended", /* a play or pressurising stopped or aborted */
+                                       "hydraulics_failed"};
 
 /// A client with at most one request in flight (a job's reply may come much later).
 struct Operator {
@@ -86,8 +86,9 @@ TEST(DaemonSoak, RandomOperatorCommandsBetweenBackToBackRunsKeepEveryInvariant) 
     Operator& o = ops[rng() % ops.size()];
     if (o.waiting) {
       const auto line = o.conn->read_line(std::chrono::seconds(60));
-      ASSERT_TRUE(line) << "seed " << seed << " step " << step << ": no reply to "
-                        << *o.waiting << "\n" << d.log();
+      ASSERT_TRUE(line) << "seed " << seed << " step " << step << ": no reply to " << *o.waiting
+                        << "\n"
+                        << d.log();
       check_reply(*o.waiting, *line, step);
       o.waiting.reset();
     }
@@ -170,10 +171,10 @@ TEST(DaemonSoak, RandomOperatorCommandsBetweenBackToBackRunsKeepEveryInvariant) 
   }
   const json summary = json::parse(read_file(d.dir() / "camp" / "summary.json"));
   EXPECT_TRUE(summary.contains("iterations")) << summary.dump();
-  std::printf("soak: %d steps (seed %u), %d plays asked, %d completed, RSS %ld -> %ld KiB\n",
-              steps, seed, plays, completed, rss_after_warmup, rss_peak);
+  std::printf("soak: %d steps (seed %u), %d plays asked, %d completed, RSS %ld -> %ld KiB\n", steps,
+              seed, plays, completed, rss_after_warmup, rss_peak);
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::soak_test

@@ -7,7 +7,7 @@
 
 #include "daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::state_guard_test {
 namespace {
 
 TEST(DaemonStateGuard, MotionBeforeHydraulicsOnIsRefusedNamingTheState) {
@@ -193,4 +193,4 @@ TEST(DaemonStateGuard, MotionCommandsNeedAConfiguredUserOrGroup) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::state_guard_test

@@ -6,7 +6,7 @@
 
 #include "hal/backend.hpp"
 
-namespace shake::hal {
+namespace shake::hal::backend_boundary_test {
 namespace {
 
 class FlakyBackend final : public Backend {
@@ -79,4 +79,4 @@ TEST(BackendBoundary, StateNamesAreReadable) {
 }
 
 }  // namespace
-}  // namespace shake::hal
+}  // namespace shake::hal::backend_boundary_test

@@ -7,7 +7,7 @@
 #include "hal/comedi_backend.hpp"
 #include "hal/make_backend.hpp"
 
-namespace shake::hal {
+namespace shake::hal::comedi_backend_test {
 namespace {
 
 config::RigConfig comedi_rig() {
@@ -60,4 +60,4 @@ TEST(MakeBackend, ComediKindGivesTheComediBackend) {
 }
 
 }  // namespace
-}  // namespace shake::hal
+}  // namespace shake::hal::comedi_backend_test

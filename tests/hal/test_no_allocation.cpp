@@ -6,7 +6,7 @@
 #include "hal/sim_backend.hpp"
 #include "support/no_alloc_guard.hpp"
 
-namespace shake::hal {
+namespace shake::hal::no_allocation_test {
 namespace {
 
 void expect_cycles_allocate_nothing(const std::string& file) {
@@ -54,4 +54,4 @@ TEST(NoAllocation, TheFlexibleDecksModesAllocateNothing) {
 }
 
 }  // namespace
-}  // namespace shake::hal
+}  // namespace shake::hal::no_allocation_test

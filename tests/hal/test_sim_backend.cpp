@@ -9,7 +9,7 @@
 #include "hal/make_backend.hpp"
 #include "hal/sim_backend.hpp"
 
-namespace shake::hal {
+namespace shake::hal::sim_backend_test {
 namespace {
 
 config::RigConfig rig(const char* name) {
@@ -164,4 +164,4 @@ TEST(MakeBackend, PicksTheBackendNamedByTheConfig) {
 }
 
 }  // namespace
-}  // namespace shake::hal
+}  // namespace shake::hal::sim_backend_test

@@ -16,7 +16,7 @@
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::campaign_bare_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -185,4 +185,4 @@ TEST(CampaignOnBareTables, ACampaignWithLevelsResumesAtTheLevelAndRunWhereItStop
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::campaign_bare_test

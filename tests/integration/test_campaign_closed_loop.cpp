@@ -18,7 +18,7 @@
 #include "sim_servo_loop.hpp"
 #include "support/identified_frf.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::campaign_closed_loop_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -222,4 +222,4 @@ TEST_F(ClosedLoop, SecantUndoesThe180DegreeErrorWhosePhaseTurnsInsideItsBands) {
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::campaign_closed_loop_test

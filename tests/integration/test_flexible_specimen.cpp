@@ -14,15 +14,15 @@
 #include "control/identify/frf_model_error.hpp"
 #include "control/io/text_file.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
-#include "support/identified_frf.hpp"
-#include "support/shipped_record_reference.hpp"
 #include "daemon/jobs/campaign.hpp"
 #include "daemon/jobs/identify_job.hpp"
 #include "daemon/jobs/table_player.hpp"
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
+#include "support/identified_frf.hpp"
+#include "support/shipped_record_reference.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::flexible_specimen_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -250,4 +250,4 @@ INSTANTIATE_TEST_SUITE_P(Every, FlexibleDeckRecord,
                          [](const auto& case_info) { return std::string(case_info.param); });
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::flexible_specimen_test

@@ -14,10 +14,10 @@
 #include "daemon/jobs/table_player.hpp"
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
-#include "support/identified_frf.hpp"
 #include "support/el_centro_reference.hpp"
+#include "support/identified_frf.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::iteration_real_records_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -88,7 +88,8 @@ class RealRecord : public ::testing::Test {
   static inline RigSession* session_ = nullptr;
 };
 
-TEST_F(RealRecord, AccurateFrfSecantReachesFivePercentThreeRunsAfterD0AheadOfTraditionalAndAdaptive) {
+TEST_F(RealRecord,
+       AccurateFrfSecantReachesFivePercentThreeRunsAfterD0AheadOfTraditionalAndAdaptive) {
   const auto secant = campaign("secant", IterationMethod::Secant, 3, frf_path("sim.yaml"));
   const auto trad =
       campaign("traditional-0.7", IterationMethod::Traditional, 3, frf_path("sim.yaml"), 0.7);
@@ -138,4 +139,4 @@ TEST_F(RealRecord, BareTableFrfSecantReachesFivePercentWithinSevenRuns) {
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::iteration_real_records_test

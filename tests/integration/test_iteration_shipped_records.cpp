@@ -22,7 +22,7 @@
 #include "support/identified_frf.hpp"
 #include "support/shipped_record_reference.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::iteration_shipped_records_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -134,4 +134,4 @@ INSTANTIATE_TEST_SUITE_P(Every, ShippedRecord,
                          });
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::iteration_shipped_records_test

@@ -14,7 +14,7 @@
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::rig_session_test {
 namespace {
 
 /// A sine with quiet ends on `channel` and `also` (-1: none).
@@ -262,4 +262,4 @@ TEST(RigSession, MotionNeedsPressureAndASensorFaultLatches) {
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::rig_session_test

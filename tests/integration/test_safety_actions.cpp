@@ -9,7 +9,7 @@
 #include "safety_support.hpp"
 #include "station_rig.hpp"
 
-namespace shake::test {
+namespace shake::test::safety_actions_test {
 namespace {
 
 using config::TripAction;
@@ -219,4 +219,4 @@ TEST(SafetyActions, TheSupplyStageIsMeasured) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::safety_actions_test

@@ -11,7 +11,7 @@
 #include "safety_support.hpp"
 #include "station_rig.hpp"
 
-namespace shake::test {
+namespace shake::test::safety_faults_test {
 namespace {
 
 using config::DropoutMode;
@@ -208,4 +208,4 @@ std::vector<FaultCase> cases() {
 INSTANTIATE_TEST_SUITE_P(EveryKind, SafetyFaults, ::testing::ValuesIn(cases()), name_of);
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::safety_faults_test

@@ -9,7 +9,7 @@
 #include "support/no_alloc_guard.hpp"
 #include "support/shipped_rig.hpp"
 
-namespace shake::test {
+namespace shake::test::safety_no_alloc_test {
 namespace {
 
 TEST(SafetyNoAlloc, TheStationTickWithTheMonitorAllocatesNothing) {
@@ -42,4 +42,4 @@ TEST(SafetyNoAlloc, TheStationTickWithTheMonitorAllocatesNothing) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::safety_no_alloc_test

@@ -16,7 +16,7 @@
 #include "daemon/jobs/table_player.hpp"
 #include "safety_support.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::safety_normal_operation_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -82,10 +82,12 @@ void normal_operation(const char* config_name) {
   Eigen::Index strongest = 0;
   reference.g.cwiseAbs().rowwise().maxCoeff().maxCoeff(&strongest);
   PlayRun stopped(100, RunKind::Play, drive, rig, session.ticket());
-  EXPECT_EQ(play_and(session, stopped, strongest, [&] { session.request_stop(); }), RunOutcome::Stopped);
+  EXPECT_EQ(play_and(session, stopped, strongest, [&] { session.request_stop(); }),
+            RunOutcome::Stopped);
   expect_quiet(session, rig, "a stop mid-drive");
   PlayRun aborted(101, RunKind::Play, drive, rig, session.ticket());
-  EXPECT_EQ(play_and(session, aborted, strongest, [&] { session.request_abort(); }), RunOutcome::Aborted);
+  EXPECT_EQ(play_and(session, aborted, strongest, [&] { session.request_abort(); }),
+            RunOutcome::Aborted);
   session.hydraulics_off();
   expect_quiet(session, rig, "an abort mid-drive and hydraulics off");
   EXPECT_EQ(session.status().supply_stage, SupplyStage::Off);
@@ -117,4 +119,4 @@ TEST(SafetyNormalOperation, BareTablesNeverTrip) {
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::safety_normal_operation_test

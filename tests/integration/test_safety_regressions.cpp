@@ -11,7 +11,7 @@
 #include "daemon/station/rig_session.hpp"
 #include "earthquake_drive.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::safety_regressions_test {
 namespace {
 
 /// An earthquake drive (El Centro at 60 % of the limits) and the time of its strongest X1
@@ -127,4 +127,4 @@ TEST(SafetyRegressions, AStrokeTripStopsInsideTheStrokeAndTheTableCanBeArmedTher
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::safety_regressions_test

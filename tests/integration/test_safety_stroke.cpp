@@ -13,7 +13,7 @@
 #include "safety_support.hpp"
 #include "station_rig.hpp"
 
-namespace shake::test {
+namespace shake::test::safety_stroke_test {
 namespace {
 
 using control::servo::RigCommand;
@@ -229,4 +229,4 @@ TEST(SafetyStroke, BeyondTheVelocityLimitTheStopTripAndTheStrokeGuardStopTheTabl
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::safety_stroke_test

@@ -13,7 +13,7 @@
 #include "safety_support.hpp"
 #include "station_rig.hpp"
 
-namespace shake::test {
+namespace shake::test::safety_valve_identification_test {
 namespace {
 
 using daemon::FaultCode;
@@ -69,4 +69,4 @@ INSTANTIATE_TEST_SUITE_P(Shipped, SafetyValveDuringIdentification,
                          });
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::safety_valve_identification_test

@@ -11,7 +11,7 @@
 #include "sim_servo_loop.hpp"
 #include "support/no_alloc_guard.hpp"
 
-namespace shake {
+namespace shake::servo_on_rig_test {
 namespace {
 
 using control::servo::RigCommand;
@@ -135,9 +135,9 @@ TEST(ServoOnRig, TheTickAllocatesNothing) {
 }
 
 }  // namespace
-}  // namespace shake
+}  // namespace shake::servo_on_rig_test
 
-namespace shake {
+namespace shake::servo_on_rig_test {
 namespace {
 
 TEST(ServoOnRig, LargeDrivesDoNotSetTheLoopRinging) {
@@ -158,9 +158,9 @@ TEST(ServoOnRig, LargeDrivesDoNotSetTheLoopRinging) {
 }
 
 }  // namespace
-}  // namespace shake
+}  // namespace shake::servo_on_rig_test
 
-namespace shake {
+namespace shake::servo_on_rig_test {
 namespace {
 
 /// The largest translation of either table over the last second of 3 s at rest after a 1 mm
@@ -209,4 +209,4 @@ TEST(ServoOnRig, TheStabilityCheckAgreesWithTheSimulatedRig) {
 }
 
 }  // namespace
-}  // namespace shake
+}  // namespace shake::servo_on_rig_test

@@ -14,7 +14,7 @@
 #include "support/no_alloc_guard.hpp"
 #include "support/shipped_rig.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::servo_station_test {
 namespace {
 
 using control::servo::ServoMode;
@@ -219,4 +219,4 @@ TEST_F(StationNanSensor, ASensorFaultDuringARunLatchesAndNullsTheValvesWithoutAl
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::servo_station_test

@@ -15,7 +15,7 @@
 #include "support/no_alloc_guard.hpp"
 #include "support/shipped_rig.hpp"
 
-namespace shake::test {
+namespace shake::test::station_open_loop_test {
 namespace {
 
 using control::servo::ServoMode;
@@ -240,4 +240,4 @@ TEST_F(OpenLoopStuckValve, AStuckValveShowsAsNoResponse) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::station_open_loop_test

@@ -5,7 +5,7 @@
 #include "plant_sim/plant_test_support.hpp"
 #include "plant_sim/rig_model.hpp"
 
-namespace shake::plant {
+namespace shake::plant::bearing_coupling_test {
 namespace {
 
 TEST(BearingCoupling, MatrixFormEqualsTheSumOverBearings) {
@@ -37,4 +37,4 @@ TEST(BearingCoupling, MatrixFormEqualsTheSumOverBearings) {
 }
 
 }  // namespace
-}  // namespace shake::plant
+}  // namespace shake::plant::bearing_coupling_test

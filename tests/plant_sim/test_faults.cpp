@@ -8,7 +8,7 @@
 #include "plant_sim/plant.hpp"
 #include "plant_sim/plant_test_support.hpp"
 
-namespace shake::plant {
+namespace shake::plant::faults_test {
 namespace {
 
 using config::DropoutMode;
@@ -154,4 +154,4 @@ TEST(Faults, NonFiniteCommandIsTakenAsNull) {
 }
 
 }  // namespace
-}  // namespace shake::plant
+}  // namespace shake::plant::faults_test

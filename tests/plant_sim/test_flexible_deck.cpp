@@ -13,7 +13,7 @@
 #include "plant_sim/plant.hpp"
 #include "plant_sim/plant_test_support.hpp"
 
-namespace shake::plant {
+namespace shake::plant::flexible_deck_test {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
@@ -274,4 +274,4 @@ TEST(FlexibleDeck, FreeVibrationRingsAtTheInSituFrequency) {
 }
 
 }  // namespace
-}  // namespace shake::plant
+}  // namespace shake::plant::flexible_deck_test

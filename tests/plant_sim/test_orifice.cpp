@@ -6,7 +6,7 @@
 #include "plant_sim/orifice.hpp"
 #include "plant_sim/valve_model.hpp"
 
-namespace shake::plant {
+namespace shake::plant::orifice_test {
 namespace {
 
 TEST(Orifice, RegularisedSqrtIsExactOutsideTheLaminarRegionAndSmoothAtItsEdge) {
@@ -52,4 +52,4 @@ TEST(Orifice, CriticallyCentredValvePassesNothingAtNull) {
 }
 
 }  // namespace
-}  // namespace shake::plant
+}  // namespace shake::plant::orifice_test

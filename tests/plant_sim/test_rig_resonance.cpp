@@ -10,7 +10,7 @@
 #include "plant_sim/plant.hpp"
 #include "plant_sim/plant_test_support.hpp"
 
-namespace shake::plant {
+namespace shake::plant::rig_resonance_test {
 namespace {
 
 // Table-1 X acceleration amplitude when all four X valves of both tables move in phase.
@@ -93,4 +93,4 @@ TEST(RigResonance, SpecimenAddsTheLoadedModeInsideTheBandBelowTheOilColumn) {
 }
 
 }  // namespace
-}  // namespace shake::plant
+}  // namespace shake::plant::rig_resonance_test

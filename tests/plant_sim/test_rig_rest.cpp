@@ -8,7 +8,7 @@
 #include "plant_sim/plant_test_support.hpp"
 #include "plant_sim/static_equilibrium.hpp"
 
-namespace shake::plant {
+namespace shake::plant::rig_rest_test {
 namespace {
 
 double vertical_load_per_actuator(const config::RigConfig& rig) {
@@ -91,4 +91,4 @@ TEST(RigRest, SupplyRampsToItsTargetInTheConfiguredTime) {
 }
 
 }  // namespace
-}  // namespace shake::plant
+}  // namespace shake::plant::rig_rest_test

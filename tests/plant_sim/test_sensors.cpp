@@ -12,7 +12,7 @@
 #include "plant_sim/plant.hpp"
 #include "plant_sim/plant_test_support.hpp"
 
-namespace shake::plant {
+namespace shake::plant::sensors_test {
 namespace {
 
 struct Readings {
@@ -145,4 +145,4 @@ TEST(Sensors, NoiseSourceIsStandardNormal) {
 }
 
 }  // namespace
-}  // namespace shake::plant
+}  // namespace shake::plant::sensors_test

@@ -7,7 +7,7 @@
 #include "plant_sim/plant_test_support.hpp"
 #include "plant_sim/single_actuator_rig.hpp"
 
-namespace shake::plant {
+namespace shake::plant::single_actuator_test {
 namespace {
 
 constexpr double kStep = 1e-4;
@@ -96,4 +96,4 @@ TEST(SingleActuator, EndStopHoldsThePistonNearTheStrokeLimit) {
 }
 
 }  // namespace
-}  // namespace shake::plant
+}  // namespace shake::plant::single_actuator_test

@@ -10,7 +10,7 @@
 #include "plant_sim/plant.hpp"
 #include "plant_sim/plant_test_support.hpp"
 
-namespace shake::plant {
+namespace shake::plant::specimen_modes_test {
 namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
@@ -119,4 +119,4 @@ TEST(SpecimenModes, HorizontalModeCouplesWithPitchThroughTheBearingHeight) {
 }
 
 }  // namespace
-}  // namespace shake::plant
+}  // namespace shake::plant::specimen_modes_test

@@ -7,7 +7,7 @@
 #include "plant_sim/plant.hpp"
 #include "plant_sim/plant_test_support.hpp"
 
-namespace shake::plant {
+namespace shake::plant::substeps_test {
 namespace {
 
 // Table poses over 1 s of a vigorous open-loop drive (X, Y and Z valves, several frequencies),
@@ -50,4 +50,4 @@ TEST(Substeps, HalvingTheStepChangesTheResponseByLessThanOnePercent) {
 }
 
 }  // namespace
-}  // namespace shake::plant
+}  // namespace shake::plant::substeps_test

@@ -11,4 +11,10 @@ inline config::RigConfig shipped_rig(const std::string& name = "sim.yaml") {
   return config::load_rig_config_or_throw(std::string(SHAKE_SOURCE_DIR) + "/config/" + name);
 }
 
+/// config/sim.yaml, loaded once per test program, for the tests that only read it.
+inline const config::RigConfig& sim_rig() {
+  static const config::RigConfig rig = shipped_rig();
+  return rig;
+}
+
 }  // namespace shake::test

@@ -17,7 +17,7 @@
 #include "daemon/station/rig_session.hpp"
 #include "hal/comedi_emulation.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::emulated_campaign_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -78,4 +78,4 @@ TEST(EmulatedCampaign, WorstChannelRmseWithinOnePointOfTheSimulatedRigWithEither
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::emulated_campaign_test

@@ -10,7 +10,7 @@
 #include "comedi_emulator/emulated_board.hpp"
 #include "daemon/station/rig_session.hpp"
 
-namespace shake::daemon {
+namespace shake::daemon::emulated_daq_session_test {
 namespace {
 
 constexpr const char* kAi = "/dev/comedi2";
@@ -70,4 +70,4 @@ TEST(EmulatedDaqSessionRealClock, AStalledScanClockLatchesIoErrorWithValvesAtNul
 }
 
 }  // namespace
-}  // namespace shake::daemon
+}  // namespace shake::daemon::emulated_daq_session_test

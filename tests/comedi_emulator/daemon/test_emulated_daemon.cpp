@@ -9,7 +9,7 @@
 
 #include "daemon_process/daemon_process.hpp"
 
-namespace shake::test {
+namespace shake::test::emulated_daemon_test {
 namespace {
 
 const std::string kRig = std::string(SHAKE_SOURCE_DIR) + "/config/comedi-emulated.yaml";
@@ -248,4 +248,4 @@ TEST(ComediWithoutBoard, TheExampleRigExitsNamingComedi0AndTheKey) {
 }
 
 }  // namespace
-}  // namespace shake::test
+}  // namespace shake::test::emulated_daemon_test
