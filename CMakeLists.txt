@@ -102,6 +102,12 @@ if(SHAKE_FUZZ)
 endif()
 if(SHAKE_SANITIZE_THREAD)
   target_compile_options(shake_build_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  # gcc 12 with TSan's instrumentation sees a use after free in Eigen's aligned realloc
+  # (Memory.h, conservative resizing) that is not there; the other builds keep the warning,
+  # and ASan would catch a real one.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(shake_build_flags INTERFACE -Wno-use-after-free)
+  endif()
   target_link_options(shake_build_flags INTERFACE -fsanitize=thread)
 endif()
 set(CMAKE_CXX_EXTENSIONS OFF)

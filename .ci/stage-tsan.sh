@@ -5,7 +5,10 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$root/.ci/sanitizer-env.sh"
 dir="$root/build-tsan"
-sanitizer_build "$dir" -DSHAKE_SANITIZE_THREAD=ON -- \
+# gcc with line tables only (-g1). Not clang: its static TSan runtime defines operator new
+# strongly, so the no-allocation guard's replacement of it (the proof that the servo tick
+# allocates nothing) would no longer link.
+sanitizer_build "$dir" -DSHAKE_SANITIZE_THREAD=ON -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" -- \
   test_daemon test_integration test_daemon_process shaketabled shakectl
 cd "$dir"
 # Threads: the RT runner and its rings (test_daemon), the station and rig session, the
