@@ -1,6 +1,7 @@
 #include "control/metrics/response_spectrum.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -67,10 +68,40 @@ Eigen::VectorXd pseudo_acceleration_spectrum(const Eigen::Ref<const Eigen::Vecto
                                              double fs_hz, const Eigen::VectorXd& periods_s,
                                              double damping) {
   if (!(fs_hz > 0.0)) throw std::invalid_argument("response spectrum: fs must be positive");
+  // The recurrence is serial in time but independent across periods: a block of periods steps
+  // together through the record, so that their chains overlap instead of each one waiting on
+  // its own latency, and the block's state stays in registers.
+  constexpr Eigen::Index kBlock = 8;
+  const double dt = 1.0 / fs_hz;
+  const Eigen::Index samples = accel.size();
   Eigen::VectorXd psa(periods_s.size());
-  for (Eigen::Index p = 0; p < periods_s.size(); ++p) {
-    const SdofOscillator osc(periods_s[p], damping, 1.0 / fs_hz);
-    psa[p] = osc.omega() * osc.omega() * osc.peak_displacement(accel);
+  for (Eigen::Index first = 0; first < periods_s.size(); first += kBlock) {
+    const Eigen::Index count = std::min(kBlock, periods_s.size() - first);
+    // Unused lanes step an oscillator of zero coefficients: it stays at rest.
+    double p00[kBlock] = {}, p01[kBlock] = {}, p10[kBlock] = {}, p11[kBlock] = {};
+    double gi0[kBlock] = {}, gi1[kBlock] = {}, gn0[kBlock] = {}, gn1[kBlock] = {};
+    double x[kBlock] = {}, v[kBlock] = {}, peak[kBlock] = {};
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const SdofOscillator osc(periods_s[first + k], damping, dt);
+      p00[k] = osc.phi()(0, 0), p01[k] = osc.phi()(0, 1);
+      p10[k] = osc.phi()(1, 0), p11[k] = osc.phi()(1, 1);
+      gi0[k] = osc.gamma_i()[0], gi1[k] = osc.gamma_i()[1];
+      gn0[k] = osc.gamma_next()[0], gn1[k] = osc.gamma_next()[1];
+    }
+    for (Eigen::Index i = 0; i + 1 < samples; ++i) {
+      const double a0 = accel[i];
+      const double a1 = accel[i + 1];
+      for (Eigen::Index k = 0; k < kBlock; ++k) {
+        const double next_x = p00[k] * x[k] + p01[k] * v[k] + gi0[k] * a0 + gn0[k] * a1;
+        v[k] = p10[k] * x[k] + p11[k] * v[k] + gi1[k] * a0 + gn1[k] * a1;
+        x[k] = next_x;
+        peak[k] = std::max(peak[k], std::abs(next_x));
+      }
+    }
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const double w = 2.0 * std::numbers::pi / periods_s[first + k];
+      psa[first + k] = w * w * peak[k];
+    }
   }
   return psa;
 }

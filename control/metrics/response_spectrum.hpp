@@ -31,6 +31,9 @@ class SdofOscillator {
   /// max_i |x_i| for the base acceleration, starting at rest.
   [[nodiscard]] double peak_displacement(const Eigen::Ref<const Eigen::VectorXd>& base_accel) const;
   [[nodiscard]] double omega() const { return omega_; }
+  [[nodiscard]] const Eigen::Matrix2d& phi() const { return phi_; }
+  [[nodiscard]] const Eigen::Vector2d& gamma_i() const { return gamma_i_; }
+  [[nodiscard]] const Eigen::Vector2d& gamma_next() const { return gamma_next_; }
 
  private:
   double omega_ = 0.0;
@@ -42,7 +45,9 @@ class SdofOscillator {
 /// count periods spaced logarithmically from t_min_s to t_max_s (both included).
 Eigen::VectorXd log_periods(double t_min_s = 0.05, double t_max_s = 5.0, int count = 100);
 
-/// PSA(T) = w^2 max|x| per period, in the unit of accel (g in, g out).
+/// PSA(T) = w^2 max|x| per period, in the unit of accel (g in, g out). Every period's
+/// oscillator in one pass over the record (vectorised over periods); each one steps exactly as
+/// SdofOscillator::peak_displacement does.
 Eigen::VectorXd pseudo_acceleration_spectrum(const Eigen::Ref<const Eigen::VectorXd>& accel,
                                              double fs_hz, const Eigen::VectorXd& periods_s,
                                              double damping = 0.05);

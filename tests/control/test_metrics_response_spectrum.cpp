@@ -73,6 +73,21 @@ TEST(MetricsResponseSpectrum, ShortPeriodTendsToThePeakGroundAcceleration) {
   EXPECT_NEAR(psa[0], 0.3 / (1.0 - std::pow(0.5 * 0.05, 2)), 3e-3);
 }
 
+TEST(MetricsResponseSpectrum, TheSpectrumStepsEachPeriodAsItsOwnOscillatorDoes) {
+  // All periods in one pass against one oscillator per period, on a noisy record with a pulse.
+  Eigen::VectorXd a = 0.2 * Eigen::VectorXd::Random(8000);
+  a.segment(3000, 40).array() += 1.0;
+  const Eigen::VectorXd periods = log_periods(0.05, 5.0, 37);
+  const Eigen::VectorXd psa = pseudo_acceleration_spectrum(a, kFs, periods, 0.05);
+  ASSERT_EQ(psa.size(), periods.size());
+  for (Eigen::Index p = 0; p < periods.size(); ++p) {
+    const SdofOscillator osc(periods[p], 0.05, 1.0 / kFs);
+    const double one = osc.omega() * osc.omega() * osc.peak_displacement(a);
+    EXPECT_NEAR(psa[p], one, 1e-12 * one) << "period " << periods[p] << " s";
+  }
+  EXPECT_EQ(pseudo_acceleration_spectrum(Eigen::VectorXd::Zero(1), kFs, periods).norm(), 0.0);
+}
+
 TEST(MetricsResponseSpectrum, LogPeriodsAndShareOutside) {
   const Eigen::VectorXd t = log_periods(0.05, 5.0, 100);
   EXPECT_DOUBLE_EQ(t[0], 0.05);

@@ -21,7 +21,17 @@ endfunction()
 
 shake_daemon_process_test(test_daemon_process ${daemon_process_tests})
 gtest_discover_tests(test_daemon_process DISCOVERY_TIMEOUT 60
+                     TEST_FILTER "-CampaignReport.*:CampaignReportFolder.*"
                      PROPERTIES LABELS daemon_process TIMEOUT 120)
+# One campaign for every `shakectl report` test (test_campaign_report.cpp): the folder test
+# makes it, the others require it as a CTest fixture and read copies.
+set(report_folder "SHAKE_CAMPAIGN_REPORT_FOLDER=${CMAKE_CURRENT_BINARY_DIR}/campaign-report")
+gtest_discover_tests(test_daemon_process DISCOVERY_TIMEOUT 60 TEST_FILTER "CampaignReportFolder.*"
+                     PROPERTIES LABELS daemon_process TIMEOUT 120 ENVIRONMENT "${report_folder}"
+                                FIXTURES_SETUP campaign_report_folder)
+gtest_discover_tests(test_daemon_process DISCOVERY_TIMEOUT 60 TEST_FILTER "CampaignReport.*"
+                     PROPERTIES LABELS daemon_process TIMEOUT 120 ENVIRONMENT "${report_folder}"
+                                FIXTURES_REQUIRED campaign_report_folder)
 shake_daemon_process_test(test_daemon_realclock ${realclock_tests})
 gtest_discover_tests(test_daemon_realclock DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS realclock TIMEOUT 120 RUN_SERIAL TRUE)

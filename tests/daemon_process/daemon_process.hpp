@@ -62,6 +62,24 @@ inline std::string rig_with(std::string rig, const std::string& from, const std:
   return rig;
 }
 
+/// A temporary folder for a test, removed at the end (kept with SHAKE_KEEP_TEST_DIRS).
+class TempDir {
+ public:
+  TempDir() {
+    char tmpl[] = "/tmp/shake-test-XXXXXX";
+    path_ = mkdtemp(tmpl);
+  }
+  ~TempDir() {
+    if (std::getenv("SHAKE_KEEP_TEST_DIRS") == nullptr) fs::remove_all(path_);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  [[nodiscard]] const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
 class DaemonProcess {
  public:
   struct Launch {

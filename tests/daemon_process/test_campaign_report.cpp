@@ -27,46 +27,39 @@ std::pair<std::uint32_t, std::uint32_t> png_size(const fs::path& p) {
   return {be32(16), be32(20)};
 }
 
-class CampaignReport : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    daemon_ = new DaemonProcess();
-    daemon_->make_reference();
-    ASSERT_EQ(daemon_->ctl("hydraulics on").exit_code, 0);
-    const auto r = daemon_->ctl(
-        "campaign --reference ref.csv --identify --method adaptive --iterations 1 --out camp");
-    ASSERT_EQ(r.exit_code, 0) << r.output << daemon_->log();
-    campaign_output_ = new std::string(r.output);
-  }
-  static void TearDownTestSuite() {
-    delete daemon_;
-    daemon_ = nullptr;
-    delete campaign_output_;
-    campaign_output_ = nullptr;
-  }
-  static fs::path campaign() { return daemon_->dir() / "camp"; }
-  /// A copy of the campaign folder to break.
-  static fs::path copy_of_campaign(const std::string& name) {
-    const fs::path to = daemon_->dir() / name;
-    fs::remove_all(to);
-    fs::copy(campaign(), to, fs::copy_options::recursive);
-    fs::remove_all(to / "report");
-    return to;
-  }
-  static ProcessResult report(const fs::path& dir) {
-    return run_process(std::string(SHAKECTL) + " report " + dir.string());
-  }
-  static DaemonProcess* daemon_;
-  static std::string* campaign_output_;  ///< what shakectl printed (stdout is no terminal)
-};
+/// The campaign these tests read: identify, D0 and one adaptive iteration on the bare tables.
+/// Returns what shakectl printed; `check` runs while the daemon is still up.
+template <class Check>
+std::string run_campaign(DaemonProcess& daemon, const fs::path& out, Check check) {
+  daemon.make_reference();
+  EXPECT_EQ(daemon.ctl("hydraulics on").exit_code, 0);
+  const auto r = daemon.ctl("campaign --reference ref.csv --identify --method adaptive "
+                            "--iterations 1 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output << daemon.log();
+  check(daemon);
+  return r.output;
+}
 
-DaemonProcess* CampaignReport::daemon_ = nullptr;
-std::string* CampaignReport::campaign_output_ = nullptr;
+/// Under CTest one campaign serves every test here: the test CampaignReportFolder.* makes it
+/// in SHAKE_CAMPAIGN_REPORT_FOLDER (a CTest fixture the other tests require), and they read
+/// copies of it. Run alone (no such variable), the suite makes its own.
+fs::path shared_folder() {
+  const char* dir = std::getenv("SHAKE_CAMPAIGN_REPORT_FOLDER");
+  return dir != nullptr ? fs::path(dir) : fs::path();
+}
 
-TEST_F(CampaignReport, WithoutATerminalTheCampaignPrintsALinePerRunAndSaysItsIterations) {
+TEST(CampaignReportFolder, ACampaignPrintsALinePerRunAndKeepsItsReferenceLoaded) {
+  DaemonProcess daemon;
+  const fs::path camp = daemon.dir() / "camp";
+  const std::string out = run_campaign(daemon, camp, [](DaemonProcess& d) {
+    // Before: "reference": null after a campaign, and `iterate` said no_reference.
+    UnixClient c(d.socket());
+    const json s = request(c, {{"cmd", "status"}});
+    ASSERT_TRUE(s["reference"].is_object()) << s.dump();
+    EXPECT_NE(s["reference"]["source"].get<std::string>().find("ref.csv"), std::string::npos)
+        << s.dump();
+  });
   // Before: nothing until the end, then "2 iteration(s)" for --iterations 1.
-  ASSERT_NE(campaign_output_, nullptr);
-  const std::string& out = *campaign_output_;
   EXPECT_NE(out.find("campaign completed: 1 iteration after D0 in "), std::string::npos) << out;
   for (const char* line : {"run: control 0\n", "run: learning 0\n", "run: control 1\n",
                            "iteration 0: 1 table runs, worst relative RMSE ",
@@ -75,16 +68,48 @@ TEST_F(CampaignReport, WithoutATerminalTheCampaignPrintsALinePerRunAndSaysItsIte
   }
   EXPECT_LT(out.find("run: control 1"), out.find("campaign completed")) << "as it runs";
   EXPECT_EQ(out.find('\r'), std::string::npos) << "no bar without a terminal";
+  const fs::path shared = shared_folder();
+  if (!shared.empty() && !HasFailure()) {
+    fs::remove_all(shared);
+    fs::create_directories(shared.parent_path());
+    fs::copy(camp, shared, fs::copy_options::recursive);
+  }
 }
 
-TEST_F(CampaignReport, AfterTheCampaignItsReferenceStaysLoaded) {
-  // Before: "reference": null, and `iterate` said no_reference.
-  UnixClient c(daemon_->socket());
-  const json s = request(c, {{"cmd", "status"}});
-  ASSERT_TRUE(s["reference"].is_object()) << s.dump();
-  EXPECT_NE(s["reference"]["source"].get<std::string>().find("ref.csv"), std::string::npos)
-      << s.dump();
-}
+class CampaignReport : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    work_ = new TempDir();
+    const fs::path shared = shared_folder();
+    if (!shared.empty()) {
+      ASSERT_TRUE(fs::exists(shared / "summary.json"))
+          << shared << ": made by CampaignReportFolder.*, the CTest fixture of these tests";
+      fs::copy(shared, campaign(), fs::copy_options::recursive);
+    } else {
+      DaemonProcess daemon;
+      run_campaign(daemon, campaign(), [](DaemonProcess&) {});
+    }
+  }
+  static void TearDownTestSuite() {
+    delete work_;
+    work_ = nullptr;
+  }
+  static fs::path campaign() { return work_->path() / "camp"; }
+  /// A copy of the campaign folder to break.
+  static fs::path copy_of_campaign(const std::string& name) {
+    const fs::path to = work_->path() / name;
+    fs::remove_all(to);
+    fs::copy(campaign(), to, fs::copy_options::recursive);
+    fs::remove_all(to / "report");
+    return to;
+  }
+  static ProcessResult report(const fs::path& dir) {
+    return run_process(std::string(SHAKECTL) + " report " + dir.string());
+  }
+  static TempDir* work_;
+};
+
+TempDir* CampaignReport::work_ = nullptr;
 
 TEST_F(CampaignReport, EveryPlotIsMadeAtItsSizeAndThePageHoldsThemAll) {
   const auto r = report(campaign());
