@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzz stage: builds the libFuzzer targets of tests/fuzz with clang (ASan + UBSan, assertions
 # on) into build-fuzz/ and runs each for SHAKE_FUZZ_SECONDS (default 30) over its seeds, the
-# inputs that once crashed and the project's real files. New inputs go to build-fuzz/corpus/
+# inputs that once crashed and the project's real files, one target per core at a time. New inputs go to build-fuzz/corpus/
 # (kept between runs, so coverage accumulates); a crash, hang (-timeout) or out-of-memory
 # (-rss_limit_mb) is saved to build-fuzz/artifacts/<target>/ and fails the stage after all
 # targets ran. To turn a finding into a regression: copy the artifact into
@@ -27,11 +27,12 @@ declare -A max_len=([at2]=8192 [rpc3]=16384 [reference_csv]=8192 [frf_csv]=65536
                     [config]=16384 [request]=4096)
 declare -A extra=([at2]="$root/tests/control/fixtures"
                   [config]="$root/config $root/tests/cli/fixtures")
-failed=()
-for target in at2 rpc3 reference_csv frf_csv state_file config request; do
-  corpus="$dir/corpus/$target" artifacts="$dir/artifacts/$target"
+# One target per core at a time: each libFuzzer process is single-threaded.
+fuzz_target() {
+  local target=$1
+  local corpus="$dir/corpus/$target" artifacts="$dir/artifacts/$target"
   mkdir -p "$corpus" "$artifacts"
-  inputs=()
+  local -a inputs=() options=()
   # pending/: findings whose fix is someone else's change in flight; they fail the stage
   # until it lands (then they move to regressions/).
   for sub in seeds regressions pending; do
@@ -39,20 +40,30 @@ for target in at2 rpc3 reference_csv frf_csv state_file config request; do
   done
   # shellcheck disable=SC2206  # the extra folders are space-separated on purpose
   inputs+=(${extra[$target]:-})
-  options=()
-  dict="$root/tests/fuzz/$target/$target.dict"
+  local dict="$root/tests/fuzz/$target/$target.dict"
   [[ -f "$dict" ]] && options+=(-dict="$dict")
-  log="$dir/fuzz_$target.log"
-  status=0
+  local log="$dir/fuzz_$target.log" status=0
   # -use_value_profile: comparisons count as coverage, so inputs creep up on a bound (the
   # wrapped iterations count was found this way).
   "$dir/tests/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -max_len="${max_len[$target]}" -use_value_profile=1 -print_final_stats=1 \
     -artifact_prefix="$artifacts/" "${options[@]}" "$corpus" "${inputs[@]}" >"$log" 2>&1 ||
     status=$?
+  echo "$status" >"$dir/fuzz_$target.status"
+}
+targets=(at2 rpc3 reference_csv frf_csv state_file config request)
+jobs_max=$(nproc)
+for target in "${targets[@]}"; do
+  while (($(jobs -rp | wc -l) >= jobs_max)); do wait -n || true; done
+  fuzz_target "$target" &
+done
+wait
+failed=()
+for target in "${targets[@]}"; do
+  log="$dir/fuzz_$target.log" status=$(cat "$dir/fuzz_$target.status")
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 || true)
-  echo "fuzz_$target: $runs executions in ${seconds} s, $cov, corpus $(ls "$corpus" | wc -l) files, exit $status"
+  echo "fuzz_$target: $runs executions in ${seconds} s, $cov, corpus $(ls "$dir/corpus/$target" | wc -l) files, exit $status"
   if [[ $status -ne 0 ]]; then
     failed+=("$target")
     grep -E "ERROR|invariant|SUMMARY|Test unit written|deadly signal|timeout|out-of-memory" "$log" | head -20 >&2

@@ -197,6 +197,12 @@ Frf parse_frf_csv(const std::string& text, const std::string& name) {
             " Hz is above Nyquist (fs_hz / 2 = " + number_text(0.5 * frf.fs_hz) + " Hz)"});
   }
   frf.segment = static_cast<int>(std::min<Eigen::Index>(2 * (lines - 1), kMaxFrfSegment));
+  if (lines < 2 && t.find_meta("segment") == nullptr) {
+    // The segment is taken from the line spacing, which one line does not have.
+    throw InputError(Diagnostic{name, t.row_lines.back(), 0, "segment",
+                                "one frequency line gives no Welch segment length: add "
+                                "'# segment: N' to the header"});
+  }
   if (const auto* meta = t.find_meta("segment")) {
     long long segment = 0;
     if (!parse_integer(meta->value, segment, 2, kMaxFrfSegment)) {

@@ -101,6 +101,9 @@ TEST(IdentifyFrfFile, BadFieldsNameTheFileLineAndColumn) {
             "bad.csv:1: fs_hz: 'fast' is not a number");
   EXPECT_EQ(load_error("f_hz,H_A_A_re,H_A_A_im,H_A_B_re,coh_A\n0,1,0,1,1\n"),
             "bad.csv:1: header: column 5 is 'coh_A', expected 'H_A_B_im'");
+  EXPECT_EQ(load_error(head + "0,1,0,0.5\n"),
+            "bad.csv:3: segment: one frequency line gives no Welch segment length: add "
+            "'# segment: N' to the header");  // found by fuzz_frf_csv: segment 0 was accepted
   EXPECT_EQ(load_error(""), "bad.csv:1: the file is empty (no header line)");
   EXPECT_EQ(load_error(head), "bad.csv:2: no data rows after the header");
   EXPECT_EQ(load_error("f_hz,a,b\n0,1,2\n"),
