@@ -36,10 +36,6 @@ int CsvTable::column(const std::string& name) const {
   return -1;
 }
 
-CsvTable read_csv_table(const std::string& path) {
-  return parse_csv_table(read_text_file(path), path);
-}
-
 CsvTable parse_csv_table(const std::string& text, const std::string& name) {
   CsvTable table;
   table.file = name;

@@ -40,10 +40,8 @@ struct CsvTable {
   [[nodiscard]] int column(const std::string& name) const;
 };
 
-/// Reads and parses `path`. Throws config::InputError (file, line, column, field) on bad input.
-CsvTable read_csv_table(const std::string& path);
-
-/// Same from text; `name` stands for the file in messages.
+/// Parses `text`; `name` stands for the file in messages. Throws config::InputError (file,
+/// line, column, field) on bad input.
 CsvTable parse_csv_table(const std::string& text, const std::string& name);
 
 }  // namespace shake::control

@@ -373,14 +373,6 @@ void SafetyMonitor::lvdt_velocities(const servo::ServoController& servo) noexcep
   }
 }
 
-double SafetyMonitor::kinematic_residual(int i) const noexcept {
-  return observer_[static_cast<std::size_t>(i)].innovation();
-}
-
-double SafetyMonitor::flow_residual(int i) const noexcept {
-  return flow_[static_cast<std::size_t>(i)].residual();
-}
-
 double SafetyMonitor::flow_response_slope(int i) const noexcept {
   return flow_[static_cast<std::size_t>(i)].response_slope();
 }

@@ -101,8 +101,6 @@ class SafetyMonitor {
   [[nodiscard]] const Margins& margins() const noexcept { return margins_; }
 
   // Diagnostics (tests, tuning): the statistics as of the last update.
-  [[nodiscard]] double kinematic_residual(int i) const noexcept;
-  [[nodiscard]] double flow_residual(int i) const noexcept;
   [[nodiscard]] double flow_response_slope(int i) const noexcept;
   [[nodiscard]] double stroke_stop_position(int i) const noexcept {
     return stroke_.stop_position(i);
@@ -201,7 +199,7 @@ class SafetyMonitor {
   int isolation_ticks_ = 0;
   std::uint32_t suspect_ = 0;  ///< actuators with a failing sensor test this tick
   std::array<std::uint32_t, kSensorKinds> suspect_kind_{};  ///< the same, per sensor kind
-  bool live_ = false;  ///< the servo drives the valves this tick
+  bool live_ = false;       ///< the servo drives the valves this tick
   int open_actuator_ = -1;  ///< the valve of an open-loop offset (servo OpenLoop), -1 if none
   Margins margins_{};
   std::array<Mask, kFaultCodes> failing_{};

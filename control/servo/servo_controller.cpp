@@ -87,7 +87,8 @@ void ServoController::hold_here() noexcept {
   for (int t = 0; t < model_.tables; ++t) {
     const auto ti = static_cast<std::size_t>(t);
     state_.hold[ti] = state_.telemetry[ti].q;
-    state_.last_valve[ti].setZero();  // what an abort right after arming would ramp: the null of Off
+    state_.last_valve[ti]
+        .setZero();  // what an abort right after arming would ramp: the null of Off
   }
   state_.mode = ServoMode::Hold;
 }
@@ -133,14 +134,15 @@ void ServoController::fade_out() noexcept {
     // below it, a whole ramp from the plateau, and no later than planned.
     const std::int64_t ramp = open_loop_ramp_ticks();
     const std::int64_t i = state_.fade_ticks;
-    state_.fade_length = std::min(state_.fade_length, i + std::min(std::max<std::int64_t>(i - 1, 0), ramp));
+    state_.fade_length =
+        std::min(state_.fade_length, i + std::min(std::max<std::int64_t>(i - 1, 0), ramp));
     return;
   }
   if (state_.mode != ServoMode::Drive) return;
   // Continue from the current blend so that a fade-out during the fade-in does not jump: the
   // raised cosine is symmetric, f(1 - s) = 1 - f(s), so the fade-out starts at 1 - s.
-  const double s =
-      std::clamp(static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length), 0.0, 1.0);
+  const double s = std::clamp(
+      static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length), 0.0, 1.0);
   state_.mode = ServoMode::FadeOut;
   state_.fade_length = std::max<std::int64_t>(1, std::llround(gains_.ramp_s / model_.dt));
   state_.fade_ticks =
@@ -160,13 +162,9 @@ void ServoController::disarm() noexcept {
   state_.mode = ServoMode::Off;
 }
 
-void ServoController::set_hold(int table, const Vector6& q) noexcept {
-  if (table >= 0 && table < model_.tables) state_.hold[static_cast<std::size_t>(table)] = q;
-}
-
 double ServoController::fade_weight() const noexcept {
-  const double s =
-      std::clamp(static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length), 0.0, 1.0);
+  const double s = std::clamp(
+      static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length), 0.0, 1.0);
   return 0.5 * (1.0 - std::cos(std::numbers::pi * s));
 }
 
@@ -175,14 +173,6 @@ double ServoController::fade_weight_rate() const noexcept {
   const double s = static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length);
   const double duration = static_cast<double>(state_.fade_length) * model_.dt;
   return 0.5 * std::numbers::pi * std::sin(std::numbers::pi * s) / duration;
-}
-
-double ServoController::fade_progress() const noexcept {
-  if (state_.mode != ServoMode::Drive && state_.mode != ServoMode::FadeOut && state_.mode != ServoMode::Abort &&
-      state_.mode != ServoMode::OpenLoop) {
-    return 1.0;
-  }
-  return std::min(1.0, static_cast<double>(state_.fade_ticks) / static_cast<double>(state_.fade_length));
 }
 
 void ServoController::estimate(int t, const SensorView& sensors) noexcept {
@@ -201,7 +191,8 @@ void ServoController::estimate(int t, const SensorView& sensors) noexcept {
   if (state_.first_tick) state_.previous_q[ti] = tel.q;
   const Vector6 raw_v = (tel.q - state_.previous_q[ti]) / model_.dt;
   tel.v = model_.velocity_alpha * tel.v + (1.0 - model_.velocity_alpha) * raw_v;
-  state_.a_feedback[ti] = model_.acceleration_alpha * state_.a_feedback[ti] + (1.0 - model_.acceleration_alpha) * tel.a;
+  state_.a_feedback[ti] =
+      model_.acceleration_alpha * state_.a_feedback[ti] + (1.0 - model_.acceleration_alpha) * tel.a;
   state_.previous_q[ti] = tel.q;
 }
 
@@ -229,7 +220,8 @@ void ServoController::control(int t, const TableCommand& command, const SensorVi
     for (std::size_t i = 0; i < n; ++i) {
       const bool open = static_cast<int>(offset + i) == state_.open_actuator;
       valve[offset + i] = open ? u : 0.0;
-      state_.last_valve[ti](static_cast<Eigen::Index>(i)) = valve[offset + i];  // what an abort ramps
+      state_.last_valve[ti](static_cast<Eigen::Index>(i)) =
+          valve[offset + i];  // what an abort ramps
     }
     tel.q_ref = tel.q;
     const Eigen::Map<const ActuatorVector> p_load(sensors.pressure_pa.subspan(offset, n).data(),
@@ -304,7 +296,8 @@ void ServoController::tick(const SensorView& sensors, const RigCommand& command,
   if (state_.mode == ServoMode::Off) {
     std::fill(valve.begin(), valve.end(), 0.0);
     for (int t = 0; t < model_.tables; ++t)
-      state_.telemetry[static_cast<std::size_t>(t)].q_ref = state_.hold[static_cast<std::size_t>(t)];
+      state_.telemetry[static_cast<std::size_t>(t)].q_ref =
+          state_.hold[static_cast<std::size_t>(t)];
     return;
   }
   for (int t = 0; t < model_.tables; ++t)

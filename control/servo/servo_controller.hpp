@@ -135,8 +135,6 @@ class ServoController {
   /// Any -> Off at once (valves null).
   void disarm() noexcept;
   void set_gains(const ServoGains& gains) noexcept { gains_ = gains; }
-  /// Moves the hold pose of table t (e.g. to re-centre it, reached through a fade).
-  void set_hold(int table, const Vector6& q) noexcept;
 
   /// One servo tick: estimate, control law, valve commands into `valve` (global order).
   void tick(const SensorView& sensors, const RigCommand& command, std::span<double> valve) noexcept;
@@ -148,8 +146,6 @@ class ServoController {
   }
   [[nodiscard]] const ServoModel& model() const noexcept { return model_; }
   [[nodiscard]] const ServoState& state() const noexcept { return state_; }
-  /// Fraction of the current fade done (1 when none is running).
-  [[nodiscard]] double fade_progress() const noexcept;
   [[nodiscard]] const ServoGains& gains() const noexcept { return gains_; }
   [[nodiscard]] const TableKinematics& kinematics(int table) const noexcept {
     return model_.kinematics[static_cast<std::size_t>(table)];
@@ -162,10 +158,10 @@ class ServoController {
   void advance_mode() noexcept;
   /// Hold at the measured pose (arm(), and the end of an open-loop offset).
   void hold_here() noexcept;
-  [[nodiscard]] double open_loop_weight() const noexcept;  ///< fade in, plateau, fade out
+  [[nodiscard]] double open_loop_weight() const noexcept;            ///< fade in, plateau, fade out
   [[nodiscard]] std::int64_t open_loop_ramp_ticks() const noexcept;  ///< kOpenLoopRampS
-  [[nodiscard]] double fade_weight() const noexcept;       ///< raised cosine 0 -> 1
-  [[nodiscard]] double fade_weight_rate() const noexcept;  ///< d/dt of it, 1/s
+  [[nodiscard]] double fade_weight() const noexcept;                 ///< raised cosine 0 -> 1
+  [[nodiscard]] double fade_weight_rate() const noexcept;            ///< d/dt of it, 1/s
 
   const ServoModel model_;
   ServoState state_;
