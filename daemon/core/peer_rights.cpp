@@ -7,13 +7,19 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "daemon/rt/capabilities.hpp"
+
 namespace shake::daemon {
 namespace {
 
 // setfsuid / setfsgid return the previous id and cannot report an error; asking with an
 // invalid id (-1) changes nothing and returns the current one.
-uid_t current_fsuid() { return static_cast<uid_t>(syscall(SYS_setfsuid, -1)); }
-gid_t current_fsgid() { return static_cast<gid_t>(syscall(SYS_setfsgid, -1)); }
+uid_t current_fsuid() {
+  return static_cast<uid_t>(syscall(SYS_setfsuid, -1));
+}
+gid_t current_fsgid() {
+  return static_cast<gid_t>(syscall(SYS_setfsgid, -1));
+}
 
 std::vector<gid_t> current_groups() {
   const int n = getgroups(0, nullptr);
@@ -41,6 +47,12 @@ void set_identity(uid_t uid, gid_t gid, const std::vector<gid_t>& groups) {
   }
 }
 
+/// Root, or a daemon given CAP_SETUID and CAP_SETGID (the unit's AmbientCapabilities=): it
+/// may take any identity for its file system access.
+bool can_take_identities() {
+  return geteuid() == 0 || (rt::has_capability(CAP_SETUID) && rt::has_capability(CAP_SETGID));
+}
+
 }  // namespace
 
 FileIdentity PeerRights::daemon() {
@@ -54,15 +66,19 @@ FileIdentity PeerRights::daemon() {
 
 std::optional<std::string> cannot_act_as(const FileIdentity& who) {
   const uid_t self = geteuid();
-  if (self == 0 || who.uid == self || who.uid == 0) return std::nullopt;
+  if (can_take_identities() || who.uid == self || who.uid == 0) return std::nullopt;
   return "the daemon runs as uid " + std::to_string(self) +
-         ", not root, so it cannot open files with the rights of " + who.user + " (uid " +
-         std::to_string(who.uid) + "); run it as root (as systemd does) or as that user";
+         " without CAP_SETUID and CAP_SETGID, so it cannot open files with the rights of " +
+         who.user + " (uid " + std::to_string(who.uid) +
+         "); run it as shaketabled.service does (AmbientCapabilities=CAP_SETUID CAP_SETGID), "
+         "as root, or as that user";
 }
 
 PeerRights::PeerRights(const FileIdentity& who) {
   if (auto why = cannot_act_as(who)) throw std::runtime_error(*why);
-  if (geteuid() != 0) return;  // acting for ourselves or for root: our own rights are right
+  // Without the capabilities we act only for ourselves or for root: our own rights are right
+  // (for root, fewer than its own).
+  if (!can_take_identities()) return;
   old_fsuid_ = current_fsuid();
   old_fsgid_ = current_fsgid();
   old_groups_ = current_groups();
@@ -77,7 +93,8 @@ PeerRights::PeerRights(const FileIdentity& who) {
 
 PeerRights::~PeerRights() {
   if (!switched_) return;
-  // Back to root first (fsuid 0 restores the capabilities that setting the groups needs).
+  // The fsuid back first (for a root daemon, fsuid 0 restores the capabilities that setting
+  // the groups needs; CAP_SETGID is no file system capability and stays either way).
   syscall(SYS_setfsuid, old_fsuid_);
   syscall(SYS_setfsgid, old_fsgid_);
   set_thread_groups(old_groups_);

@@ -1,16 +1,18 @@
 // Files that a request names are opened with the requesting peer's rights, never the daemon's.
 //
-// The daemon runs as root on the target PC; `load-frf /etc/shadow` must fail as the peer's own
-// open would, and `campaign --out` must create the folder as the peer (owned by it, where it
-// may write). On Linux the filesystem identity is per thread: PeerRights sets the calling
-// thread's fsuid, fsgid and supplementary groups to the peer's (raw syscalls: glibc's wrappers
-// of setgroups would change every thread of the process) and restores them when it goes.
-// While the fsuid is not 0 the kernel drops the thread's filesystem capabilities
-// (CAP_DAC_OVERRIDE and the like), so permission checks are exactly the peer's.
+// `load-frf /etc/shadow` must fail as the peer's own open would, and `campaign --out` must
+// create the folder as the peer (owned by it, where it may write). On Linux the filesystem identity
+// is per thread: PeerRights sets the calling thread's fsuid, fsgid and supplementary groups to the
+// peer's (raw syscalls: glibc's wrappers of setgroups would change every thread of the process) and
+// restores them when it goes. While the fsuid is not 0 the kernel drops the thread's filesystem
+// capabilities (CAP_DAC_OVERRIDE and the like), so permission checks are exactly the peer's.
 //
-// A daemon that is not root cannot take another user's identity: it may then act only for a
-// peer of its own uid, or for root (whose rights include the daemon's); any other peer is
-// refused with a message that says why.
+// The unit runs the daemon as the unprivileged user shaketable with CAP_SETUID and CAP_SETGID,
+// which is what setfsuid, setfsgid and setgroups need; its file system capabilities are none,
+// so a peer's rights are then exactly the peer's (root's without CAP_DAC_OVERRIDE: fewer).
+// Without those capabilities the daemon cannot take another user's identity: it may then act
+// only for a peer of its own uid, or for root (whose rights include the daemon's); any other
+// peer is refused with a message that says why.
 #pragma once
 
 #include <sys/types.h>

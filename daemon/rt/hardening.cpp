@@ -14,6 +14,7 @@
 #include <cstring>
 #include <string>
 
+#include "daemon/rt/capabilities.hpp"
 #include "daemon/rt/errno_text.hpp"
 
 namespace shake::daemon::rt {
@@ -41,12 +42,9 @@ void raise_memlock_limit(RtReport& report) {
   if (lim.rlim_max != lim.rlim_cur) setrlimit(RLIMIT_MEMLOCK, &want);
 }
 
-// CAP_IPC_LOCK lets mlockall ignore RLIMIT_MEMLOCK (capget, to need no libcap).
+// CAP_IPC_LOCK lets mlockall ignore RLIMIT_MEMLOCK.
 bool has_ipc_lock() {
-  __user_cap_header_struct header{_LINUX_CAPABILITY_VERSION_3, 0};
-  __user_cap_data_struct data[_LINUX_CAPABILITY_U32S_3]{};
-  if (syscall(SYS_capget, &header, data) != 0) return false;
-  return (data[CAP_IPC_LOCK / 32].effective & (1U << (CAP_IPC_LOCK % 32))) != 0;
+  return has_capability(CAP_IPC_LOCK);
 }
 
 void lock_memory(RtReport& report, bool required) {

@@ -85,6 +85,11 @@ class DaemonProcess {
   struct Launch {
     bool virtual_time = true;
     std::vector<std::pair<std::string, std::string>> env;  ///< set in the daemon only
+    /// A command the daemon runs under, e.g. setpriv as another user (empty: none).
+    std::vector<std::string> wrapper;
+    /// The owner the test folder is given before the daemon starts (-1: the test's).
+    uid_t folder_owner = static_cast<uid_t>(-1);
+    gid_t folder_group = static_cast<gid_t>(-1);
   };
 
   explicit DaemonProcess(const std::string& rig_text = test_rig_text())
@@ -94,6 +99,9 @@ class DaemonProcess {
     dir_ = mkdtemp(tmpl);
     chmod(dir_.c_str(), 0755);
     std::ofstream(dir_ / "rig.yaml") << rig_text;
+    if (launch_.folder_owner != static_cast<uid_t>(-1)) {
+      EXPECT_EQ(chown(dir_.c_str(), launch_.folder_owner, launch_.folder_group), 0);
+    }
     start();
   }
   ~DaemonProcess() {
@@ -116,11 +124,15 @@ class DaemonProcess {
       for (const auto& [key, value] : launch_.env) setenv(key.c_str(), value.c_str(), 1);
       const std::string rig_file = (dir_ / "rig.yaml").string(), sock = socket(),
                         data = (dir_ / "data").string();
-      std::vector<const char*> argv = {SHAKETABLED,  "--config",   rig_file.c_str(), "--socket",
-                                       sock.c_str(), "--data-dir", data.c_str()};
+      std::vector<const char*> argv;
+      for (const std::string& w : launch_.wrapper) argv.push_back(w.c_str());
+      for (const char* a : {SHAKETABLED, "--config", rig_file.c_str(), "--socket", sock.c_str(),
+                            "--data-dir", data.c_str()}) {
+        argv.push_back(a);
+      }
       if (launch_.virtual_time) argv.push_back("--virtual-time");
       argv.push_back(nullptr);
-      execv(SHAKETABLED, const_cast<char* const*>(argv.data()));
+      execvp(argv[0], const_cast<char* const*>(argv.data()));
       _exit(127);
     }
     for (int i = 0; i < 200; ++i) {

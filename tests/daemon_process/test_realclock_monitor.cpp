@@ -13,7 +13,9 @@ namespace shake::test::realclock_monitor_test {
 namespace {
 
 TEST(DaemonMonitor, TenHeavyStreamsLoseNothingOnTheRealClock) {
-  DaemonProcess d(test_rig_text(), DaemonProcess::Launch{false, {}});
+  DaemonProcess::Launch real_clock;
+  real_clock.virtual_time = false;
+  DaemonProcess d(test_rig_text(), real_clock);
   constexpr int kClients = 10;
   constexpr double kSeconds = 3.0;
   std::vector<std::unique_ptr<UnixClient>> clients;

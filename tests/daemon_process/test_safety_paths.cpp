@@ -164,33 +164,34 @@ fs::path private_dir(const fs::path& parent, const std::string& name, uid_t owne
   return p;
 }
 
-TEST(DaemonSafety, FilesARequestNamesAreOpenedWithThePeersRights) {
-  // The daemon runs as root; a peer may read and write through it only what it could itself:
-  // before, `load-frf /etc/shadow` quoted shadow's second line in its error, and save-frf
-  // wrote wherever root may.
+/// A peer (user nobody, with `peer_groups` besides its own) may read and write through the
+/// daemon only what it could itself, whichever identity the daemon runs with (`launch`).
+void check_files_are_opened_with_the_peers_rights(const std::string& socket_group,
+                                                  DaemonProcess::Launch launch,
+                                                  const std::vector<gid_t>& peer_groups) {
   const passwd* nobody = getpwnam("nobody");
-  if (nobody == nullptr || getuid() != 0) {
-    GTEST_SKIP() << "needs root (to act as user nobody) and a user nobody";
-  }
+  ASSERT_NE(nobody, nullptr);
   const uid_t uid = nobody->pw_uid;
   const gid_t gid = nobody->pw_gid;
-  const group* g = getgrgid(gid);
-  ASSERT_NE(g, nullptr);
-  DaemonProcess d(test_rig_text("  socket_group: " + std::string(g->gr_name) +
-                                "\n  motion_users: [nobody]\n  motion_groups: []\n"));
+  DaemonProcess d(test_rig_text("  socket_group: " + socket_group +
+                                "\n  motion_users: [nobody]\n  motion_groups: []\n"),
+                  std::move(launch));
   const fs::path roots = private_dir(d.dir(), "roots", 0, 0);
   const fs::path mine = private_dir(d.dir(), "nobodys", uid, gid);
   const std::string ref = d.make_reference(2.0);
   {
     // An FRF to save: identified on the rig (as root).
     UnixClient root(d.socket());
-    ASSERT_EQ(request(root, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
+    ASSERT_EQ(request(root, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true) << d.log();
     ASSERT_EQ(request(root, {{"cmd", "identify"}})["ok"], true) << d.log();
   }
   const std::string socket = d.socket();
   const pid_t child = fork();
   if (child == 0) {
-    if (setgroups(0, nullptr) != 0 || setgid(gid) != 0 || setuid(uid) != 0) _exit(10);
+    if (setgroups(peer_groups.size(), peer_groups.data()) != 0 || setgid(gid) != 0 ||
+        setuid(uid) != 0) {
+      _exit(10);
+    }
     UnixClient c(socket);
     if (!c.connected()) _exit(11);
     for (const json& ask :
@@ -242,6 +243,44 @@ TEST(DaemonSafety, FilesARequestNamesAreOpenedWithThePeersRights) {
     EXPECT_EQ(st.st_uid, uid) << p << " is the peer's, made with its rights";
   }
   EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+TEST(DaemonSafety, FilesARequestNamesAreOpenedWithThePeersRights) {
+  // The daemon as root: before, `load-frf /etc/shadow` quoted shadow's second line in its
+  // error, and save-frf wrote wherever root may.
+  const passwd* nobody = getpwnam("nobody");
+  if (nobody == nullptr || getuid() != 0) {
+    GTEST_SKIP() << "needs root (to act as user nobody) and a user nobody";
+  }
+  const group* g = getgrgid(nobody->pw_gid);
+  ASSERT_NE(g, nullptr);
+  check_files_are_opened_with_the_peers_rights(g->gr_name, {}, {});
+}
+
+TEST(DaemonSafety, AnUnprivilegedDaemonWithOnlySetuidAndSetgidOpensFilesWithThePeersRights) {
+  // As shaketabled.service runs it: a system user with CAP_SETUID and CAP_SETGID, nothing
+  // else (setpriv here, AmbientCapabilities= there). Before, such a daemon refused every file
+  // of a peer but itself and root ("not root, so it cannot open files...").
+  const passwd* nobody = getpwnam("nobody");
+  const passwd* daemon_user = getpwnam("daemon");
+  if (nobody == nullptr || daemon_user == nullptr || getuid() != 0) {
+    GTEST_SKIP() << "needs root (to start the daemon as user daemon and act as user nobody)";
+  }
+  const group* g = getgrgid(daemon_user->pw_gid);
+  ASSERT_NE(g, nullptr);
+  DaemonProcess::Launch launch;
+  launch.wrapper = {"setpriv",
+                    "--reuid=" + std::to_string(daemon_user->pw_uid),
+                    "--regid=" + std::to_string(daemon_user->pw_gid),
+                    "--clear-groups",
+                    "--inh-caps=-all,+setuid,+setgid",
+                    "--ambient-caps=-all,+setuid,+setgid",
+                    "--bounding-set=-all,+setuid,+setgid"};
+  launch.folder_owner = daemon_user->pw_uid;
+  launch.folder_group = daemon_user->pw_gid;
+  // The socket is the daemon's group's (as shaketable's is); nobody is given that group to
+  // reach it, as an operator is a member of shaketable.
+  check_files_are_opened_with_the_peers_rights(g->gr_name, launch, {daemon_user->pw_gid});
 }
 
 }  // namespace
