@@ -84,6 +84,7 @@ if(SHAKE_BUILD_BENCH)
 endif()
 
 # ---- warnings and sanitizers, carried by an INTERFACE target ---------------------------------
+include(GNUInstallDirs)
 add_library(shake_build_flags INTERFACE)
 add_library(shake::build_flags ALIAS shake_build_flags)
 target_compile_features(shake_build_flags INTERFACE cxx_std_20)
@@ -110,6 +111,15 @@ if(SHAKE_SANITIZE_THREAD)
   endif()
   target_link_options(shake_build_flags INTERFACE -fsanitize=thread)
 endif()
+# Hardening of the programs a lab installs (as Debian builds its packages): stack protector,
+# fortified libc calls, read-only relocations bound at start. Not with a sanitizer (their
+# runtimes replace the same functions).
+option(SHAKE_HARDENING "Stack protector, _FORTIFY_SOURCE=2, full RELRO" ON)
+if(SHAKE_HARDENING AND NOT (SHAKE_SANITIZE_ADDRESS OR SHAKE_SANITIZE_THREAD OR SHAKE_FUZZ))
+  target_compile_options(shake_build_flags INTERFACE -fstack-protector-strong
+                         $<$<NOT:$<CONFIG:Debug>>:-D_FORTIFY_SOURCE=2>)
+  target_link_options(shake_build_flags INTERFACE -Wl,-z,relro -Wl,-z,now)
+endif()
 set(CMAKE_CXX_EXTENSIONS OFF)
 
 # shake_library(<name> FOLDERS <path>... SOURCES ... [PUBLIC ...] [PRIVATE ...]): target
@@ -130,24 +140,31 @@ function(shake_library name)
       file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${stage}/${folder} SYMBOLIC)
     endif()
     get_filename_component(install_parent ${folder} DIRECTORY)
+    # Public headers only: a header that names itself internal stays in the source tree.
     if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/${folder})
       install(DIRECTORY ${PROJECT_SOURCE_DIR}/${folder}/
-              DESTINATION include/shaketable/${folder} FILES_MATCHING PATTERN "*.hpp")
+              DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shaketable/${folder} COMPONENT development
+              FILES_MATCHING PATTERN "*.hpp" PATTERN "*_internal.hpp" EXCLUDE)
     else()
-      install(FILES ${PROJECT_SOURCE_DIR}/${folder} DESTINATION include/shaketable/${install_parent})
+      install(FILES ${PROJECT_SOURCE_DIR}/${folder}
+              DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shaketable/${install_parent}
+              COMPONENT development)
     endif()
   endforeach()
   add_library(${target} ${arg_SOURCES})
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${stage}>
-                             $<INSTALL_INTERFACE:include/shaketable>)
-  target_link_libraries(${target} PUBLIC shake::build_flags ${arg_PUBLIC} PRIVATE ${arg_PRIVATE})
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/shaketable>)
+  # The warnings, -Werror, sanitizers and hardening are this build's, not a consumer's: only
+  # the language level is exported.
+  target_compile_features(${target} PUBLIC cxx_std_20)
+  target_link_libraries(${target} PUBLIC $<BUILD_INTERFACE:shake::build_flags> ${arg_PUBLIC}
+                        PRIVATE ${arg_PRIVATE})
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
   add_library(shake::${name} ALIAS ${target})
-  install(TARGETS ${target} EXPORT shaketableTargets ARCHIVE DESTINATION lib)
+  install(TARGETS ${target} EXPORT shaketableTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development)
   set(SHAKE_LIBRARIES ${SHAKE_LIBRARIES} ${name} CACHE INTERNAL "")
 endfunction()
-install(TARGETS shake_build_flags EXPORT shaketableTargets)
-set_target_properties(shake_build_flags PROPERTIES EXPORT_NAME build_flags)
 
 # Libraries, bottom layer first: config_model <- config; config_model <- servo <- control;
 # config_model <- plant_sim <- hal; rt, hal, servo <- station; protocol <- socket;
@@ -158,16 +175,20 @@ add_subdirectory(hal)
 add_subdirectory(control)
 add_subdirectory(daemon)
 add_subdirectory(systemd)
+add_subdirectory(packaging)  # the runtime component's other files and the Debian package
 
 # install(EXPORT): find_package(shaketable) gives shaketable::<library> to other programs.
 include(CMakePackageConfigHelpers)
-install(EXPORT shaketableTargets NAMESPACE shaketable:: DESTINATION lib/cmake/shaketable)
+install(EXPORT shaketableTargets NAMESPACE shaketable::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shaketable COMPONENT development)
 configure_package_config_file(cmake/shaketableConfig.cmake.in
-  ${PROJECT_BINARY_DIR}/shaketableConfig.cmake INSTALL_DESTINATION lib/cmake/shaketable)
+  ${PROJECT_BINARY_DIR}/shaketableConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shaketable)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/shaketableConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/shaketableConfig.cmake
-        ${PROJECT_BINARY_DIR}/shaketableConfigVersion.cmake DESTINATION lib/cmake/shaketable)
+        ${PROJECT_BINARY_DIR}/shaketableConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shaketable COMPONENT development)
 
 if(SHAKE_FUZZ)
   add_subdirectory(tests/fuzz)  # only the fuzzers: a fuzz build runs nothing else

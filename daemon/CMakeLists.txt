@@ -35,7 +35,7 @@ add_executable(shaketabled shaketabled_main.cpp)
 target_link_libraries(shaketabled PRIVATE shake::daemon)
 
 include(GNUInstallDirs)
-install(TARGETS shaketabled RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+install(TARGETS shaketabled RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR} COMPONENT runtime)
 
 # shakectl: the daemon's commands from the protocol table, and the offline groups (one file
 # per group in shakectl/).
@@ -54,4 +54,4 @@ file(READ ${report_script} REPORT_SCRIPT)
 configure_file(shakectl/report_script.hpp.in
                ${PROJECT_BINARY_DIR}/include/shakectl/generated/report_script.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${report_script})
-install(TARGETS shakectl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS shakectl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # The whole test suite, in stages (each prints its wall time):
 #   normal  build/ (warnings as errors), every CTest test
+#   package the Debian package of build/ (lintian), installed into a fresh Debian root and checked
 #   asan    build-asan/: the test executables under AddressSanitizer + UBSan
 #   tsan    build-tsan/: the threaded tests under ThreadSanitizer
 #   fuzz    build-fuzz/ (clang): each libFuzzer target for a bounded time over its corpus
-# Usage: tests/run.sh [--quick | --stage normal|asan|tsan|fuzz ...]
+# Usage: tests/run.sh [--quick | --stage normal|package|asan|tsan|fuzz ...]
 #   --quick        the normal stage only (what a developer runs while working)
-#   --stage S ...  only the stages named (e.g. --stage asan); default: all four, in the order
-#                  normal, tsan, fuzz, asan (the quickest findings first;
+#   --stage S ...  only the stages named (e.g. --stage asan); default: all five, in the order
+#                  normal, package, tsan, fuzz, asan (the quickest findings first;
 #                  docs/development.md, "Test stages").
 # Environment: SHAKE_FUZZ_SECONDS (per target, default 30), SHAKE_BUILD_DIR (normal stage).
 # Installs missing packages first (.ci/install-deps.sh). Any test failure or sanitizer report
@@ -15,26 +16,47 @@
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
-stages=(normal tsan fuzz asan)
+stages=(normal package tsan fuzz asan)
 if [[ $# -gt 0 ]]; then
   case "$1" in
     --quick) stages=(normal) ;;
     --stage) shift; stages=("$@") ;;
-    *) echo "usage: $0 [--quick | --stage normal|asan|tsan|fuzz ...]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--quick | --stage normal|package|asan|tsan|fuzz ...]" >&2; exit 2 ;;
   esac
 fi
 
 for stage in "${stages[@]}"; do
   case "$stage" in
-    normal|asan|tsan|fuzz) ;;
-    *) echo "unknown stage '$stage' (normal, asan, tsan, fuzz)" >&2; exit 2 ;;
+    normal|package|asan|tsan|fuzz) ;;
+    *) echo "unknown stage '$stage' (normal, package, asan, tsan, fuzz)" >&2; exit 2 ;;
   esac
 done
 
+began=$SECONDS
+existing=$(for d in build build-asan build-tsan build-fuzz; do [[ -d $root/$d ]] && echo -n "$d "; done)
 "$root/.ci/install-deps.sh"
+times=("| packages | $((SECONDS - began)) s |")
 for stage in "${stages[@]}"; do
   start=$SECONDS
   echo "=== stage $stage ===" >&2
   "$root/.ci/stage-$stage.sh"
   echo "=== stage $stage passed in $((SECONDS - start)) s ===" >&2
+  times+=("| $stage | $((SECONDS - start)) s |")
 done
+times+=("| all | $((SECONDS - began)) s |")
+# The stage times as a table; with SHAKE_STAGE_TIMES=FILE also into FILE, with the date, the
+# machine and the command (docs/results/test-stages.md is written so).
+table=$(printf '| stage | wall time |\n| --- | --- |\n'; printf '%s\n' "${times[@]}")
+echo "$table" >&2
+if [[ -n ${SHAKE_STAGE_TIMES:-} ]]; then
+  {
+    echo "# Test stage times"
+    echo
+    echo "Written by \`SHAKE_STAGE_TIMES=$SHAKE_STAGE_TIMES ./tests/run.sh $*\` on $(date -u +%F)"
+    echo "($(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo "no git"); $(nproc) cores,"
+    echo "$(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1), $(free -g | awk '/Mem:/{print $2}') GiB;"
+    echo "build folders at the start: ${existing:-none, a fresh clone})."
+    echo
+    echo "$table"
+  } > "$SHAKE_STAGE_TIMES"
+fi
