@@ -5,6 +5,7 @@ foreach(src IN LISTS benches)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE shake::daemon benchmark::benchmark)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})  # bench/tick_timing.hpp
   target_compile_definitions(${name} PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 

@@ -13,23 +13,12 @@
 #include <string>
 #include <vector>
 
+#include "bench/tick_timing.hpp"
 #include "config/load.hpp"
 #include "control/safety/safety_monitor.hpp"
 #include "control/servo/servo_controller.hpp"
 
-namespace {
-long long now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<long long>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
-}
-
-double quantile(std::vector<long long>& t, double q) {
-  std::sort(t.begin(), t.end());
-  return static_cast<double>(t[static_cast<std::size_t>(q * static_cast<double>(t.size() - 1))]) /
-         1000.0;
-}
-}  // namespace
+using shake::bench::now_ns;
 
 int main(int argc, char** argv) {
   using namespace shake::control;
@@ -94,8 +83,8 @@ int main(int argc, char** argv) {
       std::printf("tripped: %s at %d\n", safety::fault_name(monitor.trip()->code),
                   monitor.trip()->actuator);
   }
-  const double m50 = quantile(monitor_t, 0.5), m99 = quantile(monitor_t, 0.99);
-  const double b50 = quantile(both_t, 0.5), b99 = quantile(both_t, 0.99);
+  const double m50 = shake::bench::quantile_us(monitor_t, 0.5), m99 = shake::bench::quantile_us(monitor_t, 0.99);
+  const double b50 = shake::bench::quantile_us(both_t, 0.5), b99 = shake::bench::quantile_us(both_t, 0.99);
   std::printf(
       "safety monitor, %d actuators, %d ticks: median %.2f us, p99 %.2f us; servo law + monitor: "
       "median %.2f us, p99 %.2f us (target p99 <= 5 us); %d ticks tripped\n",

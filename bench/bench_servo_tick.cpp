@@ -3,8 +3,6 @@
 // on its own (CLOCK_MONOTONIC) over recorded-like varying sensor values, so that the median
 // and the p99 are per-tick figures, as the RT loop sees them. Target: p99 <= 5 us.
 //   build/bench/bench_servo_tick [ticks]
-#include <time.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,17 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "bench/tick_timing.hpp"
 #include "config/load.hpp"
 #include "control/servo/drive_buffer.hpp"
 #include "control/servo/servo_controller.hpp"
 
-namespace {
-long long now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<long long>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
-}
-}  // namespace
+using shake::bench::now_ns;
 
 int main(int argc, char** argv) {
   const int ticks = argc > 1 ? std::atoi(argv[1]) : 200000;
@@ -53,10 +46,7 @@ int main(int argc, char** argv) {
     servo.tick({l, p, a}, cmd, valve);
     t[static_cast<std::size_t>(k)] = now_ns() - start;
   }
-  std::sort(t.begin(), t.end());
-  const auto at = [&](double q) {
-    return static_cast<double>(t[static_cast<std::size_t>(q * (ticks - 1))]) / 1000.0;
-  };
+  const auto at = [&](double q) { return shake::bench::quantile_us(t, q); };
   std::printf(
       "servo tick, %d actuators, %d ticks: median %.2f us, p99 %.2f us, max %.2f us "
       "(target p99 <= 5 us)\n",
