@@ -9,11 +9,11 @@ dir="$root/build-tsan"
 # strongly, so the no-allocation guard's replacement of it (the proof that the servo tick
 # allocates nothing) would no longer link.
 sanitizer_build "$dir" -DSHAKE_SANITIZE_THREAD=ON -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" -- \
-  test_daemon test_integration test_daemon_process shaketabled shakectl
+  test_threads test_daemon_process shaketabled shakectl
 cd "$dir"
-# Threads: the RT runner and its rings (test_daemon), the station and rig session, the
-# bare-table campaign through the servo thread, and the daemon process (socket, job,
-# telemetry and servo threads, supervisor).
+# Threads: the RT runner and its rings, the station and rig session, the bare-table campaign
+# through the servo thread (test_threads: those files of test_daemon and test_integration), and
+# the daemon process (socket, job, telemetry and servo threads, supervisor).
 select='^(RtRunner|PeriodicLoop|SpscRing|LatencyStats|SocketServer|SocketServerTest|RigSession|'
 select+='CampaignOnBareTables|Daemon[A-Za-z]*)\.'
 # Left out: the daemon-process tests that run whole campaigns or long plays over the socket

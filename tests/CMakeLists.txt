@@ -33,6 +33,23 @@ shake_add_test_dir(control shake::control shake::test_support)
 target_link_libraries(test_control PRIVATE PkgConfig::hdf5)
 shake_add_test_dir(daemon shake::daemon shake::test_support)
 shake_add_test_dir(integration shake::daemon shake::test_support)
+# The tsan stage's program: the test files whose code runs on more than one thread (the RT
+# runner and its rings, the latency record, the socket server, the rig session, a campaign
+# through the servo thread), without the single-threaded rest of test_daemon and
+# test_integration, which that stage would build under TSan only to leave out.
+if(SHAKE_SANITIZE_THREAD)
+  add_executable(test_threads
+    daemon/test_rt_runner.cpp daemon/test_rt_periodic_loop.cpp daemon/test_rt_spsc_ring.cpp
+    daemon/test_rt_latency_stats.cpp daemon/test_socket_server.cpp
+    integration/test_rig_session.cpp integration/test_campaign_bare.cpp)
+  target_link_libraries(test_threads PRIVATE shake::daemon shake::test_support GTest::gtest_main
+                        GTest::gmock)
+  target_include_directories(test_threads PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_threads PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SHAKE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/integration/fixtures"
+    SHAKE_DATA_DIR="${PROJECT_SOURCE_DIR}/data" SHAKE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(test_threads DISCOVERY_TIMEOUT 60 PROPERTIES LABELS threads)
+endif()
 add_subdirectory(cli)
 add_subdirectory(daemon_process)
 add_subdirectory(comedi_emulator)

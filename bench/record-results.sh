@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Regenerates the measured figures in docs/results/: each NAME below runs its programs through
+# bench/record.sh, which writes docs/results/NAME.md with the date, the tree, the machine and
+# the command. Builds what they need first (the normal build/, benchmarks included).
+# Usage: bench/record-results.sh NAME...   or   bench/record-results.sh --list
+# Times (benchmarks) want a quiet machine; the simulation results (RMSE, runs, bandwidths) do
+# not depend on the machine.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build="${SHAKE_BUILD_DIR:-$root/build}"
+record() { "$root/bench/record.sh" "$@"; }
+
+# name: what it is (the docs that explain it), one line.
+declare -A about=(
+  [tune-servo]="Closed-loop response of the servo loop per DOF with the shipped gains, loaded and bare rigs (procedure: docs/servo.md, \"Servo tuning\"; CTest ServoOnRig.* asserts the bandwidths)."
+  [paper-table]="Zhang et al. 2023's scenarios on the simulated rig, beside the paper's figures (docs/iteration.md)."
+  [record-campaigns]="Every shipped record at full length through the daemon: the worst channel's relative RMSE per table run, for the accurate, the 180-degree and the bare-table FRF (docs/iteration.md, \"Every shipped record\"; CTest ShippedRecord.* asserts the goals)."
+  [benchmarks]="The Google Benchmark programs and the per-tick timings (medians; docs/servo.md and docs/development.md say what each measures and its target)."
+  [campaign-folder-size]="The size of a campaign folder per file (docs/operator-guide.md, \"The campaign folder\")."
+  [secant-large-error]="The secant method against the paper's 180-degree FRF error, per 1 Hz after every run (docs/iteration.md)."
+  [vertical-floor]="Why the vertical channels stop where they do: noise, repeatable error, nonlinearity, per band (docs/iteration.md)."
+  [iteration-study]="One method on El Centro at full length, per run and per line (docs/iteration.md)."
+)
+names=(tune-servo paper-table record-campaigns benchmarks campaign-folder-size
+       secant-large-error vertical-floor iteration-study)
+
+if [[ $# -eq 0 ]]; then
+  echo "usage: $0 NAME... | --list" >&2
+  exit 2
+fi
+if [[ $1 == --list ]]; then
+  for n in "${names[@]}"; do echo "$n: ${about[$n]}"; done
+  echo "(test-stages: SHAKE_STAGE_TIMES=docs/results/test-stages.md ./tests/run.sh;"
+  echo " unit-security: packaging/unit-security.sh after ./packaging/build-deb.sh)"
+  exit 0
+fi
+for n in "$@"; do
+  [[ -n ${about[$n]:-} ]] || { echo "unknown results '$n' (--list)" >&2; exit 2; }
+done
+
+"$root/.ci/build.sh"
+for n in "$@"; do
+  case $n in
+    tune-servo)
+      record "$n" --about "${about[$n]}" -- sh -c \
+        "tune_servo --config config/sim.yaml && tune_servo --config config/sim-bare.yaml" ;;
+    paper-table)
+      record "$n" --about "${about[$n]}" -- paper_table ;;
+    record-campaigns)
+      record "$n" --about "${about[$n]}" -- sh -c \
+        "echo '## accurate FRF'; record_campaigns.sh; echo; echo '## FRF turned by 180 degrees over 5-15 Hz'; FRF=perturbed record_campaigns.sh; echo; echo '## the bare tables FRF'; FRF=bare record_campaigns.sh" ;;
+    benchmarks)
+      # The per-tick timings, then the Google Benchmark programs (medians of 5 repetitions).
+      record "$n" --about "${about[$n]}" -- sh -c 'bench_servo_tick && bench_safety_monitor &&
+        for b in bench_plant bench_identify bench_conditioning bench_iterate bench_monitor_fanout \
+                 bench_comedi_io; do
+          "$b" --benchmark_repetitions=5 --benchmark_report_aggregates_only=true || exit 1
+        done' ;;
+    campaign-folder-size)
+      record "$n" --about "${about[$n]}" -- campaign_folder_size.sh ;;
+    secant-large-error)
+      record "$n" --about "${about[$n]}" -- secant_large_error ;;
+    vertical-floor)
+      record "$n" --about "${about[$n]}" -- vertical_floor ;;
+    iteration-study)
+      record "$n" --about "${about[$n]}" -- iteration_study ;;
+  esac
+done
