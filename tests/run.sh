@@ -33,7 +33,10 @@ for stage in "${stages[@]}"; do
 done
 
 began=$SECONDS
-existing=$(for d in build build-asan build-tsan build-fuzz; do [[ -d $root/$d ]] && echo -n "$d "; done)
+existing=""
+for d in build build-asan build-tsan build-fuzz; do
+  if [[ -d $root/$d ]]; then existing+="$d "; fi
+done
 "$root/.ci/install-deps.sh"
 times=("| packages | $((SECONDS - began)) s |")
 for stage in "${stages[@]}"; do
