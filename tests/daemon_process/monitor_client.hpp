@@ -168,10 +168,11 @@ inline nlohmann::json monitor_request(double rate_hz,
 
 /// Reads `c` until monitor_end (or the connection ends, or `timeout`) into `check`.
 inline void read_stream(UnixClient& c, StreamCheck& check,
-                        std::chrono::milliseconds timeout = std::chrono::seconds(60)) {
+                        std::chrono::milliseconds timeout = std::chrono::seconds(60),
+                        std::chrono::milliseconds per_line = std::chrono::seconds(10)) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (!check.ended && std::chrono::steady_clock::now() < deadline) {
-    const auto line = c.read_line(std::chrono::seconds(10));
+    const auto line = c.read_line(per_line);
     if (!line) break;
     check.line(*line);
   }

@@ -171,13 +171,16 @@ TEST(DaemonMonitor, SigtermEndsEveryStreamWithCompleteLinesAndMonitorEnd) {
   std::vector<std::string> event_lines;
   std::atomic<bool> in_run{false};
   // The streams run from before identification to the SIGTERM in iter_0: 40 s under TSan alone,
-  // 81 s beside another build, past read_stream's default 60 s. A dead stream still ends a
-  // reader within its 10 s per line.
+  // 81 s beside another build, past read_stream's default 60 s. While the job computes (the
+  // FRF, the first drive) the virtual-time rig stands still and no line comes: under TSan
+  // beside a build that took over the 10 s a reader waits per line by default, and the
+  // readers gave up before the daemon's end lines came (no monitor_end on either stream).
+  // Each waits up to the whole budget for a line; a dead stream still ends the test then.
   constexpr std::chrono::minutes kWholeStream{4};
-  std::thread reader_h([&] { read_stream(heavy, h, kWholeStream); });
-  std::thread reader_t([&] { read_stream(thin, t, kWholeStream); });
+  std::thread reader_h([&] { read_stream(heavy, h, kWholeStream, kWholeStream); });
+  std::thread reader_t([&] { read_stream(thin, t, kWholeStream, kWholeStream); });
   std::thread reader_e([&] {
-    while (auto line = events.read_line(std::chrono::seconds(20))) {
+    while (auto line = events.read_line(kWholeStream)) {
       const json e = json::parse(*line, nullptr, false);
       if (e.value("event", "") == "progress" && e.value("stage", "") == "iter_0") in_run = true;
       event_lines.push_back(*line);

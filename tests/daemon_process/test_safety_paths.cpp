@@ -180,10 +180,12 @@ void check_files_are_opened_with_the_peers_rights(const std::string& socket_grou
   const fs::path mine = private_dir(d.dir(), "nobodys", uid, gid);
   const std::string ref = d.make_reference(2.0);
   {
-    // An FRF to save: identified on the rig (as root).
+    // An FRF to save: identified on the rig (as root). Under TSan on a busy machine the
+    // identification takes over the 60 s a request waits by default.
     UnixClient root(d.socket());
     ASSERT_EQ(request(root, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true) << d.log();
-    ASSERT_EQ(request(root, {{"cmd", "identify"}})["ok"], true) << d.log();
+    ASSERT_EQ(request(root, {{"cmd", "identify"}}, std::chrono::minutes(5))["ok"], true)
+        << d.log();
   }
   const std::string socket = d.socket();
   const pid_t child = fork();
