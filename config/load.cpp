@@ -9,9 +9,11 @@
 
 namespace shake::config {
 
-LoadResult parse_rig_config(const std::string& yaml_text, const std::string& name) {
+LoadResult parse_rig_config(const std::string& yaml_text, const std::string& name,
+                            KeySchema* schema) {
   LoadResult result;
   YamlContext ctx(name);
+  ctx.record_keys(schema);
   YAML::Node top;
   try {
     top = YAML::Load(yaml_text);

@@ -11,6 +11,8 @@
 
 namespace shake::config {
 
+class KeySchema;
+
 /// Either a fully validated rig, or every problem found in the file.
 struct LoadResult {
   std::optional<RigConfig> rig;
@@ -24,8 +26,10 @@ inline constexpr std::size_t kMaxRigFileBytes = std::size_t{4} << 20;
 /// Parses and validates `path`. Never throws for bad input: all problems land in `errors`.
 LoadResult load_rig_config(const std::string& path);
 
-/// Same, from YAML text (`name` stands for the file in messages).
-LoadResult parse_rig_config(const std::string& yaml_text, const std::string& name);
+/// Same, from YAML text (`name` stands for the file in messages). With `schema`, every key the
+/// readers read is also recorded there (config/key_schema.hpp); the result is the same.
+LoadResult parse_rig_config(const std::string& yaml_text, const std::string& name,
+                            KeySchema* schema = nullptr);
 
 /// Loads or throws InputError with every diagnostic.
 RigConfig load_rig_config_or_throw(const std::string& path);

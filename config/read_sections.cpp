@@ -81,8 +81,9 @@ void read_specimen(MapReader& top, std::optional<SpecimenConfig>& specimen) {
     });
     // One set for every table, unless each table has its own.
     const Need alike = s.table_bearings.empty() ? kReq : kOpt;
-    m.vec3("bearing_stiffness_npm", s.bearing_stiffness_npm, in(1e3, 1e12), alike);
-    m.vec3("bearing_damping_nspm", s.bearing_damping_nspm, non_negative(1e10), alike);
+    const char* common = "`table_bearings` is not given";
+    m.when(common).vec3("bearing_stiffness_npm", s.bearing_stiffness_npm, in(1e3, 1e12), alike);
+    m.when(common).vec3("bearing_damping_nspm", s.bearing_damping_nspm, non_negative(1e10), alike);
     with_section(m, "flexible", kOpt, [&](MapReader& f) {
       FlexibleDeckConfig d;
       f.number("vertical_bending_stiffness_nm2", d.vertical_bending_stiffness_nm2, in(1e3, 1e14));
@@ -118,23 +119,30 @@ void read_fault(MapReader& f, FaultEvent& e) {
             {"pressure_switch", FaultKind::PressureSwitch}});
   const bool needs_actuator = e.kind == FaultKind::SensorDropout ||
                               e.kind == FaultKind::SensorBias || e.kind == FaultKind::ValveStuck;
-  f.string("actuator", e.actuator, needs_actuator ? kReq : kOpt);
+  f.when("`kind` is `sensor_dropout`, `sensor_bias` or `valve_stuck`")
+      .string("actuator", e.actuator, needs_actuator ? kReq : kOpt);
   const bool sensor_fault = e.kind == FaultKind::SensorDropout || e.kind == FaultKind::SensorBias;
-  f.choice("sensor", e.sensor,
-           {{"displacement", SensorKind::Displacement},
-            {"pressure", SensorKind::Pressure},
-            {"acceleration", SensorKind::Acceleration}},
-           sensor_fault ? kReq : kOpt);
-  f.choice("mode", e.mode,
-           {{"stuck", DropoutMode::Stuck},
-            {"nan", DropoutMode::NaN},
-            {"zero", DropoutMode::Zero},
-            {"full_scale", DropoutMode::FullScale}},
-           e.kind == FaultKind::SensorDropout ? kReq : kOpt);
-  f.number("bias", e.bias, any_finite(), e.kind == FaultKind::SensorBias ? kReq : kOpt);
-  f.number("pressure_pa", e.pressure_pa, non_negative(42e6),
-           e.kind == FaultKind::SupplyLoss ? kReq : kOpt);
-  f.number("duration_s", e.duration_s, in(0.001, 600.0), e.kind == FaultKind::IoHang ? kReq : kOpt);
+  f.when("`kind` is `sensor_dropout` or `sensor_bias`")
+      .choice("sensor", e.sensor,
+              {{"displacement", SensorKind::Displacement},
+               {"pressure", SensorKind::Pressure},
+               {"acceleration", SensorKind::Acceleration}},
+              sensor_fault ? kReq : kOpt);
+  f.when("`kind` is `sensor_dropout`")
+      .choice("mode", e.mode,
+              {{"stuck", DropoutMode::Stuck},
+               {"nan", DropoutMode::NaN},
+               {"zero", DropoutMode::Zero},
+               {"full_scale", DropoutMode::FullScale}},
+              e.kind == FaultKind::SensorDropout ? kReq : kOpt);
+  f.when("`kind` is `sensor_bias`")
+      .number("bias", e.bias, any_finite(), e.kind == FaultKind::SensorBias ? kReq : kOpt);
+  f.when("`kind` is `supply_loss`")
+      .number("pressure_pa", e.pressure_pa, non_negative(42e6),
+              e.kind == FaultKind::SupplyLoss ? kReq : kOpt);
+  f.when("`kind` is `io_hang`")
+      .number("duration_s", e.duration_s, in(0.001, 600.0),
+              e.kind == FaultKind::IoHang ? kReq : kOpt);
 }
 
 }  // namespace
@@ -161,7 +169,8 @@ void read_backend(MapReader& top, BackendConfig& b) {
       });
     });
     const Need comedi_need = b.kind == BackendKind::Comedi ? kReq : kOpt;
-    with_section(m, "comedi", comedi_need, [&](MapReader& c) { read_comedi_backend(c, b.comedi); });
+    with_section(m.when("`kind` is `comedi`"), "comedi", comedi_need,
+                 [&](MapReader& c) { read_comedi_backend(c, b.comedi); });
   });
 }
 

@@ -30,7 +30,7 @@ void read_daemon(MapReader& top, DaemonConfig& d);
 /// Each element of the sequence under `key`, as a MapReader with path `key[i]`.
 template <class F>
 void for_each_item(MapReader& parent, const char* key, Need need, F&& f) {
-  const YAML::Node seq = parent.child(key, need);
+  const YAML::Node seq = parent.list(key, need);
   if (!seq.IsDefined() || seq.IsNull()) return;
   if (!seq.IsSequence()) {
     parent.context().error(seq.Mark(), parent.path_of(key),
@@ -47,7 +47,7 @@ void for_each_item(MapReader& parent, const char* key, Need need, F&& f) {
 /// Runs `f` on the sub-mapping `key` (if present, or reports it missing when required).
 template <class F>
 void with_section(MapReader& parent, const char* key, Need need, F&& f) {
-  const YAML::Node node = parent.child(key, need);
+  const YAML::Node node = parent.section(key, need);
   if (!node.IsDefined() || node.IsNull()) return;
   MapReader section(parent.context(), node, parent.path_of(key));
   if (!section.valid()) return;

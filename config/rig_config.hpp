@@ -3,7 +3,8 @@
 // Units are SI throughout (m, kg, s, Pa, N) except where a name says otherwise (`_g` is in
 // units of standard gravity, `_hz` in hertz, `_lpm` in litres per minute). Every struct here is
 // plain data: the loader fills it and guarantees the documented ranges, so the layers above
-// (plant_sim, hal, control, daemon) may rely on them without re-checking.
+// (plant_sim, hal, control, daemon) may rely on them without re-checking. Each compares member
+// by member (==).
 #pragma once
 
 #include <array>
@@ -34,6 +35,7 @@ struct HydraulicsConfig {
   double pressure_ramp_s = 1.0;      ///< time for the supply to ramp between stages
   double bulk_modulus_pa = 0.7e9;    ///< effective bulk modulus of oil + hoses
   double oil_density_kgpm3 = 845.0;
+  bool operator==(const HydraulicsConfig&) const = default;
 };
 
 /// Servo valve: second-order spool, critically-centred 4-way orifice.
@@ -42,6 +44,7 @@ struct ValveConfig {
   double rated_pressure_drop_pa = 7e6;  ///< total valve drop (both lands) at rated flow
   double natural_frequency_hz = 120.0;
   double damping_ratio = 0.7;
+  bool operator==(const ValveConfig&) const = default;
 };
 
 /// Hydraulic cylinder hardware shared by all actuators of the rig.
@@ -55,6 +58,7 @@ struct ActuatorModelConfig {
   double end_stop_stiffness_npm = 5.0e8;   ///< cushion beyond +-stroke/2
   double end_stop_damping_nspm = 2.0e6;
   ValveConfig valve;
+  bool operator==(const ActuatorModelConfig&) const = default;
 };
 
 /// One actuator: where it acts on the platform and along which line.
@@ -63,11 +67,13 @@ struct ActuatorConfig {
   Vec3 position_m{};       ///< attachment point on the platform, table frame, from the COM
   Vec3 direction{};        ///< unit line of action (normalised by the loader)
   double stroke_m = 0.25;  ///< full stroke; the piston is centred at rest (+-stroke/2)
+  bool operator==(const ActuatorConfig&) const = default;
 };
 
 struct PlatformConfig {
   double mass_kg = 4000.0;
   Vec3 size_m{3.0, 3.0, 0.6};  ///< box whose uniform inertia stands for the platform's
+  bool operator==(const PlatformConfig&) const = default;
 };
 
 struct TableConfig {
@@ -75,6 +81,7 @@ struct TableConfig {
   Vec3 origin_m{};   ///< platform COM at rest, global frame
   PlatformConfig platform;
   std::vector<ActuatorConfig> actuators;  ///< 8 per table on the shipped rigs (>= 6 required)
+  bool operator==(const TableConfig&) const = default;
 };
 
 /// The specimen: one rigid body spanning both tables on elastic bearings.
@@ -82,6 +89,7 @@ struct TableConfig {
 struct BearingSetConfig {
   Vec3 stiffness_npm{};
   Vec3 damping_nspm{};
+  bool operator==(const BearingSetConfig&) const = default;
 };
 
 /// A flexible specimen: the deck as a uniform Euler-Bernoulli beam along x (its length size_m[0])
@@ -94,6 +102,7 @@ struct FlexibleDeckConfig {
   double modal_damping = 0.03;                  ///< damping ratio of every elastic mode
   int modes_per_kind = 2;                       ///< elastic modes kept of each of the three kinds
   int elements = 24;                            ///< beam elements of the modal analysis
+  bool operator==(const FlexibleDeckConfig&) const = default;
 };
 
 struct SpecimenConfig {
@@ -114,6 +123,7 @@ struct SpecimenConfig {
     if (table < table_bearings.size()) return table_bearings[table];
     return {bearing_stiffness_npm, bearing_damping_nspm};
   }
+  bool operator==(const SpecimenConfig&) const = default;
 };
 
 // ---- sensors, faults, backend ---------------------------------------------------------------
@@ -122,6 +132,7 @@ struct SensorChannelConfig {
   double range = 0.0;      ///< full-scale (+-range) of the ADC, in the sensor's unit
   int bits = 16;           ///< ADC resolution over +-range
   double noise_rms = 0.0;  ///< white noise before quantisation, in the sensor's unit
+  bool operator==(const SensorChannelConfig&) const = default;
 };
 
 struct SensorsConfig {
@@ -129,6 +140,7 @@ struct SensorsConfig {
   SensorChannelConfig pressure{30e6, 16, 2e4};      ///< differential pressure, Pa
   SensorChannelConfig acceleration{5.0, 16, 2e-3};  ///< accelerometer along the actuator, g
   int valve_dac_bits = 16;                          ///< over the -1..1 command range
+  bool operator==(const SensorsConfig&) const = default;
 };
 
 enum class FaultKind : std::uint8_t {
@@ -158,12 +170,14 @@ struct FaultEvent {
   /// as a connector reseated or a valve freed, so that `reset` can be shown to recover.
   double duration_s = 0.0;
   int actuator_index = -1;  ///< resolved by the loader (global index)
+  bool operator==(const FaultEvent&) const = default;
 };
 
 struct SimBackendConfig {
   int substeps = 10;       ///< integrator steps per servo tick
   std::uint64_t seed = 1;  ///< sensor-noise seed: same seed, bit-identical outputs
   std::vector<FaultEvent> faults;
+  bool operator==(const SimBackendConfig&) const = default;
 };
 
 /// Analogue reference of a Comedi input (comedi AREF_GROUND, AREF_COMMON, AREF_DIFF, AREF_OTHER).
@@ -183,6 +197,7 @@ struct ComediChannel {
   double offset = 0.0;    ///< engineering-unit offset
   double null_v = 0.0;    ///< outputs: volts at a null command
   int line = 0;           ///< 1-based line of the entry in the rig file (0: not from a file)
+  bool operator==(const ComediChannel&) const = default;
 };
 
 /// One digital line; `active_low`: the asserted state is the line at 0 (wired e-stops).
@@ -192,6 +207,7 @@ struct ComediDigital {
   int channel = 0;
   bool active_low = false;
   int line = 0;
+  bool operator==(const ComediDigital&) const = default;
 };
 
 /// The rig's interlock lines (each optional; a rig without them leaves the frame's defaults).
@@ -200,6 +216,7 @@ struct ComediDigitalMap {
   std::optional<ComediDigital> hp_solenoid;  ///< output: high-pressure solenoid (off: low)
   std::optional<ComediDigital> estop;        ///< input: e-stop pressed (wired active low)
   std::optional<ComediDigital> pressure_ok;  ///< input: the power unit's pressure-OK contact
+  bool operator==(const ComediDigitalMap&) const = default;
 };
 
 /// What the start-up check expects of a device (empty: not checked).
@@ -208,6 +225,7 @@ struct ComediDeviceExpect {
   std::string driver;
   std::string board;
   int line = 0;
+  bool operator==(const ComediDeviceExpect&) const = default;
 };
 
 /// What paces the servo loop on Comedi boards: the CPU's clock (each tick's inputs read by
@@ -227,6 +245,7 @@ struct ComediBackendConfig {
   ComediChannel supply_pressure_input;                  ///< supply transducer (Pa per volt)
   std::optional<ComediChannel> supply_pressure_output;  ///< analogue pressure set-point, if any
   ComediDigitalMap digital;
+  bool operator==(const ComediBackendConfig&) const = default;
 };
 
 enum class BackendKind : std::uint8_t { Sim, Comedi };
@@ -235,6 +254,7 @@ struct BackendConfig {
   BackendKind kind = BackendKind::Sim;
   SimBackendConfig sim;
   ComediBackendConfig comedi;
+  bool operator==(const BackendConfig&) const = default;
 };
 
 // ---- control ---------------------------------------------------------------------------------
@@ -246,6 +266,7 @@ struct DofGains {
   double ka = 0.0;    ///< acceleration feedback, s^2/m
   double ff_v = 0.0;  ///< command-velocity feed-forward, s/m
   double ff_a = 0.0;  ///< command-acceleration feed-forward, s^2/m
+  bool operator==(const DofGains&) const = default;
 };
 
 /// Feed-forward of the actuators' Coulomb friction (off at 0 N). Where the commanded piston
@@ -256,6 +277,7 @@ struct DofGains {
 struct FrictionCompensationConfig {
   double coulomb_n = 0.0;         ///< per actuator, as measured on the rig (0: off)
   double smoothing_mps = 2.0e-3;  ///< width of the reversal in commanded velocity
+  bool operator==(const FrictionCompensationConfig&) const = default;
 };
 
 struct ServoConfig {
@@ -272,6 +294,7 @@ struct ServoConfig {
   /// (control/tuning/loop_stability.hpp); the shipped gains have 1.94.
   double min_gain_margin = 1.5;
   FrictionCompensationConfig friction_compensation;
+  bool operator==(const ServoConfig&) const = default;
 };
 
 struct LimitsConfig {
@@ -280,6 +303,7 @@ struct LimitsConfig {
   Vec3 acceleration_g{1.5, 1.5, 1.2};
   double rotation_rad = 0.02;
   double valve_command = 0.95;  ///< predicted peak valve command allowed before a run
+  bool operator==(const LimitsConfig&) const = default;
 };
 
 struct RealtimeConfig {
@@ -287,6 +311,7 @@ struct RealtimeConfig {
   int cpu = -1;                    ///< CPU to pin the servo thread to; -1 leaves it free
   bool require = false;            ///< refuse to start without SCHED_FIFO + mlockall
   int max_consecutive_misses = 5;  ///< this many missed periods in a row latch a fault
+  bool operator==(const RealtimeConfig&) const = default;
 };
 
 /// What the servo thread is sized for (its buffers are fixed at compile time; the loader
@@ -301,6 +326,7 @@ struct ChannelConfig {
   std::string name;  ///< "X1"
   int table = 0;     ///< index into RigConfig::tables
   Dof dof = Dof::X;  ///< translational DOF
+  bool operator==(const ChannelConfig&) const = default;
 };
 
 struct IdentificationConfig {
@@ -315,6 +341,7 @@ struct IdentificationConfig {
   bool refuse_low_coherence = false;  ///< refuse (true) or warn (false) below the gate
   double rcond = 1e-3;                ///< SVD threshold of the regularised inverse
   std::uint64_t seed = 7;
+  bool operator==(const IdentificationConfig&) const = default;
 };
 
 /// Adaptive: the paper's per-line complex Broyden with learning runs (two runs per iteration).
@@ -345,6 +372,7 @@ struct IterationConfig {
   double probe_hz = 14.947;
   double secant_band_hz = 1.0;     ///< secant: width of a band of lines sharing one model error
   double secant_first_gain = 1.0;  ///< secant: gain of the first step, before any secant pair
+  bool operator==(const IterationConfig&) const = default;
 };
 
 struct DaemonConfig {
@@ -354,6 +382,7 @@ struct DaemonConfig {
   std::vector<std::string> motion_users;  ///< may move the table (root always may)
   std::vector<std::string> motion_groups;
   double watchdog_progress_s = 1.0;  ///< RT loop must advance within this to ping systemd
+  bool operator==(const DaemonConfig&) const = default;
 };
 
 struct RigConfig {
@@ -380,6 +409,7 @@ struct RigConfig {
   [[nodiscard]] int actuator_count() const;
   /// Global actuator index of `name`, or -1.
   [[nodiscard]] int actuator_index(const std::string& actuator_name) const;
+  bool operator==(const RigConfig&) const = default;
 };
 
 /// The iterated channels' names, in config order (the columns of every drive and response).

@@ -23,12 +23,14 @@ const char* trip_action_name(TripAction a);
 struct Limit {
   double limit = 0.0;
   TripAction action = TripAction::Stop;
+  bool operator==(const Limit&) const = default;
 };
 
 /// A limit per translation axis x, y, z of a table.
 struct AxisLimit {
   std::array<double, 3> limit{};
   TripAction action = TripAction::Stop;
+  bool operator==(const AxisLimit&) const = default;
 };
 
 /// The end-of-stroke trip: it fires when the actuator would come to rest beyond
@@ -45,6 +47,7 @@ struct StrokeGuardConfig {
   double deceleration_mps2 = 35.7;  ///< braking force / mass (derived)
   double oil_column_hz = 14.0;      ///< lowest oil-column mode of a table (derived)
   double velocity_filter_hz = 50;   ///< low-pass of the velocity the guard extrapolates
+  bool operator==(const StrokeGuardConfig&) const = default;
 };
 
 /// Sensor plausibility from the rig's own redundancy (docs/safety.md for each test).
@@ -72,11 +75,13 @@ struct PlausibilityConfig {
   double isolation_s = 0.08;
   double displacement_range_m = 0.005;  ///< an LVDT beyond half stroke + this is implausible
   double persistence_s = 0.005;         ///< a test must fail this long in a row to trip
+  bool operator==(const PlausibilityConfig&) const = default;
 };
 
 struct SupplyGuardConfig {
   double min_fraction = 0.85;  ///< of the stage asked for (low or supply pressure)
   TripAction action = TripAction::Abort;
+  bool operator==(const SupplyGuardConfig&) const = default;
 };
 
 struct SafetyConfig {
@@ -97,6 +102,7 @@ struct SafetyConfig {
   PlausibilityConfig plausibility;
   SupplyGuardConfig supply;
   double rest_velocity_mps = 0.01;  ///< every actuator slower than this: the table is at rest
+  bool operator==(const SafetyConfig&) const = default;
 };
 
 /// The defaults that follow from the rest of `rig` (its limits, supply, masses, valve):

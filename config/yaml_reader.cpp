@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "config/did_you_mean.hpp"
+#include "config/key_schema.hpp"
 
 namespace shake::config {
 
@@ -29,15 +30,30 @@ bool Bounds::contains(double v) const {
 }
 
 std::string Bounds::describe() const {
+  if (lo <= -1e300 && hi >= 1e300) return "finite";
+  if (hi >= 1e300) return (lo_open ? "> " : ">= ") + format_number(lo);
+  return "in " + std::string(1, lo_open ? '(' : '[') + format_number(lo) + ", " +
+         format_number(hi) + (hi_open ? ')' : ']');
+}
+
+std::string format_number(double v) {
   std::ostringstream s;
   s.precision(6);
-  if (lo <= -1e300 && hi >= 1e300) return "finite";
-  if (hi >= 1e300) {
-    s << (lo_open ? "> " : ">= ") << lo;
-  } else {
-    s << "in " << (lo_open ? '(' : '[') << lo << ", " << hi << (hi_open ? ')' : ']');
-  }
+  s << v;
   return s.str();
+}
+
+std::string fold_indices(const std::string& path) {
+  std::string out;
+  out.reserve(path.size());
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    out += path[i];
+    if (path[i] != '[') continue;
+    std::size_t j = i + 1;
+    while (j < path.size() && path[j] >= '0' && path[j] <= '9') ++j;
+    if (j > i + 1 && j < path.size() && path[j] == ']') i = j - 1;  // keep the ']'
+  }
+  return out;
 }
 
 Bounds positive(double hi) {
@@ -86,6 +102,30 @@ bool MapReader::has(const char* key) {
   return valid_ && node_[key].IsDefined() && !node_[key].IsNull();
 }
 
+void MapReader::record(const char* key, KeyKind kind, Need need, std::string range,
+                       std::string default_value, std::vector<std::string> choices) {
+  KeyRecord r;
+  r.path = fold_indices(path_of(key));
+  r.kind = kind;
+  r.range = std::move(range);
+  r.choices = std::move(choices);
+  r.need = need;
+  if (condition_ != nullptr) r.condition = condition_;
+  condition_ = nullptr;
+  if (need == Need::Optional) r.default_value = std::move(default_value);
+  ctx_.schema()->add(std::move(r));
+}
+
+YAML::Node MapReader::section(const char* key, Need need) {
+  if (recording()) record(key, KeyKind::Section, need, "", "");
+  return child(key, need);
+}
+
+YAML::Node MapReader::list(const char* key, Need need) {
+  if (recording()) record(key, KeyKind::Sections, need, "", "");
+  return child(key, need);
+}
+
 YAML::Node MapReader::child(const char* key, Need need) {
   known_.emplace_back(key);
   if (!valid_) return YAML::Node(YAML::NodeType::Undefined);
@@ -116,12 +156,17 @@ bool MapReader::scalar_number(const char* key, const YAML::Node& value, double& 
 }
 
 bool MapReader::number(const char* key, double& out, const Bounds& bounds, Need need) {
+  if (recording()) record(key, KeyKind::Number, need, bounds.describe(), format_number(out));
   const YAML::Node value = child(key, need);
   if (!value.IsDefined() || value.IsNull()) return false;
   return scalar_number(path_of(key).c_str(), value, out, bounds);
 }
 
 bool MapReader::integer(const char* key, int& out, long long lo, long long hi, Need need) {
+  if (recording()) {
+    record(key, KeyKind::Integer, need,
+           "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", std::to_string(out));
+  }
   const YAML::Node value = child(key, need);
   if (!value.IsDefined() || value.IsNull()) return false;
   long long v = 0;
@@ -142,6 +187,7 @@ bool MapReader::integer(const char* key, int& out, long long lo, long long hi, N
 }
 
 bool MapReader::unsigned64(const char* key, std::uint64_t& out, Need need) {
+  if (recording()) record(key, KeyKind::Integer, need, ">= 0", std::to_string(out));
   const YAML::Node value = child(key, need);
   if (!value.IsDefined() || value.IsNull()) return false;
   unsigned long long v = 0;
@@ -157,6 +203,7 @@ bool MapReader::unsigned64(const char* key, std::uint64_t& out, Need need) {
 }
 
 bool MapReader::boolean(const char* key, bool& out, Need need) {
+  if (recording()) record(key, KeyKind::Boolean, need, "", out ? "true" : "false");
   const YAML::Node value = child(key, need);
   if (!value.IsDefined() || value.IsNull()) return false;
   bool v = false;
@@ -170,6 +217,11 @@ bool MapReader::boolean(const char* key, bool& out, Need need) {
 }
 
 bool MapReader::string(const char* key, std::string& out, Need need) {
+  if (recording()) record(key, KeyKind::String, need, "non-empty", out);
+  return read_string(key, out, need);
+}
+
+bool MapReader::read_string(const char* key, std::string& out, Need need) {
   const YAML::Node value = child(key, need);
   if (!value.IsDefined() || value.IsNull()) return false;
   if (!value.IsScalar() || value.Scalar().empty()) {
@@ -182,6 +234,11 @@ bool MapReader::string(const char* key, std::string& out, Need need) {
 }
 
 bool MapReader::strings(const char* key, std::vector<std::string>& out, Need need) {
+  if (recording()) {
+    std::string items;
+    for (const auto& item : out) items += (items.empty() ? "" : ", ") + item;
+    record(key, KeyKind::Strings, need, "non-empty", "[" + items + "]");
+  }
   const YAML::Node value = child(key, need);
   if (!value.IsDefined() || value.IsNull()) return false;
   if (!value.IsSequence()) {
@@ -225,11 +282,22 @@ bool MapReader::fixed_list(const char* key, double* out, std::size_t n, const Bo
   return ok;
 }
 
+namespace {
+template <std::size_t N>
+std::string number_list_text(const std::array<double, N>& values) {
+  std::string s;
+  for (const double v : values) s += (s.empty() ? "[" : ", ") + format_number(v);
+  return s + "]";
+}
+}  // namespace
+
 bool MapReader::vec3(const char* key, std::array<double, 3>& out, const Bounds& bounds, Need need) {
+  if (recording()) record(key, KeyKind::Triple, need, bounds.describe(), number_list_text(out));
   return fixed_list(key, out.data(), 3, bounds, need);
 }
 
 bool MapReader::pair(const char* key, std::array<double, 2>& out, const Bounds& bounds, Need need) {
+  if (recording()) record(key, KeyKind::Pair, need, bounds.describe(), number_list_text(out));
   return fixed_list(key, out.data(), 2, bounds, need);
 }
 

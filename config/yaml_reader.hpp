@@ -3,6 +3,10 @@
 // A MapReader wraps one mapping. Each accessor both reads a key and declares it known; finish()
 // then reports the keys nobody asked for, with a "did you mean" for near misses. Errors are
 // collected, not thrown, so one pass reports every problem of a file.
+//
+// With a KeySchema on the context (config/key_schema.hpp), every accessor also records the key
+// it reads: its path, kind, range, need and the value `out` holds before the read (its
+// default). That is how docs/configuration.md's reference tables are made from this code.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -18,6 +22,8 @@
 
 namespace shake::config {
 
+class KeySchema;
+
 class YamlContext {
  public:
   explicit YamlContext(std::string file) : file_(std::move(file)) {}
@@ -26,10 +32,15 @@ class YamlContext {
   [[nodiscard]] const std::string& file() const { return file_; }
   [[nodiscard]] const std::vector<Diagnostic>& diagnostics() const { return diagnostics_; }
   [[nodiscard]] bool failed() const { return !diagnostics_.empty(); }
+  /// Records every key read from now on into `schema` (nullptr: none, the default). Reading
+  /// does the same either way.
+  void record_keys(KeySchema* schema) { schema_ = schema; }
+  [[nodiscard]] KeySchema* schema() const { return schema_; }
 
  private:
   std::string file_;
   std::vector<Diagnostic> diagnostics_;
+  KeySchema* schema_ = nullptr;
 };
 
 /// Numeric range; open ends exclude the bound.
@@ -48,6 +59,20 @@ Bounds in(double lo, double hi);  ///< [lo, hi]
 
 enum class Need : std::uint8_t { Required, Optional };
 
+/// What a key holds, as the reference tables name it.
+enum class KeyKind : std::uint8_t {
+  Number,
+  Integer,
+  Boolean,
+  String,
+  Strings,  ///< a list of strings
+  Triple,   ///< [x, y, z]
+  Pair,     ///< [a, b]
+  Choice,   ///< one of a fixed set of words
+  Section,  ///< a mapping of keys
+  Sections  ///< a list of mappings
+};
+
 class MapReader {
  public:
   /// `node` must be a mapping; if it is not, that is reported and every read fails quietly.
@@ -61,6 +86,16 @@ class MapReader {
 
   /// The value node of `key` (declared known); a missing required key is reported.
   YAML::Node child(const char* key, Need need);
+  /// child() of a mapping (`section`) or a list of mappings (`list`), recorded as such.
+  YAML::Node section(const char* key, Need need);
+  YAML::Node list(const char* key, Need need);
+
+  /// Says, for the key schema, when the next key read is required: `need` there depends on
+  /// other keys (e.g. "`kind` is `comedi`"). Nothing else; a no-op unless keys are recorded.
+  MapReader& when(const char* condition) {
+    if (recording()) condition_ = condition;
+    return *this;
+  }
 
   // Each returns true when the key was present and valid (then `out` is written).
   bool number(const char* key, double& out, const Bounds& bounds, Need need = Need::Required);
@@ -77,8 +112,17 @@ class MapReader {
   template <class E>
   bool choice(const char* key, E& out, std::initializer_list<std::pair<const char*, E>> options,
               Need need = Need::Required) {
+    if (recording()) {
+      std::vector<std::string> choices;
+      std::string current;
+      for (const auto& [name, value] : options) {
+        choices.emplace_back(name);
+        if (current.empty() && value == out) current = name;
+      }
+      record(key, KeyKind::Choice, need, "", current, std::move(choices));
+    }
     std::string text;
-    if (!string(key, text, need)) return false;
+    if (!read_string(key, text, need)) return false;
     std::vector<std::string> names;
     for (const auto& [name, value] : options) {
       if (text == name) {
@@ -95,6 +139,11 @@ class MapReader {
   void finish();
 
  private:
+  [[nodiscard]] bool recording() const { return ctx_.schema() != nullptr; }
+  /// Adds `key` to the context's schema (only call when recording()).
+  void record(const char* key, KeyKind kind, Need need, std::string range,
+              std::string default_value, std::vector<std::string> choices = {});
+  bool read_string(const char* key, std::string& out, Need need);
   void report_bad_choice(const char* key, const std::string& text,
                          const std::vector<std::string>& names);
   bool scalar_number(const char* key, const YAML::Node& value, double& out, const Bounds& bounds);
@@ -105,6 +154,7 @@ class MapReader {
   std::string path_;
   bool valid_ = false;
   std::vector<std::string> known_;
+  const char* condition_ = nullptr;  ///< of the next key recorded (when())
 };
 
 /// Node kind in words, for "expected a mapping, got a sequence".
