@@ -17,6 +17,7 @@ struct CommandGroup {
   const char* usage;    ///< the group's verbs and options
   /// Runs `<verb> [arguments]` (args[0] is the verb); returns the exit status.
   int (*run)(const std::vector<std::string>& args);
+  bool runs_without_verb = false;  ///< no verb: run({}) rather than the usage and status 2
 };
 
 struct Verb {
@@ -37,5 +38,7 @@ const CommandGroup& frf_group();
 const CommandGroup& results_group();
 /// A campaign folder as plots and an HTML page (offline).
 const CommandGroup& report_group();
+/// docs/configuration.md's reference tables (offline).
+const CommandGroup& config_reference_group();
 
 }  // namespace shake::daemon::shakectl

@@ -20,7 +20,8 @@ namespace {
 using namespace shake::daemon::shakectl;
 
 std::vector<const CommandGroup*> groups() {
-  return {&reference_group(), &frf_group(), &results_group(), &report_group()};
+  return {&reference_group(), &frf_group(), &results_group(), &report_group(),
+          &config_reference_group()};
 }
 
 }  // namespace
@@ -85,7 +86,7 @@ int main(int argc, char** argv) {
   for (const auto& [g, sub] : offline) {
     if (!sub->parsed()) continue;
     const std::vector<std::string> args = sub->remaining();
-    if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+    if (args.empty() ? !g->runs_without_verb : (args[0] == "--help" || args[0] == "-h")) {
       std::fputs(g->usage, args.empty() ? stderr : stdout);
       return args.empty() ? kExitUsage : kExitOk;
     }
