@@ -184,7 +184,7 @@ void check_files_are_opened_with_the_peers_rights(const std::string& socket_grou
     // identification takes over the 60 s a request waits by default.
     UnixClient root(d.socket());
     ASSERT_EQ(request(root, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true) << d.log();
-    ASSERT_EQ(request(root, {{"cmd", "identify"}}, std::chrono::minutes(5))["ok"], true)
+    ASSERT_EQ(request(root, {{"cmd", "identify"}}, std::chrono::milliseconds(300000))["ok"], true)
         << d.log();
   }
   const std::string socket = d.socket();
