@@ -1,4 +1,4 @@
-// The servo thread's tick body: read -> control law -> safety monitor -> write -> record.
+// The servo thread's tick body: read -> the controller in charge -> safety -> write -> record.
 //
 // ServoStation is what the RT runner calls every period. Everything it touches is allocated
 // in the constructor; the tick is noexcept and calls nothing but the backend's read/write.
@@ -12,10 +12,24 @@
 //   status()           RT -> anyone: relaxed atomics, each field consistent on its own
 //   safety_events()    RT -> one consumer: every latched fault and the start of every warning
 //   (status() also publishes the fault record and the last warning each whole: rt::SeqPublished)
-// The safety monitor (control/safety/safety_monitor.hpp) runs every tick after the servo law;
-// its trip is latched with its action: stop (fade to hold), abort (valve outputs null in the
-// same tick), hydraulics off (abort and supply target 0). A latched stop escalates to a later
-// abort or hydraulics off. Reset is refused while the latched fault's cause is present.
+//
+// What it is made of (each in its own file, each tick noexcept and allocation-free):
+//   control::servo::ServoController  the servo law: estimator, hold pose, modes and fades,
+//                      gains; one for the station, steered by the two controllers below
+//   DriveHoldController  (drive_hold_controller.hpp) in charge in every servo mode but
+//                      OpenLoop: arm, hold, a run's drive faded in and out, abort ramp, off
+//   OpenLoopController (open_loop_controller.hpp) in charge in OpenLoop: commissioning's
+//                      one valve at an offset, every other at null, and its record
+//   SafetySupervisor   (safety_supervisor.hpp) the fault latch: runs the safety monitor
+//                      every tick after the law, latches its trips and the station's own
+//                      faults with their action, escalates, refuses reset while the cause is
+//                      present; the station applies the action to the controller in charge:
+//                      stop (fade to hold), abort (valve outputs null in the same tick),
+//                      hydraulics off (abort and supply target 0)
+// The station itself keeps the rest: the command ring and the stop/abort counters (a run or
+// an offset whose ticket predates a request is refused), which controller is in charge (the
+// law's mode says: OpenLoop or not; the switch is bumpless, as the law's modes are), the
+// backend's I/O and its faults, the sample ring, the status it publishes, and the pacing.
 // In virtual time the station blocks (futex wait on an atomic) at the start of a tick while
 // nothing is happening (no run, no fade, no pressure ramp, no keep-alive), so an idle
 // simulated daemon does not burn a core and simulated time stands still.
@@ -23,15 +37,19 @@
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
 
 #include "config/rig_config.hpp"
-#include "control/safety/safety_monitor.hpp"
 #include "control/servo/servo_controller.hpp"
 #include "daemon/rt/pacer.hpp"
 #include "daemon/rt/periodic_loop.hpp"
 #include "daemon/rt/seq_published.hpp"
 #include "daemon/rt/spsc_ring.hpp"
+#include "daemon/station/channel_map.hpp"
+#include "daemon/station/drive_hold_controller.hpp"
+#include "daemon/station/open_loop_controller.hpp"
 #include "daemon/station/play_run.hpp"
+#include "daemon/station/safety_supervisor.hpp"
 #include "daemon/station/station_types.hpp"
 #include "hal/backend.hpp"
 
@@ -40,7 +58,6 @@ namespace shake::daemon {
 using StationCommandRing = rt::SpscRing<StationCommand, 64>;
 using GainsRing = rt::SpscRing<control::servo::ServoGains, 8>;
 using SampleRing = rt::SpscRing<SampleRecord, 8192>;
-using SafetyEventRing = rt::SpscRing<FaultRecord, 64>;
 
 struct StationStatus {
   std::uint64_t tick = 0;
@@ -92,7 +109,7 @@ class ServoStation final : public rt::Pacer {
   [[nodiscard]] StationStatus status() const noexcept;
   [[nodiscard]] SampleRing& samples() noexcept { return samples_; }
   /// Latched faults and started warnings, for the log and events (one consumer).
-  [[nodiscard]] SafetyEventRing& safety_events() noexcept { return safety_events_; }
+  [[nodiscard]] SafetyEventRing& safety_events() noexcept { return safety_.events(); }
   /// Commands executed so far (the supervisor waits on this to know a command took effect).
   [[nodiscard]] std::uint64_t commands_done() const noexcept {
     return commands_done_.load(std::memory_order_acquire);
@@ -103,29 +120,18 @@ class ServoStation final : public rt::Pacer {
   /// Stop and abort requests not seen yet; gains offered.
   void take_requests() noexcept;
   void wake() noexcept;
-  /// Runs the safety monitor on this tick's readings and latches (or warns) what it finds.
+  /// The open-loop valve test is in charge (the law is in OpenLoop), else the drive/hold
+  /// controller.
+  [[nodiscard]] bool open_loop_in_charge() const noexcept;
+  /// Runs the safety supervisor on this tick's readings and takes the action it latched.
   void check_sensors(std::uint64_t tick) noexcept;
   /// A fault the station itself detects (I/O, deadline, control law), with the fastest stop.
   void latch_fault(FaultCode code, int actuator, std::uint64_t tick) noexcept;
-  void latch_fault(const control::safety::Trip& trip, std::uint64_t tick) noexcept;
-  void warn(const control::safety::Trip& trip, std::uint64_t tick) noexcept;
-  /// Reset: clears the latched fault unless its cause is still present.
-  void clear_fault() noexcept;
-  /// After a latch: the ticks the valves reached null and the table came to rest; the cause.
-  void track_fault(std::uint64_t tick) noexcept;
-  /// What "the cause is gone" means, per fault: docs/safety.md, "Faults, status and reset".
-  [[nodiscard]] bool cause_present() const noexcept;
-  /// Publishes the run's outcome and lets go of it (the owner may free it from then on).
-  void end_run(RunOutcome outcome) noexcept;
-  /// A stop was received: the run plays on through the servo's fade-out.
-  [[nodiscard]] bool stopping() const noexcept;
-  void record_run_sample() noexcept;
-  /// OpenLoop command: refused (ticket, fault, not holding) or begun.
+  /// What a latch asks for, now, of the controller in charge (and of the supply).
+  void take_action(std::optional<config::TripAction> action) noexcept;
+  [[nodiscard]] StationCauses causes() const noexcept { return {io_failed_, loop_faulted_}; }
+  /// OpenLoop command: refused (ticket, run) or handed to the open-loop controller.
   void start_open_loop(const StationCommand& c, std::uint64_t tick) noexcept;
-  /// After the servo's tick: the open-loop offset's readings, and its end.
-  void track_open_loop(std::uint64_t tick) noexcept;
-  /// Fades the offset out once the fight it causes is half way to tripping (Ended).
-  void end_open_loop_near_limits(std::size_t actuator) noexcept;
   void push_sample(std::uint64_t tick) noexcept;
   void publish_status(std::uint64_t tick) noexcept;
   [[nodiscard]] bool busy(std::uint64_t tick) const noexcept;
@@ -134,35 +140,19 @@ class ServoStation final : public rt::Pacer {
   const config::RigConfig& rig_;
   hal::Backend& backend_;
   const bool virtual_time_;
-  control::servo::ServoController servo_;
+  const ChannelMap channels_;  ///< for the sample records
+  const int actuators_;
+  control::servo::ServoController servo_;  ///< the law both controllers steer
+  SafetySupervisor safety_;
+  DriveHoldController drive_;
+  OpenLoopController open_loop_;
   hal::SensorFrame sensors_{};
   hal::CommandFrame command_{};
-  control::servo::RigCommand rig_command_{};
-  control::safety::SafetyMonitor monitor_;
   std::array<double, hal::kMaxActuators> applied_{};  ///< valve commands written last tick
-  std::array<int, kMaxChannels> channel_table_{};
-  std::array<int, kMaxChannels> channel_dof_{};
-  int channels_ = 0;
-  int actuators_ = 0;
-
-  PlayRun* run_ = nullptr;  // RT thread only
-  std::int64_t run_index_ = 0;
-  FaultCode fault_ = FaultCode::None;
-  int fault_actuator_ = -1;
-  FaultRecord record_{};  // RT thread only; published through st_record_
-  FaultRecord warning_{};
-  bool warned_last_tick_ = false;
-  std::uint64_t warnings_ = 0;
-  bool io_failed_ = false;     ///< this tick's read or write failed
+  bool io_failed_ = false;                            ///< this tick's read or write failed
   bool io_suspended_ = false;  ///< SuspendIo..ResumeIo: the backend is not ours to call
   bool loop_faulted_ = false;  ///< the runner's miss fault, as of this tick
   std::uint64_t keep_alive_until_ = 0;
-  OpenLoopRecord open_loop_{};  // RT thread only; published through st_open_loop_
-  bool open_loop_active_ = false;
-  bool open_loop_stopped_ = false;
-  bool open_loop_cut_ = false;  ///< ended by Disarm or a trip that nulls the valves
-  double open_loop_fight_start_ = 0;
-  int open_loop_table_ = 0;  ///< the table of the valve under test
 
   StationCommandRing commands_;
   GainsRing gains_;
@@ -171,7 +161,6 @@ class ServoStation final : public rt::Pacer {
   std::uint64_t stops_seen_ = 0;  // RT thread only
   std::uint64_t aborts_seen_ = 0;
   SampleRing samples_;
-  SafetyEventRing safety_events_;
   std::atomic<std::uint32_t> wake_{0};
   std::atomic<bool> released_{false};
   std::atomic<std::uint64_t> commands_done_{0};
