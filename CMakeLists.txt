@@ -127,7 +127,8 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 # sees only its own FOLDERS (symbolic links under build/include/<name>/) and those of the
 # targets it links, so a layer that includes a header of a layer it does not depend on fails
 # to compile. tests/layering.cmake checks the same rule file by file (config's types apart from
-# its loader). Installed with its headers under include/shaketable, exported as shaketable::<name>.
+# its loader). Installed (its public headers under include/shaketable: below), exported as
+# shaketable::<name>.
 set(SHAKE_LIBRARIES "" CACHE INTERNAL "")
 function(shake_library name)
   cmake_parse_arguments(arg "" "" "FOLDERS;SOURCES;PUBLIC;PRIVATE" ${ARGN})
@@ -138,17 +139,6 @@ function(shake_library name)
     file(MAKE_DIRECTORY ${parent})
     if(NOT EXISTS ${stage}/${folder})
       file(CREATE_LINK ${PROJECT_SOURCE_DIR}/${folder} ${stage}/${folder} SYMBOLIC)
-    endif()
-    get_filename_component(install_parent ${folder} DIRECTORY)
-    # Public headers only: a header that names itself internal stays in the source tree.
-    if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/${folder})
-      install(DIRECTORY ${PROJECT_SOURCE_DIR}/${folder}/
-              DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shaketable/${folder} COMPONENT development
-              FILES_MATCHING PATTERN "*.hpp" PATTERN "*_internal.hpp" EXCLUDE)
-    else()
-      install(FILES ${PROJECT_SOURCE_DIR}/${folder}
-              DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/shaketable/${install_parent}
-              COMPONENT development)
     endif()
   endforeach()
   add_library(${target} ${arg_SOURCES})
@@ -176,6 +166,18 @@ add_subdirectory(control)
 add_subdirectory(daemon)
 add_subdirectory(systemd)
 add_subdirectory(packaging)  # the runtime component's other files and the Debian package
+
+# The public headers (cmake/PublicHeaders.cmake: those included from outside their module,
+# and what they include), found when the install runs.
+install(CODE "
+  include(\"${PROJECT_SOURCE_DIR}/cmake/PublicHeaders.cmake\")
+  shake_public_headers(\"${PROJECT_SOURCE_DIR}\" headers)
+  foreach(header IN LISTS headers)
+    get_filename_component(dir \${header} DIRECTORY)
+    file(INSTALL \"${PROJECT_SOURCE_DIR}/\${header}\"
+         DESTINATION \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_INCLUDEDIR}/shaketable/\${dir}\")
+  endforeach()
+" COMPONENT development)
 
 # install(EXPORT): find_package(shaketable) gives shaketable::<library> to other programs.
 include(CMakePackageConfigHelpers)
