@@ -22,7 +22,7 @@ std::string reply_error(const json& id, const Error& error, json body) {
   if (!reply.is_object()) reply = json::object();
   reply["id"] = id;
   reply["ok"] = false;
-  reply["error"] = {{"code", error_code_name(error.code)}, {"message", error.message}};
+  reply["error"] = error_detail(error);
   return line_of(reply);
 }
 
@@ -30,6 +30,21 @@ std::string event_line(const std::string& kind, json body) {
   json line = std::move(body);
   line["event"] = kind;
   return line_of(line);
+}
+
+ErrorDetail error_detail(const Error& error) {
+  return {error_code_name(error.code), error.message};
+}
+
+bool is_reply(const json& line) {
+  return line.is_object() && line.contains("ok");
+}
+
+std::optional<std::string> event_name(const json& line) {
+  if (!line.is_object()) return std::nullopt;
+  const auto it = line.find("event");
+  if (it == line.end() || !it->is_string()) return std::nullopt;
+  return it->get<std::string>();
 }
 
 }  // namespace shake::protocol

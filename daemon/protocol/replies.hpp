@@ -1,15 +1,19 @@
-// Reply and event lines: one JSON object per line, ending in '\n'.
+// Reply and event lines: one JSON object per line, ending in '\n', made from the typed bodies
+// (reply_types.hpp, event_types.hpp).
 //
 // Reply  {"id": <same>, "ok": true, ...}  or
 //        {"id": <same>, "ok": false, "error": {"code": "<code>", "message": "<text>"}, ...}
 // Event  {"event": "<kind>", ...} on a subscribed or monitoring connection.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "daemon/protocol/error_code.hpp"
+#include "daemon/protocol/reply_envelope.hpp"
+#include "daemon/protocol/wire_fields.hpp"
 
 namespace shake::protocol {
 
@@ -19,5 +23,26 @@ std::string reply_ok(const json& id, json body = json::object());
 /// `body` fields go beside the error (e.g. a campaign's folder when it diverged).
 std::string reply_error(const json& id, const Error& error, json body = json::object());
 std::string event_line(const std::string& kind, json body);
+
+template <Described T>
+std::string reply_ok(const json& id, const T& body) {
+  return reply_ok(id, encode(body));
+}
+template <Described T>
+std::string reply_error(const json& id, const Error& error, const T& body) {
+  return reply_error(id, error, encode(body));
+}
+template <Event T>
+std::string event_line(const T& event) {
+  return event_line(T::kEvent, encode(event));
+}
+
+/// The error's code and message as a reply carries them.
+ErrorDetail error_detail(const Error& error);
+
+/// A line a client read is a reply (it has "ok"), or an event of this kind ("event"), or
+/// neither.
+bool is_reply(const json& line);
+std::optional<std::string> event_name(const json& line);
 
 }  // namespace shake::protocol
