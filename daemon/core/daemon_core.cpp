@@ -1,14 +1,21 @@
 #include "daemon/core/daemon_core.hpp"
 
-#include "daemon/station/fault_report.hpp"
-
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 
+#include "config/rig_config.hpp"
 #include "control/identify/frf_csv.hpp"
+#include "daemon/core/fault_detail_of.hpp"
 #include "daemon/core/permissions.hpp"
+#include "daemon/core/telemetry.hpp"
+#include "daemon/lib/socket_server.hpp"
+#include "daemon/protocol/parse_request.hpp"
 #include "daemon/protocol/replies.hpp"
+#include "daemon/protocol/state_events.hpp"
+#include "daemon/station/fault_report.hpp"
+#include "daemon/station/rig_session.hpp"
 
 namespace shake::daemon {
 namespace fs = std::filesystem;
@@ -83,22 +90,18 @@ void DaemonCore::poll() {
   }
   if (state_changed) {
     spdlog::info("state: {}", protocol::state_name(s));
-    events_.publish("state", {{"state", protocol::state_name(s)}});
+    events_.publish(protocol::StateEvent{protocol::state_name(s)});
   }
   (void)new_fault;  // the safety events below report every latch, with its evidence
   rt::Sequenced<FaultRecord> e;
   while (session_.safety_events().pop(e)) {
     const FaultRecord& f = e.value;
-    json body = fault_json(f, session_.rig());
     if (f.trip.action == config::TripAction::Indicate) {
       spdlog::warn("warning: {}", describe_fault(f, session_.rig()));
-      events_.publish("warning", std::move(body));
+      events_.publish(protocol::WarningEvent{fault_detail_of(f, session_.rig())});
     } else {
       spdlog::error("fault latched: {}", describe_fault(f, session_.rig()));
-      // "actuator" stays the index the event always carried; the name goes beside it.
-      body["actuator_name"] = body["actuator"];
-      body["actuator"] = f.trip.actuator;
-      events_.publish("fault", std::move(body));
+      events_.publish(fault_event_of(f, session_.rig()));
     }
   }
 }
@@ -162,41 +165,41 @@ DaemonCore::Reply DaemonCore::start(JobThread& thread, JobKind kind, const Calle
   const bool on_job_thread = &thread == &jobs_;
   const ConnectionId conn = c.conn;
   const json id = c.id;
-  const bool started = thread.try_start(kind, [this, kind, ticket, on_job_thread, conn, id, name,
-                                               work = std::move(work)] {
-    JobResult result;
-    try {
-      result = work(ticket);
-    } catch (const std::exception& e) {
-      spdlog::error("{}: {}", name, e.what());
-      result = JobFailed{{ErrorCode::JobFailed, e.what()}};
-    }
-    if (on_job_thread) depressurise_after_job();
-    const std::string line = reply_line(id, result);
-    const json summary = reply_summary(result);
-    {
-      const std::lock_guard lock(mutex_);
-      last_job_ = {{"job", name}, {"reply", summary}};
-    }
-    // Once the job no longer counts as running: subscribers see the state it left before its
-    // end event, and the client may start the next job as soon as it has the reply.
-    return JobThread::Then([this, on_job_thread, kind, conn, name, line, summary] {
-      poll();
-      events_.publish("job", {{"job", name}, {"reply", summary}});
-      if (conn != 0) server_->send_reply(conn, line);
-      if (!on_job_thread) return;
-      // An abort that came after the job's own check: depressurise now, as a job of its own
-      // (the followers of `hydraulics off` get their reply when it ends).
-      if (off_after_job_.exchange(false)) {
-        start(jobs_, JobKind::HydraulicsOff, Caller{}, [this](const RunTicket&) {
-          session_.hydraulics_off();
-          return JobResult{HydraulicsOffDone{}};
+  const bool started = thread.try_start(
+      kind, [this, kind, ticket, on_job_thread, conn, id, name, work = std::move(work)] {
+        JobResult result;
+        try {
+          result = work(ticket);
+        } catch (const std::exception& e) {
+          spdlog::error("{}: {}", name, e.what());
+          result = JobFailed{{ErrorCode::JobFailed, e.what()}};
+        }
+        if (on_job_thread) depressurise_after_job();
+        const std::string line = reply_line(id, result);
+        const protocol::JobEvent ended{name, reply_summary(result)};
+        {
+          const std::lock_guard lock(mutex_);
+          last_job_ = ended;
+        }
+        // Once the job no longer counts as running: subscribers see the state it left before its
+        // end event, and the client may start the next job as soon as it has the reply.
+        return JobThread::Then([this, on_job_thread, kind, conn, line, ended] {
+          poll();
+          events_.publish(ended);
+          if (conn != 0) server_->send_reply(conn, line);
+          if (!on_job_thread) return;
+          // An abort that came after the job's own check: depressurise now, as a job of its own
+          // (the followers of `hydraulics off` get their reply when it ends).
+          if (off_after_job_.exchange(false)) {
+            start(jobs_, JobKind::HydraulicsOff, Caller{}, [this](const RunTicket&) {
+              session_.hydraulics_off();
+              return JobResult{HydraulicsOffDone{}};
+            });
+          } else {
+            answer_followers(kind);
+          }
         });
-      } else {
-        answer_followers(kind);
-      }
-    });
-  });
+      });
   if (!started) {
     return protocol::reply_error(
         c.id, {ErrorCode::Busy, std::string("'") + name + "' refused: a job is running"});
@@ -225,18 +228,37 @@ void DaemonCore::answer_followers(JobKind ended) {
   for (const auto& [conn, id] : waiting) server_->send_reply(conn, reply_line(id, off));
 }
 
-void DaemonCore::publish_job_event(JobKind job, const std::string& kind, json body) {
-  if (kind == "iteration") {
-    double worst = 0;
-    for (const auto& v : body["rmse_rel"]) worst = std::max(worst, v.get<double>());
-    spdlog::info("{}: iteration {} done, {} table runs, worst relative RMSE {:.1f} %",
-                 job_name(job), body["k"].get<int>(), body["table_runs"].get<int>(), 100 * worst);
-  } else if (kind == "run") {
-    spdlog::info("{}: {} run {}", job_name(job), body["kind"].get<std::string>(),
-                 body["k"].get<int>());
-  }
+void DaemonCore::publish_progress(JobKind job, const std::string& stage, double fraction) {
+  events_.publish(protocol::ProgressEvent{job_name(job), stage, fraction});
+}
+
+void DaemonCore::publish_campaign_event(JobKind job, const std::string& kind, json body) {
   body["job"] = job_name(job);
-  events_.publish(kind, std::move(body));
+  // Read as the type the protocol gives it, so that what goes out is what the docs describe.
+  // One that does not fit is logged and left out: it is called from within the runs, which a
+  // display must not end (the tests read every kind through these types).
+  try {
+    if (kind == protocol::ProgressEvent::kEvent) {
+      events_.publish(protocol::decode<protocol::ProgressEvent>(body));
+    } else if (kind == protocol::RunEvent::kEvent) {
+      const auto run = protocol::decode<protocol::RunEvent>(body);
+      spdlog::info("{}: {} run {}", run.job, run.kind, run.k);
+      events_.publish(run);
+    } else if (kind == protocol::IterationEvent::kEvent) {
+      const auto it = protocol::decode<protocol::IterationEvent>(body);
+      const double worst =
+          it.rmse_rel.empty() ? 0.0 : *std::max_element(it.rmse_rel.begin(), it.rmse_rel.end());
+      spdlog::info("{}: iteration {} done, {} table runs, worst relative RMSE {:.1f} %", it.job,
+                   it.k, it.table_runs, 100 * worst);
+      events_.publish(it);
+    } else {
+      spdlog::error("{}: the campaign's '{}' event has no type in the protocol", job_name(job),
+                    kind);
+    }
+  } catch (const protocol::WireError& e) {
+    spdlog::error("{}: the campaign's '{}' event does not fit the protocol: {}", job_name(job),
+                  kind, e.what());
+  }
 }
 
 void DaemonCore::save_current_frf(const control::Frf& frf) {

@@ -33,6 +33,7 @@
 #include "daemon/core/telemetry.hpp"
 #include "daemon/jobs/campaign.hpp"
 #include "daemon/lib/socket_server.hpp"
+#include "daemon/protocol/job_events.hpp"
 #include "daemon/protocol/parse_request.hpp"
 #include "daemon/station/rig_session.hpp"
 
@@ -119,7 +120,11 @@ class DaemonCore {
   void depressurise_after_job();
   /// `hydraulics off` requests that waited for the job `ended`: the pressure is off now.
   void answer_followers(JobKind ended);
-  void publish_job_event(JobKind job, const std::string& kind, nlohmann::json body);
+  /// A run's progress (identify, play), logged and published.
+  void publish_progress(JobKind job, const std::string& stage, double fraction);
+  /// An event of the campaign (daemon/jobs writes its events as JSON: it cannot see the
+  /// protocol) read as the protocol's type, logged and published.
+  void publish_campaign_event(JobKind job, const std::string& kind, nlohmann::json body);
   /// The FRF in use as data_dir/current_frf.csv (with the daemon's rights).
   void save_current_frf(const control::Frf& frf);
   [[nodiscard]] Current current() const;
@@ -136,7 +141,7 @@ class DaemonCore {
 
   mutable std::mutex mutex_;  ///< everything below; held only to copy or swap, never for work
   Current current_;
-  nlohmann::json last_job_;
+  std::optional<protocol::JobEvent> last_job_;
   /// `hydraulics off` requests waiting for the running job to end (connection, request id).
   std::vector<std::pair<ConnectionId, nlohmann::json>> followers_;
   DaemonState published_state_ = DaemonState::Idle;

@@ -2,8 +2,6 @@
 
 #include <vector>
 
-#include "daemon/protocol/replies.hpp"
-
 namespace shake::daemon {
 
 void EventHub::subscribe(ConnectionId id) {
@@ -21,14 +19,14 @@ std::size_t EventHub::subscribers() const {
   return ids_.size();
 }
 
-void EventHub::publish(const std::string& kind, nlohmann::json body) {
+void EventHub::publish_line(const std::string& line) {
   std::vector<ConnectionId> ids;
   {
     const std::lock_guard lock(mutex_);
     ids.assign(ids_.begin(), ids_.end());
   }
   if (ids.empty() || server_ == nullptr) return;
-  server_->send_all(ids, protocol::event_line(kind, std::move(body)));
+  server_->send_all(ids, line);
 }
 
 }  // namespace shake::daemon

@@ -7,9 +7,8 @@
 #include <set>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "daemon/lib/socket_server.hpp"
+#include "daemon/protocol/replies.hpp"
 
 namespace shake::daemon {
 
@@ -18,11 +17,16 @@ class EventHub {
   void attach(SocketServer* server) { server_ = server; }
   void subscribe(ConnectionId id);
   void unsubscribe(ConnectionId id);
-  /// {"event": kind, ...body} to every subscriber.
-  void publish(const std::string& kind, nlohmann::json body);
+  /// {"event": E::kEvent, ...its fields} to every subscriber.
+  template <protocol::Event E>
+  void publish(const E& event) {
+    if (subscribers() > 0) publish_line(protocol::event_line(event));
+  }
   [[nodiscard]] std::size_t subscribers() const;
 
  private:
+  void publish_line(const std::string& line);
+
   SocketServer* server_ = nullptr;
   mutable std::mutex mutex_;
   std::set<ConnectionId> ids_;

@@ -6,7 +6,9 @@
 
 #include <filesystem>
 
+#include "config/rig_config.hpp"
 #include "control/identify/frf_csv.hpp"
+#include "control/reference/reference.hpp"
 #include "daemon/core/daemon_core.hpp"
 #include "daemon/core/rig_inputs.hpp"
 #include "daemon/protocol/replies.hpp"
@@ -17,7 +19,9 @@ using protocol::ErrorCode;
 
 namespace {
 
-JobFailed bad_file(const std::string& message) { return {{ErrorCode::BadFile, message}}; }
+JobFailed bad_file(const std::string& message) {
+  return {{ErrorCode::BadFile, message}};
+}
 
 }  // namespace
 
@@ -58,37 +62,37 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::LoadFrfRequest
       current_.frf = shared;
       current_.frf_source = path;
     }
-    return JobResult{FrfLoaded{path, static_cast<std::size_t>(shared->f_hz.size()),
-                               shared->outputs}};
+    return JobResult{
+        FrfLoaded{path, static_cast<std::size_t>(shared->f_hz.size()), shared->outputs}};
   });
 }
 
 DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::LoadReferenceRequest& r) {
   const FileIdentity who = c.identity();
-  return start(files_, JobKind::LoadReference, c,
-               [this, who, path = r.path, channel = r.channel](const RunTicket&) {
-                 const auto rig = current().rig;
-                 LoadedReference loaded;
-                 try {
-                   const PeerRights as_peer(who);
-                   loaded = load_rig_reference(*rig, path, channel);
-                 } catch (const std::exception& e) {
-                   return JobResult{bad_file(e.what())};
-                 }
-                 if (!loaded.fits) {
-                   return JobResult{bad_file(path + ": the reference does not fit the table:\n" +
-                                             loaded.fit_report)};
-                 }
-                 auto ref = std::make_shared<const control::Reference>(loaded.reference);
-                 {
-                   const std::lock_guard lock(mutex_);
-                   current_.reference = ref;
-                   current_.reference_source = loaded.source;
-                 }
-                 return JobResult{ReferenceLoaded{loaded.source, ref->channels, ref->g.rows(),
-                                                  ref->fs_hz, ref->duration_s(),
-                                                  loaded.conditioned_here}};
-               });
+  return start(
+      files_, JobKind::LoadReference, c,
+      [this, who, path = r.path, channel = r.channel](const RunTicket&) {
+        const auto rig = current().rig;
+        LoadedReference loaded;
+        try {
+          const PeerRights as_peer(who);
+          loaded = load_rig_reference(*rig, path, channel);
+        } catch (const std::exception& e) {
+          return JobResult{bad_file(e.what())};
+        }
+        if (!loaded.fits) {
+          return JobResult{
+              bad_file(path + ": the reference does not fit the table:\n" + loaded.fit_report)};
+        }
+        auto ref = std::make_shared<const control::Reference>(loaded.reference);
+        {
+          const std::lock_guard lock(mutex_);
+          current_.reference = ref;
+          current_.reference_source = loaded.source;
+        }
+        return JobResult{ReferenceLoaded{loaded.source, ref->channels, ref->g.rows(), ref->fs_hz,
+                                         ref->duration_s(), loaded.conditioned_here}};
+      });
 }
 
 }  // namespace shake::daemon

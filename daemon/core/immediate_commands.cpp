@@ -6,78 +6,80 @@
 #include <cmath>
 #include <sstream>
 
+#include "config/rig_config.hpp"
+#include "control/identify/frf.hpp"
+#include "control/reference/reference.hpp"
 #include "control/tuning/loop_stability.hpp"
 #include "daemon/core/daemon_core.hpp"
+#include "daemon/core/fault_detail_of.hpp"
+#include "daemon/core/loop_status_of.hpp"
 #include "daemon/core/servo_settings.hpp"
 #include "daemon/core/signal_select.hpp"
+#include "daemon/core/telemetry.hpp"
+#include "daemon/lib/socket_server.hpp"
+#include "daemon/protocol/immediate_replies.hpp"
 #include "daemon/protocol/replies.hpp"
-#include "daemon/rt/latency_json.hpp"
-#include "daemon/station/fault_report.hpp"
+#include "daemon/protocol/status_reply.hpp"
+#include "daemon/station/rig_session.hpp"
 
 namespace shake::daemon {
-using nlohmann::json;
 using protocol::ErrorCode;
 using protocol::reply_error;
 using protocol::reply_ok;
 
 namespace {
 
-json optional_name(const std::optional<JobKind>& job) {
-  return job ? json(job_name(*job)) : json(nullptr);
+std::optional<std::string> name_of_job(const std::optional<JobKind>& job) {
+  if (!job) return std::nullopt;
+  return job_name(*job);
 }
 
 }  // namespace
 
 DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::StatusRequest&) {
   const StationStatus st = session_.status();
-  const auto job = jobs_.current();
-  const auto file_job = files_.current();
-  json body = {
-      {"state", protocol::state_name(state())},
-      {"hydraulics", hydraulics_name(session_.hydraulics())},
-      {"job", optional_name(job)},
-      {"file_job", optional_name(file_job)},
-      {"fault", st.fault == FaultCode::None ? json(nullptr) : json(fault_name(st.fault))},
-      {"fault_detail",
-       st.fault == FaultCode::None ? json(nullptr) : fault_json(st.fault_record, session_.rig())},
-      {"warnings", st.warnings},
-      {"last_warning",
-       st.warnings == 0 ? json(nullptr) : fault_json(st.last_warning, session_.rig())},
-      {"supply_stage", control::safety::supply_stage_name(st.supply_stage)},
-      {"servo_mode", control::servo::mode_name(st.servo_mode)},
-      {"rig", session_.rig().name},
-      {"virtual_time", session_.virtual_time()},
-      {"tick", st.tick},
-      {"time_s", st.time_s},
-      {"supply_pressure_mpa", st.supply_pressure_pa / 1e6},
-      {"run", st.run_id == 0 ? json(nullptr) : json{{"id", st.run_id}, {"index", st.run_index}}},
-      {"loop", rt::to_json(session_.latency(), st.fault == FaultCode::Deadline)}};
-  if (st.fault == FaultCode::Io) body["backend_error"] = session_.backend_error();
-  const hal::IoStats io = session_.io_stats();
-  body["loop"]["io"] = {{"ioctls_per_tick", io.ioctls_per_tick},
-                        {"io_us", {{"last", io.last_us}, {"avg", io.avg_us}, {"max", io.max_us}}}};
-  if (telemetry_ != nullptr) {
-    body["samples"] = {{"records", telemetry_->records()}, {"gaps", telemetry_->gaps()}};
+  const bool faulted = st.fault != FaultCode::None;
+  protocol::StatusReply r;
+  r.state = protocol::state_name(state());
+  r.hydraulics = hydraulics_name(session_.hydraulics());
+  r.job = name_of_job(jobs_.current());
+  r.file_job = name_of_job(files_.current());
+  if (faulted) {
+    r.fault = fault_name(st.fault);
+    r.fault_detail = fault_detail_of(st.fault_record, session_.rig());
   }
+  r.warnings = st.warnings;
+  if (st.warnings != 0) r.last_warning = fault_detail_of(st.last_warning, session_.rig());
+  r.supply_stage = control::safety::supply_stage_name(st.supply_stage);
+  r.servo_mode = control::servo::mode_name(st.servo_mode);
+  r.rig = session_.rig().name;
+  r.virtual_time = session_.virtual_time();
+  r.tick = st.tick;
+  r.time_s = st.time_s;
+  r.supply_pressure_mpa = st.supply_pressure_pa / 1e6;
+  if (st.run_id != 0) r.run = protocol::RunPosition{st.run_id, st.run_index};
+  r.loop = loop_status_of(session_.latency(), st.fault == FaultCode::Deadline, session_.io_stats());
+  if (st.fault == FaultCode::Io) r.backend_error = session_.backend_error();
+  if (telemetry_ != nullptr)
+    r.samples = protocol::SampleCounts{telemetry_->records(), telemetry_->gaps()};
   const Current now = current();
-  body["reference"] = now.reference ? json{{"source", now.reference_source},
-                                           {"samples", now.reference->g.rows()},
-                                           {"duration_s", now.reference->duration_s()}}
-                                    : json(nullptr);
-  body["frf"] =
-      now.frf ? json{{"source", now.frf_source}, {"lines", now.frf->f_hz.size()}} : json(nullptr);
-  body["drive"] = now.drive ? json{{"source", now.drive_source}} : json(nullptr);
+  if (now.reference) {
+    r.reference = protocol::CurrentReference{now.reference_source, now.reference->g.rows(),
+                                             now.reference->duration_s()};
+  }
+  if (now.frf) r.frf = protocol::CurrentFrf{now.frf_source, now.frf->f_hz.size()};
+  if (now.drive) r.drive = protocol::CurrentDrive{now.drive_source};
   {
     const std::lock_guard lock(mutex_);
-    body["last_job"] = last_job_;
+    r.last_job = last_job_;
   }
-  return reply_ok(c.id, body);
+  return reply_ok(c.id, r);
 }
 
 DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::SubscribeRequest&) {
   events_.subscribe(c.conn);
   server_->set_streaming(c.conn, true);
-  return reply_ok(c.id, {{"subscribed", true}, {"state", protocol::state_name(state())}});
+  return reply_ok(c.id, protocol::SubscribeReply{true, protocol::state_name(state())});
 }
 
 DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::MonitorRequest& r) {
@@ -107,9 +109,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::MonitorRequest
     return reply_error(c.id, {ErrorCode::BadValue, "signals must name at least one signal"});
   }
   m.decimation = static_cast<std::uint64_t>(std::max(1.0, std::round(fs / rate)));
-  const json body = {{"signals", m.names},
-                     {"rate_hz", fs / static_cast<double>(m.decimation)},
-                     {"decimation", m.decimation}};
+  const protocol::MonitorReply body{m.names, fs / static_cast<double>(m.decimation), m.decimation};
   // The reply goes out before the first sample: both are queued on this connection in order.
   server_->send(c.conn, reply_ok(c.id, body));
   server_->set_streaming(c.conn, true);
@@ -153,10 +153,8 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::SetRequest& r)
   }
   current_.rig = std::make_shared<const config::RigConfig>(std::move(next));
   spdlog::info("set {} = {} (was {})", r.path, r.value, change.old_value);
-  return reply_ok(c.id, {{"path", r.path},
-                         {"value", r.value},
-                         {"old", change.old_value},
-                         {"applies", change.servo ? "now" : "to the next run"}});
+  return reply_ok(c.id, protocol::SetReply{r.path, r.value, change.old_value,
+                                           change.servo ? "now" : "to the next run"});
 }
 
 DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::StopRequest&) {
@@ -166,7 +164,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::StopRequest&) 
   if (job == JobKind::HydraulicsOn) session_.cut_supply();
   spdlog::info("stop: {}", job ? std::string("ending ") + job_name(*job) + " with a ramp-down"
                                : std::string("nothing running"));
-  return reply_ok(c.id, {{"stopping", optional_name(job)}});
+  return reply_ok(c.id, protocol::StopReply{name_of_job(job)});
 }
 
 DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::AbortRequest&) {
@@ -184,7 +182,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::AbortRequest&)
       return JobResult{HydraulicsOffDone{}};
     });
   }
-  return reply_ok(c.id, {{"aborted", optional_name(job)}});
+  return reply_ok(c.id, protocol::AbortReply{name_of_job(job)});
 }
 
 }  // namespace shake::daemon

@@ -9,16 +9,20 @@
 #include <filesystem>
 #include <thread>
 
+#include "config/rig_config.hpp"
 #include "control/identify/frf_csv.hpp"
 #include "control/iterate/drive_limits.hpp"
+#include "control/reference/reference.hpp"
 #include "daemon/core/daemon_core.hpp"
-
-#include "daemon/station/fault_report.hpp"
 #include "daemon/core/rig_inputs.hpp"
 #include "daemon/jobs/atomic_file.hpp"
+#include "daemon/jobs/campaign.hpp"
 #include "daemon/jobs/identify_job.hpp"
 #include "daemon/jobs/run_files.hpp"
+#include "daemon/jobs/table_player.hpp"
 #include "daemon/protocol/replies.hpp"
+#include "daemon/station/fault_report.hpp"
+#include "daemon/station/rig_session.hpp"
 
 namespace shake::daemon {
 namespace fs = std::filesystem;
@@ -116,17 +120,16 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::IdentifyReques
                  SessionPlayer player(session_, ticket);
                  IdentifyResult result =
                      identify_rig(*rig, player, [&](const std::string& stage, double f) {
-                       publish_job_event(JobKind::Identify, "progress",
-                                         {{"stage", stage}, {"fraction", f}});
+                       publish_progress(JobKind::Identify, stage, f);
                      });
                  if (result.outcome != RunOutcome::Completed) {
-                   std::string message = std::string("identification ended: ") +
-                                         run_outcome_name(result.outcome);
+                   std::string message =
+                       std::string("identification ended: ") + run_outcome_name(result.outcome);
                    if (result.interrupted_samples > 0) {
-                     const std::string path = data_path(
-                         "identify-" + timestamp() + "-" + std::to_string(serial) + "_" +
-                         result.interrupted_stage + "_response_" +
-                         run_outcome_name(result.outcome) + ".csv");
+                     const std::string path =
+                         data_path("identify-" + timestamp() + "-" + std::to_string(serial) + "_" +
+                                   result.interrupted_stage + "_response_" +
+                                   run_outcome_name(result.outcome) + ".csv");
                      const PeerRights daemon_rights(PeerRights::daemon());
                      fs::create_directories(data_dir_);
                      write_signals_csv(path, config::channel_names(*rig), rig->fs_hz,
@@ -172,20 +175,19 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::PlayRequest&) 
     const control::iterate::LimitReport limits =
         control::iterate::DriveLimits(*now.rig).check(*now.drive);
     if (!limits.ok()) {
-      return failed(ErrorCode::LimitsExceeded, "the drive " + now.drive_source +
-                                                   " exceeds the rig's limits: " +
-                                                   limits.describe() + "; nothing was played");
+      return failed(ErrorCode::LimitsExceeded,
+                    "the drive " + now.drive_source +
+                        " exceeds the rig's limits: " + limits.describe() + "; nothing was played");
     }
-    const PlayResult result =
-        session_.play(RunKind::Play, *now.drive, ticket, [&](double f) {
-          publish_job_event(JobKind::Play, "progress", {{"stage", "play"}, {"fraction", f}});
-        });
+    const PlayResult result = session_.play(RunKind::Play, *now.drive, ticket, [&](double f) {
+      publish_progress(JobKind::Play, "play", f);
+    });
     PlayDone done{result.outcome, result.samples_played, ""};
     if (result.samples_played == 0) return done;
     const bool complete = result.outcome == RunOutcome::Completed;
-    done.response = data_path("play-" + timestamp() + "-" + std::to_string(serial) + "_response" +
-                              (complete ? "" : std::string("_") + run_outcome_name(result.outcome)) +
-                              ".csv");
+    done.response =
+        data_path("play-" + timestamp() + "-" + std::to_string(serial) + "_response" +
+                  (complete ? "" : std::string("_") + run_outcome_name(result.outcome)) + ".csv");
     const PeerRights daemon_rights(PeerRights::daemon());
     fs::create_directories(data_dir_);
     write_signals_csv(done.response, config::channel_names(*now.rig), now.rig->fs_hz,
@@ -252,7 +254,8 @@ JobResult DaemonCore::run_campaign(CampaignSpec spec, const protocol::CampaignRe
   if (resume) {
     std::error_code ec;
     if (!fs::exists(fs::path(spec.out_dir) / "campaign.json", ec)) {
-      return failed(ErrorCode::BadFile, spec.out_dir + ": no campaign to resume (no campaign.json)");
+      return failed(ErrorCode::BadFile,
+                    spec.out_dir + ": no campaign to resume (no campaign.json)");
     }
   } else if (request.reference) {
     std::error_code ec;
@@ -271,9 +274,9 @@ JobResult DaemonCore::run_campaign(CampaignSpec spec, const protocol::CampaignRe
       spec.save_frf = request.save_frf;
       LoadedReference loaded = load_rig_reference(rig, *request.reference, request.channel);
       if (!loaded.fits) {
-        return failed(ErrorCode::BadFile, *request.reference +
-                                              ": the reference does not fit the table:\n" +
-                                              loaded.fit_report);
+        return failed(
+            ErrorCode::BadFile,
+            *request.reference + ": the reference does not fit the table:\n" + loaded.fit_report);
       }
       spec.reference = std::move(loaded.reference);
       spec.reference_source = loaded.source;
@@ -299,12 +302,12 @@ JobResult DaemonCore::run_campaign(CampaignSpec spec, const protocol::CampaignRe
   spdlog::info("{} into {}", label, spec.out_dir);
   SessionPlayer player(session_, ticket);
   Campaign campaign(rig, player, [this, kind](const std::string& event, json body) {
-    publish_job_event(kind, event, std::move(body));
+    publish_campaign_event(kind, event, std::move(body));
   });
   const CampaignOutcome o = resume ? campaign.resume(spec.out_dir) : campaign.run(spec);
   const auto& iterations = o.summary.iterations;
-  spdlog::info("{} {}: {} iteration(s){}", label, campaign_result_name(o.result),
-               iterations.size(), o.reason.empty() ? "" : " (" + o.reason + ")");
+  spdlog::info("{} {}: {} iteration(s){}", label, campaign_result_name(o.result), iterations.size(),
+               o.reason.empty() ? "" : " (" + o.reason + ")");
   CampaignDone done;
   done.result = o.result;
   done.out = o.out_dir;
@@ -355,10 +358,10 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ResetRequest&)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     const StationStatus after = session_.status();
     if (after.fault != FaultCode::None) {
-      const std::string why = std::string(after.fault_record.cause_present
-                                              ? "refused while the cause is present: "
-                                              : "the fault persists: ") +
-                              describe_fault(after.fault_record, session_.rig());
+      const std::string why =
+          std::string(after.fault_record.cause_present ? "refused while the cause is present: "
+                                                       : "the fault persists: ") +
+          describe_fault(after.fault_record, session_.rig());
       spdlog::error("reset: {}", why);
       return failed(ErrorCode::ResetFailed, why + " (valves at null, pressure off)");
     }

@@ -1,5 +1,7 @@
 #include "daemon/core/job_results.hpp"
 
+#include <algorithm>
+
 #include "daemon/protocol/replies.hpp"
 
 namespace shake::daemon {
@@ -50,103 +52,113 @@ struct ErrorOf {
   }
 };
 
-struct BodyOf {
-  json operator()(const JobFailed&) const { return json::object(); }
-  json operator()(const HydraulicsOnDone& h) const {
-    json j = {{"hydraulics", h.low ? "low" : "high"}, {"supply_pressure_mpa", h.supply_pressure_mpa}};
-    if (h.already) j["already"] = true;
-    return j;
+/// Each result as the reply its command has (hydraulics on and off share one).
+struct ToReply {
+  ReplyBody operator()(const JobFailed&) const { return protocol::NoFields{}; }
+  ReplyBody operator()(const HydraulicsOnDone& h) const {
+    protocol::HydraulicsReply r{.hydraulics = h.low ? "low" : "high",
+                                .supply_pressure_mpa = h.supply_pressure_mpa};
+    if (h.already) r.already = true;
+    return r;
   }
-  json operator()(const HydraulicsOffDone& h) const {
-    json j = {{"hydraulics", "off"}};
-    if (h.cancelled) j["cancelled"] = *h.cancelled;
-    return j;
+  ReplyBody operator()(const HydraulicsOffDone& h) const {
+    return protocol::HydraulicsReply{.hydraulics = "off", .cancelled = h.cancelled};
   }
-  json operator()(const IdentifyDone& i) const {
-    json j = {{"lines", i.lines}, {"warnings", i.warnings}};
-    if (i.saved) j["saved"] = *i.saved;
-    return j;
+  ReplyBody operator()(const IdentifyDone& i) const {
+    return protocol::IdentifyReply{.lines = i.lines, .warnings = i.warnings, .saved = i.saved};
   }
-  json operator()(const PlayDone& p) const {
-    json j = {{"outcome", run_outcome_name(p.outcome)}, {"samples", p.samples}};
-    if (!p.response.empty()) j["response"] = p.response;
-    return j;
+  ReplyBody operator()(const PlayDone& p) const {
+    protocol::PlayReply r{.outcome = run_outcome_name(p.outcome), .samples = p.samples};
+    if (!p.response.empty()) r.response = p.response;
+    return r;
   }
-  json operator()(const CampaignDone& c) const {
-    json j = {{"result", campaign_result_name(c.result)},
-              {"out", c.out},
-              {"iterations", c.iterations},
-              {"summary", c.summary}};
-    if (!c.reason.empty()) j["reason"] = c.reason;
-    if (c.worst_rmse_rel) j["worst_rmse_rel"] = *c.worst_rmse_rel;
+  ReplyBody operator()(const CampaignDone& c) const {
+    protocol::CampaignReply r{.result = campaign_result_name(c.result),
+                              .out = c.out,
+                              .iterations = c.iterations,
+                              .summary = c.summary,
+                              .worst_rmse_rel = c.worst_rmse_rel};
+    if (!c.reason.empty()) r.reason = c.reason;
     if (!c.levels.empty()) {
-      json levels = json::array();
+      r.levels.emplace();
       for (const CampaignLevelDone& l : c.levels) {
-        json e = {{"level", l.level}, {"table_runs", l.table_runs}};
-        if (l.worst_rmse_rel) e["worst_rmse_rel"] = *l.worst_rmse_rel;
-        levels.push_back(std::move(e));
+        r.levels->push_back({l.level, l.table_runs, l.worst_rmse_rel});
       }
-      j["levels"] = std::move(levels);
     }
-    return j;
+    return r;
   }
-  json operator()(const ResetDone& r) const {
-    return {{"state", "idle"}, {"cleared", fault_name(r.cleared)}};
+  ReplyBody operator()(const ResetDone& r) const {
+    return protocol::ResetReply{.state = "idle", .cleared = fault_name(r.cleared)};
   }
-  json operator()(const ReferenceLoaded& r) const {
-    return {{"source", r.source},         {"channels", r.channels},
-            {"samples", r.samples},       {"fs_hz", r.fs_hz},
-            {"duration_s", r.duration_s}, {"conditioned", r.conditioned_here ? "here" : "already"}};
+  ReplyBody operator()(const ReferenceLoaded& r) const {
+    return protocol::LoadReferenceReply{.source = r.source,
+                                        .channels = r.channels,
+                                        .samples = r.samples,
+                                        .fs_hz = r.fs_hz,
+                                        .duration_s = r.duration_s,
+                                        .conditioned = r.conditioned_here ? "here" : "already"};
   }
-  json operator()(const FrfLoaded& f) const {
-    return {{"path", f.path}, {"lines", f.lines}, {"outputs", f.outputs}};
+  ReplyBody operator()(const FrfLoaded& f) const {
+    return protocol::LoadFrfReply{.path = f.path, .lines = f.lines, .outputs = f.outputs};
   }
-  json operator()(const FrfSaved& f) const { return {{"path", f.path}}; }
-  json operator()(const ValveDone& v) const {
+  ReplyBody operator()(const FrfSaved& f) const { return protocol::SaveFrfReply{f.path}; }
+  ReplyBody operator()(const ValveDone& v) const {
     const OpenLoopVerdict& verdict = v.verdict;
-    json j = {{"actuator", v.actuator},
-              {"offset", v.record.offset},
-              {"seconds", v.seconds},
-              {"outcome", open_loop_outcome_name(v.outcome())}};
-    if (v.record.outcome == OpenLoopRecord::Outcome::Refused) return j;
-    j["displacement_change_mm"] = verdict.displacement_change_m * 1e3;
-    j["velocity_mm_s"] = verdict.velocity_mps * 1e3;
-    j["pressure_change_mpa"] = verdict.pressure_change_pa / 1e6;
+    protocol::ValveReply r{.actuator = v.actuator,
+                           .offset = v.record.offset,
+                           .seconds = v.seconds,
+                           .outcome = open_loop_outcome_name(v.outcome())};
+    if (v.record.outcome == OpenLoopRecord::Outcome::Refused) return r;  // nothing measured
+    r.displacement_change_mm = verdict.displacement_change_m * 1e3;
+    r.velocity_mm_s = verdict.velocity_mps * 1e3;
+    r.pressure_change_mpa = verdict.pressure_change_pa / 1e6;
     if (v.reverse) {
-      j["drift_mm"] = verdict.drift_m * 1e3;
-      j["drift_mpa"] = verdict.drift_pa / 1e6;
+      r.drift_mm = verdict.drift_m * 1e3;
+      r.drift_mpa = verdict.drift_pa / 1e6;
     }
-    j["max_internal_pressure_mpa"] =
-        std::max(v.record.max_internal_pressure_pa,
-                 v.reverse ? v.reverse->max_internal_pressure_pa : 0.0) / 1e6;
-    j["moved"] = verdict.moved;
-    j["ended"] = open_loop_ended_name(v.record.ended != OpenLoopRecord::Ended::Time || !v.reverse
-                                          ? v.record.ended
-                                          : v.reverse->ended);
+    r.max_internal_pressure_mpa = std::max(v.record.max_internal_pressure_pa,
+                                           v.reverse ? v.reverse->max_internal_pressure_pa : 0.0) /
+                                  1e6;
+    r.moved = verdict.moved;
+    r.ended = open_loop_ended_name(v.record.ended != OpenLoopRecord::Ended::Time || !v.reverse
+                                       ? v.record.ended
+                                       : v.reverse->ended);
     if (!verdict.polarity.empty()) {
-      j["polarity"] = verdict.polarity;
-      j["evidence"] = verdict.evidence;
+      r.polarity = verdict.polarity;
+      r.evidence = verdict.evidence;
     }
-    return j;
+    return r;
   }
 };
 
 }  // namespace
 
-std::optional<Error> error_of(const JobResult& r) { return std::visit(ErrorOf{}, r); }
+std::optional<Error> error_of(const JobResult& r) {
+  return std::visit(ErrorOf{}, r);
+}
 
-json reply_body(const JobResult& r) { return std::visit(BodyOf{}, r); }
+ReplyBody reply_of(const JobResult& r) {
+  return std::visit(ToReply{}, r);
+}
+
+json reply_body(const JobResult& r) {
+  return std::visit([](const auto& body) { return json(body); }, reply_of(r));
+}
 
 std::string reply_line(const json& id, const JobResult& r) {
-  if (auto e = error_of(r)) return protocol::reply_error(id, *e, reply_body(r));
-  return protocol::reply_ok(id, reply_body(r));
+  const auto e = error_of(r);
+  return std::visit(
+      [&](const auto& body) {
+        return e ? protocol::reply_error(id, *e, body) : protocol::reply_ok(id, body);
+      },
+      reply_of(r));
 }
 
 json reply_summary(const JobResult& r) {
   json j = reply_body(r);
   const auto e = error_of(r);
   j["ok"] = !e.has_value();
-  if (e) j["error"] = {{"code", protocol::error_code_name(e->code)}, {"message", e->message}};
+  if (e) j["error"] = protocol::error_detail(*e);
   return j;
 }
 

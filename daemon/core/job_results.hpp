@@ -1,5 +1,5 @@
-// What a job ends with, as types: each worker job returns one of these, and only reply_body()
-// and reply_line() turn it into JSON, at the socket.
+// What a job ends with, as types: each worker job returns one of these, and only reply_of()
+// turns it into the protocol's reply (daemon/protocol/reply_types.hpp), at the socket.
 #pragma once
 
 #include <cstdint>
@@ -13,6 +13,8 @@
 #include "daemon/jobs/campaign_summary.hpp"
 #include "daemon/jobs/open_loop_verdict.hpp"
 #include "daemon/protocol/error_code.hpp"
+#include "daemon/protocol/reply_envelope.hpp"
+#include "daemon/protocol/reply_types.hpp"
 #include "daemon/station/play_run.hpp"
 #include "daemon/station/station_types.hpp"
 
@@ -90,13 +92,21 @@ struct FrfSaved {
   std::string path;
 };
 
-using JobResult = std::variant<JobFailed, HydraulicsOnDone, HydraulicsOffDone, IdentifyDone,
-                               PlayDone, CampaignDone, ResetDone, ReferenceLoaded, FrfLoaded,
-                               FrfSaved, ValveDone>;
+using JobResult =
+    std::variant<JobFailed, HydraulicsOnDone, HydraulicsOffDone, IdentifyDone, PlayDone,
+                 CampaignDone, ResetDone, ReferenceLoaded, FrfLoaded, FrfSaved, ValveDone>;
+
+/// The reply's own fields, as the protocol types them (without id, ok and error).
+using ReplyBody =
+    std::variant<protocol::NoFields, protocol::HydraulicsReply, protocol::IdentifyReply,
+                 protocol::PlayReply, protocol::CampaignReply, protocol::ResetReply,
+                 protocol::LoadReferenceReply, protocol::LoadFrfReply, protocol::SaveFrfReply,
+                 protocol::ValveReply>;
 
 /// The error a result replies with, if it is not a success.
 std::optional<protocol::Error> error_of(const JobResult& r);
-/// The reply's fields (without id, ok and error).
+ReplyBody reply_of(const JobResult& r);
+/// reply_of() as JSON.
 nlohmann::json reply_body(const JobResult& r);
 /// The whole reply line to request `id`.
 std::string reply_line(const nlohmann::json& id, const JobResult& r);

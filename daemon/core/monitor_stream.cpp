@@ -5,14 +5,15 @@
 #include <cmath>
 #include <string_view>
 
+#include "daemon/protocol/monitor_events.hpp"
 #include "daemon/protocol/replies.hpp"
 
 namespace shake::daemon {
-
-using nlohmann::json;
-using protocol::event_line;
-
 namespace {
+
+using protocol::GapEvent;
+using protocol::has_field;
+using protocol::SampleEvent;
 
 constexpr std::size_t kNumberChars = 24;  // an integer or a double, shortest form
 constexpr std::string_view kSampleHead = R"({"event":"sample","tick":)";
@@ -20,6 +21,13 @@ constexpr std::string_view kTimeKey = R"(,"t_s":)";
 constexpr std::string_view kValuesKey = R"(,"values":[)";
 constexpr std::string_view kSampleTail = "]}\n";
 constexpr std::size_t kGapLineBound = 160;  // six integers and their keys
+// Sample and gap lines are written by hand (no JSON object per sample); their keys are the
+// protocol's (monitor_events.hpp), checked here.
+static_assert(std::string_view(SampleEvent::kEvent) == "sample" && has_field<SampleEvent>("tick") &&
+              has_field<SampleEvent>("t_s") && has_field<SampleEvent>("values"));
+static_assert(std::string_view(GapEvent::kEvent) == "gap" && has_field<GapEvent>("from_tick") &&
+              has_field<GapEvent>("ticks") && has_field<GapEvent>("samples") &&
+              has_field<GapEvent>("ring") && has_field<GapEvent>("client"));
 
 template <class T>
 void append_number(std::string& out, T v) {
@@ -115,12 +123,12 @@ void MonitorStream::write_sample(const SampleRecord& r) {
 
 void MonitorStream::finish(const char* reason) {
   if (gap_.samples() > 0) write_gap();
-  batch_ += event_line("monitor_end", {{"samples", totals_.samples},
-                                       {"lost", totals_.lost()},
-                                       {"lost_ring", totals_.lost_ring},
-                                       {"lost_client", totals_.lost_client},
-                                       {"gaps", totals_.gaps},
-                                       {"reason", reason}});
+  batch_ += protocol::event_line(protocol::MonitorEndEvent{.samples = totals_.samples,
+                                                           .lost = totals_.lost(),
+                                                           .lost_ring = totals_.lost_ring,
+                                                           .lost_client = totals_.lost_client,
+                                                           .gaps = totals_.gaps,
+                                                           .reason = reason});
 }
 
 }  // namespace shake::daemon

@@ -5,8 +5,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "daemon/protocol/replies.hpp"
-
 namespace shake::daemon {
 namespace {
 
@@ -22,9 +20,6 @@ constexpr std::size_t kBatchBytes = std::size_t{16} * 1024;
 constexpr auto kWallGrace = std::chrono::milliseconds(500);
 
 }  // namespace
-
-using nlohmann::json;
-using protocol::event_line;
 
 Telemetry::Telemetry(RigSession& session, SocketServer& server)
     : session_(session), server_(server), fs_hz_(session.rig().fs_hz) {}

@@ -5,9 +5,11 @@
 #include <spdlog/spdlog.h>
 
 #include "config/did_you_mean.hpp"
+#include "config/rig_config.hpp"
 #include "daemon/core/daemon_core.hpp"
 #include "daemon/jobs/open_loop_verdict.hpp"
 #include "daemon/protocol/replies.hpp"
+#include "daemon/station/rig_session.hpp"
 
 namespace shake::daemon {
 

@@ -9,27 +9,30 @@ std::string line_of(const json& j) {
 
 }  // namespace
 
-std::string reply_ok(const json& id, json body) {
-  json reply = std::move(body);
-  if (!reply.is_object()) reply = json{{"result", reply}};
-  reply["id"] = id;
-  reply["ok"] = true;
-  return line_of(reply);
+namespace line_detail {
+
+std::string ok_line(const json& id, json body) {
+  body["id"] = id;
+  body["ok"] = true;
+  return line_of(body);
 }
 
-std::string reply_error(const json& id, const Error& error, json body) {
-  json reply = std::move(body);
-  if (!reply.is_object()) reply = json::object();
-  reply["id"] = id;
-  reply["ok"] = false;
-  reply["error"] = error_detail(error);
-  return line_of(reply);
+std::string error_line(const json& id, const Error& error, json body) {
+  body["id"] = id;
+  body["ok"] = false;
+  body["error"] = error_detail(error);
+  return line_of(body);
 }
 
-std::string event_line(const std::string& kind, json body) {
-  json line = std::move(body);
-  line["event"] = kind;
-  return line_of(line);
+std::string event_line(const char* kind, json body) {
+  body["event"] = kind;
+  return line_of(body);
+}
+
+}  // namespace line_detail
+
+std::string reply_error(const json& id, const Error& error) {
+  return line_detail::error_line(id, error, json::object());
 }
 
 ErrorDetail error_detail(const Error& error) {

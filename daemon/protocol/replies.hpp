@@ -1,5 +1,5 @@
 // Reply and event lines: one JSON object per line, ending in '\n', made from the typed bodies
-// (reply_types.hpp, event_types.hpp).
+// (reply_types.hpp, event_types.hpp) only.
 //
 // Reply  {"id": <same>, "ok": true, ...}  or
 //        {"id": <same>, "ok": false, "error": {"code": "<code>", "message": "<text>"}, ...}
@@ -19,22 +19,25 @@ namespace shake::protocol {
 
 using json = nlohmann::json;
 
-std::string reply_ok(const json& id, json body = json::object());
-/// `body` fields go beside the error (e.g. a campaign's folder when it diverged).
-std::string reply_error(const json& id, const Error& error, json body = json::object());
-std::string event_line(const std::string& kind, json body);
+namespace line_detail {
+std::string ok_line(const json& id, json body);
+std::string error_line(const json& id, const Error& error, json body);
+std::string event_line(const char* kind, json body);
+}  // namespace line_detail
 
 template <Described T>
 std::string reply_ok(const json& id, const T& body) {
-  return reply_ok(id, encode(body));
+  return line_detail::ok_line(id, encode(body));
 }
+/// `body` goes beside the error (e.g. a campaign's folder when it diverged).
 template <Described T>
 std::string reply_error(const json& id, const Error& error, const T& body) {
-  return reply_error(id, error, encode(body));
+  return line_detail::error_line(id, error, encode(body));
 }
+std::string reply_error(const json& id, const Error& error);
 template <Event T>
 std::string event_line(const T& event) {
-  return event_line(T::kEvent, encode(event));
+  return line_detail::event_line(T::kEvent, encode(event));
 }
 
 /// The error's code and message as a reply carries them.

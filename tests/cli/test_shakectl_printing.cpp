@@ -99,5 +99,20 @@ TEST(ShakectlPrinting, AReplysNumbersCarryTheirDigitsNotJsons) {
       << r.output;
 }
 
+TEST(ShakectlPrinting, AReplyWithoutAFieldItPrintsFromIsRefusedNamingTheField) {
+  // shakectl reads the replies it prints through the protocol's types: a daemon that renamed a
+  // field gets a message naming it, not a crash or a line of zeros.
+  const std::string path = socket_path("shakectl_missing.sock");
+  const OneReplyDaemon daemon(
+      path, R"({"id": 1, "ok": true, "hydraulics": "off", "supply_pressure_mpa": 0.0,
+               "servo_mode": "off", "job": null, "fault": null, "run": null, "time_s": 1.0,
+               "tick": 1000, "virtual_time": true, "loop": {"ticks": 1000, "missed": 0,
+               "wakeup_us": {"min": 1.0, "avg": 2.0, "p99": 3.0, "max": 4.0}},
+               "reference": null, "frf": null, "drive": null, "daemon_state": "idle"})");
+  const auto r = shake::test::run_process(std::string(SHAKECTL) + " --socket " + path + " status");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("missing field 'state'"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace shakectl_printing_test

@@ -6,11 +6,14 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "daemon/core/monitor_stream.hpp"
+#include "daemon/protocol/monitor_events.hpp"
+#include "daemon/protocol/replies.hpp"
 #include "daemon/rt/spsc_ring.hpp"
 #include "support/no_alloc_guard.hpp"
 
@@ -111,6 +114,36 @@ TEST(MonitorStream, ValuesReadBackAsRecordedFloatsIntegersAndNull) {
   EXPECT_EQ(v[5].get<float>(), 25.0F) << "MPa, as status says it: " << text;
   EXPECT_EQ(lines[0]["tick"], 3);
   EXPECT_EQ(lines[0]["t_s"].get<double>(), 12.345);
+}
+
+/// `line` read as protocol type E, written back: the same line, no field more or less.
+template <class E>
+void expect_reads_back(const json& line) {
+  json back = protocol::encode(protocol::decode<E>(line));
+  back["event"] = E::kEvent;
+  EXPECT_EQ(back, line);
+}
+
+TEST(MonitorStream, ItsLinesWrittenByHandAreTheProtocolsEvents) {
+  MonitorStream m(request(10, 0.5), 1000.0);
+  std::size_t room = kPlenty;
+  for (std::uint64_t t = 0; t < 205; ++t) m.feed(record(t), room);
+  for (std::uint64_t t = 437; t < 460; ++t) m.feed(record(t), room);  // the ring dropped some
+  room = 0;
+  for (std::uint64_t t = 460; t < 480; ++t) m.feed(record(t), room);  // the client had no room
+  m.finish("shutdown");
+  std::set<std::string> kinds;
+  for (const json& line : take_lines(m)) {
+    const auto kind = protocol::event_name(line);
+    ASSERT_TRUE(kind) << line.dump();
+    kinds.insert(*kind);
+    if (*kind == protocol::SampleEvent::kEvent) expect_reads_back<protocol::SampleEvent>(line);
+    if (*kind == protocol::GapEvent::kEvent) expect_reads_back<protocol::GapEvent>(line);
+    if (*kind == protocol::MonitorEndEvent::kEvent) {
+      expect_reads_back<protocol::MonitorEndEvent>(line);
+    }
+  }
+  EXPECT_EQ(kinds, (std::set<std::string>{"sample", "gap", "monitor_end"}));
 }
 
 TEST(MonitorStream, TicksTheRingDroppedBecomeOneGapLineBeforeTheNextSample) {

@@ -8,6 +8,7 @@
 #include "daemon/lib/line_framer.hpp"
 #include "daemon/protocol/parse_request.hpp"
 #include "daemon/protocol/replies.hpp"
+#include "daemon/protocol/reply_types.hpp"
 
 namespace shake::protocol::protocol_test {
 namespace {
@@ -238,8 +239,8 @@ TEST(Protocol, EveryWayToStopWorksInEveryState) {
 TEST(Protocol, ErrorRepliesCarryTheIdAndTheirFields) {
   const auto parsed = parse_request(R"({"id":"abc","cmd":"nope"})");
   EXPECT_EQ(parsed.id, "abc");
-  const json reply =
-      json::parse(reply_error(parsed.id, {ErrorCode::CampaignDiverged, "x"}, {{"out", "/c"}}));
+  const json reply = json::parse(reply_error(parsed.id, {ErrorCode::CampaignDiverged, "x"},
+                                             CampaignReply{.result = "diverged", .out = "/c"}));
   EXPECT_EQ(reply["id"], "abc");
   EXPECT_EQ(reply["ok"], false);
   EXPECT_EQ(reply["error"]["code"], "campaign_diverged");
@@ -247,7 +248,7 @@ TEST(Protocol, ErrorRepliesCarryTheIdAndTheirFields) {
 }
 
 TEST(Protocol, RepliesAreSingleLines) {
-  const std::string ok = reply_ok(1, json{{"text", "two\nlines"}});
+  const std::string ok = reply_ok(1, SetReply{.path = "two\nlines"});
   EXPECT_EQ(ok.find('\n'), ok.size() - 1);
   EXPECT_EQ(json::parse(ok)["ok"], true);
 }

@@ -21,6 +21,22 @@ using nlohmann::json;
 using protocol::reply_ok;
 using shake::test::UnixClient;
 
+/// The stand-in handler's replies: the command's name, or that it came late.
+struct CmdReply {
+  std::string cmd;
+  static constexpr const char* kTypeName = "CmdReply";
+  static constexpr auto fields() {
+    return std::tuple{protocol::field("cmd", &CmdReply::cmd, protocol::Presence::Required, "")};
+  }
+};
+struct LateReply {
+  bool late = true;
+  static constexpr const char* kTypeName = "LateReply";
+  static constexpr auto fields() {
+    return std::tuple{protocol::field("late", &LateReply::late, protocol::Presence::Required, "")};
+  }
+};
+
 class SocketServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -41,11 +57,11 @@ class SocketServerTest : public ::testing::Test {
           if (r.spec->id == protocol::Command::Play) {  // answered later, from another thread
             std::thread([this, id, rid = r.id] {
               std::this_thread::sleep_for(std::chrono::milliseconds(50));
-              server_->send_reply(id, reply_ok(rid, json{{"late", true}}));
+              server_->send_reply(id, reply_ok(rid, LateReply{}));
             }).detach();
             return std::nullopt;
           }
-          return reply_ok(r.id, json{{"cmd", r.spec->name}});
+          return reply_ok(r.id, CmdReply{r.spec->name});
         });
     thread_ = std::thread([this] { server_->run(); });
   }
@@ -213,7 +229,7 @@ class LimitedServer {
               const auto* r = std::get_if<protocol::ParsedRequest>(&parsed.result);
               return std::optional<std::string>(
                   r != nullptr
-                      ? reply_ok(r->id, json{{"cmd", r->spec->name}})
+                      ? reply_ok(r->id, CmdReply{r->spec->name})
                       : protocol::reply_error(parsed.id, std::get<protocol::Error>(parsed.result)));
             },
             {}, limits),
