@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "config/did_you_mean.hpp"
+#include "daemon/protocol/wire_reference.hpp"
 #include "daemon/shakectl/command_group.hpp"
 #include "daemon/shakectl/daemon_client.hpp"
 #include "daemon/shakectl/socket_cli.hpp"
@@ -52,6 +53,9 @@ int main(int argc, char** argv) {
       "protocol-table",
       "docs/protocol.md's protocol table, made from the protocol's command table");
   table->group("Offline (no daemon needed)");
+  bool replies_table = false;
+  table->add_flag("--replies", replies_table,
+                  "the replies and events field by field instead, made from their types");
   // The first word that is not a global option names the command: say so when it is none.
   for (int i = 1; i < argc; ++i) {
     const std::string word = argv[i];
@@ -77,7 +81,10 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitUsage;
   }
   if (table->parsed()) {
-    std::fputs(shake::protocol::markdown_table().c_str(), stdout);
+    std::fputs((replies_table ? shake::protocol::markdown_wire_reference()
+                              : shake::protocol::markdown_table())
+                   .c_str(),
+               stdout);
     return kExitOk;
   }
   for (const auto& s : socket) {
