@@ -7,6 +7,7 @@
 
 #include "config/rig_config.hpp"
 #include "control/identify/frf_csv.hpp"
+#include "daemon/core/daemon_core_impl.hpp"
 #include "daemon/core/fault_detail_of.hpp"
 #include "daemon/core/permissions.hpp"
 #include "daemon/core/telemetry.hpp"
@@ -22,7 +23,31 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using protocol::ErrorCode;
 
-FileIdentity DaemonCore::Caller::identity() const {
+// The public face forwards to Impl (daemon_core_impl.hpp), so that its users include little.
+DaemonCore::DaemonCore(RigSession& session, std::string data_dir)
+    : impl_(std::make_unique<Impl>(session, std::move(data_dir))) {}
+DaemonCore::~DaemonCore() = default;
+void DaemonCore::attach(SocketServer& server, Telemetry& telemetry) {
+  impl_->attach(server, telemetry);
+}
+std::optional<std::string> DaemonCore::handle(ConnectionId conn, const PeerCredentials& peer,
+                                              std::string_view line) {
+  return impl_->handle(conn, peer, line);
+}
+void DaemonCore::on_close(ConnectionId conn) {
+  impl_->on_close(conn);
+}
+DaemonState DaemonCore::state() const {
+  return impl_->state();
+}
+void DaemonCore::poll() {
+  impl_->poll();
+}
+void DaemonCore::shutdown() {
+  impl_->shutdown();
+}
+
+FileIdentity DaemonCore::Impl::Caller::identity() const {
   FileIdentity who;
   if (peer == nullptr) return PeerRights::daemon();
   who.uid = peer->uid;
@@ -32,27 +57,27 @@ FileIdentity DaemonCore::Caller::identity() const {
   return who;
 }
 
-DaemonCore::DaemonCore(RigSession& session, std::string data_dir)
+DaemonCore::Impl::Impl(RigSession& session, std::string data_dir)
     : session_(session), data_dir_(std::move(data_dir)) {
   current_.rig = std::make_shared<const config::RigConfig>(session.rig());
 }
 
-void DaemonCore::attach(SocketServer& server, Telemetry& telemetry) {
+void DaemonCore::Impl::attach(SocketServer& server, Telemetry& telemetry) {
   server_ = &server;
   telemetry_ = &telemetry;
   events_.attach(&server);
 }
 
-DaemonCore::Current DaemonCore::current() const {
+DaemonCore::Impl::Current DaemonCore::Impl::current() const {
   const std::lock_guard lock(mutex_);
   return current_;
 }
 
-std::string DaemonCore::data_path(const std::string& name) const {
+std::string DaemonCore::Impl::data_path(const std::string& name) const {
   return (fs::path(data_dir_) / name).string();
 }
 
-DaemonState DaemonCore::state() const {
+DaemonState DaemonCore::Impl::state() const {
   const StationStatus st = session_.status();
   if (st.fault != FaultCode::None) return DaemonState::Fault;
   if (const auto job = jobs_.current()) {
@@ -76,7 +101,7 @@ DaemonState DaemonCore::state() const {
   return DaemonState::Idle;
 }
 
-void DaemonCore::poll() {
+void DaemonCore::Impl::poll() {
   const DaemonState s = state();
   const StationStatus st = session_.status();
   bool state_changed = false;
@@ -106,8 +131,8 @@ void DaemonCore::poll() {
   }
 }
 
-std::optional<std::string> DaemonCore::handle(ConnectionId conn, const PeerCredentials& peer,
-                                              std::string_view line) {
+std::optional<std::string> DaemonCore::Impl::handle(ConnectionId conn, const PeerCredentials& peer,
+                                                    std::string_view line) {
   protocol::ParseResult parsed = protocol::parse_request(line);
   if (const auto* e = std::get_if<protocol::Error>(&parsed.result)) {
     return protocol::reply_error(parsed.id, *e);
@@ -141,16 +166,18 @@ std::optional<std::string> DaemonCore::handle(ConnectionId conn, const PeerCrede
   }
 }
 
-DaemonCore::Reply DaemonCore::dispatch(const Caller& c, const protocol::Request& request) {
+DaemonCore::Impl::Reply DaemonCore::Impl::dispatch(const Caller& c,
+                                                   const protocol::Request& request) {
   return std::visit([&](const auto& typed) { return on(c, typed); }, request);
 }
 
-void DaemonCore::on_close(ConnectionId conn) {
+void DaemonCore::Impl::on_close(ConnectionId conn) {
   events_.unsubscribe(conn);
   if (telemetry_ != nullptr) telemetry_->remove(conn);
 }
 
-DaemonCore::Reply DaemonCore::start(JobThread& thread, JobKind kind, const Caller& c, Work work) {
+DaemonCore::Impl::Reply DaemonCore::Impl::start(JobThread& thread, JobKind kind, const Caller& c,
+                                                Work work) {
   const char* name = job_name(kind);
   if (shutting_down_) {
     return protocol::reply_error(c.id, {ErrorCode::ShuttingDown, "the daemon is shutting down"});
@@ -208,14 +235,14 @@ DaemonCore::Reply DaemonCore::start(JobThread& thread, JobKind kind, const Calle
   return std::nullopt;
 }
 
-void DaemonCore::depressurise_after_job() {
+void DaemonCore::Impl::depressurise_after_job() {
   if (!off_after_job_.exchange(false)) return;
   jobs_.relabel(JobKind::HydraulicsOff);
   session_.hydraulics_off();
   spdlog::info("valves at null, pressure off");
 }
 
-void DaemonCore::answer_followers(JobKind ended) {
+void DaemonCore::Impl::answer_followers(JobKind ended) {
   std::vector<std::pair<ConnectionId, json>> waiting;
   {
     const std::lock_guard lock(mutex_);
@@ -228,11 +255,11 @@ void DaemonCore::answer_followers(JobKind ended) {
   for (const auto& [conn, id] : waiting) server_->send_reply(conn, reply_line(id, off));
 }
 
-void DaemonCore::publish_progress(JobKind job, const std::string& stage, double fraction) {
+void DaemonCore::Impl::publish_progress(JobKind job, const std::string& stage, double fraction) {
   events_.publish(protocol::ProgressEvent{job_name(job), stage, fraction});
 }
 
-void DaemonCore::publish_campaign_event(JobKind job, const std::string& kind, json body) {
+void DaemonCore::Impl::publish_campaign_event(JobKind job, const std::string& kind, json body) {
   body["job"] = job_name(job);
   // Read as the type the protocol gives it, so that what goes out is what the docs describe.
   // One that does not fit is logged and left out: it is called from within the runs, which a
@@ -261,7 +288,7 @@ void DaemonCore::publish_campaign_event(JobKind job, const std::string& kind, js
   }
 }
 
-void DaemonCore::save_current_frf(const control::Frf& frf) {
+void DaemonCore::Impl::save_current_frf(const control::Frf& frf) {
   // The iteration jobs take the FRF as a file; keep the current one in the data folder.
   const PeerRights daemon_rights(PeerRights::daemon());
   fs::create_directories(data_dir_);
@@ -270,7 +297,7 @@ void DaemonCore::save_current_frf(const control::Frf& frf) {
   fs::rename(path + ".tmp", path);
 }
 
-void DaemonCore::shutdown() {
+void DaemonCore::Impl::shutdown() {
   shutting_down_ = true;
   if (session_.status().run_id != 0) spdlog::info("shutdown: ramping the run down");
   session_.request_stop();

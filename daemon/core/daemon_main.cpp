@@ -4,12 +4,14 @@
 #include <systemd/sd-daemon.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <memory>
 #include <thread>
 
 #include "config/account_check.hpp"
 #include "config/load.hpp"
+#include "config/rig_config.hpp"
 #include "daemon/core/daemon_core.hpp"
 #include "daemon/core/logging.hpp"
 #include "daemon/core/supervisor.hpp"

@@ -9,7 +9,7 @@
 #include "config/rig_config.hpp"
 #include "control/identify/frf_csv.hpp"
 #include "control/reference/reference.hpp"
-#include "daemon/core/daemon_core.hpp"
+#include "daemon/core/daemon_core_impl.hpp"
 #include "daemon/core/rig_inputs.hpp"
 #include "daemon/protocol/replies.hpp"
 
@@ -25,7 +25,7 @@ JobFailed bad_file(const std::string& message) {
 
 }  // namespace
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::SaveFrfRequest& r) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::SaveFrfRequest& r) {
   const auto frf = current().frf;
   if (!frf) {
     return protocol::reply_error(c.id, {ErrorCode::NoFrf, "no FRF: identify, or load-frf first"});
@@ -44,7 +44,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::SaveFrfRequest
   });
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::LoadFrfRequest& r) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::LoadFrfRequest& r) {
   const FileIdentity who = c.identity();
   return start(files_, JobKind::LoadFrf, c, [this, who, path = r.path](const RunTicket&) {
     const auto rig = current().rig;
@@ -67,7 +67,8 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::LoadFrfRequest
   });
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::LoadReferenceRequest& r) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c,
+                                             const protocol::LoadReferenceRequest& r) {
   const FileIdentity who = c.identity();
   return start(
       files_, JobKind::LoadReference, c,

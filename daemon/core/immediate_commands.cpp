@@ -10,7 +10,7 @@
 #include "control/identify/frf.hpp"
 #include "control/reference/reference.hpp"
 #include "control/tuning/loop_stability.hpp"
-#include "daemon/core/daemon_core.hpp"
+#include "daemon/core/daemon_core_impl.hpp"
 #include "daemon/core/fault_detail_of.hpp"
 #include "daemon/core/loop_status_of.hpp"
 #include "daemon/core/servo_settings.hpp"
@@ -36,7 +36,7 @@ std::optional<std::string> name_of_job(const std::optional<JobKind>& job) {
 
 }  // namespace
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::StatusRequest&) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::StatusRequest&) {
   const StationStatus st = session_.status();
   const bool faulted = st.fault != FaultCode::None;
   protocol::StatusReply r;
@@ -76,13 +76,13 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::StatusRequest&
   return reply_ok(c.id, r);
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::SubscribeRequest&) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::SubscribeRequest&) {
   events_.subscribe(c.conn);
   server_->set_streaming(c.conn, true);
   return reply_ok(c.id, protocol::SubscribeReply{true, protocol::state_name(state())});
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::MonitorRequest& r) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::MonitorRequest& r) {
   if (telemetry_->monitors_of(c.conn) >= Telemetry::kMaxMonitorsPerConnection) {
     return reply_error(
         c.id, {ErrorCode::TooManyStreams,
@@ -117,7 +117,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::MonitorRequest
   return std::string();
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::SetRequest& r) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::SetRequest& r) {
   const std::lock_guard lock(mutex_);
   config::RigConfig next = *current_.rig;
   const SettingChange change = apply_setting(next, r.path, r.value);
@@ -157,7 +157,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::SetRequest& r)
                                            change.servo ? "now" : "to the next run"});
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::StopRequest&) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::StopRequest&) {
   const auto job = jobs_.current();
   session_.request_stop();
   // Pressurising has no run to fade: a stop ends it, valves at null and the pressure down.
@@ -167,7 +167,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::StopRequest&) 
   return reply_ok(c.id, protocol::StopReply{name_of_job(job)});
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::AbortRequest&) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::AbortRequest&) {
   const auto job = jobs_.current();
   session_.request_abort();
   if (job == JobKind::HydraulicsOn) session_.cut_supply();

@@ -13,7 +13,7 @@
 #include "control/identify/frf_csv.hpp"
 #include "control/iterate/drive_limits.hpp"
 #include "control/reference/reference.hpp"
-#include "daemon/core/daemon_core.hpp"
+#include "daemon/core/daemon_core_impl.hpp"
 #include "daemon/core/rig_inputs.hpp"
 #include "daemon/jobs/atomic_file.hpp"
 #include "daemon/jobs/campaign.hpp"
@@ -46,7 +46,8 @@ JobResult failed(ErrorCode code, std::string message) {
 
 }  // namespace
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::HydraulicsRequest& r) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c,
+                                             const protocol::HydraulicsRequest& r) {
   if (r.low) return hydraulics_low(c);
   if (r.on) {
     if (state() == DaemonState::Armed) {
@@ -82,7 +83,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::HydraulicsRequ
   });
 }
 
-DaemonCore::Reply DaemonCore::hydraulics_low(const Caller& c) {
+DaemonCore::Impl::Reply DaemonCore::Impl::hydraulics_low(const Caller& c) {
   const StationStatus st = session_.status();
   if (session_.hydraulics() == HydraulicsState::Low &&
       st.servo_mode == control::servo::ServoMode::Off) {
@@ -94,7 +95,7 @@ DaemonCore::Reply DaemonCore::hydraulics_low(const Caller& c) {
   });
 }
 
-JobResult DaemonCore::pressurised(const char* stage, const HydraulicsOn& r) {
+JobResult DaemonCore::Impl::pressurised(const char* stage, const HydraulicsOn& r) {
   const bool low = std::string_view(stage) == "low";
   if (r.result == HydraulicsOn::Result::Cancelled) {
     spdlog::warn("hydraulics {}: cancelled; valves at null, pressure off", stage);
@@ -111,7 +112,7 @@ JobResult DaemonCore::pressurised(const char* stage, const HydraulicsOn& r) {
   return HydraulicsOnDone{mpa, false, low};
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::IdentifyRequest& r) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::IdentifyRequest& r) {
   const FileIdentity who = c.identity();
   const int serial = ++serial_;
   return start(jobs_, JobKind::Identify, c,
@@ -162,7 +163,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::IdentifyReques
                });
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::PlayRequest&) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::PlayRequest&) {
   const Current now = current();
   if (!now.drive) {
     return protocol::reply_error(
@@ -196,7 +197,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::PlayRequest&) 
   });
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::IterateRequest& r) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::IterateRequest& r) {
   const Current now = current();
   if (!now.reference) {
     return protocol::reply_error(c.id,
@@ -223,7 +224,7 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::IterateRequest
                });
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::CampaignRequest& r) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::CampaignRequest& r) {
   if (!fs::path(r.out).is_absolute()) {
     return protocol::reply_error(
         c.id, {ErrorCode::BadValue, "out must be an absolute path, got '" + r.out + "'"});
@@ -246,8 +247,9 @@ DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::CampaignReques
                });
 }
 
-JobResult DaemonCore::run_campaign(CampaignSpec spec, const protocol::CampaignRequest& request,
-                                   const RunTicket& ticket) {
+JobResult DaemonCore::Impl::run_campaign(CampaignSpec spec,
+                                         const protocol::CampaignRequest& request,
+                                         const RunTicket& ticket) {
   const bool resume = request.resume;
   const auto now = current();
   const config::RigConfig& rig = *now.rig;
@@ -346,7 +348,7 @@ JobResult DaemonCore::run_campaign(CampaignSpec spec, const protocol::CampaignRe
   return done;
 }
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ResetRequest&) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::ResetRequest&) {
   return start(jobs_, JobKind::Reset, c, [this](const RunTicket&) -> JobResult {
     const StationStatus before = session_.status();
     if (auto still = session_.reset()) {

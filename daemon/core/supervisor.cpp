@@ -8,8 +8,13 @@
 
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstring>
 #include <stdexcept>
+
+#include "config/rig_config.hpp"
+#include "daemon/core/daemon_core.hpp"
+#include "daemon/station/rig_session.hpp"
 
 namespace shake::daemon {
 namespace {

@@ -6,16 +6,14 @@
 // counter advanced within daemon.watchdog_progress_s (watchdog_gate.hpp says when exactly).
 #pragma once
 
-#include <atomic>
-#include <csignal>
 #include <cstdint>
-#include <functional>
 
-#include "daemon/core/daemon_core.hpp"
 #include "daemon/core/watchdog_gate.hpp"
-#include "daemon/station/rig_session.hpp"
 
 namespace shake::daemon {
+
+class DaemonCore;
+class RigSession;
 
 /// Blocks SIGTERM and SIGINT in the calling thread (call before any thread starts, so that
 /// every thread inherits the mask) and returns a signalfd for them; throws on failure.

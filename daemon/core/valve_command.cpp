@@ -6,7 +6,7 @@
 
 #include "config/did_you_mean.hpp"
 #include "config/rig_config.hpp"
-#include "daemon/core/daemon_core.hpp"
+#include "daemon/core/daemon_core_impl.hpp"
 #include "daemon/jobs/open_loop_verdict.hpp"
 #include "daemon/protocol/replies.hpp"
 #include "daemon/station/rig_session.hpp"
@@ -15,7 +15,7 @@ namespace shake::daemon {
 
 using protocol::ErrorCode;
 
-DaemonCore::Reply DaemonCore::on(const Caller& c, const protocol::ValveRequest& r) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::ValveRequest& r) {
   const config::RigConfig& rig = session_.rig();
   const int actuator = rig.actuator_index(r.actuator);
   if (actuator < 0) {
