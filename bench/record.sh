@@ -31,7 +31,9 @@ start=$SECONDS
 status=${PIPESTATUS[0]}
 elapsed=$((SECONDS - start))
 revision=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
-git -C "$root" diff --quiet HEAD 2>/dev/null || revision+=" with uncommitted changes"
+# (the results files this script writes do not count as changes to the tree)
+git -C "$root" diff --quiet HEAD -- . ':!docs/results' 2>/dev/null ||
+  revision+=" with uncommitted changes"
 build_type=$(sed -n 's/^CMAKE_BUILD_TYPE:STRING=//p' "$build/CMakeCache.txt" 2>/dev/null || true)
 flags=$(sed -n 's/^CMAKE_CXX_FLAGS_RELWITHDEBINFO:STRING=//p' "$build/CMakeCache.txt" 2>/dev/null || true)
 cpu=$(sed -n 's/^model name\s*: //p' /proc/cpuinfo | head -1)
