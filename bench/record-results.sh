@@ -20,9 +20,14 @@ declare -A about=(
   [secant-large-error]="The secant method against the paper's 180-degree FRF error, per 1 Hz after every run (docs/iteration.md)."
   [vertical-floor]="Why the vertical channels stop where they do: noise, repeatable error, nonlinearity, per band (docs/iteration.md)."
   [iteration-study]="One method on El Centro at full length, per run and per line (docs/iteration.md)."
+  [campaign-closed-loop]="The methods on the synthetic reference with three FRFs, as CTest ClosedLoop.* prints and asserts them (docs/iteration.md)."
+  [flexible-specimen]="The flexible deck with the bare-table FRF, as CTest FlexibleDeck.* and FlexibleDeckRecord.* print and assert them (docs/iteration.md, \"A flexible specimen\")."
+  [daemon-process]="status latency, stalled monitor clients and memory, as the daemon-process tests print them (docs/development.md, \"Daemon-process tests\")."
+  [fuzz-stage]="Executions per fuzz target in one run of the fuzz stage at 60 s a target (docs/development.md, \"Bad input and fuzzing\")."
 )
 names=(tune-servo paper-table record-campaigns benchmarks campaign-folder-size
-       secant-large-error vertical-floor iteration-study)
+       secant-large-error vertical-floor iteration-study campaign-closed-loop flexible-specimen
+       daemon-process fuzz-stage)
 
 if [[ $# -eq 0 ]]; then
   echo "usage: $0 NAME... | --list" >&2
@@ -64,5 +69,15 @@ for n in "$@"; do
       record "$n" --about "${about[$n]}" -- vertical_floor ;;
     iteration-study)
       record "$n" --about "${about[$n]}" -- iteration_study ;;
+    campaign-closed-loop)
+      record "$n" --about "${about[$n]}" -- "$build/tests/test_integration" --gtest_filter='ClosedLoop.*' ;;
+    flexible-specimen)
+      record "$n" --about "${about[$n]}" -- "$build/tests/test_integration" \
+        --gtest_filter='FlexibleDeck.*:*FlexibleDeckRecord.*' ;;
+    daemon-process)
+      record "$n" --about "${about[$n]}" -- sh -c "$build/tests/daemon_process/test_daemon_process \
+        --gtest_filter='DaemonStateGuard.*:DaemonMonitor.*' && $build/tests/daemon_process/test_daemon_realclock" ;;
+    fuzz-stage)
+      SHAKE_FUZZ_SECONDS=60 record "$n" --about "${about[$n]}" -- tests/run.sh --stage fuzz ;;
   esac
 done
