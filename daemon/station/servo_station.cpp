@@ -21,9 +21,6 @@ ServoStation::ServoStation(const config::RigConfig& rig, hal::Backend& backend, 
       safety_(rig),
       drive_(rig, servo_, safety_),
       open_loop_(rig, servo_, safety_) {
-  st_record_.store(safety_.record());
-  st_warning_.store(safety_.last_warning());
-  st_open_loop_.store(open_loop_.last());
   command_.actuators = actuators_;
 }
 
@@ -226,46 +223,31 @@ void ServoStation::push_sample(std::uint64_t tick) noexcept {
 }
 
 void ServoStation::publish_status(std::uint64_t tick) noexcept {
-  double internal = 0;
+  StationStatus s;
+  s.tick = tick;
+  s.time_s = sensors_.time_s;
+  s.servo_mode = servo_.mode();
+  s.fault = safety_.fault();
+  s.fault_actuator = safety_.fault_actuator();
+  s.supply_pressure_pa = sensors_.supply_pressure_pa;
+  s.run_id = drive_.run() != nullptr ? drive_.run()->id : 0;
+  s.run_index = drive_.run_index();
   for (int t = 0; t < servo_.tables(); ++t) {
-    internal = std::max(internal, servo_.telemetry(t).internal_pressure_pa);
+    s.max_internal_pressure_pa =
+        std::max(s.max_internal_pressure_pa, servo_.telemetry(t).internal_pressure_pa);
   }
-  st_tick_.store(tick, std::memory_order_relaxed);
-  st_time_.store(sensors_.time_s, std::memory_order_relaxed);
-  st_mode_.store(static_cast<std::uint8_t>(servo_.mode()), std::memory_order_relaxed);
-  st_fault_.store(static_cast<std::uint8_t>(safety_.fault()), std::memory_order_relaxed);
-  st_fault_actuator_.store(safety_.fault_actuator(), std::memory_order_relaxed);
-  st_supply_.store(sensors_.supply_pressure_pa, std::memory_order_relaxed);
-  st_run_id_.store(drive_.run() != nullptr ? drive_.run()->id : 0, std::memory_order_relaxed);
-  st_run_index_.store(drive_.run_index(), std::memory_order_relaxed);
-  st_record_.store(safety_.record());
-  st_warning_.store(safety_.last_warning());
-  st_warnings_.store(safety_.warnings(), std::memory_order_relaxed);
-  st_margins_.store(safety_.monitor().margins());
-  st_open_loop_.store(open_loop_.last());
-  st_supply_stage_.store(static_cast<std::uint8_t>(safety_.monitor().supply_stage()),
-                         std::memory_order_relaxed);
-  st_internal_.store(internal, std::memory_order_release);
+  s.fault_record = safety_.record();
+  s.last_warning = safety_.last_warning();
+  s.warnings = safety_.warnings();
+  s.supply_stage = safety_.monitor().supply_stage();
+  s.margins = safety_.monitor().margins();
+  s.open_loop = open_loop_.last();
+  status_.publish(s);
 }
 
 StationStatus ServoStation::status() const noexcept {
-  StationStatus s;
-  s.max_internal_pressure_pa = st_internal_.load(std::memory_order_acquire);
-  s.tick = st_tick_.load(std::memory_order_relaxed);
-  s.time_s = st_time_.load(std::memory_order_relaxed);
-  s.servo_mode = static_cast<ServoMode>(st_mode_.load(std::memory_order_relaxed));
-  s.fault = static_cast<FaultCode>(st_fault_.load(std::memory_order_relaxed));
-  s.fault_actuator = st_fault_actuator_.load(std::memory_order_relaxed);
-  s.supply_pressure_pa = st_supply_.load(std::memory_order_relaxed);
-  s.run_id = st_run_id_.load(std::memory_order_relaxed);
-  s.run_index = st_run_index_.load(std::memory_order_relaxed);
+  StationStatus s = status_.load();
   s.ticks_with_commands = commands_done_.load(std::memory_order_relaxed);
-  s.fault_record = st_record_.load();
-  s.last_warning = st_warning_.load();
-  s.warnings = st_warnings_.load(std::memory_order_relaxed);
-  s.margins = st_margins_.load();
-  s.open_loop = st_open_loop_.load();
-  s.supply_stage = static_cast<SupplyStage>(st_supply_stage_.load(std::memory_order_relaxed));
   return s;
 }
 

@@ -9,9 +9,10 @@
 //                      no request is lost and none is applied twice
 //   offer_gains()      socket thread -> RT: new servo gains (SPSC ring; its one producer)
 //   samples()          RT -> recorder/monitor records (SPSC ring; one consumer)
-//   status()           RT -> anyone: relaxed atomics, each field consistent on its own
+//   status()           RT -> anyone: relaxed atomics, each field consistent on its own; the
+//                      fault record, the last warning, the margins and the last open-loop
+//                      record each whole (StatusBoard, status_board.hpp)
 //   safety_events()    RT -> one consumer: every latched fault and the start of every warning
-//   (status() also publishes the fault record and the last warning each whole: rt::SeqPublished)
 //
 // What it is made of (each in its own file, each tick noexcept and allocation-free):
 //   control::servo::ServoController  the servo law: estimator, hold pose, modes and fades,
@@ -43,7 +44,6 @@
 #include "control/servo/servo_controller.hpp"
 #include "daemon/rt/pacer.hpp"
 #include "daemon/rt/periodic_loop.hpp"
-#include "daemon/rt/seq_published.hpp"
 #include "daemon/rt/spsc_ring.hpp"
 #include "daemon/station/channel_map.hpp"
 #include "daemon/station/drive_hold_controller.hpp"
@@ -51,6 +51,7 @@
 #include "daemon/station/play_run.hpp"
 #include "daemon/station/safety_supervisor.hpp"
 #include "daemon/station/station_types.hpp"
+#include "daemon/station/status_board.hpp"
 #include "hal/backend.hpp"
 
 namespace shake::daemon {
@@ -58,25 +59,6 @@ namespace shake::daemon {
 using StationCommandRing = rt::SpscRing<StationCommand, 64>;
 using GainsRing = rt::SpscRing<control::servo::ServoGains, 8>;
 using SampleRing = rt::SpscRing<SampleRecord, 8192>;
-
-struct StationStatus {
-  std::uint64_t tick = 0;
-  double time_s = 0;
-  control::servo::ServoMode servo_mode = control::servo::ServoMode::Off;
-  FaultCode fault = FaultCode::None;
-  int fault_actuator = -1;
-  double supply_pressure_pa = 0;
-  std::uint32_t run_id = 0;
-  std::int64_t run_index = 0;
-  double max_internal_pressure_pa = 0;
-  std::uint64_t ticks_with_commands = 0;
-  FaultRecord fault_record;                     ///< the latched fault, whole (trip.code None: none)
-  FaultRecord last_warning;                     ///< the last indicate-level crossing
-  std::uint64_t warnings = 0;                   ///< warnings started so far
-  SupplyStage supply_stage = SupplyStage::Off;  ///< measured, not asked for
-  control::safety::Margins margins;             ///< how close each safety test came to tripping
-  OpenLoopRecord open_loop;                     ///< the last open-loop valve offset
-};
 
 class ServoStation final : public rt::Pacer {
  public:
@@ -165,22 +147,7 @@ class ServoStation final : public rt::Pacer {
   std::atomic<bool> released_{false};
   std::atomic<std::uint64_t> commands_done_{0};
 
-  // status, published every tick
-  std::atomic<std::uint64_t> st_tick_{0};
-  std::atomic<double> st_time_{0};
-  std::atomic<std::uint8_t> st_mode_{0};
-  std::atomic<std::uint8_t> st_fault_{0};
-  std::atomic<int> st_fault_actuator_{-1};
-  std::atomic<double> st_supply_{0};
-  std::atomic<std::uint32_t> st_run_id_{0};
-  std::atomic<std::int64_t> st_run_index_{0};
-  std::atomic<double> st_internal_{0};
-  rt::SeqPublished<FaultRecord> st_record_;
-  rt::SeqPublished<FaultRecord> st_warning_;
-  std::atomic<std::uint64_t> st_warnings_{0};
-  std::atomic<std::uint8_t> st_supply_stage_{0};
-  rt::SeqPublished<control::safety::Margins> st_margins_;
-  rt::SeqPublished<OpenLoopRecord> st_open_loop_;
+  StatusBoard status_;  ///< published every tick
 };
 
 }  // namespace shake::daemon
