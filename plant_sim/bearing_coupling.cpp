@@ -2,17 +2,6 @@
 
 namespace shake::plant {
 
-namespace {
-Eigen::Matrix<double, 3, 6> point_map(const Vec3& r) {
-  Eigen::Matrix<double, 3, 6> t = Eigen::Matrix<double, 3, 6>::Zero();
-  t.leftCols<3>().setIdentity();
-  // -[r]x
-  t(0, 4) = r.z(), t(0, 5) = -r.y();
-  t(1, 3) = -r.z(), t(1, 5) = r.x();
-  t(2, 3) = r.y(), t(2, 4) = -r.x();
-  return t;
-}
-}  // namespace
 
 SpecimenCoupling couple_bearings(const std::vector<BearingParams>& bearings, int tables,
                                  const DeckModes* deck) {

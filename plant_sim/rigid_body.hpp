@@ -39,6 +39,17 @@ inline Vec3 point_motion(const Eigen::MatrixBase<Q>& q, const Vec3& offset) {
   return q.template head<3>() + q.template tail<3>().cross(offset);
 }
 
+/// point_motion as a matrix: the 3 x 6 map [I, -[offset]x] from the body's motion to the
+/// point's (its transpose maps a force at the point to the wrench about the COM).
+inline Eigen::Matrix<double, 3, 6> point_map(const Vec3& offset) {
+  Eigen::Matrix<double, 3, 6> t = Eigen::Matrix<double, 3, 6>::Zero();
+  t.leftCols<3>().setIdentity();
+  t(0, 4) = offset.z(), t(0, 5) = -offset.y();
+  t(1, 3) = -offset.z(), t(1, 5) = offset.x();
+  t(2, 3) = offset.y(), t(2, 4) = -offset.x();
+  return t;
+}
+
 /// Wrench about the COM of force `f` applied at `offset`.
 inline Vec6 wrench_of(const Vec3& f, const Vec3& offset) {
   Vec6 w;

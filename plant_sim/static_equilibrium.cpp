@@ -6,18 +6,6 @@ namespace shake::plant {
 
 namespace {
 
-Eigen::Matrix3d skew(const Vec3& r) {
-  Eigen::Matrix3d s;
-  s << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
-  return s;
-}
-
-Eigen::Matrix<double, 3, 6> point_map(const Vec3& r) {
-  Eigen::Matrix<double, 3, 6> t;
-  t << Eigen::Matrix3d::Identity(), -skew(r);
-  return t;
-}
-
 Vec6 weight(const RigParams& p, int body) {
   Vec6 w = Vec6::Zero();
   w[2] = -p.bodies[static_cast<std::size_t>(body)].mass_kg * p.gravity_mps2;
