@@ -23,7 +23,8 @@ if grep -nE -- '-Werror|-Wall|-fsanitize|_FORTIFY_SOURCE|build_flags' \
   echo "the exported targets carry this build's flags" >&2
   exit 1
 fi
+# Their output only when they fail: CI shows nothing else of why.
 cmake -S "$consumer" -B "$work/consumer" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" \
-  -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build "$work/consumer" > /dev/null
+  -DCMAKE_BUILD_TYPE=Release > "$work.log" 2>&1 || { cat "$work.log"; exit 1; }
+cmake --build "$work/consumer" > "$work.log" 2>&1 || { cat "$work.log"; exit 1; }
 "$work/consumer/consumer" "$rig"
