@@ -68,12 +68,16 @@ set_tests_properties(layering.IncludesFollowTheLayers
                      layering.APlantSimFileThatIncludesTheIterationFails PROPERTIES LABELS layering)
 
 # install(EXPORT): the libraries installed into a temporary prefix, and a program of its own
-# (tests/install) built against them with find_package(shaketable) and run.
-add_test(NAME install.AnotherProgramLinksTheInstalledLibraries
-         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}
-                 ${CMAKE_CURRENT_SOURCE_DIR}/install ${CMAKE_CURRENT_BINARY_DIR}/install-test
-                 ${PROJECT_SOURCE_DIR}/config/sim.yaml)
-set_tests_properties(install.AnotherProgramLinksTheInstalledLibraries PROPERTIES LABELS install
-                     TIMEOUT 600)
+# (tests/install) built against them with find_package(shaketable) and run. Not in the
+# sanitizer builds: their archives need the sanitizer's runtime at link, which the exported
+# targets rightly do not carry (they hold no build-only flags); the install is the same.
+if(NOT (SHAKE_SANITIZE_ADDRESS OR SHAKE_SANITIZE_THREAD OR SHAKE_FUZZ))
+  add_test(NAME install.AnotherProgramLinksTheInstalledLibraries
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/install ${CMAKE_CURRENT_BINARY_DIR}/install-test
+                   ${PROJECT_SOURCE_DIR}/config/sim.yaml)
+  set_tests_properties(install.AnotherProgramLinksTheInstalledLibraries PROPERTIES
+                       LABELS install TIMEOUT 600)
+endif()
 
 add_subdirectory(fuzz)
