@@ -34,5 +34,10 @@ slow+='RigSession\.ADeadlineFaultLatchesOnAHungReadAndResetClearsIt|'
 # fifty-stalled-monitors test bounds the daemon's resident memory, which ASan's shadow and
 # quarantine inflate (580 MB against its 495 MB bound): figures for the normal stage.
 slow+='DaemonCampaign\.AWholeCampaignWithRawJsonLines|.*DaemonFaultDuringPlay\.|'
-slow+='DaemonMonitor\.FiftyStalled|.*_NOT_BUILT)'
+slow+='DaemonMonitor\.FiftyStalled|'
+# The daemon-process campaigns: the same campaign code runs under ASan in-process above
+# (CampaignOnBareTables, the integration tests); a daemon per test under ASan costs minutes.
+slow+='DaemonCampaign\.|DaemonShutdown\.|DaemonStateGuard\.StatusFromASecondClient|'
+slow+='DaemonRunControl\.(IdentifyThenIterate|StopEndsTheCampaign)|ShakectlInterrupt\.|'
+slow+='.*_NOT_BUILT)'
 ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE 'realclock|comedi_emulated'

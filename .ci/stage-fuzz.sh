@@ -15,9 +15,10 @@ seconds=${SHAKE_FUZZ_SECONDS:-30}
 if [[ ! -f "$dir/CMakeCache.txt" ]]; then
   launcher=()
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  # -O1 -g without -DNDEBUG: Eigen's and the code's assertions stay on.
+  # -O1 with line tables only (a crash's stack keeps file:line; full -g costs build time) and
+  # without -DNDEBUG: Eigen's and the code's assertions stay on.
   cmake -S "$root" -B "$dir" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DSHAKE_FUZZ=ON \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
     -DBUILD_TESTING=OFF -DSHAKE_BUILD_BENCH=OFF -DSHAKE_WERROR=ON "${launcher[@]}"
 fi
 cmake --build "$dir" -j "$(nproc)" --target fuzzers
