@@ -3,12 +3,13 @@
 // Where the board has it, comedilib's own calibration: a soft-calibrated subdevice (NI M
 // series) through its calibration file and comedi_get_softcal_converter, a hardware-calibrated
 // one through comedi_get_hardcal_converter; otherwise the first-order polynomial of the range
-// table (min + raw * (max - min) / maxdata). The tick evaluates it with comedi_to_physical /
-// comedi_from_physical (arithmetic only).
+// table (min + raw * (max - min) / maxdata). The tick evaluates it with comedi_to_physical and,
+// for outputs, the same polynomial clamped to the code range (volts_to_raw says why).
 #pragma once
 
 #include <comedilib.h>
 
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -38,12 +39,29 @@ inline double raw_to_volts(const Conversion& c, lsampl_t raw) noexcept {
   return comedi_to_physical(raw, &c.poly);
 }
 
+/// RT: the conversion polynomial at `x`, in double: what comedilib's apply_polynomial
+/// (lib/calib.c) computes, before comedi_from_physical casts it to an unsigned sample.
+inline double poly_value(const comedi_polynomial_t& p, double x) noexcept {
+  double value = 0.0, term = 1.0;
+  for (unsigned i = 0; i <= p.order && i < COMEDI_MAX_NUM_POLYNOMIAL_COEFFICIENTS; ++i) {
+    value += p.coefficients[i] * term;
+    term *= x - p.expansion_origin;
+  }
+  return value;
+}
+
 /// RT: raw output sample of `volts`, held inside the range (a DAC cannot do more).
+/// Not comedi_from_physical: it returns nearbyint(polynomial) as lsampl_t with no range check,
+/// so a soft-calibrated output whose -10 V lies below code 0 (the PCI-6225's: code -56) wraps
+/// to ~4.29e9, which a `> maxdata` guard then turns into +10 V: full negative valve command
+/// out as full positive. The code is clamped to [0, maxdata] in double, then cast.
 inline lsampl_t volts_to_raw(const Conversion& c, double volts) noexcept {
-  if (!(volts >= c.range_min_v)) volts = c.range_min_v;  // NaN too: the range's low end...
+  if (!(volts >= c.range_min_v)) volts = c.range_min_v;  // NaN too (callers pass finite volts)
   if (volts > c.range_max_v) volts = c.range_max_v;
-  const lsampl_t raw = comedi_from_physical(volts, &c.poly);
-  return raw > c.maxdata ? c.maxdata : raw;
+  const double code = std::nearbyint(poly_value(c.poly, volts));
+  if (!(code > 0.0)) return 0;
+  if (code >= static_cast<double>(c.maxdata)) return c.maxdata;
+  return static_cast<lsampl_t>(code);
 }
 
 }  // namespace shake::hal

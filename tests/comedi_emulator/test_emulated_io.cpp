@@ -3,6 +3,7 @@
 // scaling and polarity, the calibration chosen, out-of-range readings, the digital lines.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "comedi_emulator/emulated_board.hpp"
@@ -139,6 +140,34 @@ TEST_F(EmulatedIo, ValveVoltsFollowScalePolarityAndNull) {
   EXPECT_NEAR(emu.volts(kAo0, 1, 2), -0.05 - 2.5, kLsb);
   EXPECT_NEAR(emu.volts(kAo1, 1, 1), 0.15 - 3.0, kLsb);
   EXPECT_NEAR(emu.volts(kAo1, 1, 7), 10.0, kLsb);
+}
+
+TEST_F(EmulatedIo, EveryValveReachesBothRailsWithItsSignSoftCalibratedOnesToo) {
+  // Valve 15 moves to the PCI-6225's free output, soft-calibrated: its calibration (gain 0.998,
+  // -3 mV) puts -10 V at code -56, below the code range. comedi_from_physical's unsigned
+  // result wrapped there and came out at +10 V: a full negative command as full positive.
+  auto& moved = rig.backend.comedi.valve_outputs[15];
+  moved.device = kAi;
+  moved.subdevice = 1;
+  moved.channel = 1;
+  start();
+  const auto pin = [&](std::size_t i) {
+    const auto& o = rig.backend.comedi.valve_outputs[i];
+    return emu.volts(o.device.c_str(), o.subdevice, o.channel);
+  };
+  for (const double rail : {-1.0, 1.0, -1.0}) {
+    k.c.valve.fill(rail);
+    tick();
+    for (std::size_t i = 0; i < 16; ++i) {
+      EXPECT_NEAR(pin(i), 10.0 * rail, 0.03) << "valve " << i << " commanded " << rail;
+    }
+  }
+  const auto& ch = b.channels();
+  const auto soft = std::find_if(ch.begin(), ch.end(), [](const auto& c) {
+    return c.device == kAi && c.subdevice == 1 && c.channel == 1;
+  });
+  ASSERT_NE(soft, ch.end());
+  EXPECT_EQ(soft->cal, CalSource::Softcal);
 }
 
 TEST_F(EmulatedIo, SupplySetPointGoesThroughTheSoftCalibratedOutput) {
