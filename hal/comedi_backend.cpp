@@ -1,6 +1,7 @@
 #include "hal/comedi_backend.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -33,6 +34,34 @@ std::string place(const std::string& device, int subdevice, int channel) {
   return device + " subdevice " + std::to_string(subdevice) + " channel " + std::to_string(channel);
 }
 
+/// Per device path, the subdevices `m` uses, in the order they first appear.
+std::vector<std::pair<std::string, std::vector<unsigned>>> subdevices_used(
+    const config::ComediBackendConfig& m) {
+  std::vector<std::pair<std::string, std::vector<unsigned>>> plan;
+  const auto add = [&plan](const std::string& device, int subdevice) {
+    if (subdevice < 0) return;
+    auto at =
+        std::find_if(plan.begin(), plan.end(), [&](const auto& p) { return p.first == device; });
+    if (at == plan.end()) at = plan.insert(plan.end(), {device, {}});
+    const auto sub = static_cast<unsigned>(subdevice);
+    if (std::find(at->second.begin(), at->second.end(), sub) == at->second.end()) {
+      at->second.push_back(sub);
+    }
+  };
+  for (const auto* list :
+       {&m.valve_outputs, &m.displacement_inputs, &m.pressure_inputs, &m.acceleration_inputs}) {
+    for (const auto& c : *list) add(c.device, c.subdevice);
+  }
+  add(m.supply_pressure_input.device, m.supply_pressure_input.subdevice);
+  if (m.supply_pressure_output)
+    add(m.supply_pressure_output->device, m.supply_pressure_output->subdevice);
+  for (const auto* d :
+       {&m.digital.pump_enable, &m.digital.hp_solenoid, &m.digital.estop, &m.digital.pressure_ok}) {
+    if (*d) add((*d)->device, (*d)->subdevice);
+  }
+  return plan;
+}
+
 }  // namespace
 
 ComediBackend::~ComediBackend() {
@@ -46,7 +75,10 @@ int ComediBackend::device_index(const std::string& path) {
   // A device that cannot be opened is one problem, not one per channel.
   if (std::find(unopened_.begin(), unopened_.end(), path) != unopened_.end()) return -1;
   auto dev = std::make_unique<ComediDeviceIo>(path);
-  if (auto err = dev->open()) {
+  auto err = dev->open();
+  if (!err && !read_only_) err = lock_subdevices(*dev);  // before anything is written to it
+  if (err) {
+    dev->close();  // releases what was locked of it
     problems_.push_back(*err);
     unopened_.push_back(path);
     return -2;
@@ -60,6 +92,29 @@ int ComediBackend::device_index(const std::string& path) {
   calibrations_.push_back(cal);
   device_keys_.emplace_back();
   return static_cast<int>(devices_.size() - 1);
+}
+
+std::optional<std::string> ComediBackend::lock_subdevices(ComediDeviceIo& dev) {
+  // comedi_lock (comedi_fops.c, do_lock_ioctl): EBUSY when another file holds the subdevice
+  // or runs a command on it; once this file holds it, another's instructions and commands on
+  // it get EACCES, so that comedi_test, comedi_calibrate or a second daemon cannot write null
+  // to the valves of a running rig. The kernel releases the locks when the file closes.
+  for (const auto& [path, subdevices] : lock_plan_) {
+    if (path != dev.path()) continue;
+    for (const unsigned sub : subdevices) {
+      if (comedi_lock(dev.handle(), sub) == 0) continue;
+      const int err = comedi_errno();
+      std::string why = dev.path() + " subdevice " + std::to_string(sub) +
+                        ": comedi_lock: " + comedi_strerror(err);
+      if (err == EBUSY || err == EACCES) {
+        why +=
+            " (another program holds it or runs an acquisition on it: another shaketabled, "
+            "comedi_test, comedi_calibrate; stop it first, nothing was written to the board)";
+      }
+      return why;
+    }
+  }
+  return std::nullopt;
 }
 
 bool ComediBackend::bind_analog(const std::string& key, const config::ComediChannel& c,
@@ -237,6 +292,7 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   problems_.clear();
   unopened_.clear();
   const auto& m = rig.backend.comedi;
+  lock_plan_ = subdevices_used(m);
   // --probe reads once by instructions: it starts no acquisition on the boards.
   daq_ = m.pacing == config::ComediPacing::Daq && !read_only_;
   period_s_ = 1.0 / rig.fs_hz;

@@ -130,6 +130,9 @@ class ComediBackend final : public Backend {
   std::vector<ChannelReport> reports_;
   std::vector<std::string> problems_;  // configure: every mismatch, reported together
   std::vector<std::string> unopened_;  // configure: devices that would not open
+  // configure: per device path, the subdevices the config uses, locked when it opens
+  std::vector<std::pair<std::string, std::vector<unsigned>>> lock_plan_;
+  [[nodiscard]] std::optional<std::string> lock_subdevices(ComediDeviceIo& dev);
   std::string file_;
   std::vector<AnalogIn> displacement_, pressure_, acceleration_;
   AnalogIn supply_in_;

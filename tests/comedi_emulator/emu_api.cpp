@@ -57,6 +57,8 @@ namespace {
 int run(comedi_t* it, comedi_insn& insn, bool& wrote) {
   EmuSubdevice* s = sub_of(it, insn.subdev);
   if (s == nullptr || s->type == COMEDI_SUBD_UNUSED) return fail(EINVAL);
+  // comedi_fops.c, parse_insn: "are we locked? (ioctl lock)" -> EACCES for another file.
+  if (s->locked_by != nullptr && s->locked_by != it) return fail(EACCES);
   const unsigned chan = CR_CHAN(insn.chanspec);
   const unsigned range = CR_RANGE(insn.chanspec);
   if (insn.insn == INSN_BITS) {
@@ -125,7 +127,12 @@ int execute(comedi_t* it, comedi_insn* insns, unsigned n, bool list) {
   if (e.rig() != nullptr && reads_analog(it, insns, n)) e.rig()->before_inputs_read();
   bool wrote = false;
   for (unsigned i = 0; i < n; ++i) {
-    if (run(it, insns[i], wrote) < 0) return list ? static_cast<int>(i) : -1;
+    // comedi_fops.c, do_insnlist_i: the first failing instruction fails the whole list
+    // (the ioctl returns its error, comedilib -1), after the ones before it took effect.
+    if (run(it, insns[i], wrote) < 0) {
+      if (wrote) ++d.writes;
+      return -1;
+    }
   }
   if (wrote) ++d.writes;
   if (wrote && e.rig() != nullptr) e.rig()->outputs_written();
@@ -152,21 +159,57 @@ SHAKE_EMU_API comedi_t* comedi_open(const char* fn) {
     d->fail_from = -1;
   }
   d->open = true;
+  ++d->open_handles;
   ++d->opens;
   return new comedi_t_struct{d};
 }
 
 SHAKE_EMU_API int comedi_close(comedi_t* it) {
   Emulator& e = Emulator::instance();
-  // A close ends the acquisition, as the driver's release does.
-  if (it != nullptr && it->dev != nullptr) shake::emu::stop_command(*it->dev);
+  // A close ends the acquisition this file started, as the driver's release does
+  // (comedi_fops.c, comedi_close: do_cancel where s->busy == file).
+  if (it != nullptr && it->dev != nullptr &&
+      (it->dev->command.owner == nullptr || it->dev->command.owner == it)) {
+    shake::emu::stop_command(*it->dev);
+  }
   const std::lock_guard lock(e.mutex());
   if (it == nullptr) return fail(EBADF);
   if (it->dev != nullptr) {
-    it->dev->open = false;
-    shake::emu::dump_pins(*it->dev);  // what the board holds once the program let go
+    // ... and drops this file's locks (comedi_close: s->lock == file -> NULL).
+    for (auto& s : it->dev->board.subdevices) {
+      if (s.locked_by == it) s.locked_by = nullptr;
+    }
+    if (--it->dev->open_handles <= 0) {
+      it->dev->open_handles = 0;
+      it->dev->open = false;
+      shake::emu::dump_pins(*it->dev);  // what the board holds once the program let go
+    }
   }
   delete it;
+  return 0;
+}
+
+SHAKE_EMU_API int comedi_lock(comedi_t* it, unsigned int subdevice) {
+  Emulator& e = Emulator::instance();
+  const std::lock_guard lock(e.mutex());
+  EmuSubdevice* s = sub_of(it, subdevice);
+  if (s == nullptr) return fail(EINVAL);
+  // comedi_fops.c, do_lock_ioctl: busy (a command runs) or locked, by anyone: EBUSY.
+  const bool busy = it->dev->command.running && it->dev->command.cmd.subdev == subdevice;
+  if (busy || s->locked_by != nullptr) return fail(EBUSY);
+  s->locked_by = it;
+  return 0;
+}
+
+SHAKE_EMU_API int comedi_unlock(comedi_t* it, unsigned int subdevice) {
+  Emulator& e = Emulator::instance();
+  const std::lock_guard lock(e.mutex());
+  EmuSubdevice* s = sub_of(it, subdevice);
+  if (s == nullptr) return fail(EINVAL);
+  // comedi_fops.c, do_unlock_ioctl: EBUSY while a command runs, EACCES for another's lock.
+  if (it->dev->command.running && it->dev->command.cmd.subdev == subdevice) return fail(EBUSY);
+  if (s->locked_by != nullptr && s->locked_by != it) return fail(EACCES);
+  s->locked_by = nullptr;
   return 0;
 }
 
@@ -242,6 +285,8 @@ SHAKE_EMU_API int comedi_dio_config(comedi_t* it, unsigned int subd, unsigned in
   if (s == nullptr || s->type != COMEDI_SUBD_DIO || chan >= static_cast<unsigned>(s->n_channels)) {
     return fail(EINVAL);
   }
+  // An INSN_CONFIG through parse_insn (comedi_fops.c): another file's lock refuses it too.
+  if (s->locked_by != nullptr && s->locked_by != it) return fail(EACCES);
   s->directions =
       dir == COMEDI_OUTPUT ? s->directions | (1u << chan) : s->directions & ~(1u << chan);
   return 0;

@@ -27,6 +27,8 @@ struct EmuSubdevice {
   std::uint32_t bits = 0, directions = 0;
   std::vector<int> stuck;  ///< per channel: 1 = the input holds its last raw sample
   std::vector<lsampl_t> last_raw;
+  /// The handle (comedilib's file) that comedi_lock'ed it, or null (comedi_fops.c: s->lock).
+  const void* locked_by = nullptr;
 };
 
 struct EmuBoard {

@@ -213,6 +213,18 @@ void stop_command(EmuDevice& d) {
 using shake::emu::EmuDevice;
 using shake::emu::Emulator;
 
+namespace {
+
+/// comedi_fops.c: `s->lock && s->lock != file` (the caller holds no emulator lock).
+bool locked_by_another(comedi_t* it, unsigned subdevice) {
+  const std::lock_guard lock(Emulator::instance().mutex());
+  const auto& subs = it->dev->board.subdevices;
+  if (subdevice >= subs.size()) return false;
+  return subs[subdevice].locked_by != nullptr && subs[subdevice].locked_by != it;
+}
+
+}  // namespace
+
 SHAKE_EMU_API int comedi_fileno(comedi_t* it) {
   if (it == nullptr || it->dev == nullptr) return shake::emu::fail(EBADF);
   const std::lock_guard lock(Emulator::instance().mutex());
@@ -229,6 +241,9 @@ SHAKE_EMU_API int comedi_command_test(comedi_t* it, comedi_cmd* cmd) {
 SHAKE_EMU_API int comedi_command(comedi_t* it, comedi_cmd* cmd) {
   if (it == nullptr || it->dev == nullptr || cmd == nullptr) return shake::emu::fail(EINVAL);
   EmuDevice& d = *it->dev;
+  if (locked_by_another(it, cmd->subdev)) return shake::emu::fail(EACCES);
+  // comedi_fops.c, do_cmd_ioctl: a command runs on the subdevice for another file: EBUSY.
+  if (d.command.running && d.command.owner != it) return shake::emu::fail(EBUSY);
   shake::emu::stop_command(d);
   Emulator& e = Emulator::instance();
   const std::lock_guard lock(e.mutex());
@@ -261,6 +276,7 @@ SHAKE_EMU_API int comedi_command(comedi_t* it, comedi_cmd* cmd) {
   c.overrun = false;
   c.scans = 0;
   c.running = true;
+  c.owner = it;
   ++c.commands;
   if (e.scan_clock().wall) {
     c.clock_stop = false;
@@ -273,7 +289,9 @@ SHAKE_EMU_API int comedi_command(comedi_t* it, comedi_cmd* cmd) {
 
 SHAKE_EMU_API int comedi_cancel(comedi_t* it, unsigned int subdevice) {
   if (it == nullptr || it->dev == nullptr) return shake::emu::fail(EINVAL);
-  (void)subdevice;
+  // comedi_fops.c, do_cancel_ioctl: EACCES on another's lock, EBUSY on another's command.
+  if (locked_by_another(it, subdevice)) return shake::emu::fail(EACCES);
+  if (it->dev->command.running && it->dev->command.owner != it) return shake::emu::fail(EBUSY);
   shake::emu::stop_command(*it->dev);
   return 0;
 }

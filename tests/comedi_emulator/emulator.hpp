@@ -65,13 +65,15 @@ struct EmuCommand {
   bool stall_fired = false;             ///< a fired stall is gone at the next command (reset)
   std::thread clock;                    ///< `wall`: the board's scan clock
   std::atomic<bool> clock_stop{false};
+  const void* owner = nullptr;  ///< the handle that started it (comedi_fops.c: s->busy)
 };
 
 struct EmuDevice {
   std::string path;
   EmuCommand command;
   EmuBoard board;
-  bool open = false;
+  bool open = false;     ///< some handle has it open
+  int open_handles = 0;  ///< comedi_open calls not yet closed (each is its own file)
   bool missing = false;
   long fail_from = -1;       ///< instruction-list index from which lists fail (-1: never)
   bool fail_sticky = false;  ///< reopening fails too

@@ -4,6 +4,9 @@
 // configure() (what `reset` does) recovers, or says why not.
 #include <gtest/gtest.h>
 
+#include <cerrno>
+#include <memory>
+
 #include "comedi_emulator/emulated_board.hpp"
 #include "config/config_text.hpp"
 #include "hal/comedi_backend.hpp"
@@ -138,6 +141,56 @@ TEST_F(EmulatedErrors, ReleaseLeavesTheValvesAtNull) {
   EXPECT_NEAR(emu.volts("/dev/comedi1", 1, 3), 0.0, 1e-3);
   EXPECT_EQ(emu.line("/dev/comedi2", 2, 0), 0);
   EXPECT_EQ(emu.line("/dev/comedi2", 2, 1), 0);
+}
+
+}  // namespace
+}  // namespace shake::hal::emulated_errors_test
+
+namespace shake::hal::emulated_errors_test {
+namespace {
+
+constexpr lsampl_t kThreeVolts = 42598;  // 16 bits over +-10 V: 32768 + 3/20 * 65535
+
+// comedi_lock (comedi_fops.c, do_lock_ioctl / parse_insn): another file's lock gives EBUSY to
+// comedi_lock and EACCES to instructions. The backend locks every subdevice it uses before
+// it writes anything, and is refused, writing nothing, where another program holds one.
+TEST_F(EmulatedErrors, ASubdeviceAnotherProgramLockedRefusesTheConfigureAndWritesNothing) {
+  emu.restart(false);
+  comedi_t* other = comedi_open("/dev/comedi0");  // e.g. comedi_test, holding the valves' DAC
+  ASSERT_NE(other, nullptr);
+  ASSERT_EQ(comedi_data_write(other, 1, 0, 0, AREF_GROUND, kThreeVolts), 1);
+  ASSERT_EQ(comedi_lock(other, 1), 0);
+  const auto err = b.configure(rig);
+  ASSERT_TRUE(err.has_value());
+  expect_has(*err, "/dev/comedi0 subdevice 1: comedi_lock: ");
+  expect_has(*err, "another program holds it");
+  EXPECT_EQ(b.state(), State::Unconfigured);
+  EXPECT_NEAR(emu.volts("/dev/comedi0", 1, 0), 3.0, 1e-3) << "the other program's output stays";
+  comedi_close(other);
+  // Once the other program let go, the same backend configures.
+  EXPECT_EQ(b.configure(rig), std::nullopt);
+}
+
+TEST_F(EmulatedErrors, WhileTheBackendRunsAnotherProgramCannotLockOrWriteItsBoards) {
+  emu.restart(false);
+  auto running = std::make_unique<ComediBackend>();
+  ASSERT_EQ(running->configure(rig), std::nullopt);
+  ASSERT_EQ(running->activate(), std::nullopt);
+  comedi_t* other = comedi_open("/dev/comedi0");
+  ASSERT_NE(other, nullptr);
+  EXPECT_EQ(comedi_lock(other, 1), -1);
+  EXPECT_EQ(comedi_errno(), EBUSY);
+  EXPECT_EQ(comedi_data_write(other, 1, 0, 0, AREF_GROUND, kThreeVolts), -1);
+  EXPECT_EQ(comedi_errno(), EACCES);
+  EXPECT_NEAR(emu.volts("/dev/comedi0", 1, 0), 0.0, 1e-3) << "the valve stays at null";
+  SensorFrame s;
+  CommandFrame c;
+  c.actuators = 16;
+  EXPECT_EQ(running->read(s), IoStatus::Ok);
+  EXPECT_EQ(running->write(c), IoStatus::Ok) << running->last_error();
+  running.reset();
+  EXPECT_EQ(comedi_lock(other, 1), 0) << "the backend's close released its locks";
+  comedi_close(other);
 }
 
 }  // namespace
