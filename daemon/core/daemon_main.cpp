@@ -16,6 +16,7 @@
 #include "daemon/core/logging.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "daemon/core/telemetry.hpp"
+#include "daemon/lib/instance_lock.hpp"
 #include "daemon/lib/socket_server.hpp"
 #include "daemon/station/rig_session.hpp"
 
@@ -46,6 +47,8 @@ int run_daemon(const Options& options) {
   if (options.socket_path) rig.daemon.socket_path = *options.socket_path;
   if (options.data_dir) rig.daemon.data_dir = *options.data_dir;
   try {
+    // Before the session opens a board: a second daemon on the same socket changes nothing.
+    const InstanceLock instance(rig.daemon.socket_path);
     const int signal_fd = block_termination_signals();  // before any thread starts
     RigSession session(rig, options.virtual_time);
     DaemonCore core(session, rig.daemon.data_dir);

@@ -70,6 +70,17 @@ PeerCredentials credentials_of(int fd) {
   return p;
 }
 
+/// True when a connect to `addr` is accepted: a live server, not a crashed daemon's file.
+bool someone_listens(const sockaddr_un& addr) {
+  const int fd = socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (fd < 0) return false;
+  // EAGAIN: its backlog is full, so it listens too. ECONNREFUSED: nobody does.
+  const bool listens =
+      connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) == 0 || errno == EAGAIN;
+  close(fd);
+  return listens;
+}
+
 }  // namespace
 
 std::string PeerCredentials::describe() const {
@@ -92,14 +103,22 @@ SocketServer::SocketServer(std::string path, const std::string& group_name, Hand
   if (listen_fd_ < 0) throw system_error("socket");
   addr.sun_family = AF_UNIX;
   std::memcpy(addr.sun_path, path_.c_str(), path_.size() + 1);
-  // A socket file left by a crashed daemon is stale; anything else at the path is not ours.
+  // A socket file left by a crashed daemon is stale; one that accepts a connection is another
+  // daemon's (removing it would leave that daemon unreachable); anything else is not ours.
   struct stat st {};
   if (lstat(path_.c_str(), &st) == 0) {
     if (!S_ISSOCK(st.st_mode)) throw std::runtime_error(path_ + " exists and is not a socket");
+    if (someone_listens(addr)) {
+      throw std::runtime_error("another process listens on " + path_ + ": not replacing it");
+    }
     unlink(path_.c_str());
   }
   if (bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
     throw system_error("bind " + path_);
+  }
+  if (lstat(path_.c_str(), &st) == 0) {
+    socket_dev_ = st.st_dev;
+    socket_ino_ = st.st_ino;
   }
   try {
     restrict_and_listen(group_name);
@@ -107,9 +126,19 @@ SocketServer::SocketServer(std::string path, const std::string& group_name, Hand
     // The destructor does not run for a constructor that throws: a refused start leaves no
     // socket file behind.
     close(listen_fd_);
-    unlink(path_.c_str());
+    unlink_own_socket();
     for (int fd : wake_pipe_) close(fd);
     throw;
+  }
+}
+
+void SocketServer::unlink_own_socket() const {
+  // Only the file this server bound: one put there since (by hand, or by a daemon started
+  // while this one's lock was not in force) is left alone.
+  struct stat st {};
+  if (lstat(path_.c_str(), &st) == 0 && S_ISSOCK(st.st_mode) && st.st_dev == socket_dev_ &&
+      st.st_ino == socket_ino_) {
+    unlink(path_.c_str());
   }
 }
 
@@ -137,7 +166,7 @@ SocketServer::~SocketServer() {
   for (auto& [id, c] : connections_) close(c->fd);
   if (listen_fd_ >= 0) {
     close(listen_fd_);
-    unlink(path_.c_str());
+    unlink_own_socket();
   }
   for (int fd : wake_pipe_) {
     if (fd >= 0) close(fd);

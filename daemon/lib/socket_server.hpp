@@ -2,9 +2,10 @@
 //
 // One thread (run()) polls the listening socket, every connection and a wake-up pipe. Lines
 // are framed (line_framer.hpp), checked for size and UTF-8, and handed to the handler with
-// the peer's credentials (SO_PEERCRED, SO_PEERGROUPS), which parses them (daemon/protocol). The handler may answer at once or later: any thread may
-// queue output for a connection with send(); the poll thread writes it out. A client that
-// disconnects just disappears; nothing it sent half-way has any effect.
+// the peer's credentials (SO_PEERCRED, SO_PEERGROUPS), which parses them (daemon/protocol). The
+// handler may answer at once or later: any thread may queue output for a connection with send();
+// the poll thread writes it out. A client that disconnects just disappears; nothing it sent
+// half-way has any effect.
 //
 // Nothing a client does makes the daemon grow without bound or slows the other clients
 // (SocketLimits): every queue is capped. Streams ask stream_room() before they queue samples
@@ -118,9 +119,9 @@ class SocketServer {
     /// What the kernel held unread for the client after our last look (SIOCOUTQ): the kernel
     /// taking our bytes is not the client reading them, a drop in this is.
     int kernel_unread = 0;
-    int pending_replies = 0;            ///< deferred replies still owed
-    int streams = 0;                    ///< open streams keep a read-closed connection
-    std::string closing;                ///< why it closes (not empty: closing)
+    int pending_replies = 0;  ///< deferred replies still owed
+    int streams = 0;          ///< open streams keep a read-closed connection
+    std::string closing;      ///< why it closes (not empty: closing)
   };
 
   /// Queues `bytes` on `c` (mutex_ held); closes it instead when they would pass max_queued.
@@ -143,6 +144,9 @@ class SocketServer {
   CloseHandler on_close_;
   SocketLimits limits_;
   int listen_fd_ = -1;
+  dev_t socket_dev_ = 0;  ///< the socket file this server made: only that one is removed
+  ino_t socket_ino_ = 0;
+  void unlink_own_socket() const;
   int wake_pipe_[2] = {-1, -1};
   std::atomic<bool> stop_{false};
   std::atomic<bool> wake_pending_{false};  ///< a byte is in the wake pipe (one is enough)
