@@ -8,8 +8,9 @@
 namespace shake::daemon::shakectl {
 
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;  ///< the command ran and said no (e.g. does not fit)
-inline constexpr int kExitUsage = 2;    ///< bad arguments or bad input files
+inline constexpr int kExitFailure = 1;     ///< the command ran and said no (e.g. does not fit)
+inline constexpr int kExitUsage = 2;       ///< bad arguments or bad input files
+inline constexpr int kExitDetached = 130;  ///< Ctrl-C with --detach: the job goes on (128 + SIGINT)
 
 struct CommandGroup {
   const char* name;

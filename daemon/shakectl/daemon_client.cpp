@@ -1,6 +1,7 @@
 #include "daemon/shakectl/daemon_client.hpp"
 
 #include <grp.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -76,6 +77,19 @@ std::optional<std::string> DaemonClient::read_line() {
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return std::nullopt;
     buffer_.append(chunk, static_cast<std::size_t>(n));
+  }
+}
+
+bool DaemonClient::wait_for_line_or(int other_fd) {
+  if (buffer_.find('\n') != std::string::npos) return true;
+  for (;;) {
+    pollfd fds[2] = {{fd_, POLLIN, 0}, {other_fd, POLLIN, 0}};
+    if (poll(fds, 2, -1) < 0) {
+      if (errno == EINTR) continue;  // the interrupt's byte is in other_fd: poll again
+      return true;                   // let read_line() report the failure
+    }
+    if ((fds[1].revents & POLLIN) != 0) return false;
+    if (fds[0].revents != 0) return true;
   }
 }
 

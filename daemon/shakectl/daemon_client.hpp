@@ -22,6 +22,9 @@ class DaemonClient {
   bool send_line(const std::string& line);
   /// The next line, or nothing when the daemon closed the connection.
   std::optional<std::string> read_line();
+  /// Waits until read_line() has something (a line buffered or bytes to read: true) or
+  /// `other_fd` is readable (false).
+  bool wait_for_line_or(int other_fd);
 
  private:
   int fd_ = -1;

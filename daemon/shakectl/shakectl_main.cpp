@@ -31,13 +31,16 @@ int main(int argc, char** argv) {
   CLI::App app{
       "shakectl: the operator's tool for shaketabled.\n"
       "Daemon commands go over its socket; exit status: 0 ok, 1 the daemon refused (or "
-      "the campaign did not complete), 2 usage, 3 cannot connect.",
+      "the campaign did not complete), 2 usage, 3 cannot connect, 130 detached by Ctrl-C.",
       "shakectl"};
-  GlobalOptions options{kDefaultSocket, false};
+  GlobalOptions options{kDefaultSocket, false, false};
   app.add_option("--socket", options.socket, "the daemon's socket")
       ->type_name("PATH")
       ->capture_default_str();
   app.add_flag("--json", options.json, "print the raw reply line");
+  app.add_flag("--detach", options.detach,
+               "Ctrl-C leaves a command that moves the table going and shakectl exits 130 "
+               "(default: the first Ctrl-C sends stop, a second abort)");
   app.require_subcommand(1);
   std::vector<SocketSubcommand> socket = add_socket_commands(app);
   // The offline groups parse their own verbs: everything after the group goes to them.

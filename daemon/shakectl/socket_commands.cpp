@@ -18,6 +18,7 @@
 #include "daemon/protocol/requests.hpp"
 #include "daemon/shakectl/command_group.hpp"
 #include "daemon/shakectl/daemon_client.hpp"
+#include "daemon/shakectl/interrupt_watch.hpp"
 #include "daemon/shakectl/reply_views.hpp"
 
 namespace shake::daemon::shakectl {
@@ -31,6 +32,50 @@ bool runs_long(const std::string& cmd) {
   return spec != nullptr && spec->execution == protocol::Execution::Job && spec->moves_table &&
          spec->id != protocol::Command::Hydraulics && spec->id != protocol::Command::Reset &&
          spec->id != protocol::Command::Valve;
+}
+
+/// Commands whose reply comes when the table has done something: Ctrl-C must not leave it so.
+bool moves_table(const std::string& cmd) {
+  const auto* spec = protocol::find_command(cmd);
+  return spec != nullptr && spec->execution == protocol::Execution::Job && spec->moves_table;
+}
+
+constexpr int kStopId = 2;
+constexpr int kAbortId = 3;
+
+/// The first Ctrl-C sends stop, any later one abort (after which a Ctrl-C ends shakectl).
+bool send_interrupt(DaemonClient& client, InterruptWatch& watch, int interrupted) {
+  const bool abort = interrupted >= 2;
+  json r = abort ? protocol::to_json(protocol::Request{protocol::AbortRequest{}})
+                 : protocol::to_json(protocol::Request{protocol::StopRequest{}});
+  r["id"] = abort ? kAbortId : kStopId;
+  if (abort) {
+    std::fprintf(stderr,
+                 "shakectl: Ctrl-C again: abort sent: the valves ramp to null now; waiting for "
+                 "the reply (Ctrl-C once more leaves shakectl)\n");
+    watch.release();
+  } else {
+    std::fprintf(stderr,
+                 "shakectl: Ctrl-C: stop sent: the run ramps down and the table holds; waiting "
+                 "for the reply (Ctrl-C again aborts)\n");
+  }
+  return client.send_line(r.dump());
+}
+
+/// A stop or abort that shakectl sent and the daemon refused: say so (the job goes on).
+void report_refused_interrupt(const std::string& line) {
+  const json j = json::parse(line, nullptr, false);
+  if (j.is_discarded() || !protocol::is_reply(j)) return;
+  try {
+    const auto envelope = protocol::decode<protocol::ReplyEnvelope>(j);
+    if (envelope.id != json(kStopId) && envelope.id != json(kAbortId)) return;
+    if (!envelope.ok) {
+      std::fprintf(stderr, "shakectl: the daemon refused the %s: %s\n",
+                   envelope.id == json(kStopId) ? "stop" : "abort",
+                   envelope.error ? envelope.error->message.c_str() : "no reason given");
+    }
+  } catch (const protocol::WireError&) {
+  }
 }
 
 double worst_of(const std::vector<double>& values) {
@@ -190,9 +235,30 @@ int run_socket_command(const GlobalOptions& o, json request) {
     if (!client.send_line(subscribe.dump())) return kExitNoDaemon;
   }
   if (!client.send_line(request.dump())) return kExitNoDaemon;
+  std::optional<InterruptWatch> interrupts;
+  if (moves_table(cmd)) interrupts.emplace();
+  int interrupted = 0;
   json reply;
   try {
-    while (auto line = client.read_line()) {
+    for (;;) {
+      if (interrupts && !client.wait_for_line_or(interrupts->fd())) {
+        const int n = interrupts->take();
+        if (n == 0) continue;
+        if (bar) std::fprintf(stderr, "\n");
+        if (o.detach) {
+          std::fprintf(stderr,
+                       "shakectl: Ctrl-C: detached (--detach); the %s goes on in the daemon: "
+                       "shakectl stop or abort ends it\n",
+                       cmd.c_str());
+          return kExitDetached;
+        }
+        interrupted += n;
+        if (!send_interrupt(client, *interrupts, interrupted)) return kExitNoDaemon;
+        continue;
+      }
+      const auto line = client.read_line();
+      if (!line) break;
+      if (interrupted > 0) report_refused_interrupt(*line);
       if (show_line(*line, kId, progress, reply)) {
         if (bar) std::fprintf(stderr, "\n");
         return finish(cmd, o, reply, *line);
