@@ -51,8 +51,8 @@ void read_single(MapReader& m, const char* key, Need need, std::optional<ComediC
 }
 
 void read_digital(MapReader& m, const char* key, bool default_active_low,
-                  std::optional<ComediDigital>& out) {
-  with_section(m, key, kOpt, [&](MapReader& s) {
+                  std::optional<ComediDigital>& out, Need need = kOpt) {
+  with_section(m, key, need, [&](MapReader& s) {
     ComediDigital d;
     d.active_low = default_active_low;
     s.string("device", d.device);
@@ -90,10 +90,13 @@ void read_comedi_backend(MapReader& c, ComediBackendConfig& b) {
   read_single(c, "supply_pressure_input", kReq, supply_in, false);
   if (supply_in) b.supply_pressure_input = *supply_in;
   read_single(c, "supply_pressure_output", kOpt, b.supply_pressure_output, true);
-  with_section(c, "digital", kOpt, [&](MapReader& d) {
+  // Required, as the e-stop within it: a real rig's controller that cannot see the e-stop
+  // chain would drive on through a pressed mushroom or a cut wire.
+  with_section(c, "digital", kReq, [&](MapReader& d) {
     read_digital(d, "pump_enable", false, b.digital.pump_enable);
     read_digital(d, "hp_solenoid", false, b.digital.hp_solenoid);
-    read_digital(d, "estop", true, b.digital.estop);  // wired fail-safe: a cut wire is pressed
+    // Wired fail-safe (normally closed, active low): a cut wire reads as pressed.
+    read_digital(d, "estop", true, b.digital.estop, kReq);
     read_digital(d, "pressure_ok", false, b.digital.pressure_ok);
   });
 }

@@ -97,3 +97,33 @@ TEST(ComediConfig, UnknownPacingIsNamedWithItsLine) {
 
 }  // namespace
 }  // namespace shake::config::comedi_config_test
+
+namespace shake::config::comedi_config_test {
+namespace {
+
+// A real rig's controller that cannot see the e-stop chain would drive on through a pressed
+// button or a cut wire: the Comedi backend needs the line, and its absence is named.
+TEST(ComediConfig, AComediRigWithoutTheEStopLineIsRefusedNamingTheKey) {
+  const std::string estop =
+      "      estop: {device: /dev/comedi2, subdevice: 2, channel: 8, active_low: true}   # wired "
+      "NC chain\n";
+  const std::string text = replace_once(comedi_text(), estop, "");
+  expect_error(errors_of(text), "backend.comedi.digital.estop",
+               line_of(text, "pump_enable: {device: /dev/comedi2"), "missing required key");
+}
+
+TEST(ComediConfig, AComediRigWithoutDigitalLinesIsRefusedNamingTheKey) {
+  std::string text = comedi_text();
+  const auto from = text.find("    digital:");
+  const auto to = text.find("\nservo:");
+  ASSERT_NE(from, std::string::npos);
+  ASSERT_NE(to, std::string::npos);
+  text.erase(from, to + 1 - from);
+  const auto errors = errors_of(text);
+  bool named = false;
+  for (const auto& e : errors) named = named || e.key == "backend.comedi.digital";
+  EXPECT_TRUE(named) << join(errors);
+}
+
+}  // namespace
+}  // namespace shake::config::comedi_config_test
