@@ -26,9 +26,12 @@ out="$root/docs/results/$name.md"
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 start=$SECONDS
+# The command's status, not tee's, and the file is written when it fails too.
+set +e
 (cd "$root" && "${command[@]}") 2>&1 | tee "$log"
-[[ -z $(tail -c1 "$log") ]] || echo
 status=${PIPESTATUS[0]}
+set -e
+[[ -z $(tail -c1 "$log") ]] || echo
 elapsed=$((SECONDS - start))
 revision=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
 # (the results files this script writes do not count as changes to the tree)
