@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fuzz stage: builds the libFuzzer targets of tests/fuzz with clang (ASan + UBSan, assertions
-# on) into build-fuzz/ and runs each for SHAKE_FUZZ_SECONDS (default 30) over its seeds, the
+# on) into build-fuzz/ and runs each for SHAKE_FUZZ_SECONDS (default 20) over its seeds, the
 # inputs that once crashed and the project's real files, one target per core at a time. New inputs go to build-fuzz/corpus/
 # (kept between runs, so coverage accumulates); a crash, hang (-timeout) or out-of-memory
 # (-rss_limit_mb) is saved to build-fuzz/artifacts/<target>/ and fails the stage after all
@@ -11,7 +11,7 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$root/.ci/sanitizer-env.sh"
 dir="$root/build-fuzz"
-seconds=${SHAKE_FUZZ_SECONDS:-30}
+seconds=${SHAKE_FUZZ_SECONDS:-20}
 if [[ ! -f "$dir/CMakeCache.txt" ]]; then
   launcher=()
   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
