@@ -1,13 +1,6 @@
 # One GoogleTest executable per layer; each test is a CTest test (gtest_discover_tests).
 include(GoogleTest)
 
-# Under ASan the test programs' own code is compiled without optimisation: the libraries they
-# exercise keep the build's -O1, the sanitizer sees every access of the test code (nothing
-# optimised away), and the ASan build spends 40 % less on tests/ (its largest part).
-if(SHAKE_SANITIZE_ADDRESS)
-  add_compile_options(-O0)
-endif()
-
 # shake_add_test_dir(<folder> <libs...>): tests/<folder>/test_*.cpp -> test_<folder>.
 function(shake_add_test_dir folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp)
