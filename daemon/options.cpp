@@ -24,6 +24,9 @@ std::unique_ptr<CLI::App> make_app(Options& o) {
                 "check the file as start-up does, print its summary, and exit");
   app->add_flag("--probe", o.probe,
                 "describe the Comedi boards and read every input once (nothing written)");
+  app->add_flag("--record-exit", o.record_exit,
+                "the unit's ExecStopPost: record how the daemon ended (from systemd's "
+                "SERVICE_RESULT, EXIT_CODE, EXIT_STATUS) for the next start's previous_exit");
   app->add_option("--socket", o.socket_path, "the operator socket (overrides daemon.socket_path)")
       ->type_name("PATH");
   app->add_option("--data-dir", o.data_dir, "campaign folders (overrides daemon.data_dir)")

@@ -13,7 +13,8 @@ struct Options {
   std::optional<std::string> data_dir;     ///< overrides daemon.data_dir
   bool virtual_time = false;
   bool check_config = false;
-  bool probe = false;  ///< --probe: describe the Comedi boards and read every input once
+  bool probe = false;        ///< --probe: describe the Comedi boards and read every input once
+  bool record_exit = false;  ///< --record-exit: systemd's ExecStopPost, see exit_marker.hpp
   std::string log_level = "info";
 };
 

@@ -7,6 +7,7 @@
 #include "config/load.hpp"
 #include "config/summary.hpp"
 #include "daemon/core/daemon_main.hpp"
+#include "daemon/core/exit_marker.hpp"
 #include "daemon/options.hpp"
 #include "hal/comedi_probe.hpp"
 
@@ -42,6 +43,18 @@ int probe(const shake::daemon::Options& options) {
   return probed.ok ? kExitOk : 1;
 }
 
+/// --record-exit (ExecStopPost): how the daemon ended, for the next start's previous_exit.
+int record_exit(const shake::daemon::Options& options) {
+  const auto result = shake::config::load_rig_config(options.config_path);
+  if (!result.ok()) {
+    for (const auto& e : result.errors) std::fprintf(stderr, "  %s\n", e.str().c_str());
+    return kExitUsage;
+  }
+  const std::string dir = options.data_dir.value_or(result.rig->daemon.data_dir);
+  std::printf("previous exit: %s\n", shake::daemon::record_exit(dir).c_str());
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -58,5 +71,6 @@ int main(int argc, char** argv) {
   }
   if (parsed.options->check_config) return check_config(*parsed.options);
   if (parsed.options->probe) return probe(*parsed.options);
+  if (parsed.options->record_exit) return record_exit(*parsed.options);
   return shake::daemon::run_daemon(*parsed.options);
 }

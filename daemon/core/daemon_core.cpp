@@ -30,6 +30,9 @@ DaemonCore::~DaemonCore() = default;
 void DaemonCore::attach(SocketServer& server, Telemetry& telemetry) {
   impl_->attach(server, telemetry);
 }
+void DaemonCore::set_previous_exit(std::string previous_exit) {
+  impl_->set_previous_exit(std::move(previous_exit));
+}
 std::optional<std::string> DaemonCore::handle(ConnectionId conn, const PeerCredentials& peer,
                                               std::string_view line) {
   return impl_->handle(conn, peer, line);

@@ -44,6 +44,8 @@ class DaemonCore {
   DaemonCore& operator=(const DaemonCore&) = delete;
 
   void attach(SocketServer& server, Telemetry& telemetry);
+  /// How the daemon last stopped (exit_marker.hpp), as `status` reports it.
+  void set_previous_exit(std::string previous_exit);
   /// The socket server's handler (socket thread): one framed UTF-8 line. The reply line, or
   /// nothing when the reply comes later.
   std::optional<std::string> handle(ConnectionId conn, const PeerCredentials& peer,

@@ -49,6 +49,7 @@ class DaemonCore::Impl {
   Impl(RigSession& session, std::string data_dir);
 
   void attach(SocketServer& server, Telemetry& telemetry);
+  void set_previous_exit(std::string previous_exit) { previous_exit_ = std::move(previous_exit); }
   std::optional<std::string> handle(ConnectionId conn, const PeerCredentials& peer,
                                     std::string_view line);
   void on_close(ConnectionId conn);
@@ -138,6 +139,7 @@ class DaemonCore::Impl {
   mutable std::mutex mutex_;  ///< everything below; held only to copy or swap, never for work
   Current current_;
   std::optional<protocol::JobEvent> last_job_;
+  std::string previous_exit_ = "unknown";  ///< set before the socket serves, then read only
   /// `hydraulics off` requests waiting for the running job to end (connection, request id).
   std::vector<std::pair<ConnectionId, nlohmann::json>> followers_;
   DaemonState published_state_ = DaemonState::Idle;

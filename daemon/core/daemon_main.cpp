@@ -13,6 +13,7 @@
 #include "config/load.hpp"
 #include "config/rig_config.hpp"
 #include "daemon/core/daemon_core.hpp"
+#include "daemon/core/exit_marker.hpp"
 #include "daemon/core/logging.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "daemon/core/telemetry.hpp"
@@ -49,9 +50,11 @@ int run_daemon(const Options& options) {
   try {
     // Before the session opens a board: a second daemon on the same socket changes nothing.
     const InstanceLock instance(rig.daemon.socket_path);
+    const std::string previous_exit = read_previous_exit(rig.daemon.data_dir);
     const int signal_fd = block_termination_signals();  // before any thread starts
     RigSession session(rig, options.virtual_time);
     DaemonCore core(session, rig.daemon.data_dir);
+    core.set_previous_exit(previous_exit);
     SocketServer server(
         rig.daemon.socket_path, rig.daemon.socket_group,
         [&core](ConnectionId c, const PeerCredentials& p, std::string_view line) {
@@ -69,13 +72,27 @@ int run_daemon(const Options& options) {
     }
     // Only a start that succeeded makes the data folder (a refused one leaves nothing behind).
     std::filesystem::create_directories(rig.daemon.data_dir);
+    if (!write_exit_marker(rig.daemon.data_dir, "running pid " + std::to_string(getpid()))) {
+      spdlog::warn("cannot write {}/{}: the next start will not know how this one ended",
+                   rig.daemon.data_dir, kExitMarkerFile);
+    }
+    if (previous_exit == "clean") {
+      spdlog::info("previous exit: clean");
+    } else {
+      spdlog::warn(
+          "previous exit: {}; started with hydraulics off and the servo off: pressure needs an "
+          "operator's `hydraulics on`",
+          previous_exit);
+    }
     telemetry.start();
     std::thread socket_thread([&server] { server.run(); });
     spdlog::info("shaketabled: rig '{}', {} backend{}, socket {}, data {}", rig.name,
                  rig.backend.kind == config::BackendKind::Sim ? "simulated" : "Comedi",
                  options.virtual_time ? " in virtual time" : "", rig.daemon.socket_path,
                  rig.daemon.data_dir);
-    sd_notify(0, "READY=1\nSTATUS=servo thread running; hydraulics off");
+    sd_notify(
+        0, ("READY=1\nSTATUS=servo thread running; hydraulics off; previous exit: " + previous_exit)
+               .c_str());
 
     Supervisor supervisor(signal_fd, session, core);
     const int signo = supervisor.run();
@@ -94,6 +111,7 @@ int run_daemon(const Options& options) {
     server.stop();
     socket_thread.join();
     close(signal_fd);
+    write_exit_marker(rig.daemon.data_dir, "clean");
     spdlog::info("shaketabled stopped");
     return kExitOk;
   } catch (const std::exception& e) {

@@ -53,6 +53,7 @@ DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::St
   r.supply_stage = control::safety::supply_stage_name(st.supply_stage);
   r.servo_mode = control::servo::mode_name(st.servo_mode);
   r.rig = session_.rig().name;
+  r.previous_exit = previous_exit_;
   r.virtual_time = session_.virtual_time();
   r.tick = st.tick;
   r.time_s = st.time_s;

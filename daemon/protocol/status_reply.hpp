@@ -169,6 +169,7 @@ struct StatusReply {
   std::string supply_stage{};
   std::string servo_mode{};
   std::string rig{};
+  std::string previous_exit{};
   bool virtual_time = false;
   std::uint64_t tick = 0;
   double time_s = 0;
@@ -201,6 +202,8 @@ struct StatusReply {
         field("servo_mode", &S::servo_mode, Required,
               "off, hold, drive, fade-out, abort or open-loop"),
         field("rig", &S::rig, Always, "the rig's name"),
+        field("previous_exit", &S::previous_exit, Always,
+              "how the daemon last stopped: clean, signal NAME, watchdog, crash or unknown"),
         field("virtual_time", &S::virtual_time, Required,
               "the rig runs in virtual time (a simulated rig, as fast as it computes)"),
         field("tick", &S::tick, Required, "the servo tick"),

@@ -56,6 +56,7 @@ void print_status(const ReplyOf<Command::Status>& r) {
   std::printf("%-12s %s\n", "reference:", loaded(r.reference).c_str());
   std::printf("%-12s %s\n", "frf:", loaded(r.frf).c_str());
   std::printf("%-12s %s\n", "drive:", loaded(r.drive).c_str());
+  if (!r.previous_exit.empty()) std::printf("last exit:   %s\n", r.previous_exit.c_str());
 }
 
 /// The identification's coherence warnings, one a line (they are advice, not errors).
