@@ -168,6 +168,9 @@ backend:
       hp_solenoid: {device: /dev/comedi2, subdevice: 2, channel: 1}    # high-pressure solenoid
       estop: {device: /dev/comedi2, subdevice: 2, channel: 8, active_low: true}   # wired NC chain
       pressure_ok: {device: /dev/comedi2, subdevice: 2, channel: 9}    # HPU pressure-OK contact
+      # Toggled by every servo tick: the charge pump of the external watchdog relay that drops
+      # the servo amplifiers' enable and the pump when it stops (docs/commissioning.md).
+      heartbeat: {device: /dev/comedi2, subdevice: 2, channel: 2, relay_drop_ms: 50}
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
   gains:                         # tuned on sim.yaml, specimen on (docs/servo.md, "Servo tuning")

@@ -50,18 +50,20 @@ void read_single(MapReader& m, const char* key, Need need, std::optional<ComediC
   });
 }
 
+void read_line(MapReader& s, bool default_active_low, std::optional<ComediDigital>& out) {
+  ComediDigital d;
+  d.active_low = default_active_low;
+  s.string("device", d.device);
+  s.integer("subdevice", d.subdevice, 0, 64);
+  s.integer("channel", d.channel, 0, 31);  // one INSN_BITS word per subdevice
+  s.boolean("active_low", d.active_low, kOpt);
+  d.line = line_of(s);
+  out = d;
+}
+
 void read_digital(MapReader& m, const char* key, bool default_active_low,
                   std::optional<ComediDigital>& out, Need need = kOpt) {
-  with_section(m, key, need, [&](MapReader& s) {
-    ComediDigital d;
-    d.active_low = default_active_low;
-    s.string("device", d.device);
-    s.integer("subdevice", d.subdevice, 0, 64);
-    s.integer("channel", d.channel, 0, 31);  // one INSN_BITS word per subdevice
-    s.boolean("active_low", d.active_low, kOpt);
-    d.line = line_of(s);
-    out = d;
-  });
+  with_section(m, key, need, [&](MapReader& s) { read_line(s, default_active_low, out); });
 }
 
 }  // namespace
@@ -98,6 +100,12 @@ void read_comedi_backend(MapReader& c, ComediBackendConfig& b) {
     // Wired fail-safe (normally closed, active low): a cut wire reads as pressed.
     read_digital(d, "estop", true, b.digital.estop, kReq);
     read_digital(d, "pressure_ok", false, b.digital.pressure_ok);
+    // The watchdog relay's charge pump, and the relay's drop-out time (at least 10 servo
+    // periods, checked at configure: a relay that drops within a few ticks trips on jitter).
+    with_section(d, "heartbeat", kOpt, [&](MapReader& s) {
+      read_line(s, false, b.digital.heartbeat);
+      s.number("relay_drop_ms", b.digital.heartbeat_relay_drop_ms, in(1.0, 10000.0));
+    });
   });
 }
 

@@ -216,6 +216,10 @@ struct ComediDigitalMap {
   std::optional<ComediDigital> hp_solenoid;  ///< output: high-pressure solenoid (off: low)
   std::optional<ComediDigital> estop;        ///< input: e-stop pressed (wired active low)
   std::optional<ComediDigital> pressure_ok;  ///< input: the power unit's pressure-OK contact
+  /// output: toggled by every servo tick, the charge pump of an external watchdog relay that
+  /// drops the servo amplifiers' enable and the pump when the toggling stops (crash, hang)
+  std::optional<ComediDigital> heartbeat;
+  double heartbeat_relay_drop_ms = 0;  ///< the relay's drop-out time, as the lab set it
   bool operator==(const ComediDigitalMap&) const = default;
 };
 

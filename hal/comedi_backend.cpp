@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <sstream>
 
 #include "hal/comedi_startup_check.hpp"
 
@@ -34,6 +35,13 @@ std::string place(const std::string& device, int subdevice, int channel) {
   return device + " subdevice " + std::to_string(subdevice) + " channel " + std::to_string(channel);
 }
 
+/// A number as the rig file would have it (no trailing zeros).
+std::string number(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
 /// Per device path, the subdevices `m` uses, in the order they first appear.
 std::vector<std::pair<std::string, std::vector<unsigned>>> subdevices_used(
     const config::ComediBackendConfig& m) {
@@ -55,8 +63,8 @@ std::vector<std::pair<std::string, std::vector<unsigned>>> subdevices_used(
   add(m.supply_pressure_input.device, m.supply_pressure_input.subdevice);
   if (m.supply_pressure_output)
     add(m.supply_pressure_output->device, m.supply_pressure_output->subdevice);
-  for (const auto* d :
-       {&m.digital.pump_enable, &m.digital.hp_solenoid, &m.digital.estop, &m.digital.pressure_ok}) {
+  for (const auto* d : {&m.digital.pump_enable, &m.digital.hp_solenoid, &m.digital.estop,
+                        &m.digital.pressure_ok, &m.digital.heartbeat}) {
     if (*d) add((*d)->device, (*d)->subdevice);
   }
   return plan;
@@ -243,7 +251,7 @@ void ComediBackend::resolve_pointers() {
   for (auto* d : {&estop_, &pressure_ok_}) {
     if (*d) (*d)->word = devices_[static_cast<std::size_t>((*d)->device)]->read_data((*d)->slot);
   }
-  for (auto* d : {&pump_, &hp_solenoid_}) {
+  for (auto* d : {&pump_, &hp_solenoid_, &heartbeat_}) {
     if (!*d) continue;
     ComediDeviceIo& io = *devices_[static_cast<std::size_t>((*d)->device)];
     (*d)->word = io.write_data((*d)->slot);
@@ -336,6 +344,17 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   bind_digital("pressure_ok", m.digital.pressure_ok, false, pressure_ok_);
   bind_digital("pump_enable", m.digital.pump_enable, true, pump_);
   bind_digital("hp_solenoid", m.digital.hp_solenoid, true, hp_solenoid_);
+  bind_digital("heartbeat", m.digital.heartbeat, true, heartbeat_);
+  if (m.digital.heartbeat) {
+    const double period_ms = 1e3 / rig.fs_hz;
+    if (m.digital.heartbeat_relay_drop_ms < 10.0 * period_ms) {
+      problems_.push_back(located(file_, m.digital.heartbeat->line,
+                                  "backend.comedi.digital.heartbeat.relay_drop_ms") +
+                          ": " + number(m.digital.heartbeat_relay_drop_ms) +
+                          " ms is under 10 servo periods (" + number(10.0 * period_ms) +
+                          " ms): a relay that drops within a few ticks trips on their jitter");
+    }
+  }
   if (daq_ && problems_.empty()) setup_scan(m);
   if (!problems_.empty()) {
     std::string all = "the Comedi boards do not match the config (" +
@@ -394,6 +413,7 @@ void ComediBackend::do_release() {
   pressure_ok_.reset();
   pump_.reset();
   hp_solenoid_.reset();
+  heartbeat_.reset();
 }
 
 void ComediBackend::set_outputs(const std::array<double, kMaxActuators>& valve, int count,
@@ -501,6 +521,14 @@ IoStatus ComediBackend::do_read(SensorFrame& frame) {
 IoStatus ComediBackend::do_write(const std::array<double, kMaxActuators>& valve, int count) {
   if (read_only_) return IoStatus::Ok;
   set_outputs(valve, count, state() == State::Active, supply_pressure_target());
+  // The heartbeat changes level with every tick's write, and only there: a crashed, hung or
+  // stalled servo loop stops it, and the external relay drops the amplifiers and the pump.
+  if (heartbeat_) {
+    heartbeat_level_ = !heartbeat_level_;
+    const lsampl_t bit = 1u << heartbeat_->bit;
+    heartbeat_->word[1] =
+        heartbeat_level_ ? (heartbeat_->word[1] | bit) : (heartbeat_->word[1] & ~bit);
+  }
   return write_devices() ? IoStatus::Ok : IoStatus::Error;
 }
 

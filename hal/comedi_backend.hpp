@@ -138,7 +138,8 @@ class ComediBackend final : public Backend {
   AnalogIn supply_in_;
   std::vector<AnalogOut> valves_;
   std::optional<AnalogOut> supply_out_;
-  std::optional<Digital> estop_, pressure_ok_, pump_, hp_solenoid_;
+  std::optional<Digital> estop_, pressure_ok_, pump_, hp_solenoid_, heartbeat_;
+  bool heartbeat_level_ = false;  ///< flipped by every tick's write (the relay's charge pump)
   // pacing: daq: the inputs' place in the scan (device, subdevice, chanspec), the scan itself,
   // and whether the last wait left a scan that read() has not taken yet.
   struct ScanEntry {

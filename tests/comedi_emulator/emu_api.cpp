@@ -135,6 +135,7 @@ int execute(comedi_t* it, comedi_insn* insns, unsigned n, bool list) {
     }
   }
   if (wrote) ++d.writes;
+  if (wrote) e.relay().observe();
   if (wrote && e.rig() != nullptr) e.rig()->outputs_written();
   return list ? static_cast<int>(n) : 1;
 }

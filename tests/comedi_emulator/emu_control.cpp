@@ -104,3 +104,11 @@ SHAKE_EMU_API long shake_emu_tick(void) {
   e.ensure_started();
   return e.rig() != nullptr ? static_cast<long>(e.rig()->plant().tick()) : -1;
 }
+
+SHAKE_EMU_API int shake_emu_relay(void) {
+  Emulator& e = Emulator::instance();
+  const std::lock_guard lock(e.mutex());
+  e.ensure_started();
+  if (!e.relay().configured()) return -1;
+  return e.relay().energised() ? 1 : 0;
+}

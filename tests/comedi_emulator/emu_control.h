@@ -28,6 +28,8 @@ typedef int (*shake_emu_command_fn)(const char* dev, comedi_cmd* cmd, unsigned* 
                                     unsigned max);
 /* The plant's tick (-1 without a plant). */
 typedef long (*shake_emu_tick_fn)(void);
+/* The watchdog relay on the heartbeat line: 1 energised, 0 dropped, -1 none configured. */
+typedef int (*shake_emu_relay_fn)(void);
 
 #ifdef __cplusplus
 }

@@ -88,8 +88,16 @@ void RigLink::step() {
       const double v = p.sub->volts[static_cast<std::size_t>(p.channel)];
       return (v - p.map.null_v) / (p.map.polarity * p.map.scale) - p.map.offset;
     };
+    // The watchdog relay (watchdog_relay.hpp) holds the amplifiers' enable and the pump's
+    // contactor: dropped, no valve current, and the pump stays off until its enable line has
+    // been off once.
+    const bool energised = emu_.relay().energised();
+    if (!energised) pump_contactor_open_ = true;
+    if (pump_contactor_open_ && pump_.sub != nullptr && !asserted(pump_)) {
+      pump_contactor_open_ = !energised;
+    }
     for (std::size_t i = 0; i < valves_.size() && i < command_.size(); ++i) {
-      command_[i] = command_of(valves_[i]);
+      command_[i] = energised ? command_of(valves_[i]) : 0.0;
     }
     // The e-stop pressed at the last read stops the pump for this step.
     const bool estop = pressed_;
@@ -97,6 +105,7 @@ void RigLink::step() {
     // Wired interlock: no pump without its enable, or with the e-stop pressed; low pressure
     // only without the high-pressure solenoid.
     if ((pump_.sub != nullptr && !asserted(pump_)) || estop) target = 0.0;
+    if (emu_.relay().configured() && pump_contactor_open_) target = 0.0;
     if (hp_.sub != nullptr && !asserted(hp_))
       target = std::min(target, rig_.hydraulics.low_pressure_pa);
     plant_->set_supply_target(std::max(target, 0.0));

@@ -51,6 +51,8 @@ class RigLink {
   long estop_at_ = -1;
   bool published_ = false;
   bool pressed_ = false;  ///< the injected e-stop, as of the last step
+  /// The pump contactor after the watchdog relay dropped (closed again by enable off, then on).
+  bool pump_contactor_open_ = true;
 };
 
 }  // namespace shake::emu

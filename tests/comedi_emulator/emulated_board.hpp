@@ -33,6 +33,7 @@ struct Emu {
   shake_emu_count_fn count = emu_fn<shake_emu_count_fn>("shake_emu_count");
   shake_emu_tick_fn tick = emu_fn<shake_emu_tick_fn>("shake_emu_tick");
   shake_emu_command_fn command = emu_fn<shake_emu_command_fn>("shake_emu_command");
+  shake_emu_relay_fn relay = emu_fn<shake_emu_relay_fn>("shake_emu_relay");
 
   /// Fresh boards; `plant`: the simulated rig behind them (else the test drives the pins).
   void restart(bool plant, const char* faults = "") {

@@ -75,6 +75,14 @@ void Emulator::reset(const char* faults) {
       scan_clock_.scale = std::atof(c.c_str() + 5);
     if (!(scan_clock_.scale > 0)) scan_clock_.scale = 1.0;
   }
+  relay_.configure(nullptr, 0, 0);
+  if (const auto& hb = loaded.rig->backend.comedi.digital.heartbeat) {
+    EmuDevice* d = find(hb->device);
+    if (d != nullptr && hb->subdevice < static_cast<int>(d->board.subdevices.size())) {
+      relay_.configure(&d->board.subdevices[static_cast<std::size_t>(hb->subdevice)], hb->channel,
+                       loaded.rig->backend.comedi.digital.heartbeat_relay_drop_ms);
+    }
+  }
   const char* plant = std::getenv("SHAKE_EMU_PLANT");
   if (plant == nullptr || std::string(plant) != "0") {
     rig_ = std::make_unique<RigLink>(*loaded.rig, *this);

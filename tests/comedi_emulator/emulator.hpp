@@ -45,6 +45,7 @@
 #include <vector>
 
 #include "emu_board.hpp"
+#include "watchdog_relay.hpp"
 
 namespace shake::emu {
 
@@ -105,6 +106,7 @@ class Emulator {
   [[nodiscard]] const Cost& cost() const { return cost_; }
   [[nodiscard]] const ScanClock& scan_clock() const { return scan_clock_; }
   RigLink* rig() { return rig_.get(); }
+  WatchdogRelay& relay() { return relay_; }
   void add_fault(const std::string& spec);
   [[nodiscard]] const std::string& setup_error() const { return setup_error_; }
 
@@ -114,6 +116,7 @@ class Emulator {
   bool started_ = false;
   std::vector<std::unique_ptr<EmuDevice>> devices_;
   std::unique_ptr<RigLink> rig_;
+  WatchdogRelay relay_;
   Cost cost_;
   ScanClock scan_clock_;
   std::string setup_error_;
