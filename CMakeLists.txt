@@ -12,7 +12,7 @@ option(SHAKE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSa
 # so that the headers (Eigen, nlohmann-json, spdlog, gtest) are parsed and their templates
 # instantiated once per batch instead of once per file; lld and ccache where present.
 option(SHAKE_UNITY_BUILD "Compile each target's sources in batches of SHAKE_UNITY_BATCH" ON)
-set(SHAKE_UNITY_BATCH 8 CACHE STRING "Sources per unity batch")
+set(SHAKE_UNITY_BATCH 16 CACHE STRING "Sources per unity batch")
 option(SHAKE_USE_LLD "Link with lld when the compiler and the machine have it" ON)
 option(SHAKE_USE_CCACHE "Compile through ccache when it is installed" ON)
 include(CTest)  # defines BUILD_TESTING (ON by default)
