@@ -31,9 +31,11 @@ TEST(EmulatedDaqSessionRealClock, AStalledScanClockLatchesIoErrorWithValvesAtNul
   emu.restart(true);
   auto rig = test::emulated_rig();
   rig.backend.comedi.pacing = config::ComediPacing::Daq;
-  // 500 Hz: the watchdog's 2 periods are 4 ms, above the pauses of this shared VM that stop
-  // the emulated board's clock thread (a real board's DMA does not pause).
-  rig.fs_hz = 500;
+  // 100 Hz: the watchdog's 2 periods are 20 ms, above the pauses of a shared VM that stop the
+  // emulated board's clock thread whatever its priority (a real board's DMA does not pause).
+  // At 500 Hz (4 ms) one such pause latched a second io_error after the reset, on a machine
+  // otherwise idle. The rule checked is the same at any rate: 2 periods without a scan.
+  rig.fs_hz = 100;
   {
     RigSession session(rig, /*virtual_time=*/false);
     ASSERT_TRUE(session.start().ok());
@@ -50,7 +52,7 @@ TEST(EmulatedDaqSessionRealClock, AStalledScanClockLatchesIoErrorWithValvesAtNul
     ASSERT_TRUE(wait_for([&] { return session.status().fault != FaultCode::None; }, 5.0));
     EXPECT_EQ(session.status().fault, FaultCode::Io);
     const std::string err = session.backend_error();
-    EXPECT_NE(err.find("/dev/comedi2 (pacing: daq, subdevice 0, 49 channels every 2000000 ns)"),
+    EXPECT_NE(err.find("/dev/comedi2 (pacing: daq, subdevice 0, 49 channels every 10000000 ns)"),
               std::string::npos)
         << err;
     EXPECT_NE(err.find("no scan within 2 periods"), std::string::npos) << err;
