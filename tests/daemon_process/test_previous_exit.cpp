@@ -15,6 +15,13 @@ json status_of(const DaemonProcess& d) {
   return request(c, {{"cmd", "status"}});
 }
 
+/// SIGKILL once the daemon serves (its socket accepts before the servo thread runs and the
+/// marker says `running`; a status reply comes after both).
+void kill_running(DaemonProcess& d) {
+  ASSERT_EQ(status_of(d)["ok"], true);
+  EXPECT_EQ(d.stop(SIGKILL), 128 + SIGKILL);
+}
+
 /// `shaketabled --record-exit` as ExecStopPost runs it, with systemd's variables.
 ProcessResult record_exit(const DaemonProcess& d, const std::string& env) {
   return run_process(env + " " + SHAKETABLED + " --config " + d.rig() + " --data-dir " +
@@ -50,7 +57,7 @@ TEST(DaemonPreviousExit, AfterAKillThePressureStaysOffAndTheLogSaysWhy) {
 
 TEST(DaemonPreviousExit, TheUnitsStopHookRecordsAWatchdogKillOrASignal) {
   DaemonProcess d;
-  EXPECT_EQ(d.stop(SIGKILL), 128 + SIGKILL);
+  kill_running(d);
   const ProcessResult r =
       record_exit(d, "SERVICE_RESULT=watchdog EXIT_CODE=killed EXIT_STATUS=ABRT");
   EXPECT_EQ(r.exit_code, 0) << r.output;
@@ -58,12 +65,12 @@ TEST(DaemonPreviousExit, TheUnitsStopHookRecordsAWatchdogKillOrASignal) {
   d.start();
   EXPECT_EQ(status_of(d)["previous_exit"], "watchdog");
 
-  EXPECT_EQ(d.stop(SIGKILL), 128 + SIGKILL);
+  kill_running(d);
   record_exit(d, "SERVICE_RESULT=signal EXIT_CODE=killed EXIT_STATUS=KILL");
   d.start();
   EXPECT_EQ(status_of(d)["previous_exit"], "signal KILL");
 
-  EXPECT_EQ(d.stop(SIGKILL), 128 + SIGKILL);
+  kill_running(d);
   record_exit(d, "SERVICE_RESULT=core-dump EXIT_CODE=dumped EXIT_STATUS=SEGV");
   d.start();
   EXPECT_EQ(status_of(d)["previous_exit"], "crash");
