@@ -416,6 +416,13 @@ void ComediBackend::do_release() {
   heartbeat_.reset();
 }
 
+void ComediBackend::set_line(const std::optional<Digital>& d, bool on) noexcept {
+  if (!d) return;
+  const bool level = on != d->active_low;
+  const lsampl_t bit = 1u << d->bit;
+  d->word[1] = level ? (d->word[1] | bit) : (d->word[1] & ~bit);
+}
+
 void ComediBackend::set_outputs(const std::array<double, kMaxActuators>& valve, int count,
                                 bool hydraulics, double supply_pa) noexcept {
   for (std::size_t i = 0; i < static_cast<std::size_t>(count) && i < valves_.size(); ++i) {
@@ -428,14 +435,8 @@ void ComediBackend::set_outputs(const std::array<double, kMaxActuators>& valve, 
     *supply_out_->raw = volts_to_raw(
         supply_out_->conv, supply_out_->null_v + supply_out_->gain * (pa + supply_out_->offset));
   }
-  const auto line = [](const std::optional<Digital>& d, bool on) {
-    if (!d) return;
-    const bool level = on != d->active_low;
-    const lsampl_t bit = 1u << d->bit;
-    d->word[1] = level ? (d->word[1] | bit) : (d->word[1] & ~bit);
-  };
-  line(pump_, hydraulics && supply_pa > 0.0);
-  line(hp_solenoid_, hydraulics && supply_pa > low_pressure_pa_ * 1.001);
+  set_line(pump_, hydraulics && supply_pa > 0.0);
+  set_line(hp_solenoid_, hydraulics && supply_pa > low_pressure_pa_ * 1.001);
 }
 
 void ComediBackend::note_failure(int device, bool write) noexcept {
@@ -523,12 +524,8 @@ IoStatus ComediBackend::do_write(const std::array<double, kMaxActuators>& valve,
   set_outputs(valve, count, state() == State::Active, supply_pressure_target());
   // The heartbeat changes level with every tick's write, and only there: a crashed, hung or
   // stalled servo loop stops it, and the external relay drops the amplifiers and the pump.
-  if (heartbeat_) {
-    heartbeat_level_ = !heartbeat_level_;
-    const lsampl_t bit = 1u << heartbeat_->bit;
-    heartbeat_->word[1] =
-        heartbeat_level_ ? (heartbeat_->word[1] | bit) : (heartbeat_->word[1] & ~bit);
-  }
+  heartbeat_level_ = !heartbeat_level_;
+  set_line(heartbeat_, heartbeat_level_);
   return write_devices() ? IoStatus::Ok : IoStatus::Error;
 }
 

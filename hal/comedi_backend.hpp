@@ -122,6 +122,8 @@ class ComediBackend final : public Backend {
   void set_outputs(const std::array<double, kMaxActuators>& valve, int count, bool hydraulics,
                    double supply_pa) noexcept;
   bool write_devices() noexcept;
+  /// RT: a digital output asserted or not (its active_low applied) in its INSN_BITS word.
+  static void set_line(const std::optional<Digital>& d, bool on) noexcept;
   void note_failure(int device, bool write) noexcept;
 
   std::vector<std::unique_ptr<ComediDeviceIo>> devices_;

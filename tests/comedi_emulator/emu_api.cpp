@@ -58,7 +58,7 @@ int run(comedi_t* it, comedi_insn& insn, bool& wrote) {
   EmuSubdevice* s = sub_of(it, insn.subdev);
   if (s == nullptr || s->type == COMEDI_SUBD_UNUSED) return fail(EINVAL);
   // comedi_fops.c, parse_insn: "are we locked? (ioctl lock)" -> EACCES for another file.
-  if (s->locked_by != nullptr && s->locked_by != it) return fail(EACCES);
+  if (s->locked_against(it)) return fail(EACCES);
   const unsigned chan = CR_CHAN(insn.chanspec);
   const unsigned range = CR_RANGE(insn.chanspec);
   if (insn.insn == INSN_BITS) {
@@ -209,7 +209,7 @@ SHAKE_EMU_API int comedi_unlock(comedi_t* it, unsigned int subdevice) {
   if (s == nullptr) return fail(EINVAL);
   // comedi_fops.c, do_unlock_ioctl: EBUSY while a command runs, EACCES for another's lock.
   if (it->dev->command.running && it->dev->command.cmd.subdev == subdevice) return fail(EBUSY);
-  if (s->locked_by != nullptr && s->locked_by != it) return fail(EACCES);
+  if (s->locked_against(it)) return fail(EACCES);
   s->locked_by = nullptr;
   return 0;
 }
@@ -287,7 +287,7 @@ SHAKE_EMU_API int comedi_dio_config(comedi_t* it, unsigned int subd, unsigned in
     return fail(EINVAL);
   }
   // An INSN_CONFIG through parse_insn (comedi_fops.c): another file's lock refuses it too.
-  if (s->locked_by != nullptr && s->locked_by != it) return fail(EACCES);
+  if (s->locked_against(it)) return fail(EACCES);
   s->directions =
       dir == COMEDI_OUTPUT ? s->directions | (1u << chan) : s->directions & ~(1u << chan);
   return 0;

@@ -29,6 +29,10 @@ struct EmuSubdevice {
   std::vector<lsampl_t> last_raw;
   /// The handle (comedilib's file) that comedi_lock'ed it, or null (comedi_fops.c: s->lock).
   const void* locked_by = nullptr;
+  /// comedi_fops.c's `s->lock && s->lock != file`: another file's lock refuses `handle`.
+  [[nodiscard]] bool locked_against(const void* handle) const {
+    return locked_by != nullptr && locked_by != handle;
+  }
 };
 
 struct EmuBoard {

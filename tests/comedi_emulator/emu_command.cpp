@@ -220,7 +220,7 @@ bool locked_by_another(comedi_t* it, unsigned subdevice) {
   const std::lock_guard lock(Emulator::instance().mutex());
   const auto& subs = it->dev->board.subdevices;
   if (subdevice >= subs.size()) return false;
-  return subs[subdevice].locked_by != nullptr && subs[subdevice].locked_by != it;
+  return subs[subdevice].locked_against(it);
 }
 
 }  // namespace
