@@ -6,6 +6,7 @@
 
 #include "control/identify/h1_estimator.hpp"
 #include "control/identify/impedance.hpp"
+#include "control/signal/complex_normal.hpp"
 
 namespace {
 
@@ -41,7 +42,7 @@ void BM_RegularisedInverse_6x6_2049Lines(benchmark::State& state) {
   std::normal_distribution<double> normal;
   LineMatrices h(6, 6, 2049);
   for (Eigen::Index i = 0; i < h.data().size(); ++i)
-    h.data().data()[i] = cplx(normal(rng), normal(rng));
+    h.data().data()[i] = complex_normal(normal, rng);
   Eigen::VectorXd f = Eigen::VectorXd::LinSpaced(2049, 0.0, 500.0);
   for (auto _ : state) {
     LineMatrices j = regularised_inverse(h, 1e-3, {0.0, 500.0}, f);

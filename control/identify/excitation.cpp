@@ -7,6 +7,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "control/signal/complex_normal.hpp"
 #include "control/signal/fft.hpp"
 #include "control/signal/window.hpp"
 
@@ -75,7 +76,7 @@ Excitation make_excitation(const ExcitationSpec& spec) {
     const double f = line_frequency_hz(k, n, spec.fs_hz);
     const double shape = band_gain(f, lo, hi, 0.5 * lo, 0.25 * hi) *
                          std::min(1.0, (f / spec.corner_hz) * (f / spec.corner_hz));
-    for (Eigen::Index c = 0; c < m; ++c) A(c, k) = shape * cplx(normal(rng), normal(rng));
+    for (Eigen::Index c = 0; c < m; ++c) A(c, k) = shape * complex_normal(normal, rng);
   }
   // Scale each channel's acceleration to the RMS (Parseval on the one-sided spectrum).
   for (Eigen::Index c = 0; c < m; ++c) {

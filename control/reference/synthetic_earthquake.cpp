@@ -5,6 +5,7 @@
 #include <random>
 
 #include "control/reference/conditioning.hpp"
+#include "control/signal/complex_normal.hpp"
 #include "control/signal/fft.hpp"
 
 namespace shake::control {
@@ -40,7 +41,7 @@ Reference synthetic_earthquake(const SyntheticSpec& spec, std::uint64_t seed) {
       const double wg = two_pi * (c == 2 ? spec.vertical_ground_hz : spec.ground_hz);
       const double s = kanai_tajimi_clough_penzien(
           w, wg, spec.ground_damping, two_pi * spec.high_pass_hz, spec.high_pass_damping);
-      A(c, k) = std::sqrt(s) * cplx(normal(rng), normal(rng));
+      A(c, k) = std::sqrt(s) * complex_normal(normal, rng);
     }
   }
   TimeSignals ground;
