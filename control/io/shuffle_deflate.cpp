@@ -10,7 +10,10 @@ namespace shake::control {
 
 namespace {
 
-constexpr int kLevel = 4;  // level 9 packs 0.5 % smaller at 4x the time
+// Shuffled doubles: runs of equal bytes (zero lines, shared exponents) are what packs; Z_RLE
+// finds them at half level 1's time, level 4 packs 4 % smaller at 2.4 times the time
+// (a 12 MB state image: 40 ms, 73 ms, 95 ms).
+constexpr int kLevel = 1;
 
 std::string shuffle(std::string_view in, std::size_t k) {
   std::string out(in.size(), '\0');
@@ -40,7 +43,7 @@ constexpr std::size_t kPiece = std::numeric_limits<uInt>::max() / 2;
 std::string shuffle_deflate(std::string_view raw, std::size_t element_size) {
   const std::string shuffled = shuffle(raw, element_size);
   z_stream z{};
-  if (deflateInit(&z, kLevel) != Z_OK) throw std::runtime_error("zlib: deflateInit failed");
+  if (deflateInit2(&z, kLevel, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK) throw std::runtime_error("zlib: deflateInit failed");
   std::string out(deflateBound(&z, static_cast<uLong>(shuffled.size())), '\0');
   z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(shuffled.data()));
   z.next_out = reinterpret_cast<Bytef*>(out.data());

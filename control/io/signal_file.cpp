@@ -18,7 +18,7 @@ namespace {
 
 constexpr const char* kSchema = "shaketable.run.v1";
 constexpr hsize_t kChunkSamples = 8192;
-constexpr unsigned kDeflateLevel = 4;  // level 9 saves 2 % more at 3x the time
+constexpr unsigned kDeflateLevel = 1;  // level 4 packs 1.4 % smaller; a run file is rewritten each run
 // At most as many cells as a reference CSV may hold (record_bounds.hpp's 2^25).
 constexpr hsize_t kMaxCells = hsize_t{1} << 25;
 constexpr hsize_t kMaxChannels = 1024;
