@@ -43,7 +43,8 @@ constexpr std::size_t kPiece = std::numeric_limits<uInt>::max() / 2;
 std::string shuffle_deflate(std::string_view raw, std::size_t element_size) {
   const std::string shuffled = shuffle(raw, element_size);
   z_stream z{};
-  if (deflateInit2(&z, kLevel, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK) throw std::runtime_error("zlib: deflateInit failed");
+  if (deflateInit2(&z, kLevel, Z_DEFLATED, 15, 8, Z_RLE) != Z_OK)
+    throw std::runtime_error("zlib: deflateInit failed");
   std::string out(deflateBound(&z, static_cast<uLong>(shuffled.size())), '\0');
   z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(shuffled.data()));
   z.next_out = reinterpret_cast<Bytef*>(out.data());
