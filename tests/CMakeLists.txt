@@ -15,7 +15,21 @@ function(shake_add_test_dir folder)
     SHAKE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/${folder}/fixtures"
     SHAKE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     SHAKE_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
+  # Suites whose SetUpTestSuite identifies the rig (seconds each) run as one CTest test, one
+  # process: a process per test would identify again for every test. COST starts them first.
+  set(one_process ${shake_one_process_suites_${folder}})
+  if(one_process)
+    list(JOIN one_process ".*:" filter)
+    gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${filter}.*"
+                         PROPERTIES LABELS ${folder})
+    foreach(suite IN LISTS one_process)
+      add_test(NAME ${suite}.AllInOneProcess
+               COMMAND test_${folder} --gtest_filter=${suite}.*)
+      set_tests_properties(${suite}.AllInOneProcess PROPERTIES LABELS ${folder} COST 1000)
+    endforeach()
+  else()
+    gtest_discover_tests(test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
+  endif()
 endfunction()
 
 # tests/support: the no-allocation guard (replaces the global allocation functions of every
@@ -32,6 +46,7 @@ shake_add_test_dir(control shake::control shake::test_support)
 # test_io_signal_file writes a foreign HDF5 file of its own.
 target_link_libraries(test_control PRIVATE PkgConfig::hdf5)
 shake_add_test_dir(daemon shake::daemon shake::test_support)
+set(shake_one_process_suites_integration ClosedLoop RealRecord FlexibleDeck Every/FlexibleDeckRecord)
 shake_add_test_dir(integration shake::daemon shake::test_support)
 # The tsan stage's program: the test files whose code runs on more than one thread (the RT
 # runner and its rings, the latency record, the socket server, the rig session, a campaign
