@@ -92,8 +92,13 @@ target_compile_options(shake_build_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion $<$<BOOL:${SHAKE_WERROR}>:-Werror>)
 # Sanitizer reports are fatal (-fno-sanitize-recover): a UBSan finding fails the test that
 # triggers it instead of printing a line nobody reads.
+# UBSan without its null, alignment and object-size checks: ASan already reports a bad
+# pointer and any access outside an object, and x86-64 loads unaligned data; those three were
+# a third of the build's compile time (clang 14: 23.4 s against 16.6 s for test_control's
+# largest file), the arithmetic checks (overflow, shifts, float to int, bounds, enums) are kept.
 if(SHAKE_SANITIZE_ADDRESS OR SHAKE_FUZZ)
   target_compile_options(shake_build_flags INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize=null,alignment,object-size
                          -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(shake_build_flags INTERFACE -fsanitize=address,undefined)
 endif()
@@ -116,8 +121,10 @@ endif()
 # runtimes replace the same functions).
 option(SHAKE_HARDENING "Stack protector, _FORTIFY_SOURCE=2, full RELRO" ON)
 if(SHAKE_HARDENING AND NOT (SHAKE_SANITIZE_ADDRESS OR SHAKE_SANITIZE_THREAD OR SHAKE_FUZZ))
+  # A target that defines libc's functions itself (the emulated Comedi boards interpose read
+  # and ppoll) sets SHAKE_NO_FORTIFY: glibc's fortified inline versions would clash with them.
   target_compile_options(shake_build_flags INTERFACE -fstack-protector-strong
-                         $<$<NOT:$<CONFIG:Debug>>:-D_FORTIFY_SOURCE=2>)
+    $<$<AND:$<NOT:$<CONFIG:Debug>>,$<NOT:$<BOOL:$<TARGET_PROPERTY:SHAKE_NO_FORTIFY>>>>:-D_FORTIFY_SOURCE=2>)
   target_link_options(shake_build_flags INTERFACE -Wl,-z,relro -Wl,-z,now)
 endif()
 set(CMAKE_CXX_EXTENSIONS OFF)

@@ -39,5 +39,16 @@ slow+='DaemonMonitor\.FiftyStalled|'
 # (CampaignOnBareTables, the integration tests); a daemon per test under ASan costs minutes.
 slow+='DaemonCampaign\.|DaemonShutdown\.|DaemonStateGuard\.StatusFromASecondClient|'
 slow+='DaemonRunControl\.(IdentifyThenIterate|StopEndsTheCampaign)|ShakectlInterrupt\.|'
+# One whole campaign in process (CampaignOnBareTables.AnAdaptiveCampaign...), as under TSan: the
+# resume at a level is the same code on the same data (35-40 s each here). Of the report tests,
+# the whole report and a corrupt file stay; a truncated or missing file is the same reader's
+# error path, and the reference that stays loaded and the line per run are the daemon's, not
+# the report's (12-13 s each here: the campaign's files read under ASan). The bandwidth sweep
+# and the specimen's resonance are long runs of the plant and servo that the stability and
+# bare-resonance tests run in short (13-19 s each here).
+slow+='CampaignOnBareTables\.ACampaignWithLevelsResumes|ServoOnRig\.EachTranslationHasTheDocumentedBandwidth|'
+slow+='RigResonance\.SpecimenAddsTheLoadedModeInsideTheBandBelowTheOilColumn|'
+slow+='CampaignReport\.(ATruncatedRunFileIsNamed|AMissingRunFileIsNamedAndNoReportIsMade|'
+slow+='AfterTheCampaignItsReferenceStaysLoaded|WithoutATerminalTheCampaignPrintsALinePerRun)|'
 slow+='.*_NOT_BUILT)'
 ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE 'realclock|comedi_emulated'
