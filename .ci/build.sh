@@ -10,9 +10,12 @@ while [[ $# -gt 0 && $1 != -- ]]; do options+=("$1"); shift; done
 [[ $# -gt 0 ]] && shift
 targets=("$@")
 if [[ ! -f "$build/CMakeCache.txt" ]]; then
-  # Line tables only (-g1): backtraces and sanitizer reports keep file:line, and the build
-  # takes a third less time than with -g (docs/development.md, "Build time").
+  # clang 14, line tables only: backtraces and sanitizer reports keep file:line. Against gcc 12
+  # -O2 -g1 on the same machine at the same time: test_control's largest file compiles in
+  # 12.8 s against 19.4 s, and the whole normal suite takes 225 s of CPU against 347 s
+  # (docs/development.md, "Build time"). Options given here come after and win.
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHAKE_WERROR=ON \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" "${options[@]}"
+    -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
+    "${options[@]}"
 fi
 cmake --build "$build" -j "$(nproc)" ${targets[@]+--target "${targets[@]}"}

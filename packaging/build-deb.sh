@@ -16,8 +16,9 @@ if [[ $# -gt 0 ]]; then
 fi
 "$root/.ci/install-deps.sh"
 if [[ ! -f "$build/CMakeCache.txt" ]]; then
+  # The compiler the test stages build and test the programs with (.ci/build.sh).
   cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DBUILD_TESTING=OFF -DSHAKE_BUILD_BENCH=OFF
+    -DCMAKE_CXX_COMPILER=clang++-14 -DBUILD_TESTING=OFF -DSHAKE_BUILD_BENCH=OFF
 fi
 cmake --build "$build" -j "$(nproc)" --target shaketabled shakectl shake_packaging_files
 

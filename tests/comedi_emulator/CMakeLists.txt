@@ -6,7 +6,8 @@
 add_library(shake_comedi_emulator SHARED emu_api.cpp emu_board.cpp emu_command.cpp emu_control.cpp emulator.cpp
             emu_rig.cpp)
 set_target_properties(shake_comedi_emulator PROPERTIES OUTPUT_NAME shake_comedi_emulator
-                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+                      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+                      SHAKE_NO_FORTIFY ON)
 # The static libraries it takes in must be position-independent (a no-op cost on x86-64).
 set_target_properties(shake_config shake_config_model shake_plant_sim PROPERTIES
                       POSITION_INDEPENDENT_CODE ON)

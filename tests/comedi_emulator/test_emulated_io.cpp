@@ -153,7 +153,8 @@ TEST_F(EmulatedIo, EveryValveReachesBothRailsWithItsSignSoftCalibratedOnesToo) {
   start();
   const auto pin = [&](std::size_t i) {
     const auto& o = rig.backend.comedi.valve_outputs[i];
-    return emu.volts(o.device.c_str(), o.subdevice, o.channel);
+    return emu.volts(o.device.c_str(), static_cast<unsigned>(o.subdevice),
+                     static_cast<unsigned>(o.channel));
   };
   for (const double rail : {-1.0, 1.0, -1.0}) {
     k.c.valve.fill(rail);

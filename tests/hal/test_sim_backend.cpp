@@ -119,7 +119,18 @@ TEST(SimBackend, SameSeedSameFrames) {
   for (int k = 0; k < 200; ++k) {
     a.read(fa);
     b.read(fb);
-    ASSERT_EQ(std::memcmp(&fa, &fb, sizeof fa), 0) << "tick " << k;
+    // Field by field: the frame's padding after `actuators` is nobody's data (clang leaves it
+    // as it finds it, so a memcmp of the whole frame compared garbage).
+    ASSERT_EQ(fa.tick, fb.tick) << "tick " << k;
+    ASSERT_EQ(std::memcmp(&fa.time_s, &fb.time_s, sizeof fa.time_s), 0) << "tick " << k;
+    ASSERT_EQ(fa.actuators, fb.actuators) << "tick " << k;
+    ASSERT_EQ(fa.displacement_m, fb.displacement_m) << "tick " << k;
+    ASSERT_EQ(fa.pressure_pa, fb.pressure_pa) << "tick " << k;
+    ASSERT_EQ(fa.acceleration_g, fb.acceleration_g) << "tick " << k;
+    ASSERT_EQ(std::memcmp(&fa.supply_pressure_pa, &fb.supply_pressure_pa, sizeof(double)), 0)
+        << "tick " << k;
+    ASSERT_EQ(fa.estop_active, fb.estop_active) << "tick " << k;
+    ASSERT_EQ(fa.supply_ok, fb.supply_ok) << "tick " << k;
     a.write(command(16, 0.0));
     b.write(command(16, 0.0));
   }
