@@ -24,6 +24,15 @@ std::unique_ptr<CLI::App> make_app(Options& o) {
                 "check the file as start-up does, print its summary, and exit");
   app->add_flag("--probe", o.probe,
                 "describe the Comedi boards and read every input once (nothing written)");
+  app->add_flag("--preflight", o.preflight,
+                "check this machine for the servo loop (PREEMPT_RT, isolated CPU, limits, the "
+                "board's interrupt thread, governor, a latency measurement) and exit: 0 without "
+                "a refusal");
+  app->add_option("--preflight-seconds", o.preflight_seconds,
+                  "how long --preflight measures the wake-up latency")
+      ->type_name("S")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 600.0));
   app->add_flag("--record-exit", o.record_exit,
                 "the unit's ExecStopPost: record how the daemon ended (from systemd's "
                 "SERVICE_RESULT, EXIT_CODE, EXIT_STATUS) for the next start's previous_exit");

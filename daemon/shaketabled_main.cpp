@@ -9,6 +9,7 @@
 #include "daemon/core/daemon_main.hpp"
 #include "daemon/core/exit_marker.hpp"
 #include "daemon/options.hpp"
+#include "daemon/rt/preflight.hpp"
 #include "hal/comedi_probe.hpp"
 
 namespace {
@@ -43,6 +44,26 @@ int probe(const shake::daemon::Options& options) {
   return probed.ok ? kExitOk : 1;
 }
 
+/// --preflight: the machine against the rig's realtime section; exit 1 on a refusal.
+int preflight(const shake::daemon::Options& options) {
+  namespace rt = shake::daemon::rt;
+  const auto result = shake::config::load_rig_config(options.config_path);
+  if (!result.ok()) {
+    for (const auto& e : result.errors) std::fprintf(stderr, "  %s\n", e.str().c_str());
+    return kExitUsage;
+  }
+  const rt::PreflightInputs in = rt::preflight_inputs(*result.rig);
+  std::printf("preflight of %s: servo %.0f Hz, SCHED_FIFO %d, CPU %d, realtime.require %s\n",
+              options.config_path.c_str(), in.fs_hz, in.priority, in.cpu,
+              in.require ? "true" : "false");
+  std::fflush(stdout);
+  auto checks = rt::static_checks(in, rt::SystemFiles{}, rt::ProcessLimits::of_this_process());
+  checks.push_back(rt::latency_check(in, rt::measure_latency(in, options.preflight_seconds),
+                                     options.preflight_seconds));
+  std::fputs(rt::format_preflight(checks).c_str(), stdout);
+  return rt::any_refusal(checks) ? 1 : kExitOk;
+}
+
 /// --record-exit (ExecStopPost): how the daemon ended, for the next start's previous_exit.
 int record_exit(const shake::daemon::Options& options) {
   const auto result = shake::config::load_rig_config(options.config_path);
@@ -71,6 +92,7 @@ int main(int argc, char** argv) {
   }
   if (parsed.options->check_config) return check_config(*parsed.options);
   if (parsed.options->probe) return probe(*parsed.options);
+  if (parsed.options->preflight) return preflight(*parsed.options);
   if (parsed.options->record_exit) return record_exit(*parsed.options);
   return shake::daemon::run_daemon(*parsed.options);
 }

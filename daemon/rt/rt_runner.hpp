@@ -21,6 +21,7 @@
 #include "daemon/rt/latency_stats.hpp"
 #include "daemon/rt/pacer.hpp"
 #include "daemon/rt/periodic_loop.hpp"
+#include "daemon/rt/preflight.hpp"
 #include "daemon/rt/rt_report.hpp"
 #include "daemon/rt/rt_thread.hpp"
 
@@ -33,6 +34,8 @@ struct RunnerOptions {
   std::uint64_t max_ticks = 0;  ///< 0: until stop()
   HardeningOptions hardening;   ///< its `require` is implied by realtime.require
   Pacer* pacer = nullptr;       ///< real time only: what ends each period (outlives the runner)
+  PreflightInputs preflight;    ///< real time only: checked at start (preflight.hpp)
+  SystemFiles system;           ///< where those checks read /sys and /proc ("": this machine)
 
   /// From the rig: realtime section, fs_hz; `virtual_time` for the simulated backend.
   static RunnerOptions from_rig(const config::RigConfig& rig, bool virtual_time) {
@@ -40,6 +43,7 @@ struct RunnerOptions {
     o.realtime = rig.realtime;
     o.timing = loop_timing(rig);
     o.virtual_time = virtual_time;
+    o.preflight = preflight_inputs(rig);
     return o;
   }
 };
@@ -64,6 +68,13 @@ class RtRunner {
     RtReport report;
     const bool real = !options_.virtual_time;
     if (real) {
+      // Kernel, CPU, interrupt, governor: a non-PREEMPT_RT kernel refuses when required.
+      PreflightInputs preflight = options_.preflight;
+      preflight.require = preflight.require || options_.realtime.require;
+      preflight.cpu = options_.realtime.cpu;
+      preflight.priority = options_.realtime.priority;
+      startup_checks(preflight, options_.system, report);
+      if (!report.ok()) return report;
       HardeningOptions hardening = options_.hardening;
       hardening.require = hardening.require || options_.realtime.require;
       report.merge(harden_process(hardening));

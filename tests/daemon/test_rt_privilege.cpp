@@ -15,6 +15,8 @@
 
 #include <atomic>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
 #include <functional>
 #include <sstream>
 #include <string>
@@ -94,6 +96,18 @@ struct CountingTick {
   }
 };
 
+/// A /sys tree of a PREEMPT_RT kernel (only /sys/kernel/realtime), made once per process.
+std::string rt_kernel_tree() {
+  static const std::string root = [] {
+    const auto dir =
+        std::filesystem::temp_directory_path() / ("shake-rt-tree-" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir / "sys/kernel");
+    std::ofstream(dir / "sys/kernel/realtime") << "1\n";
+    return dir.string();
+  }();
+  return root;
+}
+
 RunnerOptions real_time_options(bool require, std::uint64_t ticks) {
   RunnerOptions o;
   o.realtime.priority = 80;
@@ -167,7 +181,9 @@ TEST(RtPrivilege, RequireRefusesTheWholeRunnerAndNoTickRuns) {
     const std::string dropped = drop_rt_privilege();
     if (!dropped.empty()) return "error: " + dropped;
     CountingTick tick;
-    RtRunner<CountingTick> runner(real_time_options(true, 30), tick);
+    RunnerOptions options = real_time_options(true, 30);
+    options.system.root = rt_kernel_tree();  // the privilege refuses here, not the kernel
+    RtRunner<CountingTick> runner(options, tick);
     const RtReport report = runner.start();
     runner.stop();
     return "ok=" + std::to_string(report.ok()) + " ticks=" + std::to_string(tick.ticks.load()) +
@@ -176,6 +192,8 @@ TEST(RtPrivilege, RequireRefusesTheWholeRunnerAndNoTickRuns) {
   ASSERT_EQ(r.exit_code, 0);
   EXPECT_EQ(r.text.rfind("ok=0 ticks=0\n", 0), 0U) << r.text;
   EXPECT_NE(r.text.find("realtime.require is true"), std::string::npos) << r.text;
+  EXPECT_EQ(r.text.find("PREEMPT_RT"), std::string::npos)
+      << r.text;  // the privilege, not the kernel
 }
 
 TEST(RtPrivilege, WithThePrivilegeOnlyTheServoThreadIsFifoAndPinned) {
@@ -183,6 +201,9 @@ TEST(RtPrivilege, WithThePrivilegeOnlyTheServoThreadIsFifoAndPinned) {
     CountingTick tick;
     RunnerOptions options = real_time_options(true, 50);
     options.realtime.cpu = 0;
+    // realtime.require refuses a kernel that is not PREEMPT_RT (test_preflight.cpp): the
+    // privilege is what this test is about, on a tree that says the kernel is.
+    options.system.root = rt_kernel_tree();
     RtRunner<CountingTick> runner(options, tick);
     const RtReport report = runner.start();
     if (!report.ok()) return "skip: " + report.refusal;
