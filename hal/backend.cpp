@@ -60,8 +60,9 @@ void Backend::fail_rt(const char* message) noexcept {
     std::strncpy(rt_error_.data(), message, rt_error_.size() - 1);
     rt_error_set_.store(true, std::memory_order_release);
   }
+  // Reported, not acted on: what the valves and the hydraulics do now is the station's
+  // decision (an io_error cuts the hydraulics and nulls the valves in the same tick).
   state_.store(State::Error, std::memory_order_release);
-  do_hold_null();
 }
 
 std::optional<std::string> Backend::configure(const config::RigConfig& rig) {
@@ -159,7 +160,9 @@ IoStatus Backend::write(const CommandFrame& frame) noexcept {
   if (s == State::Unconfigured) return IoStatus::Error;
   const int n = static_cast<int>(names_.size());
   const bool shape_ok = frame.actuators == n;
-  const bool live = s == State::Active && shape_ok;
+  // Error keeps the outputs the station's: it commands null and no pressure once it has seen
+  // the error (ServoStation), and a write that still reaches the boards carries that out.
+  const bool live = (s == State::Active || s == State::Error) && shape_ok;
   try {
     const std::int64_t start = monotonic_ns();
     const IoStatus st = do_write(live ? frame.valve : null_valves_, n);

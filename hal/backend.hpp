@@ -5,9 +5,11 @@
 //   Inactive      channels bound, sensors readable; write() holds every valve at null
 //                 (whatever the frame says), so the actuators hold position on trapped oil.
 //   Active        outputs live: write() sends the commanded valve openings.
-//   Error         an I/O failure or an exception in the backend; outputs are forced to null
-//                 where the hardware still allows it and read()/write() report Error.
-//                 configure() again is the way out.
+//   Error         an I/O failure or an exception in the backend: read() and write() report
+//                 Error, and write() still sends what it is given where the hardware allows.
+//                 The backend decides nothing about the outputs: the station, told of the
+//                 error, commands null and no pressure (one policy owner). configure() again
+//                 is the way out.
 //
 //   Unconfigured --configure--> Inactive --activate--> Active --deactivate--> Inactive
 //   any --(failure in read/write)--> Error --configure--> Inactive
@@ -91,14 +93,15 @@ class Backend {
   [[nodiscard]] virtual bool paces() const { return false; }
   /// Blocks until the hardware's next period has begun (DAQ pacing: a complete scan is in the
   /// board's buffer, which the next read() takes), at most the backend's watchdog time; a
-  /// stalled or overrun board latches Error (outputs null). Not pacing: returns at once with
+  /// stalled or overrun board latches Error. Not pacing: returns at once with
   /// `paced` false. RT-safe; only on the thread that calls read() and write().
   PeriodWait wait_next_period() noexcept;
 
   /// Samples every sensor into `frame`. RT-safe. Ok in Inactive and Active.
   IoStatus read(SensorFrame& frame) noexcept;
-  /// Sends the valve commands (null unless Active). RT-safe. The frame must carry exactly
-  /// actuator_names().size() entries; otherwise the valves get null and Error is returned.
+  /// Sends the valve commands (null unless Active or Error). RT-safe. The frame must carry
+  /// exactly actuator_names().size() entries; otherwise the valves get null and Error is
+  /// returned.
   IoStatus write(const CommandFrame& frame) noexcept;
 
  protected:
@@ -107,7 +110,7 @@ class Backend {
                                                   std::vector<std::string>& names) = 0;
   virtual void do_release() = 0;  ///< undo configure (close devices)
   virtual std::optional<std::string> do_activate() { return std::nullopt; }
-  /// Valves to null now (deactivate, error). Must not throw.
+  /// Valves to null now (deactivate, release). Must not throw.
   virtual void do_hold_null() noexcept = 0;
   virtual IoStatus do_read(SensorFrame& frame) = 0;
   /// Only a backend whose paces() is true; `failed` latches Error with last_error's detail.

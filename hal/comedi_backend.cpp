@@ -521,7 +521,9 @@ IoStatus ComediBackend::do_read(SensorFrame& frame) {
 
 IoStatus ComediBackend::do_write(const std::array<double, kMaxActuators>& valve, int count) {
   if (read_only_) return IoStatus::Ok;
-  set_outputs(valve, count, state() == State::Active, supply_pressure_target());
+  // Pump and solenoid follow the station's supply target, in Error too (the station cuts it).
+  const bool live = state() == State::Active || state() == State::Error;
+  set_outputs(valve, count, live, supply_pressure_target());
   // The heartbeat changes level with every tick's write, and only there: a crashed, hung or
   // stalled servo loop stops it, and the external relay drops the amplifiers and the pump.
   heartbeat_level_ = !heartbeat_level_;

@@ -34,7 +34,9 @@ std::optional<TripAction> SafetySupervisor::latch(FaultCode code, int actuator, 
                                                   double time_s) noexcept {
   Trip t;
   t.code = code;
-  t.action = TripAction::Abort;
+  // An I/O failure leaves the loop blind or its outputs unknown: valves null and the supply
+  // cut at once, decided here and nowhere else (the backend only reports it).
+  t.action = code == FaultCode::Io ? TripAction::HydraulicsOff : TripAction::Abort;
   t.actuator = static_cast<std::int16_t>(actuator);
   if (actuator >= 0) t.candidates = 1u << static_cast<unsigned>(actuator);
   return latch(t, tick, time_s);

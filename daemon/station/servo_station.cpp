@@ -299,6 +299,11 @@ void ServoStation::operator()(const rt::TickInfo& info) noexcept {
   if (!io_suspended_ && backend_.write(command_) != hal::IoStatus::Ok) {
     io_failed_ = true;
     latch_fault(FaultCode::Io, -1, info.tick);
+    // The station's answer to a failed write goes out in this tick, to every board that still
+    // answers (valves null; the trip cut the supply, so pump and solenoid off): not a tick
+    // later, and in virtual time an idle rig would have no later tick.
+    std::fill(valve.begin(), valve.end(), 0.0);
+    (void)backend_.write(command_);
   }
   std::copy(valve.begin(), valve.end(), applied_.begin());
   safety_.track(valve, info.tick, causes());

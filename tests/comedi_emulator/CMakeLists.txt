@@ -57,7 +57,7 @@ gtest_discover_tests(test_emulated_daemon DISCOVERY_TIMEOUT 60
 
 # The closed loop through the emulated boards, in process (RigSession in virtual time).
 add_executable(test_emulated_campaign campaign/test_emulated_campaign.cpp
-               campaign/test_emulated_daq_session.cpp)
+               campaign/test_emulated_daq_session.cpp campaign/test_emulated_io_policy.cpp)
 target_link_libraries(test_emulated_campaign PRIVATE shake::daemon GTest::gtest_main)
 target_include_directories(test_emulated_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_emulated_campaign PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -55,6 +55,13 @@ class EmulatedDaq : public ::testing::Test {
     }
     return -1;
   }
+  /// The backend decides nothing on an error: the station's null write, which the output
+  /// boards (still answering) carry out while Error is reported.
+  void null_as_the_station_does() {
+    k.c.valve.fill(0.0);
+    EXPECT_EQ(b.write(k.c), IoStatus::Error);
+    expect_valves_at_null();
+  }
   void expect_valves_at_null() {
     for (unsigned ch = 0; ch < 8; ++ch) {
       EXPECT_NEAR(emu.volts(kAo0, 1, ch), rig.backend.comedi.valve_outputs[ch].null_v, 1e-3)
@@ -193,7 +200,7 @@ TEST_F(EmulatedDaq, ABufferOverrunIsAFaultNamingTheDeviceWithTheValvesAtNull) {
   expect_has(err, "/dev/comedi2 (pacing: daq, subdevice 0, 49 channels every 1000000 ns)");
   expect_has(err, "buffer overflow, scans lost (read: Broken pipe)");
   expect_has(err, "backend.comedi.pacing");
-  expect_valves_at_null();
+  null_as_the_station_does();
   // Reconfiguring (what `reset` does) starts a new acquisition.
   const unsigned long commands = emu.count(kAi, 5);
   ASSERT_EQ(b.configure(rig), std::nullopt) << b.last_error();
@@ -215,7 +222,7 @@ TEST_F(EmulatedDaq, AStalledScanClockIsTheWatchdogWithinTwoPeriods) {
   EXPECT_EQ(b.state(), State::Error);
   expect_has(b.last_error(), "/dev/comedi2 (pacing: daq");
   expect_has(b.last_error(), "no scan within 2 periods (the board's scan clock stopped)");
-  expect_valves_at_null();
+  null_as_the_station_does();
   ASSERT_EQ(b.configure(rig), std::nullopt) << b.last_error();
   ASSERT_EQ(b.activate(), std::nullopt);
   for (int i = 0; i < 50; ++i) tick();

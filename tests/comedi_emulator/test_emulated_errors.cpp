@@ -71,7 +71,7 @@ TEST_F(EmulatedErrors, EveryMismatchOfTheStartUpCheckIsListed) {
   EXPECT_EQ(b.state(), State::Unconfigured);
 }
 
-TEST_F(EmulatedErrors, AFailingBoardLatchesErrorNamesItAndNullsTheOthers) {
+TEST_F(EmulatedErrors, AFailingBoardLatchesErrorNamesItAndTheOthersWriteWhatTheyAreGiven) {
   emu.restart(false);
   ASSERT_EQ(b.configure(rig), std::nullopt);
   ASSERT_EQ(b.activate(), std::nullopt);
@@ -89,11 +89,14 @@ TEST_F(EmulatedErrors, AFailingBoardLatchesErrorNamesItAndNullsTheOthers) {
   expect_has(err, "/dev/comedi2 (ni_pcimio pci-6225): comedi_do_insnlist of its 50 inputs");
   expect_has(err, "backend.comedi.displacement_inputs, backend.comedi.pressure_inputs");
   expect_has(err, "Input/output error");
-  // The valve boards still answer: their valves went to null with the error.
+  // The backend reports and decides nothing: the valves keep their last command until the
+  // caller (the station, RigSessionIoError below) sends null, which the boards that still
+  // answer carry out.
+  EXPECT_NEAR(emu.volts("/dev/comedi0", 1, 0), 3.0, 1e-3);
+  c.valve.fill(0.0);
+  EXPECT_EQ(b.write(c), IoStatus::Error);  // Error reported on every call
   EXPECT_NEAR(emu.volts("/dev/comedi0", 1, 0), 0.0, 1e-3);
   EXPECT_NEAR(emu.volts("/dev/comedi1", 1, 4), 0.0, 1e-3);
-  EXPECT_EQ(b.write(c), IoStatus::Error);  // Error holds null whatever the frame says
-  EXPECT_NEAR(emu.volts("/dev/comedi0", 1, 0), 0.0, 1e-3);
 
   // `reset`: a new configure closes and reopens the boards, and the board answers again.
   ASSERT_EQ(b.configure(rig), std::nullopt) << b.last_error();

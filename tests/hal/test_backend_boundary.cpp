@@ -1,4 +1,5 @@
-// The Backend base class: exceptions stop at the HAL boundary and latch Error with null valves.
+// The Backend base class: exceptions stop at the HAL boundary and latch Error, which the
+// backend reports and does not act on (the outputs are the station's decision).
 // A minimal backend whose I/O throws on demand stands in for a failing driver.
 #include <gtest/gtest.h>
 
@@ -35,7 +36,7 @@ class FlakyBackend final : public Backend {
   }
 };
 
-TEST(BackendBoundary, ExceptionInTheRtPathLatchesErrorAndNullsTheValves) {
+TEST(BackendBoundary, ExceptionInTheRtPathLatchesErrorAndLeavesTheOutputsToTheCaller) {
   FlakyBackend b;
   ASSERT_FALSE(b.configure(config::RigConfig{}).has_value());
   ASSERT_FALSE(b.activate().has_value());
@@ -50,8 +51,12 @@ TEST(BackendBoundary, ExceptionInTheRtPathLatchesErrorAndNullsTheValves) {
   EXPECT_EQ(b.read(f), IoStatus::Error);  // no exception escapes
   EXPECT_EQ(b.state(), State::Error);
   EXPECT_EQ(b.last_error(), "ADC board vanished");
-  EXPECT_EQ(b.last_written[0], 0.0);       // forced safe at once
-  EXPECT_EQ(b.write(c), IoStatus::Error);  // and kept safe
+  EXPECT_EQ(b.last_written[0], 0.7);       // the backend decides nothing itself
+  EXPECT_EQ(b.write(c), IoStatus::Error);  // Error is reported on every call...
+  EXPECT_EQ(b.last_written[0], 0.7);       // ...and what the caller sends still goes out
+  CommandFrame null;                       // the station's answer to the error
+  null.actuators = 2;
+  EXPECT_EQ(b.write(null), IoStatus::Error);
   EXPECT_EQ(b.last_written[0], 0.0);
   EXPECT_TRUE(b.activate().has_value());  // no way back but configure
 

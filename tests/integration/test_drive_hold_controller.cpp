@@ -153,7 +153,7 @@ TEST_F(DriveHold, ATripThatNullsEndsTheRunFaultedAndTheValvesNullInThatTick) {
   ASSERT_TRUE(drive_.start(run));
   r_.run(drive_, 1.0);
   ASSERT_FALSE(valves_null());
-  ASSERT_EQ(r_.safety().latch(FaultCode::Io, -1, r_.ticks(), 0.0), TripAction::Abort);
+  ASSERT_EQ(r_.safety().latch(FaultCode::Deadline, -1, r_.ticks(), 0.0), TripAction::Abort);
   drive_.trip(TripAction::Abort);
   EXPECT_EQ(run.outcome.load(), RunOutcome::Faulted);
   EXPECT_EQ(r_.law().mode(), ServoMode::Off);
@@ -244,7 +244,7 @@ TEST(DriveHoldNoAlloc, EveryPathOfItsTickAllocatesNothing) {
     EXPECT_EQ(r.safety().latch(stop, r.ticks(), 0.0), TripAction::Stop);
     drive.trip(TripAction::Stop);
     run(0.1);
-    EXPECT_EQ(r.safety().latch(FaultCode::Io, -1, r.ticks(), 0.0), TripAction::Abort);
+    EXPECT_EQ(r.safety().latch(FaultCode::Deadline, -1, r.ticks(), 0.0), TripAction::Abort);
     drive.trip(TripAction::Abort);
     run(0.1);
   }

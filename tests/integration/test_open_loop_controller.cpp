@@ -215,7 +215,7 @@ TEST_F(OpenLoopAlone, ADisarmOrATripNullsEveryValveInThatTickAndEndsTheOffset) {
 
   open_.start(c, r_.ticks());
   run(0.05);
-  ASSERT_EQ(r_.safety().latch(FaultCode::Io, -1, r_.ticks(), 0.0), TripAction::Abort);
+  ASSERT_EQ(r_.safety().latch(FaultCode::Deadline, -1, r_.ticks(), 0.0), TripAction::Abort);
   open_.trip(TripAction::Abort);
   r_.step(drive_, open_);
   EXPECT_TRUE(valves_null());
@@ -294,7 +294,7 @@ TEST(OpenLoopNoAlloc, EveryPathOfItsTickAllocatesNothing) {
     if (open.last().outcome == Outcome::Completed) ++completed;
     open.start(c, r.ticks());
     run(0.1);
-    EXPECT_EQ(r.safety().latch(FaultCode::Io, -1, r.ticks(), 0.0), TripAction::Abort);
+    EXPECT_EQ(r.safety().latch(FaultCode::Deadline, -1, r.ticks(), 0.0), TripAction::Abort);
     open.trip(TripAction::Abort);
     run(0.01);
     open.start(c, r.ticks());  // refused

@@ -69,11 +69,11 @@ TEST(SafetySupervisor, TheFirstFaultIsTheRecordAndOnlyAStrongerActionEscalatesIt
       << "as strong as the latched one: nothing to do";
   EXPECT_EQ(s.record().escalated_by, FaultCode::None);
 
-  EXPECT_EQ(s.latch(FaultCode::Io, -1, 12, 0.012), TripAction::Abort);
+  EXPECT_EQ(s.latch(FaultCode::ControlInvalid, -1, 12, 0.012), TripAction::Abort);
   EXPECT_EQ(s.fault(), FaultCode::LimitVelocity) << "the record keeps the first cause";
   EXPECT_EQ(s.fault_actuator(), 3);
   EXPECT_EQ(s.record().tick, 10u);
-  EXPECT_EQ(s.record().escalated_by, FaultCode::Io);
+  EXPECT_EQ(s.record().escalated_by, FaultCode::ControlInvalid);
   EXPECT_EQ(s.record().trip.action, TripAction::Abort);
 
   EXPECT_EQ(s.latch(trip_of(FaultCode::EStop, TripAction::HydraulicsOff), 13, 0.013),
@@ -83,6 +83,14 @@ TEST(SafetySupervisor, TheFirstFaultIsTheRecordAndOnlyAStrongerActionEscalatesIt
   EXPECT_FALSE(s.latch(FaultCode::Deadline, -1, 14, 0.014));
   EXPECT_EQ(s.record().escalated_by, FaultCode::EStop);
   EXPECT_EQ(drain(s), 0) << "escalations are no new events";
+}
+
+TEST(SafetySupervisor, AnIoFailureCutsTheHydraulicsTheBackendOnlyReportsIt) {
+  SafetySupervisor s(shipped_rig("sim-bare.yaml"));
+  EXPECT_EQ(s.latch(FaultCode::Io, -1, 5, 0.005), TripAction::HydraulicsOff);
+  EXPECT_EQ(s.record().trip.action, TripAction::HydraulicsOff);
+  SafetySupervisor t(shipped_rig("sim-bare.yaml"));
+  EXPECT_EQ(t.latch(FaultCode::Deadline, -1, 5, 0.005), TripAction::Abort) << "the others abort";
 }
 
 TEST(SafetySupervisor, AResetIsRefusedWhileTheCauseIsPresent) {
