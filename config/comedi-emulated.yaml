@@ -167,11 +167,11 @@ backend:
       - {device: /dev/comedi2, subdevice: 0, channel: 47, range: 0, scale: 0.5}   # T2_Y2
     supply_pressure_input: {device: /dev/comedi2, subdevice: 0, channel: 48, range: 0, scale: 3.0e6}  # Pa per V, HPU pressure line
     supply_pressure_output: {device: /dev/comedi2, subdevice: 1, channel: 0, range: 0, scale: 4.0e-7}  # V per Pa to the HPU
-    digital:                     # the interlock lines (DIO port of the PCI-6225)
+    digital:                     # the interlock lines (port 0 of the PCI-6225: P0.0-7)
       pump_enable: {device: /dev/comedi2, subdevice: 2, channel: 0}    # relay: pump runs
       hp_solenoid: {device: /dev/comedi2, subdevice: 2, channel: 1}    # high-pressure solenoid
-      estop: {device: /dev/comedi2, subdevice: 2, channel: 8, active_low: true}   # wired NC chain
-      pressure_ok: {device: /dev/comedi2, subdevice: 2, channel: 9}    # HPU pressure-OK contact
+      estop: {device: /dev/comedi2, subdevice: 2, channel: 3, active_low: true}   # wired NC chain
+      pressure_ok: {device: /dev/comedi2, subdevice: 2, channel: 4}    # HPU pressure-OK contact
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
   gains:                         # tuned on sim.yaml, specimen on (docs/servo.md, "Servo tuning")

@@ -84,7 +84,9 @@ sensors:                         # noise RMS and ADC range per transducer kind
 backend:
   kind: comedi
   comedi:
-    pacing: software             # or daq: the input board's hardware-timed scan paces the loop
+    pacing: daq                  # the input board's hardware-timed scan paces the loop (software:
+                                 # the CPU's clock, one instruction per channel, slow on a real driver)
+    convert_interval_ns: 0       # between the conversions of a scan; 0: as fast as the board can
     # The start-up check: each device must be this board (comedi_get_driver_name / _board_name).
     devices:
       - {path: /dev/comedi0, driver: ni_pcimio, board: pci-6733}   # T1 valves, 8 AO
@@ -163,11 +165,11 @@ backend:
       - {device: /dev/comedi2, subdevice: 0, channel: 47, range: 0, scale: 0.5}   # T2_Y2
     supply_pressure_input: {device: /dev/comedi2, subdevice: 0, channel: 48, range: 0, scale: 3.0e6}  # Pa per V, HPU pressure line
     supply_pressure_output: {device: /dev/comedi2, subdevice: 1, channel: 0, range: 0, scale: 4.0e-7}  # V per Pa to the HPU
-    digital:                     # the interlock lines (DIO port of the PCI-6225)
+    digital:                     # the interlock lines (port 0 of the PCI-6225: P0.0-7)
       pump_enable: {device: /dev/comedi2, subdevice: 2, channel: 0}    # relay: pump runs
       hp_solenoid: {device: /dev/comedi2, subdevice: 2, channel: 1}    # high-pressure solenoid
-      estop: {device: /dev/comedi2, subdevice: 2, channel: 8, active_low: true}   # wired NC chain
-      pressure_ok: {device: /dev/comedi2, subdevice: 2, channel: 9}    # HPU pressure-OK contact
+      estop: {device: /dev/comedi2, subdevice: 2, channel: 3, active_low: true}   # wired NC chain
+      pressure_ok: {device: /dev/comedi2, subdevice: 2, channel: 4}    # HPU pressure-OK contact
       # Toggled by every servo tick: the charge pump of the external watchdog relay that drops
       # the servo amplifiers' enable and the pump when it stops (docs/commissioning.md).
       heartbeat: {device: /dev/comedi2, subdevice: 2, channel: 2, relay_drop_ms: 50}

@@ -74,6 +74,7 @@ void read_comedi_backend(MapReader& c, ComediBackendConfig& b) {
     const YAML::Mark mark = c.node()["pacing"].Mark();
     b.pacing_line = mark.line >= 0 ? mark.line + 1 : 0;
   }
+  c.integer("convert_interval_ns", b.convert_interval_ns, 0, 1000000, kOpt);
   for_each_item(c, "devices", kOpt, [&](MapReader& d, int) {
     ComediDeviceExpect e;
     d.string("path", e.path);

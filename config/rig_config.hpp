@@ -241,6 +241,9 @@ enum class ComediPacing : std::uint8_t { Software, Daq };
 struct ComediBackendConfig {
   ComediPacing pacing = ComediPacing::Software;
   int pacing_line = 0;  ///< 1-based line of `pacing` (0: not given)
+  /// daq: the time between two conversions of a scan (settling across many channels);
+  /// 0 lets the board convert as fast as it can.
+  int convert_interval_ns = 0;
   std::vector<ComediDeviceExpect> devices;
   std::vector<ComediChannel> valve_outputs;
   std::vector<ComediChannel> displacement_inputs;

@@ -138,11 +138,12 @@ bool ComediBackend::bind_analog(const std::string& key, const config::ComediChan
   const auto chan = static_cast<unsigned>(c.channel);
   const auto range = static_cast<unsigned>(c.range);
   const ChannelKind kind = out != nullptr ? ChannelKind::AnalogOut : ChannelKind::AnalogIn;
-  const auto mismatches = check_channel(io.handle(), sub, chan, range, kind);
+  const auto mismatches = check_channel(io.handle(), sub, chan, range, kind, c.aref);
   for (const auto& m : mismatches) {
     problems_.push_back(where + ": " + place(c.device, c.subdevice, c.channel) + ": " + m);
   }
   if (!mismatches.empty()) return false;
+  note_use(where, dev, c.subdevice, c.channel, true, c.aref);
   Conversion conv;
   const auto direction = out != nullptr ? COMEDI_FROM_PHYSICAL : COMEDI_TO_PHYSICAL;
   if (auto err = make_conversion(io.handle(), sub, chan, range, direction,
@@ -187,6 +188,16 @@ bool ComediBackend::bind_analog(const std::string& key, const config::ComediChan
   return true;
 }
 
+void ComediBackend::note_use(const std::string& where, int dev, int subdevice, int channel,
+                             bool analog, config::ComediAref aref) {
+  comedi_t* h = devices_[static_cast<std::size_t>(dev)]->handle();
+  const char* driver = comedi_get_driver_name(h);
+  const char* board = comedi_get_board_name(h);
+  uses_.push_back({where, devices_[static_cast<std::size_t>(dev)]->path(),
+                   driver != nullptr ? driver : "", board != nullptr ? board : "", subdevice,
+                   channel, analog, aref});
+}
+
 void ComediBackend::bind_inputs(const char* key, const std::vector<config::ComediChannel>& map,
                                 const std::vector<std::string>& names, std::vector<AnalogIn>& out) {
   const std::string path = std::string("backend.comedi.") + key;
@@ -221,6 +232,7 @@ void ComediBackend::bind_digital(const char* key, const std::optional<config::Co
     problems_.push_back(where + ": " + place(d->device, d->subdevice, d->channel) + ": " + m);
   }
   if (!mismatches.empty()) return;
+  note_use(where, dev, d->subdevice, d->channel, false, config::ComediAref::Ground);
   // A DIO line is an input until configured; configuring is not part of the tick.
   if (!read_only_ && comedi_get_subdevice_type(io.handle(), sub) == COMEDI_SUBD_DIO &&
       comedi_dio_config(io.handle(), sub, chan, output ? COMEDI_OUTPUT : COMEDI_INPUT) < 0) {
@@ -283,7 +295,8 @@ void ComediBackend::setup_scan(const config::ComediBackendConfig& m) {
   ComediDeviceIo& io = *devices_[static_cast<std::size_t>(first.device)];
   scan_ = std::make_unique<ComediScan>();
   if (auto err = scan_->setup(io.handle(), io.path(), first.subdevice, chanspecs,
-                              static_cast<std::int64_t>(std::llround(period_s_ * 1e9)))) {
+                              static_cast<std::int64_t>(std::llround(period_s_ * 1e9)),
+                              m.convert_interval_ns)) {
     problems_.push_back(where + ": " + *err);
     scan_.reset();
     return;
@@ -298,6 +311,7 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   }
   file_ = rig.source_file;
   problems_.clear();
+  uses_.clear();
   unopened_.clear();
   const auto& m = rig.backend.comedi;
   lock_plan_ = subdevices_used(m);
@@ -355,6 +369,7 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
                           " ms): a relay that drops within a few ticks trips on their jitter");
     }
   }
+  for (auto& p : check_front_end(uses_)) problems_.push_back(std::move(p));
   if (daq_ && problems_.empty()) setup_scan(m);
   if (!problems_.empty()) {
     std::string all = "the Comedi boards do not match the config (" +

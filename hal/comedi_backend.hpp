@@ -34,6 +34,7 @@
 #include "hal/backend.hpp"
 #include "hal/comedi_conversion.hpp"
 #include "hal/comedi_device_io.hpp"
+#include "hal/comedi_front_end.hpp"
 #include "hal/comedi_scan.hpp"
 
 namespace shake::hal {
@@ -109,6 +110,9 @@ class ComediBackend final : public Backend {
   /// the last of problems_), -1: it failed before.
   int device_index(const std::string& path);
   /// Binds one analogue channel (`in` or `out`); a problem goes to problems_. false: none bound.
+  /// Records a bound channel for the map-wide front-end check (check_front_end).
+  void note_use(const std::string& where, int dev, int subdevice, int channel, bool analog,
+                config::ComediAref aref);
   bool bind_analog(const std::string& key, const config::ComediChannel& c, AnalogIn* in,
                    AnalogOut* out);
   void bind_inputs(const char* key, const std::vector<config::ComediChannel>& map,
@@ -131,6 +135,7 @@ class ComediBackend final : public Backend {
   std::vector<std::string> device_keys_;             // per device: the keys it carries
   std::vector<ChannelReport> reports_;
   std::vector<std::string> problems_;  // configure: every mismatch, reported together
+  std::vector<ChannelUse> uses_;       // configure: every mapped channel, for the front end
   std::vector<std::string> unopened_;  // configure: devices that would not open
   // configure: per device path, the subdevices the config uses, locked when it opens
   std::vector<std::pair<std::string, std::vector<unsigned>>> lock_plan_;

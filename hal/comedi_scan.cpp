@@ -87,7 +87,7 @@ std::string changes(const comedi_cmd& asked, const comedi_cmd& got) {
 std::optional<std::string> ComediScan::setup(comedi_t* dev, const std::string& path,
                                              unsigned subdevice,
                                              const std::vector<unsigned>& chanspecs,
-                                             std::int64_t period_ns) {
+                                             std::int64_t period_ns, std::int64_t convert_ns) {
   cancel();
   dev_ = dev;
   path_ = path;
@@ -115,7 +115,8 @@ std::optional<std::string> ComediScan::setup(comedi_t* dev, const std::string& p
   asked.scan_begin_src = TRIG_TIMER;
   asked.scan_begin_arg = static_cast<unsigned>(period_ns);
   asked.convert_src = TRIG_TIMER;
-  asked.convert_arg = 0;  // as fast as the board converts: it rounds this up to its minimum
+  // 0: as fast as the board converts (it rounds this up to its minimum).
+  asked.convert_arg = static_cast<unsigned>(convert_ns);
   asked.scan_end_src = TRIG_COUNT;
   asked.scan_end_arg = static_cast<unsigned>(chanlist_.size());
   asked.stop_src = TRIG_NONE;
@@ -138,6 +139,17 @@ std::optional<std::string> ComediScan::setup(comedi_t* dev, const std::string& p
     rc = test(cmd_);
   }
   if (rc < 0) return where + ": comedi_command_test: " + comedi_strerror(comedi_errno());
+  if (convert_ns > 0 && cmd_.convert_src != TRIG_TIMER) {
+    return where + ": pacing: daq: backend.comedi.convert_interval_ns " +
+           std::to_string(convert_ns) +
+           ": this board converts a scan's channels at once (no conversion timer)";
+  }
+  if (convert_ns > 0 && rc == 0 && cmd_.convert_arg != asked.convert_arg) {
+    return where + ": pacing: daq: backend.comedi.convert_interval_ns " +
+           std::to_string(convert_ns) + ": the board converts " + std::to_string(cmd_.convert_arg) +
+           " ns apart instead (its timer's step, or " + std::to_string(chanlist_.size()) +
+           " conversions must fit the period); set that";
+  }
   comedi_cmd wanted = asked;
   wanted.convert_arg = cmd_.convert_arg;  // the board's conversion time is its own to choose
   if (rc != 0) {
@@ -160,6 +172,13 @@ std::optional<std::string> ComediScan::start() {
   const int fl = fcntl(fd_, F_GETFL);
   if (fl < 0 || fcntl(fd_, F_SETFL, fl | O_NONBLOCK) < 0) {
     return path_ + ": fcntl(O_NONBLOCK): " + std::strerror(errno);
+  }
+  // read() takes the buffer of the file's read subdevice (comedi_fops.c: comedi_read), which
+  // need not be the one scanned: set it, and check it took, as demo/cmd.c does.
+  if (comedi_set_read_subdevice(dev_, cmd_.subdev) < 0 ||
+      comedi_get_read_subdevice(dev_) != static_cast<int>(cmd_.subdev)) {
+    return path_ + ": comedi_set_read_subdevice " + std::to_string(cmd_.subdev) + ": " +
+           comedi_strerror(comedi_errno());
   }
   comedi_cmd c = cmd_;
   if (comedi_command(dev_, &c) < 0) {

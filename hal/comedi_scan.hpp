@@ -1,10 +1,13 @@
 // ComediScan: the hardware-timed analogue-input command of `pacing: daq` on one subdevice.
 //
 // setup() builds the command (start_src TRIG_NOW, scan_begin_src TRIG_TIMER at the loop
-// period, convert_src TRIG_TIMER as fast as the board allows, else TRIG_NOW, scan_end_arg =
+// period, convert_src TRIG_TIMER at the configured interval or as fast as the board allows,
+// else TRIG_NOW, scan_end_arg =
 // the mapped inputs, stop_src TRIG_NONE, CMDF_WAKE_EOS so that the reader wakes at each end
 // of scan) and checks it with comedi_command_test; an error names the device and what the
-// board changed. start() runs it; the buffer then fills one scan per period by the board's
+// board changed. start() makes the scanned subdevice the file's read subdevice (as
+// comedilib's demo/cmd.c does: read() takes the buffer of that subdevice, comedi_fops.c), then
+// runs it; the buffer then fills one scan per period by the board's
 // own clock. wait() blocks (ppoll on comedi_fileno, then read()) until at least one complete
 // scan is there and keeps the newest: older complete scans are skipped periods. A buffer
 // overflow (read() fails with EPIPE), an acquisition that ended (read() returns 0) and no scan
@@ -32,12 +35,15 @@ class ComediScan {
     std::uint32_t calls = 0;    ///< ppoll() and read() calls made
   };
 
-  /// The command for `chanspecs` on `subdevice` of `dev` at one scan per `period_ns`; the
-  /// board's own command_test judges it. Nothing runs yet. Non-RT.
+  /// The command for `chanspecs` on `subdevice` of `dev` at one scan per `period_ns`, the
+  /// conversions `convert_ns` apart (0: as fast as the board converts); the board's own
+  /// command_test judges it, and an interval it would round is refused with the one it
+  /// offers. Nothing runs yet. Non-RT.
   [[nodiscard]] std::optional<std::string> setup(comedi_t* dev, const std::string& path,
                                                  unsigned subdevice,
                                                  const std::vector<unsigned>& chanspecs,
-                                                 std::int64_t period_ns);
+                                                 std::int64_t period_ns,
+                                                 std::int64_t convert_ns = 0);
   /// comedi_command. Non-RT.
   [[nodiscard]] std::optional<std::string> start();
   /// comedi_cancel (idempotent). Non-RT, and not concurrently with wait().

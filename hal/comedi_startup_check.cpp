@@ -1,5 +1,7 @@
 #include "hal/comedi_startup_check.hpp"
 
+#include <cstdio>
+
 namespace shake::hal {
 
 const char* subdevice_type_name(int type) {
@@ -50,8 +52,70 @@ std::vector<std::string> check_device(comedi_t* dev, const config::ComediDeviceE
   return problems;
 }
 
+const char* aref_name(config::ComediAref aref) {
+  switch (aref) {
+    case config::ComediAref::Ground:
+      return "ground";
+    case config::ComediAref::Common:
+      return "common";
+    case config::ComediAref::Differential:
+      return "differential";
+    case config::ComediAref::Other:
+      return "other";
+  }
+  return "?";
+}
+
+namespace {
+
+/// The references the subdevice's flags offer, as the config names them.
+std::string offered_arefs(int flags) {
+  std::string out;
+  for (const auto& [flag, name] :
+       {std::pair{SDF_GROUND, "ground"}, std::pair{SDF_COMMON, "common"},
+        std::pair{SDF_DIFF, "differential"}, std::pair{SDF_OTHER, "other"}}) {
+    if ((flags & flag) != 0) out += std::string(out.empty() ? "" : ", ") + name;
+  }
+  return out.empty() ? "none" : out;
+}
+
+int aref_flag(config::ComediAref aref) {
+  switch (aref) {
+    case config::ComediAref::Ground:
+      return SDF_GROUND;
+    case config::ComediAref::Common:
+      return SDF_COMMON;
+    case config::ComediAref::Differential:
+      return SDF_DIFF;
+    case config::ComediAref::Other:
+      return SDF_OTHER;
+  }
+  return 0;
+}
+
+const char* unit_name(int unit) {
+  switch (unit) {
+    case UNIT_volt:
+      return "V";
+    case UNIT_mA:
+      return "mA";
+    default:
+      return "no unit";
+  }
+}
+
+}  // namespace
+
+std::optional<std::string> range_unit_problem(const comedi_range& r, unsigned index) {
+  if (r.unit == UNIT_volt) return std::nullopt;
+  char text[160];
+  std::snprintf(text, sizeof text, "range %u is %g to %g %s: the config's scales are per volt; "
+                "choose a range in V", index, r.min, r.max, unit_name(static_cast<int>(r.unit)));
+  return std::string(text);
+}
+
 std::vector<std::string> check_channel(comedi_t* dev, unsigned subdevice, unsigned channel,
-                                       unsigned range, ChannelKind kind) {
+                                       unsigned range, ChannelKind kind, config::ComediAref aref) {
   std::vector<std::string> problems;
   const int n_sub = comedi_get_n_subdevices(dev);
   if (n_sub < 0 || subdevice >= static_cast<unsigned>(n_sub)) {
@@ -96,6 +160,14 @@ std::vector<std::string> check_channel(comedi_t* dev, unsigned subdevice, unsign
     if (n_range < 0 || range >= static_cast<unsigned>(n_range)) {
       problems.push_back("the channel has " + std::to_string(n_range < 0 ? 0 : n_range) +
                          " ranges, no range " + std::to_string(range));
+    } else if (const comedi_range* r = comedi_get_range(dev, subdevice, channel, range)) {
+      if (auto p = range_unit_problem(*r, range)) problems.push_back(*p);
+    }
+    const int flags = comedi_get_subdevice_flags(dev, subdevice);
+    if (flags >= 0 && (flags & aref_flag(aref)) == 0) {
+      problems.push_back(std::string("aref ") + aref_name(aref) +
+                         ": the subdevice does not offer it (it offers " + offered_arefs(flags) +
+                         ")");
     }
   }
   return problems;

@@ -5,6 +5,7 @@
 
 #include <comedilib.h>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,9 +18,19 @@ enum class ChannelKind { AnalogIn, AnalogOut, DigitalIn, DigitalOut };
 /// Driver and board names of `dev` against `expect` (names left empty are not checked).
 std::vector<std::string> check_device(comedi_t* dev, const config::ComediDeviceExpect& expect);
 
-/// Subdevice type, channel count and range index of one mapped channel.
+/// Subdevice type, channel count and range index of one mapped channel; for an analogue one
+/// also its reference (`aref`) against the subdevice's flags (SDF_GROUND, SDF_COMMON,
+/// SDF_DIFF, SDF_OTHER) and its range's unit (volts: the config's scales are per volt, and
+/// ni_670x, for one, lists 0-20 mA ranges).
 std::vector<std::string> check_channel(comedi_t* dev, unsigned subdevice, unsigned channel,
-                                       unsigned range, ChannelKind kind);
+                                       unsigned range, ChannelKind kind,
+                                       config::ComediAref aref = config::ComediAref::Ground);
+
+/// A range that is not in volts (ni_670x's 0-20 mA outputs, say), named; nullopt for volts.
+std::optional<std::string> range_unit_problem(const comedi_range& r, unsigned index);
+
+/// The config's name of an analogue reference ("ground", "common", "differential", "other").
+const char* aref_name(config::ComediAref aref);
 
 /// comedilib's name of a subdevice type (COMEDI_SUBD_AI -> "analog input").
 const char* subdevice_type_name(int type);

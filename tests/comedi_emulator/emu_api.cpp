@@ -249,6 +249,43 @@ SHAKE_EMU_API int comedi_get_subdevice_flags(comedi_t* it, unsigned int subdevic
   return s != nullptr ? s->flags : fail(EINVAL);
 }
 
+namespace {
+/// The device's default read subdevice: ni_pcimio sets dev->read_subdev to its AI subdevice,
+/// the first (here: the only) one that takes input commands.
+int default_read_subdevice(const EmuDevice& d) {
+  for (std::size_t i = 0; i < d.board.subdevices.size(); ++i) {
+    if ((d.board.subdevices[i].flags & SDF_CMD_READ) != 0) return static_cast<int>(i);
+  }
+  return -1;
+}
+}  // namespace
+
+int read_subdevice_of(const comedi_t& it) {
+  return it.read_subdev >= 0 ? it.read_subdev : default_read_subdevice(*it.dev);
+}
+
+SHAKE_EMU_API int comedi_get_read_subdevice(comedi_t* it) {
+  if (it == nullptr || it->dev == nullptr) return fail(EINVAL);
+  return read_subdevice_of(*it);
+}
+
+// comedi_fops.c, do_setrsubd_ioctl: a subdevice that takes no input command is EINVAL, and a
+// file still reading another subdevice's running command is EBUSY.
+SHAKE_EMU_API int comedi_set_read_subdevice(comedi_t* it, unsigned int subdevice) {
+  if (it == nullptr || it->dev == nullptr) return fail(EINVAL);
+  const std::lock_guard lock(Emulator::instance().mutex());
+  EmuDevice& d = *it->dev;
+  if (subdevice >= d.board.subdevices.size()) return fail(EINVAL);
+  const int old = read_subdevice_of(*it);
+  if (old == static_cast<int>(subdevice)) return 0;
+  if ((d.board.subdevices[subdevice].flags & SDF_CMD_READ) == 0) return fail(EINVAL);
+  if (d.command.running && d.command.owner == it && static_cast<int>(d.command.cmd.subdev) == old) {
+    return fail(EBUSY);
+  }
+  it->read_subdev = static_cast<int>(subdevice);
+  return 0;
+}
+
 SHAKE_EMU_API int comedi_get_n_channels(comedi_t* it, unsigned int subdevice) {
   const EmuSubdevice* s = sub_of(it, subdevice);
   return s != nullptr ? s->n_channels : fail(EINVAL);

@@ -43,7 +43,7 @@ bool make_board(const std::string& board, EmuBoard& out) {
     // Calibrated in hardware (caldacs): the pins are exact, the converter nominal.
     out.subdevices.push_back(
         analog(COMEDI_SUBD_AO, 8, {volts(-10.0, 10.0)}, SDF_WRITABLE | SDF_GROUND | SDF_CMD_WRITE));
-    out.subdevices.push_back(digital(8));
+    out.subdevices.push_back(digital(8));  // ni_pcimio.c pci_6733_model: num_p0_dio_channels 8
     return true;
   }
   if (board == "pci-6225") {
@@ -63,7 +63,10 @@ bool make_board(const std::string& board, EmuBoard& out) {
     ao.gain = 0.998;
     ao.offset_v = -0.003;
     out.subdevices.push_back(ao);
-    out.subdevices.push_back(digital(24));
+    // ni_pcimio.c's pci_6225_model: num_p0_dio_channels = 32, what comedi lists; NI's 622x
+    // specifications put 8 of them on the connector (P0.0-7; the rest of its DIO are PFI
+    // lines, another subdevice). The backend refuses a line above 7 on this board.
+    out.subdevices.push_back(digital(32));
     return true;
   }
   return false;

@@ -165,6 +165,13 @@ int test_command(EmuDevice& d, comedi_cmd& cmd) {
   };
   if (cmd.scan_begin_src == TRIG_TIMER) round(cmd.scan_begin_arg);
   if (cmd.convert_src == TRIG_TIMER) round(cmd.convert_arg);
+  // ni_ai_cmdtest step 4: a timed scan holds its conversions (scan_begin_arg at least
+  // convert_arg x scan_end_arg; the driver raises it).
+  if (cmd.scan_begin_src == TRIG_TIMER && cmd.convert_src == TRIG_TIMER &&
+      cmd.scan_begin_arg < cmd.convert_arg * cmd.scan_end_arg) {
+    cmd.scan_begin_arg = cmd.convert_arg * cmd.scan_end_arg;
+    err = 4;
+  }
   if (err != 0) return 4;
   if (cmd.chanlist == nullptr || cmd.chanlist_len == 0 || cmd.chanlist_len > 256) return 5;
   for (unsigned i = 0; i < cmd.chanlist_len; ++i) {
@@ -299,6 +306,14 @@ SHAKE_EMU_API int comedi_cancel(comedi_t* it, unsigned int subdevice) {
 // The buffer's side of the backend's system calls (interposed; other fds untouched).
 extern "C" __attribute__((visibility("default"))) ssize_t read(int fd, void* buf, size_t n) {
   EmuDevice* d = shake::emu::device_of_fd(fd);
+  // comedi_fops.c, comedi_read: the file reads its read subdevice's buffer, and one that is not
+  // running this file's command is EINVAL (nothing is taken from the buffer).
+  if (d != nullptr && d->command.running && d->command.owner != nullptr &&
+      read_subdevice_of(*static_cast<const comedi_t_struct*>(d->command.owner)) !=
+          static_cast<int>(d->command.cmd.subdev)) {
+    errno = EINVAL;
+    return -1;
+  }
   const ssize_t r = shake::emu::real_read()(fd, buf, n);
   if (d == nullptr) return r;
   shake::emu::spend(Emulator::instance().cost(), 0);  // SHAKE_EMU_COST: a driver call

@@ -146,4 +146,8 @@ void spend(const Cost& c, unsigned channels);
 /// comedilib's handle: the emulated device it opened.
 struct comedi_t_struct {
   shake::emu::EmuDevice* dev;
+  int read_subdev = -1;  ///< COMEDI_SETRSUBD of this file; -1: the device's default
 };
+
+/// The subdevice whose buffer read() on this file takes (COMEDI_SETRSUBD, else the default).
+int read_subdevice_of(const comedi_t_struct& it);

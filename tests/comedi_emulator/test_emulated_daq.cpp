@@ -83,6 +83,9 @@ class EmulatedDaq : public ::testing::Test {
 class EmulatedDaqRealClock : public EmulatedDaq {};
 
 TEST_F(EmulatedDaq, TheCommandScansEveryMappedInputAtTheLoopPeriod) {
+  // Differential on AI 64, paired with AI 72 (ni_pcimio: n with n+8 in each bank of 16),
+  // which no other input uses; on its own channel 20 the pair would take T2_X1's 28.
+  rig.backend.comedi.pressure_inputs[4].channel = 64;
   rig.backend.comedi.pressure_inputs[4].aref = config::ComediAref::Differential;
   rig.backend.comedi.acceleration_inputs[2].range = 1;  // +-5 V
   start(false);
@@ -237,6 +240,50 @@ TEST_F(EmulatedDaq, APeriodTheBoardCannotScanIsRefusedNamingWhatItChanged) {
   expect_has(*err, "scan_begin_arg 100000 -> 196000 ns");
   EXPECT_EQ(b.state(), State::Unconfigured);
   EXPECT_EQ(emu.count(kAi, 5), 0u) << "no acquisition was started";
+}
+
+// backend.comedi.convert_interval_ns: settling time between the conversions of a scan. An
+// interval the board's timer takes goes into the command; one it would round, or one whose
+// 49 conversions overrun the period (ni_ai_cmdtest step 4 raises scan_begin_arg), is refused
+// naming what the board offers.
+TEST_F(EmulatedDaq, TheConversionIntervalIsTheConfigsOrARefusalNamingTheBoardsOwn) {
+  rig.backend.comedi.convert_interval_ns = 10000;
+  start(false);
+  comedi_cmd cmd{};
+  std::vector<unsigned> list(256);
+  ASSERT_EQ(emu.command(kAi, &cmd, list.data(), 256), kInputs);
+  EXPECT_EQ(cmd.convert_arg, 10000u);
+  EXPECT_EQ(cmd.scan_begin_arg, 1'000'000u);
+
+  ASSERT_EQ(b.deactivate(), std::nullopt);
+  const unsigned long commands = emu.count(kAi, 5);
+  rig.backend.comedi.convert_interval_ns = 10020;  // the 6225's timer steps 50 ns
+  auto err = b.configure(rig);
+  ASSERT_TRUE(err.has_value());
+  expect_has(*err,
+             "backend.comedi.convert_interval_ns 10020: the board converts 10000 ns apart "
+             "instead");
+  rig.backend.comedi.convert_interval_ns = 30000;  // 49 x 30 us > 1 ms
+  err = b.configure(rig);
+  ASSERT_TRUE(err.has_value());
+  expect_has(*err, "scan_begin_arg 1000000 -> 1470000 ns");
+  EXPECT_EQ(emu.count(kAi, 5), commands) << "no acquisition was started";
+}
+
+// comedi_fops.c: read() on the file takes its read subdevice's buffer, and only a subdevice
+// that takes input commands (SDF_CMD_READ) can be it; the backend sets it to the scanned one
+// before the command, as demo/cmd.c does (the scans above arrive through it).
+TEST_F(EmulatedDaq, OnlyASubdeviceThatTakesInputCommandsCanBeTheReadSubdevice) {
+  emu.restart(false);
+  comedi_t* h = comedi_open(kAi);
+  ASSERT_NE(h, nullptr);
+  EXPECT_EQ(comedi_get_read_subdevice(h), 0) << "ni_pcimio's default: the analogue inputs";
+  EXPECT_EQ(comedi_set_read_subdevice(h, 2), -1) << "the DIO subdevice takes no input command";
+  EXPECT_EQ(comedi_errno(), EINVAL);
+  EXPECT_EQ(comedi_set_read_subdevice(h, 9), -1) << "no such subdevice";
+  EXPECT_EQ(comedi_set_read_subdevice(h, 0), 0);
+  EXPECT_EQ(comedi_get_read_subdevice(h), 0);
+  comedi_close(h);
 }
 
 TEST_F(EmulatedDaq, ThePacedTickAllocatesNothing) {

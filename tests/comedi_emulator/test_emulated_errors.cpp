@@ -66,9 +66,40 @@ TEST_F(EmulatedErrors, EveryMismatchOfTheStartUpCheckIsListed) {
              "backend.comedi.acceleration_inputs[0] (T1_Z1): /dev/comedi2 subdevice 1 "
              "channel 32: subdevice is analog output, the config needs analog input");
   expect_has(*err,
-             "backend.comedi.digital.estop: /dev/comedi2 subdevice 0 channel 8: "
+             "backend.comedi.digital.estop: /dev/comedi2 subdevice 0 channel 3: "
              "subdevice is analog input, the config needs digital input or I/O");
   EXPECT_EQ(b.state(), State::Unconfigured);
+}
+
+// The front end as the boards present it: the 6733's outputs offer only a ground reference,
+// the 6225 pairs AI n with AI n+8 differentially and carries 8 lines of its 32-channel DIO
+// subdevice on the connector, and no two keys may share a channel.
+TEST_F(EmulatedErrors, EveryFrontEndMismatchIsListedWithItsKeyAndNothingStarts) {
+  emu.restart(false);
+  auto& m = rig.backend.comedi;
+  m.valve_outputs[1].aref = config::ComediAref::Other;           // the 6733 offers ground
+  m.pressure_inputs[0].aref = config::ComediAref::Differential;  // pairs with channel + 8
+  const int partner = m.pressure_inputs[0].channel + 8;
+  m.acceleration_inputs[3].channel = partner;  // ... which this one uses
+  m.acceleration_inputs[3].subdevice = m.pressure_inputs[0].subdevice;
+  m.valve_outputs[2].channel = m.valve_outputs[3].channel;  // two valves, one DAC
+  m.valve_outputs[2].device = m.valve_outputs[3].device;
+  m.valve_outputs[2].subdevice = m.valve_outputs[3].subdevice;
+  m.digital.estop->channel = 8;  // not on the 6225's connector
+  const auto err = b.configure(rig);
+  ASSERT_TRUE(err.has_value());
+  expect_has(*err, "backend.comedi.valve_outputs[1] (");
+  expect_has(*err, "aref other: the subdevice does not offer it (it offers ground)");
+  expect_has(*err, "backend.comedi.pressure_inputs[0]");
+  expect_has(*err, "its differential pair takes channel " + std::to_string(partner) + ", which " +
+                       test::emulated_rig_path());
+  expect_has(*err, "backend.comedi.acceleration_inputs[3]");
+  expect_has(*err, "is already used by");
+  expect_has(*err,
+             "backend.comedi.digital.estop: /dev/comedi2 subdevice 2 channel 8: the "
+             "pci-6225's connector has 8 lines on this port (0-7)");
+  EXPECT_EQ(b.state(), State::Unconfigured);
+  EXPECT_EQ(emu.count("/dev/comedi0", 0), 0U) << "no instruction list reached a board";
 }
 
 TEST_F(EmulatedErrors, AFailingBoardLatchesErrorNamesItAndTheOthersWriteWhatTheyAreGiven) {

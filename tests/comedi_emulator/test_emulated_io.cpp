@@ -200,13 +200,13 @@ TEST_F(EmulatedIo, HydraulicOutputsFollowTheSetPointOnlyWhileActive) {
 
 TEST_F(EmulatedIo, EstopIsActiveLowAndPressureOkActiveHigh) {
   start();
-  emu.set_line(kAi, 2, 8, 1);  // chain closed
-  emu.set_line(kAi, 2, 9, 1);
+  emu.set_line(kAi, 2, 3, 1);  // chain closed
+  emu.set_line(kAi, 2, 4, 1);
   tick();
   EXPECT_FALSE(k.s.estop_active);
   EXPECT_TRUE(k.s.supply_ok);
-  emu.set_line(kAi, 2, 8, 0);  // pressed (or the wire cut)
-  emu.set_line(kAi, 2, 9, 0);
+  emu.set_line(kAi, 2, 3, 0);  // pressed (or the wire cut)
+  emu.set_line(kAi, 2, 4, 0);
   tick();
   EXPECT_TRUE(k.s.estop_active);
   EXPECT_FALSE(k.s.supply_ok);

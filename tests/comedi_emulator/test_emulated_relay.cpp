@@ -27,7 +27,7 @@ constexpr double kDropMs = 100;
 /// backend alike.
 std::string rig_with_heartbeat() {
   std::string text = test::read_text(test::emulated_rig_path());
-  const std::string anchor = "      pressure_ok: {device: /dev/comedi2, subdevice: 2, channel: 9}";
+  const std::string anchor = "      pressure_ok: {device: /dev/comedi2, subdevice: 2, channel: 4}";
   const auto at = text.find(anchor);
   EXPECT_NE(at, std::string::npos);
   const auto eol = text.find('\n', at);

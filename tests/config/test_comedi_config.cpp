@@ -78,19 +78,26 @@ TEST(ComediConfig, BadPolarityIsNamed) {
                line_of(text, "polarity: reverse"), "'reverse' is not one of: normal, inverted");
 }
 
-TEST(ComediConfig, PacingIsSoftwareUnlessTheFileSaysDaq) {
+// The example rig is DAQ-paced (a real driver's software-timed reads are slow and skewed);
+// a file without the key is software-paced, and the conversion interval defaults to 0.
+TEST(ComediConfig, TheExampleIsDaqPacedAndAFileWithoutTheKeyIsSoftwarePaced) {
   const auto shipped = parse_rig_config(comedi_text(), kName);
   ASSERT_TRUE(shipped.ok()) << join(shipped.errors);
-  EXPECT_EQ(shipped.rig->backend.comedi.pacing, ComediPacing::Software);
-  const std::string text = replace_once(comedi_text(), "pacing: software", "pacing: daq");
+  EXPECT_EQ(shipped.rig->backend.comedi.pacing, ComediPacing::Daq);
+  EXPECT_EQ(shipped.rig->backend.comedi.pacing_line, line_of(comedi_text(), "pacing: daq"));
+  EXPECT_EQ(shipped.rig->backend.comedi.convert_interval_ns, 0);
+  std::string text = replace_once(comedi_text(), "    pacing: daq ", "    # no pacing key ");
+  text = replace_once(text, "    convert_interval_ns: 0 ", "    # convert_interval_ns: 0 ");
   const auto parsed = parse_rig_config(text, kName);
   ASSERT_TRUE(parsed.ok()) << join(parsed.errors);
-  EXPECT_EQ(parsed.rig->backend.comedi.pacing, ComediPacing::Daq);
-  EXPECT_EQ(parsed.rig->backend.comedi.pacing_line, line_of(text, "pacing: daq"));
+  EXPECT_EQ(parsed.rig->backend.comedi.pacing, ComediPacing::Software);
+  text = replace_once(comedi_text(), "convert_interval_ns: 0 ", "convert_interval_ns: -5 ");
+  expect_error(errors_of(text), "backend.comedi.convert_interval_ns",
+               line_of(text, "convert_interval_ns: -5"), "");
 }
 
 TEST(ComediConfig, UnknownPacingIsNamedWithItsLine) {
-  const std::string text = replace_once(comedi_text(), "pacing: software", "pacing: hardware");
+  const std::string text = replace_once(comedi_text(), "pacing: daq", "pacing: hardware");
   expect_error(errors_of(text), "backend.comedi.pacing", line_of(text, "pacing: hardware"),
                "'hardware' is not one of: software, daq");
 }
@@ -105,7 +112,7 @@ namespace {
 // button or a cut wire: the Comedi backend needs the line, and its absence is named.
 TEST(ComediConfig, AComediRigWithoutTheEStopLineIsRefusedNamingTheKey) {
   const std::string estop =
-      "      estop: {device: /dev/comedi2, subdevice: 2, channel: 8, active_low: true}   # wired "
+      "      estop: {device: /dev/comedi2, subdevice: 2, channel: 3, active_low: true}   # wired "
       "NC chain\n";
   const std::string text = replace_once(comedi_text(), estop, "");
   expect_error(errors_of(text), "backend.comedi.digital.estop",

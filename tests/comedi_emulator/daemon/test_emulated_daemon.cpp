@@ -240,7 +240,7 @@ TEST(ComediWithoutBoard, TheExampleRigExitsNamingComedi0AndTheKey) {
       run_process(std::string(SHAKETABLED) + " --config " + dir + "/comedi-example.yaml --socket " +
                   dir + "/s.sock --data-dir " + dir + "/data");
   EXPECT_NE(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("comedi-example.yaml:90: backend.comedi.devices (/dev/comedi0): cannot "
+  EXPECT_NE(r.output.find("comedi-example.yaml:92: backend.comedi.devices (/dev/comedi0): cannot "
                           "open /dev/comedi0"),
             std::string::npos)
       << r.output;
