@@ -33,12 +33,15 @@ EmuSubdevice digital(int lines) {
 
 }  // namespace
 
+// Each board as the kernel's comedi drivers present it (comedi/drivers/ni_pcimio.c's board
+// table, ni_mio_common.c's ni_E_init for the subdevices and their flags, ni_ai_cmdtest for
+// the command rules in emu_command.cpp), not as the backend expects it.
 bool make_board(const std::string& board, EmuBoard& out) {
   out = EmuBoard{};
   out.driver = "ni_pcimio";
   out.board = board;
-  if (board == "pci-6733") {
-    EmuSubdevice unused;  // ni_pcimio lists the absent AI subdevice as unused
+  if (board == "pci-6733") {  // ni_pcimio.c pci_6733_model: no AI, 8 AO of 16 bits, caldacs
+    EmuSubdevice unused;      // ni_pcimio lists the absent AI subdevice as unused
     out.subdevices.push_back(unused);
     // Calibrated in hardware (caldacs): the pins are exact, the converter nominal.
     out.subdevices.push_back(
@@ -46,7 +49,7 @@ bool make_board(const std::string& board, EmuBoard& out) {
     out.subdevices.push_back(digital(8));  // ni_pcimio.c pci_6733_model: num_p0_dio_channels 8
     return true;
   }
-  if (board == "pci-6225") {
+  if (board == "pci-6225") {  // ni_pcimio.c pci_6225_model: 80 AI at ai_speed 4000 ns, 2 AO
     // M series: soft-calibrated; the raw converter is off by a gain and an offset that the
     // calibration file (the emulator's comedi_parse_calibration_file) corrects.
     EmuSubdevice ai =
