@@ -2,6 +2,8 @@
 // start-up check expects (schema in docs/configuration.md, `backend`).
 #include "config/comedi_read.hpp"
 
+#include <cctype>
+
 #include "config/read_sections.hpp"
 
 namespace shake::config {
@@ -66,6 +68,15 @@ void read_digital(MapReader& m, const char* key, bool default_active_low,
   with_section(m, key, need, [&](MapReader& s) { read_line(s, default_active_low, out); });
 }
 
+/// "0000:03:00.0": 4 hex digits, 2, 2 and one digit 0-7 (sysfs's name of a PCI function).
+bool is_pci_address(const std::string& a) {
+  if (a.size() != 12 || a[4] != ':' || a[7] != ':' || a[10] != '.') return false;
+  for (const std::size_t i : {0U, 1U, 2U, 3U, 5U, 6U, 8U, 9U}) {
+    if (std::isxdigit(static_cast<unsigned char>(a[i])) == 0) return false;
+  }
+  return a[11] >= '0' && a[11] <= '7';
+}
+
 }  // namespace
 
 void read_comedi_backend(MapReader& c, ComediBackendConfig& b) {
@@ -80,6 +91,12 @@ void read_comedi_backend(MapReader& c, ComediBackendConfig& b) {
     d.string("path", e.path);
     d.string("driver", e.driver, kOpt);
     d.string("board", e.board, kOpt);
+    if (d.string("pci_slot", e.pci_slot, kOpt) && !is_pci_address(e.pci_slot)) {
+      d.context().error(d.node()["pci_slot"].Mark(), d.path_of("pci_slot"),
+                        "'" + e.pci_slot +
+                            "' is not a PCI address (domain:bus:device.function, e.g. "
+                            "0000:03:00.0, as lspci -D prints it)");
+    }
     e.line = line_of(d);
     b.devices.push_back(e);
   });

@@ -228,6 +228,9 @@ struct ComediDeviceExpect {
   std::string path;
   std::string driver;
   std::string board;
+  /// The board's PCI address ("0000:03:00.0"): identical boards are told apart by slot, so
+  /// two PCI-6733 cannot swap tables when their minors change order.
+  std::string pci_slot;
   int line = 0;
   bool operator==(const ComediDeviceExpect&) const = default;
 };

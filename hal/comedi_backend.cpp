@@ -328,6 +328,11 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
     for (const auto& p : check_device(devices_[static_cast<std::size_t>(dev)]->handle(), e)) {
       problems_.push_back(where + ": " + p);
     }
+    if (!e.pci_slot.empty()) {
+      if (auto p = check_pci_slot(e.path, e.pci_slot, sysfs_root_)) {
+        problems_.push_back(where + ": " + *p);
+      }
+    }
   }
   if (m.valve_outputs.size() != names.size()) {
     problems_.push_back(

@@ -45,6 +45,8 @@ class ComediBackend final : public Backend {
   /// `read_only` (--probe): configure and read only; nothing is ever written to a board, not
   /// even the null of the valves, and no digital line is given a direction.
   explicit ComediBackend(bool read_only) : read_only_(read_only) {}
+  /// Where configure() reads /sys for `pci_slot` ("": this machine; tests give a tree).
+  void set_sysfs_root(std::string root) { sysfs_root_ = std::move(root); }
   ~ComediBackend() override;
 
   /// One mapped channel as configure() bound it, for --probe and tests. Non-RT.
@@ -135,6 +137,7 @@ class ComediBackend final : public Backend {
   std::vector<std::string> device_keys_;             // per device: the keys it carries
   std::vector<ChannelReport> reports_;
   std::vector<std::string> problems_;  // configure: every mismatch, reported together
+  std::string sysfs_root_;
   std::vector<ChannelUse> uses_;       // configure: every mapped channel, for the front end
   std::vector<std::string> unopened_;  // configure: devices that would not open
   // configure: per device path, the subdevices the config uses, locked when it opens

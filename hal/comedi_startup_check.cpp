@@ -1,6 +1,10 @@
 #include "hal/comedi_startup_check.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 
 namespace shake::hal {
 
@@ -109,9 +113,27 @@ const char* unit_name(int unit) {
 std::optional<std::string> range_unit_problem(const comedi_range& r, unsigned index) {
   if (r.unit == UNIT_volt) return std::nullopt;
   char text[160];
-  std::snprintf(text, sizeof text, "range %u is %g to %g %s: the config's scales are per volt; "
-                "choose a range in V", index, r.min, r.max, unit_name(static_cast<int>(r.unit)));
+  std::snprintf(text, sizeof text,
+                "range %u is %g to %g %s: the config's scales are per volt; "
+                "choose a range in V",
+                index, r.min, r.max, unit_name(static_cast<int>(r.unit)));
   return std::string(text);
+}
+
+std::optional<std::string> check_pci_slot(const std::string& device_path, const std::string& want,
+                                          const std::string& sysfs_root) {
+  const std::string minor = device_path.substr(device_path.rfind('/') + 1);
+  const std::string link = sysfs_root + "/sys/class/comedi/" + minor + "/device";
+  char target[4096];
+  const ssize_t n = readlink(link.c_str(), target, sizeof target - 1);
+  if (n <= 0) {
+    return "pci_slot " + want + ": " + link + " names no PCI device (" + std::strerror(errno) + ")";
+  }
+  std::string have(target, static_cast<std::size_t>(n));
+  have = have.substr(have.rfind('/') + 1);
+  if (have == want) return std::nullopt;
+  return "this is the board at PCI " + have + ", the config expects " + want +
+         " (the minors changed order, or the board moved)";
 }
 
 std::vector<std::string> check_channel(comedi_t* dev, unsigned subdevice, unsigned channel,

@@ -18,6 +18,12 @@ enum class ChannelKind { AnalogIn, AnalogOut, DigitalIn, DigitalOut };
 /// Driver and board names of `dev` against `expect` (names left empty are not checked).
 std::vector<std::string> check_device(comedi_t* dev, const config::ComediDeviceExpect& expect);
 
+/// The PCI address of the board behind `device_path` (/dev/comediN), read from
+/// `sysfs_root`/sys/class/comedi/comediN/device, against `want`: nullopt when it matches,
+/// else what is there ("the board at 0000:04:00.0, ...").
+std::optional<std::string> check_pci_slot(const std::string& device_path, const std::string& want,
+                                          const std::string& sysfs_root);
+
 /// Subdevice type, channel count and range index of one mapped channel; for an analogue one
 /// also its reference (`aref`) against the subdevice's flags (SDF_GROUND, SDF_COMMON,
 /// SDF_DIFF, SDF_OTHER) and its range's unit (volts: the config's scales are per volt, and

@@ -3,9 +3,12 @@
 // a failing board latches Error with valves nulled where the boards still answer, and a new
 // configure() (what `reset` does) recovers, or says why not.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cerrno>
+#include <filesystem>
 #include <memory>
+#include <utility>
 
 #include "comedi_emulator/emulated_board.hpp"
 #include "config/config_text.hpp"
@@ -100,6 +103,36 @@ TEST_F(EmulatedErrors, EveryFrontEndMismatchIsListedWithItsKeyAndNothingStarts) 
              "pci-6225's connector has 8 lines on this port (0-7)");
   EXPECT_EQ(b.state(), State::Unconfigured);
   EXPECT_EQ(emu.count("/dev/comedi0", 0), 0U) << "no instruction list reached a board";
+}
+
+// Two PCI-6733 with swapped minors: the driver and board names agree, the PCI slot does not.
+// The start-up check refuses naming the board it found; with the slot it expects it binds.
+TEST_F(EmulatedErrors, TwoIdenticalBoardsWhoseMinorsSwappedAreToldApartByPciSlot) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::temp_directory_path() / ("shake-emu-sysfs-" + std::to_string(getpid()));
+  fs::remove_all(root);
+  for (const auto& [minor, slot] :
+       {std::pair{"comedi0", "0000:04:00.0"}, std::pair{"comedi1", "0000:03:00.0"}}) {
+    fs::create_directories(root / "sys/class/comedi" / minor);
+    fs::create_symlink(std::string("../../../devices/pci0000:00/") + slot,
+                       root / "sys/class/comedi" / minor / "device");
+  }
+  emu.restart(false);
+  rig.backend.comedi.devices.at(0).pci_slot = "0000:03:00.0";  // T1's board
+  rig.backend.comedi.devices.at(1).pci_slot = "0000:04:00.0";  // T2's
+  b.set_sysfs_root(root.string());
+  const auto err = b.configure(rig);
+  ASSERT_TRUE(err.has_value());
+  expect_has(*err,
+             "backend.comedi.devices (/dev/comedi0): this is the board at PCI "
+             "0000:04:00.0, the config expects 0000:03:00.0");
+  expect_has(*err,
+             "backend.comedi.devices (/dev/comedi1): this is the board at PCI "
+             "0000:03:00.0, the config expects 0000:04:00.0");
+  EXPECT_EQ(b.state(), State::Unconfigured);
+  std::swap(rig.backend.comedi.devices.at(0).pci_slot, rig.backend.comedi.devices.at(1).pci_slot);
+  EXPECT_EQ(b.configure(rig), std::nullopt) << b.last_error();
+  fs::remove_all(root);
 }
 
 TEST_F(EmulatedErrors, AFailingBoardLatchesErrorNamesItAndTheOthersWriteWhatTheyAreGiven) {

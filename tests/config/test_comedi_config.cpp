@@ -134,3 +134,25 @@ TEST(ComediConfig, AComediRigWithoutDigitalLinesIsRefusedNamingTheKey) {
 
 }  // namespace
 }  // namespace shake::config::comedi_config_test
+
+namespace shake::config::comedi_config_test {
+namespace {
+
+// Identical boards are bound by PCI slot: the address is kept, and one that is not a PCI
+// address is refused naming the key and its line.
+TEST(ComediConfig, APciSlotIsAPciAddressOrRefusedNamingItsLine) {
+  const std::string from = "{path: /dev/comedi0, driver: ni_pcimio, board: pci-6733}";
+  std::string text = replace_once(
+      comedi_text(), from,
+      "{path: /dev/comedi0, driver: ni_pcimio, board: pci-6733, pci_slot: 0000:03:00.0}");
+  const auto parsed = parse_rig_config(text, kName);
+  ASSERT_TRUE(parsed.ok()) << join(parsed.errors);
+  EXPECT_EQ(parsed.rig->backend.comedi.devices.at(0).pci_slot, "0000:03:00.0");
+  text = replace_once(comedi_text(), from,
+                      "{path: /dev/comedi0, driver: ni_pcimio, board: pci-6733, pci_slot: 3:0.0}");
+  expect_error(errors_of(text), "backend.comedi.devices[0].pci_slot",
+               line_of(text, "pci_slot: 3:0.0"), "'3:0.0' is not a PCI address");
+}
+
+}  // namespace
+}  // namespace shake::config::comedi_config_test

@@ -1,6 +1,9 @@
 // The front end across the map: duplicates, differential pairs by the driver's pairing,
 // digital lines the connector carries; and a range that is not in volts.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include "hal/comedi_front_end.hpp"
 #include "hal/comedi_startup_check.hpp"
@@ -72,6 +75,34 @@ TEST(ComediFrontEnd, AMilliampereRangeIsNamedForASignalScaledPerVolt) {
   ASSERT_TRUE(p.has_value());
   EXPECT_EQ(*p, "range 3 is 0 to 20 mA: the config's scales are per volt; choose a range in V");
   EXPECT_FALSE(range_unit_problem(comedi_range{-10.0, 10.0, UNIT_volt}, 0).has_value());
+}
+
+}  // namespace
+}  // namespace shake::hal::comedi_front_end_test
+
+namespace shake::hal::comedi_front_end_test {
+namespace {
+
+// The board behind /dev/comediN is the PCI device sysfs links to: compared with the config's
+// pci_slot, on a tree made here (a real machine links ../../../0000:03:00.0).
+TEST(ComediBoardIdentity, ThePciSlotIsReadFromSysfsAndAMismatchSaysWhichBoardItIs) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::temp_directory_path() / ("shake-sysfs-" + std::to_string(getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root / "sys/class/comedi/comedi0");
+  fs::create_symlink("../../../devices/pci0000:00/0000:00:1c.0/0000:04:00.0",
+                     root / "sys/class/comedi/comedi0/device");
+  EXPECT_EQ(check_pci_slot("/dev/comedi0", "0000:04:00.0", root.string()), std::nullopt);
+  const auto p = check_pci_slot("/dev/comedi0", "0000:03:00.0", root.string());
+  ASSERT_TRUE(p.has_value());
+  EXPECT_EQ(*p,
+            "this is the board at PCI 0000:04:00.0, the config expects 0000:03:00.0 (the "
+            "minors changed order, or the board moved)");
+  const auto none = check_pci_slot("/dev/comedi1", "0000:03:00.0", root.string());
+  ASSERT_TRUE(none.has_value());
+  EXPECT_NE(none->find("/sys/class/comedi/comedi1/device names no PCI device"), std::string::npos)
+      << *none;
+  fs::remove_all(root);
 }
 
 }  // namespace
