@@ -32,7 +32,15 @@ std::unique_ptr<CLI::App> make_app(Options& o) {
                   "how long --preflight measures the wake-up latency")
       ->type_name("S")
       ->capture_default_str()
-      ->check(CLI::Range(0.1, 600.0));
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            double s = 0;
+            if (!CLI::detail::lexical_cast(text, s) || !(s >= 0.1 && s <= 600.0)) {
+              return "--preflight-seconds must be 0.1 to 600 s, not '" + text + "'";
+            }
+            return "";
+          },
+          "", "seconds"));
   app->add_flag("--record-exit", o.record_exit,
                 "the unit's ExecStopPost: record how the daemon ended (from systemd's "
                 "SERVICE_RESULT, EXIT_CODE, EXIT_STATUS) for the next start's previous_exit");

@@ -162,7 +162,7 @@ IoStatus Backend::write(const CommandFrame& frame) noexcept {
   const bool shape_ok = frame.actuators == n;
   // Error keeps the outputs the station's: it commands null and no pressure once it has seen
   // the error (ServoStation), and a write that still reaches the boards carries that out.
-  const bool live = (s == State::Active || s == State::Error) && shape_ok;
+  const bool live = outputs_live() && shape_ok;
   try {
     const std::int64_t start = monotonic_ns();
     const IoStatus st = do_write(live ? frame.valve : null_valves_, n);

@@ -78,6 +78,12 @@ class Backend {
 
   /// RT-safe, any thread.
   [[nodiscard]] State state() const { return state_.load(std::memory_order_acquire); }
+  /// Whether write() sends the caller's outputs (Active, and Error: the station decides
+  /// there) rather than null (Inactive). RT-safe.
+  [[nodiscard]] bool outputs_live() const {
+    const State s = state();
+    return s == State::Active || s == State::Error;
+  }
   /// Actuator names in frame order, bound at configure. Non-RT (read it before activating).
   [[nodiscard]] const std::vector<std::string>& actuator_names() const { return names_; }
   /// The last failure, empty if none; an RT failure with the backend's detail (device,

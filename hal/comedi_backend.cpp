@@ -13,26 +13,8 @@ namespace shake::hal {
 
 namespace {
 
-unsigned aref_of(config::ComediAref a) {
-  switch (a) {
-    case config::ComediAref::Ground:
-      return AREF_GROUND;
-    case config::ComediAref::Common:
-      return AREF_COMMON;
-    case config::ComediAref::Differential:
-      return AREF_DIFF;
-    case config::ComediAref::Other:
-      return AREF_OTHER;
-  }
-  return AREF_GROUND;
-}
-
 std::string located(const std::string& file, int line, const std::string& key) {
   return file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + key;
-}
-
-std::string place(const std::string& device, int subdevice, int channel) {
-  return device + " subdevice " + std::to_string(subdevice) + " channel " + std::to_string(channel);
 }
 
 /// A number as the rig file would have it (no trailing zeros).
@@ -140,7 +122,7 @@ bool ComediBackend::bind_analog(const std::string& key, const config::ComediChan
   const ChannelKind kind = out != nullptr ? ChannelKind::AnalogOut : ChannelKind::AnalogIn;
   const auto mismatches = check_channel(io.handle(), sub, chan, range, kind, c.aref);
   for (const auto& m : mismatches) {
-    problems_.push_back(where + ": " + place(c.device, c.subdevice, c.channel) + ": " + m);
+    problems_.push_back(where + ": " + channel_place(c.device, c.subdevice, c.channel) + ": " + m);
   }
   if (!mismatches.empty()) return false;
   note_use(where, dev, c.subdevice, c.channel, true, c.aref);
@@ -148,11 +130,11 @@ bool ComediBackend::bind_analog(const std::string& key, const config::ComediChan
   const auto direction = out != nullptr ? COMEDI_FROM_PHYSICAL : COMEDI_TO_PHYSICAL;
   if (auto err = make_conversion(io.handle(), sub, chan, range, direction,
                                  calibrations_[static_cast<std::size_t>(dev)], conv)) {
-    problems_.push_back(where + ": " + place(c.device, c.subdevice, c.channel) + " range " +
+    problems_.push_back(where + ": " + channel_place(c.device, c.subdevice, c.channel) + " range " +
                         std::to_string(c.range) + ": " + *err);
     return false;
   }
-  const unsigned chanspec = CR_PACK(chan, range, aref_of(c.aref));
+  const unsigned chanspec = CR_PACK(chan, range, comedi_aref(c.aref));
   if (out != nullptr) {
     *out = AnalogOut{};
     out->device = dev;
@@ -229,14 +211,15 @@ void ComediBackend::bind_digital(const char* key, const std::optional<config::Co
   const auto mismatches = check_channel(io.handle(), sub, chan, 0,
                                         output ? ChannelKind::DigitalOut : ChannelKind::DigitalIn);
   for (const auto& m : mismatches) {
-    problems_.push_back(where + ": " + place(d->device, d->subdevice, d->channel) + ": " + m);
+    problems_.push_back(where + ": " + channel_place(d->device, d->subdevice, d->channel) + ": " +
+                        m);
   }
   if (!mismatches.empty()) return;
   note_use(where, dev, d->subdevice, d->channel, false, config::ComediAref::Ground);
   // A DIO line is an input until configured; configuring is not part of the tick.
   if (!read_only_ && comedi_get_subdevice_type(io.handle(), sub) == COMEDI_SUBD_DIO &&
       comedi_dio_config(io.handle(), sub, chan, output ? COMEDI_OUTPUT : COMEDI_INPUT) < 0) {
-    problems_.push_back(where + ": " + place(d->device, d->subdevice, d->channel) +
+    problems_.push_back(where + ": " + channel_place(d->device, d->subdevice, d->channel) +
                         ": comedi_dio_config: " + comedi_strerror(comedi_errno()));
     return;
   }
@@ -542,8 +525,7 @@ IoStatus ComediBackend::do_read(SensorFrame& frame) {
 IoStatus ComediBackend::do_write(const std::array<double, kMaxActuators>& valve, int count) {
   if (read_only_) return IoStatus::Ok;
   // Pump and solenoid follow the station's supply target, in Error too (the station cuts it).
-  const bool live = state() == State::Active || state() == State::Error;
-  set_outputs(valve, count, live, supply_pressure_target());
+  set_outputs(valve, count, outputs_live(), supply_pressure_target());
   // The heartbeat changes level with every tick's write, and only there: a crashed, hung or
   // stalled servo loop stops it, and the external relay drops the amplifiers and the pump.
   heartbeat_level_ = !heartbeat_level_;

@@ -3,13 +3,14 @@
 #include <map>
 #include <tuple>
 
+#include "hal/comedi_startup_check.hpp"
+
 namespace shake::hal {
 
 namespace {
 
 std::string place(const ChannelUse& u) {
-  return u.device + " subdevice " + std::to_string(u.subdevice) + " channel " +
-         std::to_string(u.channel);
+  return channel_place(u.device, u.subdevice, u.channel);
 }
 
 }  // namespace

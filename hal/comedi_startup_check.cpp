@@ -56,45 +56,37 @@ std::vector<std::string> check_device(comedi_t* dev, const config::ComediDeviceE
   return problems;
 }
 
-const char* aref_name(config::ComediAref aref) {
-  switch (aref) {
-    case config::ComediAref::Ground:
-      return "ground";
-    case config::ComediAref::Common:
-      return "common";
-    case config::ComediAref::Differential:
-      return "differential";
-    case config::ComediAref::Other:
-      return "other";
-  }
-  return "?";
-}
-
 namespace {
+
+/// Each reference once: comedilib's AREF_ for a chanspec, the subdevice flag that offers it,
+/// and the config's name (config/comedi_read.cpp reads those names).
+struct ArefInfo {
+  config::ComediAref aref;
+  unsigned comedi;
+  int flag;
+  const char* name;
+};
+constexpr ArefInfo kArefs[] = {
+    {config::ComediAref::Ground, AREF_GROUND, SDF_GROUND, "ground"},
+    {config::ComediAref::Common, AREF_COMMON, SDF_COMMON, "common"},
+    {config::ComediAref::Differential, AREF_DIFF, SDF_DIFF, "differential"},
+    {config::ComediAref::Other, AREF_OTHER, SDF_OTHER, "other"},
+};
+
+const ArefInfo& info_of(config::ComediAref aref) {
+  for (const auto& i : kArefs) {
+    if (i.aref == aref) return i;
+  }
+  return kArefs[0];
+}
 
 /// The references the subdevice's flags offer, as the config names them.
 std::string offered_arefs(int flags) {
   std::string out;
-  for (const auto& [flag, name] :
-       {std::pair{SDF_GROUND, "ground"}, std::pair{SDF_COMMON, "common"},
-        std::pair{SDF_DIFF, "differential"}, std::pair{SDF_OTHER, "other"}}) {
-    if ((flags & flag) != 0) out += std::string(out.empty() ? "" : ", ") + name;
+  for (const auto& i : kArefs) {
+    if ((flags & i.flag) != 0) out += std::string(out.empty() ? "" : ", ") + i.name;
   }
   return out.empty() ? "none" : out;
-}
-
-int aref_flag(config::ComediAref aref) {
-  switch (aref) {
-    case config::ComediAref::Ground:
-      return SDF_GROUND;
-    case config::ComediAref::Common:
-      return SDF_COMMON;
-    case config::ComediAref::Differential:
-      return SDF_DIFF;
-    case config::ComediAref::Other:
-      return SDF_OTHER;
-  }
-  return 0;
 }
 
 const char* unit_name(int unit) {
@@ -109,6 +101,18 @@ const char* unit_name(int unit) {
 }
 
 }  // namespace
+
+const char* aref_name(config::ComediAref aref) {
+  return info_of(aref).name;
+}
+
+unsigned comedi_aref(config::ComediAref aref) {
+  return info_of(aref).comedi;
+}
+
+std::string channel_place(const std::string& device, int subdevice, int channel) {
+  return device + " subdevice " + std::to_string(subdevice) + " channel " + std::to_string(channel);
+}
 
 std::optional<std::string> range_unit_problem(const comedi_range& r, unsigned index) {
   if (r.unit == UNIT_volt) return std::nullopt;
@@ -186,7 +190,7 @@ std::vector<std::string> check_channel(comedi_t* dev, unsigned subdevice, unsign
       if (auto p = range_unit_problem(*r, range)) problems.push_back(*p);
     }
     const int flags = comedi_get_subdevice_flags(dev, subdevice);
-    if (flags >= 0 && (flags & aref_flag(aref)) == 0) {
+    if (flags >= 0 && (flags & info_of(aref).flag) == 0) {
       problems.push_back(std::string("aref ") + aref_name(aref) +
                          ": the subdevice does not offer it (it offers " + offered_arefs(flags) +
                          ")");

@@ -37,6 +37,10 @@ std::optional<std::string> range_unit_problem(const comedi_range& r, unsigned in
 
 /// The config's name of an analogue reference ("ground", "common", "differential", "other").
 const char* aref_name(config::ComediAref aref);
+/// comedilib's AREF_ value of an analogue reference, for CR_PACK.
+unsigned comedi_aref(config::ComediAref aref);
+/// "/dev/comedi2 subdevice 0 channel 5", as every finding names a channel.
+std::string channel_place(const std::string& device, int subdevice, int channel);
 
 /// comedilib's name of a subdevice type (COMEDI_SUBD_AI -> "analog input").
 const char* subdevice_type_name(int type);

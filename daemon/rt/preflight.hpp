@@ -34,7 +34,9 @@ struct PreflightInputs {
   std::vector<std::string> comedi_devices;
 };
 
-/// The rig's realtime section, rate and Comedi devices (none for the simulated backend).
+/// The Comedi devices the rig uses, each once (none for the simulated backend).
+std::vector<std::string> comedi_devices(const config::RigConfig& rig);
+/// The rig's realtime section, rate and Comedi devices.
 PreflightInputs preflight_inputs(const config::RigConfig& rig);
 
 /// Where /sys and /proc are read from: "" is this machine.

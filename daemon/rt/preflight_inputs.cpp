@@ -5,13 +5,8 @@
 
 namespace shake::daemon::rt {
 
-PreflightInputs preflight_inputs(const config::RigConfig& rig) {
-  PreflightInputs in;
-  in.cpu = rig.realtime.cpu;
-  in.priority = rig.realtime.priority;
-  in.require = rig.realtime.require;
-  in.fs_hz = rig.fs_hz;
-  if (rig.backend.kind != config::BackendKind::Comedi) return in;
+std::vector<std::string> comedi_devices(const config::RigConfig& rig) {
+  if (rig.backend.kind != config::BackendKind::Comedi) return {};
   const auto& c = rig.backend.comedi;
   std::set<std::string> devices;
   for (const auto* list :
@@ -21,7 +16,16 @@ PreflightInputs preflight_inputs(const config::RigConfig& rig) {
   devices.insert(c.supply_pressure_input.device);
   for (const auto& d : c.devices) devices.insert(d.path);
   devices.erase("");
-  in.comedi_devices.assign(devices.begin(), devices.end());
+  return {devices.begin(), devices.end()};
+}
+
+PreflightInputs preflight_inputs(const config::RigConfig& rig) {
+  PreflightInputs in;
+  in.cpu = rig.realtime.cpu;
+  in.priority = rig.realtime.priority;
+  in.require = rig.realtime.require;
+  in.fs_hz = rig.fs_hz;
+  in.comedi_devices = comedi_devices(rig);
   return in;
 }
 

@@ -34,8 +34,10 @@ struct RunnerOptions {
   std::uint64_t max_ticks = 0;  ///< 0: until stop()
   HardeningOptions hardening;   ///< its `require` is implied by realtime.require
   Pacer* pacer = nullptr;       ///< real time only: what ends each period (outlives the runner)
-  PreflightInputs preflight;    ///< real time only: checked at start (preflight.hpp)
-  SystemFiles system;           ///< where those checks read /sys and /proc ("": this machine)
+  /// Real time only, for the start-up checks (preflight.hpp): the rig's Comedi devices (their
+  /// interrupts), and where /sys and /proc are read ("": this machine).
+  std::vector<std::string> comedi_devices;
+  SystemFiles system;
 
   /// From the rig: realtime section, fs_hz; `virtual_time` for the simulated backend.
   static RunnerOptions from_rig(const config::RigConfig& rig, bool virtual_time) {
@@ -43,7 +45,7 @@ struct RunnerOptions {
     o.realtime = rig.realtime;
     o.timing = loop_timing(rig);
     o.virtual_time = virtual_time;
-    o.preflight = preflight_inputs(rig);
+    o.comedi_devices = rt::comedi_devices(rig);  // the function, not the member
     return o;
   }
 };
@@ -69,10 +71,11 @@ class RtRunner {
     const bool real = !options_.virtual_time;
     if (real) {
       // Kernel, CPU, interrupt, governor: a non-PREEMPT_RT kernel refuses when required.
-      PreflightInputs preflight = options_.preflight;
-      preflight.require = preflight.require || options_.realtime.require;
+      PreflightInputs preflight;
       preflight.cpu = options_.realtime.cpu;
       preflight.priority = options_.realtime.priority;
+      preflight.require = options_.realtime.require;
+      preflight.comedi_devices = options_.comedi_devices;
       startup_checks(preflight, options_.system, report);
       if (!report.ok()) return report;
       HardeningOptions hardening = options_.hardening;

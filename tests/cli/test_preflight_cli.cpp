@@ -48,17 +48,35 @@ TEST(PreflightCli, TheSimulatedRigIsCheckedLineByLineAndSaysWhatThisKernelIs) {
   EXPECT_EQ(r.exit_code, refused ? 1 : 0) << r.output;
 }
 
-TEST(PreflightCli, ARealRigThatRequiresRealTimeIsRefusedOnAKernelWithoutPreemptRt) {
-  if (this_kernel_is_preempt_rt()) GTEST_SKIP() << "this kernel is PREEMPT_RT";
+// comedi-example.yaml sets realtime.require: on a kernel without PREEMPT_RT that is a refusal
+// and exit 1, on a PREEMPT_RT kernel the kernel check passes and the status follows the rest.
+TEST(PreflightCli, ARealRigThatRequiresRealTimeRefusesAKernelWithoutPreemptRt) {
   const auto r = run_process(preflight("comedi-example.yaml"));
-  EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("realtime.require true"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("  kernel         refusal  not a PREEMPT_RT kernel ("), std::string::npos)
-      << r.output;
-  EXPECT_NE(r.output.find("fix: boot a PREEMPT_RT kernel"), std::string::npos) << r.output;
+  if (this_kernel_is_preempt_rt()) {
+    EXPECT_NE(r.output.find("  kernel         ok       PREEMPT_RT ("), std::string::npos)
+        << r.output;
+    const bool refused = r.output.find("result: 0 refusal(s)") == std::string::npos;
+    EXPECT_EQ(r.exit_code, refused ? 1 : 0) << r.output;
+  } else {
+    EXPECT_EQ(r.exit_code, 1) << r.output;
+    EXPECT_NE(r.output.find("  kernel         refusal  not a PREEMPT_RT kernel ("),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("fix: boot a PREEMPT_RT kernel"), std::string::npos) << r.output;
+  }
   // The board's devices are named, present here or not.
   EXPECT_NE(r.output.find("DAQ interrupt"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("/dev/comedi0"), std::string::npos) << r.output;
+}
+
+TEST(PreflightCli, AMeasurementLengthOutOfRangeIsNamed) {
+  const auto r = run_process(std::string(SHAKETABLED) + " --config " + SHAKE_SOURCE_DIR +
+                             "/config/sim.yaml --preflight --preflight-seconds 0 2>&1");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--preflight-seconds must be 0.1 to 600 s, not '0'"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("wake-up lateness"), std::string::npos) << "nothing was measured";
 }
 
 TEST(PreflightCli, ABadConfigurationIsNamedAndNothingIsMeasured) {
