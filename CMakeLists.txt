@@ -7,7 +7,7 @@ option(SHAKE_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(SHAKE_SANITIZE_ADDRESS "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(SHAKE_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 option(SHAKE_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
-option(SHAKE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; ASan + UBSan)" OFF)
+option(SHAKE_FUZZ "Also build the libFuzzer programs of tests/fuzz (clang; ASan + UBSan)" OFF)
 # Build speed (docs/development.md, "Build time"): each target's sources compiled in batches,
 # so that the headers (Eigen, nlohmann-json, spdlog, gtest) are parsed and their templates
 # instantiated once per batch instead of once per file; lld and ccache where present.
@@ -102,10 +102,23 @@ if(SHAKE_SANITIZE_ADDRESS OR SHAKE_FUZZ)
                          -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(shake_build_flags INTERFACE -fsanitize=address,undefined)
 endif()
-if(SHAKE_FUZZ)
-  # Coverage for libFuzzer in every library; the fuzz programs add -fsanitize=fuzzer.
-  target_compile_options(shake_build_flags INTERFACE -fsanitize=fuzzer-no-link)
-endif()
+# shake_fuzz_coverage(<target> [SOURCES <file>...]): with SHAKE_FUZZ, libFuzzer's coverage
+# for the code the fuzz programs feed bytes to: the whole target, or only the sources named.
+# The fuzz programs share the asan stage's tree (.ci/sanitizer-env.sh), so the rest of that
+# tree, where the test programs run, stays without it: coverage in every library made the ASan
+# tests 30 % slower. A source given its own flag leaves its unity batch (CMake's rule).
+function(shake_fuzz_coverage target)
+  if(NOT SHAKE_FUZZ)
+    return()
+  endif()
+  cmake_parse_arguments(arg "" "" "SOURCES" ${ARGN})
+  if(arg_SOURCES)
+    set_source_files_properties(${arg_SOURCES} TARGET_DIRECTORY ${target}
+                                PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  else()
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
+endfunction()
 if(SHAKE_SANITIZE_THREAD)
   target_compile_options(shake_build_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
   # gcc 12 with TSan's instrumentation sees a use after free in Eigen's aligned realloc
@@ -199,10 +212,10 @@ install(FILES ${PROJECT_BINARY_DIR}/shaketableConfig.cmake
         ${PROJECT_BINARY_DIR}/shaketableConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/shaketable COMPONENT development)
 
-if(SHAKE_FUZZ)
-  add_subdirectory(tests/fuzz)  # only the fuzzers: a fuzz build runs nothing else
-elseif(BUILD_TESTING)
-  add_subdirectory(tests)
+if(BUILD_TESTING)
+  add_subdirectory(tests)  # tests/fuzz among them: the replay programs, and the fuzzers
+elseif(SHAKE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(SHAKE_BUILD_BENCH)
   add_subdirectory(bench)

@@ -19,3 +19,15 @@ sanitizer_build() {
   fi
   cmake --build "$dir" -j "$(nproc)" --target "${targets[@]}"
 }
+# The asan stage's tree, which the fuzz stage shares: the same libraries under ASan + UBSan,
+# plus the libFuzzer programs and coverage in the code they fuzz (SHAKE_FUZZ). One tree
+# instead of two saves the fuzz stage building every library again (a third of its time).
+# clang at -O1 with line tables only: gcc at -O2 with full debug information took over 45
+# minutes for one Eigen-heavy file under ASan; clang -O1 builds the stage in CI's budget.
+# Assertions stay on (no -DNDEBUG), Eigen's bounds checks included.
+asan_dir="$root/build-asan"
+asan_build() {
+  sanitizer_build "$asan_dir" -DSHAKE_SANITIZE_ADDRESS=ON -DSHAKE_FUZZ=ON \
+    -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+    -- "$@"
+}

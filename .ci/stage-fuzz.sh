@@ -1,27 +1,20 @@
 #!/usr/bin/env bash
 # Fuzz stage: builds the libFuzzer targets of tests/fuzz with clang (ASan + UBSan, assertions
-# on) into build-fuzz/ and runs each for SHAKE_FUZZ_SECONDS (default 20) over its seeds, the
-# inputs that once crashed and the project's real files, one target per core at a time. New inputs go to build-fuzz/corpus/
-# (kept between runs, so coverage accumulates); a crash, hang (-timeout) or out-of-memory
-# (-rss_limit_mb) is saved to build-fuzz/artifacts/<target>/ and fails the stage after all
-# targets ran. To turn a finding into a regression: copy the artifact into
-# tests/fuzz/<target>/regressions/, fix the code, and the replay test (ctest -L fuzz_replay)
-# keeps it fixed.
+# on) in build-asan/, the asan stage's tree (.ci/sanitizer-env.sh), and runs each for
+# SHAKE_FUZZ_SECONDS (default 20) over its seeds, the inputs that once crashed and the
+# project's real files, one target per core at a time. New inputs go to
+# build-asan/fuzz/corpus/ (kept between runs, so coverage accumulates); a crash, hang
+# (-timeout) or out-of-memory (-rss_limit_mb) is saved to build-asan/fuzz/artifacts/<target>/
+# and fails the stage after all targets ran. To turn a finding into a regression: copy the
+# artifact into tests/fuzz/<target>/regressions/, fix the code, and the replay test
+# (ctest -L fuzz_replay) keeps it fixed.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$root/.ci/sanitizer-env.sh"
-dir="$root/build-fuzz"
 seconds=${SHAKE_FUZZ_SECONDS:-20}
-if [[ ! -f "$dir/CMakeCache.txt" ]]; then
-  launcher=()
-  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-  # -O1 with line tables only (a crash's stack keeps file:line; full -g costs build time) and
-  # without -DNDEBUG: Eigen's and the code's assertions stay on.
-  cmake -S "$root" -B "$dir" -G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DSHAKE_FUZZ=ON \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
-    -DBUILD_TESTING=OFF -DSHAKE_BUILD_BENCH=OFF -DSHAKE_WERROR=ON "${launcher[@]}"
-fi
-cmake --build "$dir" -j "$(nproc)" --target fuzzers
+asan_build fuzzers
+dir="$asan_dir/fuzz"
+programs="$asan_dir/tests/fuzz"
 
 # target: max input length, then the read-only corpus folders besides its own.
 declare -A max_len=([at2]=8192 [rpc3]=16384 [reference_csv]=8192 [frf_csv]=65536 [state_file]=4096
@@ -46,7 +39,7 @@ fuzz_target() {
   local log="$dir/fuzz_$target.log" status=0
   # -use_value_profile: comparisons count as coverage, so inputs creep up on a bound (the
   # wrapped iterations count was found this way).
-  "$dir/tests/fuzz/fuzz_$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  "$programs/fuzz_$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -max_len="${max_len[$target]}" -use_value_profile=1 -print_final_stats=1 \
     -artifact_prefix="$artifacts/" "${options[@]}" "$corpus" "${inputs[@]}" >"$log" 2>&1 ||
     status=$?

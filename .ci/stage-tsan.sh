@@ -5,16 +5,19 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$root/.ci/sanitizer-env.sh"
 dir="$root/build-tsan"
-# gcc with line tables only (-g1). Not clang: its static TSan runtime defines operator new
-# strongly, so the no-allocation guard's replacement of it (the proof that the servo tick
-# allocates nothing) would no longer link.
-sanitizer_build "$dir" -DSHAKE_SANITIZE_THREAD=ON -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1" -- \
+# clang at -O1 with line tables only: against gcc 12 at -O2 -g1 on the same machine, the stage's
+# build took 169 s against 249 s and its tests 83 s against 106 s. (The no-allocation guard
+# counts through the sanitizer's allocator hooks, so clang's TSan runtime, which defines
+# operator new itself, links with it.)
+sanitizer_build "$dir" -DSHAKE_SANITIZE_THREAD=ON -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -- \
   test_threads test_daemon_process shaketabled shakectl
 cd "$dir"
-# Threads: the RT runner and its rings, the station and rig session, the bare-table campaign
-# through the servo thread (test_threads: those files of test_daemon and test_integration), and
-# the daemon process (socket, job, telemetry and servo threads, supervisor).
-select='^(RtRunner|PeriodicLoop|SpscRing|LatencyStats|SocketServer|SocketServerTest|RigSession|'
+# Threads: the no-allocation guard (that it counts under TSan too), the RT runner and its rings,
+# the station and rig session, the bare-table campaign through the servo thread (test_threads:
+# those files of test_daemon and test_integration), and the daemon process (socket, job,
+# telemetry and servo threads, supervisor).
+select='^(NoAllocGuard|RtRunner|PeriodicLoop|SpscRing|LatencyStats|SocketServer|SocketServerTest|RigSession|'
 select+='CampaignOnBareTables|Daemon[A-Za-z]*)\.'
 # Left out: the daemon-process tests that run whole campaigns or long plays over the socket
 # (15-25 s each without TSan on a loaded 2-core machine; under TSan's 5-15x they pass the

@@ -24,3 +24,6 @@ shake_library(config FOLDERS config
           validate_safety.cpp yaml_reader.cpp ${shipped_rigs_cpp}
   PUBLIC shake::config_model yaml-cpp
   PRIVATE Eigen3::Eigen)
+# The config fuzzer reads YAML through all of both (tests/fuzz/fuzz_config.cpp).
+shake_fuzz_coverage(shake_config_model)
+shake_fuzz_coverage(shake_config)

@@ -24,3 +24,11 @@ endforeach()
 shake_library(control FOLDERS ${control_folders} SOURCES ${control_sources}
               PUBLIC shake::config shake::servo Eigen3::Eigen PkgConfig::fftw3
               PRIVATE PkgConfig::hdf5 ZLIB::ZLIB)
+# What the fuzz programs feed bytes to (tests/fuzz): the record and reference readers and their
+# conditioning, the FRF file and its checks, the iteration state file, the text and CSV layers.
+# Not the iteration and signal kernels, which the ASan tests run at length.
+file(GLOB reference_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/reference/*.cpp)
+list(REMOVE_ITEM reference_sources ${CMAKE_CURRENT_SOURCE_DIR}/reference/synthetic_earthquake.cpp)
+shake_fuzz_coverage(shake_control SOURCES ${reference_sources} identify/frf_csv.cpp
+  identify/frf_check.cpp identify/impedance.cpp iterate/state_file.cpp io/text_file.cpp
+  io/csv_table.cpp io/shuffle_deflate.cpp)

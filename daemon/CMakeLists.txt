@@ -22,6 +22,9 @@ shake_library(protocol FOLDERS daemon/protocol SOURCES ${protocol_sources}
               PUBLIC shake::config nlohmann_json::nlohmann_json)
 shake_folder_sources(socket_sources lib)
 shake_library(socket FOLDERS daemon/lib SOURCES ${socket_sources} PUBLIC shake::protocol shake::rt)
+# The request fuzzer: socket bytes through the line framer into the protocol's parser.
+shake_fuzz_coverage(shake_protocol)
+shake_fuzz_coverage(shake_socket SOURCES lib/line_framer.cpp)
 shake_folder_sources(jobs_sources jobs)
 shake_library(jobs FOLDERS daemon/jobs SOURCES ${jobs_sources}
               PUBLIC shake::station shake::control nlohmann_json::nlohmann_json)

@@ -48,13 +48,14 @@ target_link_libraries(test_control PRIVATE PkgConfig::hdf5)
 shake_add_test_dir(daemon shake::daemon shake::test_support)
 set(shake_one_process_suites_integration ClosedLoop RealRecord FlexibleDeck Every/FlexibleDeckRecord)
 shake_add_test_dir(integration shake::daemon shake::test_support)
-# The tsan stage's program: the test files whose code runs on more than one thread (the RT
-# runner and its rings, the latency record, the socket server, the rig session, a campaign
+# The tsan stage's program: the no-allocation guard's own tests, and the test files whose code
+# runs on more than one thread (the RT runner and its rings, the latency record, the socket server, the rig session, a campaign
 # through the servo thread), without the single-threaded rest of test_daemon and
 # test_integration, which that stage would build under TSan only to leave out.
 if(SHAKE_SANITIZE_THREAD)
   add_executable(test_threads
-    daemon/test_rt_runner.cpp daemon/test_rt_periodic_loop.cpp daemon/test_rt_spsc_ring.cpp
+    daemon/test_rt_no_alloc_guard.cpp daemon/test_rt_runner.cpp daemon/test_rt_periodic_loop.cpp
+    daemon/test_rt_spsc_ring.cpp
     daemon/test_rt_latency_stats.cpp daemon/test_socket_server.cpp
     integration/test_rig_session.cpp integration/test_campaign_bare.cpp)
   target_link_libraries(test_threads PRIVATE shake::daemon shake::test_support GTest::gtest_main

@@ -4,7 +4,7 @@
 #   package the Debian package of build/ (lintian), installed into a fresh Debian root and checked
 #   asan    build-asan/: the test executables under AddressSanitizer + UBSan
 #   tsan    build-tsan/: the threaded tests under ThreadSanitizer
-#   fuzz    build-fuzz/ (clang): each libFuzzer target for a bounded time over its corpus
+#   fuzz    build-asan/ (the asan stage's tree): each libFuzzer target for a bounded time over its corpus
 # Usage: tests/run.sh [--quick | --stage normal|package|asan|tsan|fuzz ...]
 #   --quick        the normal stage only (what a developer runs while working)
 #   --stage S ...  only the stages named (e.g. --stage asan); default: all five, in the order
@@ -34,7 +34,7 @@ done
 
 began=$SECONDS
 existing=""
-for d in build build-asan build-tsan build-fuzz; do
+for d in build build-asan build-tsan; do
   if [[ -d $root/$d ]]; then existing+="$d "; fi
 done
 "$root/.ci/install-deps.sh"

@@ -71,7 +71,6 @@ TEST(NoAllocGuard, ProbeCountsLibraryAllocations) {
 }
 
 TEST(NoAllocGuard, ProbeCountsTheCAllocatorAndEigen) {
-  if (!shake::test::counts_c_allocator()) GTEST_SKIP() << "sanitizer runtime owns malloc";
   AllocationProbe probe;
   void* m = std::malloc(32);
   escape(m);
@@ -86,7 +85,8 @@ TEST(NoAllocGuard, ProbeCountsTheCAllocatorAndEigen) {
   escape(al);
   std::free(al);
   EXPECT_EQ(probe.allocations(), 4U);
-  EXPECT_EQ(probe.deallocations(), 3U);
+  // A sanitizer's realloc is a new block and the old one freed, and its hooks see both.
+  EXPECT_EQ(probe.deallocations(), shake::test::under_sanitizer() ? 4U : 3U);
 
   AllocationProbe eigen;
   Eigen::MatrixXd dynamic = Eigen::MatrixXd::Identity(16, 16);  // Eigen allocates with malloc

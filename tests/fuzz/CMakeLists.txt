@@ -2,7 +2,9 @@
 #   - always (with the tests): as fuzz_replay_<name>, a normal program that runs the target over
 #     its checked-in corpus (tests/fuzz/<name>/: seeds and the inputs that once crashed) and
 #     the project's real files; CTest runs it (label fuzz_replay);
-#   - with SHAKE_FUZZ=ON (clang): as fuzz_<name>, a libFuzzer program (.ci/stage-fuzz.sh).
+#   - with SHAKE_FUZZ=ON (clang): as fuzz_<name>, a libFuzzer program (.ci/stage-fuzz.sh), in
+#     the ASan tree beside the tests, with coverage only in the code it fuzzes
+#     (shake_fuzz_coverage where each library is defined).
 set(fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The code under test of each target (the request target: the socket's line framer and the
@@ -29,6 +31,7 @@ function(shake_fuzz_program name kind)
   set(exe ${kind}_${name})
   if(kind STREQUAL "fuzz")
     add_executable(${exe} ${fuzz_dir}/fuzz_${name}.cpp ${fuzz_sources_${name}})
+    target_compile_options(${exe} PRIVATE -fsanitize=fuzzer-no-link)
     target_link_options(${exe} PRIVATE -fsanitize=fuzzer)
   else()
     add_executable(${exe} ${fuzz_dir}/fuzz_${name}.cpp ${fuzz_dir}/replay_main.cpp
@@ -45,7 +48,8 @@ if(SHAKE_FUZZ)
   endforeach()
   list(TRANSFORM SHAKE_FUZZ_TARGETS PREPEND fuzz_ OUTPUT_VARIABLE all_fuzzers)
   add_custom_target(fuzzers DEPENDS ${all_fuzzers})
-else()
+endif()
+if(BUILD_TESTING)
   foreach(name IN LISTS SHAKE_FUZZ_TARGETS)
     shake_fuzz_program(${name} fuzz_replay)
     set(inputs ${fuzz_files_${name}})

@@ -40,8 +40,6 @@ void expect_cycles_allocate_nothing(const std::string& file) {
     }
   }
   EXPECT_EQ(s.tick, 209u);
-  // The C allocator is counted too, but under a sanitizer (whose malloc must stay the only one).
-  EXPECT_TRUE(test::counts_c_allocator() || test::under_sanitizer());
 }
 
 TEST(NoAllocation, SimBackendCyclesAllocateNothingOnceActive) {

@@ -1,4 +1,5 @@
-// Replacement global allocation functions that count per thread while armed.
+// Counting the calling thread's heap allocations while armed: replacement global allocation
+// functions in a plain build; under a sanitizer, the hooks its allocator calls for each block.
 #include "support/no_alloc_guard.hpp"
 
 #include <gtest/gtest.h>
@@ -7,8 +8,10 @@
 #include <cstdlib>
 #include <new>
 
-// Under a sanitizer its own malloc must stay the only one (it owns every block). gcc says so
-// with __SANITIZE_*__, clang (before 17) only through __has_feature.
+// Under a sanitizer its own malloc and operator new must stay the only ones (it owns every
+// block, and clang's static TSan runtime defines operator new so that a second definition does
+// not link); its allocator calls hooks for every block instead. gcc says so with
+// __SANITIZE_*__, clang (before 17) only through __has_feature.
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define SHAKE_SANITIZED 1
 #elif defined(__has_feature)
@@ -17,9 +20,7 @@
 #endif
 #endif
 #if defined(SHAKE_SANITIZED)
-#define SHAKE_INTERPOSE_MALLOC 0
-#else
-#define SHAKE_INTERPOSE_MALLOC 1
+#include <sanitizer/allocator_interface.h>
 #endif
 
 namespace {
@@ -36,16 +37,21 @@ inline void note_deallocation(const void* p) noexcept {
   if (p != nullptr && t_armed > 0) ++t_deallocations;
 }
 
-// With malloc interposed, operator new is counted once, in malloc; otherwise here.
-inline void note_new() noexcept {
-  if (!SHAKE_INTERPOSE_MALLOC) note_allocation();
+#if defined(SHAKE_SANITIZED)
+// Called by the sanitizer's allocator for every block: malloc & co. and operator new alike.
+void on_malloc(const volatile void*, std::size_t) {
+  note_allocation();
 }
-inline void note_delete(const void* p) noexcept {
-  if (!SHAKE_INTERPOSE_MALLOC) note_deallocation(p);
+void on_free(const volatile void* p) {
+  note_deallocation(const_cast<const void*>(p));
 }
+[[maybe_unused]] const int hooks_installed =
+    __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
 
+}  // namespace
+#else
+// operator new is counted once, in the interposed malloc underneath.
 void* allocate(std::size_t n, std::size_t alignment) {
-  note_new();
   if (n == 0) n = 1;
   if (alignment < sizeof(void*)) alignment = sizeof(void*);
   for (;;) {
@@ -71,7 +77,6 @@ void* allocate_nothrow(std::size_t n, std::size_t alignment) noexcept {
 }
 
 void release(void* p) noexcept {
-  note_delete(p);
   std::free(p);
 }
 
@@ -145,7 +150,6 @@ void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcep
 }
 
 // ---- the C allocator: glibc's own implementation stays underneath (__libc_*) -----------------
-#if SHAKE_INTERPOSE_MALLOC
 extern "C" {
 void* __libc_malloc(std::size_t n);
 void* __libc_calloc(std::size_t n, std::size_t size);
@@ -186,7 +190,7 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t n) noexcept {
   return 0;
 }
 }
-#endif
+#endif  // SHAKE_SANITIZED
 
 namespace shake::test {
 
@@ -225,10 +229,6 @@ NoAllocGuard::~NoAllocGuard() {
                                  << " heap allocation(s) and " << probe_.deallocations()
                                  << " deallocation(s) while the no-allocation guard was armed";
   }
-}
-
-bool counts_c_allocator() noexcept {
-  return SHAKE_INTERPOSE_MALLOC != 0;
 }
 
 bool under_sanitizer() noexcept {

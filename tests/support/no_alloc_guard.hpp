@@ -1,11 +1,11 @@
 // Proof that a code path does not touch the heap (after drake's limit_malloc.h).
 //
 // Linking shake::test_support into a test binary replaces the global operator new / delete
-// (every overload: plain, array, nothrow, aligned, sized) and, outside sanitizer builds, the C
-// allocator entry points (malloc, calloc, realloc, free, aligned_alloc, posix_memalign,
-// memalign), so Eigen's and C libraries' allocations are seen too. Counting is per thread and
-// only while a probe or guard is armed on that thread; everything else passes straight through
-// to glibc.
+// (every overload: plain, array, nothrow, aligned, sized) and the C allocator entry points
+// (malloc, calloc, realloc, free, aligned_alloc, posix_memalign, memalign), so Eigen's and C
+// libraries' allocations are seen too. Under ASan or TSan, whose runtime owns those, it counts
+// through the hooks their allocator calls for every block instead. Counting is per thread and
+// only while a probe or guard is armed on that thread; everything else passes straight through.
 //
 //   { shake::test::NoAllocGuard guard("1000 servo ticks");  // fails the test if ...
 //     for (int i = 0; i < 1000; ++i) tick(); }               // ... anything allocated here
@@ -53,9 +53,7 @@ class NoAllocGuard {
   AllocationProbe probe_;
 };
 
-/// True when malloc & co. are counted too (not in ASan/TSan builds, whose runtimes own malloc).
-bool counts_c_allocator() noexcept;
-/// Built under ASan or TSan (their allocator replaces the C allocator's counting).
+/// Built under ASan or TSan (the counts come from their allocator's hooks).
 bool under_sanitizer() noexcept;
 
 }  // namespace shake::test
