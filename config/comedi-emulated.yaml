@@ -90,10 +90,15 @@ backend:
   comedi:
     pacing: software             # or daq: the input board's hardware-timed scan paces the loop
     # The start-up check: each device must be this board (comedi_get_driver_name / _board_name).
+    # calibration: the board's file, as the emulated comedi_calibrate (the PCI-6733s' caldacs)
+    # and comedi_soft_calibrate (the PCI-6225's polynomials) wrote it; beside this file.
     devices:
-      - {path: /dev/comedi0, driver: ni_pcimio, board: pci-6733}   # T1 valves, 8 AO
-      - {path: /dev/comedi1, driver: ni_pcimio, board: pci-6733}   # T2 valves, 8 AO
-      - {path: /dev/comedi2, driver: ni_pcimio, board: pci-6225}   # 80 AI, 2 AO, 24 DIO
+      - {path: /dev/comedi0, driver: ni_pcimio, board: pci-6733,    # T1 valves, 8 AO
+         calibration: calibration/emulated-comedi0.cal}
+      - {path: /dev/comedi1, driver: ni_pcimio, board: pci-6733,    # T2 valves, 8 AO
+         calibration: calibration/emulated-comedi1.cal}
+      - {path: /dev/comedi2, driver: ni_pcimio, board: pci-6225,    # 80 AI, 2 AO, 24 DIO
+         calibration: calibration/emulated-comedi2.cal}
     # scale: volts per unit command (outputs) or engineering units per volt (inputs); per
     # channel also aref (ground|common|differential|other), polarity (normal|inverted) and,
     # for outputs, null_v (volts at a null command: the servo amplifier's null).

@@ -87,11 +87,19 @@ backend:
     pacing: daq                  # the input board's hardware-timed scan paces the loop (software:
                                  # the CPU's clock, one instruction per channel, slow on a real driver)
     convert_interval_ns: 0       # between the conversions of a scan; 0: as fast as the board can
-    # The start-up check: each device must be this board (comedi_get_driver_name / _board_name).
+    # The start-up check: each device must be this board (comedi_get_driver_name / _board_name);
+    # pci_slot (lspci -D) tells identical boards apart. calibration: the board's file, made on
+    # it after every change of board or slot (docs/commissioning.md, "Calibration"):
+    #   comedi_calibrate --save-file FILE -f /dev/comediN        (PCI-6733: calibration DACs)
+    #   comedi_soft_calibrate --save-file FILE -f /dev/comediN   (PCI-6225: M series, soft)
+    # or `none` to run a board uncalibrated (off by its own gain and offset).
     devices:
-      - {path: /dev/comedi0, driver: ni_pcimio, board: pci-6733}   # T1 valves, 8 AO
-      - {path: /dev/comedi1, driver: ni_pcimio, board: pci-6733}   # T2 valves, 8 AO
-      - {path: /dev/comedi2, driver: ni_pcimio, board: pci-6225}   # 80 AI, 2 AO, 24 DIO
+      - {path: /dev/comedi0, driver: ni_pcimio, board: pci-6733, pci_slot: "0000:03:00.0",
+         calibration: /var/lib/shaketable/calibration/pci-6733-0000:03:00.0.cal}  # T1 valves
+      - {path: /dev/comedi1, driver: ni_pcimio, board: pci-6733, pci_slot: "0000:04:00.0",
+         calibration: /var/lib/shaketable/calibration/pci-6733-0000:04:00.0.cal}  # T2 valves
+      - {path: /dev/comedi2, driver: ni_pcimio, board: pci-6225, pci_slot: "0000:05:00.0",
+         calibration: /var/lib/shaketable/calibration/pci-6225-0000:05:00.0.cal}  # 80 AI
     # scale: volts per unit command (outputs) or engineering units per volt (inputs); per
     # channel also aref (ground|common|differential|other), polarity (normal|inverted) and,
     # for outputs, null_v (volts at a null command: the servo amplifier's null).

@@ -97,6 +97,16 @@ void read_comedi_backend(MapReader& c, ComediBackendConfig& b) {
                             "' is not a PCI address (domain:bus:device.function, e.g. "
                             "0000:03:00.0, as lspci -D prints it)");
     }
+    if (d.string("calibration", e.calibration, kOpt)) {
+      const YAML::Mark mark = d.node()["calibration"].Mark();
+      e.calibration_line = mark.line >= 0 ? mark.line + 1 : 0;
+      if (e.calibration != "none" && e.calibration.front() != '/') {
+        // Beside the rig file, wherever the daemon was started from.
+        const std::string& file = d.context().file();
+        const auto slash = file.rfind('/');
+        if (slash != std::string::npos) e.calibration = file.substr(0, slash + 1) + e.calibration;
+      }
+    }
     e.line = line_of(d);
     b.devices.push_back(e);
   });

@@ -231,7 +231,12 @@ struct ComediDeviceExpect {
   /// The board's PCI address ("0000:03:00.0"): identical boards are told apart by slot, so
   /// two PCI-6733 cannot swap tables when their minors change order.
   std::string pci_slot;
+  /// The board's calibration file (comedi_calibrate / comedi_soft_calibrate --save-file; a
+  /// relative path is the rig file's folder's), "none" to run a board that needs one
+  /// uncalibrated, "" not given (hal/comedi_calibration.hpp).
+  std::string calibration;
   int line = 0;
+  int calibration_line = 0;  ///< 1-based line of `calibration` (0: not given)
   bool operator==(const ComediDeviceExpect&) const = default;
 };
 

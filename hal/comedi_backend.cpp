@@ -73,15 +73,49 @@ int ComediBackend::device_index(const std::string& path) {
     unopened_.push_back(path);
     return -2;
   }
-  comedi_calibration_t* cal = nullptr;
-  if (char* cal_path = comedi_get_default_calibration_path(dev->handle())) {
-    cal = comedi_parse_calibration_file(cal_path);  // null when the board was never calibrated
-    std::free(cal_path);
+  // The calibration its entry names (never comedilib's default path: it carries the minor
+  // number, so two identical boards whose minors swap would swap calibrations).
+  const config::ComediDeviceExpect* entry = nullptr;
+  int index = 0;
+  for (const auto& e : expected_) {
+    if (e.path == path) {
+      entry = &e;
+      break;
+    }
+    ++index;
+  }
+  BoardCalibration cal;
+  // Another board than the entry expects is that entry's problem (check_device names it),
+  // not its calibration's.
+  if (entry == nullptr || check_device(dev->handle(), *entry).empty()) {
+    load_calibration(*dev, entry, index, cal);
   }
   devices_.push_back(std::move(dev));
-  calibrations_.push_back(cal);
+  calibrations_.push_back(std::move(cal));
   device_keys_.emplace_back();
   return static_cast<int>(devices_.size() - 1);
+}
+
+void ComediBackend::load_calibration(ComediDeviceIo& dev, const config::ComediDeviceExpect* entry,
+                                     int index, BoardCalibration& cal) {
+  const std::string& path = dev.path();
+  auto err = BoardCalibration::load(dev.handle(), path, entry ? entry->calibration : "", cal);
+  if (err && entry != nullptr) {
+    const int line = entry->calibration_line > 0 ? entry->calibration_line : entry->line;
+    problems_.push_back(located(file_, line,
+                                "backend.comedi.devices[" + std::to_string(index) +
+                                    "].calibration (" + path + ")") +
+                        ": " + *err);
+  } else if (err) {
+    problems_.push_back(file_ + ": backend.comedi.devices: " + path +
+                        " is not listed: list it, with its calibration (" + *err + ")");
+  } else if (!read_only_ && cal.parsed() != nullptr && cal.need().caldac_subdevice >= 0) {
+    // Held like the other subdevices used: comedi_calibrate cannot rewrite the caldacs of a
+    // running rig.
+    if (auto lock_err = lock_one(dev, static_cast<unsigned>(cal.need().caldac_subdevice))) {
+      problems_.push_back(*lock_err);
+    }
+  }
 }
 
 std::optional<std::string> ComediBackend::lock_subdevices(ComediDeviceIo& dev) {
@@ -92,19 +126,23 @@ std::optional<std::string> ComediBackend::lock_subdevices(ComediDeviceIo& dev) {
   for (const auto& [path, subdevices] : lock_plan_) {
     if (path != dev.path()) continue;
     for (const unsigned sub : subdevices) {
-      if (comedi_lock(dev.handle(), sub) == 0) continue;
-      const int err = comedi_errno();
-      std::string why = dev.path() + " subdevice " + std::to_string(sub) +
-                        ": comedi_lock: " + comedi_strerror(err);
-      if (err == EBUSY || err == EACCES) {
-        why +=
-            " (another program holds it or runs an acquisition on it: another shaketabled, "
-            "comedi_test, comedi_calibrate; stop it first, nothing was written to the board)";
-      }
-      return why;
+      if (auto err = lock_one(dev, sub)) return err;
     }
   }
   return std::nullopt;
+}
+
+std::optional<std::string> ComediBackend::lock_one(ComediDeviceIo& dev, unsigned sub) {
+  if (comedi_lock(dev.handle(), sub) == 0) return std::nullopt;
+  const int err = comedi_errno();
+  std::string why =
+      dev.path() + " subdevice " + std::to_string(sub) + ": comedi_lock: " + comedi_strerror(err);
+  if (err == EBUSY || err == EACCES) {
+    why +=
+        " (another program holds it or runs an acquisition on it: another shaketabled, "
+        "comedi_test, comedi_calibrate; stop it first, nothing was written to the board)";
+  }
+  return why;
 }
 
 bool ComediBackend::bind_analog(const std::string& key, const config::ComediChannel& c,
@@ -128,8 +166,12 @@ bool ComediBackend::bind_analog(const std::string& key, const config::ComediChan
   note_use(where, dev, c.subdevice, c.channel, true, c.aref);
   Conversion conv;
   const auto direction = out != nullptr ? COMEDI_FROM_PHYSICAL : COMEDI_TO_PHYSICAL;
-  if (auto err = make_conversion(io.handle(), sub, chan, range, direction,
-                                 calibrations_[static_cast<std::size_t>(dev)], conv)) {
+  const BoardCalibration& cal = calibrations_[static_cast<std::size_t>(dev)];
+  auto err = make_conversion(io.handle(), sub, chan, range, direction, cal, conv);
+  // The board's caldacs for this channel, before anything is written to it (--probe writes
+  // nothing, so it only names them).
+  if (!err && !read_only_) err = cal.apply(io.handle(), sub, chan, range, comedi_aref(c.aref));
+  if (err) {
     problems_.push_back(where + ": " + channel_place(c.device, c.subdevice, c.channel) + " range " +
                         std::to_string(c.range) + ": " + *err);
     return false;
@@ -166,7 +208,7 @@ bool ComediBackend::bind_analog(const std::string& key, const config::ComediChan
   const std::string list = key.substr(0, key.find('['));
   if (keys.find(list) == std::string::npos) keys += (keys.empty() ? "" : ", ") + list;
   reports_.push_back({key, c.device, sub, chan, range, conv.range_min_v, conv.range_max_v,
-                      conv.source, out != nullptr});
+                      conv.source, cal.file(), out != nullptr});
   return true;
 }
 
@@ -298,6 +340,7 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
   unopened_.clear();
   const auto& m = rig.backend.comedi;
   lock_plan_ = subdevices_used(m);
+  expected_ = m.devices;
   // --probe reads once by instructions: it starts no acquisition on the boards.
   daq_ = m.pacing == config::ComediPacing::Daq && !read_only_;
   period_s_ = 1.0 / rig.fs_hz;
@@ -399,9 +442,6 @@ void ComediBackend::do_release() {
   scan_.reset();
   scan_entries_.clear();
   scan_device_ = -1;
-  for (comedi_calibration_t* c : calibrations_) {
-    if (c != nullptr) comedi_cleanup_calibration(c);
-  }
   calibrations_.clear();
   devices_.clear();
   device_keys_.clear();
@@ -549,11 +589,12 @@ std::vector<ComediBackend::Reading> ComediBackend::readings() const {
 
 std::vector<ComediBackend::DeviceReport> ComediBackend::devices() const {
   std::vector<DeviceReport> out;
-  for (const auto& d : devices_) {
+  for (std::size_t i = 0; i < devices_.size(); ++i) {
+    const auto& d = devices_[i];
     const char* driver = comedi_get_driver_name(d->handle());
     const char* board = comedi_get_board_name(d->handle());
-    out.push_back(
-        {d->path(), driver != nullptr ? driver : "?", board != nullptr ? board : "?", d->handle()});
+    out.push_back({d->path(), driver != nullptr ? driver : "?", board != nullptr ? board : "?",
+                   d->handle(), &calibrations_[i]});
   }
   return out;
 }

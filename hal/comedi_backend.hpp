@@ -55,7 +55,8 @@ class ComediBackend final : public Backend {
     std::string device;  ///< path
     unsigned subdevice = 0, channel = 0, range = 0;
     double range_min_v = 0, range_max_v = 0;
-    CalSource cal = CalSource::Range;
+    CalSource cal = CalSource::Nominal;
+    std::string cal_file;  ///< the board's calibration file ("": none)
     bool output = false;
   };
   [[nodiscard]] const std::vector<ChannelReport>& channels() const { return reports_; }
@@ -70,6 +71,7 @@ class ComediBackend final : public Backend {
   struct DeviceReport {
     std::string path, driver, board;
     comedi_t* handle = nullptr;
+    const BoardCalibration* calibration = nullptr;
   };
   [[nodiscard]] std::vector<DeviceReport> devices() const;
   /// `pacing: daq`: the hardware-timed scan as the board accepted it (null otherwise).
@@ -133,7 +135,8 @@ class ComediBackend final : public Backend {
   void note_failure(int device, bool write) noexcept;
 
   std::vector<std::unique_ptr<ComediDeviceIo>> devices_;
-  std::vector<comedi_calibration_t*> calibrations_;  // per device, null if none
+  std::vector<BoardCalibration> calibrations_;       // per device
+  std::vector<config::ComediDeviceExpect> expected_;  // the config's devices, while configuring
   std::vector<std::string> device_keys_;             // per device: the keys it carries
   std::vector<ChannelReport> reports_;
   std::vector<std::string> problems_;  // configure: every mismatch, reported together
@@ -143,6 +146,12 @@ class ComediBackend final : public Backend {
   // configure: per device path, the subdevices the config uses, locked when it opens
   std::vector<std::pair<std::string, std::vector<unsigned>>> lock_plan_;
   [[nodiscard]] std::optional<std::string> lock_subdevices(ComediDeviceIo& dev);
+  /// The calibration `entry` (the device's place `index` in the config, or null when it is
+  /// not listed) names for `dev`, into `cal`; a problem goes to problems_. Locks the caldacs.
+  void load_calibration(ComediDeviceIo& dev, const config::ComediDeviceExpect* entry, int index,
+                        BoardCalibration& cal);
+  /// comedi_lock of one subdevice; what refused it, named.
+  [[nodiscard]] static std::optional<std::string> lock_one(ComediDeviceIo& dev, unsigned sub);
   std::string file_;
   std::vector<AnalogIn> displacement_, pressure_, acceleration_;
   AnalogIn supply_in_;

@@ -1,10 +1,11 @@
 // Raw sample <-> volts for one Comedi channel, chosen once at configure time.
 //
-// Where the board has it, comedilib's own calibration: a soft-calibrated subdevice (NI M
-// series) through its calibration file and comedi_get_softcal_converter, a hardware-calibrated
-// one through comedi_get_hardcal_converter; otherwise the first-order polynomial of the range
-// table (min + raw * (max - min) / maxdata). The tick evaluates it with comedi_to_physical and,
-// for outputs, the same polynomial clamped to the code range (volts_to_raw says why).
+// A soft-calibrated subdevice (NI M series) through the polynomials of its board's calibration
+// file (comedi_get_softcal_converter); any other through the first-order polynomial of the
+// range table (min + raw * (max - min) / maxdata, comedi_get_hardcal_converter's), which is
+// exact once a board's calibration DACs hold its file's values (comedi_calibration.hpp). The
+// tick evaluates it with comedi_to_physical and, for outputs, the same polynomial clamped to
+// the code range (volts_to_raw says why).
 #pragma once
 
 #include <comedilib.h>
@@ -13,24 +14,28 @@
 #include <optional>
 #include <string>
 
+#include "hal/comedi_calibration.hpp"
+
 namespace shake::hal {
 
-enum class CalSource { Softcal, Hardcal, Range };
+/// Softcal: the file's polynomial; Caldacs: the nominal range, made exact by the file's caldac
+/// values on the board; Nominal: the nominal range, uncalibrated (`calibration: none`, or a
+/// board that has no calibration).
+enum class CalSource { Softcal, Caldacs, Nominal };
 const char* cal_source_name(CalSource s);
 
 struct Conversion {
   comedi_polynomial_t poly{};
-  CalSource source = CalSource::Range;
+  CalSource source = CalSource::Nominal;
   lsampl_t maxdata = 0;
   double range_min_v = 0, range_max_v = 0;
 };
 
-/// `calibration`: the device's parsed calibration file, or null. Returns nullopt (and fills
-/// `out`) or what is wrong (comedilib's words). Non-RT.
+/// `calibration`: the board's, as configure loaded it. Returns nullopt (and fills `out`) or
+/// what is wrong (comedilib's words, or the polynomial the file lacks). Non-RT.
 std::optional<std::string> make_conversion(comedi_t* dev, unsigned subdevice, unsigned channel,
                                            unsigned range, comedi_conversion_direction direction,
-                                           const comedi_calibration_t* calibration,
-                                           Conversion& out);
+                                           const BoardCalibration& calibration, Conversion& out);
 
 /// RT: volts of a raw input sample, NaN at either end of the converter's scale (a saturated
 /// transducer or an open input reads there; clipping it would read as full stroke forever).

@@ -18,6 +18,10 @@ std::string format(const char* fmt, double a, double b) {
 }
 
 std::string describe_device(const ComediBackend::DeviceReport& d) {
+  const auto calibration = [&d](unsigned sub, int type) {
+    const std::string c = d.calibration != nullptr ? d.calibration->describe(sub, type) : "";
+    return c.empty() ? c : ", " + c;
+  };
   std::string s = d.path + ": driver " + d.driver + ", board " + d.board + "\n";
   const int n = comedi_get_n_subdevices(d.handle);
   for (int i = 0; i < n; ++i) {
@@ -38,7 +42,7 @@ std::string describe_device(const ComediBackend::DeviceReport& d) {
           s += " " + std::to_string(r) + ":" + format("[%g, %g] V", rng->min, rng->max);
       }
     }
-    s += "\n";
+    s += calibration(sub, type) + "\n";
   }
   return s;
 }
@@ -71,6 +75,9 @@ ProbeResult probe_comedi(const config::RigConfig& rig) {
                    " channel " + std::to_string(c.channel) + " range " + std::to_string(c.range) +
                    format(" [%g, %g] V", c.range_min_v, c.range_max_v) + ", " +
                    cal_source_name(c.cal);
+    if (!c.cal_file.empty() && c.cal != CalSource::Nominal) result.text += " " + c.cal_file;
+    // Probing writes nothing, not even the caldacs: a run writes them at configure.
+    if (c.cal == CalSource::Caldacs) result.text += " (not written by --probe)";
     if (!c.output) result.text += format(": %.4f V = %.6g", readings[i].volts, readings[i].value);
     result.text += "\n";
   }

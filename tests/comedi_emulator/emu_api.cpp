@@ -90,11 +90,37 @@ int run(comedi_t* it, comedi_insn& insn, bool& wrote) {
   if (insn.insn == INSN_WRITE && s->type == COMEDI_SUBD_AO) {
     for (unsigned k = 0; k < insn.n; ++k) {
       const lsampl_t raw = insn.data[k] > s->maxdata ? s->maxdata : insn.data[k];
-      s->volts[chan] =
-          shake::emu::nominal_volts(s->ranges[range], s->maxdata, raw) * s->gain + s->offset_v;
+      s->last_raw[chan] = raw;
+      s->volts[chan] = shake::emu::output_volts(it->dev->board, insn.subdev, chan, range, raw);
     }
     wrote = true;
     return 0;
+  }
+  if (s->type == COMEDI_SUBD_CALIB && s->maxdata > 0) {
+    // ni_mio_common.c's ni_calib_insn_read / _write: the caldac registers. comedi_fops.c
+    // refuses a sample above maxdata (EINVAL) before the driver sees it.
+    if (insn.insn == INSN_READ) {
+      for (unsigned k = 0; k < insn.n; ++k) insn.data[k] = s->last_raw[chan];
+      return 0;
+    }
+    if (insn.insn == INSN_WRITE) {
+      for (unsigned k = 0; k < insn.n; ++k) {
+        if (insn.data[k] > s->maxdata) return fail(EINVAL);
+      }
+      if (insn.n == 0) return 0;
+      s->last_raw[chan] = insn.data[insn.n - 1];
+      // The trim acts on the pin at once: the output it trims moves without a new sample.
+      shake::emu::EmuBoard& b = it->dev->board;
+      for (unsigned sub = 0; sub < b.subdevices.size(); ++sub) {
+        EmuSubdevice& ao = b.subdevices[sub];
+        const unsigned trimmed = chan / 2;
+        if (ao.type != COMEDI_SUBD_AO || trimmed >= ao.gain_error.size()) continue;
+        ao.volts[trimmed] =
+            shake::emu::output_volts(b, sub, trimmed, 0, ao.last_raw[trimmed]);
+      }
+      wrote = true;
+      return 0;
+    }
   }
   return fail(EINVAL);
 }
@@ -363,103 +389,88 @@ SHAKE_EMU_API int comedi_data_write(comedi_t* it, unsigned int subd, unsigned in
 }
 
 // ---- calibration ------------------------------------------------------------------------
-// The soft-calibrated subdevices get a calibration "file" that corrects the emulated gain and
-// offset exactly; comedilib's own comedi_get_softcal_converter then reads it.
+// Only what touches a device is emulated: comedilib's own comedi_parse_calibration_file,
+// comedi_cleanup_calibration and comedi_get_softcal_converter (lib/calib.c, calib_yacc.y) read
+// the calibration files, as on a real rig.
 
 namespace {
-constexpr const char* kCalPrefix = "emulated-calibration:";
-
-comedi_polynomial_t* linear(double c0, double c1) {
-  auto* p = static_cast<comedi_polynomial_t*>(std::calloc(1, sizeof(comedi_polynomial_t)));
-  p->order = 1;
-  p->coefficients[0] = c0;
-  p->coefficients[1] = c1;
-  return p;
+// lib/calib.c's valid_channel / valid_range / valid_aref: an empty list matches every value.
+bool listed(const unsigned* values, unsigned n, unsigned want) {
+  if (n == 0) return true;
+  for (unsigned i = 0; i < n; ++i) {
+    if (values[i] == want) return true;
+  }
+  return false;
 }
 }  // namespace
 
+// lib/calib.c: LOCALSTATEDIR/lib/comedi/calibrations/<driver>_<board>_comedi<minor>.
 SHAKE_EMU_API char* comedi_get_default_calibration_path(comedi_t* it) {
   if (it == nullptr || it->dev == nullptr) return nullptr;
-  const std::string path = kCalPrefix + it->dev->path;
-  return strdup(path.c_str());
+  const std::string& path = it->dev->path;
+  const std::string minor = path.substr(path.find_last_not_of("0123456789") + 1);
+  const std::string file = "/var/lib/comedi/calibrations/" + it->dev->board.driver + "_" +
+                           it->dev->board.board + "_comedi" + minor;
+  return strdup(file.c_str());
 }
 
-SHAKE_EMU_API comedi_calibration_t* comedi_parse_calibration_file(const char* path) {
-  Emulator& e = Emulator::instance();
-  const std::lock_guard lock(e.mutex());
-  const std::size_t n = std::strlen(kCalPrefix);
-  if (path == nullptr || std::strncmp(path, kCalPrefix, n) != 0) return nullptr;
-  EmuDevice* d = e.find(path + n);
-  if (d == nullptr) return nullptr;
-  auto* cal = static_cast<comedi_calibration_t*>(std::calloc(1, sizeof(comedi_calibration_t)));
-  cal->driver_name = strdup(d->board.driver.c_str());
-  cal->board_name = strdup(d->board.board.c_str());
-  unsigned count = 0;
-  for (const auto& s : d->board.subdevices) {
-    if ((s.flags & SDF_SOFT_CALIBRATED) != 0) count += static_cast<unsigned>(s.ranges.size());
+// lib/calib.c's comedi_apply_parsed_calibration: the file must name this driver and board
+// (check_cal_file); every setting of the subdevice whose channels, ranges and arefs admit the
+// channel has its caldacs written with comedi_data_write; none found is -1.
+SHAKE_EMU_API int comedi_apply_parsed_calibration(comedi_t* it, unsigned int subdev,
+                                                  unsigned int channel, unsigned int range,
+                                                  unsigned int aref,
+                                                  const comedi_calibration_t* calibration) {
+  std::string driver, board;
+  {
+    const std::lock_guard lock(Emulator::instance().mutex());
+    if (it == nullptr || it->dev == nullptr || calibration == nullptr) return fail(EINVAL);
+    driver = it->dev->board.driver;
+    board = it->dev->board.board;
   }
-  cal->settings = static_cast<comedi_calibration_setting_t*>(
-      std::calloc(count == 0 ? 1 : count, sizeof(comedi_calibration_setting_t)));
-  for (unsigned sub = 0; sub < d->board.subdevices.size(); ++sub) {
-    const EmuSubdevice& s = d->board.subdevices[sub];
-    if ((s.flags & SDF_SOFT_CALIBRATED) == 0) continue;
-    for (unsigned r = 0; r < s.ranges.size(); ++r) {
-      comedi_calibration_setting_t& set = cal->settings[cal->num_settings++];
-      set.subdevice = sub;
-      set.num_channels = static_cast<unsigned>(s.n_channels);
-      set.channels = static_cast<unsigned*>(std::calloc(set.num_channels, sizeof(unsigned)));
-      for (unsigned c = 0; c < set.num_channels; ++c) set.channels[c] = c;
-      set.num_ranges = 1;
-      set.ranges = static_cast<unsigned*>(std::calloc(1, sizeof(unsigned)));
-      set.ranges[0] = r;
-      const double lsb = (s.ranges[r].max - s.ranges[r].min) / static_cast<double>(s.maxdata);
-      if (s.type == COMEDI_SUBD_AI) {
-        // volts = nominal(raw) * gain + offset
-        set.soft_calibration.to_phys = linear(s.ranges[r].min * s.gain + s.offset_v, lsb * s.gain);
-      } else {
-        // raw = ((volts - offset) / gain - min) / lsb
-        set.soft_calibration.from_phys =
-            linear((-s.offset_v / s.gain - s.ranges[r].min) / lsb, 1.0 / (s.gain * lsb));
-      }
+  if (calibration->driver_name == nullptr || driver != calibration->driver_name ||
+      calibration->board_name == nullptr || board != calibration->board_name) {
+    return -1;
+  }
+  bool found = false;
+  for (unsigned i = 0; i < calibration->num_settings; ++i) {
+    const comedi_calibration_setting_t& s = calibration->settings[i];
+    if (s.subdevice != subdev || !listed(s.ranges, s.num_ranges, range) ||
+        !listed(s.channels, s.num_channels, channel) || !listed(s.arefs, s.num_arefs, aref)) {
+      continue;
     }
+    for (unsigned k = 0; k < s.num_caldacs; ++k) {
+      const comedi_caldac_t& c = s.caldacs[k];
+      if (comedi_data_write(it, c.subdevice, c.channel, 0, 0, c.value) < 0) return -1;
+    }
+    found = true;
   }
-  return cal;
-}
-
-SHAKE_EMU_API void comedi_cleanup_calibration(comedi_calibration_t* cal) {
-  if (cal == nullptr) return;
-  for (unsigned i = 0; i < cal->num_settings; ++i) {
-    std::free(cal->settings[i].channels);
-    std::free(cal->settings[i].ranges);
-    std::free(cal->settings[i].soft_calibration.to_phys);
-    std::free(cal->settings[i].soft_calibration.from_phys);
-  }
-  std::free(cal->settings);
-  std::free(cal->driver_name);
-  std::free(cal->board_name);
-  std::free(cal);
+  return found ? 0 : -1;
 }
 
 SHAKE_EMU_API int comedi_get_hardcal_converter(comedi_t* it, unsigned subdevice, unsigned channel,
                                                unsigned range,
                                                enum comedi_conversion_direction direction,
                                                comedi_polynomial_t* poly) {
+  // lib/calib.c: the range table's line for any subdevice (a soft-calibrated one included),
+  // -1 only without a range or maxdata.
   const EmuSubdevice* s = sub_of(it, subdevice);
   if (s == nullptr || poly == nullptr || channel >= static_cast<unsigned>(s->n_channels) ||
-      range >= s->ranges.size() || (s->flags & SDF_SOFT_CALIBRATED) != 0) {
+      range >= s->ranges.size() || s->maxdata == 0) {
     return fail(EINVAL);
   }
-  // Hardware-calibrated: the nominal range is exact.
   const comedi_range& r = s->ranges[range];
-  const double lsb = (r.max - r.min) / static_cast<double>(s->maxdata);
+  const auto maxdata = static_cast<double>(s->maxdata);
   *poly = comedi_polynomial_t{};
   poly->order = 1;
   if (direction == COMEDI_TO_PHYSICAL) {
+    poly->expansion_origin = 0.0;
     poly->coefficients[0] = r.min;
-    poly->coefficients[1] = lsb;
+    poly->coefficients[1] = (r.max - r.min) / maxdata;
   } else {
-    poly->coefficients[0] = -r.min / lsb;
-    poly->coefficients[1] = 1.0 / lsb;
+    poly->expansion_origin = r.min;
+    poly->coefficients[0] = 0.0;
+    poly->coefficients[1] = maxdata / (r.max - r.min);
   }
   return 0;
 }

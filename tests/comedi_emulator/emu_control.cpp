@@ -1,6 +1,7 @@
 // The emulator's controls for tests (emu_control.h).
 #include "emu_control.h"
 
+#include <fstream>
 #include <string>
 
 #include "emu_rig.hpp"
@@ -111,4 +112,20 @@ SHAKE_EMU_API int shake_emu_relay(void) {
   e.ensure_started();
   if (!e.relay().configured()) return -1;
   return e.relay().energised() ? 1 : 0;
+}
+
+SHAKE_EMU_API int shake_emu_save_calibration(const char* dev, const char* file) {
+  std::string text;
+  {
+    Emulator& e = Emulator::instance();
+    const std::lock_guard lock(e.mutex());
+    e.ensure_started();
+    const EmuDevice* d = e.find(dev);
+    if (d == nullptr) return -1;
+    text = shake::emu::calibration_file_text(d->board);
+  }
+  if (text.empty()) return -1;
+  std::ofstream out(file);
+  out << text;
+  return out.good() ? 0 : -1;
 }

@@ -30,6 +30,10 @@ typedef int (*shake_emu_command_fn)(const char* dev, comedi_cmd* cmd, unsigned* 
 typedef long (*shake_emu_tick_fn)(void);
 /* The watchdog relay on the heartbeat line: 1 energised, 0 dropped, -1 none configured. */
 typedef int (*shake_emu_relay_fn)(void);
+/* What comedi_calibrate --save-file FILE (a caldac board) or comedi_soft_calibrate --save-file
+ * FILE (a soft-calibrated one) would write for the device `dev`: 0, or -1 when the device is
+ * not emulated, needs no calibration or FILE cannot be written. */
+typedef int (*shake_emu_save_calibration_fn)(const char* dev, const char* file);
 
 #ifdef __cplusplus
 }

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "comedi_emulator/emu_control.h"
+#include "comedi_emulator/emulated_rig_text.hpp"
 #include "config/load.hpp"
 
 namespace shake::test {
@@ -34,6 +35,8 @@ struct Emu {
   shake_emu_tick_fn tick = emu_fn<shake_emu_tick_fn>("shake_emu_tick");
   shake_emu_command_fn command = emu_fn<shake_emu_command_fn>("shake_emu_command");
   shake_emu_relay_fn relay = emu_fn<shake_emu_relay_fn>("shake_emu_relay");
+  shake_emu_save_calibration_fn save_calibration =
+      emu_fn<shake_emu_save_calibration_fn>("shake_emu_save_calibration");
 
   /// Fresh boards; `plant`: the simulated rig behind them (else the test drives the pins).
   void restart(bool plant, const char* faults = "") {
@@ -43,10 +46,6 @@ struct Emu {
     reset(faults);
   }
 };
-
-inline std::string emulated_rig_path() {
-  return std::string(SHAKE_SOURCE_DIR) + "/config/comedi-emulated.yaml";
-}
 
 inline config::RigConfig emulated_rig() {
   return config::load_rig_config_or_throw(emulated_rig_path());

@@ -50,10 +50,11 @@ void Emulator::reset(const char* faults) {
     setup_error_ = std::string("SHAKE_EMU_RIG ") + rig_path + " does not load";
     return;
   }
+  int unit = 0;
   for (const auto& e : loaded.rig->backend.comedi.devices) {
     auto d = std::make_unique<EmuDevice>();
     d->path = e.path;
-    if (!make_board(e.board, d->board)) continue;  // not emulated: absent
+    if (!make_board(e.board, unit++, d->board)) continue;  // not emulated: absent
     devices_.push_back(std::move(d));
   }
   if (const char* cost = std::getenv("SHAKE_EMU_COST")) {

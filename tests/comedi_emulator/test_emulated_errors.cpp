@@ -227,12 +227,14 @@ TEST_F(EmulatedErrors, ASubdeviceAnotherProgramLockedRefusesTheConfigureAndWrite
   ASSERT_NE(other, nullptr);
   ASSERT_EQ(comedi_data_write(other, 1, 0, 0, AREF_GROUND, kThreeVolts), 1);
   ASSERT_EQ(comedi_lock(other, 1), 0);
+  const double left = emu.volts("/dev/comedi0", 1, 0);  // 3 V and this board's own error
+  EXPECT_NEAR(left, 3.0, 0.05);
   const auto err = b.configure(rig);
   ASSERT_TRUE(err.has_value());
   expect_has(*err, "/dev/comedi0 subdevice 1: comedi_lock: ");
   expect_has(*err, "another program holds it");
   EXPECT_EQ(b.state(), State::Unconfigured);
-  EXPECT_NEAR(emu.volts("/dev/comedi0", 1, 0), 3.0, 1e-3) << "the other program's output stays";
+  EXPECT_EQ(emu.volts("/dev/comedi0", 1, 0), left) << "the other program's output stays";
   comedi_close(other);
   // Once the other program let go, the same backend configures.
   EXPECT_EQ(b.configure(rig), std::nullopt);

@@ -19,6 +19,9 @@ constexpr const char* kAo0 = "/dev/comedi0";
 constexpr const char* kAo1 = "/dev/comedi1";
 constexpr const char* kAi = "/dev/comedi2";
 constexpr double kLsb = 20.0 / 65535;  // +-10 V, 16 bits
+// A PCI-6733 output once its caldacs hold its calibration: within half a caldac step of its
+// offset (0.5 mV) and of its gain (1e-4: 1 mV at 10 V), and one DAC step.
+constexpr double kCalibratedV = kLsb + 0.5e-3 + 1e-3;
 
 struct Cycle {
   SensorFrame s;
@@ -51,13 +54,18 @@ TEST_F(EmulatedIo, EachTickIsOneInstructionListPerDeviceAndDirection) {
   const auto lists = [&](const char* d) { return emu.count(d, 0); };
   const unsigned long ai0 = lists(kAi), ao0 = lists(kAo0), ao1 = lists(kAo1);
   const unsigned long insns0 = emu.count(kAi, 2);
+  // configure wrote each PCI-6733 output's caldacs by comedi_data_write (comedilib's
+  // comedi_apply_parsed_calibration does so); the tick makes no such call.
+  const auto calls = [&] { return emu.count(kAi, 1) + emu.count(kAo0, 1) + emu.count(kAo1, 1); };
+  const unsigned long calls0 = calls();
+  EXPECT_EQ(calls0, 2u * 16u) << "two caldacs per valve output";
   for (int i = 0; i < 100; ++i) tick();
   // comedi2: its 49 inputs + the DIO word read, then its supply output + DIO word written.
   EXPECT_EQ(lists(kAi) - ai0, 200u);
   EXPECT_EQ(lists(kAo0) - ao0, 100u);
   EXPECT_EQ(lists(kAo1) - ao1, 100u);
   EXPECT_EQ(emu.count(kAi, 2) - insns0, 100u * (49 + 1 + 1 + 1));
-  EXPECT_EQ(emu.count(kAi, 1) + emu.count(kAo0, 1) + emu.count(kAo1, 1), 0u)
+  EXPECT_EQ(calls() - calls0, 0u)
       << "no per-channel calls";
   EXPECT_EQ(b.io_stats().ioctls_per_tick, 4u);
   EXPECT_EQ(b.io_stats().ticks, 100u);
@@ -89,7 +97,7 @@ TEST_F(EmulatedIo, InputsAreScaledThroughTheBoardsCalibration) {
   EXPECT_NEAR(k.s.supply_pressure_pa, 3e6 * 8.0, 3e6 * kLsb);
   for (const auto& ch : b.channels()) {
     const bool ai_board = ch.device == kAi;
-    EXPECT_EQ(ch.cal, ai_board ? CalSource::Softcal : CalSource::Hardcal) << ch.key;
+    EXPECT_EQ(ch.cal, ai_board ? CalSource::Softcal : CalSource::Caldacs) << ch.key;
   }
 }
 
@@ -126,9 +134,9 @@ TEST_F(EmulatedIo, ValveVoltsFollowScalePolarityAndNull) {
   k.c.valve.fill(0.4);
   ASSERT_EQ(b.read(k.s), IoStatus::Ok);
   ASSERT_EQ(b.write(k.c), IoStatus::Ok);
-  EXPECT_NEAR(emu.volts(kAo1, 1, 1), 0.15, kLsb);
-  EXPECT_NEAR(emu.volts(kAo0, 1, 2), -0.05, kLsb);
-  EXPECT_NEAR(emu.volts(kAo0, 1, 0), 0.0, kLsb);
+  EXPECT_NEAR(emu.volts(kAo1, 1, 1), 0.15, kCalibratedV);
+  EXPECT_NEAR(emu.volts(kAo0, 1, 2), -0.05, kCalibratedV);
+  EXPECT_NEAR(emu.volts(kAo0, 1, 0), 0.0, kCalibratedV);
   ASSERT_EQ(b.activate(), std::nullopt);
   k.c.valve.fill(0.0);
   k.c.valve[0] = 0.5;
@@ -136,10 +144,10 @@ TEST_F(EmulatedIo, ValveVoltsFollowScalePolarityAndNull) {
   k.c.valve[9] = 0.3;
   k.c.valve[15] = 1.7;  // beyond full opening: held at +1
   tick();
-  EXPECT_NEAR(emu.volts(kAo0, 1, 0), 5.0, kLsb);
-  EXPECT_NEAR(emu.volts(kAo0, 1, 2), -0.05 - 2.5, kLsb);
-  EXPECT_NEAR(emu.volts(kAo1, 1, 1), 0.15 - 3.0, kLsb);
-  EXPECT_NEAR(emu.volts(kAo1, 1, 7), 10.0, kLsb);
+  EXPECT_NEAR(emu.volts(kAo0, 1, 0), 5.0, kCalibratedV);
+  EXPECT_NEAR(emu.volts(kAo0, 1, 2), -0.05 - 2.5, kCalibratedV);
+  EXPECT_NEAR(emu.volts(kAo1, 1, 1), 0.15 - 3.0, kCalibratedV);
+  EXPECT_NEAR(emu.volts(kAo1, 1, 7), 10.0, kCalibratedV);
 }
 
 TEST_F(EmulatedIo, EveryValveReachesBothRailsWithItsSignSoftCalibratedOnesToo) {

@@ -26,7 +26,7 @@ constexpr double kDropMs = 100;
 /// The emulated rig with a heartbeat on the PCI-6225's DIO line 2, for the emulator and the
 /// backend alike.
 std::string rig_with_heartbeat() {
-  std::string text = test::read_text(test::emulated_rig_path());
+  std::string text = test::emulated_rig_text_elsewhere();
   const std::string anchor = "      pressure_ok: {device: /dev/comedi2, subdevice: 2, channel: 4}";
   const auto at = text.find(anchor);
   EXPECT_NE(at, std::string::npos);

@@ -57,14 +57,15 @@ TEST(EmulatedRig, ReadsWhatTheSimulatedBackendReadsToTheConvertersResolution) {
     ASSERT_EQ(sim.write(c), IoStatus::Ok);
   }
   EXPECT_GT(b.supply_pressure_pa, 15e6) << "the pump ran through the enable line";
-  // Not to one converter step: a 16-bit DAC over an even span cannot put out exactly 0 V (the
-  // valve null sits half a step off, 1.5e-5 of full opening), and the plant's own sensor
-  // quantiser and the board's ADC round on different grids. On trapped oil that offset is a
-  // pressure: 0.5 step for 0.5 s is ~35 kPa (bulk modulus x flow x time / chamber volume).
-  // The bounds: 0.1 mm against ~1 mm of open-loop motion, 0.2 % of the supply, the
-  // accelerometers' noise.
+  // Not to one converter step: a 16-bit DAC over an even span cannot put out exactly 0 V (half
+  // a step off), a PCI-6733 output after its calibration is off by up to half a caldac step
+  // (0.5 mV, 1.6 DAC steps: the lab's null_v takes that up on a real rig), and the plant's own
+  // sensor quantiser and the board's ADC round on different grids. On trapped oil that offset
+  // is a pressure: 0.5 step for 0.5 s is ~35 kPa (bulk modulus x flow x time / chamber
+  // volume), 2.1 steps ~150 kPa. The bounds: 0.1 mm against ~1 mm of open-loop motion, 0.8 %
+  // of the supply, the accelerometers' noise.
   EXPECT_LT(worst_x, 1e-4);
-  EXPECT_LT(worst_p, 0.002 * 25e6);
+  EXPECT_LT(worst_p, 0.008 * 25e6);
   EXPECT_LT(worst_a, 2e-3);
   EXPECT_GT(moved, 5e-4) << "the valves moved the table";
   EXPECT_EQ(emu.tick(), 1500);

@@ -141,17 +141,41 @@ namespace {
 // Identical boards are bound by PCI slot: the address is kept, and one that is not a PCI
 // address is refused naming the key and its line.
 TEST(ComediConfig, APciSlotIsAPciAddressOrRefusedNamingItsLine) {
-  const std::string from = "{path: /dev/comedi0, driver: ni_pcimio, board: pci-6733}";
-  std::string text = replace_once(
-      comedi_text(), from,
-      "{path: /dev/comedi0, driver: ni_pcimio, board: pci-6733, pci_slot: 0000:03:00.0}");
-  const auto parsed = parse_rig_config(text, kName);
+  const std::string shipped = "pci_slot: \"0000:03:00.0\"";
+  const auto parsed = parse_rig_config(comedi_text(), kName);
   ASSERT_TRUE(parsed.ok()) << join(parsed.errors);
   EXPECT_EQ(parsed.rig->backend.comedi.devices.at(0).pci_slot, "0000:03:00.0");
-  text = replace_once(comedi_text(), from,
-                      "{path: /dev/comedi0, driver: ni_pcimio, board: pci-6733, pci_slot: 3:0.0}");
+  const std::string text = replace_once(comedi_text(), shipped, "pci_slot: 3:0.0");
   expect_error(errors_of(text), "backend.comedi.devices[0].pci_slot",
                line_of(text, "pci_slot: 3:0.0"), "'3:0.0' is not a PCI address");
+}
+
+// Each board's calibration file: kept as written when absolute, found beside the rig file when
+// relative, `none` kept, an empty one refused naming the key and its line (by the reader:
+// every string key is non-empty).
+TEST(ComediConfig, ACalibrationIsAFileBesideTheRigOrNone) {
+  const std::string shipped = "calibration: /var/lib/shaketable/calibration/pci-6733-0000:03:00.0.cal";
+  std::string text = comedi_text();
+  auto parsed = parse_rig_config(text, kName);
+  ASSERT_TRUE(parsed.ok()) << join(parsed.errors);
+  const auto& devices = parsed.rig->backend.comedi.devices;
+  EXPECT_EQ(devices.at(0).calibration, "/var/lib/shaketable/calibration/pci-6733-0000:03:00.0.cal");
+  EXPECT_EQ(devices.at(0).calibration_line, line_of(text, shipped));
+  EXPECT_EQ(devices.at(2).calibration, "/var/lib/shaketable/calibration/pci-6225-0000:05:00.0.cal");
+
+  text = replace_once(comedi_text(), shipped, "calibration: boards/t1.cal");
+  parsed = parse_rig_config(text, "/etc/shaketable/rig.yaml");
+  ASSERT_TRUE(parsed.ok()) << join(parsed.errors);
+  EXPECT_EQ(parsed.rig->backend.comedi.devices.at(0).calibration, "/etc/shaketable/boards/t1.cal");
+
+  text = replace_once(comedi_text(), shipped, "calibration: none");
+  parsed = parse_rig_config(text, "/etc/shaketable/rig.yaml");
+  ASSERT_TRUE(parsed.ok()) << join(parsed.errors);
+  EXPECT_EQ(parsed.rig->backend.comedi.devices.at(0).calibration, "none");
+
+  text = replace_once(comedi_text(), shipped, "calibration: \"\"");
+  expect_error(errors_of(text), "backend.comedi.devices[0].calibration",
+               line_of(text, "calibration: \"\""), "expected a non-empty string");
 }
 
 }  // namespace

@@ -28,8 +28,9 @@ TEST(ComediBackend, ConfigureWithoutTheBoardNamesTheDeviceAndTheReason) {
   EXPECT_NE(err->find("/dev/comedi0"), std::string::npos) << *err;
   EXPECT_NE(err->find(reason), std::string::npos) << *err;
   // The file, line and key of the device, before anything else is tried on it.
-  EXPECT_NE(err->find("comedi-example.yaml:92: backend.comedi.devices (/dev/comedi0): cannot "
-                      "open /dev/comedi0: "),
+  const int line = rig.backend.comedi.devices.at(0).line;
+  EXPECT_NE(err->find("comedi-example.yaml:" + std::to_string(line) +
+                      ": backend.comedi.devices (/dev/comedi0): cannot open /dev/comedi0: "),
             std::string::npos)
       << *err;
   EXPECT_EQ(b.state(), State::Unconfigured);

@@ -7,18 +7,16 @@
 #include <fstream>
 #include <sstream>
 
+#include "comedi_emulator/emulated_rig_text.hpp"
 #include "daemon_process/daemon_process.hpp"
 
 namespace shake::test::emulated_daemon_test {
 namespace {
 
-const std::string kRig = std::string(SHAKE_SOURCE_DIR) + "/config/comedi-emulated.yaml";
+const std::string kRig = test::emulated_rig_path();
 
 std::string rig_text() {
-  std::ifstream in(kRig);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return test::emulated_rig_text_elsewhere();
 }
 
 DaemonProcess::Launch emulated(const std::string& faults, const std::string& dump = "") {
@@ -198,16 +196,22 @@ TEST(EmulatedDaemon, ProbeDescribesTheBoardsReadsEveryInputAndWritesNothing) {
       run_process(std::string("SHAKE_BUILD_DIR=") + SHAKE_BINARY_DIR + " SHAKE_EMU_DUMP=" + dump +
                   " " + SHAKE_SOURCE_DIR + "/tests/emulated-rig.sh --probe");
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  for (const char* part :
-       {"/dev/comedi2: driver ni_pcimio, board pci-6225",
+  const std::string cal = std::string(SHAKE_SOURCE_DIR) + "/config/calibration/emulated-comedi";
+  // Which calibration converts each subdevice and channel, and that the probe left the
+  // PCI-6733s' caldacs alone.
+  for (const std::string& part :
+       {std::string("/dev/comedi2: driver ni_pcimio, board pci-6225"),
         "subdevice 0: analog input, 80 channels, soft-calibrated, 65536 steps, ranges 0:[-10, "
-        "10] V 1:[-5, 5] V",
+        "10] V 1:[-5, 5] V 2:[-1, 1] V 3:[-0.2, 0.2] V, softcal from " + cal + "2.cal\n",
+        "subdevice 1: analog output, 8 channels, 65536 steps, ranges 0:[-10, 10] V, caldacs from " +
+            cal + "1.cal\n",
+        std::string("subdevice 5: calibration, 32 channels, the board's calibration DACs\n"),
         "backend.comedi.displacement_inputs[0] (T1_Z1): /dev/comedi2 subdevice 0 channel 0 "
-        "range 0 [-10, 10] V, softcal: ",
+        "range 0 [-10, 10] V, softcal " + cal + "2.cal: ",
         "backend.comedi.valve_outputs[8] (T2_Z1): /dev/comedi1 subdevice 1 channel 0 range 0 "
-        "[-10, 10] V, hardcal",
-        "backend.comedi.supply_pressure_input: ", "digital: estop",
-        "nothing was written to the boards"}) {
+        "[-10, 10] V, caldacs " + cal + "1.cal (not written by --probe)\n",
+        std::string("backend.comedi.supply_pressure_input: "), std::string("digital: estop"),
+        std::string("nothing was written to the boards")}) {
     EXPECT_NE(r.output.find(part), std::string::npos) << part << "\n" << r.output;
   }
   for (const char* board : {"comedi0", "comedi1", "comedi2"}) {
@@ -227,7 +231,10 @@ TEST(ComediWithoutBoard, TheExampleRigExitsNamingComedi0AndTheKey) {
   // of the file, so the line numbers hold), the boards are what stops the start.
   std::ifstream in(std::string(SHAKE_SOURCE_DIR) + "/config/comedi-example.yaml");
   std::string text, line;
+  int number = 0, comedi0 = 0;
   while (std::getline(in, line)) {
+    ++number;
+    if (comedi0 == 0 && line.find("{path: /dev/comedi0") != std::string::npos) comedi0 = number;
     if (line.find("socket_group:") == std::string::npos) {
       text +=
           (line.find("motion_groups:") != std::string::npos ? "  motion_groups: []" : line) + "\n";
@@ -240,8 +247,8 @@ TEST(ComediWithoutBoard, TheExampleRigExitsNamingComedi0AndTheKey) {
       run_process(std::string(SHAKETABLED) + " --config " + dir + "/comedi-example.yaml --socket " +
                   dir + "/s.sock --data-dir " + dir + "/data");
   EXPECT_NE(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("comedi-example.yaml:92: backend.comedi.devices (/dev/comedi0): cannot "
-                          "open /dev/comedi0"),
+  EXPECT_NE(r.output.find("comedi-example.yaml:" + std::to_string(comedi0) +
+                          ": backend.comedi.devices (/dev/comedi0): cannot open /dev/comedi0"),
             std::string::npos)
       << r.output;
   std::filesystem::remove_all(dir);
