@@ -4,4 +4,6 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 "$root/.ci/build.sh"
 cd "${SHAKE_BUILD_DIR:-$root/build}"
-ctest --output-on-failure -j "$(nproc)" --timeout 900
+# One test more than cores: many tests wait on sockets and child processes, and the suite
+# passes with the machine busy beside it (virtual time; beside `stress-ng --cpu 2` too).
+ctest --output-on-failure -j "$(($(nproc) + 1))" --timeout 900
