@@ -41,6 +41,16 @@ const char* trigger_name(unsigned src) {
   }
 }
 
+/// Each source a mask holds, "TRIG_FOLLOW | TRIG_EXT" ("none" for none).
+std::string trigger_names(unsigned mask) {
+  std::string out;
+  for (const int source : {TRIG_NOW, TRIG_FOLLOW, TRIG_TIMER, TRIG_COUNT, TRIG_EXT, TRIG_INT}) {
+    const auto one = static_cast<unsigned>(source);
+    if ((mask & one) != 0) out += (out.empty() ? "" : " | ") + std::string(trigger_name(one));
+  }
+  return out.empty() ? "none" : out;
+}
+
 const char* test_step(int rc) {
   switch (rc) {
     case 1:
@@ -139,6 +149,18 @@ std::optional<std::string> ComediScan::setup(comedi_t* dev, const std::string& p
     rc = test(cmd_);
   }
   if (rc < 0) return where + ": comedi_command_test: " + comedi_strerror(comedi_errno());
+  comedi_cmd offered{};
+  if ((rc == 1 || rc == 2) && comedi_get_cmd_src_mask(dev, subdevice, &offered) == 0 &&
+      (offered.scan_begin_src & TRIG_TIMER) == 0) {
+    // adv_pci1710's ai_cmdtest, for one: scan_begin TRIG_FOLLOW only. Its scans would follow
+    // one another at the conversion rate, the channels spread over the whole period, so the
+    // board's clock cannot start one scan per loop period: no fallback is taken in silence.
+    return where + ": pacing: daq: this board starts no scan by a timer (its command offers "
+                   "scan_begin " + trigger_names(offered.scan_begin_src) +
+           " only): its scans follow one another, the inputs converted across the whole period, "
+           "so its clock cannot pace the loop; use pacing: software with it, or put the inputs on "
+           "a board with a scan timer";
+  }
   if (convert_ns > 0 && cmd_.convert_src != TRIG_TIMER) {
     return where + ": pacing: daq: backend.comedi.convert_interval_ns " +
            std::to_string(convert_ns) +

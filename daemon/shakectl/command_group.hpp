@@ -19,6 +19,7 @@ struct CommandGroup {
   /// Runs `<verb> [arguments]` (args[0] is the verb); returns the exit status.
   int (*run)(const std::vector<std::string>& args);
   bool runs_without_verb = false;  ///< no verb: run({}) rather than the usage and status 2
+  bool offline = true;             ///< needs no daemon (listed under "Offline")
 };
 
 struct Verb {
@@ -41,5 +42,7 @@ const CommandGroup& results_group();
 const CommandGroup& report_group();
 /// docs/configuration.md's reference tables (offline).
 const CommandGroup& config_reference_group();
+/// The commissioning checklist, walked on the rig and recorded.
+const CommandGroup& commission_group();
 
 }  // namespace shake::daemon::shakectl

@@ -22,7 +22,7 @@ using namespace shake::daemon::shakectl;
 
 std::vector<const CommandGroup*> groups() {
   return {&reference_group(), &frf_group(), &results_group(), &report_group(),
-          &config_reference_group()};
+          &config_reference_group(), &commission_group()};
 }
 
 }  // namespace
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(g->name, g->summary);
     sub->prefix_command();
     sub->set_help_flag();
-    sub->group("Offline (no daemon needed)");
+    sub->group(g->offline ? "Offline (no daemon needed)" : "Commissioning");
     offline.emplace_back(g, sub);
   }
   CLI::App* table = app.add_subcommand(

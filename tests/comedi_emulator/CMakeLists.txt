@@ -41,9 +41,11 @@ gtest_discover_tests(test_comedi_emulated DISCOVERY_TIMEOUT 60 TEST_FILTER "*Rea
   ENVIRONMENT "LD_PRELOAD=${SHAKE_COMEDI_EMULATOR}")
 
 # shaketabled on the emulated boards (the real clock; the emulator preloaded into the daemon
-# only, by the test); run alone, as the real-clock tests are. Not in the sanitizer stages:
+# only, by the test), and `shakectl commission` against it; run alone, as the real-clock tests
+# are. Not in the sanitizer stages:
 # a preloaded library comes before their runtimes, which they refuse.
-add_executable(test_emulated_daemon daemon/test_emulated_daemon.cpp)
+add_executable(test_emulated_daemon daemon/test_emulated_daemon.cpp
+               daemon/test_emulated_commission.cpp)
 target_link_libraries(test_emulated_daemon PRIVATE GTest::gtest_main shake::build_flags
                       nlohmann_json::nlohmann_json)
 target_include_directories(test_emulated_daemon PRIVATE ${PROJECT_SOURCE_DIR}/tests)

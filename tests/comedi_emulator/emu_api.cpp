@@ -61,8 +61,10 @@ int run(comedi_t* it, comedi_insn& insn, bool& wrote) {
   if (s->locked_against(it)) return fail(EACCES);
   const unsigned chan = CR_CHAN(insn.chanspec);
   const unsigned range = CR_RANGE(insn.chanspec);
+  const bool digital =
+      s->type == COMEDI_SUBD_DIO || s->type == COMEDI_SUBD_DI || s->type == COMEDI_SUBD_DO;
   if (insn.insn == INSN_BITS) {
-    if (s->type != COMEDI_SUBD_DIO || insn.n < 2) return fail(EINVAL);
+    if (!digital || insn.n < 2) return fail(EINVAL);
     const std::uint32_t mask = insn.data[0] & s->directions;  // only lines set as outputs
     if (mask != 0) {
       s->bits = (s->bits & ~mask) | (insn.data[1] & mask);
@@ -72,7 +74,7 @@ int run(comedi_t* it, comedi_insn& insn, bool& wrote) {
     return 0;
   }
   if (chan >= static_cast<unsigned>(s->n_channels)) return fail(EINVAL);
-  if (s->type == COMEDI_SUBD_DIO) {
+  if (digital) {
     for (unsigned k = 0; k < insn.n; ++k) {
       if (insn.insn == INSN_READ) insn.data[k] = (s->bits >> chan) & 1u;
     }
@@ -149,10 +151,16 @@ int execute(comedi_t* it, comedi_insn* insns, unsigned n, bool list) {
   if (!list) ++d.channel_calls;
   d.insns += n;
   if (d.fail_from >= 0 && static_cast<long>(index) >= d.fail_from) d.failing = true;
-  if (d.failing) return fail(EIO);
+  if (d.failing) return fail(d.fail_errno);
   if (e.rig() != nullptr && reads_analog(it, insns, n)) e.rig()->before_inputs_read();
+  const bool times_out = d.etime_at >= 0 && static_cast<long>(index) == d.etime_at;
   bool wrote = false;
   for (unsigned i = 0; i < n; ++i) {
+    if (times_out && reads_analog(it, &insns[i], 1)) {
+      d.etime_at = -1;
+      if (wrote) ++d.writes;
+      return fail(ETIME);
+    }
     // comedi_fops.c, do_insnlist_i: the first failing instruction fails the whole list
     // (the ioctl returns its error, comedilib -1), after the ones before it took effect.
     if (run(it, insns[i], wrote) < 0) {
@@ -178,7 +186,7 @@ SHAKE_EMU_API comedi_t* comedi_open(const char* fn) {
     return nullptr;
   }
   if (d->failing && d->fail_sticky) {
-    fail(EIO);
+    fail(d->fail_errno);
     return nullptr;
   }
   if (d->failing) {  // a reopened board answers again (the non-sticky fault)

@@ -24,10 +24,14 @@ EmuSubdevice analog(int type, int channels, std::vector<comedi_range> ranges, in
   return s;
 }
 
-EmuSubdevice digital(int lines) {
+EmuSubdevice digital(int lines, int type = COMEDI_SUBD_DIO) {
   EmuSubdevice s;
-  s.type = COMEDI_SUBD_DIO;
-  s.flags = SDF_READABLE | SDF_WRITABLE;
+  s.type = type;
+  s.flags = type == COMEDI_SUBD_DI   ? SDF_READABLE | SDF_GROUND | SDF_COMMON
+            : type == COMEDI_SUBD_DO ? SDF_WRITABLE | SDF_GROUND | SDF_COMMON
+                                     : SDF_READABLE | SDF_WRITABLE;
+  // adv_pci1710.c: a DI subdevice's io_bits 0 (all inputs), a DO's all ones (all outputs).
+  if (type == COMEDI_SUBD_DO) s.directions = (lines >= 32 ? 0u : (1u << lines)) - 1u;
   s.n_channels = lines;
   s.maxdata = 1;
   s.ranges = {volts(0.0, 5.0)};
@@ -78,6 +82,26 @@ bool make_board(const std::string& board, int unit, EmuBoard& out) {
     unused_up_to(out, 5);
     out.caldac_subdevice = 5;  // NI_CALIBRATION_SUBDEV
     out.subdevices.push_back(calibration(32, 255, SDF_WRITABLE | SDF_INTERNAL));
+    return true;
+  }
+  if (board == "pci1710") {  // adv_pci1710.c boardtypes[BOARD_PCI1710] and pci1710_attach
+    out.driver = "adv_pci1710";
+    EmuSubdevice ai = analog(COMEDI_SUBD_AI, 16,
+                             {volts(-5, 5), volts(-2.5, 2.5), volts(-1.25, 1.25),
+                              volts(-0.625, 0.625), volts(-10, 10), volts(0, 10), volts(0, 5),
+                              volts(0, 2.5), volts(0, 1.25)},
+                             SDF_READABLE | SDF_COMMON | SDF_GROUND | SDF_DIFF | SDF_CMD_READ);
+    ai.maxdata = 0x0fff;
+    ai.last_raw.assign(16, 0x0800);
+    ai.ai_speed_ns = 10000;  // ai_ns_min: 100 kS/s
+    ai.rules = EmuSubdevice::CommandRules::Pci171x;
+    out.subdevices.push_back(ai);
+    EmuSubdevice ao = analog(COMEDI_SUBD_AO, 2, {volts(0, 5), volts(0, 10)},
+                             SDF_WRITABLE | SDF_GROUND | SDF_COMMON);  // range_pci171x_da
+    ao.maxdata = 0x0fff;
+    out.subdevices.push_back(ao);
+    out.subdevices.push_back(digital(16, COMEDI_SUBD_DI));
+    out.subdevices.push_back(digital(16, COMEDI_SUBD_DO));
     return true;
   }
   if (board == "pci-6225") {  // ni_pcimio.c pci_6225_model: 80 AI at ai_speed 4000 ns, 2 AO

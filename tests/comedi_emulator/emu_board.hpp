@@ -1,6 +1,8 @@
 // The emulated boards: NI PCI-6733 (8 analogue outputs trimmed by calibration DACs) and NI
 // PCI-6225 (80 analogue inputs, 2 outputs, soft-calibrated M series), as comedi's ni_pcimio
-// driver presents them, with a device's volatile state (what its pins carry).
+// driver presents them, and Advantech PCI-1710 (16 inputs of 12 bits whose hardware-timed
+// scans can only follow one another) as adv_pci1710 does, with a device's volatile state
+// (what its pins carry).
 #pragma once
 
 #include <comedilib.h>
@@ -24,6 +26,9 @@ struct EmuSubdevice {
   // (where the driver sets them at attach), trimmed by caldacs 2c (offset) and 2c+1 (gain).
   std::vector<double> gain_error, offset_error_v;
   int ai_speed_ns = 0;  ///< hardware-timed input: the fastest conversion (0: no command)
+  /// Whose ai_cmdtest judges its commands: ni_mio_common.c's (a scan timer, conversions
+  /// timed within it) or adv_pci1710.c's (scans back to back: scan_begin TRIG_FOLLOW only).
+  enum class CommandRules : std::uint8_t { NiMio, Pci171x } rules = CommandRules::NiMio;
   // State: per channel the pin voltage (AI set by the rig or a test, AO as last written)
   // and the digital lines (bit per channel) with their direction (1 = output).
   std::vector<double> volts;
@@ -44,7 +49,7 @@ struct EmuBoard {
   int caldac_subdevice = -1;  ///< ni_mio_common.c's NI_CALIBRATION_SUBDEV when it has caldacs
 };
 
-/// The model of `board` ("pci-6733", "pci-6225"); false if not emulated. `unit`: which one of
+/// The model of `board` ("pci-6733", "pci-6225", "pci1710"); false if not emulated. `unit`: which one of
 /// the rig's boards it is (its place in the rig file), so that each board has its own
 /// converter errors, and a calibration file made on one does not fit another.
 bool make_board(const std::string& board, int unit, EmuBoard& out);

@@ -126,10 +126,41 @@ void wall_clock(EmuDevice* d, std::int64_t period_ns) {
   }
 }
 
+/// adv_pci1710.c's pci171x_ai_cmdtest: scans back to back (scan_begin TRIG_FOLLOW only), the
+/// conversions timed by the 8254 cascade on its 10 MHz base (100 ns steps); 0 or the step.
+int test_pci171x_command(const EmuSubdevice& s, comedi_cmd& cmd) {
+  int err = 0;
+  const auto src = [&](unsigned& v, unsigned allowed) {
+    const unsigned kept = v & allowed;
+    if (kept == 0 || kept != v) err = 1;
+    v = kept;
+  };
+  src(cmd.start_src, TRIG_NOW | TRIG_EXT);
+  src(cmd.scan_begin_src, TRIG_FOLLOW);
+  src(cmd.convert_src, TRIG_TIMER | TRIG_EXT);
+  src(cmd.scan_end_src, TRIG_COUNT);
+  src(cmd.stop_src, TRIG_COUNT | TRIG_NONE);
+  if (err != 0) return 1;
+  if (cmd.convert_src == TRIG_TIMER && cmd.convert_arg < static_cast<unsigned>(s.ai_speed_ns)) {
+    cmd.convert_arg = static_cast<unsigned>(s.ai_speed_ns);
+    return 3;
+  }
+  if (cmd.convert_src == TRIG_TIMER && cmd.convert_arg % 100 != 0) {
+    cmd.convert_arg = (cmd.convert_arg + 50) / 100 * 100;
+    return 4;
+  }
+  if (cmd.chanlist == nullptr || cmd.chanlist_len == 0 ||
+      cmd.chanlist_len > static_cast<unsigned>(s.n_channels)) {
+    return 5;
+  }
+  return 0;
+}
+
 /// ni_pcimio's ai_cmdtest, for the parts the backend uses; 0 or the step that changed `cmd`.
 int test_command(EmuDevice& d, comedi_cmd& cmd) {
   EmuSubdevice* s = ai_of(d, cmd.subdev);
   if (s == nullptr) return fail(EIO);
+  if (s->rules == EmuSubdevice::CommandRules::Pci171x) return test_pci171x_command(*s, cmd);
   int err = 0;
   const auto src = [&](unsigned& v, unsigned allowed) {
     const unsigned kept = v & allowed;
@@ -245,6 +276,20 @@ SHAKE_EMU_API int comedi_command_test(comedi_t* it, comedi_cmd* cmd) {
   return shake::emu::test_command(*it->dev, *cmd);
 }
 
+// comedilib's lib/cmd.c: every source offered (TRIG_ANY) to the board's command test, whose
+// step 1 masks each to what the board supports.
+SHAKE_EMU_API int comedi_get_cmd_src_mask(comedi_t* it, unsigned int subdevice, comedi_cmd* cmd) {
+  if (it == nullptr || it->dev == nullptr || cmd == nullptr) return shake::emu::fail(EINVAL);
+  *cmd = comedi_cmd{};
+  cmd->subdev = subdevice;
+  cmd->flags = 0;
+  cmd->start_src = cmd->scan_begin_src = cmd->convert_src = cmd->scan_end_src = cmd->stop_src =
+      TRIG_ANY;
+  const std::lock_guard lock(Emulator::instance().mutex());
+  const int rc = shake::emu::test_command(*it->dev, *cmd);
+  return rc < 0 ? rc : 0;
+}
+
 SHAKE_EMU_API int comedi_command(comedi_t* it, comedi_cmd* cmd) {
   if (it == nullptr || it->dev == nullptr || cmd == nullptr) return shake::emu::fail(EINVAL);
   EmuDevice& d = *it->dev;
@@ -287,8 +332,11 @@ SHAKE_EMU_API int comedi_command(comedi_t* it, comedi_cmd* cmd) {
   ++c.commands;
   if (e.scan_clock().wall) {
     c.clock_stop = false;
-    const auto period = static_cast<std::int64_t>(
-        std::llround(static_cast<double>(c.cmd.scan_begin_arg) * e.scan_clock().scale));
+    // A scan that follows the last one lasts its conversions (adv_pci1710's mode 1).
+    const double scan_ns = c.cmd.scan_begin_src == TRIG_FOLLOW
+                               ? static_cast<double>(c.cmd.convert_arg) * c.cmd.scan_end_arg
+                               : static_cast<double>(c.cmd.scan_begin_arg);
+    const auto period = static_cast<std::int64_t>(std::llround(scan_ns * e.scan_clock().scale));
     c.clock = std::thread(shake::emu::wall_clock, &d, period);
   }
   return 0;

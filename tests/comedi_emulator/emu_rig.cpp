@@ -110,7 +110,9 @@ void RigLink::step() {
       target = std::min(target, rig_.hydraulics.low_pressure_pa);
     plant_->set_supply_target(std::max(target, 0.0));
     plant_->step(command_);
-    pressed_ = estop_at_ >= 0 && static_cast<long>(plant_->tick()) >= estop_at_;
+    const auto tick = static_cast<long>(plant_->tick());
+    pressed_ = estop_at_ >= 0 && tick >= estop_at_ &&
+               (estop_release_at_ < 0 || tick < estop_release_at_);
     publish();
   }
 }

@@ -20,6 +20,8 @@ class RigLink {
   /// A hardware-timed scan: the board's clock ticks the plant whether or not outputs changed.
   void before_scan();
   void set_estop_at(long tick) { estop_at_ = tick; }
+  /// The injected e-stop released (the button pulled out, the wire reconnected) at `tick`.
+  void set_estop_release_at(long tick) { estop_release_at_ = tick; }
   [[nodiscard]] plant::Plant& plant() { return *plant_; }
 
  private:
@@ -49,6 +51,7 @@ class RigLink {
   std::vector<double> command_, disp_, pres_, acc_;
   bool dirty_ = false;
   long estop_at_ = -1;
+  long estop_release_at_ = -1;
   bool published_ = false;
   bool pressed_ = false;  ///< the injected e-stop, as of the last step
   /// The pump contactor after the watchdog relay dropped (closed again by enable off, then on).

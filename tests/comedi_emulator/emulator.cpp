@@ -108,11 +108,17 @@ void Emulator::add_fault(const std::string& item) {
   } else if (kind == "board") {
     const auto colon = arg.rfind(':');
     if (EmuDevice* d = find(arg.substr(0, colon))) d->board.board = arg.substr(colon + 1);
-  } else if (kind == "fail_ioctl" || kind == "fail_ioctl_sticky") {
+  } else if (kind == "fail_ioctl" || kind == "fail_ioctl_sticky" || kind == "unplug_at") {
     const auto at = arg.find('@');
     if (EmuDevice* d = find(arg.substr(0, at))) {
       d->fail_from = static_cast<long>(d->insnlists) + std::atol(arg.c_str() + at + 1);
-      d->fail_sticky = kind == "fail_ioctl_sticky";
+      d->fail_sticky = kind != "fail_ioctl";
+      d->fail_errno = kind == "unplug_at" ? ENODEV : EIO;
+    }
+  } else if (kind == "etime_at") {
+    const auto at = arg.find('@');
+    if (EmuDevice* d = find(arg.substr(0, at))) {
+      d->etime_at = static_cast<long>(d->insnlists) + std::atol(arg.c_str() + at + 1);
     }
   } else if (kind == "stuck") {
     // DEV:SUB:CHAN; the device path has no ':'
@@ -134,11 +140,15 @@ void Emulator::add_fault(const std::string& item) {
   } else if (kind == "estop_at") {
     estop_at_ = std::atol(arg.c_str());
     if (rig_) rig_->set_estop_at(estop_at_);
+  } else if (kind == "estop_release_at") {
+    if (rig_) rig_->set_estop_release_at(std::atol(arg.c_str()));
   } else if (kind == "clear_ioctl") {
     if (EmuDevice* d = find(arg)) {
       d->fail_from = -1;
       d->fail_sticky = false;
       d->failing = false;
+      d->fail_errno = EIO;
+      d->etime_at = -1;
     }
   }
 }

@@ -11,9 +11,18 @@
 //     fail_ioctl=DEV@N        from DEV's N-th instruction list on, every list fails (EIO)
 //                             until DEV is closed and reopened (a reset recovers)
 //     fail_ioctl_sticky=DEV@N the same, and reopening DEV fails too (still broken)
+//     etime_at=DEV@N          the N-th instruction list's analogue read never completes its
+//                             conversion: that list fails with ETIME (ni_mio_common.c's
+//                             ni_ai_insn_read gives up on the FIFO so), the instructions
+//                             before it in the list having run; the next list works
+//     unplug_at=DEV@N         from DEV's N-th instruction list on the board is gone: every
+//                             list fails with ENODEV, and so does reopening it (comedi_fops.c
+//                             on a detached device)
 //     stuck=DEV:SUB:CHAN      that input repeats its last sample for ever
 //     estop_at=N              the e-stop line (rig file's digital.estop) asserts at plant
 //                             tick N and the pump stops (the interlock's own action)
+//     estop_release_at=N      and is released again at plant tick N (the button pulled out,
+//                             the cut wire reconnected)
 //   SHAKE_EMU_DUMP    a folder: at each comedi_close, the device's output pins are written
 //                     to DUMP/<device name>.pins ("ao SUB CHAN VOLTS", "dio SUB BITS", "writes N"),
 //                     so a test can see what the boards hold after the daemon has exited
@@ -38,6 +47,7 @@
 #include <comedilib.h>
 
 #include <atomic>
+#include <cerrno>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -79,6 +89,8 @@ struct EmuDevice {
   long fail_from = -1;       ///< instruction-list index from which lists fail (-1: never)
   bool fail_sticky = false;  ///< reopening fails too
   bool failing = false;      ///< failing now
+  int fail_errno = EIO;      ///< what a failing list (and a sticky reopen) returns
+  long etime_at = -1;        ///< instruction-list index whose analogue read times out (-1: none)
   unsigned long insnlists = 0, insns = 0, channel_calls = 0, opens = 0;
   unsigned long writes = 0;  ///< calls that changed an output pin or a line's direction
 };

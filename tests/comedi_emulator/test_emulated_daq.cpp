@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <fstream>
 #include <thread>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "daemon/rt/clock.hpp"
 #include "daemon/rt/periodic_loop.hpp"
 #include "hal/comedi_backend.hpp"
+#include "hal/comedi_scan.hpp"
 #include "support/no_alloc_guard.hpp"
 
 namespace shake::hal::emulated_daq_test {
@@ -284,6 +286,56 @@ TEST_F(EmulatedDaq, OnlyASubdeviceThatTakesInputCommandsCanBeTheReadSubdevice) {
   EXPECT_EQ(comedi_set_read_subdevice(h, 0), 0);
   EXPECT_EQ(comedi_get_read_subdevice(h), 0);
   comedi_close(h);
+}
+
+// Advantech's PCI-1710 (adv_pci1710.c, pci171x_ai_cmdtest) starts no scan by a timer: its
+// scans follow one another (scan_begin TRIG_FOLLOW), the channels converted across the whole
+// period. The scan is refused naming that, not turned silently into one that skews the inputs.
+TEST_F(EmulatedDaq, ABoardWhoseScansOnlyFollowOneAnotherIsRefusedNamingWhy) {
+  std::string text = test::emulated_rig_text_elsewhere();
+  const std::string entry = "      - {path: /dev/comedi2, driver: ni_pcimio, board: pci-6225,";
+  const auto at = text.find(entry);
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at, "      - {path: /dev/comedi3, driver: adv_pci1710, board: pci1710}\n");
+  const std::string path = ::testing::TempDir() + "rig-with-pci1710.yaml";
+  std::ofstream(path) << text;
+  setenv("SHAKE_EMU_RIG", path.c_str(), 1);
+  setenv("SHAKE_EMU_PLANT", "0", 1);
+  emu.reset("");
+  comedi_t* h = comedi_open("/dev/comedi3");
+  ASSERT_NE(h, nullptr);
+  EXPECT_STREQ(comedi_get_driver_name(h), "adv_pci1710");
+  comedi_cmd mask{};
+  ASSERT_EQ(comedi_get_cmd_src_mask(h, 0, &mask), 0);
+  EXPECT_EQ(mask.scan_begin_src, static_cast<unsigned>(TRIG_FOLLOW));
+  EXPECT_EQ(mask.convert_src, static_cast<unsigned>(TRIG_TIMER | TRIG_EXT));
+  std::vector<unsigned> chanspecs;
+  for (unsigned c = 0; c < 8; ++c) chanspecs.push_back(CR_PACK(c, 4, AREF_GROUND));
+  ComediScan scan;
+  const auto err = scan.setup(h, "/dev/comedi3", 0, chanspecs, 1'000'000);
+  ASSERT_TRUE(err.has_value());
+  expect_has(*err, "/dev/comedi3 subdevice 0: pacing: daq: this board starts no scan by a timer "
+                   "(its command offers scan_begin TRIG_FOLLOW only)");
+  expect_has(*err, "use pacing: software with it");
+  EXPECT_EQ(emu.count("/dev/comedi3", 5), 0u) << "no acquisition was started";
+  // The board's own command, as its driver takes it: scans back to back, 125 us per
+  // conversion (its 8254 on a 10 MHz base steps 100 ns: step 4 rounds to it).
+  comedi_cmd own{};
+  own.subdev = 0;
+  own.start_src = TRIG_NOW;
+  own.scan_begin_src = TRIG_FOLLOW;
+  own.convert_src = TRIG_TIMER;
+  own.convert_arg = 125'030;
+  own.scan_end_src = TRIG_COUNT;
+  own.scan_end_arg = 8;
+  own.stop_src = TRIG_NONE;
+  own.chanlist = chanspecs.data();
+  own.chanlist_len = 8;
+  EXPECT_EQ(comedi_command_test(h, &own), 4);
+  EXPECT_EQ(own.convert_arg, 125'000u);
+  EXPECT_EQ(comedi_command_test(h, &own), 0);
+  comedi_close(h);
+  setenv("SHAKE_EMU_RIG", test::emulated_rig_path().c_str(), 1);
 }
 
 TEST_F(EmulatedDaq, ThePacedTickAllocatesNothing) {

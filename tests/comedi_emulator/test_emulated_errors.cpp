@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <utility>
@@ -184,6 +185,57 @@ TEST_F(EmulatedErrors, AReconfigureOfAStillBrokenBoardRefusesWithItsMessage) {
   const auto err = b.configure(rig);
   ASSERT_TRUE(err.has_value());
   expect_has(*err, "cannot open /dev/comedi0: Input/output error");
+  EXPECT_EQ(b.state(), State::Unconfigured);
+}
+
+// ni_mio_common.c's ni_ai_insn_read gives up on a conversion that never reaches the FIFO with
+// -ETIME: the tick's read fails with the board named and comedilib's words for it, the
+// station's null still reaches the outputs, and a reconfigure (`reset`) recovers.
+TEST_F(EmulatedErrors, AConversionThatTimesOutLatchesErrorNamingItAndResetRecovers) {
+  emu.restart(false);
+  ASSERT_EQ(b.configure(rig), std::nullopt);
+  ASSERT_EQ(b.activate(), std::nullopt);
+  SensorFrame s;
+  CommandFrame c;
+  c.actuators = 16;
+  ASSERT_EQ(b.read(s), IoStatus::Ok);
+  ASSERT_EQ(b.write(c), IoStatus::Ok);
+  emu.fault("etime_at=/dev/comedi2@0");
+  EXPECT_EQ(b.read(s), IoStatus::Error);
+  EXPECT_EQ(b.state(), State::Error);
+  expect_has(b.last_error(), "/dev/comedi2 (ni_pcimio pci-6225): comedi_do_insnlist of its 50 inputs");
+  expect_has(b.last_error(), std::strerror(ETIME));
+  c.valve.fill(0.0);
+  EXPECT_EQ(b.write(c), IoStatus::Error);
+  EXPECT_NEAR(emu.volts("/dev/comedi0", 1, 0), 0.0, 2e-3) << "the null reached the valves";
+  ASSERT_EQ(b.configure(rig), std::nullopt) << b.last_error();
+  EXPECT_EQ(b.read(s), IoStatus::Ok);
+}
+
+// A board that goes away mid-run (comedi_fops.c answers every call on a detached device with
+// -ENODEV): the tick fails naming the board and "No such device", the other boards still take
+// the null, and a reconfigure is refused with the same words until the board is back.
+TEST_F(EmulatedErrors, ABoardUnpluggedMidRunLatchesErrorAndReconfigureSaysItIsGone) {
+  emu.restart(false);
+  ASSERT_EQ(b.configure(rig), std::nullopt);
+  ASSERT_EQ(b.activate(), std::nullopt);
+  SensorFrame s;
+  CommandFrame c;
+  c.actuators = 16;
+  c.valve.fill(0.3);
+  ASSERT_EQ(b.read(s), IoStatus::Ok);
+  ASSERT_EQ(b.write(c), IoStatus::Ok);
+  emu.fault("unplug_at=/dev/comedi0@0");
+  EXPECT_EQ(b.read(s), IoStatus::Ok) << "the input board still answers";
+  EXPECT_EQ(b.write(c), IoStatus::Error);
+  expect_has(b.last_error(), "/dev/comedi0 (ni_pcimio pci-6733): comedi_do_insnlist of its 8 outputs");
+  expect_has(b.last_error(), std::strerror(ENODEV));
+  c.valve.fill(0.0);
+  EXPECT_EQ(b.write(c), IoStatus::Error);
+  EXPECT_NEAR(emu.volts("/dev/comedi1", 1, 0), 0.0, 2e-3) << "T2's valves took the null";
+  const auto err = b.configure(rig);
+  ASSERT_TRUE(err.has_value());
+  expect_has(*err, std::string("cannot open /dev/comedi0: ") + std::strerror(ENODEV));
   EXPECT_EQ(b.state(), State::Unconfigured);
 }
 
