@@ -84,7 +84,8 @@ TEST(NoAllocGuard, ProbeCountsTheCAllocatorAndEigen) {
   ASSERT_EQ(posix_memalign(&al, 64, 128), 0);
   escape(al);
   std::free(al);
-  EXPECT_EQ(probe.allocations(), 4U);
+  // Under TSan, posix_memalign runs no hook (no_alloc_guard.hpp): the other three are seen.
+  EXPECT_EQ(probe.allocations(), shake::test::under_thread_sanitizer() ? 3U : 4U);
   // A sanitizer's realloc is a new block and the old one freed, and its hooks see both.
   EXPECT_EQ(probe.deallocations(), shake::test::under_sanitizer() ? 4U : 3U);
 

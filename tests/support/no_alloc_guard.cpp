@@ -19,6 +19,13 @@
 #define SHAKE_SANITIZED 1
 #endif
 #endif
+#if defined(__SANITIZE_THREAD__)
+#define SHAKE_THREAD_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define SHAKE_THREAD_SANITIZED 1
+#endif
+#endif
 #if defined(SHAKE_SANITIZED)
 #include <sanitizer/allocator_interface.h>
 #endif
@@ -233,6 +240,14 @@ NoAllocGuard::~NoAllocGuard() {
 
 bool under_sanitizer() noexcept {
 #if defined(SHAKE_SANITIZED)
+  return true;
+#else
+  return false;
+#endif
+}
+
+bool under_thread_sanitizer() noexcept {
+#if defined(SHAKE_THREAD_SANITIZED)
   return true;
 #else
   return false;

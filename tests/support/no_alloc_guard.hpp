@@ -55,5 +55,9 @@ class NoAllocGuard {
 
 /// Built under ASan or TSan (the counts come from their allocator's hooks).
 bool under_sanitizer() noexcept;
+/// Built under TSan, whose runtime (clang 14's) runs no hook for posix_memalign: the one C
+/// allocation the guard does not see there (malloc, calloc, realloc and every operator new it
+/// does; measured, tests/daemon/test_rt_no_alloc_guard.cpp).
+bool under_thread_sanitizer() noexcept;
 
 }  // namespace shake::test
