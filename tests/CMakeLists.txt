@@ -1,6 +1,17 @@
 # One GoogleTest executable per layer; each test is a CTest test (gtest_discover_tests).
 include(GoogleTest)
 
+# shake_glue_test(<target>): a test program whose own code is glue around the libraries (the
+# daemon's unit tests, the processes they start, the CLI, the config, the HAL, the plant and
+# the emulated boards) compiles without optimisation: in a quarter of the time (clang 14:
+# test_daemon's largest batch 36 s against 140 s at -O2), while the code it exercises is the
+# libraries', built as shipped. Not the control and integration tests, whose own code runs
+# the numerics and closed loops. glibc's _FORTIFY_SOURCE needs optimisation: off there.
+function(shake_glue_test target)
+  target_compile_options(${target} PRIVATE -O0)
+  set_target_properties(${target} PROPERTIES SHAKE_NO_FORTIFY ON)
+endfunction()
+
 # shake_add_test_dir(<folder> <libs...>): tests/<folder>/test_*.cpp -> test_<folder>.
 function(shake_add_test_dir folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp)
@@ -40,12 +51,16 @@ target_include_directories(shake_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(shake_test_support PUBLIC shake::build_flags GTest::gtest)
 
 shake_add_test_dir(config shake::config)
+shake_glue_test(test_config)
 shake_add_test_dir(plant_sim shake::plant_sim shake::config)
+shake_glue_test(test_plant_sim)
 shake_add_test_dir(hal shake::hal shake::config shake::test_support)
+shake_glue_test(test_hal)
 shake_add_test_dir(control shake::control shake::test_support)
 # test_io_signal_file writes a foreign HDF5 file of its own.
 target_link_libraries(test_control PRIVATE PkgConfig::hdf5)
 shake_add_test_dir(daemon shake::daemon shake::test_support)
+shake_glue_test(test_daemon)
 set(shake_one_process_suites_integration ClosedLoop RealRecord FlexibleDeck Every/FlexibleDeckRecord)
 shake_add_test_dir(integration shake::daemon shake::test_support)
 # The tsan stage's program: the no-allocation guard's own tests, and the test files whose code
@@ -64,6 +79,7 @@ if(SHAKE_SANITIZE_THREAD)
   target_compile_definitions(test_threads PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SHAKE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/integration/fixtures"
     SHAKE_DATA_DIR="${PROJECT_SOURCE_DIR}/data" SHAKE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  shake_glue_test(test_threads)
   gtest_discover_tests(test_threads DISCOVERY_TIMEOUT 60 PROPERTIES LABELS threads)
 endif()
 add_subdirectory(cli)

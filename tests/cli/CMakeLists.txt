@@ -10,4 +10,5 @@ target_compile_definitions(test_cli PRIVATE
   SHAKE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   SHAKE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(test_cli shaketabled shakectl)
+shake_glue_test(test_cli)
 gtest_discover_tests(test_cli DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli)

@@ -29,6 +29,7 @@ target_link_libraries(test_comedi_emulated PRIVATE shake::hal shake::rt shake::c
 target_include_directories(test_comedi_emulated PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_comedi_emulated PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_comedi_emulated shake_comedi_emulator)
+shake_glue_test(test_comedi_emulated)
 set(SHAKE_COMEDI_EMULATOR ${CMAKE_CURRENT_BINARY_DIR}/libshake_comedi_emulator.so
     CACHE INTERNAL "the emulated Comedi boards, for LD_PRELOAD")
 # The rig file (SHAKE_EMU_RIG) is set by the tests themselves (emulated_board.hpp).
@@ -54,6 +55,7 @@ target_compile_definitions(test_emulated_daemon PRIVATE
   SHAKETABLED="$<TARGET_FILE:shaketabled>" SHAKECTL="$<TARGET_FILE:shakectl>"
   SHAKE_COMEDI_EMULATOR="${SHAKE_COMEDI_EMULATOR}")
 add_dependencies(test_emulated_daemon shaketabled shakectl shake_comedi_emulator)
+shake_glue_test(test_emulated_daemon)
 gtest_discover_tests(test_emulated_daemon DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS comedi_emulated TIMEOUT 120 RUN_SERIAL TRUE)
 
@@ -64,6 +66,7 @@ target_link_libraries(test_emulated_campaign PRIVATE shake::daemon GTest::gtest_
 target_include_directories(test_emulated_campaign PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(test_emulated_campaign PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_emulated_campaign shake_comedi_emulator)
+shake_glue_test(test_emulated_campaign)
 gtest_discover_tests(test_emulated_campaign DISCOVERY_TIMEOUT 60 TEST_FILTER "-*RealClock.*"
   PROPERTIES LABELS comedi_emulated TIMEOUT 600 ENVIRONMENT "LD_PRELOAD=${SHAKE_COMEDI_EMULATOR}")
 gtest_discover_tests(test_emulated_campaign DISCOVERY_TIMEOUT 60 TEST_FILTER "*RealClock.*"

@@ -17,6 +17,7 @@ function(shake_daemon_process_test name)
     SHAKETABLED="$<TARGET_FILE:shaketabled>"
     SHAKECTL="$<TARGET_FILE:shakectl>")
   add_dependencies(${name} shaketabled shakectl)
+  shake_glue_test(${name})
 endfunction()
 
 shake_daemon_process_test(test_daemon_process ${daemon_process_tests})
