@@ -9,6 +9,8 @@
 #include <pwd.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -202,8 +204,8 @@ bool step_preflight(Session& s) {
 }
 
 bool step_probe(Session& s) {
-  Daemon d;
-  if (!d.connect(s.socket)) {
+  const bool daemon_running = !Daemon{}.connect(s.socket).has_value();
+  if (daemon_running) {
     return s.note("probe", "fail",
                   {{"error", "the daemon is running at " + s.socket +
                                  ": stop it first (the probe cannot read boards it holds)"}});
