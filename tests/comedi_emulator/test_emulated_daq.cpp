@@ -3,6 +3,7 @@
 // buffer overrun and a stalled scan clock as named faults with the valves at null, recovery by
 // reconfiguring, the board's refusal of a period named, and no allocation in the tick.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -297,7 +298,8 @@ TEST_F(EmulatedDaq, ABoardWhoseScansOnlyFollowOneAnotherIsRefusedNamingWhy) {
   const auto at = text.find(entry);
   ASSERT_NE(at, std::string::npos);
   text.insert(at, "      - {path: /dev/comedi3, driver: adv_pci1710, board: pci1710}\n");
-  const std::string path = ::testing::TempDir() + "rig-with-pci1710.yaml";
+  const std::string path =
+      ::testing::TempDir() + "rig-with-pci1710-" + std::to_string(::getpid()) + ".yaml";
   std::ofstream(path) << text;
   setenv("SHAKE_EMU_RIG", path.c_str(), 1);
   setenv("SHAKE_EMU_PLANT", "0", 1);

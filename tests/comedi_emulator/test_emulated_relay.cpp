@@ -4,6 +4,7 @@
 // drop-out time it drops them: no valve current, the pump stops and stays off until its enable
 // has been off once. The relay keeps wall time, so these tests wait for it (margins of 3x).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -34,7 +35,10 @@ std::string rig_with_heartbeat() {
   text.insert(eol + 1,
               "      heartbeat: {device: /dev/comedi2, subdevice: 2, channel: 2, relay_drop_ms: " +
                   std::to_string(kDropMs) + "}\n");
-  const std::string path = ::testing::TempDir() + "comedi-heartbeat.yaml";
+  // One file per process: CTest runs this suite's tests side by side, and a file another test
+  // is rewriting reads as empty.
+  const std::string path =
+      ::testing::TempDir() + "comedi-heartbeat-" + std::to_string(::getpid()) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
