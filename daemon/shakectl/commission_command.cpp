@@ -113,6 +113,11 @@ Answer ask(const std::string& question) {
   return a;
 }
 
+/// A step a person judges: their y is a pass, n a fail, anything else a skip.
+const char* result_of(const Answer& a) {
+  return a.letter == 'y' ? "pass" : a.letter == 'n' ? "fail" : "skipped";
+}
+
 json answer_json(const Answer& a) {
   return {{"answer", std::string(1, a.letter)}, {"note", a.note}};
 }
@@ -128,6 +133,14 @@ class Daemon {
     while (auto line = client_.read_line()) {
       json reply = json::parse(*line, nullptr, false);
       if (reply.is_object() && reply.value("id", -1) == id_) return reply;
+    }
+    return std::nullopt;
+  }
+  /// The next event named `name` on this connection (nullopt when the daemon closed it).
+  std::optional<json> next_event(const std::string& name) {
+    while (auto line = client_.read_line()) {
+      json event = json::parse(*line, nullptr, false);
+      if (event.is_object() && event.value("event", std::string()) == name) return event;
     }
     return std::nullopt;
   }
@@ -302,7 +315,7 @@ bool step_heartbeat(Session& s) {
       "heartbeat wire). Did the relay drop within relay_drop_ms, open the amplifiers' enable and "
       "the pump contactor, and the pump stay off when the pulses came back?");
   ev["operator"] = answer_json(a);
-  return s.note("heartbeat", a.letter == 'y' ? "pass" : a.letter == 'n' ? "fail" : "skipped", ev);
+  return s.note("heartbeat", result_of(a), ev);
 }
 
 bool step_sensors(Session& s) {
@@ -321,12 +334,15 @@ bool step_sensors(Session& s) {
     return s.note("sensors", "fail", ev);
   }
   ev["signals"] = signals;
+  // One reading of each, in the signals' order and units (m, MPa, g), to compare by hand.
+  const auto sample = d.next_event("sample");
+  ev["values"] = sample ? sample->value("values", json::array()) : json::array();
   const Answer a = ask(
       "Move each actuator (or its LVDT core) a known distance, load each pressure transducer "
       "against a gauge, tilt each accelerometer (1 g), watching `shakectl monitor`. Are every "
       "sign and scale right?");
   ev["operator"] = answer_json(a);
-  return s.note("sensors", a.letter == 'y' ? "pass" : a.letter == 'n' ? "fail" : "skipped", ev);
+  return s.note("sensors", result_of(a), ev);
 }
 
 bool step_polarity(Session& s) {
@@ -359,7 +375,7 @@ bool step_closed_loop(Session& s) {
       "Close the loop at low gain (`set` each DOF's kp to a fraction of the tuned one), hold, "
       "then small steps, raising the gains towards the tuned values. Did it hold and follow "
       "without a trip?");
-  return s.note("closed-loop", a.letter == 'y' ? "pass" : a.letter == 'n' ? "fail" : "skipped",
+  return s.note("closed-loop", result_of(a),
                 {{"operator", answer_json(a)}});
 }
 

@@ -32,9 +32,22 @@ std::string line_tag(const std::string& needle) {
 class EmulatedErrors : public ::testing::Test {
  protected:
   void SetUp() override { rig = test::emulated_rig(); }
+  /// Fresh boards, the backend configured and active, one good tick with every valve at
+  /// `valve`.
+  void run_one_tick(double valve) {
+    emu.restart(false);
+    ASSERT_EQ(b.configure(rig), std::nullopt);
+    ASSERT_EQ(b.activate(), std::nullopt);
+    out.actuators = 16;
+    out.valve.fill(valve);
+    ASSERT_EQ(b.read(in), IoStatus::Ok);
+    ASSERT_EQ(b.write(out), IoStatus::Ok);
+  }
   Emu emu;
   config::RigConfig rig;
   ComediBackend b;
+  SensorFrame in;
+  CommandFrame out;
 };
 
 TEST_F(EmulatedErrors, AMissingDeviceIsNamedWithItsKeyAndLine) {
@@ -137,18 +150,10 @@ TEST_F(EmulatedErrors, TwoIdenticalBoardsWhoseMinorsSwappedAreToldApartByPciSlot
 }
 
 TEST_F(EmulatedErrors, AFailingBoardLatchesErrorNamesItAndTheOthersWriteWhatTheyAreGiven) {
-  emu.restart(false);
-  ASSERT_EQ(b.configure(rig), std::nullopt);
-  ASSERT_EQ(b.activate(), std::nullopt);
-  SensorFrame s;
-  CommandFrame c;
-  c.actuators = 16;
-  c.valve.fill(0.3);
-  ASSERT_EQ(b.read(s), IoStatus::Ok);
-  ASSERT_EQ(b.write(c), IoStatus::Ok);
+  run_one_tick(0.3);
   ASSERT_NEAR(emu.volts("/dev/comedi0", 1, 0), 3.0, 1e-3);
   emu.fault("fail_ioctl=/dev/comedi2@0");
-  EXPECT_EQ(b.read(s), IoStatus::Error);
+  EXPECT_EQ(b.read(in), IoStatus::Error);
   EXPECT_EQ(b.state(), State::Error);
   const std::string err = b.last_error();
   expect_has(err, "/dev/comedi2 (ni_pcimio pci-6225): comedi_do_insnlist of its 50 inputs");
@@ -158,15 +163,15 @@ TEST_F(EmulatedErrors, AFailingBoardLatchesErrorNamesItAndTheOthersWriteWhatThey
   // caller (the station, RigSessionIoError below) sends null, which the boards that still
   // answer carry out.
   EXPECT_NEAR(emu.volts("/dev/comedi0", 1, 0), 3.0, 1e-3);
-  c.valve.fill(0.0);
-  EXPECT_EQ(b.write(c), IoStatus::Error);  // Error reported on every call
+  out.valve.fill(0.0);
+  EXPECT_EQ(b.write(out), IoStatus::Error);  // Error reported on every call
   EXPECT_NEAR(emu.volts("/dev/comedi0", 1, 0), 0.0, 1e-3);
   EXPECT_NEAR(emu.volts("/dev/comedi1", 1, 4), 0.0, 1e-3);
 
   // `reset`: a new configure closes and reopens the boards, and the board answers again.
   ASSERT_EQ(b.configure(rig), std::nullopt) << b.last_error();
   EXPECT_EQ(b.state(), State::Inactive);
-  EXPECT_EQ(b.read(s), IoStatus::Ok);
+  EXPECT_EQ(b.read(in), IoStatus::Ok);
   EXPECT_TRUE(b.last_error().empty());
 }
 
@@ -192,46 +197,31 @@ TEST_F(EmulatedErrors, AReconfigureOfAStillBrokenBoardRefusesWithItsMessage) {
 // -ETIME: the tick's read fails with the board named and comedilib's words for it, the
 // station's null still reaches the outputs, and a reconfigure (`reset`) recovers.
 TEST_F(EmulatedErrors, AConversionThatTimesOutLatchesErrorNamingItAndResetRecovers) {
-  emu.restart(false);
-  ASSERT_EQ(b.configure(rig), std::nullopt);
-  ASSERT_EQ(b.activate(), std::nullopt);
-  SensorFrame s;
-  CommandFrame c;
-  c.actuators = 16;
-  ASSERT_EQ(b.read(s), IoStatus::Ok);
-  ASSERT_EQ(b.write(c), IoStatus::Ok);
+  run_one_tick(0.0);
   emu.fault("etime_at=/dev/comedi2@0");
-  EXPECT_EQ(b.read(s), IoStatus::Error);
+  EXPECT_EQ(b.read(in), IoStatus::Error);
   EXPECT_EQ(b.state(), State::Error);
   expect_has(b.last_error(), "/dev/comedi2 (ni_pcimio pci-6225): comedi_do_insnlist of its 50 inputs");
   expect_has(b.last_error(), std::strerror(ETIME));
-  c.valve.fill(0.0);
-  EXPECT_EQ(b.write(c), IoStatus::Error);
+  out.valve.fill(0.0);
+  EXPECT_EQ(b.write(out), IoStatus::Error);
   EXPECT_NEAR(emu.volts("/dev/comedi0", 1, 0), 0.0, 2e-3) << "the null reached the valves";
   ASSERT_EQ(b.configure(rig), std::nullopt) << b.last_error();
-  EXPECT_EQ(b.read(s), IoStatus::Ok);
+  EXPECT_EQ(b.read(in), IoStatus::Ok);
 }
 
 // A board that goes away mid-run (comedi_fops.c answers every call on a detached device with
 // -ENODEV): the tick fails naming the board and "No such device", the other boards still take
 // the null, and a reconfigure is refused with the same words until the board is back.
 TEST_F(EmulatedErrors, ABoardUnpluggedMidRunLatchesErrorAndReconfigureSaysItIsGone) {
-  emu.restart(false);
-  ASSERT_EQ(b.configure(rig), std::nullopt);
-  ASSERT_EQ(b.activate(), std::nullopt);
-  SensorFrame s;
-  CommandFrame c;
-  c.actuators = 16;
-  c.valve.fill(0.3);
-  ASSERT_EQ(b.read(s), IoStatus::Ok);
-  ASSERT_EQ(b.write(c), IoStatus::Ok);
+  run_one_tick(0.3);
   emu.fault("unplug_at=/dev/comedi0@0");
-  EXPECT_EQ(b.read(s), IoStatus::Ok) << "the input board still answers";
-  EXPECT_EQ(b.write(c), IoStatus::Error);
+  EXPECT_EQ(b.read(in), IoStatus::Ok) << "the input board still answers";
+  EXPECT_EQ(b.write(out), IoStatus::Error);
   expect_has(b.last_error(), "/dev/comedi0 (ni_pcimio pci-6733): comedi_do_insnlist of its 8 outputs");
   expect_has(b.last_error(), std::strerror(ENODEV));
-  c.valve.fill(0.0);
-  EXPECT_EQ(b.write(c), IoStatus::Error);
+  out.valve.fill(0.0);
+  EXPECT_EQ(b.write(out), IoStatus::Error);
   EXPECT_NEAR(emu.volts("/dev/comedi1", 1, 0), 0.0, 2e-3) << "T2's valves took the null";
   const auto err = b.configure(rig);
   ASSERT_TRUE(err.has_value());

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <string>
@@ -65,7 +66,10 @@ class EmulatedRelay : public ::testing::Test {
       ASSERT_EQ(b.write(c), IoStatus::Ok) << b.last_error();
     }
   }
-  void TearDown() override { setenv("SHAKE_EMU_RIG", test::emulated_rig_path().c_str(), 1); }
+  void TearDown() override {
+    setenv("SHAKE_EMU_RIG", test::emulated_rig_path().c_str(), 1);
+    if (!path.empty()) std::remove(path.c_str());
+  }
   Emu emu;
   std::string path;
   config::RigConfig rig;

@@ -47,8 +47,8 @@ ProcessResult commission(const DaemonProcess& d, const std::string& steps,
 }
 
 TEST(EmulatedCommission, ThePreflightAndTheProbeAreRecordedWithEachBoardsCalibration) {
-  char tmpl[] = "/tmp/shake-commission-XXXXXX";
-  const std::string dir = mkdtemp(tmpl);
+  const TempDir temp;
+  const std::string dir = temp.path().string();
   std::ofstream(dir + "/rig.yaml") << emulated_rig_text_elsewhere();
   // The daemon stopped (nothing on the socket): the probe opens the boards itself.
   const ProcessResult r = run_process(
@@ -79,7 +79,6 @@ TEST(EmulatedCommission, ThePreflightAndTheProbeAreRecordedWithEachBoardsCalibra
             std::string::npos);
   EXPECT_EQ(step(rec, "loopback").at("result"), "skipped");
   EXPECT_EQ(r.exit_code, preflight.at("result") == "pass" ? 0 : 1) << r.output;
-  std::filesystem::remove_all(dir);
 }
 
 // With the daemon running the probe is refused (it could not read the boards the daemon holds);
@@ -140,6 +139,8 @@ TEST(EmulatedCommission, TheCutWireLatchesEstopRefusesResetUntilClosedAndAnswers
   EXPECT_EQ(sensors.at("result"), "fail");
   EXPECT_EQ(sensors.at("evidence").at("operator").at("note"), "T1_X1 LVDT reads negative");
   EXPECT_EQ(sensors.at("evidence").at("signals").size(), 48u);
+  ASSERT_EQ(sensors.at("evidence").at("values").size(), 48u) << sensors.dump(2);
+  EXPECT_TRUE(sensors.at("evidence").at("values")[0].is_number()) << "T1_Z1's displacement";
   EXPECT_EQ(step(rec, "closed-loop").at("result"), "skipped");
   EXPECT_EQ(r.exit_code, 1) << r.output;
 }
