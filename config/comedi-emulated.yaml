@@ -177,6 +177,26 @@ backend:
       hp_solenoid: {device: /dev/comedi2, subdevice: 2, channel: 1}    # high-pressure solenoid
       estop: {device: /dev/comedi2, subdevice: 2, channel: 3, active_low: true}   # wired NC chain
       pressure_ok: {device: /dev/comedi2, subdevice: 2, channel: 4}    # HPU pressure-OK contact
+    # Commissioning: each valve output and the HPU set-point wired (beside its load) to a spare
+    # input of the PCI-6225, for `shaketabled --loopback` (docs/commissioning.md, "Loopback").
+    loopback:
+      - {output: T1_Z1, input: {device: /dev/comedi2, subdevice: 0, channel: 49}}
+      - {output: T1_Z2, input: {device: /dev/comedi2, subdevice: 0, channel: 50}}
+      - {output: T1_Z3, input: {device: /dev/comedi2, subdevice: 0, channel: 51}}
+      - {output: T1_Z4, input: {device: /dev/comedi2, subdevice: 0, channel: 52}}
+      - {output: T1_X1, input: {device: /dev/comedi2, subdevice: 0, channel: 53}}
+      - {output: T1_X2, input: {device: /dev/comedi2, subdevice: 0, channel: 54}}
+      - {output: T1_Y1, input: {device: /dev/comedi2, subdevice: 0, channel: 55}}
+      - {output: T1_Y2, input: {device: /dev/comedi2, subdevice: 0, channel: 56}}
+      - {output: T2_Z1, input: {device: /dev/comedi2, subdevice: 0, channel: 57}}
+      - {output: T2_Z2, input: {device: /dev/comedi2, subdevice: 0, channel: 58}}
+      - {output: T2_Z3, input: {device: /dev/comedi2, subdevice: 0, channel: 59}}
+      - {output: T2_Z4, input: {device: /dev/comedi2, subdevice: 0, channel: 60}}
+      - {output: T2_X1, input: {device: /dev/comedi2, subdevice: 0, channel: 61}}
+      - {output: T2_X2, input: {device: /dev/comedi2, subdevice: 0, channel: 62}}
+      - {output: T2_Y1, input: {device: /dev/comedi2, subdevice: 0, channel: 63}}
+      - {output: T2_Y2, input: {device: /dev/comedi2, subdevice: 0, channel: 64}}
+      - {output: supply_pressure, input: {device: /dev/comedi2, subdevice: 0, channel: 65}}
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
   gains:                         # tuned on sim.yaml, specimen on (docs/servo.md, "Servo tuning")

@@ -181,6 +181,14 @@ backend:
       # Toggled by every servo tick: the charge pump of the external watchdog relay that drops
       # the servo amplifiers' enable and the pump when it stops (docs/commissioning.md).
       heartbeat: {device: /dev/comedi2, subdevice: 2, channel: 2, relay_drop_ms: 50}
+    # Commissioning only (`shaketabled --loopback`, pump off): outputs the lab wired, beside
+    # their load, to spare inputs, written at test volts and read back (docs/commissioning.md,
+    # "Loopback"). One valve of each PCI-6733 and the HPU set-point here; list what is wired.
+    loopback:
+      - {output: T1_Z1, input: {device: /dev/comedi2, subdevice: 0, channel: 56}}
+      - {output: T2_Z1, input: {device: /dev/comedi2, subdevice: 0, channel: 57}}
+      - {output: supply_pressure, input: {device: /dev/comedi2, subdevice: 0, channel: 58},
+         tolerance_v: 0.02}
 
 servo:                           # three-variable control per DOF (valve units per SI unit)
   gains:                         # tuned on sim.yaml, specimen on (docs/servo.md, "Servo tuning")

@@ -14,17 +14,21 @@ int line_of(const MapReader& m) {
   return mark.line >= 0 ? mark.line + 1 : 0;
 }
 
-void read_channel(MapReader& c, ComediChannel& ch, bool output) {
-  c.string("device", ch.device);
-  c.integer("subdevice", ch.subdevice, 0, 64);
-  c.integer("channel", ch.channel, 0, 1023);
-  c.integer("range", ch.range, 0, 64, kOpt);
-  c.choice("aref", ch.aref,
+void read_aref(MapReader& c, ComediAref& aref) {
+  c.choice("aref", aref,
            {{"ground", ComediAref::Ground},
             {"common", ComediAref::Common},
             {"differential", ComediAref::Differential},
             {"other", ComediAref::Other}},
            kOpt);
+}
+
+void read_channel(MapReader& c, ComediChannel& ch, bool output) {
+  c.string("device", ch.device);
+  c.integer("subdevice", ch.subdevice, 0, 64);
+  c.integer("channel", ch.channel, 0, 1023);
+  c.integer("range", ch.range, 0, 64, kOpt);
+  read_aref(c, ch.aref);
   c.choice("polarity", ch.polarity, {{"normal", 1.0}, {"inverted", -1.0}}, kOpt);
   c.number("scale", ch.scale, any_finite());
   c.number("offset", ch.offset, any_finite(), kOpt);
@@ -75,6 +79,25 @@ bool is_pci_address(const std::string& a) {
     if (std::isxdigit(static_cast<unsigned char>(a[i])) == 0) return false;
   }
   return a[11] >= '0' && a[11] <= '7';
+}
+
+void read_loopback(MapReader& m, ComediBackendConfig& b) {
+  for_each_item(m, "loopback", kOpt, [&](MapReader& l, int) {
+    ComediLoopback lb;
+    l.string("output", lb.output);  // resolved against the actuators by validate_rig
+    // A spare input: only its place; it reads volts, so it has no scale.
+    with_section(l, "input", kReq, [&](MapReader& pin) {
+      pin.string("device", lb.input.device);
+      pin.integer("subdevice", lb.input.subdevice, 0, 64);
+      pin.integer("channel", lb.input.channel, 0, 1023);
+      pin.integer("range", lb.input.range, 0, 64, kOpt);
+      read_aref(pin, lb.input.aref);
+      lb.input.line = line_of(pin);
+    });
+    l.number("tolerance_v", lb.tolerance_v, in(1e-4, 1.0), kOpt);
+    lb.line = line_of(l);
+    b.loopback.push_back(lb);
+  });
 }
 
 }  // namespace
@@ -135,6 +158,7 @@ void read_comedi_backend(MapReader& c, ComediBackendConfig& b) {
       s.number("relay_drop_ms", b.digital.heartbeat_relay_drop_ms, in(1.0, 10000.0));
     });
   });
+  read_loopback(c, b);
 }
 
 }  // namespace shake::config

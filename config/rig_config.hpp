@@ -243,6 +243,22 @@ struct ComediDeviceExpect {
 /// What paces the servo loop on Comedi boards: the CPU's clock (each tick's inputs read by
 /// instructions) or the input board's own scan clock (a hardware-timed analogue-input command
 /// whose end of scan starts the tick).
+/// A commissioning loopback: one mapped output wired (besides its load) to a spare analogue
+/// input, so that `shaketabled --loopback` can write test voltages to it, pump off, and read
+/// them back through the board's own converters and calibration (hal/comedi_loopback.hpp).
+struct ComediLoopback {
+  /// `output`: an actuator's name (its valve output) or `supply_pressure` (the power unit's
+  /// set-point output), resolved by the loader into `output_kind` and `valve`.
+  std::string output;
+  enum class Output : std::uint8_t { Valve, SupplyPressure };
+  Output output_kind = Output::Valve;
+  int valve = 0;         ///< Output::Valve: the actuator's index (its valve_outputs entry)
+  ComediChannel input;   ///< device, subdevice, channel, range, aref (its scale is unused)
+  double tolerance_v = 0.02;  ///< largest |read - written| that passes
+  int line = 0;
+  bool operator==(const ComediLoopback&) const = default;
+};
+
 enum class ComediPacing : std::uint8_t { Software, Daq };
 
 /// Comedi channel map: one entry per actuator for each quantity, in actuator order.
@@ -260,6 +276,7 @@ struct ComediBackendConfig {
   ComediChannel supply_pressure_input;                  ///< supply transducer (Pa per volt)
   std::optional<ComediChannel> supply_pressure_output;  ///< analogue pressure set-point, if any
   ComediDigitalMap digital;
+  std::vector<ComediLoopback> loopback;  ///< checked at configure, used by --loopback only
   bool operator==(const ComediBackendConfig&) const = default;
 };
 

@@ -126,8 +126,38 @@ void check_faults(const YAML::Node& top, RigConfig& rig, YamlContext& ctx) {
   }
 }
 
-void check_comedi(const YAML::Node& top, const RigConfig& rig, YamlContext& ctx) {
+/// Each loopback's `output`: an actuator (its valve output) or `supply_pressure`.
+void resolve_loopbacks(const YAML::Node& top, RigConfig& rig, YamlContext& ctx) {
+  auto& loopbacks = rig.backend.comedi.loopback;
+  for (int i = 0; i < static_cast<int>(loopbacks.size()); ++i) {
+    ComediLoopback& l = loopbacks[static_cast<std::size_t>(i)];
+    const auto error = [&](const std::string& message) {
+      ctx.error(mark_at(top, {"backend", "comedi", "loopback", i, "output"}),
+                indexed("backend.comedi.loopback", i) + ".output", message);
+    };
+    if (l.output == "supply_pressure") {
+      l.output_kind = ComediLoopback::Output::SupplyPressure;
+      if (!rig.backend.comedi.supply_pressure_output) {
+        error("supply_pressure: backend.comedi.supply_pressure_output is not configured");
+      }
+      continue;
+    }
+    l.output_kind = ComediLoopback::Output::Valve;
+    l.valve = rig.actuator_index(l.output);
+    if (l.valve < 0) {
+      const auto names = actuator_names(rig);
+      std::string message = "'" + l.output +
+                            "' is neither an actuator (its valve output) nor supply_pressure";
+      const std::string guess = closest_match(l.output, names);
+      if (!guess.empty()) message += "; did you mean '" + guess + "'?";
+      error(message);
+    }
+  }
+}
+
+void check_comedi(const YAML::Node& top, RigConfig& rig, YamlContext& ctx) {
   if (rig.backend.kind != BackendKind::Comedi) return;
+  resolve_loopbacks(top, rig, ctx);
   const auto n = static_cast<std::size_t>(rig.actuator_count());
   const std::pair<const char*, const std::vector<ComediChannel>*> lists[] = {
       {"valve_outputs", &rig.backend.comedi.valve_outputs},

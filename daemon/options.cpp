@@ -24,6 +24,10 @@ std::unique_ptr<CLI::App> make_app(Options& o) {
                 "check the file as start-up does, print its summary, and exit");
   app->add_flag("--probe", o.probe,
                 "describe the Comedi boards and read every input once (nothing written)");
+  app->add_flag("--loopback", o.loopback,
+                "write test voltages to each output wired back to an input "
+                "(backend.comedi.loopback) and read them back; the daemon stopped, the pump off; "
+                "exit 0 when every point is within its tolerance");
   app->add_flag("--preflight", o.preflight,
                 "check this machine for the servo loop (PREEMPT_RT, isolated CPU, limits, the "
                 "board's interrupt thread, governor, a latency measurement) and exit: 0 without "

@@ -14,6 +14,7 @@ struct Options {
   bool virtual_time = false;
   bool check_config = false;
   bool probe = false;        ///< --probe: describe the Comedi boards and read every input once
+  bool loopback = false;     ///< --loopback: each wired output written and read back, pump off
   bool record_exit = false;  ///< --record-exit: systemd's ExecStopPost, see exit_marker.hpp
   bool preflight = false;    ///< --preflight: whether this machine runs the loop on time
   double preflight_seconds = 2.0;  ///< --preflight-seconds: the latency measurement's length

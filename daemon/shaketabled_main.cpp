@@ -10,6 +10,7 @@
 #include "daemon/core/exit_marker.hpp"
 #include "daemon/options.hpp"
 #include "daemon/rt/preflight.hpp"
+#include "hal/comedi_loopback.hpp"
 #include "hal/comedi_probe.hpp"
 
 namespace {
@@ -42,6 +43,18 @@ int probe(const shake::daemon::Options& options) {
   const auto probed = shake::hal::probe_comedi(*result.rig);
   std::fputs((probed.text + "\n").c_str(), probed.ok ? stdout : stderr);
   return probed.ok ? kExitOk : 1;
+}
+
+/// --loopback: each wired output written at test voltages and read back; exit 1 on a failure.
+int loopback(const shake::daemon::Options& options) {
+  const auto result = shake::config::load_rig_config(options.config_path);
+  if (!result.ok()) {
+    for (const auto& e : result.errors) std::fprintf(stderr, "  %s\n", e.str().c_str());
+    return kExitUsage;
+  }
+  const auto tested = shake::hal::run_loopback(*result.rig);
+  std::fputs(tested.text.c_str(), tested.ok ? stdout : stderr);
+  return tested.ok ? kExitOk : 1;
 }
 
 /// --preflight: the machine against the rig's realtime section; exit 1 on a refusal.
@@ -93,6 +106,7 @@ int main(int argc, char** argv) {
   if (parsed.options->check_config) return check_config(*parsed.options);
   if (parsed.options->probe) return probe(*parsed.options);
   if (parsed.options->preflight) return preflight(*parsed.options);
+  if (parsed.options->loopback) return loopback(*parsed.options);
   if (parsed.options->record_exit) return record_exit(*parsed.options);
   return shake::daemon::run_daemon(*parsed.options);
 }

@@ -45,6 +45,7 @@ std::vector<std::pair<std::string, std::vector<unsigned>>> subdevices_used(
   add(m.supply_pressure_input.device, m.supply_pressure_input.subdevice);
   if (m.supply_pressure_output)
     add(m.supply_pressure_output->device, m.supply_pressure_output->subdevice);
+  for (const auto& l : m.loopback) add(l.input.device, l.input.subdevice);
   for (const auto* d : {&m.digital.pump_enable, &m.digital.hp_solenoid, &m.digital.estop,
                         &m.digital.pressure_ok, &m.digital.heartbeat}) {
     if (*d) add((*d)->device, (*d)->subdevice);
@@ -146,7 +147,7 @@ std::optional<std::string> ComediBackend::lock_one(ComediDeviceIo& dev, unsigned
 }
 
 bool ComediBackend::bind_analog(const std::string& key, const config::ComediChannel& c,
-                                AnalogIn* in, AnalogOut* out) {
+                                AnalogIn* in, AnalogOut* out, Conversion* checked) {
   const std::string where = located(file_, c.line, key);
   const int dev = device_index(c.device);
   if (dev < 0) {
@@ -175,6 +176,10 @@ bool ComediBackend::bind_analog(const std::string& key, const config::ComediChan
     problems_.push_back(where + ": " + channel_place(c.device, c.subdevice, c.channel) + " range " +
                         std::to_string(c.range) + ": " + *err);
     return false;
+  }
+  if (in == nullptr && out == nullptr) {
+    *checked = conv;
+    return true;
   }
   const unsigned chanspec = CR_PACK(chan, range, comedi_aref(c.aref));
   if (out != nullptr) {
@@ -385,6 +390,7 @@ std::optional<std::string> ComediBackend::do_configure(const config::RigConfig& 
       supply_out_.reset();
     }
   }
+  bind_loopbacks(m);
   bind_digital("estop", m.digital.estop, false, estop_);
   bind_digital("pressure_ok", m.digital.pressure_ok, false, pressure_ok_);
   bind_digital("pump_enable", m.digital.pump_enable, true, pump_);
@@ -457,6 +463,8 @@ void ComediBackend::do_release() {
   pump_.reset();
   hp_solenoid_.reset();
   heartbeat_.reset();
+  loopbacks_.clear();
+  loopback_reports_.clear();
 }
 
 void ComediBackend::set_line(const std::optional<Digital>& d, bool on) noexcept {

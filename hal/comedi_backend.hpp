@@ -74,6 +74,22 @@ class ComediBackend final : public Backend {
     const BoardCalibration* calibration = nullptr;
   };
   [[nodiscard]] std::vector<DeviceReport> devices() const;
+  /// A commissioning loopback as configure bound it (backend.comedi.loopback). Non-RT.
+  struct LoopbackReport {
+    std::string key;         ///< "backend.comedi.loopback[2]"
+    std::string output_key;  ///< the output's key, e.g. "backend.comedi.valve_outputs[0] (T1_Z1)"
+    std::string input_place; ///< "/dev/comedi2 subdevice 0 channel 56"
+    double out_min_v = 0, out_max_v = 0, in_min_v = 0, in_max_v = 0;
+    double null_v = 0;       ///< the output's safe-state volts (a valve's null, no pressure)
+    double tolerance_v = 0;
+  };
+  [[nodiscard]] const std::vector<LoopbackReport>& loopbacks() const { return loopback_reports_; }
+  /// Inactive, software pacing, not read-only: writes `volts` to loopback `i`'s output (every
+  /// other output in its safe state), reads its input `samples` times, and puts the outputs
+  /// back in their safe state. `mean_v`: the readings' mean (NaN when one read at either end
+  /// of the converter). Nullopt, or what failed. Non-RT (comedi_loopback.hpp runs it).
+  [[nodiscard]] std::optional<std::string> loopback_measure(std::size_t i, double volts,
+                                                            int samples, double& mean_v);
   /// `pacing: daq`: the hardware-timed scan as the board accepted it (null otherwise).
   [[nodiscard]] const ComediScan* scan() const { return scan_.get(); }
   [[nodiscard]] bool paces() const override { return scan_ != nullptr && !read_only_; }
@@ -117,10 +133,15 @@ class ComediBackend final : public Backend {
   /// Records a bound channel for the map-wide front-end check (check_front_end).
   void note_use(const std::string& where, int dev, int subdevice, int channel, bool analog,
                 config::ComediAref aref);
+  /// Neither `in` nor `out`: the channel is only checked and its converter made, into
+  /// `checked` (a loopback's input).
   bool bind_analog(const std::string& key, const config::ComediChannel& c, AnalogIn* in,
-                   AnalogOut* out);
+                   AnalogOut* out, Conversion* checked = nullptr);
   void bind_inputs(const char* key, const std::vector<config::ComediChannel>& map,
                    const std::vector<std::string>& names, std::vector<AnalogIn>& out);
+  /// backend.comedi.loopback: each input checked like the mapped ones (not read by the tick),
+  /// each output taken from the bound outputs. A problem goes to problems_.
+  void bind_loopbacks(const config::ComediBackendConfig& m);
   void bind_digital(const char* key, const std::optional<config::ComediDigital>& d, bool output,
                     std::optional<Digital>& out);
   void resolve_pointers();
@@ -158,6 +179,13 @@ class ComediBackend final : public Backend {
   std::vector<AnalogOut> valves_;
   std::optional<AnalogOut> supply_out_;
   std::optional<Digital> estop_, pressure_ok_, pump_, hp_solenoid_, heartbeat_;
+  struct Loopback {
+    int out_device = 0, in_device = 0;
+    unsigned out_sub = 0, out_chanspec = 0, in_sub = 0, in_chanspec = 0;
+    Conversion out_conv, in_conv;
+  };
+  std::vector<Loopback> loopbacks_;
+  std::vector<LoopbackReport> loopback_reports_;
   bool heartbeat_level_ = false;  ///< flipped by every tick's write (the relay's charge pump)
   // pacing: daq: the inputs' place in the scan (device, subdevice, chanspec), the scan itself,
   // and whether the last wait left a scan that read() has not taken yet.

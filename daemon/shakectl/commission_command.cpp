@@ -42,7 +42,8 @@ constexpr const char* kUsage =
     "    preflight    shaketabled --preflight: real-time kernel, CPU, memory lock, latency\n"
     "    probe        shaketabled --probe (the daemon stopped): every board, channel and the\n"
     "                 calibration of each subdevice; fails on a board left uncalibrated\n"
-    "    loopback     an output wired back to an input (none is configurable yet: skipped)\n"
+    "    loopback     shaketabled --loopback (the daemon stopped, the pump off): each output\n"
+    "                 of backend.comedi.loopback written at test volts and read back\n"
     "    estop        press an e-stop button: the daemon must latch estop; release: reset\n"
     "    cut-wire     pull the e-stop chain's wire: estop latched, reset refused until closed\n"
     "    heartbeat    stop the servo loop: the watchdog relay must drop (you watch it)\n"
@@ -245,10 +246,30 @@ bool step_probe(Session& s) {
 }
 
 bool step_loopback(Session& s) {
-  return s.note("loopback", "skipped",
-                {{"reason",
-                  "no output-to-input loopback can be configured yet (backend.comedi has no "
-                  "loopback map): check each output with a voltmeter during `polarity`"}});
+  if (s.rig.backend.comedi.loopback.empty()) {
+    return s.note("loopback", "skipped",
+                  {{"reason", "backend.comedi.loopback lists no output wired back to an input: "
+                              "check each output with a voltmeter during `polarity`"}});
+  }
+  if (!Daemon{}.connect(s.socket).has_value()) {
+    return s.note("loopback", "fail",
+                  {{"error", "the daemon is running at " + s.socket +
+                                 ": stop it first (the loopback writes the outputs it holds)"}});
+  }
+  const ProgramResult r =
+      run_program({s.shaketabled, "--config", s.rig.source_file, "--loopback"});
+  // Each loopback's header line and whether a point of it failed (hal/comedi_loopback.cpp).
+  json pairs = json::array();
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("backend.comedi.loopback[", 0) == 0) {
+      pairs.push_back({{"loopback", line}, {"result", "pass"}});
+    } else if (!pairs.empty() && line.find("  FAIL") != std::string::npos) {
+      pairs.back()["result"] = "fail";
+    }
+  }
+  return s.note("loopback", r.exit_code == 0 ? "pass" : "fail",
+                {{"exit_code", r.exit_code}, {"pairs", pairs}, {"output", r.output}});
 }
 
 bool step_estop(Session& s) {

@@ -42,6 +42,9 @@ int shake::emu::fail(int e) {
 
 lsampl_t shake::emu::adc(EmuSubdevice& s, unsigned chan, unsigned range) {
   if (s.stuck[chan] != 0) return s.last_raw[chan];
+  if (chan < s.wired.size() && s.wired[chan].from != nullptr) {
+    s.volts[chan] = s.wired[chan].from->volts[s.wired[chan].channel];  // the wire: no loss
+  }
   const comedi_range& r = s.ranges[range];
   const double v = (s.volts[chan] - s.offset_v) / s.gain;
   double raw = std::round((v - r.min) / (r.max - r.min) * static_cast<double>(s.maxdata));

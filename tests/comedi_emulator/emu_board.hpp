@@ -34,6 +34,12 @@ struct EmuSubdevice {
   std::vector<double> volts;
   std::uint32_t bits = 0, directions = 0;
   std::vector<int> stuck;  ///< per channel: 1 = the input holds its last raw sample
+  /// Per input channel, the output pin wired to it (a commissioning loopback), or null.
+  struct Wire {
+    const EmuSubdevice* from = nullptr;
+    unsigned channel = 0;
+  };
+  std::vector<Wire> wired;
   std::vector<lsampl_t> last_raw;
   /// The handle (comedilib's file) that comedi_lock'ed it, or null (comedi_fops.c: s->lock).
   const void* locked_by = nullptr;

@@ -84,6 +84,7 @@ void Emulator::reset(const char* faults) {
                        loaded.rig->backend.comedi.digital.heartbeat_relay_drop_ms);
     }
   }
+  wire_loopbacks(loaded.rig->backend.comedi);
   const char* plant = std::getenv("SHAKE_EMU_PLANT");
   if (plant == nullptr || std::string(plant) != "0") {
     rig_ = std::make_unique<RigLink>(*loaded.rig, *this);
@@ -95,6 +96,33 @@ void Emulator::reset(const char* faults) {
     while (std::getline(in, item, ';')) {
       if (!item.empty()) add_fault(item);
     }
+  }
+}
+
+EmuSubdevice* Emulator::pin_subdevice(const std::string& device, int subdevice, int channel) {
+  EmuDevice* d = find(device);
+  if (d == nullptr || subdevice < 0 || subdevice >= static_cast<int>(d->board.subdevices.size()))
+    return nullptr;
+  EmuSubdevice& s = d->board.subdevices[static_cast<std::size_t>(subdevice)];
+  return channel >= 0 && channel < s.n_channels ? &s : nullptr;
+}
+
+void Emulator::wire_loopbacks(const config::ComediBackendConfig& m) {
+  loopback_inputs_.clear();
+  for (const auto& l : m.loopback) {
+    const bool valve = l.output_kind == config::ComediLoopback::Output::Valve;
+    const auto k = static_cast<std::size_t>(l.valve);
+    const config::ComediChannel* out =
+        valve ? (k < m.valve_outputs.size() ? &m.valve_outputs[k] : nullptr)
+              : (m.supply_pressure_output ? &*m.supply_pressure_output : nullptr);
+    EmuSubdevice* to = pin_subdevice(l.input.device, l.input.subdevice, l.input.channel);
+    EmuSubdevice* from =
+        out != nullptr ? pin_subdevice(out->device, out->subdevice, out->channel) : nullptr;
+    loopback_inputs_.push_back({to, static_cast<unsigned>(l.input.channel)});
+    if (to == nullptr || from == nullptr || to->type != COMEDI_SUBD_AI) continue;
+    to->wired.resize(static_cast<std::size_t>(to->n_channels));
+    to->wired[static_cast<std::size_t>(l.input.channel)] = {from,
+                                                            static_cast<unsigned>(out->channel)};
   }
 }
 
@@ -142,6 +170,15 @@ void Emulator::add_fault(const std::string& item) {
     if (rig_) rig_->set_estop_at(estop_at_);
   } else if (kind == "estop_release_at") {
     if (rig_) rig_->set_estop_release_at(std::atol(arg.c_str()));
+  } else if (kind == "loopback_open") {
+    // The K-th loopback's wire cut: its input floats (reads 0 V here).
+    const auto k = static_cast<std::size_t>(std::atol(arg.c_str()));
+    if (k < loopback_inputs_.size() && loopback_inputs_[k].sub != nullptr) {
+      EmuSubdevice& to = *loopback_inputs_[k].sub;
+      const unsigned c = loopback_inputs_[k].channel;
+      if (c < to.wired.size()) to.wired[c] = {};
+      to.volts[c] = 0.0;
+    }
   } else if (kind == "clear_ioctl") {
     if (EmuDevice* d = find(arg)) {
       d->fail_from = -1;

@@ -23,6 +23,9 @@
 //                             tick N and the pump stops (the interlock's own action)
 //     estop_release_at=N      and is released again at plant tick N (the button pulled out,
 //                             the cut wire reconnected)
+//     loopback_open=K         the K-th backend.comedi.loopback's wire is cut: its input
+//                             reads 0 V (each loopback's input pin otherwise carries its
+//                             output pin's volts, as the lab's wire does)
 //   SHAKE_EMU_DUMP    a folder: at each comedi_close, the device's output pins are written
 //                     to DUMP/<device name>.pins ("ao SUB CHAN VOLTS", "dio SUB BITS", "writes N"),
 //                     so a test can see what the boards hold after the daemon has exited
@@ -54,6 +57,7 @@
 #include <thread>
 #include <vector>
 
+#include "config/rig_config.hpp"
 #include "emu_board.hpp"
 #include "watchdog_relay.hpp"
 
@@ -120,6 +124,8 @@ class Emulator {
   RigLink* rig() { return rig_.get(); }
   WatchdogRelay& relay() { return relay_; }
   void add_fault(const std::string& spec);
+  /// The analogue subdevice of DEV:SUB holding channel CHAN, or null.
+  EmuSubdevice* pin_subdevice(const std::string& device, int subdevice, int channel);
   [[nodiscard]] const std::string& setup_error() const { return setup_error_; }
 
  private:
@@ -133,6 +139,14 @@ class Emulator {
   ScanClock scan_clock_;
   std::string setup_error_;
   long estop_at_ = -1;
+  /// backend.comedi.loopback: each input pin wired to its output pin (the lab's wire).
+  void wire_loopbacks(const config::ComediBackendConfig& m);
+  /// Per loopback, in the rig file's order: its input pin (null: not on an emulated board).
+  struct Pin {
+    EmuSubdevice* sub = nullptr;
+    unsigned channel = 0;
+  };
+  std::vector<Pin> loopback_inputs_;
 };
 
 /// comedilib's errno of this thread; fail() sets it and returns -1.

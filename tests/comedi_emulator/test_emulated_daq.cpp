@@ -86,9 +86,9 @@ class EmulatedDaq : public ::testing::Test {
 class EmulatedDaqRealClock : public EmulatedDaq {};
 
 TEST_F(EmulatedDaq, TheCommandScansEveryMappedInputAtTheLoopPeriod) {
-  // Differential on AI 64, paired with AI 72 (ni_pcimio: n with n+8 in each bank of 16),
+  // Differential on AI 70, paired with AI 78 (ni_pcimio: n with n+8 in each bank of 16),
   // which no other input uses; on its own channel 20 the pair would take T2_X1's 28.
-  rig.backend.comedi.pressure_inputs[4].channel = 64;
+  rig.backend.comedi.pressure_inputs[4].channel = 70;
   rig.backend.comedi.pressure_inputs[4].aref = config::ComediAref::Differential;
   rig.backend.comedi.acceleration_inputs[2].range = 1;  // +-5 V
   start(false);

@@ -46,7 +46,7 @@ ProcessResult commission(const DaemonProcess& d, const std::string& steps,
                      d.socket() + " --seconds 0.2 --steps " + steps);
 }
 
-TEST(EmulatedCommission, ThePreflightAndTheProbeAreRecordedWithEachBoardsCalibration) {
+TEST(EmulatedCommission, ThePreflightTheProbeAndTheLoopbackAreRecordedWithTheirEvidence) {
   const TempDir temp;
   const std::string dir = temp.path().string();
   std::ofstream(dir + "/rig.yaml") << emulated_rig_text_elsewhere();
@@ -77,20 +77,31 @@ TEST(EmulatedCommission, ThePreflightAndTheProbeAreRecordedWithEachBoardsCalibra
             std::string::npos);
   EXPECT_NE(calibration[2].get<std::string>().find("softcal from " + cal + "2.cal"),
             std::string::npos);
-  EXPECT_EQ(step(rec, "loopback").at("result"), "skipped");
+  // Every wired output read back (the emulator carries the rig file's loopback wires).
+  const json& loopback = step(rec, "loopback");
+  EXPECT_EQ(loopback.at("result"), "pass") << loopback.dump(2);
+  const json& pairs = loopback.at("evidence").at("pairs");
+  ASSERT_EQ(pairs.size(), 17u) << loopback.dump(2);
+  for (const json& p : pairs) EXPECT_EQ(p.at("result"), "pass") << p.dump();
+  EXPECT_NE(pairs[16].at("loopback").get<std::string>().find("supply_pressure_output"),
+            std::string::npos);
   EXPECT_EQ(r.exit_code, preflight.at("result") == "pass" ? 0 : 1) << r.output;
 }
 
-// With the daemon running the probe is refused (it could not read the boards the daemon holds);
+// With the daemon running the probe and the loopback are refused (the daemon holds the boards);
 // then every valve at the low stage, one at a time, as `shakectl valve` does it: the emulated
 // rig is wired right, so each is "as commanded"; the pressure is off again at the end.
 TEST(EmulatedCommission, TheProbeWaitsForTheDaemonAndEveryValvesPolarityIsJudgedAtTheLowStage) {
   DaemonProcess d(emulated_rig_text_elsewhere(), emulated(""));
-  const ProcessResult r = commission(d, "probe,polarity", "true");
+  const ProcessResult r = commission(d, "probe,loopback,polarity", "true");
   EXPECT_EQ(r.exit_code, 1) << r.output;
   const json rec = read_json((d.dir() / "record.json").string());
   EXPECT_EQ(step(rec, "probe").at("result"), "fail");
   EXPECT_NE(step(rec, "probe").at("evidence").at("error").get<std::string>().find(
+                "the daemon is running at " + d.socket() + ": stop it first"),
+            std::string::npos);
+  EXPECT_EQ(step(rec, "loopback").at("result"), "fail");
+  EXPECT_NE(step(rec, "loopback").at("evidence").at("error").get<std::string>().find(
                 "the daemon is running at " + d.socket() + ": stop it first"),
             std::string::npos);
   const json& polarity = step(rec, "polarity");
