@@ -303,6 +303,9 @@ void read_daemon(MapReader& top, DaemonConfig& d) {
     m.strings("motion_users", d.motion_users, kOpt);
     m.strings("motion_groups", d.motion_groups, kOpt);
     m.number("watchdog_progress_s", d.watchdog_progress_s, in(0.01, 600.0), kOpt);
+    m.integer("max_connections", d.max_connections, 2, 4096, kOpt);
+    m.integer("max_connections_per_user", d.max_connections_per_user, 1, 4096, kOpt);
+    m.number("first_request_timeout_s", d.first_request_timeout_s, in(0.1, 3600.0), kOpt);
   });
 }
 

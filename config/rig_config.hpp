@@ -414,6 +414,10 @@ struct DaemonConfig {
   std::vector<std::string> motion_users;  ///< may move the table (root always may)
   std::vector<std::string> motion_groups;
   double watchdog_progress_s = 1.0;  ///< RT loop must advance within this to ping systemd
+  /// The operator socket's connections at once and per user (daemon/lib/admission.hpp).
+  int max_connections = 128;
+  int max_connections_per_user = 16;
+  double first_request_timeout_s = 30.0;  ///< a connection that sends nothing is closed
   bool operator==(const DaemonConfig&) const = default;
 };
 

@@ -4,6 +4,7 @@
 #include <systemd/sd-daemon.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <memory>
@@ -23,6 +24,15 @@
 
 namespace shake::daemon {
 namespace {
+
+SocketLimits socket_limits(const config::DaemonConfig& d) {
+  SocketLimits l;
+  l.max_connections = static_cast<std::size_t>(d.max_connections);
+  l.max_per_user = static_cast<std::size_t>(d.max_connections_per_user);
+  l.first_line_timeout =
+      std::chrono::milliseconds(static_cast<long>(std::lround(d.first_request_timeout_s * 1e3)));
+  return l;
+}
 
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
@@ -60,7 +70,7 @@ int run_daemon(const Options& options) {
         [&core](ConnectionId c, const PeerCredentials& p, std::string_view line) {
           return core.handle(c, p, line);
         },
-        [&core](ConnectionId c) { core.on_close(c); });
+        [&core](ConnectionId c) { core.on_close(c); }, socket_limits(rig.daemon));
     Telemetry telemetry(session, server);
     core.attach(server, telemetry);
 

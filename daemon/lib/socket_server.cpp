@@ -14,10 +14,12 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <system_error>
 
+#include "daemon/lib/admission.hpp"
 #include "daemon/protocol/replies.hpp"
 #include "daemon/rt/errno_text.hpp"
 
@@ -255,32 +257,88 @@ void SocketServer::send_all(const std::vector<ConnectionId>& ids, std::string_vi
 }
 
 void SocketServer::accept_clients() {
+  const AdmissionLimits admission{limits_.max_connections, limits_.max_per_user};
   // A bounded number per round, so that a storm of connections cannot hold the loop.
   for (int i = 0; i < 16; ++i) {
     const int fd = accept4(listen_fd_, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (fd < 0) return;
-    std::size_t open = 0;
-    {
-      const std::lock_guard lock(mutex_);
-      open = connections_.size();
-    }
-    if (open >= limits_.max_connections) {
-      const std::string refusal = protocol::reply_error(
-          nullptr,
-          protocol::Error{protocol::ErrorCode::TooManyConnections,
-                          "the daemon serves at most " + std::to_string(limits_.max_connections) +
-                              " connections at once; close one "
-                              "and retry"});
-      [[maybe_unused]] const auto n = ::send(fd, refusal.data(), refusal.size(), MSG_NOSIGNAL);
-      close(fd);
-      continue;
-    }
     auto c = std::make_unique<Connection>();
     c->fd = fd;
     c->peer = credentials_of(fd);
+    const auto now = Clock::now();
+    c->opened = now;
+    c->last_request = now;
     const std::lock_guard lock(mutex_);
+    const auto held = [this] {
+      std::map<uid_t, std::size_t> open;
+      for (const auto& [id, other] : connections_) {
+        if (other->displaced.empty() && other->closing.empty()) ++open[other->peer.uid];
+      }
+      return open;
+    };
+    Admission a = admit(held(), c->peer.uid, admission);
+    // Before refusing or displacing anyone: clients that already hung up (a shakectl that got
+    // its reply) are not holding anything, though this round has not closed them yet.
+    if (a.kind != Admission::Kind::Admit && mark_hung_up_locked() > 0) {
+      a = admit(held(), c->peer.uid, admission);
+    }
+    if (a.kind == Admission::Kind::Refuse) {
+      const std::string refusal = protocol::reply_error(
+          nullptr, protocol::Error{protocol::ErrorCode::TooManyConnections, a.reason});
+      [[maybe_unused]] const auto n = ::send(fd, refusal.data(), refusal.size(), MSG_NOSIGNAL);
+      spdlog::warn("connection refused ({}): {}", c->peer.describe(), a.reason);
+      close(fd);
+      continue;
+    }
+    if (a.kind == Admission::Kind::EvictThenAdmit) displace_one_of(a.evict_from, now);
     connections_.emplace(next_id_++, std::move(c));
   }
+}
+
+std::size_t SocketServer::mark_hung_up_locked() {
+  std::vector<pollfd> fds;
+  std::vector<Connection*> conns;
+  for (auto& [id, c] : connections_) {
+    if (!c->closing.empty()) continue;
+    fds.push_back({c->fd, POLLRDHUP, 0});
+    conns.push_back(c.get());
+  }
+  if (fds.empty() || poll(fds.data(), fds.size(), 0) <= 0) return 0;
+  std::size_t marked = 0;
+  for (std::size_t i = 0; i < fds.size(); ++i) {
+    // Hung up entirely, or shut its sending side with no request unread and nothing owed to it
+    // (a half-closed client that still awaits a reply, socat's, stays).
+    int unread = 0;
+    const bool half_closed_done = (fds[i].revents & POLLRDHUP) != 0 &&
+                                  ioctl(fds[i].fd, FIONREAD, &unread) == 0 && unread == 0 &&
+                                  conns[i]->pending_replies <= 0 && conns[i]->streams == 0;
+    if ((fds[i].revents & (POLLHUP | POLLERR)) != 0 || half_closed_done) {
+      conns[i]->closing = "the client is gone";
+      ++marked;
+    }
+  }
+  return marked;
+}
+
+void SocketServer::displace_one_of(uid_t uid, Clock::time_point now) {
+  Connection* victim = nullptr;
+  const auto busy = [](const Connection& c) { return c.streams > 0 || c.pending_replies > 0; };
+  for (auto& [id, c] : connections_) {
+    if (c->peer.uid != uid || !c->displaced.empty() || !c->closing.empty()) continue;
+    if (victim == nullptr || busy(*victim) > busy(*c) ||
+        (busy(*victim) == busy(*c) && c->last_request < victim->last_request)) {
+      victim = c.get();
+    }
+  }
+  if (victim == nullptr) return;
+  victim->displaced = "displaced: the daemon's " + std::to_string(limits_.max_connections) +
+                      " connections were taken and this user held the most";
+  const std::string line = protocol::reply_error(
+      nullptr, protocol::Error{protocol::ErrorCode::TooManyConnections,
+                               "closed to let another user in: the daemon serves at most " +
+                                   std::to_string(limits_.max_connections) +
+                                   " connections at once and this user held the most"});
+  queue_locked(*victim, line, now);
 }
 
 void SocketServer::handle_line(ConnectionId id, Connection& c, const FramedLine& line) {
@@ -292,11 +350,13 @@ void SocketServer::handle_line(ConnectionId id, Connection& c, const FramedLine&
         nullptr, Error{ErrorCode::LineTooLong,
                        "request lines are limited to " + std::to_string(kMaxLineBytes) + " bytes"});
   } else if (line.text.empty()) {
-    return;  // blank lines are keep-alives
+    return;  // blank lines are keep-alives (they do not count as a request)
   } else if (!is_valid_utf8(line.text)) {
     reply = protocol::reply_error(nullptr,
                                   Error{ErrorCode::InvalidUtf8, "the line is not valid UTF-8"});
   } else {
+    c.sent_request = true;
+    c.last_request = Clock::now();
     try {
       reply = handler_(id, c.peer, line.text);
     } catch (const std::exception& e) {
@@ -382,6 +442,17 @@ void SocketServer::flush(Connection& c, Clock::time_point now) {
 bool SocketServer::finished(Connection& c, Clock::time_point now) {
   const std::lock_guard lock(mutex_);
   if (!c.closing.empty()) return true;
+  if (!c.displaced.empty() && c.out.empty()) {
+    c.closing = c.displaced;
+    return true;
+  }
+  if (!c.sent_request && now - c.opened > limits_.first_line_timeout) {
+    char why[64];
+    std::snprintf(why, sizeof why, "sent no request for %g s",
+                  static_cast<double>(limits_.first_line_timeout.count()) / 1e3);
+    c.closing = why;
+    return true;
+  }
   if (!c.out.empty() && now - c.waiting_since > limits_.stall_timeout) {
     const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now - c.waiting_since);
     c.closing = "took nothing for " + std::to_string(static_cast<double>(ms.count()) / 1e3) +
@@ -425,7 +496,8 @@ void SocketServer::run() {
     {
       const std::lock_guard lock(mutex_);
       for (auto& [id, c] : connections_) {
-        const bool reading = !draining && !c->read_closed && c->out.size() <= limits_.read_pause;
+        const bool reading = !draining && !c->read_closed && c->displaced.empty() &&
+                             c->out.size() <= limits_.read_pause;
         const bool writing = !c->out.empty();
         output_waiting = output_waiting || writing;
         fds.push_back(

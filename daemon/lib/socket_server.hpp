@@ -58,8 +58,12 @@ struct SocketLimits {
   std::size_t read_pause = std::size_t{320} * 1024;
   /// Bytes read from one connection per poll round.
   std::size_t read_chunk = 4096;
-  /// Connections beyond this get a `too_many_connections` error line and are closed.
+  /// Connections at once, and per user (uid); who gets one when they are taken: admission.hpp
+  /// (a refused or displaced connection gets a `too_many_connections` line, then closes).
   std::size_t max_connections = 128;
+  std::size_t max_per_user = 16;
+  /// A connection that sends no request line for this long after it opened is closed.
+  std::chrono::milliseconds first_line_timeout{30000};
   /// Output waiting and not one byte taken for this long: the client is disconnected.
   std::chrono::milliseconds stall_timeout{5000};
   /// stop(): how long queued output may take to go out before the connections close.
@@ -122,11 +126,22 @@ class SocketServer {
     int pending_replies = 0;  ///< deferred replies still owed
     int streams = 0;          ///< open streams keep a read-closed connection
     std::string closing;      ///< why it closes (not empty: closing)
+    /// Displaced by another user's connection (admission.hpp): told why, closed once that
+    /// line went out; no longer read nor counted.
+    std::string displaced;
+    Clock::time_point opened{};
+    Clock::time_point last_request{};  ///< its last request line (opened: none yet)
+    bool sent_request = false;
   };
 
   /// Queues `bytes` on `c` (mutex_ held); closes it instead when they would pass max_queued.
   bool queue_locked(Connection& c, std::string_view bytes, Clock::time_point now);
   void accept_clients();
+  /// The connection of `uid` that makes room (no stream and no reply owed first, then the one
+  /// whose last request is oldest), told why; mutex_ held.
+  void displace_one_of(uid_t uid, Clock::time_point now);
+  /// Marks the connections whose client has hung up as closing (mutex_ held); how many.
+  std::size_t mark_hung_up_locked();
   void read_from(ConnectionId id, Connection& c);
   void handle_line(ConnectionId id, Connection& c, const FramedLine& line);
   void flush(Connection& c, Clock::time_point now);

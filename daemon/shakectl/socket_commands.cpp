@@ -126,8 +126,10 @@ bool show_line(const std::string& line, int id, Progress progress, json& reply) 
   json j = json::parse(line, nullptr, false);
   if (j.is_discarded()) return false;
   if (protocol::is_reply(j)) {
-    // Another reply on this connection is the subscription's (id 0).
-    if (protocol::decode<protocol::ReplyEnvelope>(j).id != json(id)) return false;
+    // Another reply on this connection is the subscription's (id 0); an error without an id
+    // is the daemon's answer to the connection itself (too_many_connections, a bad line).
+    const auto envelope = protocol::decode<protocol::ReplyEnvelope>(j);
+    if (envelope.id != json(id) && !(envelope.id.is_null() && !envelope.ok)) return false;
     reply = j;
     return true;
   }
@@ -206,6 +208,19 @@ int stream(DaemonClient& client, const std::string& cmd, const GlobalOptions& o)
   return replied && cmd == "subscribe" ? kExitOk : kExitNoDaemon;
 }
 
+/// The connection ended (or a send failed) before the reply: a refusal the daemon sent before
+/// closing (too_many_connections) is still in the socket's buffer; say it rather than a reset.
+int closed_before_reply(DaemonClient& client, const std::string& cmd, const GlobalOptions& o) {
+  while (const auto line = client.read_line()) {
+    const json j = json::parse(*line, nullptr, false);
+    if (j.is_discarded() || !protocol::is_reply(j)) continue;
+    const auto envelope = protocol::decode<protocol::ReplyEnvelope>(j);
+    if (envelope.id.is_null() && !envelope.ok) return finish(cmd, o, j, *line);
+  }
+  std::fprintf(stderr, "shakectl: the daemon closed the connection before replying\n");
+  return kExitNoDaemon;
+}
+
 }  // namespace
 
 int run_socket_command(const GlobalOptions& o, json request) {
@@ -218,7 +233,7 @@ int run_socket_command(const GlobalOptions& o, json request) {
   constexpr int kId = 1;
   request["id"] = kId;
   if (cmd == "subscribe" || cmd == "monitor") {
-    if (!client.send_line(request.dump())) return kExitNoDaemon;
+    if (!client.send_line(request.dump())) return closed_before_reply(client, cmd, o);
     return stream(client, cmd, o);
   }
   Progress progress = Progress::None;
@@ -232,9 +247,9 @@ int run_socket_command(const GlobalOptions& o, json request) {
     // Progress comes as events: subscribe this connection first (its reply has id 0).
     json subscribe = protocol::to_json(protocol::Request{protocol::SubscribeRequest{}});
     subscribe["id"] = 0;
-    if (!client.send_line(subscribe.dump())) return kExitNoDaemon;
+    if (!client.send_line(subscribe.dump())) return closed_before_reply(client, cmd, o);
   }
-  if (!client.send_line(request.dump())) return kExitNoDaemon;
+  if (!client.send_line(request.dump())) return closed_before_reply(client, cmd, o);
   std::optional<InterruptWatch> interrupts;
   if (moves_table(cmd)) interrupts.emplace();
   int interrupted = 0;
@@ -267,8 +282,7 @@ int run_socket_command(const GlobalOptions& o, json request) {
   } catch (const protocol::WireError& e) {
     return unreadable(cmd, e);
   }
-  std::fprintf(stderr, "shakectl: the daemon closed the connection before replying\n");
-  return kExitNoDaemon;
+  return closed_before_reply(client, cmd, o);
 }
 
 }  // namespace shake::daemon::shakectl

@@ -2,7 +2,10 @@
 // the limits that keep a client from growing the daemon or holding up the others.
 #include <grp.h>
 #include <gtest/gtest.h>
+#include <pwd.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
@@ -424,6 +427,85 @@ TEST(SocketServerLimits, ConnectionsBeyondTheLimitAreRefusedWithTheReason) {
     if (!served) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   EXPECT_TRUE(served);
+}
+
+TEST(SocketServerLimits, OneUsersConnectionsPastItsCapAreRefusedNamingTheCap) {
+  SocketLimits limits;
+  limits.max_connections = 10;
+  limits.max_per_user = 2;
+  LimitedServer s(limits);
+  UnixClient a(s.path());
+  UnixClient b(s.path());
+  s.connect(a);
+  s.connect(b);
+  UnixClient third(s.path());
+  const auto line = third.read_line();
+  ASSERT_TRUE(line.has_value());
+  const json j = json::parse(*line);
+  EXPECT_EQ(j["error"]["code"], "too_many_connections") << *line;
+  EXPECT_NE(j["error"]["message"].get<std::string>().find("this user holds 2 connections"),
+            std::string::npos)
+      << *line;
+}
+
+TEST(SocketServerLimits, AConnectionThatSendsNoRequestIsClosedAndOneThatDidStays) {
+  SocketLimits limits;
+  limits.first_line_timeout = std::chrono::milliseconds(300);
+  LimitedServer s(limits);
+  UnixClient idle(s.path());
+  UnixClient talking(s.path());
+  s.connect(talking);
+  EXPECT_FALSE(idle.read_line(std::chrono::seconds(5)).has_value());
+  EXPECT_TRUE(idle.eof()) << "closed after 0.3 s without a request";
+  ASSERT_TRUE(talking.send_line(R"({"cmd":"status"})"));
+  const auto reply = talking.read_line(std::chrono::seconds(5));
+  ASSERT_TRUE(reply.has_value()) << "a connection that sent a request stays open";
+  EXPECT_EQ(json::parse(*reply)["ok"], true);
+}
+
+// The trial's lock-out: one user holding every connection. Another user (here nobody, as
+// root can act) still gets in, at the cost of one of the holder's connections, which is told.
+TEST(SocketServerLimits, AUserHoldingEveryConnectionLosesOneToAnotherUser) {
+  const passwd* nobody = getpwnam("nobody");
+  if (nobody == nullptr || getuid() != 0) {
+    GTEST_SKIP() << "needs root (to act as user nobody) and a user nobody";
+  }
+  SocketLimits limits;
+  limits.max_connections = 3;
+  limits.max_per_user = 3;
+  LimitedServer s(limits);
+  ASSERT_EQ(chmod(s.path().c_str(), 0666), 0);  // the test's socket: any user may connect
+  std::vector<std::unique_ptr<UnixClient>> mine;
+  for (int i = 0; i < 3; ++i) {
+    mine.push_back(std::make_unique<UnixClient>(s.path()));
+    s.connect(*mine.back());
+  }
+  const pid_t child = fork();
+  if (child == 0) {
+    if (setgroups(0, nullptr) != 0 || setgid(nobody->pw_gid) != 0 || setuid(nobody->pw_uid) != 0)
+      _exit(10);
+    UnixClient c(s.path());
+    if (!c.connected() || !c.send_line(R"({"cmd":"stop"})")) _exit(11);
+    const auto reply = c.read_line(std::chrono::seconds(5));
+    _exit(reply && json::parse(*reply).value("ok", false) ? 0 : 12);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "10 setuid, 11 connect, 12 no reply to stop";
+  int displaced = 0;
+  for (auto& c : mine) {
+    const auto line = c->read_line(std::chrono::milliseconds(500));
+    if (!line) continue;
+    const json j = json::parse(*line);
+    EXPECT_EQ(j["error"]["code"], "too_many_connections");
+    EXPECT_NE(j["error"]["message"].get<std::string>().find("closed to let another user in"),
+              std::string::npos);
+    EXPECT_FALSE(c->read_line(std::chrono::seconds(2)).has_value());
+    EXPECT_TRUE(c->eof());
+    ++displaced;
+  }
+  EXPECT_EQ(displaced, 1);
 }
 
 TEST(SocketServer, RefusesAPathThatIsNotASocket) {
