@@ -22,7 +22,8 @@ json campaign_request(const std::string& ref, const fs::path& out, int iteration
 }
 
 TEST(DaemonMonitor, FiftyStalledMonitorsKeepMemoryFlatAndStatusFastThenAreCutOff) {
-  DaemonProcess d;
+  // One user's 52 connections: past the default share of 16 per user (test_connection_limits).
+  DaemonProcess d(test_rig_text("  max_connections_per_user: 64\n"));
   const std::string ref = d.make_reference(3.0);
   UnixClient c(d.socket()), op(d.socket());
   ASSERT_EQ(request(c, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
