@@ -20,6 +20,7 @@
 #include "daemon/jobs/identify_job.hpp"
 #include "daemon/jobs/run_files.hpp"
 #include "daemon/jobs/table_player.hpp"
+#include "daemon/jobs/write_check.hpp"
 #include "daemon/protocol/replies.hpp"
 #include "daemon/station/fault_report.hpp"
 #include "daemon/station/rig_session.hpp"
@@ -118,6 +119,16 @@ DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::Id
   return start(jobs_, JobKind::Identify, c,
                [this, who, serial, save = r.save_frf](const RunTicket& ticket) -> JobResult {
                  const auto rig = current().rig;
+                 if (save) {
+                   // Before the noise and excitation runs: a save that would fail after them
+                   // fails now, with nothing played.
+                   const PeerRights as_peer(who);
+                   const std::string dir = fs::path(*save).parent_path().string();
+                   if (auto why = cannot_write_in(dir)) {
+                     return failed(ErrorCode::BadFile,
+                                   "save_frf " + *save + ": " + *why + ": nothing was played");
+                   }
+                 }
                  SessionPlayer player(session_, ticket);
                  IdentifyResult result =
                      identify_rig(*rig, player, [&](const std::string& stage, double f) {

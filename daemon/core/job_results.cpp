@@ -24,6 +24,7 @@ struct ErrorOf {
     if (campaign_succeeded(c.result)) return std::nullopt;
     const ErrorCode code = c.result == CampaignResult::Diverged ? ErrorCode::CampaignDiverged
                            : c.result == CampaignResult::Fault  ? ErrorCode::CampaignFault
+                           : c.result == CampaignResult::Failed ? ErrorCode::JobFailed
                                                                 : ErrorCode::CampaignAborted;
     return Error{code, c.reason.empty() ? campaign_result_name(c.result) : c.reason};
   }

@@ -19,6 +19,7 @@
 #include "daemon/jobs/campaign_probe.hpp"
 #include "daemon/jobs/identify_job.hpp"
 #include "daemon/jobs/run_files.hpp"
+#include "daemon/jobs/write_check.hpp"
 
 namespace shake::daemon {
 
@@ -71,9 +72,11 @@ struct Campaign::Context {
   std::string path(const std::string& name) const {
     return (fs::path(spec.out_dir) / name).string();
   }
-  void write_summary() const {
+  void write_summary() {
     write_file_atomically(path("summary.json"), to_json(summary).dump(2) + "\n");
+    summary_written = true;
   }
+  bool summary_written = false;  ///< a summary.json of this campaign is on disk
   /// Keeps the samples of a run that did not complete, and lists it in the summary.
   void keep_interrupted(const std::string& name, RunOutcome outcome, std::int64_t samples,
                         const Eigen::MatrixXd& response_g) {
@@ -234,8 +237,52 @@ CampaignOutcome Campaign::finish(Context& ctx, CampaignResult result, std::strin
       ctx.spec.reference_source.empty() ? ctx.summary.reference_source : ctx.spec.reference_source};
 }
 
+namespace {
+
+/// What keeps a campaign from storing its files: the folder (and the FRF's) not writable with
+/// the job's rights, or too little room for its runs. Checked before anything plays.
+std::optional<std::string> cannot_store(const config::RigConfig& rig, const CampaignSpec& spec,
+                                        std::int64_t reference_samples, std::size_t levels,
+                                        bool identifies) {
+  if (auto e = cannot_write_in(spec.out_dir)) return e;
+  if (spec.save_frf) {
+    const std::string dir = fs::path(*spec.save_frf).parent_path().string();
+    if (auto e = cannot_write_in(dir.empty() ? "." : dir)) {
+      return "save_frf " + *spec.save_frf + ": " + *e;
+    }
+  }
+  return short_of_space(
+      spec.out_dir, campaign_bytes_needed(rig, reference_samples, spec.iterations, levels,
+                                          identifies));
+}
+
+}  // namespace
+
+CampaignOutcome Campaign::guarded(Context& ctx, const std::function<CampaignOutcome()>& body) {
+  try {
+    return body();
+  } catch (const std::exception& e) {
+    // A summary on disk never stays `running` after the job failed: it says why.
+    if (ctx.summary_written) {
+      ctx.summary.result = CampaignResult::Failed;
+      ctx.summary.reason = e.what();
+      try {
+        ctx.write_summary();
+      } catch (const std::exception& again) {
+        spdlog::error("campaign {}: summary.json not updated after the failure: {}",
+                      ctx.spec.out_dir, again.what());
+      }
+    }
+    throw;
+  }
+}
+
 CampaignOutcome Campaign::run(const CampaignSpec& spec) {
   Context ctx;
+  return guarded(ctx, [&] { return run_in(ctx, spec); });
+}
+
+CampaignOutcome Campaign::run_in(Context& ctx, const CampaignSpec& spec) {
   ctx.spec = spec;
   ctx.rig = with_campaign_settings(rig_, spec);
   const std::vector<double> levels = campaign_levels(spec.levels);  // before anything is made
@@ -246,6 +293,10 @@ CampaignOutcome Campaign::run(const CampaignSpec& spec) {
                              "folder, or --resume to continue it");
   }
   require_rig_channels(spec.reference.channels, spec.reference_source);
+  if (auto why = cannot_store(ctx.rig, spec, spec.reference.g.rows(), levels.size(),
+                              !spec.frf_path)) {
+    throw std::runtime_error(*why + ": nothing was played");
+  }
   write_file_atomically(ctx.path("campaign.json"), spec_to_json(spec).dump(2) + "\n");
   write_reference_file(ctx.path("reference.h5"), spec.reference);
 
@@ -301,6 +352,10 @@ CampaignOutcome Campaign::run(const CampaignSpec& spec) {
 
 CampaignOutcome Campaign::resume(const std::string& out_dir) {
   Context ctx;
+  return guarded(ctx, [&] { return resume_in(ctx, out_dir); });
+}
+
+CampaignOutcome Campaign::resume_in(Context& ctx, const std::string& out_dir) {
   const fs::path dir(out_dir);
   if (!fs::exists(dir / "campaign.json") || !fs::exists(dir / "summary.json")) {
     throw std::runtime_error(out_dir +
@@ -323,6 +378,10 @@ CampaignOutcome Campaign::resume(const std::string& out_dir) {
   const Eigen::MatrixXd quiet = read_run_signal((dir / "noise.h5").string(), "response",
                                                 config::channel_names(rig_), rig_.fs_hz);
   ctx.noise = noise_floor_of(rig_, quiet);
+  if (auto why = cannot_store(ctx.rig, ctx.spec, ctx.spec.reference.g.rows(),
+                              campaign_levels(ctx.spec.levels).size(), false)) {
+    throw std::runtime_error(*why + ": nothing was played");
+  }
   ctx.summary.result = CampaignResult::Running;
   ctx.summary.reason.clear();
   ctx.summary.resumed += 1;

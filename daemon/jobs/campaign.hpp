@@ -78,6 +78,10 @@ class Campaign {
  private:
   struct Context;
   struct Level;
+  CampaignOutcome run_in(Context& ctx, const CampaignSpec& spec);
+  CampaignOutcome resume_in(Context& ctx, const std::string& out_dir);
+  /// Runs `body`; when it throws after a summary was written, the summary says `failed`.
+  static CampaignOutcome guarded(Context& ctx, const std::function<CampaignOutcome()>& body);
   CampaignOutcome iterate(Context& ctx);
   /// Plays one level to its end: an outcome when the campaign ends there (the last level, or
   /// a divergence, stop or fault), nothing when the next level is due.

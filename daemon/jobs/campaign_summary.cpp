@@ -74,6 +74,8 @@ const char* campaign_result_name(CampaignResult r) {
       return "aborted";
     case CampaignResult::Fault:
       return "fault";
+    case CampaignResult::Failed:
+      return "failed";
   }
   return "?";
 }
@@ -215,7 +217,8 @@ CampaignSummary summary_from_json(const json& j, const std::string& path) {
   }
   const std::string result = j.value("result", "running");
   for (auto r : {CampaignResult::Running, CampaignResult::Completed, CampaignResult::Converged,
-                 CampaignResult::Diverged, CampaignResult::Aborted, CampaignResult::Fault}) {
+                 CampaignResult::Diverged, CampaignResult::Aborted, CampaignResult::Fault,
+                 CampaignResult::Failed}) {
     if (result == campaign_result_name(r)) s.result = r;
   }
   s.reason = j.value("reason", "");

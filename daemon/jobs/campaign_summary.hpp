@@ -24,7 +24,8 @@ enum class CampaignResult : std::uint8_t {
   Converged,
   Diverged,
   Aborted,
-  Fault
+  Fault,
+  Failed  ///< the job failed (a file could not be written, ...): `reason` says why
 };
 const char* campaign_result_name(CampaignResult r);
 /// Completed and converged campaigns reply ok.

@@ -289,7 +289,8 @@ std::vector<CommandSpec> make_table() {
                 "\"levels\"}` (`levels` with `--levels`: `[{\"level\", \"table_runs\", "
                 "\"worst_rmse_rel\"}]`); `ok` for `completed`/`converged`; `diverged`, "
                 "`aborted`, `fault` reply `ok: false` with code `campaign_<result>` and the same "
-                "fields"});
+                "fields; `failed` (a file could not be written after the checks) with "
+                "`job_failed`, and summary.json says `failed` with the reason"});
   t.push_back({.id = Command::Stop,
                .name = "stop",
                .help = "bring the table to rest: the run fades out to hold",

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "config/did_you_mean.hpp"
 
@@ -36,6 +37,26 @@ double numeric(const json& v) {
   return v.get<double>();
 }
 
+/// A parser callback that keeps the first key found twice in one object (nlohmann keeps the
+/// last value silently).
+json::parser_callback_t duplicate_key_finder(std::string& duplicate) {
+  auto keys = std::make_shared<std::vector<std::vector<std::string>>>();
+  return [keys, &duplicate](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) keys->emplace_back();
+    if (event == json::parse_event_t::object_end && !keys->empty()) keys->pop_back();
+    if (event == json::parse_event_t::key && !keys->empty()) {
+      auto& seen = keys->back();
+      const std::string k = parsed.get<std::string>();
+      if (std::find(seen.begin(), seen.end(), k) != seen.end()) {
+        if (duplicate.empty()) duplicate = k;
+      } else {
+        seen.push_back(k);
+      }
+    }
+    return true;
+  };
+}
+
 std::optional<Error> check_value(const CommandSpec& spec, const FieldSpec& f, const json& v) {
   const std::string where = std::string("field '") + f.name + "' of '" + spec.name + "'";
   if (!has_type(v, f.type)) {
@@ -44,6 +65,19 @@ std::optional<Error> check_value(const CommandSpec& spec, const FieldSpec& f, co
   }
   if ((f.type == FieldType::String || f.type == FieldType::Path) && v.get<std::string>().empty()) {
     return error(ErrorCode::BadValue, where + " must not be empty");
+  }
+  if (f.type == FieldType::Path) {
+    // The daemon's working directory is not the client's: a relative path would name another
+    // file than the operator meant (shakectl sends absolute ones).
+    const std::string path = v.get<std::string>();
+    if (path.find('\0') != std::string::npos) {
+      return error(ErrorCode::BadValue, where + " must not contain a NUL character");
+    }
+    if (path.front() != '/') {
+      return error(ErrorCode::BadValue,
+                   where + " must be an absolute path (the daemon's working directory is not "
+                           "the client's), got " + v.dump());
+    }
   }
   if (!f.choices.empty()) {
     const std::string s = v.get<std::string>();
@@ -203,9 +237,18 @@ Request build(Command c, const json& j) {
 
 ParseResult parse_request(std::string_view line) {
   ParseResult parsed;
-  json request = json::parse(line, nullptr, /*allow_exceptions=*/false);
+  std::string duplicate;
+  json request = json::parse(line, duplicate_key_finder(duplicate), /*allow_exceptions=*/false);
   if (request.is_discarded()) {
     parsed.result = error(ErrorCode::MalformedJson, "the line is not valid JSON");
+    return parsed;
+  }
+  if (!duplicate.empty()) {
+    // {"cmd":"status","cmd":"hydraulics",...} would be the last one's: refused, as the config
+    // loader refuses a key given twice.
+    if (request.is_object() && request.contains("id")) parsed.id = request["id"];
+    parsed.result = error(ErrorCode::BadField, "field '" + duplicate +
+                                                   "' is given twice in the request; give it once");
     return parsed;
   }
   if (!request.is_object()) {

@@ -106,6 +106,25 @@ TEST(Protocol, EveryKindOfBadRequestHasItsCode) {
   EXPECT_EQ(code_of(R"({"cmd":"load-frf","path":""})"), "bad_value");
 }
 
+TEST(Protocol, AKeyGivenTwiceIsRefusedAtAnyDepth) {
+  // nlohmann keeps the last value: the second "cmd" would have run.
+  const Error top = error_of(R"({"cmd":"status","cmd":"hydraulics","state":"on"})");
+  EXPECT_EQ(error_code_name(top.code), std::string("bad_field"));
+  EXPECT_EQ(top.message, "field 'cmd' is given twice in the request; give it once");
+  EXPECT_EQ(code_of(R"({"cmd":"set","values":{"kp":1,"kp":2}})"), "bad_field");
+  // The same key in two objects is no duplicate.
+  EXPECT_NE(code_of(R"({"cmd":"status","x":{"a":1},"y":{"a":1}})"), "bad_field");
+}
+
+TEST(Protocol, PathsMustBeAbsoluteAndWithoutNul) {
+  const Error rel = error_of(R"({"cmd":"load-frf","path":"frf.csv"})");
+  EXPECT_EQ(error_code_name(rel.code), std::string("bad_value"));
+  EXPECT_NE(rel.message.find("must be an absolute path"), std::string::npos) << rel.message;
+  const Error nul = error_of(R"({"cmd":"load-frf","path":"/tmp/a\u0000b"})");
+  EXPECT_NE(nul.message.find("must not contain a NUL"), std::string::npos) << nul.message;
+  request_of(R"({"cmd":"load-frf","path":"/tmp/frf.csv"})");
+}
+
 TEST(Protocol, NumbersAreRangeCheckedBeforeTheyAreNarrowed) {
   // Regression: 4294967297 was narrowed to int first and iterated once.
   const auto wrapped = error_of(R"({"cmd":"iterate","iterations":4294967297})");
