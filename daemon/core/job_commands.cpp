@@ -317,7 +317,12 @@ JobResult DaemonCore::Impl::run_campaign(CampaignSpec spec,
   Campaign campaign(rig, player, [this, kind](const std::string& event, json body) {
     publish_campaign_event(kind, event, std::move(body));
   });
-  const CampaignOutcome o = resume ? campaign.resume(spec.out_dir) : campaign.run(spec);
+  CampaignOutcome o;
+  try {
+    o = resume ? campaign.resume(spec.out_dir) : campaign.run(spec);
+  } catch (const CampaignCannotStore& e) {
+    return failed(ErrorCode::BadFile, e.what());
+  }
   const auto& iterations = o.summary.iterations;
   spdlog::info("{} {}: {} iteration(s){}", label, campaign_result_name(o.result), iterations.size(),
                o.reason.empty() ? "" : " (" + o.reason + ")");

@@ -295,7 +295,7 @@ CampaignOutcome Campaign::run_in(Context& ctx, const CampaignSpec& spec) {
   require_rig_channels(spec.reference.channels, spec.reference_source);
   if (auto why = cannot_store(ctx.rig, spec, spec.reference.g.rows(), levels.size(),
                               !spec.frf_path)) {
-    throw std::runtime_error(*why + ": nothing was played");
+    throw CampaignCannotStore(*why + ": nothing was played");
   }
   write_file_atomically(ctx.path("campaign.json"), spec_to_json(spec).dump(2) + "\n");
   write_reference_file(ctx.path("reference.h5"), spec.reference);
@@ -380,7 +380,7 @@ CampaignOutcome Campaign::resume_in(Context& ctx, const std::string& out_dir) {
   ctx.noise = noise_floor_of(rig_, quiet);
   if (auto why = cannot_store(ctx.rig, ctx.spec, ctx.spec.reference.g.rows(),
                               campaign_levels(ctx.spec.levels).size(), false)) {
-    throw std::runtime_error(*why + ": nothing was played");
+    throw CampaignCannotStore(*why + ": nothing was played");
   }
   ctx.summary.result = CampaignResult::Running;
   ctx.summary.reason.clear();

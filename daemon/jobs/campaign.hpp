@@ -19,6 +19,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "config/rig_config.hpp"
@@ -64,6 +65,12 @@ struct CampaignOutcome {
   CampaignSummary summary;
   control::Reference reference;  ///< what the campaign played (read back from the folder on resume)
   std::string reference_source;
+};
+
+/// Thrown by run() and resume() before anything plays when the campaign could not store its
+/// files (cannot_store in campaign.cpp): the folder, the FRF's folder, the free space.
+struct CampaignCannotStore : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 class Campaign {

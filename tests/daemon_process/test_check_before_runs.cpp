@@ -56,7 +56,7 @@ TEST_F(CheckBeforeRuns, ACampaignWhoseFrfCannotBeSavedMakesNoRunAndNoSummary) {
                             {"iterations", 1},
                             {"save_frf", "/dev/null/frf.csv"},
                             {"out", out.string()}});
-  EXPECT_EQ(o.reply["ok"], false) << o.reply.dump();
+  EXPECT_EQ(error_code(o.reply), "bad_file") << o.reply.dump();
   EXPECT_NE(error_message(o.reply).find("save_frf /dev/null/frf.csv: /dev/null: cannot write"),
             std::string::npos)
       << o.reply.dump();
