@@ -78,6 +78,11 @@ std::optional<RunOutcome> RigSession::cancellation(const RunTicket& ticket) cons
   return std::nullopt;
 }
 
+HydraulicsState RigSession::hydraulics() const {
+  if (!(backend_->supply_pressure_target() > 0.0)) return HydraulicsState::Off;
+  return hydraulics_.load();
+}
+
 void RigSession::cut_supply() {
   backend_->set_supply_pressure_target(0);
 }

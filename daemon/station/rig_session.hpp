@@ -96,7 +96,9 @@ class RigSession {
   /// New servo gains from the next tick; false when the mailbox is full.
   bool offer_gains(const control::servo::ServoGains& gains) { return station_->offer_gains(gains); }
 
-  [[nodiscard]] HydraulicsState hydraulics() const { return hydraulics_.load(); }
+  /// The supply stage: what the session pressurised to, or Off once the supply set-point is
+  /// zero (a trip's hydraulics_off cut it in the servo thread, or the session did).
+  [[nodiscard]] HydraulicsState hydraulics() const;
   [[nodiscard]] StationStatus status() const { return station_->status(); }
   [[nodiscard]] rt::LatencySnapshot latency() const { return runner_->status(); }
   /// The backend's last failure (device, channel, driver's words), empty if none. Non-RT.

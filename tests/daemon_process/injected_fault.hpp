@@ -56,6 +56,10 @@ inline void expect_latched_then_reset_recovers(UnixClient& op, const DaemonProce
   EXPECT_EQ(s["fault"], name);
   EXPECT_EQ(s["fault_detail"]["fault"], name) << s.dump();
   EXPECT_NE(d.log().find("fault latched: " + name), std::string::npos) << d.log();
+  if (s["fault_detail"].value("action", "") == "hydraulics_off") {
+    // The trip cut the supply: status follows the supply stage, not the last request.
+    EXPECT_EQ(s["hydraulics"], "off") << s.dump();
+  }
   const json reset = request(op, {{"cmd", "reset"}});
   ASSERT_EQ(reset["ok"], true) << reset.dump() << d.log();
   ASSERT_EQ(request(op, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true) << d.log();
