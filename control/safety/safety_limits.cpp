@@ -20,7 +20,13 @@ void SafetyMonitor::check_valves(const Readings& r, bool live) noexcept {
     // Below that floor (small motion), the flow's response to the valve's own command.
     const bool excited = flow_[k].response_excitation() >= p.flow_response_min_mps;
     const double slope = flow_[k].response_slope();
-    const bool judged = readable && !suspect(i) && i != open_actuator_;
+    // The flow model rests on the load pressure: a pressure reading that repeats itself may
+    // be a transducer gone to zero or stuck, which the frozen test names within frozen_ticks.
+    // Until it does or the reading moves again, the valve is neither judged nor cleared
+    // (its persistence holds): the sensor is blamed before the valve its reading implicates.
+    // A live transducer repeats a reading rarely (20 ADC steps of noise: ~1 % of ticks).
+    if (sensors_.frozen_ticks() > 0 && sensors_.unchanged(1, i) > 0) continue;
+    const bool judged = readable && !suspect(i) && !blamed(i) && i != open_actuator_;
     if (judged) note(Margins::Flow, std::abs(res) / allowed, live);
     if (judged && excited) note(Margins::FlowResponse, -slope / p.flow_response_slope, live);
     const bool too_far = std::abs(res) >= allowed;

@@ -99,6 +99,15 @@ class SafetyMonitor {
   /// Every actuator slower than rest_velocity_mps for the last kRestTicks ticks.
   [[nodiscard]] bool at_rest() const noexcept { return rest_ticks_ >= kRestTicks; }
   [[nodiscard]] const Margins& margins() const noexcept { return margins_; }
+  /// A latched sensor fault blames the sensors of `actuators` until clear_blame() (reset): their
+  /// valves' stuck-valve tests are not judged meanwhile, so that a reading that comes back
+  /// (an LVDT back from full scale jumps: a flow no null valve gives) or lies on implicates no
+  /// valve. The stroke and limit tests go on with whatever the sensor reads now. RT-safe.
+  void blame(std::uint32_t actuators) noexcept { blamed_ |= actuators; }
+  void clear_blame() noexcept { blamed_ = 0; }
+  [[nodiscard]] bool blamed(int i) const noexcept {
+    return (blamed_ >> static_cast<unsigned>(i)) & 1u;
+  }
 
   // Diagnostics (tests, tuning): the statistics as of the last update.
   [[nodiscard]] double flow_response_slope(int i) const noexcept;
@@ -199,6 +208,7 @@ class SafetyMonitor {
   int isolation_ticks_ = 0;
   std::uint32_t suspect_ = 0;  ///< actuators with a failing sensor test this tick
   std::array<std::uint32_t, kSensorKinds> suspect_kind_{};  ///< the same, per sensor kind
+  std::uint32_t blamed_ = 0;  ///< actuators whose sensor a latched sensor fault blames
   bool live_ = false;       ///< the servo drives the valves this tick
   int open_actuator_ = -1;  ///< the valve of an open-loop offset (servo OpenLoop), -1 if none
   Margins margins_{};

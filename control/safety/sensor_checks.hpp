@@ -46,6 +46,10 @@ class SensorChecks {
     return half_stroke_[static_cast<std::size_t>(i)];
   }
   [[nodiscard]] int frozen_ticks() const noexcept { return frozen_ticks_; }
+  /// Ticks the reading has repeated itself (0: it changed in this tick).
+  [[nodiscard]] int unchanged(int kind, int i) const noexcept {
+    return same_[static_cast<std::size_t>(kind)][static_cast<std::size_t>(i)];
+  }
 
  private:
   using Mask = std::array<std::uint32_t, kSensorKinds>;

@@ -124,7 +124,11 @@ void DaemonCore::Impl::poll() {
   rt::Sequenced<FaultRecord> e;
   while (session_.safety_events().pop(e)) {
     const FaultRecord& f = e.value;
-    if (f.trip.action == config::TripAction::Indicate) {
+    if (f.escalates != FaultCode::None) {
+      spdlog::error("fault escalated: {} (latched) to {}: {}", fault_name(f.escalates),
+                    config::trip_action_name(f.trip.action), describe_fault(f, session_.rig()));
+      events_.publish(fault_event_of(f, session_.rig()));
+    } else if (f.trip.action == config::TripAction::Indicate) {
       spdlog::warn("warning: {}", describe_fault(f, session_.rig()));
       events_.publish(protocol::WarningEvent{fault_detail_of(f, session_.rig())});
     } else {

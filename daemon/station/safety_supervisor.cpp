@@ -49,7 +49,17 @@ std::optional<TripAction> SafetySupervisor::latch(const Trip& trip, std::uint64_
     // e-stop overtakes); the record keeps the first cause.
     if (action_strength(trip.action) <= action_strength(record_.trip.action)) return {};
     record_.escalated_by = trip.code;
+    // The escalation is reported with its own evidence (the log, a fault event), once.
+    FaultRecord escalation;
+    escalation.trip = trip;
+    escalation.tick = tick;
+    escalation.time_s = time_s;
+    escalation.escalates = record_.trip.code;
+    events_.push(escalation);
   } else {
+    // A sensor blamed stays blamed until reset: a reading that comes back (or lies on) is not
+    // then evidence against its valve (an LVDT back from full scale looks like a valve flow).
+    if (control::safety::is_sensor_fault(trip.code)) monitor_.blame(trip.candidates);
     record_ = FaultRecord{};
     record_.trip = trip;
     record_.tick = tick;
@@ -77,6 +87,7 @@ void SafetySupervisor::warn(const Trip& trip, std::uint64_t tick, double time_s)
 void SafetySupervisor::reset(const StationCauses& now) noexcept {
   if (!latched() || cause_present(now)) return;
   record_ = FaultRecord{};
+  monitor_.clear_blame();
 }
 
 void SafetySupervisor::track(std::span<const double> valve, std::uint64_t tick,

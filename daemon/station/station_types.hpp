@@ -87,6 +87,9 @@ struct FaultRecord {
   /// A later trip whose action was stronger (a stop escalated to an abort, then to
   /// hydraulics off): its code, None if there was none. The record keeps the first cause.
   FaultCode escalated_by = FaultCode::None;
+  /// In the event ring only: this record is the trip that escalated the latched fault
+  /// `escalates` (its own code, action, evidence), not a new latch.
+  FaultCode escalates = FaultCode::None;
   /// Evaluated every tick: what tripped still fails now; `reset` is refused while it does.
   bool cause_present = false;
 };

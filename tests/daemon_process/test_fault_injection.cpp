@@ -79,6 +79,9 @@ INSTANTIATE_TEST_SUITE_P(
         Injected{"AccelZero",
                  "kind: sensor_dropout, actuator: T1_Z2, sensor: acceleration, mode: zero",
                  kFrozenOrImplausible, "T1_Z2"},
+        Injected{"PressureZero",
+                 "kind: sensor_dropout, actuator: T1_X1, sensor: pressure, mode: zero",
+                 kFrozenOrImplausible, "T1_X1"},  // the sensor, never its valve
         Injected{"SupplyLoss", "kind: supply_loss, pressure_pa: 12.0e6", {"supply_loss"}, ""},
         Injected{"EStop", "kind: estop", {"estop"}, ""},
         Injected{

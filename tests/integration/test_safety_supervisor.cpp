@@ -10,6 +10,7 @@
 #include <limits>
 #include <numbers>
 #include <span>
+#include <vector>
 
 #include "controller_rig.hpp"
 #include "daemon/station/drive_hold_controller.hpp"
@@ -64,6 +65,7 @@ TEST(SafetySupervisor, TheFirstFaultIsTheRecordAndOnlyAStrongerActionEscalatesIt
   FaultRecord event;
   EXPECT_EQ(drain(s, &event), 1) << "one event: the latch";
   EXPECT_EQ(event.trip.code, FaultCode::LimitVelocity);
+  EXPECT_EQ(event.escalates, FaultCode::None);
 
   EXPECT_FALSE(s.latch(trip_of(FaultCode::LimitPressure, TripAction::Stop), 11, 0.011))
       << "as strong as the latched one: nothing to do";
@@ -82,7 +84,15 @@ TEST(SafetySupervisor, TheFirstFaultIsTheRecordAndOnlyAStrongerActionEscalatesIt
   EXPECT_EQ(s.record().trip.action, TripAction::HydraulicsOff);
   EXPECT_FALSE(s.latch(FaultCode::Deadline, -1, 14, 0.014));
   EXPECT_EQ(s.record().escalated_by, FaultCode::EStop);
-  EXPECT_EQ(drain(s), 0) << "escalations are no new events";
+  // Each escalation is an event of its own (logged with its evidence), marked as one.
+  std::vector<FaultRecord> escalations;
+  daemon::rt::Sequenced<FaultRecord> e;
+  while (s.events().pop(e)) escalations.push_back(e.value);
+  ASSERT_EQ(escalations.size(), 2u) << "ControlInvalid and EStop escalated it";
+  EXPECT_EQ(escalations[0].trip.code, FaultCode::ControlInvalid);
+  EXPECT_EQ(escalations[0].escalates, FaultCode::LimitVelocity);
+  EXPECT_EQ(escalations[1].trip.code, FaultCode::EStop);
+  EXPECT_EQ(escalations[1].tick, 13u);
 }
 
 TEST(SafetySupervisor, AnIoFailureCutsTheHydraulicsTheBackendOnlyReportsIt) {
@@ -222,6 +232,104 @@ TEST(SafetySupervisorOnRig, TheMonitorsWarningsAndATripLatchAndAreFollowedToRest
   EXPECT_EQ(static_cast<std::uint64_t>(events), s.warnings() + 1) << "each warning and the trip";
   s.reset({});
   EXPECT_FALSE(s.latched());
+}
+
+// The trial's case: an LVDT at full scale trips as a sensor fault; when its reading comes back
+// (a jump of the full stroke in a tick: a flow no null valve gives), its valve is not blamed
+// for it: no escalation to valve_stuck and the supply stays for the operator to decide.
+TEST(SafetySupervisorOnRig, AnLvdtBackFromFullScaleImplicatesNoValve) {
+  auto cfg = shipped_rig("sim-bare.yaml");
+  ControllerRig r(cfg);
+  SafetySupervisor& s = r.safety();
+  daemon::DriveHoldController drive(r.rig(), r.law(), s);
+  Eigen::MatrixXd d = Eigen::MatrixXd::Zero(4000, static_cast<Eigen::Index>(cfg.channels.size()));
+  for (Eigen::Index i = 0; i < d.rows(); ++i)
+    d(i, 0) = 0.02 * std::sin(2 * std::numbers::pi * 1.0 * static_cast<double>(i) / 1000.0);
+  daemon::PlayRun run(1, daemon::RunKind::Play, d, r.rig());
+  std::array<double, hal::kMaxActuators> applied{};
+  const std::size_t bad = 4;  // T1_X1
+  const auto tick = [&](bool full_scale) {
+    const std::uint64_t t = r.ticks();
+    r.compute(drive);
+    hal::SensorFrame sensors = r.sensors();
+    if (full_scale) sensors.displacement_m[bad] = cfg.sensors.displacement.range;
+    if (const auto action = s.check(readings_of(r, applied, sensors), r.law(), t, 0.0)) {
+      drive.trip(*action);
+      const auto v = r.valve();
+      std::fill(v.begin(), v.end(), 0.0);
+    }
+    r.write();
+    const auto v = r.valve();
+    std::copy(v.begin(), v.end(), applied.begin());
+    r.track();
+    drive.record();
+    drain(s);
+  };
+  r.backend().set_supply_pressure_target(cfg.hydraulics.supply_pressure_pa);
+  for (int i = 0; i < 1500; ++i) tick(false);
+  drive.arm();
+  for (int i = 0; i < 500; ++i) tick(false);
+  ASSERT_TRUE(drive.start(run));
+  for (int i = 0; i < 700; ++i) tick(false);
+  for (int i = 0; i < 500; ++i) tick(true);  // 0.5 s at full scale (the trial's fault)
+  for (int i = 0; i < 2000; ++i) tick(false);
+  EXPECT_EQ(s.fault(), FaultCode::SensorSaturated);
+  EXPECT_EQ(s.fault_actuator(), static_cast<int>(bad));
+  EXPECT_EQ(s.record().escalated_by, FaultCode::None)
+      << "escalated by " << daemon::fault_name(s.record().escalated_by);
+  EXPECT_EQ(s.record().trip.action, TripAction::Abort);
+  s.reset({});
+  EXPECT_FALSE(s.latched());
+}
+
+// The trial's other case: a pressure transducer reading zero latched valve_stuck in 3 of 4
+// runs (the flow model takes the zero as the load pressure). The sensor must be named: at four
+// moments of the run, the latched fault is a sensor fault of that actuator.
+TEST(SafetySupervisorOnRig, APressureTransducerAtZeroIsNamedNotItsValve) {
+  auto cfg = shipped_rig("sim.yaml");
+  for (const int at : {650, 700, 777, 910}) {
+    ControllerRig r(cfg);
+    SafetySupervisor& s = r.safety();
+    daemon::DriveHoldController drive(r.rig(), r.law(), s);
+    Eigen::MatrixXd d =
+        Eigen::MatrixXd::Zero(4000, static_cast<Eigen::Index>(cfg.channels.size()));
+    for (Eigen::Index i = 0; i < d.rows(); ++i)
+      d(i, 0) = 0.03 * std::sin(2 * std::numbers::pi * 1.5 * static_cast<double>(i) / 1000.0);
+    daemon::PlayRun run(1, daemon::RunKind::Play, d, r.rig());
+    std::array<double, hal::kMaxActuators> applied{};
+    const std::size_t bad = 4;  // T1_X1
+    const auto tick = [&](bool zero) {
+      const std::uint64_t t = r.ticks();
+      r.compute(drive);
+      hal::SensorFrame sensors = r.sensors();
+      if (zero) sensors.pressure_pa[bad] = 0.0;
+      if (const auto action = s.check(readings_of(r, applied, sensors), r.law(), t, 0.0)) {
+        drive.trip(*action);
+        const auto v = r.valve();
+        std::fill(v.begin(), v.end(), 0.0);
+      }
+      r.write();
+      const auto v = r.valve();
+      std::copy(v.begin(), v.end(), applied.begin());
+      r.track();
+      drive.record();
+      drain(s);
+    };
+    r.backend().set_supply_pressure_target(cfg.hydraulics.supply_pressure_pa);
+    for (int i = 0; i < 1500; ++i) tick(false);
+    drive.arm();
+    for (int i = 0; i < 500; ++i) tick(false);
+    ASSERT_TRUE(drive.start(run));
+    for (int i = 0; i < at; ++i) tick(false);
+    for (int i = 0; i < 1500; ++i) tick(true);
+    EXPECT_TRUE(control::safety::is_sensor_fault(s.fault()))
+        << "zero from tick " << at << ": " << daemon::fault_name(s.fault()) << " at actuator "
+        << s.fault_actuator();
+    EXPECT_EQ(s.fault_actuator(), static_cast<int>(bad)) << "zero from tick " << at;
+    EXPECT_EQ(s.record().escalated_by, FaultCode::None)
+        << "zero from tick " << at << ": escalated by "
+        << daemon::fault_name(s.record().escalated_by);
+  }
 }
 
 }  // namespace
