@@ -364,7 +364,19 @@ JobResult DaemonCore::Impl::run_campaign(CampaignSpec spec,
   return done;
 }
 
-DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::ResetRequest&) {
+DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::ResetRequest& r) {
+  // With the pressure off a stuck spool gives no flow: the monitor cannot see it, so "the
+  // cause is gone" would be a guess, and the next `hydraulics on` would move the table on it.
+  // The operator says the valve was checked (or replaced); the low stage then checks it again.
+  const StationStatus latched = session_.status();
+  if (latched.fault == FaultCode::ValveStuck && !r.valve_checked) {
+    const std::string why =
+        "refused: " + describe_fault(latched.fault_record, session_.rig()) +
+        "; a stuck valve cannot be seen with the pressure off: check or replace the valve, then "
+        "reset with valve_checked (shakectl reset --valve-checked)";
+    spdlog::error("reset: {}", why);
+    return protocol::reply_error(c.id, {ErrorCode::ResetFailed, why});
+  }
   return start(jobs_, JobKind::Reset, c, [this](const RunTicket&) -> JobResult {
     const StationStatus before = session_.status();
     if (auto still = session_.reset()) {

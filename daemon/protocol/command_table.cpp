@@ -322,9 +322,14 @@ std::vector<CommandSpec> make_table() {
                .execution = Execution::Job,
                .allowed = StateSet{DS::Fault},
                .needs = "there is no fault to reset",
-               .fields = {},
+               .fields = {{.name = "valve_checked",
+                           .type = FT::Boolean,
+                           .required = false,
+                           .help = "a latched valve_stuck: the valve was checked (a stuck spool "
+                                   "cannot be seen with the pressure off)"}},
                .reply = "valves at null, pressure off, then clears the fault once its cause is "
-                        "gone: `{\"cleared\": <fault>}`, or `reset_failed` naming the cause"});
+                        "gone: `{\"cleared\": <fault>}`, or `reset_failed` naming the cause; "
+                        "a `valve_stuck` only with `valve_checked`"});
   t.push_back({.id = Command::SaveFrf,
                .name = "save-frf",
                .help = "save the current FRF",

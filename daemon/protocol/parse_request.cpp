@@ -219,7 +219,7 @@ Request build(Command c, const json& j) {
     case Command::Abort:
       return AbortRequest{};
     case Command::Reset:
-      return ResetRequest{};
+      return ResetRequest{flag(j, "valve_checked")};
     case Command::SaveFrf:
       return SaveFrfRequest{j.at("path").get<std::string>()};
     case Command::LoadFrf:

@@ -56,7 +56,9 @@ struct ToJson {
   }
   void operator()(const StopRequest&) const {}
   void operator()(const AbortRequest&) const {}
-  void operator()(const ResetRequest&) const {}
+  void operator()(const ResetRequest& r) const {
+    if (r.valve_checked) j["valve_checked"] = true;
+  }
   void operator()(const SaveFrfRequest& r) const { j["path"] = r.path; }
   void operator()(const LoadFrfRequest& r) const { j["path"] = r.path; }
   void operator()(const LoadReferenceRequest& r) const {

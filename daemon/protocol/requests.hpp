@@ -59,7 +59,10 @@ struct CampaignRequest {
 };
 struct StopRequest {};
 struct AbortRequest {};
-struct ResetRequest {};
+struct ResetRequest {
+  /// A stuck valve cannot be seen with the pressure off: the operator says it was checked.
+  bool valve_checked = false;
+};
 struct SaveFrfRequest {
   std::string path;
 };

@@ -60,7 +60,15 @@ inline void expect_latched_then_reset_recovers(UnixClient& op, const DaemonProce
     // The trip cut the supply: status follows the supply stage, not the last request.
     EXPECT_EQ(s["hydraulics"], "off") << s.dump();
   }
-  const json reset = request(op, {{"cmd", "reset"}});
+  if (name == "valve_stuck") {
+    // Not seen with the pressure off: refused until the operator says the valve was checked.
+    const json refused = request(op, {{"cmd", "reset"}});
+    EXPECT_EQ(error_code(refused), "reset_failed") << refused.dump();
+    EXPECT_NE(error_message(refused).find("reset with valve_checked"), std::string::npos)
+        << refused.dump();
+    EXPECT_EQ(request(op, {{"cmd", "status"}})["fault"], name) << "still latched";
+  }
+  const json reset = request(op, {{"cmd", "reset"}, {"valve_checked", name == "valve_stuck"}});
   ASSERT_EQ(reset["ok"], true) << reset.dump() << d.log();
   ASSERT_EQ(request(op, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true) << d.log();
   s = request(op, {{"cmd", "status"}});
