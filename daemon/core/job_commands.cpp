@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "config/diagnostic.hpp"
 #include "config/rig_config.hpp"
 #include "control/identify/frf_csv.hpp"
 #include "control/iterate/drive_limits.hpp"
@@ -321,6 +322,9 @@ JobResult DaemonCore::Impl::run_campaign(CampaignSpec spec,
   try {
     o = resume ? campaign.resume(spec.out_dir) : campaign.run(spec);
   } catch (const CampaignCannotStore& e) {
+    return failed(ErrorCode::BadFile, e.what());
+  } catch (const config::InputError& e) {
+    // A file of the folder (a resume's campaign.json, summary.json, FRF) that does not hold.
     return failed(ErrorCode::BadFile, e.what());
   }
   const auto& iterations = o.summary.iterations;

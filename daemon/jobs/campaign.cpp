@@ -106,6 +106,44 @@ json spec_to_json(const CampaignSpec& s) {
   return j;
 }
 
+[[noreturn]] void bad(const std::string& path, const std::string& key, const std::string& why) {
+  throw config::InputError(config::Diagnostic{path, 0, 0, key, why});
+}
+
+/// A number in (lo, hi] (the request's range for a gain).
+double number_in(const json& v, const std::string& path, const char* key, double lo, double hi) {
+  if (!v.is_number() || !(v.get<double>() > lo && v.get<double>() <= hi)) {
+    bad(path, key, v.dump() + " is not a number in (" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "]");
+  }
+  return v.get<double>();
+}
+
+/// What summary.json says must be what the rig and the folder's own files are: a tampered
+/// summary is refused, not carried into the resumed one.
+void require_summary_fits(const CampaignSummary& s, const config::RigConfig& rig,
+                          const CampaignSpec& spec, std::int64_t reference_samples,
+                          const std::string& path) {
+  if (s.channels != config::channel_names(rig)) {
+    bad(path, "channels", "are not the rig's iterated channels");
+  }
+  if (s.fs_hz != rig.fs_hz) {
+    bad(path, "fs_hz", std::to_string(s.fs_hz) + " is not the rig's " + std::to_string(rig.fs_hz));
+  }
+  if (s.method != spec.method) bad(path, "method", "is not campaign.json's");
+  if (s.requested_iterations != spec.iterations) {
+    bad(path, "requested_iterations", "is not campaign.json's iterations");
+  }
+  if (s.reference_samples != reference_samples) {
+    bad(path, "reference.samples",
+        std::to_string(s.reference_samples) + " is not reference.h5's " +
+            std::to_string(reference_samples));
+  }
+  if (s.levels.size() != (spec.levels.empty() ? 0 : campaign_levels(spec.levels).size())) {
+    bad(path, "levels", "are not campaign.json's");
+  }
+}
+
 CampaignSpec spec_from_json(const json& j, const std::string& out_dir) {
   const std::string path = (fs::path(out_dir) / "campaign.json").string();
   CampaignSpec s;
@@ -117,13 +155,28 @@ CampaignSpec spec_from_json(const json& j, const std::string& out_dir) {
       throw config::InputError(config::Diagnostic{path, 0, 0, "method", "unknown method"});
     }
     s.method = *method;
-    s.iterations = j.at("iterations").get<int>();
+    // As strictly as the request that made it (protocol/command_table.cpp's ranges): a
+    // tampered folder must not make the daemon run a million iterations or a gain of 50.
+    const json& n = j.at("iterations");
+    if (!n.is_number_integer() || n.get<std::int64_t>() < 0 || n.get<std::int64_t>() > 1000) {
+      bad(path, "iterations", n.dump() + " is not an integer in [0, 1000]");
+    }
+    s.iterations = static_cast<int>(n.get<std::int64_t>());
     if (j.contains("frf_path")) s.frf_path = j["frf_path"].get<std::string>();
-    if (j.contains("gain")) s.gain = j["gain"].get<double>();
-    if (j.contains("learning_gain")) s.learning_gain = j["learning_gain"].get<double>();
+    if (j.contains("gain")) {
+      s.gain = number_in(j["gain"], path, "gain", 0.0, 2.0);
+    }
+    if (j.contains("learning_gain")) {
+      s.learning_gain = number_in(j["learning_gain"], path, "learning_gain", 0.0, 1.0);
+    }
     if (j.contains("levels")) s.levels = j["levels"].get<std::vector<double>>();
   } catch (const json::exception& e) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "", e.what()});
+  }
+  try {
+    campaign_levels(s.levels);
+  } catch (const std::invalid_argument& e) {
+    bad(path, "levels", e.what());
   }
   return s;
 }
@@ -373,6 +426,7 @@ CampaignOutcome Campaign::resume_in(Context& ctx, const std::string& out_dir) {
   }
   ctx.spec.reference = read_reference_file((dir / "reference.h5").string());
   require_rig_channels(ctx.spec.reference.channels, (dir / "reference.h5").string());
+  require_summary_fits(ctx.summary, ctx.rig, ctx.spec, ctx.spec.reference.g.rows(), summary_path);
   ctx.frf = control::load_frf_csv((dir / "frf.csv").string());
   control::require_frf_fits_rig(ctx.frf, rig_, (dir / "frf.csv").string());
   const Eigen::MatrixXd quiet = read_run_signal((dir / "noise.h5").string(), "response",

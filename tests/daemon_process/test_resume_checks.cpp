@@ -1,0 +1,70 @@
+// What a campaign folder may not make the daemon do (issue 24): `--resume` reads campaign.json
+// and summary.json as strictly as a request, against the rig and the folder's own files; a
+// tampered value is refused with its file and key, and nothing plays.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "daemon_process.hpp"
+
+namespace shake::test::resume_checks_test {
+namespace {
+
+void write_json(const fs::path& p, const json& j) { std::ofstream(p) << j.dump(2) << "\n"; }
+
+TEST(DaemonResumeChecks, TamperedCampaignAndSummaryValuesAreRefusedBeforeAnyRun) {
+  DaemonProcess d;
+  const std::string ref = d.make_reference(3.0);
+  UnixClient c(d.socket());
+  ASSERT_EQ(request(c, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
+  const fs::path good = d.dir() / "camp";
+  // Stopped after its noise run and identification: a campaign that a resume would go on with.
+  const json first = request(c, {{"cmd", "campaign"},
+                                 {"reference", ref},
+                                 {"identify", true},
+                                 {"iterations", 1},
+                                 {"out", good.string()}});
+  ASSERT_EQ(first["ok"], true) << first.dump();
+  const json campaign = json::parse(read_file(good / "campaign.json"));
+  const json summary = json::parse(read_file(good / "summary.json"));
+  struct Case {
+    const char* file;
+    const char* key;
+    json value;
+    const char* says;
+  };
+  const Case cases[] = {
+      {"campaign.json", "iterations", 1000000, "is not an integer in [0, 1000]"},
+      {"campaign.json", "iterations", 1e10, "is not an integer in [0, 1000]"},
+      {"campaign.json", "iterations", 2147483648LL, "is not an integer in [0, 1000]"},
+      {"campaign.json", "iterations", -5, "is not an integer in [0, 1000]"},
+      {"campaign.json", "iterations", 2.7, "is not an integer in [0, 1000]"},
+      {"campaign.json", "gain", 50.0, "is not a number in (0"},
+      {"summary.json", "channels", json::array({"X1", "Y1"}), "are not the rig's iterated channels"},
+      {"summary.json", "fs_hz", 2000.0, "is not the rig's"},
+  };
+  int n = 0;
+  for (const Case& k : cases) {
+    const fs::path dir = d.dir() / ("tampered" + std::to_string(n++));
+    fs::copy(good, dir, fs::copy_options::recursive);
+    json j = std::string(k.file) == "campaign.json" ? campaign : summary;
+    j[k.key] = k.value;
+    write_json(dir / k.file, j);
+    const std::string before = read_file(dir / "summary.json");
+    bool played = false;
+    const json r = request(c, {{"cmd", "campaign"}, {"resume", true}, {"out", dir.string()}},
+                           [&](const json& e) {
+                             if (e.value("event", "") == "run") played = true;
+                           });
+    EXPECT_EQ(error_code(r), "bad_file") << k.key << " = " << k.value.dump() << ": " << r.dump();
+    EXPECT_NE(error_message(r).find(std::string(k.file) + ": " + k.key), std::string::npos)
+        << r.dump();
+    EXPECT_NE(error_message(r).find(k.says), std::string::npos) << r.dump();
+    EXPECT_FALSE(played);
+    EXPECT_EQ(read_file(dir / "summary.json"), before) << "the folder is left as it was";
+  }
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+}  // namespace
+}  // namespace shake::test::resume_checks_test
