@@ -82,7 +82,8 @@ void save_frf_csv(const std::string& path, const Frf& frf) {
   std::string out = "# shaketable FRF (H1: response per drive, multiple coherence per output)\n";
   out += "# rig: " + frf.rig + "\n# fs_hz: ";
   put(out, frf.fs_hz);
-  out += "\n# segment: " + std::to_string(frf.segment) + "\n# band_hz: ";
+  out += "\n# segment: " + std::to_string(frf.segment) +
+         "\n# lines: " + std::to_string(frf.f_hz.size()) + "\n# band_hz: ";
   put(out, frf.band_hz[0]);
   out += ' ';
   put(out, frf.band_hz[1]);
@@ -209,6 +210,21 @@ Frf parse_frf_csv(const std::string& text, const std::string& name) {
       meta_error(t, *meta, "is not a Welch segment length (an integer in [2, 1048576])");
     }
     frf.segment = static_cast<int>(segment);
+  }
+  // Written by save_frf_csv: the number of frequency lines. Fewer is a file cut short (a copy
+  // that stopped, a full disk), whose lines would pass for a narrower FRF.
+  if (const auto* meta = t.find_meta("lines")) {
+    long long declared = 0;
+    if (!parse_integer(meta->value, declared, 1, kMaxFrfSegment / 2 + 1)) {
+      meta_error(t, *meta, "is not a number of frequency lines");
+    }
+    if (declared != lines) {
+      throw InputError(Diagnostic{name, t.row_lines.back(), 0, "lines",
+                                  std::to_string(lines) + " frequency lines where '# lines: " +
+                                      meta->value + "' (line " + std::to_string(meta->line) +
+                                      ") says " + std::to_string(declared) +
+                                      ": the file is cut short"});
+    }
   }
   frf.band_hz = {frf.f_hz[0], frf.f_hz[lines - 1]};
   if (const auto* meta = t.find_meta("band_hz")) {

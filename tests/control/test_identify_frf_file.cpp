@@ -110,6 +110,24 @@ TEST(IdentifyFrfFile, BadFieldsNameTheFileLineAndColumn) {
             "bad.csv:1: header: no channels: expected H_<out>_<in>_re/_im and coh_<out> columns");
 }
 
+TEST(IdentifyFrfFile, AFileCutShortIsRefusedByItsLineCount) {
+  // The trial's file: the lines of a saved FRF cut off part way (a copy that stopped).
+  const std::string path = temp_path("cut_short.csv");
+  save_frf_csv(path, sample_frf());
+  std::ifstream in(path);
+  std::string text, line;
+  int kept = 0;
+  while (std::getline(in, line) && kept < 9 + 40) {  // the header and 40 of the 129 lines
+    text += line + "\n";
+    ++kept;
+  }
+  std::filesystem::remove(path);
+  ASSERT_NE(text.find("# lines: 129\n"), std::string::npos) << "the writer says how many";
+  const std::string e = load_error(text);
+  EXPECT_NE(e.find("lines: 40 frequency lines where '# lines: 129'"), std::string::npos) << e;
+  EXPECT_NE(e.find("the file is cut short"), std::string::npos) << e;
+}
+
 TEST(IdentifyFrfFile, MissingFileIsNamed) {
   try {
     load_frf_csv("/nonexistent/frf.csv");
