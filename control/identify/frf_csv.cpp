@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "config/diagnostic.hpp"
+#include "control/io/atomic_write.hpp"
 #include "control/io/csv_table.hpp"
 
 namespace shake::control {
@@ -110,10 +111,8 @@ void save_frf_csv(const std::string& path, const Frf& frf) {
     }
     out += '\n';
   }
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file || !file.write(out.data(), static_cast<std::streamsize>(out.size()))) {
-    throw InputError(Diagnostic{path, 0, 0, "", "cannot write the file"});
-  }
+  // Atomically (control/io/atomic_write.hpp): the error carries errno's words.
+  write_file_atomically(path, out);
 }
 
 Frf load_frf_csv(const std::string& path) {

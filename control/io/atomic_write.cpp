@@ -73,7 +73,13 @@ int remove_stale_temporaries(const std::string& path) noexcept {
 void write_file_atomically(const std::string& path, std::string_view content) {
   remove_stale_temporaries(path);
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // A new file only: never through a symlink, never into a file someone put there (a viewer's
+  // symlink at the temporary's name would otherwise redirect a motion user's save into a file
+  // of theirs). Whatever holds the name is this process's own leftover or planted: unlink it
+  // (that removes a symlink, not its target) and create afresh.
+  constexpr int kFlags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+  int fd = ::open(tmp.c_str(), kFlags, 0644);
+  if (fd < 0 && errno == EEXIST && ::unlink(tmp.c_str()) == 0) fd = ::open(tmp.c_str(), kFlags, 0644);
   if (fd < 0) fail(errno, "creating " + tmp);
   try {
     write_all(fd, content, tmp);

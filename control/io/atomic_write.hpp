@@ -1,7 +1,9 @@
 // Writing a file so that a crash leaves the old content or the new one, never a torn file,
 // and never a temporary that lingers.
 //
-// The content goes to `<path>.tmp.<pid>` in the same folder, is fsync'ed and renamed over
+// The content goes to `<path>.tmp.<pid>` in the same folder (created new: O_EXCL, O_NOFOLLOW;
+// whatever held that name is unlinked first, so a planted symlink redirects nothing and a
+// leftover blocks nothing), is fsync'ed and renamed over
 // `path`, and the folder is fsync'ed (the rename itself survives a power loss). A process
 // killed between open and rename (kill -9, power loss) leaves its temporary behind; the next
 // write of the same target, and the loaders that call remove_stale_temporaries(), delete

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "config/diagnostic.hpp"
+#include "control/io/atomic_write.hpp"
 #include "control/io/csv_table.hpp"
 #include "control/reference/record_bounds.hpp"
 
@@ -101,10 +102,7 @@ void write_reference_csv(const std::string& path, const Reference& reference) {
     }
     out += '\n';
   }
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file || !file.write(out.data(), static_cast<std::streamsize>(out.size()))) {
-    throw InputError(Diagnostic{path, 0, 0, "", "cannot write the file"});
-  }
+  write_file_atomically(path, out);  // control/io/atomic_write.hpp
 }
 
 }  // namespace shake::control

@@ -300,8 +300,7 @@ void DaemonCore::Impl::save_current_frf(const control::Frf& frf) {
   const PeerRights daemon_rights(PeerRights::daemon());
   fs::create_directories(data_dir_);
   const std::string path = data_path("current_frf.csv");
-  control::save_frf_csv(path + ".tmp", frf);
-  fs::rename(path + ".tmp", path);
+  control::save_frf_csv(path, frf);  // atomically, never through a planted symlink
 }
 
 void DaemonCore::Impl::shutdown() {

@@ -1,5 +1,7 @@
 #include "daemon/core/exit_marker.hpp"
 
+#include "control/io/atomic_write.hpp"
+
 #include <unistd.h>
 
 #include <cstdlib>
@@ -37,17 +39,12 @@ std::string read_previous_exit(const std::string& data_dir) {
 }
 
 bool write_exit_marker(const std::string& data_dir, const std::string& what) {
-  const std::string path = marker_path(data_dir);
-  const std::string tmp = path + ".tmp" + std::to_string(getpid());
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << what << '\n';
-    if (!out.flush()) return false;
+  try {
+    control::write_file_atomically(marker_path(data_dir), what + "\n");
+  } catch (const std::exception&) {
+    return false;
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) std::filesystem::remove(tmp, ec);
-  return !ec;
+  return true;
 }
 
 std::string exit_from_systemd(const char* service_result, const char* exit_code,

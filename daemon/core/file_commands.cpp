@@ -34,9 +34,7 @@ DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::Sa
   return start(files_, JobKind::SaveFrf, c, [frf, who, path = r.path](const RunTicket&) {
     try {
       const PeerRights as_peer(who);
-      const std::string tmp = path + ".tmp";
-      control::save_frf_csv(tmp, *frf);
-      fs::rename(tmp, path);
+      control::save_frf_csv(path, *frf);  // atomically, never through a planted symlink
     } catch (const std::exception& e) {
       return JobResult{bad_file(path + ": " + e.what())};
     }

@@ -51,12 +51,6 @@ json read_json_file(const std::string& path) {
   }
 }
 
-void save_frf_atomically(const std::string& path, const control::Frf& frf) {
-  const std::string tmp = path + ".tmp";
-  control::save_frf_csv(tmp, frf);
-  fs::rename(tmp, path);
-}
-
 CampaignResult result_of(RunOutcome o) {
   return o == RunOutcome::Faulted ? CampaignResult::Fault : CampaignResult::Aborted;
 }
@@ -399,7 +393,7 @@ CampaignOutcome Campaign::run_in(Context& ctx, const CampaignSpec& spec) {
     for (const auto& w : id.gate.findings) spdlog::warn("campaign {}: {}", spec.out_dir, w);
     if (spec.save_frf) control::save_frf_csv(*spec.save_frf, ctx.frf);
   }
-  save_frf_atomically(ctx.path("frf.csv"), ctx.frf);
+  control::save_frf_csv(ctx.path("frf.csv"), ctx.frf);  // atomically
   return iterate(ctx);
 }
 
