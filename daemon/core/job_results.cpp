@@ -155,10 +155,58 @@ std::string reply_line(const json& id, const JobResult& r) {
       reply_of(r));
 }
 
+std::string without_quoted_content(std::string_view message) {
+  std::string out;
+  out.reserve(message.size());
+  for (std::size_t i = 0; i < message.size(); ++i) {
+    if (message[i] != '\'') {
+      out += message[i];
+      continue;
+    }
+    const std::size_t close = message.find('\'', i + 1);
+    if (close == std::string_view::npos) {  // an apostrophe, not a quote
+      out += message[i];
+      continue;
+    }
+    out += "'...'";
+    i = close;
+  }
+  return out;
+}
+
+std::string without_file_content(std::string_view message) {
+  // "PATH[:LINE[:COL]]: [KEY: ]REASON": the position stays; a key that is no schema key (a
+  // reader takes a file's first line as its header, and names a column by it) and every
+  // quotation go.
+  std::size_t at = 0;
+  if (!message.empty() && message.front() == '/') {
+    const std::size_t end = message.find(": ");
+    if (end == std::string_view::npos) return std::string(message);
+    at = end + 2;
+  }
+  std::string out(message.substr(0, at));
+  std::string_view rest = message.substr(at);
+  const std::size_t key_end = rest.find(": ");
+  if (key_end != std::string_view::npos) {
+    const std::string_view key = rest.substr(0, key_end);
+    const bool schema_key =
+        !key.empty() && key.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                              "0123456789_.[]") == std::string_view::npos;
+    out += schema_key ? std::string(key) : std::string("...");
+    out += ": ";
+    rest = rest.substr(key_end + 2);
+  }
+  return out + without_quoted_content(rest);
+}
+
 json reply_summary(const JobResult& r) {
   json j = reply_body(r);
-  const auto e = error_of(r);
+  auto e = error_of(r);
   j["ok"] = !e.has_value();
+  // The summary goes to every viewer (the `job` event, status.last_job): a file's error says
+  // where and why, never what the file holds (a motion user's load-frf of a private file
+  // would put its lines before everyone). The requester's own reply keeps the detail.
+  if (e && e->code == protocol::ErrorCode::BadFile) e->message = without_file_content(e->message);
   if (e) j["error"] = protocol::error_detail(*e);
   return j;
 }
