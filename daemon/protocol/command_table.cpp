@@ -114,7 +114,8 @@ std::vector<CommandSpec> make_table() {
                    .type = FT::Number,
                    .required = false,
                    .help = "decimated rate (default 50, at most the loop rate)",
-                   .range = Range{0, 1e6, true},
+                   // Bounded below before any conversion: fs / 1e-308 is no integer.
+                   .range = Range{0.01, 1e6},
                    .cli = "rate",
                    .metavar = "HZ"},
                   {.name = "duration_s",

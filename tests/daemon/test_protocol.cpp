@@ -116,6 +116,14 @@ TEST(Protocol, AKeyGivenTwiceIsRefusedAtAnyDepth) {
   EXPECT_NE(code_of(R"({"cmd":"status","x":{"a":1},"y":{"a":1}})"), "bad_field");
 }
 
+TEST(Protocol, AMonitorRateHasAFloorBeforeItBecomesADecimation) {
+  // The trial's 1e-308 reached a float-to-integer cast (undefined behaviour).
+  const Error tiny = error_of(R"({"cmd":"monitor","signals":["T1_X1.displacement"],"rate_hz":1e-308})");
+  EXPECT_EQ(error_code_name(tiny.code), std::string("bad_value"));
+  EXPECT_NE(tiny.message.find("must be in [0.01, 1e+06]"), std::string::npos) << tiny.message;
+  request_of(R"({"cmd":"monitor","signals":["T1_X1.displacement"],"rate_hz":0.01})");
+}
+
 TEST(Protocol, PathsMustBeAbsoluteAndWithoutNul) {
   const Error rel = error_of(R"({"cmd":"load-frf","path":"frf.csv"})");
   EXPECT_EQ(error_code_name(rel.code), std::string("bad_value"));
