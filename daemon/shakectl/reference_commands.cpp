@@ -92,17 +92,35 @@ int info(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+/// A numeric option within (lo, hi] (or [lo, hi] with `closed_lo`), or nothing when not given:
+/// a value outside (a peak of -1 g, an amplitude scale of 1e308) is refused, not ignored.
+std::optional<double> ranged(const Arguments& a, const char* name, double lo, double hi,
+                             bool closed_lo = false) {
+  const auto v = a.number(name);
+  if (!v) return v;
+  if (!((closed_lo ? *v >= lo : *v > lo) && *v <= hi)) {
+    char why[160];
+    std::snprintf(why, sizeof why, "--%s must be in %s%g, %g], got %g", name, closed_lo ? "[" : "(",
+                  lo, hi, *v);
+    throw UsageError(why);
+  }
+  return v;
+}
+
+constexpr double kMaxPeakG = 20.0;  ///< beyond any table's acceleration limit
+
 /// Target peaks per rig channel from --peak-g and --peak CH=P (0: keep).
 std::vector<double> target_peaks(const Arguments& a, const std::vector<std::string>& names) {
-  std::vector<double> peaks(names.size(), a.number("peak-g").value_or(0.0));
+  std::vector<double> peaks(names.size(), ranged(a, "peak-g", 0.0, kMaxPeakG).value_or(0.0));
   for (const auto& p : a.values("peak")) {
     const auto eq = p.find('=');
     double v = 0.0;
     const std::string ch = p.substr(0, eq);
     const auto it = std::find(names.begin(), names.end(), ch);
     if (eq == std::string::npos || it == names.end() ||
-        !control::parse_double(p.substr(eq + 1), v) || v < 0.0) {
-      throw UsageError("--peak '" + p + "': expected CHANNEL=PEAK_G with a channel of the rig");
+        !control::parse_double(p.substr(eq + 1), v) || !(v > 0.0 && v <= kMaxPeakG)) {
+      throw UsageError("--peak '" + p +
+                       "': expected CHANNEL=PEAK_G with a channel of the rig and a peak in (0, 20] g");
     }
     peaks[static_cast<std::size_t>(it - names.begin())] = v;
   }
@@ -151,11 +169,10 @@ int build(const std::vector<std::string>& args) {
   spec.fs_hz = rig.fs_hz;
   spec.band_hz = a.band("band").value_or(rig.iteration.band_hz);
   spec.similitude_scale = similitude_scale(a);
-  spec.lead_s = a.number("lead-s").value_or(std::max(rig.iteration.lead_s, 1.0));
-  spec.taper_s = a.number("taper-s").value_or(1.0);
+  spec.lead_s = ranged(a, "lead-s", 0.0, 60.0, true).value_or(std::max(rig.iteration.lead_s, 1.0));
+  spec.taper_s = ranged(a, "taper-s", 0.0, 60.0, true).value_or(1.0);
   spec.target_peak_g = target_peaks(a, names);
-  const double amplitude_scale = a.number("amplitude-scale").value_or(1.0);
-  if (!(amplitude_scale > 0.0)) throw UsageError("--amplitude-scale must be positive");
+  const double amplitude_scale = ranged(a, "amplitude-scale", 0.0, 100.0).value_or(1.0);
   control::RecordSet records;
   control::SyntheticSpec synthetic;
   std::uint64_t seed = 1;
@@ -165,7 +182,7 @@ int build(const std::vector<std::string>& args) {
     }
     synthetic.fs_hz = rig.fs_hz;
     synthetic.lead_s = spec.lead_s;
-    if (a.has("peak-g")) synthetic.peak_g = *a.number("peak-g");
+    if (a.has("peak-g")) synthetic.peak_g = *ranged(a, "peak-g", 0.0, kMaxPeakG);
     if (a.has("duration-s")) {
       // A short record keeps the shape of the default one: rise, strong motion, decay.
       const double d = *a.number("duration-s");

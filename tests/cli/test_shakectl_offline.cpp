@@ -152,6 +152,25 @@ TEST(ShakectlReference, BuildSyntheticWritesASixChannelReferenceThatFits) {
   std::filesystem::remove(out);
 }
 
+TEST(ShakectlReference, BuildRefusesOptionsOutsideTheirRangeAndWritesNothing) {
+  // The trial: --amplitude-scale 1e308 printed a 3e307 g peak, --peak-g -1 was ignored.
+  const std::string out = temp("refused.csv");
+  std::filesystem::remove(out);
+  const std::pair<const char*, const char*> cases[] = {
+      {"--amplitude-scale 1e308", "--amplitude-scale must be in (0, 100], got 1e+308"},
+      {"--peak-g -1", "--peak-g must be in (0, 20], got -1"},
+      {"--peak X1=-2", "a peak in (0, 20] g"},
+      {"--lead-s -3", "--lead-s must be in [0, 60], got -3"},
+      {"--taper-s 1e9", "--taper-s must be in [0, 60]"}};
+  for (const auto& [option, says] : cases) {
+    const auto r = run_process(
+        ctl("reference build --config " + kRig + " --synthetic --out " + out + " " + option));
+    EXPECT_EQ(r.exit_code, 2) << option << ": " << r.output;
+    EXPECT_NE(r.output.find(says), std::string::npos) << option << ": " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << option;
+  }
+}
+
 TEST(ShakectlReference, BuildFromAt2FilesThatDoNotFitSaysWhatWouldAndWritesNothing) {
   const std::string out = temp("toolarge.csv");
   std::filesystem::remove(out);
