@@ -55,8 +55,10 @@ void read_safety(MapReader& top, const RigConfig& rig, SafetyConfig& s) {
   s = derive_safety_defaults(rig);
   with_section(top, "safety", kOpt, [&](MapReader& m) {
     with_section(m, "stroke", kOpt, [&](MapReader& k) {
-      k.number("margin_m", s.stroke.margin_m, non_negative(1.0), kOpt);
-      k.number("reaction_s", s.stroke.reaction_s, in(0.0, 1.0), kOpt);
+      // Not 0: a stroke guard with no margin or no reaction time brakes only at the cushion
+      // (the interlock effectively off).
+      k.number("margin_m", s.stroke.margin_m, in(0.0005, 1.0), kOpt);
+      k.number("reaction_s", s.stroke.reaction_s, in(0.001, 1.0), kOpt);
       k.number("deceleration_mps2", s.stroke.deceleration_mps2, positive(1e4), kOpt);
       k.number("oil_column_hz", s.stroke.oil_column_hz, in(0.1, 1000.0), kOpt);
       k.number("velocity_filter_hz", s.stroke.velocity_filter_hz, in(1.0, 1000.0), kOpt);
@@ -78,7 +80,8 @@ void read_safety(MapReader& top, const RigConfig& rig, SafetyConfig& s) {
     with_section(m, "plausibility", kOpt,
                  [&](MapReader& p) { read_plausibility(p, s.plausibility); });
     with_section(m, "supply", kOpt, [&](MapReader& p) {
-      p.number("min_fraction", s.supply.min_fraction, {0.0, 1.0, true, true}, kOpt);
+      // Below a tenth of the stage asked for, a supply loss would never latch.
+      p.number("min_fraction", s.supply.min_fraction, {0.1, 1.0, false, true}, kOpt);
       read_action(p, "action", s.supply.action);
     });
     m.number("rest_velocity_mps", s.rest_velocity_mps, positive(10.0), kOpt);

@@ -97,7 +97,12 @@ struct BadValue {
 
 TEST(SafetyConfig, EveryKeyIsCheckedWhereItIs) {
   const std::vector<BadValue> cases = {
-      {"margin_m: 0.005", "margin_m: -1", "safety.stroke.margin_m", "must be in [0, 1]"},
+      {"margin_m: 0.005", "margin_m: -1", "safety.stroke.margin_m", "must be in [0.0005, 1]"},
+      // The trial's interlock-off values: no margin, no reaction time, a 1e-320 supply check.
+      {"margin_m: 0.005", "margin_m: 0", "safety.stroke.margin_m", "must be in [0.0005, 1]"},
+      {"reaction_s: 0.004", "reaction_s: 0", "safety.stroke.reaction_s", "must be in [0.001, 1]"},
+      {"min_fraction: 0.85", "min_fraction: 1e-320", "safety.supply.min_fraction",
+       "must be in [0.1, 1)"},
       {"reaction_s: 0.004", "reaction_s: x", "safety.stroke.reaction_s", "expected a number"},
       {"reaction_s: 0.004", "reaction_s: 0.004, deceleration_mps2: 0",
        "safety.stroke.deceleration_mps2", "must be in (0, 10000]"},
@@ -160,7 +165,7 @@ TEST(SafetyConfig, EveryKeyIsCheckedWhereItIs) {
        "safety.plausibility.isolation_s", "must be in [0, 1]"},
       {"persistence_s: 0.005", "persistence_s: 0.005\n    displacement_range_m: -1",
        "safety.plausibility.displacement_range_m", "must be in [0, 1]"},
-      {"min_fraction: 0.85", "min_fraction: 1", "safety.supply.min_fraction", "must be in (0, 1)"},
+      {"min_fraction: 0.85", "min_fraction: 1", "safety.supply.min_fraction", "must be in [0.1, 1)"},
       {"supply: {min_fraction: 0.85, action: abort}", "supply: {min_fraction: 0.85, action: no}",
        "safety.supply.action", "is not one of"},
       {"rest_velocity_mps: 0.01", "rest_velocity_mps: 0", "safety.rest_velocity_mps",
