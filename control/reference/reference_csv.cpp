@@ -32,6 +32,7 @@ RecordSet parse_reference_csv(const std::string& text, const std::string& name,
           Diagnostic{name, m->line, 0, "dt_s", "'" + m->value + "' is not a positive number"});
     }
   }
+  const double header_dt = dt;  // 0: no '# dt_s:'
   if (dt_s) dt = *dt_s;
   const Eigen::Index n = t.values.rows();
   if (time_col >= 0) {
@@ -49,6 +50,15 @@ RecordSet parse_reference_csv(const std::string& text, const std::string& name,
                                         std::to_string(step) + " s, expected " +
                                         std::to_string(dt) + " s)"});
       }
+    }
+    // Both given: they must agree (the column silently winning hid a file made at another rate).
+    if (header_dt > 0.0 && std::abs(header_dt - dt) > 1e-6 * dt) {
+      const auto* m = t.find_meta("dt_s");
+      throw InputError(Diagnostic{name, m->line, 0, "dt_s",
+                                  "the header's sample interval " + std::to_string(header_dt) +
+                                      " s is not the t_s column's " + std::to_string(dt) +
+                                      " s (line " + std::to_string(t.row_lines[1]) +
+                                      "): give one, or make them agree"});
     }
   } else if (!(dt > 0.0)) {
     throw InputError(Diagnostic{name, t.header_line, 0, "t_s",

@@ -92,6 +92,19 @@ TEST(ReferenceBounds, ReferenceCsvDtIsBoundedWithItsLine) {
             "(sample rates 10 Hz to 20 kHz)");
 }
 
+TEST(ReferenceBounds, AHeaderDtThatIsNotTheTimeColumnsIsRefused) {
+  // The trial: '# dt_s' disagreeing with t_s was accepted, the column winning silently.
+  const std::string text = "# dt_s: 0.01\nt_s,X1\n0,0\n0.005,0.1\n0.010,0\n";
+  const std::string e = error_of([&] { shake::control::parse_reference_csv(text, "two_dt.csv", {}); });
+  EXPECT_NE(e.find("two_dt.csv:1: dt_s: the header's sample interval 0.010000 s is not the t_s "
+                   "column's 0.005000 s (line 4)"),
+            std::string::npos)
+      << e;
+  // Agreeing, both are fine.
+  shake::control::parse_reference_csv("# dt_s: 0.005\nt_s,X1\n0,0\n0.005,0.1\n0.010,0\n",
+                                      "agree.csv", {});
+}
+
 TEST(ReferenceBounds, DuplicateCsvColumnIsAnErrorNamingIt) {
   EXPECT_EQ(tail(csv_error("duplicate_column_last_wins.csv")),
             "duplicate_column_last_wins.csv:1:8: X1: column 'X1' appears twice (columns 2 and "
