@@ -26,6 +26,15 @@ void LineFramer::feed(std::string_view bytes, std::vector<FramedLine>& out) {
   }
 }
 
+void LineFramer::finish(std::vector<FramedLine>& out) {
+  if (!discarding_ && !partial_.empty()) {
+    if (partial_.back() == '\r') partial_.pop_back();
+    if (!partial_.empty()) out.push_back({std::move(partial_), false});
+  }
+  partial_.clear();
+  discarding_ = false;
+}
+
 bool is_valid_utf8(std::string_view text) {
   std::size_t i = 0;
   const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };

@@ -24,6 +24,9 @@ class LineFramer {
 
   /// Feeds received bytes; complete lines (and oversize reports) are appended to `out`.
   void feed(std::string_view bytes, std::vector<FramedLine>& out);
+  /// The end of the stream: a last line without its newline (`printf '{...}' | socat`, or a
+  /// client ending lines with a bare '\r') is a line too.
+  void finish(std::vector<FramedLine>& out);
 
  private:
   std::size_t max_bytes_;

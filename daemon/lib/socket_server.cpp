@@ -385,6 +385,9 @@ void SocketServer::read_from(ConnectionId id, Connection& c) {
   }
   if (n == 0) {
     c.read_closed = true;  // half-close (e.g. socat at end of input): still owed replies
+    std::vector<FramedLine> last;
+    c.framer.finish(last);  // a last request without its newline is answered too
+    for (const auto& line : last) handle_line(id, c, line);
   } else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
     const std::lock_guard lock(mutex_);
     if (c.closing.empty()) c.closing = "read failed: " + rt::errno_text(errno);

@@ -158,6 +158,19 @@ TEST_F(SocketServerTest, ServesSeveralClientsWhileOneWaitsForADeferredReply) {
   EXPECT_EQ(json::parse(*late)["late"], true);
 }
 
+TEST_F(SocketServerTest, ALastLineWithoutItsNewlineIsAnsweredAtTheEndOfInput) {
+  // printf '{...}' | socat: no newline before EOF; and a client ending lines with a bare '\r'.
+  const std::string status = R"({"id":1,"cmd":"status"})";
+  for (const std::string& last : {status, status + "\r"}) {
+    UnixClient c(path_);
+    ASSERT_TRUE(c.send_raw(last));
+    c.shutdown_write();
+    const auto reply = c.read_line(std::chrono::seconds(5));
+    ASSERT_TRUE(reply.has_value()) << "no reply to " << last;
+    EXPECT_EQ(json::parse(*reply)["id"], 1);
+  }
+}
+
 TEST_F(SocketServerTest, AHalfClosedClientStillGetsItsDeferredReply) {
   UnixClient c(path_);  // like `echo '{...}' | socat - UNIX-CONNECT:...`
   ASSERT_TRUE(c.send_line(R"({"id":3,"cmd":"play"})"));
