@@ -426,6 +426,13 @@ CampaignOutcome Campaign::resume_in(Context& ctx, const std::string& out_dir) {
   const Eigen::MatrixXd quiet = read_run_signal((dir / "noise.h5").string(), "response",
                                                 config::channel_names(rig_), rig_.fs_hz);
   ctx.noise = noise_floor_of(rig_, quiet);
+  if (campaign_succeeded(ctx.summary.result)) {
+    // Nothing left to play: the folder stays as it is (`resumed` counts resumes that ran).
+    spdlog::info("campaign {}: {} already, nothing to resume", out_dir,
+                 campaign_result_name(ctx.summary.result));
+    return {ctx.summary.result, "", out_dir, ctx.summary, ctx.spec.reference,
+            ctx.summary.reference_source};
+  }
   if (auto why = cannot_store(ctx.rig, ctx.spec, ctx.spec.reference.g.rows(),
                               campaign_levels(ctx.spec.levels).size(), false)) {
     throw CampaignCannotStore(*why + ": nothing was played");

@@ -63,6 +63,16 @@ TEST(DaemonResumeChecks, TamperedCampaignAndSummaryValuesAreRefusedBeforeAnyRun)
     EXPECT_FALSE(played);
     EXPECT_EQ(read_file(dir / "summary.json"), before) << "the folder is left as it was";
   }
+  // The untampered folder: completed, so a resume plays nothing and changes nothing.
+  const std::string before = read_file(good / "summary.json");
+  bool played = false;
+  const json again = request(c, {{"cmd", "campaign"}, {"resume", true}, {"out", good.string()}},
+                             [&](const json& e) {
+                               if (e.value("event", "") == "run") played = true;
+                             });
+  EXPECT_EQ(again["ok"], true) << again.dump();
+  EXPECT_FALSE(played);
+  EXPECT_EQ(read_file(good / "summary.json"), before) << "resumed is not counted";
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
