@@ -253,6 +253,9 @@ void validate_rig(const YAML::Node& top, RigConfig& rig, YamlContext& ctx) {
               "at most " + std::to_string(kMaxRigChannels) +
                   " controlled channels are supported, got " + std::to_string(rig.channels.size()));
   }
+  // The caps first, and alone: the checks below look at every pair of items, and 20,000
+  // channels took them 12 s (100,000: over 30 s and 400 MB) to say what one line says.
+  if (ctx.failed()) return;
   check_unique_names(top, rig, ctx);
   check_geometry(top, rig, ctx);
   check_channels(top, rig, ctx);

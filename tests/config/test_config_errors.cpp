@@ -168,6 +168,21 @@ TEST(ConfigErrors, MoreChannelsThanTheServoThreadRecordsAreRefused) {
                "at most 8 controlled channels are supported, got 9");
 }
 
+TEST(ConfigErrors, TwentyThousandChannelsAreOneErrorTheCapNotOnePerPair) {
+  // The trial: 20,000 channels took 11.9 s of pairwise checks (100,000: over 30 s, 400 MB).
+  // The cap is checked first and alone: one error, not 19,999 duplicates.
+  std::string many;
+  for (int i = 0; i < 20000; ++i) many += "  - {name: C" + std::to_string(i) + ", table: 0, dof: x}\n";
+  const std::string text =
+      replace_once(sim_text(), "  - {name: Z2, table: 1, dof: z}\n",
+                   "  - {name: Z2, table: 1, dof: z}\n" + many);
+  const auto errors = errors_of(text);
+  ASSERT_EQ(errors.size(), 1u) << errors.front().str();
+  EXPECT_NE(errors.front().str().find("at most 8 controlled channels are supported, got 20006"),
+            std::string::npos)
+      << errors.front().str();
+}
+
 TEST(ConfigErrors, EveryErrorIsReportedInOnePass) {
   std::string text = replace_once(sim_text(), "fs_hz: 1000 ", "fs_hz: fast ");
   text = replace_once(text, "\nlimits:", "\nlimtis:");
