@@ -33,6 +33,9 @@ slow+='DaemonMonitor\.FiftyStalled|'
 # The daemon-process campaigns: the same campaign code runs under ASan in-process above
 # (CampaignOnBareTables, the integration tests); a daemon per test under ASan costs minutes.
 slow+='DaemonCampaign\.|DaemonShutdown\.|DaemonStateGuard\.StatusFromASecondClient|'
+# A campaign and its tampered copies resumed, and a campaign as another user until its save
+# fails: the checks are the normal stage's (9 and 7 s here, a daemon's campaign under ASan).
+slow+='DaemonResumeChecks\.|CheckBeforeRunsAsAnotherUser\.|'
 slow+='DaemonRunControl\.(IdentifyThenIterate|StopEndsTheCampaign)|ShakectlInterrupt\.|'
 # One whole campaign in process (CampaignOnBareTables.AnAdaptiveCampaign...), as under TSan: the
 # resume at a level is the same code on the same data (35-40 s each here). Of the report tests,

@@ -30,7 +30,9 @@ exclude='^Daemon(Campaign\.|Shutdown\.|StateGuard\.StatusFromASecondClient|'
 # Monitor.FiftyStalled... measures the daemon's resident memory: TSan's shadow memory is in it
 # (459 MB against its 388 MB bound, no report), a figure for the normal stage.
 exclude+='RunControl\.(IdentifyThenIterate|StopEndsTheCampaign)|Soak\.|FaultInjection|FaultDuringPlay|'
-exclude+='Monitor\.FiftyStalled)|'
+exclude+='Monitor\.FiftyStalled|'
+# A whole campaign, then its tampered copies resumed (the readers' logic, in the normal stage).
+exclude+='ResumeChecks\.)|'
 # One whole campaign under TSan (the adaptive one: job, servo and socket threads together);
 # resuming at a level is the same threads, and its logic runs in the other stages.
 exclude+='CampaignOnBareTables\.ACampaignWithLevelsResumes'
