@@ -255,7 +255,18 @@ ParseResult parse_request(std::string_view line) {
     parsed.result = error(ErrorCode::NotAnObject, "a request must be a JSON object");
     return parsed;
   }
-  if (const auto id = request.find("id"); id != request.end()) parsed.id = *id;
+  if (const auto id = request.find("id"); id != request.end()) {
+    // An id comes back as it came: a number beyond 64 bits (or with a fraction) would come back
+    // as a double, which a client matching replies by id does not recognise.
+    if (id->is_number_float()) {
+      parsed.result = error(ErrorCode::BadField,
+                            "id " + id->dump() +
+                                " would not come back as sent: give a string, or an integer of at "
+                                "most 64 bits");
+      return parsed;
+    }
+    parsed.id = *id;
+  }
   const auto cmd = request.find("cmd");
   if (cmd == request.end() || !cmd->is_string()) {
     parsed.result = error(ErrorCode::MissingField, "a request needs \"cmd\" (a string)");

@@ -124,6 +124,26 @@ TEST(Protocol, AMonitorRateHasAFloorBeforeItBecomesADecimation) {
   request_of(R"({"cmd":"monitor","signals":["T1_X1.displacement"],"rate_hz":0.01})");
 }
 
+TEST(Protocol, AnIdThatWouldNotComeBackAsSentIsRefused) {
+  // The trial: large integer ids came back as doubles.
+  const auto big = parse_request(R"({"id":123456789012345678901234567890,"cmd":"status"})");
+  const auto* e = std::get_if<Error>(&big.result);
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(error_code_name(e->code), std::string("bad_field"));
+  EXPECT_NE(e->message.find("would not come back as sent"), std::string::npos) << e->message;
+  EXPECT_TRUE(big.id.is_null()) << "the reply has no id to echo";
+  // The largest unsigned and signed 64-bit ids and strings come back exactly.
+  for (const char* line : {R"({"id":18446744073709551615,"cmd":"status"})",
+                           R"({"id":-9223372036854775808,"cmd":"status"})",
+                           R"({"id":"run-7","cmd":"status"})"}) {
+    const auto p = parse_request(line);
+    ASSERT_NE(std::get_if<ParsedRequest>(&p.result), nullptr) << line;
+    const std::string reply = reply_error(p.id, Error{ErrorCode::Busy, "x"});
+    EXPECT_NE(reply.find("\"id\":" + nlohmann::json::parse(line)["id"].dump()), std::string::npos)
+        << line << " -> " << reply;
+  }
+}
+
 TEST(Protocol, PathsMustBeAbsoluteAndWithoutNul) {
   const Error rel = error_of(R"({"cmd":"load-frf","path":"frf.csv"})");
   EXPECT_EQ(error_code_name(rel.code), std::string("bad_value"));
