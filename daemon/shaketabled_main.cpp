@@ -33,13 +33,16 @@ int check_config(const shake::daemon::Options& options) {
   return kExitOk;
 }
 
+/// The loader's errors, one per line on stderr; the exit status of an invalid configuration.
+int config_errors(const shake::config::LoadResult& result) {
+  for (const auto& e : result.errors) std::fprintf(stderr, "  %s\n", e.str().c_str());
+  return kExitUsage;
+}
+
 /// --probe: the Comedi boards as the rig file maps them, read once; nothing written.
 int probe(const shake::daemon::Options& options) {
   const auto result = shake::config::load_rig_config(options.config_path);
-  if (!result.ok()) {
-    for (const auto& e : result.errors) std::fprintf(stderr, "  %s\n", e.str().c_str());
-    return kExitUsage;
-  }
+  if (!result.ok()) return config_errors(result);
   const auto probed = shake::hal::probe_comedi(*result.rig);
   std::fputs((probed.text + "\n").c_str(), probed.ok ? stdout : stderr);
   return probed.ok ? kExitOk : 1;
@@ -48,10 +51,7 @@ int probe(const shake::daemon::Options& options) {
 /// --loopback: each wired output written at test voltages and read back; exit 1 on a failure.
 int loopback(const shake::daemon::Options& options) {
   const auto result = shake::config::load_rig_config(options.config_path);
-  if (!result.ok()) {
-    for (const auto& e : result.errors) std::fprintf(stderr, "  %s\n", e.str().c_str());
-    return kExitUsage;
-  }
+  if (!result.ok()) return config_errors(result);
   const auto tested = shake::hal::run_loopback(*result.rig);
   std::fputs(tested.text.c_str(), tested.ok ? stdout : stderr);
   return tested.ok ? kExitOk : 1;
@@ -61,10 +61,7 @@ int loopback(const shake::daemon::Options& options) {
 int preflight(const shake::daemon::Options& options) {
   namespace rt = shake::daemon::rt;
   const auto result = shake::config::load_rig_config(options.config_path);
-  if (!result.ok()) {
-    for (const auto& e : result.errors) std::fprintf(stderr, "  %s\n", e.str().c_str());
-    return kExitUsage;
-  }
+  if (!result.ok()) return config_errors(result);
   const rt::PreflightInputs in = rt::preflight_inputs(*result.rig);
   std::printf("preflight of %s: servo %.0f Hz, SCHED_FIFO %d, CPU %d, realtime.require %s\n",
               options.config_path.c_str(), in.fs_hz, in.priority, in.cpu,
@@ -80,10 +77,7 @@ int preflight(const shake::daemon::Options& options) {
 /// --record-exit (ExecStopPost): how the daemon ended, for the next start's previous_exit.
 int record_exit(const shake::daemon::Options& options) {
   const auto result = shake::config::load_rig_config(options.config_path);
-  if (!result.ok()) {
-    for (const auto& e : result.errors) std::fprintf(stderr, "  %s\n", e.str().c_str());
-    return kExitUsage;
-  }
+  if (!result.ok()) return config_errors(result);
   const std::string dir = options.data_dir.value_or(result.rig->daemon.data_dir);
   std::printf("previous exit: %s\n", shake::daemon::record_exit(dir).c_str());
   return kExitOk;

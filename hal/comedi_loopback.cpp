@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "hal/comedi_backend.hpp"
+#include "hal/comedi_probe.hpp"
 
 namespace shake::hal {
 
@@ -56,13 +57,9 @@ LoopbackResult run_loopback(const config::RigConfig& rig_in, const std::string& 
   rig.backend.comedi.pacing = config::ComediPacing::Software;  // instructions only
   ComediBackend b;
   b.set_sysfs_root(sysfs_root);
-  if (auto err = b.configure(rig)) {
-    result.text = *err;
-    return result;
-  }
   SensorFrame frame;
-  if (b.read(frame) != IoStatus::Ok) {
-    result.text = "reading the inputs failed: " + b.last_error();
+  if (auto err = configure_and_read(b, rig, frame)) {
+    result.text = *err;
     return result;
   }
   if (const std::string why = pressure_present(rig, frame); !why.empty()) {

@@ -49,6 +49,13 @@ std::string describe_device(const ComediBackend::DeviceReport& d) {
 
 }  // namespace
 
+std::optional<std::string> configure_and_read(ComediBackend& b, const config::RigConfig& rig,
+                                              SensorFrame& frame) {
+  if (auto err = b.configure(rig)) return err;
+  if (b.read(frame) != IoStatus::Ok) return "reading the inputs failed: " + b.last_error();
+  return std::nullopt;
+}
+
 ProbeResult probe_comedi(const config::RigConfig& rig) {
   ProbeResult result;
   if (rig.backend.kind != config::BackendKind::Comedi) {
@@ -56,13 +63,9 @@ ProbeResult probe_comedi(const config::RigConfig& rig) {
     return result;
   }
   ComediBackend b(true);
-  if (auto err = b.configure(rig)) {
-    result.text = *err;
-    return result;
-  }
   SensorFrame frame;
-  if (b.read(frame) != IoStatus::Ok) {
-    result.text = "reading the inputs failed: " + b.last_error();
+  if (auto err = configure_and_read(b, rig, frame)) {
+    result.text = *err;
     return result;
   }
   for (const auto& d : b.devices()) result.text += describe_device(d);

@@ -3,6 +3,7 @@
 // boards read-only: nothing is written, no valve moves, no digital line changes direction.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "config/rig_config.hpp"
@@ -16,5 +17,12 @@ struct ProbeResult {
 
 /// Non-RT. The rig must be of kind comedi.
 ProbeResult probe_comedi(const config::RigConfig& rig);
+
+class ComediBackend;
+struct SensorFrame;
+/// The tools that run without the daemon (--probe, --loopback): `b` configured for `rig` and
+/// its inputs read once into `frame`. Nothing, or what failed. Non-RT.
+std::optional<std::string> configure_and_read(ComediBackend& b, const config::RigConfig& rig,
+                                              SensorFrame& frame);
 
 }  // namespace shake::hal

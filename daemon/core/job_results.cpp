@@ -155,6 +155,9 @@ std::string reply_line(const json& id, const JobResult& r) {
       reply_of(r));
 }
 
+namespace {
+
+/// `message` with every '...' quotation replaced by '...': a reader's error quotes what it read.
 std::string without_quoted_content(std::string_view message) {
   std::string out;
   out.reserve(message.size());
@@ -173,6 +176,8 @@ std::string without_quoted_content(std::string_view message) {
   }
   return out;
 }
+
+}  // namespace
 
 std::string without_file_content(std::string_view message) {
   // "PATH[:LINE[:COL]]: [KEY: ]REASON": the position stays; a key that is no schema key (a

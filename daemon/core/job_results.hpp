@@ -114,8 +114,6 @@ std::string reply_line(const nlohmann::json& id, const JobResult& r);
 /// What every viewer sees of a finished job (the `job` event, status.last_job): a bad_file
 /// error keeps its position and reason, never what the file holds (without_file_content).
 nlohmann::json reply_summary(const JobResult& r);
-/// `message` with every '...' quotation replaced by '...': a reader's error quotes what it read.
-std::string without_quoted_content(std::string_view message);
 /// A reader's "PATH:LINE:COL: KEY: REASON" with a KEY that is no schema key and every
 /// quotation left out.
 std::string without_file_content(std::string_view message);

@@ -15,6 +15,7 @@
 #include "daemon/lib/socket_server.hpp"
 #include "daemon/protocol/parse_request.hpp"
 #include "daemon/protocol/replies.hpp"
+#include "support/as_nobody.hpp"
 #include "support/unix_client.hpp"
 
 namespace shake::daemon::socket_server_test {
@@ -479,10 +480,8 @@ TEST(SocketServerLimits, AConnectionThatSendsNoRequestIsClosedAndOneThatDidStays
 // The trial's lock-out: one user holding every connection. Another user (here nobody, as
 // root can act) still gets in, at the cost of one of the holder's connections, which is told.
 TEST(SocketServerLimits, AUserHoldingEveryConnectionLosesOneToAnotherUser) {
-  const passwd* nobody = getpwnam("nobody");
-  if (nobody == nullptr || getuid() != 0) {
-    GTEST_SKIP() << "needs root (to act as user nobody) and a user nobody";
-  }
+  const auto nobody = test::nobody_if_root();
+  if (!nobody) GTEST_SKIP() << test::kNeedsNobody;
   SocketLimits limits;
   limits.max_connections = 3;
   limits.max_per_user = 3;
@@ -495,8 +494,7 @@ TEST(SocketServerLimits, AUserHoldingEveryConnectionLosesOneToAnotherUser) {
   }
   const pid_t child = fork();
   if (child == 0) {
-    if (setgroups(0, nullptr) != 0 || setgid(nobody->pw_gid) != 0 || setuid(nobody->pw_uid) != 0)
-      _exit(10);
+    if (!test::become(*nobody)) _exit(10);
     UnixClient c(s.path());
     if (!c.connected() || !c.send_line(R"({"cmd":"stop"})")) _exit(11);
     const auto reply = c.read_line(std::chrono::seconds(5));

@@ -1,14 +1,13 @@
 // Nothing moves before a check fails (issue 24): a job that could not store what it makes is
 // refused before its first run (the FRF's folder, the campaign folder, with the peer's rights),
 // and a failure that still comes later leaves summary.json saying `failed` with the reason.
-#include <grp.h>
 #include <gtest/gtest.h>
-#include <pwd.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "daemon_process.hpp"
+#include "support/as_nobody.hpp"
 
 namespace shake::test::check_before_runs_test {
 namespace {
@@ -86,13 +85,9 @@ TEST_F(CheckBeforeRuns, RelativePathsAndDuplicateKeysAreRefusedBeforeAnything) {
 // peer's rights): a campaign into a folder it cannot write, and the resume of one, play
 // nothing; a save that becomes impossible during the campaign leaves `failed` in its summary.
 TEST(CheckBeforeRunsAsAnotherUser, FoldersThePeerCannotWriteAreRefusedAndALaterFailureIsRecorded) {
-  const passwd* nobody = getpwnam("nobody");
-  if (nobody == nullptr || getuid() != 0) {
-    GTEST_SKIP() << "needs root (to act as user nobody) and a user nobody";
-  }
-  const group* g = getgrgid(nobody->pw_gid);
-  ASSERT_NE(g, nullptr);
-  DaemonProcess d(test_rig_text("  socket_group: " + std::string(g->gr_name) +
+  const auto nobody = nobody_if_root();
+  if (!nobody) GTEST_SKIP() << kNeedsNobody;
+  DaemonProcess d(test_rig_text("  socket_group: " + nobody->group +
                                 "\n  motion_users: [root, nobody]\n  motion_groups: []\n"));
   const std::string ref = d.make_reference(3.0);
   chmod(d.dir().c_str(), 0755);
@@ -101,14 +96,13 @@ TEST(CheckBeforeRunsAsAnotherUser, FoldersThePeerCannotWriteAreRefusedAndALaterF
   fs::create_directories(theirs);
   const fs::path open_dir = d.dir() / "nobodys";  // nobody's own
   fs::create_directories(open_dir);
-  ASSERT_EQ(chown(open_dir.c_str(), nobody->pw_uid, nobody->pw_gid), 0);
+  ASSERT_EQ(chown(open_dir.c_str(), nobody->uid, nobody->gid), 0);
   int pipefd[2];
   ASSERT_EQ(pipe(pipefd), 0);
   const pid_t child = fork();
   if (child == 0) {
     close(pipefd[0]);
-    if (setgroups(0, nullptr) != 0 || setgid(nobody->pw_gid) != 0 || setuid(nobody->pw_uid) != 0)
-      _exit(10);
+    if (!become(*nobody)) _exit(10);
     UnixClient c(d.socket());
     if (request(c, {{"cmd", "subscribe"}})["ok"] != true) _exit(11);
     if (request(c, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"] != true) _exit(12);

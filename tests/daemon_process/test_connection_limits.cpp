@@ -1,9 +1,7 @@
 // Stop and abort always get through (issue 24): one user's connections past
 // daemon.max_connections_per_user are refused, and shakectl says the daemon's reason rather
 // than a reset; with every connection taken by one user, another user's `stop` still gets in.
-#include <grp.h>
 #include <gtest/gtest.h>
-#include <pwd.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,6 +10,7 @@
 #include <vector>
 
 #include "daemon_process.hpp"
+#include "support/as_nobody.hpp"
 
 namespace shake::test::connection_limits_test {
 namespace {
@@ -36,13 +35,9 @@ TEST(DaemonConnectionLimits, PastItsCapAUsersShakectlIsRefusedAndSaysWhy) {
 }
 
 TEST(DaemonConnectionLimits, AViewerHoldingEveryConnectionCannotKeepTheOperatorFromStop) {
-  const passwd* nobody = getpwnam("nobody");
-  if (nobody == nullptr || getuid() != 0) {
-    GTEST_SKIP() << "needs root (to act as user nobody) and a user nobody";
-  }
-  const group* g = getgrgid(nobody->pw_gid);
-  ASSERT_NE(g, nullptr);
-  DaemonProcess d(test_rig_text("  socket_group: " + std::string(g->gr_name) +
+  const auto nobody = nobody_if_root();
+  if (!nobody) GTEST_SKIP() << kNeedsNobody;
+  DaemonProcess d(test_rig_text("  socket_group: " + nobody->group +
                                 "\n  motion_users: [root]\n  motion_groups: []\n" +
                                 "  max_connections: 6\n  max_connections_per_user: 6\n"));
   {
@@ -58,8 +53,7 @@ TEST(DaemonConnectionLimits, AViewerHoldingEveryConnectionCannotKeepTheOperatorF
   if (child == 0) {
     close(ready[0]);
     close(done[1]);
-    if (setgroups(0, nullptr) != 0 || setgid(nobody->pw_gid) != 0 || setuid(nobody->pw_uid) != 0)
-      _exit(10);
+    if (!become(*nobody)) _exit(10);
     std::vector<std::unique_ptr<UnixClient>> held;
     for (int i = 0; i < 6; ++i) {
       held.push_back(std::make_unique<UnixClient>(d.socket()));

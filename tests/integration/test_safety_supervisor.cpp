@@ -234,25 +234,26 @@ TEST(SafetySupervisorOnRig, TheMonitorsWarningsAndATripLatchAndAreFollowedToRest
   EXPECT_FALSE(s.latched());
 }
 
-// The trial's case: an LVDT at full scale trips as a sensor fault; when its reading comes back
-// (a jump of the full stroke in a tick: a flow no null valve gives), its valve is not blamed
-// for it: no escalation to valve_stuck and the supply stays for the operator to decide.
-TEST(SafetySupervisorOnRig, AnLvdtBackFromFullScaleImplicatesNoValve) {
-  auto cfg = shipped_rig("sim-bare.yaml");
-  ControllerRig r(cfg);
+/// Holds the rig 1.5 s, arms it for 0.5 s and plays a sine of `amplitude_m` at `hz` on the
+/// first channel through the supervisor, in the station's order (the controller, the monitor,
+/// the trip's null, the write, track); `lie(sensors)` alters the readings for `lying` ticks
+/// from play tick `from`, then the play goes on for `after` ticks.
+template <class Lie>
+void play_with_a_lying_sensor(ControllerRig& r, double amplitude_m, double hz, int from, int lying,
+                              int after, Lie lie) {
+  const auto& cfg = r.rig();
   SafetySupervisor& s = r.safety();
-  daemon::DriveHoldController drive(r.rig(), r.law(), s);
+  daemon::DriveHoldController drive(cfg, r.law(), s);
   Eigen::MatrixXd d = Eigen::MatrixXd::Zero(4000, static_cast<Eigen::Index>(cfg.channels.size()));
   for (Eigen::Index i = 0; i < d.rows(); ++i)
-    d(i, 0) = 0.02 * std::sin(2 * std::numbers::pi * 1.0 * static_cast<double>(i) / 1000.0);
-  daemon::PlayRun run(1, daemon::RunKind::Play, d, r.rig());
+    d(i, 0) = amplitude_m * std::sin(2 * std::numbers::pi * hz * static_cast<double>(i) / 1000.0);
+  daemon::PlayRun run(1, daemon::RunKind::Play, d, cfg);
   std::array<double, hal::kMaxActuators> applied{};
-  const std::size_t bad = 4;  // T1_X1
-  const auto tick = [&](bool full_scale) {
+  const auto tick = [&](bool lies) {
     const std::uint64_t t = r.ticks();
     r.compute(drive);
     hal::SensorFrame sensors = r.sensors();
-    if (full_scale) sensors.displacement_m[bad] = cfg.sensors.displacement.range;
+    if (lies) lie(sensors);
     if (const auto action = s.check(readings_of(r, applied, sensors), r.law(), t, 0.0)) {
       drive.trip(*action);
       const auto v = r.valve();
@@ -270,9 +271,23 @@ TEST(SafetySupervisorOnRig, AnLvdtBackFromFullScaleImplicatesNoValve) {
   drive.arm();
   for (int i = 0; i < 500; ++i) tick(false);
   ASSERT_TRUE(drive.start(run));
-  for (int i = 0; i < 700; ++i) tick(false);
-  for (int i = 0; i < 500; ++i) tick(true);  // 0.5 s at full scale (the trial's fault)
-  for (int i = 0; i < 2000; ++i) tick(false);
+  for (int i = 0; i < from; ++i) tick(false);
+  for (int i = 0; i < lying; ++i) tick(true);
+  for (int i = 0; i < after; ++i) tick(false);
+}
+
+// The trial's case: an LVDT at full scale trips as a sensor fault; when its reading comes back
+// (a jump of the full stroke in a tick: a flow no null valve gives), its valve is not blamed
+// for it: no escalation to valve_stuck and the supply stays for the operator to decide.
+TEST(SafetySupervisorOnRig, AnLvdtBackFromFullScaleImplicatesNoValve) {
+  const auto cfg = shipped_rig("sim-bare.yaml");
+  ControllerRig r(cfg);
+  const std::size_t bad = 4;  // T1_X1
+  // 0.5 s at full scale (the trial's fault), then 2 s more.
+  play_with_a_lying_sensor(r, 0.02, 1.0, 700, 500, 2000, [&](hal::SensorFrame& f) {
+    f.displacement_m[bad] = cfg.sensors.displacement.range;
+  });
+  SafetySupervisor& s = r.safety();
   EXPECT_EQ(s.fault(), FaultCode::SensorSaturated);
   EXPECT_EQ(s.fault_actuator(), static_cast<int>(bad));
   EXPECT_EQ(s.record().escalated_by, FaultCode::None)
@@ -286,42 +301,13 @@ TEST(SafetySupervisorOnRig, AnLvdtBackFromFullScaleImplicatesNoValve) {
 // runs (the flow model takes the zero as the load pressure). The sensor must be named: at four
 // moments of the run, the latched fault is a sensor fault of that actuator.
 TEST(SafetySupervisorOnRig, APressureTransducerAtZeroIsNamedNotItsValve) {
-  auto cfg = shipped_rig("sim.yaml");
+  const auto cfg = shipped_rig("sim.yaml");
+  const std::size_t bad = 4;  // T1_X1
   for (const int at : {650, 700, 777, 910}) {
     ControllerRig r(cfg);
-    SafetySupervisor& s = r.safety();
-    daemon::DriveHoldController drive(r.rig(), r.law(), s);
-    Eigen::MatrixXd d =
-        Eigen::MatrixXd::Zero(4000, static_cast<Eigen::Index>(cfg.channels.size()));
-    for (Eigen::Index i = 0; i < d.rows(); ++i)
-      d(i, 0) = 0.03 * std::sin(2 * std::numbers::pi * 1.5 * static_cast<double>(i) / 1000.0);
-    daemon::PlayRun run(1, daemon::RunKind::Play, d, r.rig());
-    std::array<double, hal::kMaxActuators> applied{};
-    const std::size_t bad = 4;  // T1_X1
-    const auto tick = [&](bool zero) {
-      const std::uint64_t t = r.ticks();
-      r.compute(drive);
-      hal::SensorFrame sensors = r.sensors();
-      if (zero) sensors.pressure_pa[bad] = 0.0;
-      if (const auto action = s.check(readings_of(r, applied, sensors), r.law(), t, 0.0)) {
-        drive.trip(*action);
-        const auto v = r.valve();
-        std::fill(v.begin(), v.end(), 0.0);
-      }
-      r.write();
-      const auto v = r.valve();
-      std::copy(v.begin(), v.end(), applied.begin());
-      r.track();
-      drive.record();
-      drain(s);
-    };
-    r.backend().set_supply_pressure_target(cfg.hydraulics.supply_pressure_pa);
-    for (int i = 0; i < 1500; ++i) tick(false);
-    drive.arm();
-    for (int i = 0; i < 500; ++i) tick(false);
-    ASSERT_TRUE(drive.start(run));
-    for (int i = 0; i < at; ++i) tick(false);
-    for (int i = 0; i < 1500; ++i) tick(true);
+    play_with_a_lying_sensor(r, 0.03, 1.5, at, 1500, 0,
+                             [&](hal::SensorFrame& f) { f.pressure_pa[bad] = 0.0; });
+    const SafetySupervisor& s = r.safety();
     EXPECT_TRUE(control::safety::is_sensor_fault(s.fault()))
         << "zero from tick " << at << ": " << daemon::fault_name(s.fault()) << " at actuator "
         << s.fault_actuator();
