@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <numeric>
+#include <type_traits>
 
 #include "config/diagnostic.hpp"
 
@@ -14,19 +17,49 @@ namespace {
 
 constexpr const char* kSchema = "shaketable.campaign.v1";
 
-/// Reads `key` of `j` as T, or throws naming the file and the key.
+/// `v` (the value of `key`) as T, or throws naming the file and the key. An integer must be
+/// one in T's range: nlohmann casts 1e300 to int, which is undefined behaviour.
+template <class T>
+T value_as(const json& v, const char* key, const std::string& path, const std::string& where) {
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    const bool fits =
+        v.is_number_integer() &&
+        (v.is_number_unsigned()
+             ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+             : v.get<std::int64_t>() >= std::numeric_limits<T>::min() &&
+                   v.get<std::int64_t>() <= std::numeric_limits<T>::max());
+    if (!fits) {
+      throw config::InputError(
+          config::Diagnostic{path, 0, 0, where + key, v.dump() + " is not an integer in range"});
+    }
+    return static_cast<T>(v.is_number_unsigned() ? static_cast<std::int64_t>(v.get<std::uint64_t>())
+                                                 : v.get<std::int64_t>());
+  } else {
+    try {
+      return v.get<T>();
+    } catch (const json::exception& e) {
+      throw config::InputError(
+          config::Diagnostic{path, 0, 0, where + key, std::string("wrong type: ") + e.what()});
+    }
+  }
+}
+
+/// Reads `key` of the object `j` as T, or throws naming the file and the key.
 template <class T>
 T field(const json& j, const char* key, const std::string& path, const std::string& where) {
-  const auto it = j.find(key);
+  const auto it = j.is_object() ? j.find(key) : j.end();
   if (it == j.end()) {
     throw config::InputError(config::Diagnostic{path, 0, 0, where + key, "missing"});
   }
-  try {
-    return it->get<T>();
-  } catch (const json::exception& e) {
-    throw config::InputError(
-        config::Diagnostic{path, 0, 0, where + key, std::string("wrong type: ") + e.what()});
-  }
+  return value_as<T>(*it, key, path, where);
+}
+
+/// `key` of `j` as T when present, else `fallback`; a present one of the wrong type throws.
+template <class T>
+T optional_field(const json& j, const char* key, T fallback, const std::string& path,
+                 const std::string& where) {
+  const auto it = j.is_object() ? j.find(key) : j.end();
+  return it == j.end() ? fallback : value_as<T>(*it, key, path, where);
 }
 
 IterationEntry entry_from_json(const json& e, const std::string& path, const std::string& where) {
@@ -35,11 +68,15 @@ IterationEntry entry_from_json(const json& e, const std::string& path, const std
   out.table_runs = field<int>(e, "table_runs", path, where);
   out.rmse_abs_g = field<std::vector<double>>(e, "rmse_abs_g", path, where);
   out.rmse_rel = field<std::vector<double>>(e, "rmse_rel", path, where);
-  out.rmse_abs_g_broadband = e.value("rmse_abs_g_broadband", std::vector<double>{});
-  out.rmse_rel_broadband = e.value("rmse_rel_broadband", std::vector<double>{});
-  out.peak_err_rel = e.value("peak_err_rel", std::vector<double>{});
-  out.psa_share_outside_10pct = e.value("psa_share_outside_10pct", std::vector<double>{});
-  out.drive_scale = e.value("drive_scale", 1.0);
+  out.rmse_abs_g_broadband = optional_field<std::vector<double>>(
+      e, "rmse_abs_g_broadband", std::vector<double>{}, path, where);
+  out.rmse_rel_broadband = optional_field<std::vector<double>>(e, "rmse_rel_broadband",
+                                                               std::vector<double>{}, path, where);
+  out.peak_err_rel =
+      optional_field<std::vector<double>>(e, "peak_err_rel", std::vector<double>{}, path, where);
+  out.psa_share_outside_10pct = optional_field<std::vector<double>>(
+      e, "psa_share_outside_10pct", std::vector<double>{}, path, where);
+  out.drive_scale = optional_field<double>(e, "drive_scale", 1.0, path, where);
   if (const auto p = e.find("probe"); p != e.end()) {
     const auto complex_of = [&](const json& v, const std::string& key) {
       if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number()) {
@@ -49,8 +86,10 @@ IterationEntry entry_from_json(const json& e, const std::string& path, const std
       return std::complex<double>(v[0].get<double>(), v[1].get<double>());
     };
     ProbeLine probe;
-    probe.alpha = complex_of(p->value("alpha", json()), "alpha");
-    for (const auto& v : p->value("impedance_diag", json::array())) {
+    probe.alpha =
+        complex_of(optional_field<json>(*p, "alpha", json(), path, where + "probe."), "alpha");
+    for (const auto& v :
+         optional_field<json>(*p, "impedance_diag", json::array(), path, where + "probe.")) {
       probe.impedance_diag.push_back(complex_of(v, "impedance_diag"));
     }
     out.probe = probe;
@@ -172,8 +211,11 @@ json to_json(const CampaignSummary& s) {
   return j;
 }
 
-CampaignSummary summary_from_json(const json& j, const std::string& path) {
-  if (!j.is_object() || j.value("schema", "") != kSchema) {
+namespace {
+
+CampaignSummary summary_of(const json& j, const std::string& path) {
+  if (!j.is_object() ||
+      optional_field<std::string>(j, "schema", std::string(""), path, "") != kSchema) {
     throw config::InputError(
         config::Diagnostic{path, 0, 0, "schema", std::string("not a ") + kSchema + " summary"});
   }
@@ -189,19 +231,21 @@ CampaignSummary summary_from_json(const json& j, const std::string& path) {
   s.gain = field<double>(j, "gain", path, "");
   s.learning_gain = field<double>(j, "learning_gain", path, "");
   const json frf = field<json>(j, "frf", path, "");
-  s.frf_source = frf.value("source", "file");
-  s.frf_path = frf.value("path", "");
+  s.frf_source = optional_field<std::string>(frf, "source", std::string("file"), path, "frf.");
+  s.frf_path = optional_field<std::string>(frf, "path", std::string(""), path, "frf.");
   const json ref = field<json>(j, "reference", path, "");
-  s.reference_source = ref.value("source", "");
-  s.reference_samples = ref.value("samples", std::int64_t{0});
-  s.reference_duration_s = ref.value("duration_s", 0.0);
+  s.reference_source =
+      optional_field<std::string>(ref, "source", std::string(""), path, "reference.");
+  s.reference_samples =
+      optional_field<std::int64_t>(ref, "samples", std::int64_t{0}, path, "reference.");
+  s.reference_duration_s = optional_field<double>(ref, "duration_s", 0.0, path, "reference.");
   s.requested_iterations = field<int>(j, "requested_iterations", path, "");
   const auto band = field<std::vector<double>>(j, "metrics_band_hz", path, "");
   if (band.size() != 2) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "metrics_band_hz", "needs [lo, hi]"});
   }
   s.metrics_band_hz = {band[0], band[1]};
-  s.probe_hz = j.value("probe_hz", 0.0);
+  s.probe_hz = optional_field<double>(j, "probe_hz", 0.0, path, "");
   const json iterations = field<json>(j, "iterations", path, "");
   if (!iterations.is_array()) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "iterations", "must be a list"});
@@ -210,27 +254,37 @@ CampaignSummary summary_from_json(const json& j, const std::string& path) {
     s.iterations.push_back(
         entry_from_json(iterations[i], path, "iterations[" + std::to_string(i) + "]."));
   }
-  s.identification_warnings = j.value("identification_warnings", std::vector<std::string>{});
-  for (const auto& r : j.value("interrupted_runs", json::array())) {
-    s.interrupted_runs.push_back({r.value("name", ""), r.value("outcome", ""),
-                                  r.value("samples", std::int64_t{0}), r.value("file", "")});
+  s.identification_warnings = optional_field<std::vector<std::string>>(
+      j, "identification_warnings", std::vector<std::string>{}, path, "");
+  for (const auto& r : optional_field<json>(j, "interrupted_runs", json::array(), path, "")) {
+    if (!r.is_object()) {
+      throw config::InputError(
+          config::Diagnostic{path, 0, 0, "interrupted_runs", "lists a run that is not an object"});
+    }
+    s.interrupted_runs.push_back(
+        {optional_field<std::string>(r, "name", std::string(""), path, "interrupted_runs[]."),
+         optional_field<std::string>(r, "outcome", std::string(""), path, "interrupted_runs[]."),
+         optional_field<std::int64_t>(r, "samples", std::int64_t{0}, path, "interrupted_runs[]."),
+         optional_field<std::string>(r, "file", std::string(""), path, "interrupted_runs[].")});
   }
-  const std::string result = j.value("result", "running");
+  const std::string result =
+      optional_field<std::string>(j, "result", std::string("running"), path, "");
   for (auto r : {CampaignResult::Running, CampaignResult::Completed, CampaignResult::Converged,
                  CampaignResult::Diverged, CampaignResult::Aborted, CampaignResult::Fault,
                  CampaignResult::Failed}) {
     if (result == campaign_result_name(r)) s.result = r;
   }
-  s.reason = j.value("reason", "");
-  s.resumed = j.value("resumed", 0);
-  const json levels = j.value("levels", json::array());
+  s.reason = optional_field<std::string>(j, "reason", std::string(""), path, "");
+  s.resumed = optional_field<int>(j, "resumed", 0, path, "");
+  const json levels = optional_field<json>(j, "levels", json::array(), path, "");
   for (std::size_t i = 0; i < levels.size(); ++i) {
     const std::string where = "levels[" + std::to_string(i) + "].";
     LevelSummary l;
     l.level = field<double>(levels[i], "level", path, where);
     l.table_runs = field<int>(levels[i], "table_runs", path, where);
-    l.worst_rmse_rel = levels[i].value("worst_rmse_rel", std::vector<double>{});
-    const json entries = levels[i].value("iterations", json::array());
+    l.worst_rmse_rel = optional_field<std::vector<double>>(levels[i], "worst_rmse_rel",
+                                                           std::vector<double>{}, path, where);
+    const json entries = optional_field<json>(levels[i], "iterations", json::array(), path, where);
     for (std::size_t e = 0; e < entries.size(); ++e) {
       l.iterations.push_back(
           entry_from_json(entries[e], path, where + "iterations[" + std::to_string(e) + "]."));
@@ -238,6 +292,17 @@ CampaignSummary summary_from_json(const json& j, const std::string& path) {
     s.levels.push_back(l);
   }
   return s;
+}
+
+}  // namespace
+
+CampaignSummary summary_from_json(const json& j, const std::string& path) {
+  try {
+    return summary_of(j, path);
+  } catch (const json::exception& e) {
+    // A value of the wrong kind where a list or an object was read: named by the file.
+    throw config::InputError(config::Diagnostic{path, 0, 0, "", e.what()});
+  }
 }
 
 }  // namespace shake::daemon
