@@ -10,6 +10,7 @@
 
 #include "config/diagnostic.hpp"
 #include "control/io/atomic_write.hpp"
+#include "control/io/file_seal.hpp"
 #include "control/io/text_file.hpp"
 
 namespace shake::control {
@@ -18,7 +19,8 @@ namespace {
 
 constexpr const char* kSchema = "shaketable.run.v1";
 constexpr hsize_t kChunkSamples = 8192;
-constexpr unsigned kDeflateLevel = 1;  // level 4 packs 1.4 % smaller; a run file is rewritten each run
+constexpr unsigned kDeflateLevel =
+    1;  // level 4 packs 1.4 % smaller; a run file is rewritten each run
 // At most as many cells as a reference CSV may hold (record_bounds.hpp's 2^25).
 constexpr hsize_t kMaxCells = hsize_t{1} << 25;
 constexpr hsize_t kMaxChannels = 1024;
@@ -137,10 +139,12 @@ void write_dataset(hid_t file, const SignalDataset& d, const std::vector<std::st
 /// The bytes of an HDF5 file made in memory (the core driver, no backing store).
 std::string file_image(const std::string& path, const std::string& run,
                        const std::vector<std::string>& channels, double fs_hz,
-                       const std::vector<SignalDataset>& datasets) {
+                       const std::vector<SignalDataset>& datasets, bool sealed) {
   const Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   check(H5Pset_fapl_core(fapl.get(), 1 << 20, false), path, "use the in-memory driver");
-  const Handle file(H5Fcreate(kImageName, H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+  const Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  if (sealed) check(H5Pset_userblock(fcpl.get(), kSealBytes), path, "reserve the seal's block");
+  const Handle file(H5Fcreate(kImageName, H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
   if (!file.ok()) throw std::runtime_error(path + ": libhdf5 could not create the file");
   write_string_attribute(file.get(), "schema", kSchema, path);
   write_string_attribute(file.get(), "run", run, path);
@@ -167,11 +171,11 @@ std::string file_image(const std::string& path, const std::string& run,
 /// A run file opened from its bytes (read with the bound of kMaxSignalFileBytes).
 class OpenFile {
  public:
-  explicit OpenFile(const std::string& path)
+  explicit OpenFile(const std::string& path, const FileSeal* seal = nullptr)
       : path_(path),
         bytes_(read_text_file(path, kMaxSignalFileBytes)),
         fapl_(H5Pcreate(H5P_FILE_ACCESS), H5Pclose),
-        file_(open(), H5Fclose) {
+        file_(open(seal), H5Fclose) {
     if (!file_.ok()) fail(path_, "", "not an HDF5 file (or a truncated one)");
     const std::string schema = string_attribute(file_.get(), "schema", "");
     if (schema != kSchema) {
@@ -238,7 +242,11 @@ class OpenFile {
   }
 
  private:
-  hid_t open() {
+  hid_t open(const FileSeal* seal) {
+    // The seal before libhdf5 reads a byte: it is not safe on a forged file.
+    if (seal != nullptr) {
+      if (const std::string why = seal->why_not_sealed(bytes_); !why.empty()) fail(path_, "", why);
+    }
     H5Pset_fapl_core(fapl_.get(), 1 << 20, false);
     if (H5Pset_file_image(fapl_.get(), bytes_.data(), bytes_.size()) < 0) return -1;
     return H5Fopen(kImageName, H5F_ACC_RDONLY, fapl_.get());
@@ -258,7 +266,7 @@ class OpenFile {
 
 void write_signal_file(const std::string& path, const std::string& run,
                        const std::vector<std::string>& channels, double fs_hz,
-                       const std::vector<SignalDataset>& datasets) {
+                       const std::vector<SignalDataset>& datasets, const FileSeal* seal) {
   for (const auto& d : datasets) {
     if (d.samples.cols() != static_cast<Eigen::Index>(channels.size())) {
       throw std::invalid_argument(path + ": dataset " + d.name + " has " +
@@ -269,15 +277,16 @@ void write_signal_file(const std::string& path, const std::string& run,
   std::string bytes;
   {
     const std::lock_guard lock(hdf5_mutex());
-    bytes = file_image(path, run, channels, fs_hz, datasets);
+    bytes = file_image(path, run, channels, fs_hz, datasets, seal != nullptr);
   }
+  if (seal != nullptr) bytes = seal->sealed(bytes);
   write_file_atomically(path, bytes);
 }
 
-Signals read_signal_file(const std::string& path, const std::string& name) {
+Signals read_signal_file(const std::string& path, const std::string& name, const FileSeal* seal) {
   remove_stale_temporaries(path);
   const std::lock_guard lock(hdf5_mutex());
-  const OpenFile file(path);
+  const OpenFile file(path, seal);
   if (H5Lexists(file.get(), name.c_str(), H5P_DEFAULT) <= 0) {
     fail(path, name, "no such dataset in this run file");
   }

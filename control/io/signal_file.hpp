@@ -21,6 +21,8 @@
 
 namespace shake::control {
 
+class FileSeal;
+
 enum class SampleFormat { Float64, Float32 };
 
 /// One dataset to write: samples x channels of the file.
@@ -45,16 +47,20 @@ struct Signals {
 inline constexpr std::size_t kMaxSignalFileBytes = std::size_t{1} << 30;
 
 /// Writes `datasets` (each with `channels.size()` columns) into the run file `path`
-/// atomically. Throws std::invalid_argument for a dataset of the wrong width, std::system_error
-/// or std::runtime_error naming the path when it cannot be written.
+/// atomically, sealed with `seal` when given (in a 512-byte user block). Throws
+/// std::invalid_argument for a dataset of the wrong width, std::system_error or std::runtime_error
+/// naming the path when it cannot be written.
 void write_signal_file(const std::string& path, const std::string& run,
                        const std::vector<std::string>& channels, double fs_hz,
-                       const std::vector<SignalDataset>& datasets);
+                       const std::vector<SignalDataset>& datasets, const FileSeal* seal = nullptr);
 
 /// Reads dataset `name` of a run file. Throws config::InputError naming the file and the
 /// dataset for a missing, truncated or foreign file, a missing dataset, inconsistent
-/// attributes (channels, fs_hz, unit) or a value that is not finite.
-Signals read_signal_file(const std::string& path, const std::string& name);
+/// attributes (channels, fs_hz, unit) or a value that is not finite, and a file
+/// whose seal does not hold when `seal` is given (control/io/file_seal.hpp: the daemon reads
+/// back only what it sealed; shakectl reads any file as its user).
+Signals read_signal_file(const std::string& path, const std::string& name,
+                         const FileSeal* seal = nullptr);
 
 /// The names of the datasets of a run file, in the order they were written (same errors).
 std::vector<std::string> signal_file_datasets(const std::string& path);

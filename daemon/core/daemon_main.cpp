@@ -18,6 +18,7 @@
 #include "daemon/core/logging.hpp"
 #include "daemon/core/supervisor.hpp"
 #include "daemon/core/telemetry.hpp"
+#include "daemon/jobs/run_files.hpp"
 #include "daemon/lib/instance_lock.hpp"
 #include "daemon/lib/socket_server.hpp"
 #include "daemon/station/rig_session.hpp"
@@ -82,6 +83,9 @@ int run_daemon(const Options& options) {
     }
     // Only a start that succeeded makes the data folder (a refused one leaves nothing behind).
     std::filesystem::create_directories(rig.daemon.data_dir);
+    // The key of the seals on run files (control/io/file_seal.hpp), before any job writes one.
+    use_file_seal(control::FileSeal::load_or_create(
+        (std::filesystem::path(rig.daemon.data_dir) / ".file-seal-key").string()));
     if (!write_exit_marker(rig.daemon.data_dir, "running pid " + std::to_string(getpid()))) {
       spdlog::warn("cannot write {}/{}: the next start will not know how this one ended",
                    rig.daemon.data_dir, kExitMarkerFile);

@@ -1,6 +1,7 @@
 #include "daemon/jobs/run_files.hpp"
 
 #include <cmath>
+#include <mutex>
 
 #include "config/diagnostic.hpp"
 #include "control/io/signal_file.hpp"
@@ -8,6 +9,29 @@
 namespace shake::daemon {
 
 using control::SampleFormat;
+
+namespace {
+
+std::mutex& seal_mutex() {
+  static std::mutex m;
+  return m;
+}
+control::FileSeal& current_seal() {
+  static control::FileSeal seal = control::FileSeal::random();
+  return seal;
+}
+
+}  // namespace
+
+void use_file_seal(const control::FileSeal& seal) {
+  const std::lock_guard lock(seal_mutex());
+  current_seal() = seal;
+}
+
+control::FileSeal file_seal() {
+  const std::lock_guard lock(seal_mutex());
+  return current_seal();
+}
 
 std::string run_file_name(const std::string& run) {
   return run + ".h5";
@@ -23,16 +47,19 @@ void write_run_file(const std::string& path, const std::string& run,
   std::vector<control::SignalDataset> sets;
   if (drive.size() > 0) sets.push_back({"drive", "m", format(drive_samples), drive});
   sets.push_back({"response", "g", format(response_samples), response_g});
-  control::write_signal_file(path, run, channels, fs_hz, sets);
+  const control::FileSeal seal = file_seal();
+  control::write_signal_file(path, run, channels, fs_hz, sets, &seal);
 }
 
 void write_reference_file(const std::string& path, const control::Reference& reference) {
+  const control::FileSeal seal = file_seal();
   control::write_signal_file(path, "reference", reference.channels, reference.fs_hz,
-                             {{"reference", "g", SampleFormat::Float64, reference.g}});
+                             {{"reference", "g", SampleFormat::Float64, reference.g}}, &seal);
 }
 
 control::Reference read_reference_file(const std::string& path) {
-  control::Signals s = control::read_signal_file(path, "reference");
+  const control::FileSeal seal = file_seal();
+  control::Signals s = control::read_signal_file(path, "reference", &seal);
   if (s.unit != "g") {
     throw config::InputError(
         config::Diagnostic{path, 0, 0, "reference.unit", "'" + s.unit + "', expected 'g'"});
@@ -46,7 +73,8 @@ control::Reference read_reference_file(const std::string& path) {
 
 Eigen::MatrixXd read_run_signal(const std::string& path, const std::string& name,
                                 const std::vector<std::string>& channels, double fs_hz) {
-  const control::Signals s = control::read_signal_file(path, name);
+  const control::FileSeal seal = file_seal();
+  const control::Signals s = control::read_signal_file(path, name, &seal);
   const auto fail = [&](const std::string& key, const std::string& message) {
     throw config::InputError(config::Diagnostic{path, 0, 0, name + key, message});
   };

@@ -1,5 +1,5 @@
 // The signal files of a campaign folder: one HDF5 file per run (control/io/signal_file.hpp),
-// written atomically after the run.
+// written atomically after the run and sealed: the daemon reads back only what it wrote.
 //
 //   reference.h5           /reference  the conditioned reference (g, exact)
 //   noise.h5               /response   the background-noise run (g, exact: --resume takes
@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "control/io/file_seal.hpp"
 #include "control/reference/reference.hpp"
 
 namespace shake::daemon {
@@ -36,6 +37,11 @@ void write_run_file(const std::string& path, const std::string& run,
                     Samples response_samples = Samples::Float32);
 
 void write_reference_file(const std::string& path, const control::Reference& reference);
+
+/// The seal (control/io/file_seal.hpp) that the files below are written with and must carry
+/// to be read back: a key of this process until the daemon sets its data folder's at start.
+void use_file_seal(const control::FileSeal& seal);
+control::FileSeal file_seal();
 
 /// The reference of reference.h5. Throws config::InputError naming the file.
 control::Reference read_reference_file(const std::string& path);

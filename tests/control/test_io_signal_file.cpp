@@ -3,6 +3,7 @@
 // named with what is wrong.
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include <random>
 
 #include "config/diagnostic.hpp"
+#include "control/io/file_seal.hpp"
 #include "control/io/signal_file.hpp"
 #include "control/io/text_file.hpp"
 
@@ -171,6 +173,66 @@ TEST_F(SignalFile, AnEmptyRunIsAValidFile) {
   const Eigen::MatrixXd none(0, 3);
   write_signal_file(path, "x", channels_, 1000.0, {{"response", "g", SampleFormat::Float32, none}});
   EXPECT_EQ(read_signal_file(path, "response").samples.rows(), 0);
+}
+
+// libhdf5 overruns its buffers on a crafted file (tests/fuzz/campaign_folder/libhdf5/): the
+// daemon reads back only files that carry its seal, checked before libhdf5 sees a byte.
+TEST_F(SignalFile, ASealedFileReadsBackOnlyUnderItsOwnKeyAndUnchanged) {
+  const FileSeal seal = FileSeal::random();
+  const std::string path = (dir_ / "sealed.h5").string();
+  write_signal_file(path, "iter_2", channels_, 1000.0,
+                    {{"drive", "m", SampleFormat::Float64, drive_}}, &seal);
+  EXPECT_EQ(read_signal_file(path, "drive", &seal).samples, drive_);
+  EXPECT_EQ(read_signal_file(path, "drive").samples, drive_) << "shakectl reads it unsealed";
+  EXPECT_EQ(read_text_file(path).rfind("shaketable-seal-v1 ", 0), 0u) << "in the user block";
+
+  const auto refusal = [&](const std::string& p, const FileSeal& s) -> std::string {
+    try {
+      read_signal_file(p, "drive", &s);
+    } catch (const config::InputError& e) {
+      return e.what();
+    }
+    return "read";
+  };
+  EXPECT_NE(refusal(path, FileSeal::random()).find("its seal does not hold"), std::string::npos);
+  std::string bytes = read_text_file(path);
+  bytes[bytes.size() - 100] ^= 1;  // one bit of the data
+  const std::string changed = (dir_ / "changed.h5").string();
+  std::ofstream(changed, std::ios::binary) << bytes;
+  EXPECT_NE(refusal(changed, seal).find(changed + ": its seal does not hold"), std::string::npos)
+      << refusal(changed, seal);
+  EXPECT_NE(refusal(write_run("unsealed.h5"), seal).find("carries no seal of the daemon"),
+            std::string::npos);
+}
+
+// The reference's test vectors (SipHash paper, appendix A: key 00..0f, messages 00.. of
+// length 0 and 15).
+TEST(FileSealMac, IsSipHash24) {
+  std::array<std::uint8_t, 16> key{};
+  for (std::size_t i = 0; i < 16; ++i) key[i] = static_cast<std::uint8_t>(i);
+  std::string message;
+  EXPECT_EQ(siphash24(key, message), 0x726fdb47dd0e0e31ULL);
+  for (int i = 0; i < 15; ++i) message.push_back(static_cast<char>(i));
+  EXPECT_EQ(siphash24(key, message), 0xa129ca6149be45e5ULL);
+}
+
+TEST(FileSealKey, IsMadeOnceAndRefusedWhenOthersMayReadIt) {
+  const fs::path key = fs::temp_directory_path() / ("shake-seal-key-" + std::to_string(getpid()));
+  fs::remove(key);
+  const FileSeal made = FileSeal::load_or_create(key.string());
+  EXPECT_EQ(fs::status(key).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write);
+  const std::string file = made.sealed("an image");
+  EXPECT_EQ(file.size(), kSealBytes + 8);
+  EXPECT_EQ(FileSeal::load_or_create(key.string()).why_not_sealed(file), "") << "the same key";
+  fs::permissions(key, fs::perms::group_read, fs::perm_options::add);
+  try {
+    FileSeal::load_or_create(key.string());
+    ADD_FAILURE() << "a key others may read was used";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a file-seal key of this user"), std::string::npos);
+  }
+  fs::remove(key);
 }
 
 }  // namespace

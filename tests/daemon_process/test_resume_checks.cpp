@@ -5,12 +5,15 @@
 
 #include <string>
 
+#include "control/io/signal_file.hpp"
 #include "daemon_process.hpp"
 
 namespace shake::test::resume_checks_test {
 namespace {
 
-void write_json(const fs::path& p, const json& j) { std::ofstream(p) << j.dump(2) << "\n"; }
+void write_json(const fs::path& p, const json& j) {
+  std::ofstream(p) << j.dump(2) << "\n";
+}
 
 TEST(DaemonResumeChecks, TamperedCampaignAndSummaryValuesAreRefusedBeforeAnyRun) {
   DaemonProcess d;
@@ -40,7 +43,8 @@ TEST(DaemonResumeChecks, TamperedCampaignAndSummaryValuesAreRefusedBeforeAnyRun)
       {"campaign.json", "iterations", -5, "is not an integer in [0, 1000]"},
       {"campaign.json", "iterations", 2.7, "is not an integer in [0, 1000]"},
       {"campaign.json", "gain", 50.0, "is not a number in (0"},
-      {"summary.json", "channels", json::array({"X1", "Y1"}), "are not the rig's iterated channels"},
+      {"summary.json", "channels", json::array({"X1", "Y1"}),
+       "are not the rig's iterated channels"},
       {"summary.json", "fs_hz", 2000.0, "is not the rig's"},
   };
   int n = 0;
@@ -62,6 +66,35 @@ TEST(DaemonResumeChecks, TamperedCampaignAndSummaryValuesAreRefusedBeforeAnyRun)
     EXPECT_NE(error_message(r).find(k.says), std::string::npos) << r.dump();
     EXPECT_FALSE(played);
     EXPECT_EQ(read_file(dir / "summary.json"), before) << "the folder is left as it was";
+  }
+  // libhdf5 is not safe on a forged file: the run files are read back only when they carry
+  // the daemon's seal (a changed byte, or a well-formed file the daemon did not write, is
+  // refused before libhdf5 sees a byte).
+  for (const std::string how : {"changed", "unsealed"}) {
+    const fs::path dir = d.dir() / ("hdf5-" + how);
+    fs::copy(good, dir, fs::copy_options::recursive);
+    const fs::path file = dir / "reference.h5";
+    if (how == "changed") {
+      std::string bytes = read_file(file);
+      bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0x10);
+      std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
+    } else {
+      const control::Signals s = control::read_signal_file(file.string(), "reference");
+      control::write_signal_file(file.string(), "reference", s.channels, s.fs_hz,
+                                 {{"reference", "g", control::SampleFormat::Float64, s.samples}});
+    }
+    bool played = false;
+    const json r = request(c, {{"cmd", "campaign"}, {"resume", true}, {"out", dir.string()}},
+                           [&](const json& e) {
+                             if (e.value("event", "") == "run") played = true;
+                           });
+    EXPECT_EQ(error_code(r), "bad_file") << how << ": " << r.dump();
+    EXPECT_NE(error_message(r).find(
+                  file.string() + ": " +
+                  (how == "changed" ? "its seal does not hold" : "carries no seal of the daemon")),
+              std::string::npos)
+        << r.dump();
+    EXPECT_FALSE(played);
   }
   // The untampered folder: completed, so a resume plays nothing and changes nothing.
   const std::string before = read_file(good / "summary.json");

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "control/io/file_seal.hpp"
 #include "control/io/signal_file.hpp"
 #include "daemon_process.hpp"
 
@@ -99,14 +100,17 @@ TEST(DaemonShutdown, SigkillMidCampaignThenResumeKeepsEveryCompletedIteration) {
   EXPECT_EQ(after["iterations"][3]["table_runs"], 7);
   EXPECT_TRUE(fs::exists(out / "iter_3.h5"));
 
-  // A campaign folder whose reference no longer has the rig's channels is refused by name.
+  // A campaign folder whose reference no longer has the rig's channels is refused by name
+  // (the file sealed as the daemon's own: what an unsealed one meets is test_resume_checks').
+  const control::FileSeal seal =
+      control::FileSeal::load_or_create((d.dir() / "data" / ".file-seal-key").string());
   const fs::path copy = out.parent_path() / "camp-copy";
   fs::copy(out, copy);
   const std::string reference = (copy / "reference.h5").string();
   const control::Signals kept = control::read_signal_file(reference, "reference");
-  control::write_signal_file(reference, "reference", {"X1", "Y1", "Z1", "X2", "Y2", "Q2"},
-                             kept.fs_hz,
-                             {{"reference", "g", control::SampleFormat::Float64, kept.samples}});
+  control::write_signal_file(
+      reference, "reference", {"X1", "Y1", "Z1", "X2", "Y2", "Q2"}, kept.fs_hz,
+      {{"reference", "g", control::SampleFormat::Float64, kept.samples}}, &seal);
   const auto refused = d.ctl("campaign --resume camp-copy");
   EXPECT_NE(refused.exit_code, 0);
   EXPECT_NE(refused.output.find("reference.h5: its channels [X1 Y1 Z1 X2 Y2 Q2] do not match the "
