@@ -21,6 +21,7 @@
 
 #include "daemon/lib/admission.hpp"
 #include "daemon/protocol/replies.hpp"
+#include "daemon/protocol/utf8.hpp"
 #include "daemon/rt/errno_text.hpp"
 
 namespace shake::daemon {
@@ -351,7 +352,7 @@ void SocketServer::handle_line(ConnectionId id, Connection& c, const FramedLine&
                        "request lines are limited to " + std::to_string(kMaxLineBytes) + " bytes"});
   } else if (line.text.empty()) {
     return;  // blank lines are keep-alives (they do not count as a request)
-  } else if (!is_valid_utf8(line.text)) {
+  } else if (!protocol::is_valid_utf8(line.text)) {
     reply = protocol::reply_error(nullptr,
                                   Error{ErrorCode::InvalidUtf8, "the line is not valid UTF-8"});
   } else {

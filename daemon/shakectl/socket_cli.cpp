@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include "daemon/protocol/utf8.hpp"
+
 namespace shake::daemon::shakectl {
 namespace {
 
@@ -32,9 +34,21 @@ CLI::Validator range_check(const protocol::Range& r) {
       "in " + r.describe());
 }
 
+/// The request is a UTF-8 line: an argument that is not UTF-8 is a usage error here, not a
+/// request the JSON writer cannot write.
+const CLI::Validator& utf8_check() {
+  static const CLI::Validator v(
+      [](std::string& input) -> std::string {
+        return protocol::is_valid_utf8(input) ? std::string() : "is not valid UTF-8";
+      },
+      "UTF-8");
+  return v;
+}
+
 CLI::Option* add_field(CLI::App& sub, const protocol::FieldSpec& f, FieldInput& in) {
   const bool positional = f.positional >= 0;
-  const std::string name = positional ? std::string(f.metavar ? f.metavar : f.name) : option_name(f);
+  const std::string name =
+      positional ? std::string(f.metavar ? f.metavar : f.name) : option_name(f);
   CLI::Option* o = nullptr;
   switch (f.type) {
     case FieldType::Boolean:
@@ -57,6 +71,10 @@ CLI::Option* add_field(CLI::App& sub, const protocol::FieldSpec& f, FieldInput& 
     case FieldType::Path:
       o = sub.add_option(name, in.text, f.help);
       break;
+  }
+  if (f.type == FieldType::String || f.type == FieldType::Path || f.type == FieldType::StringList ||
+      f.cli_sets != nullptr) {
+    o->check(utf8_check());
   }
   if (f.metavar != nullptr && f.type != FieldType::Boolean) o->type_name(f.metavar);
   if (f.metavar != nullptr && f.cli_sets != nullptr) o->type_name(f.metavar);
@@ -97,7 +115,8 @@ std::vector<SocketSubcommand> add_socket_commands(CLI::App& app) {
     for (const auto& f : spec.fields) {
       CLI::Option* o = s.inputs.at(f.name).option;
       for (const char* other : f.excludes) o->excludes(s.inputs.at(other).option);
-      if (f.required_unless != nullptr) one_of.emplace_back(o, s.inputs.at(f.required_unless).option);
+      if (f.required_unless != nullptr)
+        one_of.emplace_back(o, s.inputs.at(f.required_unless).option);
       if (f.cli_sets != nullptr) {
         // `--resume DIR` gives `out` as well: one of the two is needed, not both.
         CLI::Option* target = s.inputs.at(f.cli_sets).option;

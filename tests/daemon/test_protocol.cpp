@@ -14,14 +14,15 @@
 #include "daemon/protocol/parse_request.hpp"
 #include "daemon/protocol/replies.hpp"
 #include "daemon/protocol/reply_types.hpp"
+#include "daemon/protocol/utf8.hpp"
 #include "daemon/protocol/wire_reference.hpp"
 
 namespace shake::protocol::protocol_test {
 namespace {
 
 using daemon::FramedLine;
-using daemon::is_valid_utf8;
 using daemon::LineFramer;
+using protocol::is_valid_utf8;
 
 Error error_of(std::string_view line) {
   const auto parsed = parse_request(line);
@@ -118,7 +119,8 @@ TEST(Protocol, AKeyGivenTwiceIsRefusedAtAnyDepth) {
 
 TEST(Protocol, AMonitorRateHasAFloorBeforeItBecomesADecimation) {
   // The trial's 1e-308 reached a float-to-integer cast (undefined behaviour).
-  const Error tiny = error_of(R"({"cmd":"monitor","signals":["T1_X1.displacement"],"rate_hz":1e-308})");
+  const Error tiny =
+      error_of(R"({"cmd":"monitor","signals":["T1_X1.displacement"],"rate_hz":1e-308})");
   EXPECT_EQ(error_code_name(tiny.code), std::string("bad_value"));
   EXPECT_NE(tiny.message.find("must be in [0.01, 1e+06]"), std::string::npos) << tiny.message;
   request_of(R"({"cmd":"monitor","signals":["T1_X1.displacement"],"rate_hz":0.01})");
@@ -133,9 +135,9 @@ TEST(Protocol, AnIdThatWouldNotComeBackAsSentIsRefused) {
   EXPECT_NE(e->message.find("would not come back as sent"), std::string::npos) << e->message;
   EXPECT_TRUE(big.id.is_null()) << "the reply has no id to echo";
   // The largest unsigned and signed 64-bit ids and strings come back exactly.
-  for (const char* line : {R"({"id":18446744073709551615,"cmd":"status"})",
-                           R"({"id":-9223372036854775808,"cmd":"status"})",
-                           R"({"id":"run-7","cmd":"status"})"}) {
+  for (const char* line :
+       {R"({"id":18446744073709551615,"cmd":"status"})",
+        R"({"id":-9223372036854775808,"cmd":"status"})", R"({"id":"run-7","cmd":"status"})"}) {
     const auto p = parse_request(line);
     ASSERT_NE(std::get_if<ParsedRequest>(&p.result), nullptr) << line;
     const std::string reply = reply_error(p.id, Error{ErrorCode::Busy, "x"});

@@ -34,6 +34,11 @@ TEST(DaemonStateGuard, MotionBeforeHydraulicsOnIsRefusedNamingTheState) {
   EXPECT_NE(play.output.find("wrong_state"), std::string::npos) << play.output;
   EXPECT_EQ(d.ctl("hydraulics maybe").exit_code, 2);
   EXPECT_EQ(d.ctl("campaign --out x").exit_code, 2);
+  // An argument that is not UTF-8 is a usage error (before: the JSON writer threw and shakectl
+  // died with std::terminate once connected; found by fuzz_shakectl_args).
+  const auto not_utf8 = d.ctl("load-frf \"$(printf '/tmp/\\377.csv')\"");
+  EXPECT_EQ(not_utf8.exit_code, 2) << not_utf8.output;
+  EXPECT_NE(not_utf8.output.find("is not valid UTF-8"), std::string::npos) << not_utf8.output;
   EXPECT_EQ(run_process(std::string(SHAKECTL) + " --socket " + (d.dir() / "none.sock").string() +
                         " status")
                 .exit_code,
