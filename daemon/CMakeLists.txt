@@ -28,11 +28,17 @@ shake_fuzz_coverage(shake_socket SOURCES lib/line_framer.cpp)
 shake_folder_sources(jobs_sources jobs)
 shake_library(jobs FOLDERS daemon/jobs SOURCES ${jobs_sources}
               PUBLIC shake::station shake::control nlohmann_json::nlohmann_json)
+# The campaign-folder fuzzer: what --resume reads back.
+shake_fuzz_coverage(shake_jobs SOURCES jobs/campaign_record.cpp jobs/campaign_summary.cpp
+                    jobs/run_files.cpp)
 shake_folder_sources(core_sources core)
 shake_library(daemon FOLDERS daemon/core daemon/options.hpp SOURCES options.cpp ${core_sources}
   PUBLIC shake::jobs shake::socket shake::protocol shake::config spdlog::spdlog
          PkgConfig::libsystemd
   PRIVATE CLI11::CLI11)
+# The command fuzzer: the handlers after parsing.
+shake_fuzz_coverage(shake_daemon SOURCES core/daemon_core.cpp core/immediate_commands.cpp
+                    core/file_commands.cpp core/job_commands.cpp core/valve_command.cpp)
 
 add_executable(shaketabled shaketabled_main.cpp)
 target_link_libraries(shaketabled PRIVATE shake::daemon)

@@ -16,6 +16,13 @@ set(fuzz_libs_frf_csv shake::control)
 set(fuzz_libs_state_file shake::control)
 set(fuzz_libs_config shake::config)
 set(fuzz_libs_request shake::socket shake::protocol)
+set(fuzz_libs_campaign_folder shake::jobs PkgConfig::hdf5)
+# The command handlers: a whole daemon core on the simulated rig.
+set(fuzz_libs_commands shake::daemon)
+# shakectl is a program, not a library: its argument parsers are built into the target.
+set(fuzz_libs_shakectl_args shake::protocol shake::control CLI11::CLI11)
+set(fuzz_sources_shakectl_args ${PROJECT_SOURCE_DIR}/daemon/shakectl/socket_cli.cpp
+    ${PROJECT_SOURCE_DIR}/daemon/shakectl/arguments.cpp)
 
 # Real files each target also replays, besides its own folder.
 set(fuzz_files_at2 ${PROJECT_SOURCE_DIR}/data/ground_motions
@@ -24,7 +31,8 @@ set(fuzz_files_config ${PROJECT_SOURCE_DIR}/config/sim.yaml
     ${PROJECT_SOURCE_DIR}/config/sim-bare.yaml ${PROJECT_SOURCE_DIR}/config/comedi-example.yaml
     ${PROJECT_SOURCE_DIR}/tests/cli/fixtures/tabels.yaml)
 
-set(SHAKE_FUZZ_TARGETS at2 rpc3 reference_csv frf_csv state_file config request)
+set(SHAKE_FUZZ_TARGETS at2 rpc3 reference_csv frf_csv state_file config request campaign_folder
+    shakectl_args commands)
 set(SHAKE_FUZZ_TARGETS ${SHAKE_FUZZ_TARGETS} PARENT_SCOPE)
 
 function(shake_fuzz_program name kind)

@@ -11,6 +11,7 @@
 
 #include "daemon/lib/line_framer.hpp"
 #include "daemon/protocol/parse_request.hpp"
+#include "daemon/protocol/utf8.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 
 namespace {
@@ -39,7 +40,7 @@ void check_accepted(const json& sent, const protocol::ParsedRequest& r) {
 }
 
 void parse(const std::string& line) {
-  if (!daemon::is_valid_utf8(line)) return;  // answered invalid_utf8 before parsing
+  if (!protocol::is_valid_utf8(line)) return;  // answered invalid_utf8 before parsing
   const protocol::ParseResult parsed = protocol::parse_request(line);
   const auto* request = std::get_if<protocol::ParsedRequest>(&parsed.result);
   if (request == nullptr) return;
