@@ -7,7 +7,8 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$root/.ci/sanitizer-env.sh"
 asan_build test_config test_plant_sim test_hal test_control test_daemon test_integration test_cli \
   test_daemon_process shaketabled shakectl fuzz_replay_at2 fuzz_replay_rpc3 fuzz_replay_reference_csv \
-  fuzz_replay_frf_csv fuzz_replay_state_file fuzz_replay_config fuzz_replay_request
+  fuzz_replay_frf_csv fuzz_replay_state_file fuzz_replay_config fuzz_replay_request \
+  fuzz_replay_campaign_folder fuzz_replay_shakectl_args fuzz_replay_commands
 cd "$asan_dir"
 # Left out under ASan (each runs in the normal stage): the closed-loop iteration studies, the
 # no-false-trip drives and the full-length real-record campaigns (RealRecord, ShippedRecord,
