@@ -31,7 +31,7 @@ RecordSet load_record_file(const std::string& path) {
 
 Record load_record_channel(const std::string& path, const std::string& column,
                            const std::string& channel) {
-  if (is_rpc3_file(path)) return select_rpc3_channel(load_rpc3(path), path, column, channel);
+  if (is_rpc3_file(path)) return select_rpc3_channel(load_rpc3_file(path), path, column, channel);
   if (!is_csv(path)) return to_record(load_at2(path));
   const std::string name = column.empty() ? channel : column;
   for (auto& candidate : load_reference_csv(path)) {

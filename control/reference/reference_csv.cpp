@@ -7,6 +7,7 @@
 #include "config/diagnostic.hpp"
 #include "control/io/atomic_write.hpp"
 #include "control/io/csv_table.hpp"
+#include "control/reference/acceleration_units.hpp"
 #include "control/reference/record_bounds.hpp"
 
 namespace shake::control {
@@ -74,10 +75,24 @@ RecordSet parse_reference_csv(const std::string& text, const std::string& name,
   if (const auto why = record_length_problem(static_cast<double>(n), dt)) {
     throw InputError(Diagnostic{name, t.row_lines.back(), 0, dt_key, *why});
   }
+  // `# unit:` (results export writes it): the columns' unit, an acceleration converted to g.
+  double per_unit = 1.0;
+  std::string units = "g";
+  if (const auto* m = t.find_meta("unit")) {
+    const auto g = g_per_unit(m->value);
+    if (!g) {
+      throw InputError(Diagnostic{name, m->line, 0, "unit",
+                                  "'" + m->value + "' is not an acceleration (" +
+                                      acceleration_units_list() +
+                                      "): a reference is the table's acceleration"});
+    }
+    per_unit = *g;
+    units = m->value;
+  }
   RecordSet records;
   for (std::size_t c = 0; c < t.header.size(); ++c) {
     if (static_cast<int>(c) == time_col) continue;
-    const auto col = t.values.col(static_cast<Eigen::Index>(c));
+    const Eigen::VectorXd col = t.values.col(static_cast<Eigen::Index>(c)) * per_unit;
     Eigen::Index worst = 0;
     col.cwiseAbs().maxCoeff(&worst);
     if (const auto why = sample_value_problem(col[worst])) {
@@ -88,7 +103,8 @@ RecordSet parse_reference_csv(const std::string& text, const std::string& name,
     r.channel = t.header[c];
     r.source = name + ":" + t.header[c];
     r.dt_s = dt;
-    r.g = t.values.col(static_cast<Eigen::Index>(c));
+    r.units = units;
+    r.g = col;
     records.push_back(std::move(r));
   }
   if (records.empty()) {

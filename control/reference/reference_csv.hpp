@@ -1,6 +1,8 @@
 // Reference CSV files: `t_s,<channel>,...` with one row per sample, accelerations in g.
 //
 //     # dt_s: 0.001            <- optional; required when there is no t_s column
+//     # unit: m/s^2            <- optional (default g): an acceleration, converted to g;
+//                                 `results export` writes it (a drive's `m` is refused)
 //     t_s,X1,Y1,Z1,X2,Y2,Z2
 //     0.000,0.0,0.0,...
 // With a t_s column the samples must be uniformly spaced (to 0.1 % of dt); dt is taken from

@@ -13,16 +13,18 @@
 #include "control/io/text_file.hpp"
 #include "control/reference/acceleration_units.hpp"
 #include "control/reference/record_bounds.hpp"
+#include "control/reference/rpc3_layout.hpp"
 
 namespace shake::control {
 namespace {
 
+using rpc3::kBlockBytes;
+using rpc3::kKeywordBytes;
+using rpc3::kRecordBytes;
+
 using config::Diagnostic;
 using config::InputError;
 
-constexpr std::size_t kBlockBytes = 512;
-constexpr std::size_t kRecordBytes = 128;
-constexpr std::size_t kKeywordBytes = 32;
 constexpr long long kMaxHeaderBlocks = 256;  // the layout's 1024 parameters
 constexpr long long kMaxChannels = 256;
 constexpr long long kMaxPointsPerGroup = 32768;
@@ -81,6 +83,7 @@ class Header {
              "record " + std::to_string(i + 1) + " of the NUM_PARAMS = " + std::to_string(params) +
                  " in use has no keyword");
       }
+      records_.emplace_back(key, value_of(i).text);
       const auto [it, fresh] = values_.emplace(key, value_of(i));
       if (!fresh) {
         fail(key, offset,
@@ -131,6 +134,9 @@ class Header {
   }
 
   [[nodiscard]] std::size_t header_bytes() const { return header_bytes_; }
+  [[nodiscard]] const std::vector<std::pair<std::string, std::string>>& records() const {
+    return records_;
+  }
   [[nodiscard]] const std::string& name() const { return name_; }
 
  private:
@@ -138,11 +144,13 @@ class Header {
   long long blocks_ = 0;
   std::size_t header_bytes_ = 0;
   std::map<std::string, Value> values_;
+  std::vector<std::pair<std::string, std::string>> records_;
 };
 
 struct Channel {
   std::string desc, units;
-  double factor = 1.0;  ///< SCALE.CHAN_n x g per unit
+  double scale = 1.0;  ///< SCALE.CHAN_n
+  std::optional<double> g_per_unit;
 };
 
 struct Layout {
@@ -168,19 +176,17 @@ Layout layout_of(const Header& h, std::size_t file_bytes) {
   if (const Value* t = h.find("FILE_TYPE"); t && t->text != "TIME_HISTORY") {
     h.fail("FILE_TYPE", t->offset, "'" + t->text + "' is not a time history (TIME_HISTORY)");
   }
-  const Value& type = h.get("DATA_TYPE");
-  if (type.text == "FLOATING_POINT") {
+  // The layout's default, and the open readers': a file without DATA_TYPE holds int16.
+  if (const Value* type = h.find("DATA_TYPE"); type && type->text == "FLOATING_POINT") {
     l.floating = true;
     l.sample_bytes = 4;
-  } else if (type.text != "SHORT_INTEGER") {
-    h.fail("DATA_TYPE", type.offset,
-           "'" + type.text + "' is not a data type of the layout (SHORT_INTEGER, FLOATING_POINT)");
+  } else if (type && type->text != "SHORT_INTEGER") {
+    h.fail("DATA_TYPE", type->offset,
+           "'" + type->text + "' is not a data type of the layout (SHORT_INTEGER, FLOATING_POINT)");
   }
   if (const Value* f = h.find("INT_FULL_SCALE")) h.integer_of("INT_FULL_SCALE", *f, 1, 32768);
-  if (const Value* half = h.find("HALF_FRAMES");
-      half && h.integer_of("HALF_FRAMES", *half, 0, 1) != 0) {
-    h.fail("HALF_FRAMES", half->offset, "a half frame at the end is not read; give 0");
-  }
+  const Value* half = h.find("HALF_FRAMES");
+  const bool half_frame = half != nullptr && h.integer_of("HALF_FRAMES", *half, 0, 1) == 1;
   const auto n_channels = h.integer("CHANNELS", 1, kMaxChannels);
   l.dt_s = h.number("DELTA_T");
   if (const auto why = sample_interval_problem(l.dt_s)) {
@@ -193,8 +199,10 @@ Layout layout_of(const Header& h, std::size_t file_bytes) {
            std::to_string(l.per_group) +
                " is not a whole number of frames of PTS_PER_FRAME = " + std::to_string(per_frame));
   }
-  const auto frames = h.integer("FRAMES", 1, kMaxRecordSamples);
-  l.samples = frames * per_frame;  // < 2^22 x 2^15: no overflow
+  const auto frames = h.integer("FRAMES", half_frame ? 0 : 1, kMaxRecordSamples);
+  // A half frame at the end: FRAMES whole frames and half of one more.
+  l.samples = frames * per_frame + (half_frame ? per_frame / 2 : 0);  // < 2^38: no overflow
+  if (l.samples < 1) h.fail("FRAMES", h.get("FRAMES").offset, "the file holds no sample");
   if (const auto why = record_length_problem(static_cast<double>(l.samples), l.dt_s)) {
     h.fail("FRAMES", h.get("FRAMES").offset,
            "FRAMES x PTS_PER_FRAME = " + std::to_string(l.samples) + ": " + *why);
@@ -210,18 +218,14 @@ Layout layout_of(const Header& h, std::size_t file_bytes) {
     Channel ch;
     const Value* desc = h.find("DESC.CHAN_" + n);
     ch.desc = desc && !desc->text.empty() ? desc->text : "CHAN_" + n;
-    const Value& units = h.get("UNITS.CHAN_" + n);
-    ch.units = units.text;
-    const auto per_unit = g_per_unit(units.text);
-    if (!per_unit) {
-      h.fail("UNITS.CHAN_" + n, units.offset,
-             "'" + units.text + "' is not an acceleration (" + acceleration_units_list() +
-                 "): a reference is the table's acceleration");
-    }
+    const Value* units = h.find("UNITS.CHAN_" + n);
+    ch.units = units != nullptr ? units->text : "";
+    ch.g_per_unit = g_per_unit(ch.units);
     const std::string scale_key = "SCALE.CHAN_" + n;
-    const double scale = l.floating && !h.find(scale_key) ? 1.0 : h.number(scale_key);
-    if (!(scale != 0.0)) h.fail(scale_key, h.get(scale_key).offset, "the scale must not be 0");
-    ch.factor = scale * *per_unit;
+    // FLOATING_POINT samples are the values (scale 1 when absent); int16 counts without a
+    // scale have no magnitude, so a SHORT_INTEGER channel needs one.
+    ch.scale = l.floating && !h.find(scale_key) ? 1.0 : h.number(scale_key);
+    if (!(ch.scale != 0.0)) h.fail(scale_key, h.get(scale_key).offset, "the scale must not be 0");
     l.channels.push_back(std::move(ch));
   }
   // Whole groups (the last padded), or the last group cut to the frames left: both exactly
@@ -260,7 +264,7 @@ void copy_samples(const char* from, std::size_t n, bool swap, Raw* to) {
   }
 }
 
-/// Channel `c`'s samples in engineering units converted to g.
+/// Channel `c`'s samples in its engineering units (the scale applied).
 Eigen::VectorXd decode(const Layout& l, std::string_view data, std::size_t c) {
   const bool swap = l.big_endian != (std::endian::native == std::endian::big);
   const auto n_channels = static_cast<std::int64_t>(l.channels.size());
@@ -283,7 +287,7 @@ Eigen::VectorXd decode(const Layout& l, std::string_view data, std::size_t c) {
       out.segment(start, n) = shorts.head(n).cast<double>();
     }
   }
-  out *= l.channels[c].factor;
+  out *= l.channels[c].scale;
   return out;
 }
 
@@ -295,70 +299,98 @@ bool is_rpc3_file(const std::string& path) {
   return ext == ".rsp" || ext == ".drv" || ext == ".tim";
 }
 
+Rpc3File load_rpc3_file(const std::string& path) {
+  return parse_rpc3_file(read_text_file(path, kMaxRpc3FileBytes), path);
+}
+
+Rpc3File parse_rpc3_file(std::string_view bytes, const std::string& name) {
+  const Header header(bytes, name);
+  const Layout layout = layout_of(header, bytes.size());
+  const std::string_view data = bytes.substr(header.header_bytes());
+  Rpc3File file;
+  file.dt_s = layout.dt_s;
+  file.header = header.records();
+  for (std::size_t c = 0; c < layout.channels.size(); ++c) {
+    const Channel& ch = layout.channels[c];
+    Rpc3Channel out{ch.desc, ch.units, ch.scale, decode(layout, data, c), ch.g_per_unit};
+    if (!out.values.allFinite()) {
+      Eigen::Index worst = 0;
+      (!out.values.array().isFinite()).cast<int>().maxCoeff(&worst);
+      throw InputError(Diagnostic{name, 0, 0, "SCALE.CHAN_" + std::to_string(c + 1),
+                                  "channel " + std::to_string(c + 1) + " (" + ch.desc +
+                                      "), sample " + std::to_string(worst) +
+                                      ": not a finite number"});
+    }
+    file.channels.push_back(std::move(out));
+  }
+  return file;
+}
+
+Record rpc3_record(const Rpc3File& file, std::size_t index, const std::string& name) {
+  const Rpc3Channel& ch = file.channels.at(index);
+  const std::string n = std::to_string(index + 1);
+  if (!ch.g_per_unit) {
+    throw InputError(Diagnostic{name, 0, 0, "UNITS.CHAN_" + n,
+                                "channel " + n + " (" + ch.desc + ") is in '" + ch.units +
+                                    "', not an acceleration (" + acceleration_units_list() +
+                                    "): a reference is the table's acceleration"});
+  }
+  Record r;
+  r.channel = ch.desc;
+  r.source = name + ":" + n;
+  r.dt_s = file.dt_s;
+  r.units = ch.units;
+  r.g = ch.values * *ch.g_per_unit;
+  Eigen::Index worst = 0;
+  r.g.cwiseAbs().maxCoeff(&worst);
+  if (const auto why = sample_value_problem(r.g[worst])) {
+    throw InputError(Diagnostic{
+        name, 0, 0, "DESC.CHAN_" + n,
+        "channel " + n + " (" + ch.desc + "), sample " + std::to_string(worst) + ": " + *why});
+  }
+  return r;
+}
+
 RecordSet load_rpc3(const std::string& path) {
   return parse_rpc3(read_text_file(path, kMaxRpc3FileBytes), path);
 }
 
 RecordSet parse_rpc3(std::string_view bytes, const std::string& name) {
-  const Header header(bytes, name);
-  const Layout layout = layout_of(header, bytes.size());
-  const std::string_view data = bytes.substr(header.header_bytes());
+  const Rpc3File file = parse_rpc3_file(bytes, name);
   RecordSet records;
-  for (std::size_t c = 0; c < layout.channels.size(); ++c) {
-    const Channel& ch = layout.channels[c];
-    Record r;
-    r.channel = ch.desc;
-    r.source = name + ":" + std::to_string(c + 1);
-    r.dt_s = layout.dt_s;
-    r.units = ch.units;
-    r.g = decode(layout, data, c);
-    Eigen::Index worst = 0;
-    if (!r.g.allFinite()) {
-      (!r.g.array().isFinite()).cast<int>().maxCoeff(&worst);
-    } else {
-      r.g.cwiseAbs().maxCoeff(&worst);
-    }
-    const double v = r.g[worst];
-    const auto why = std::isfinite(v) ? sample_value_problem(v)
-                                      : std::optional<std::string>("not a finite number");
-    if (why) {
-      throw InputError(Diagnostic{name, 0, 0, "DESC.CHAN_" + std::to_string(c + 1),
-                                  "channel " + std::to_string(c + 1) + " (" + ch.desc +
-                                      "), sample " + std::to_string(worst) + ": " + *why});
-    }
-    records.push_back(std::move(r));
+  for (std::size_t c = 0; c < file.channels.size(); ++c) {
+    if (file.channels[c].g_per_unit) records.push_back(rpc3_record(file, c, name));
   }
   return records;
 }
 
-Record select_rpc3_channel(const RecordSet& records, const std::string& file,
-                           const std::string& select, const std::string& fallback) {
+Record select_rpc3_channel(const Rpc3File& file, const std::string& path, const std::string& select,
+                           const std::string& fallback) {
   std::vector<std::string> names;
-  for (const auto& r : records) names.push_back(r.channel);
-  const auto by_name = [&](const std::string& desc) -> const Record* {
-    const auto it = std::find_if(records.begin(), records.end(),
-                                 [&](const Record& r) { return r.channel == desc; });
-    return it == records.end() ? nullptr : &*it;
+  for (const auto& c : file.channels) names.push_back(c.desc);
+  const auto by_name = [&](const std::string& desc) -> std::optional<std::size_t> {
+    const auto it = std::find(names.begin(), names.end(), desc);
+    if (it == names.end()) return std::nullopt;
+    return static_cast<std::size_t>(it - names.begin());
   };
   long long index = 0;
-  const Record* found = nullptr;
+  std::optional<std::size_t> found;
   if (select.empty()) {
-    found = records.size() == 1 ? &records.front() : by_name(fallback);
-  } else if (parse_integer(select, index, 1, static_cast<long long>(records.size()))) {
-    found = &records[static_cast<std::size_t>(index - 1)];
+    found = file.channels.size() == 1 ? std::optional<std::size_t>(0) : by_name(fallback);
+  } else if (parse_integer(select, index, 1, static_cast<long long>(file.channels.size()))) {
+    found = static_cast<std::size_t>(index - 1);
   } else {
     found = by_name(select);
   }
-  if (found == nullptr) {
+  if (!found) {
     const std::string what = select.empty()
                                  ? "no channel named " + fallback + " (give FILE:N or FILE:DESC)"
                                  : "no channel '" + select + "'";
-    throw InputError(Diagnostic{file, 0, 0, "DESC.CHAN_n",
-                                what + "; the file has channels 1-" +
-                                    std::to_string(records.size()) + " " +
-                                    config::name_list(names)});
+    throw InputError(Diagnostic{path, 0, 0, "DESC.CHAN_n",
+                                what + "; the file has channels 1-" + std::to_string(names.size()) +
+                                    " " + config::name_list(names)});
   }
-  return *found;
+  return rpc3_record(file, *found, path);
 }
 
 }  // namespace shake::control

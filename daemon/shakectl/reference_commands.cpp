@@ -16,6 +16,7 @@
 #include "control/reference/record_file.hpp"
 #include "control/reference/record_window.hpp"
 #include "control/reference/reference_csv.hpp"
+#include "control/reference/rpc3_loader.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
 #include "daemon/shakectl/arguments.hpp"
 #include "daemon/shakectl/command_group.hpp"
@@ -29,7 +30,9 @@ constexpr const char* kUsage =
     "  info FILE... [--json] [--band LO:HI]\n"
     "      npts, dt, duration, units and peak of each channel of each AT2, CSV or RPC III\n"
     "      (.rsp, .drv, .tim) file, and pgv / pgd after\n"
-    "      conditioning (detrend, taper, band-pass, baseline) at the file's own rate\n"
+    "      conditioning (detrend, taper, band-pass, baseline) at the file's own rate; an RPC\n"
+    "      III file's every channel whatever its unit (name, unit, scale, min, max), the\n"
+    "      accelerations also in g\n"
     "  build --config RIG.yaml --out REF.csv SOURCE [options]\n"
     "      SOURCE: --map MAP.yaml | --channel CH=FILE[*SCALE][@DELAY] ... | --csv REF.csv\n"
     "              (FILE: an AT2, FILE.csv:COLUMN, FILE.rsp:N or FILE.rsp:DESC for a channel\n"
@@ -49,29 +52,64 @@ constexpr const char* kUsage =
     "      that does not fit gets the common --amplitude-scale (5 % margin) and the lowest\n"
     "      --band high-pass that fit when given as printed\n";
 
+/// An acceleration channel's figures: peak, and pgv / pgd after conditioning in `band`.
+nlohmann::json acceleration_info(const control::Record& r, const std::array<double, 2>& band) {
+  control::ConditioningSpec spec;
+  spec.fs_hz = 1.0 / r.dt_s;
+  spec.band_hz = {band[0], std::min(band[1], 0.4 * spec.fs_hz)};
+  const auto c = control::condition({r}, spec);
+  const auto& s = c.channels[0];
+  const auto n = r.g.size();
+  return {{"channel", r.channel},
+          {"npts", n},
+          {"dt_s", r.dt_s},
+          {"duration_s", static_cast<double>(n) * r.dt_s},
+          {"units", r.units},
+          {"peak_g", s.raw_peak_g},
+          {"conditioned_band_hz", spec.band_hz},
+          {"pgv_mps", s.pgv_mps},
+          {"pgd_m", s.pgd_m}};
+}
+
+/// Every channel of an RPC III file, whatever its unit; the accelerations with their figures.
+void rpc3_info(const std::string& file, const std::array<double, 2>& band, nlohmann::json& out) {
+  const control::Rpc3File f = control::load_rpc3_file(file);
+  for (std::size_t c = 0; c < f.channels.size(); ++c) {
+    const auto& ch = f.channels[c];
+    nlohmann::json e = {{"channel", ch.desc},
+                        {"index", c + 1},
+                        {"npts", ch.values.size()},
+                        {"dt_s", f.dt_s},
+                        {"rate_hz", 1.0 / f.dt_s},
+                        {"duration_s", static_cast<double>(ch.values.size()) * f.dt_s},
+                        {"units", ch.units},
+                        {"scale", ch.scale},
+                        {"min", ch.values.minCoeff()},
+                        {"max", ch.values.maxCoeff()},
+                        {"acceleration", ch.g_per_unit.has_value()}};
+    if (ch.g_per_unit) {
+      e.update(acceleration_info(control::rpc3_record(f, c, file), band));
+      e["g_per_unit"] = *ch.g_per_unit;
+    }
+    e["file"] = file;
+    out.push_back(std::move(e));
+  }
+}
+
 int info(const std::vector<std::string>& args) {
   const Arguments a(args, {"band"}, {"json"});
   if (a.positionals().empty()) throw UsageError("reference info needs at least one FILE");
   const auto band = a.band("band").value_or(std::array<double, 2>{0.1, 20.0});
   nlohmann::json out = nlohmann::json::array();
   for (const auto& file : a.positionals()) {
+    if (control::is_rpc3_file(file)) {
+      rpc3_info(file, band, out);
+      continue;
+    }
     for (const auto& r : control::load_record_file(file)) {
-      control::ConditioningSpec spec;
-      spec.fs_hz = 1.0 / r.dt_s;
-      spec.band_hz = {band[0], std::min(band[1], 0.4 * spec.fs_hz)};
-      const auto c = control::condition({r}, spec);
-      const auto& s = c.channels[0];
-      const auto n = r.g.size();
-      out.push_back({{"file", file},
-                     {"channel", r.channel},
-                     {"npts", n},
-                     {"dt_s", r.dt_s},
-                     {"duration_s", static_cast<double>(n) * r.dt_s},
-                     {"units", r.units},
-                     {"peak_g", s.raw_peak_g},
-                     {"conditioned_band_hz", spec.band_hz},
-                     {"pgv_mps", s.pgv_mps},
-                     {"pgd_m", s.pgd_m}});
+      nlohmann::json e = acceleration_info(r, band);
+      e["file"] = file;
+      out.push_back(std::move(e));
     }
   }
   if (a.flag("json")) {
@@ -79,6 +117,28 @@ int info(const std::vector<std::string>& args) {
     return kExitOk;
   }
   for (const auto& e : out) {
+    if (e.contains("acceleration")) {  // an RPC III channel, whatever its unit
+      const std::string units = e["units"].get<std::string>();
+      std::printf(
+          "%s:%d [%s]: npts %d, dt %g s (%g Hz), duration %.3f s, units %s, scale %s, "
+          "min %s, max %s",
+          e["file"].get<std::string>().c_str(), e["index"].get<int>(),
+          e["channel"].get<std::string>().c_str(), e["npts"].get<int>(), e["dt_s"].get<double>(),
+          e["rate_hz"].get<double>(), e["duration_s"].get<double>(),
+          units.empty() ? "(none)" : units.c_str(), significant(e["scale"].get<double>()).c_str(),
+          significant(e["min"].get<double>()).c_str(), significant(e["max"].get<double>()).c_str());
+      if (!e["acceleration"].get<bool>()) {
+        std::printf("; not an acceleration: not a reference\n");
+        continue;
+      }
+      std::printf(", peak %s g; after conditioning (%g-%g Hz): pgv %s m/s, pgd %s m\n",
+                  significant(e["peak_g"].get<double>()).c_str(),
+                  e["conditioned_band_hz"][0].get<double>(),
+                  e["conditioned_band_hz"][1].get<double>(),
+                  significant(e["pgv_mps"].get<double>()).c_str(),
+                  significant(e["pgd_m"].get<double>()).c_str());
+      continue;
+    }
     std::printf(
         "%s [%s]: npts %d, dt %g s, duration %.3f s, units %s, peak %s g; "
         "after conditioning (%g-%g Hz): pgv %s m/s, pgd %s m\n",
@@ -119,8 +179,9 @@ std::vector<double> target_peaks(const Arguments& a, const std::vector<std::stri
     const auto it = std::find(names.begin(), names.end(), ch);
     if (eq == std::string::npos || it == names.end() ||
         !control::parse_double(p.substr(eq + 1), v) || !(v > 0.0 && v <= kMaxPeakG)) {
-      throw UsageError("--peak '" + p +
-                       "': expected CHANNEL=PEAK_G with a channel of the rig and a peak in (0, 20] g");
+      throw UsageError(
+          "--peak '" + p +
+          "': expected CHANNEL=PEAK_G with a channel of the rig and a peak in (0, 20] g");
     }
     peaks[static_cast<std::size_t>(it - names.begin())] = v;
   }
@@ -266,7 +327,9 @@ int build(const std::vector<std::string>& args) {
   std::printf("wrote %s: %zu channels, %lld samples at %g Hz (%.3f s)\n", a.value("out")->c_str(),
               ref.channels.size(), static_cast<long long>(ref.g.rows()), ref.fs_hz,
               ref.duration_s());
-  return check.fits() ? kExitOk : kExitFailure;
+  // --force asked for it written as it is: done is success (the report above says it does
+  // not fit).
+  return kExitOk;
 }
 
 int run(const std::vector<std::string>& args) {

@@ -1,4 +1,5 @@
-// `shakectl results show DIR`: a campaign folder's summary.json as a table (offline).
+// `shakectl results show DIR`: a campaign folder's summary.json as a table; `results export`:
+// its run files as CSV, or a drive as an RPC III file (offline).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include "control/io/atomic_write.hpp"
 #include "control/io/signal_file.hpp"
 #include "control/io/text_file.hpp"
+#include "control/reference/rpc3_writer.hpp"
 #include "daemon/shakectl/arguments.hpp"
 #include "daemon/shakectl/command_group.hpp"
 #include "daemon/shakectl/number_format.hpp"
@@ -25,7 +27,14 @@ constexpr const char* kUsage =
     "  show DIR [--json]\n"
     "      the campaign folder's summary: method, FRF source, result, and per iteration the\n"
     "      cumulative table runs and the relative RMSE per channel (% of the reference RMS),\n"
-    "      and the table runs the campaign took to reach 10, 5 and 3 %\n";
+    "      and the table runs the campaign took to reach 10, 5 and 3 %\n"
+    "  export DIR [--out OUT] [--format csv|rpc3] [--run RUN]\n"
+    "      csv (default): every dataset of every run file as <run>[_<dataset>].csv in OUT\n"
+    "      (default DIR/csv): a `# unit:` line (the channels' unit), then `t_s` and one\n"
+    "      column per channel\n"
+    "      rpc3: the drive of RUN (default: the campaign's last control run, iter_<k>) as an\n"
+    "      MTS RPC III time history OUT/RUN_drive.drv (default OUT: DIR/rpc3), 32-bit floats,\n"
+    "      the last frame of 1024 samples padded by holding the last value\n";
 
 double worst(const json& values) {
   double w = 0;
@@ -88,9 +97,10 @@ int show(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
-/// `t_s,<channels>` CSV of a dataset; 32-bit samples with the digits they hold, not more.
+/// `# unit: <unit>`, then `t_s,<channels>` CSV of a dataset; 32-bit samples with the digits
+/// they hold, not more.
 std::string signals_csv(const control::Signals& s) {
-  std::string out = "t_s";
+  std::string out = "# unit: " + s.unit + "\nt_s";
   for (const auto& c : s.channels) out += "," + c;
   out += '\n';
   char buf[32];
@@ -108,10 +118,55 @@ std::string signals_csv(const control::Signals& s) {
   return out;
 }
 
+/// The campaign's last control run at full level: the largest k of iter_<k>.h5.
+std::string last_control_run(const fs::path& dir) {
+  int best = -1;
+  if (fs::is_directory(dir)) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      int k = -1;
+      const char* first = name.c_str() + 5;
+      if (name.rfind("iter_", 0) == 0 && e.path().extension() == ".h5" &&
+          std::from_chars(first, name.c_str() + name.size() - 3, k).ptr ==
+              name.c_str() + name.size() - 3) {
+        best = std::max(best, k);
+      }
+    }
+  }
+  if (best < 0) throw std::runtime_error(dir.string() + ": no control run (iter_<k>.h5)");
+  return "iter_" + std::to_string(best);
+}
+
+int export_rpc3(const Arguments& a, const fs::path& dir) {
+  const std::string run = a.value("run").value_or(last_control_run(dir));
+  const fs::path file = dir / (run + ".h5");
+  const control::Signals drive = control::read_signal_file(file.string(), "drive");
+  control::Rpc3Channels c;
+  c.names = drive.channels;
+  c.units.assign(drive.channels.size(), drive.unit);
+  c.dt_s = 1.0 / drive.fs_hz;
+  c.values = drive.samples;
+  c.extra = {{"TIME_TYPE", "DRIVE"}, {"OPERATION", "shaketable " + run + " drive"}};
+  const fs::path out = a.value("out") ? fs::path(*a.value("out")) : dir / "rpc3";
+  fs::create_directories(out);
+  const fs::path target = out / (run + "_drive.drv");
+  control::write_file_atomically(target.string(), control::rpc3_bytes(c));
+  const auto n = static_cast<std::size_t>(drive.samples.rows());
+  std::printf(
+      "%s: %zu channels x %zu samples at %g Hz in %s (%zu held samples pad the last frame)\n",
+      target.string().c_str(), c.names.size(), n, drive.fs_hz, drive.unit.c_str(),
+      control::rpc3_padded_samples(n) - n);
+  return kExitOk;
+}
+
 int export_csv(const std::vector<std::string>& args) {
-  const Arguments a(args, {"out"}, {});
+  const Arguments a(args, {"out", "format", "run"}, {});
   if (a.positionals().size() != 1) throw UsageError("results export needs one campaign folder");
   const fs::path dir(a.positionals()[0]);
+  const std::string format = a.value("format").value_or("csv");
+  if (format == "rpc3") return export_rpc3(a, dir);
+  if (format != "csv") throw UsageError("--format '" + format + "': csv or rpc3");
+  if (a.has("run")) throw UsageError("--run is for --format rpc3");
   const fs::path out = a.value("out") ? fs::path(*a.value("out")) : dir / "csv";
   std::vector<fs::path> files;
   if (fs::is_directory(dir)) {

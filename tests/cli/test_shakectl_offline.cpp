@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "run_process.hpp"
@@ -105,16 +106,18 @@ TEST(ShakectlReference, RpcThreeFilesGoThroughInfoAndBuild) {
   // 1200 samples fill 5 frames of 256: 1280 per channel, as the file stores them. The peaks
   // in g: 0.2 g, 1 m/s^2 and 100 cm/s^2 under the sine taper at the sampled crests (0.998,
   // 0.998 and 0.997 of them).
-  EXPECT_NE(r.output.find(rsp + " [X1]: npts 1280, dt 0.005 s, duration 6.400 s, units g, peak "
-                                "0.200 g"),
+  EXPECT_NE(r.output.find(rsp + ":1 [X1]: npts 1280, dt 0.005 s (200 Hz), duration 6.400 s, "
+                                "units g, scale "),
             std::string::npos)
       << r.output;
-  EXPECT_NE(
-      r.output.find("[Y1]: npts 1280, dt 0.005 s, duration 6.400 s, units m/s^2, peak 0.102 g"),
-      std::string::npos)
+  EXPECT_NE(r.output.find(", peak 0.200 g; after conditioning"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(":2 [Y1]: npts 1280, dt 0.005 s (200 Hz), duration 6.400 s, units "
+                          "m/s^2"),
+            std::string::npos)
       << r.output;
-  EXPECT_NE(r.output.find("[Z1]: npts 1280, dt 0.005 s, duration 6.400 s, units cm/s^2, peak "
-                          "0.102 g"),
+  EXPECT_NE(r.output.find(", peak 0.102 g; after"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(":3 [Z1]: npts 1280, dt 0.005 s (200 Hz), duration 6.400 s, units "
+                          "cm/s^2"),
             std::string::npos)
       << r.output;
   const std::string out = temp("from_rsp.csv");
@@ -138,6 +141,54 @@ TEST(ShakectlReference, RpcThreeFilesGoThroughInfoAndBuild) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find(rsp + ": FRAMES: at byte 3172: truncated data"), std::string::npos)
       << r.output;
+}
+
+// A file as nCode writes one (no DATA_TYPE; a force, an acceleration and a displacement): info
+// lists every channel in its unit, build takes the acceleration and refuses the force by name.
+TEST(ShakectlReference, AnRpcThreeFileWithForcesAndDisplacementsGivesItsAccelerations) {
+  shake::test::Rpc3File f;
+  f.dt_s = 0.004;
+  f.with_data_type = false;
+  f.channels = {{"Force", "N", {}}, {"Accel X", "m/s^2", {}}, {"Disp", "mm", {}}};
+  for (int i = 0; i < 2500; ++i) {
+    const double t = i * f.dt_s, taper = std::sin(M_PI * t / 10.0);
+    f.channels[0].values.push_back(8000.0 * taper * std::sin(2 * M_PI * 1.0 * t));
+    f.channels[1].values.push_back(2.0 * taper * std::sin(2 * M_PI * 2.0 * t));
+    f.channels[2].values.push_back(30.0 * taper * std::sin(2 * M_PI * 0.5 * t));
+  }
+  const std::string rsp = temp("ncode.rsp");
+  f.write(rsp);
+  auto r = run_process(ctl("reference info " + rsp + " --json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto info = nlohmann::json::parse(r.output);
+  ASSERT_EQ(info.size(), 3u);
+  EXPECT_EQ(info[0]["units"], "N");
+  EXPECT_EQ(info[0]["acceleration"], false);
+  EXPECT_NEAR(info[0]["max"].get<double>(), 8000.0, 50.0) << "in N, under the taper";
+  EXPECT_EQ(info[1]["acceleration"], true);
+  EXPECT_NEAR(info[1]["peak_g"].get<double>(), 2.0 / 9.80665, 2e-3);
+  EXPECT_DOUBLE_EQ(info[2]["rate_hz"].get<double>(), 250.0);
+  r = run_process(ctl("reference info " + rsp));
+  EXPECT_NE(r.output.find(":1 [Force]: npts 2560, dt 0.004 s (250 Hz), duration 10.240 s, units "
+                          "N, scale "),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("; not an acceleration: not a reference"), std::string::npos) << r.output;
+  const std::string out = temp("from_ncode.csv");
+  std::filesystem::remove(out);
+  r = run_process(ctl("reference build --config " + kRig + " --channel X1=" + rsp +
+                      ":2 --channel Y1=zero --channel Z1=zero --channel X2=zero "
+                      "--channel Y2=zero --channel Z2=zero --out " +
+                      out));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  r = run_process(ctl("reference build --config " + kRig + " --channel X1=" + rsp + ":1 --out " +
+                      out + ".force"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(rsp + ": UNITS.CHAN_1: channel 1 (Force) is in 'N', not an "
+                                "acceleration"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out + ".force"));
 }
 
 TEST(ShakectlReference, BuildSyntheticWritesASixChannelReferenceThatFits) {
@@ -185,6 +236,12 @@ TEST(ShakectlReference, BuildFromAt2FilesThatDoNotFitSaysWhatWouldAndWritesNothi
   EXPECT_NE(r.output.find("fits with every channel scaled by"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("nothing written"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));
+  // --force: written as asked, so success (before: written, and exit 1).
+  const auto forced = run_process(
+      ctl("reference build --config " + kRig + channels + " --peak-g 1.2 --force --out " + out));
+  EXPECT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_NE(forced.output.find("does NOT fit"), std::string::npos) << forced.output;
+  EXPECT_TRUE(std::filesystem::exists(out));
 }
 
 // Before: "fits with a peak of 0.301 g", then "0 % over" when followed; a high-pass at 0.60 Hz

@@ -10,6 +10,7 @@
 #include "config/diagnostic.hpp"
 #include "control/reference/channel_map.hpp"
 #include "control/reference/rpc3_loader.hpp"
+#include "control/reference/rpc3_writer.hpp"
 #include "support/rpc3_writer.hpp"
 
 namespace reference_rpc3_test {
@@ -155,17 +156,15 @@ TEST(ReferenceRpc3, AMissingKeyABadNumberAndAnUnknownDataTypeAreNamed) {
   EXPECT_NE(error_of(f.bytes()).find("CHANNELS: at byte 896: '3x' is not an integer in [1, 256]"),
             std::string::npos)
       << error_of(f.bytes());
-  f.extra = {{"UNITS.CHAN_2", "mm"}};
-  EXPECT_NE(error_of(f.bytes()).find("UNITS.CHAN_2: at byte 2304: 'mm' is not an acceleration"),
-            std::string::npos)
-      << error_of(f.bytes());
   f.extra = {{"PTS_PER_GROUP", "1000"}};
   EXPECT_NE(error_of(f.bytes()).find("PTS_PER_GROUP: at byte 1152: 1000 is not a whole number of "
                                      "frames of PTS_PER_FRAME = 256"),
             std::string::npos)
       << error_of(f.bytes());
-  f.extra = {{"HALF_FRAMES", "1"}};
-  EXPECT_NE(error_of(f.bytes()).find("HALF_FRAMES: at byte 1408: a half frame"), std::string::npos);
+  f.extra = {{"HALF_FRAMES", "2"}};
+  EXPECT_NE(error_of(f.bytes()).find("HALF_FRAMES: at byte 1408: '2' is not an integer in [0, 1]"),
+            std::string::npos)
+      << error_of(f.bytes());
   // A key the header leaves out: the last record in use, SCALE.CHAN_3, no longer counted.
   f.extra = {{"NUM_PARAMS", std::to_string(14 + 3 * 3 - 1)}};
   EXPECT_NE(error_of(f.bytes()).find("run.rsp: SCALE.CHAN_3: missing from the RPC III header"),
@@ -227,6 +226,157 @@ TEST(ReferenceRpc3, AValueBeyondAHundredGIsAWrongUnitNamedWithItsChannelAndSampl
   f.channels[1].values[700] = std::nan("");
   EXPECT_NE(error_of(f.bytes()).find("sample 700: not a finite number"), std::string::npos)
       << error_of(f.bytes());
+}
+
+// Real writers (nCode, RPC Pro) leave DATA_TYPE out: the layout's default, SHORT_INTEGER.
+TEST(ReferenceRpc3, AFileWithoutDataTypeHoldsShortIntegers) {
+  Rpc3File f = three_channels();
+  f.with_data_type = false;
+  expect_reads_back(f);
+}
+
+Rpc3File ncode_like() {
+  Rpc3File f;
+  f.dt_s = 0.004;  // 250 Hz
+  f.channels = {{"Force", "N", {}},
+                {"Accel X", "m/s^2", {}},
+                {"Disp", "mm", {}},
+                {"Accel Z", "g", {}},
+                {"Strain", "ue", {}}};
+  for (int i = 0; i < 2000; ++i) {
+    const double t = i * f.dt_s;
+    f.channels[0].values.push_back(12000.0 * std::sin(2 * M_PI * 0.8 * t));
+    f.channels[1].values.push_back(3.0 * std::sin(2 * M_PI * 2.0 * t));
+    f.channels[2].values.push_back(40.0 * std::sin(2 * M_PI * 0.5 * t));
+    f.channels[3].values.push_back(0.2 * std::cos(2 * M_PI * 3.0 * t));
+    f.channels[4].values.push_back(900.0 * std::sin(2 * M_PI * 1.5 * t));
+  }
+  f.with_data_type = false;
+  f.extra = {{"NCODE_ORIGIN", "GlyphWorks"}, {"TIME_TYPE", "RESPONSE"}};
+  return f;
+}
+
+// A real nCode file: 5 channels in N, m/s^2, mm, g and microstrain at 250 Hz. Every channel
+// is read in its own unit; the accelerations are references (converted to g), the others are
+// refused as one, naming the channel and its unit; the header keys kept as written.
+TEST(ReferenceRpc3, EveryChannelIsReadInItsUnitAndOnlyAnAccelerationIsAReference) {
+  const Rpc3File f = ncode_like();
+  const shake::control::Rpc3File file = parse_rpc3_file(f.bytes(), "ncode.rsp");
+  ASSERT_EQ(file.channels.size(), 5u);
+  EXPECT_DOUBLE_EQ(file.dt_s, 0.004);
+  for (std::size_t c = 0; c < 5; ++c) {
+    const auto& ch = file.channels[c];
+    EXPECT_EQ(ch.desc, f.channels[c].desc);
+    EXPECT_EQ(ch.units, f.channels[c].units);
+    EXPECT_NEAR(ch.scale, f.scale(c), 1e-9 * f.scale(c));
+    ASSERT_EQ(ch.values.size(), 8 * 256);
+    for (Eigen::Index i = 0; i < 2000; ++i) {
+      ASSERT_NEAR(ch.values[i], f.channels[c].values[static_cast<std::size_t>(i)], f.scale(c))
+          << ch.desc << " sample " << i;
+    }
+    EXPECT_EQ(ch.g_per_unit.has_value(), c == 1 || c == 3) << ch.desc;
+  }
+  EXPECT_NEAR(file.channels[0].values.maxCoeff(), 12000.0, 1.0) << "N, not converted";
+  bool kept = false;
+  for (const auto& [key, value] : file.header)
+    kept |= key == "NCODE_ORIGIN" && value == "GlyphWorks";
+  EXPECT_TRUE(kept) << "a key the reader does not use is kept";
+
+  const RecordSet references = parse_rpc3(f.bytes(), "ncode.rsp");
+  ASSERT_EQ(references.size(), 2u) << "the accelerations";
+  EXPECT_EQ(references[0].channel, "Accel X");
+  EXPECT_NEAR(references[0].g.cwiseAbs().maxCoeff(), 3.0 / 9.80665, 1e-3);
+  EXPECT_EQ(references[1].source, "ncode.rsp:4");
+
+  const Record x = select_rpc3_channel(file, "ncode.rsp", "2", "X1");
+  EXPECT_EQ(x.g, references[0].g);
+  try {
+    select_rpc3_channel(file, "ncode.rsp", "Force", "X1");
+    FAIL() << "a force was taken as a reference";
+  } catch (const shake::config::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ncode.rsp: UNITS.CHAN_1: channel 1 (Force) is in 'N', "
+                                         "not an acceleration"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// Optional keys left out: no DESC (CHAN_n), no UNITS (read, not a reference), no FILE_TYPE,
+// INT_FULL_SCALE or HALF_FRAMES, and floats without SCALE (1).
+TEST(ReferenceRpc3, OptionalKeysMayBeLeftOut) {
+  Rpc3File f = three_channels();
+  f.floating = true;
+  f.omit = {"DESC.CHAN_1",  "UNITS.CHAN_3", "FILE_TYPE",    "INT_FULL_SCALE", "HALF_FRAMES",
+            "SCALE.CHAN_1", "SCALE.CHAN_2", "SCALE.CHAN_3", "TIME_TYPE",      "REPEATS"};
+  const shake::control::Rpc3File file = parse_rpc3_file(f.bytes(), "run.rsp");
+  ASSERT_EQ(file.channels.size(), 3u);
+  EXPECT_EQ(file.channels[0].desc, "CHAN_1");
+  EXPECT_EQ(file.channels[2].units, "");
+  EXPECT_FALSE(file.channels[2].g_per_unit.has_value());
+  EXPECT_DOUBLE_EQ(file.channels[1].scale, 1.0);
+  EXPECT_EQ(file.channels[1].values[10],
+            static_cast<double>(static_cast<float>(f.channels[1].values[10])));
+  EXPECT_EQ(parse_rpc3(f.bytes(), "run.rsp").size(), 2u);
+}
+
+// A half frame at the end (HALF_FRAMES 1): FRAMES whole frames and half of one more.
+TEST(ReferenceRpc3, AHalfFrameAtTheEndIsRead) {
+  for (const bool padded : {true, false}) {
+    Rpc3File f = three_channels();  // 1300 samples: 5 frames of 256 and 20 more
+    f.half_frame = true;
+    f.pad_last_group = padded;
+    const RecordSet r = parse_rpc3(f.bytes(), "run.rsp");
+    ASSERT_EQ(r.size(), 3u);
+    ASSERT_EQ(r[0].g.size(), 5 * 256 + 128) << "padded " << padded;
+    for (std::size_t i = 0; i < 5 * 256 + 128; ++i) {
+      ASSERT_NEAR(r[1].g[static_cast<Eigen::Index>(i)], written_g(f, 1, i), 1e-12) << i;
+    }
+  }
+}
+
+// Channels grouped in partitions (PARTITIONS, PART.CHAN_n, PART.NCHAN_n): the data's layout is
+// the same, the records are kept.
+TEST(ReferenceRpc3, SeveralPartitionsReadAsOneFile) {
+  Rpc3File f = three_channels();
+  f.extra = {{"PARTITIONS", "2"},
+             {"PART.CHAN_1", "1"},
+             {"PART.NCHAN_1", "2"},
+             {"PART.CHAN_2", "3"},
+             {"PART.NCHAN_2", "1"}};
+  expect_reads_back(f);
+  const shake::control::Rpc3File file = parse_rpc3_file(f.bytes(), "run.rsp");
+  int parts = 0;
+  for (const auto& [key, value] : file.header) parts += key.rfind("PART", 0) == 0;
+  EXPECT_EQ(parts, 5);
+}
+
+// The project's writer (results export --format rpc3) reads back as the floats it wrote.
+TEST(ReferenceRpc3, TheProjectsWriterReadsBackAsTheFloatsItWrote) {
+  shake::control::Rpc3Channels c;
+  c.names = {"X1", "Y1"};
+  c.units = {"m", "m"};
+  c.dt_s = 0.001;
+  c.values.resize(2500, 2);
+  for (Eigen::Index i = 0; i < 2500; ++i) {
+    c.values(i, 0) = 0.01 * std::sin(0.01 * static_cast<double>(i));
+    c.values(i, 1) = -0.003 + 1e-9 * static_cast<double>(i);
+  }
+  c.extra = {{"TIME_TYPE", "DRIVE"}};
+  const shake::control::Rpc3File file = parse_rpc3_file(rpc3_bytes(c), "drive.drv");
+  ASSERT_EQ(file.channels.size(), 2u);
+  EXPECT_EQ(file.channels[1].desc, "Y1");
+  EXPECT_EQ(file.channels[0].units, "m");
+  EXPECT_DOUBLE_EQ(file.dt_s, 0.001);
+  ASSERT_EQ(file.channels[0].values.size(), 3 * 1024);
+  for (Eigen::Index ch = 0; ch < 2; ++ch) {
+    EXPECT_TRUE(file.channels[static_cast<std::size_t>(ch)].values.head(2500).cast<float>() ==
+                c.values.col(ch).cast<float>());
+    EXPECT_EQ(file.channels[static_cast<std::size_t>(ch)].values[3 * 1024 - 1],
+              static_cast<double>(static_cast<float>(c.values(2499, ch))));
+  }
+  EXPECT_THROW(
+      rpc3_bytes({{"X1"}, {"m"}, 0.001, Eigen::MatrixXd::Constant(3, 1, std::nan("")), {}}),
+      std::invalid_argument);
 }
 
 }  // namespace

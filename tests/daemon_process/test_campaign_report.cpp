@@ -8,8 +8,11 @@
 #include <fstream>
 #include <map>
 
+#include "config/diagnostic.hpp"
 #include "control/io/signal_file.hpp"
 #include "control/reference/reference_csv.hpp"
+#include "control/reference/rpc3_loader.hpp"
+#include "control/reference/rpc3_writer.hpp"
 #include "daemon_process.hpp"
 
 namespace shake::test::campaign_report_test {
@@ -33,8 +36,10 @@ template <class Check>
 std::string run_campaign(DaemonProcess& daemon, const fs::path& out, Check check) {
   daemon.make_reference();
   EXPECT_EQ(daemon.ctl("hydraulics on").exit_code, 0);
-  const auto r = daemon.ctl("campaign --reference ref.csv --identify --method adaptive "
-                            "--iterations 1 --out " + out.string());
+  const auto r = daemon.ctl(
+      "campaign --reference ref.csv --identify --method adaptive "
+      "--iterations 1 --out " +
+      out.string());
   EXPECT_EQ(r.exit_code, 0) << r.output << daemon.log();
   check(daemon);
   return r.output;
@@ -198,10 +203,17 @@ TEST_F(CampaignReport, ResultsExportWritesTheRunsAsCsv) {
         "iter_1_drive.csv", "iter_1_response.csv"}) {
     EXPECT_TRUE(fs::exists(dir / "csv" / f)) << f << "\n" << r.output;
   }
+  // The unit is in the file (a drive's m, a response's g); a response reads back as a
+  // reference, a drive (m) is no acceleration and is refused as one.
+  EXPECT_EQ(read_file(dir / "csv" / "iter_1_drive.csv").rfind("# unit: m\nt_s,X1,", 0), 0u);
+  EXPECT_EQ(read_file(dir / "csv" / "iter_1_response.csv").rfind("# unit: g\nt_s,X1,", 0), 0u);
+  EXPECT_THROW(control::load_reference_csv((dir / "csv" / "iter_1_drive.csv").string()),
+               config::InputError);
   for (const char* kind : {"drive", "response"}) {
     const control::Signals h5 = control::read_signal_file((dir / "iter_1.h5").string(), kind);
-    const control::RecordSet csv = control::load_reference_csv(
-        (dir / "csv" / (std::string("iter_1_") + kind + ".csv")).string());
+    std::string text = read_file(dir / "csv" / (std::string("iter_1_") + kind + ".csv"));
+    text = text.substr(text.find('\n') + 1);  // the unit line: m is no acceleration
+    const control::RecordSet csv = control::parse_reference_csv(text, kind);
     ASSERT_EQ(csv.size(), h5.channels.size());
     for (std::size_t c = 0; c < csv.size(); ++c) {
       EXPECT_EQ(csv[c].channel, h5.channels[c]);
@@ -217,6 +229,34 @@ TEST_F(CampaignReport, ResultsExportWritesTheRunsAsCsv) {
       }
     }
   }
+  // --format rpc3: the last control run's drive as an MTS RPC III file, read back by the
+  // project's reader as the 32-bit floats it holds, the last frame held at the last value.
+  const auto rpc3 =
+      run_process(std::string(SHAKECTL) + " results export " + dir.string() + " --format rpc3");
+  ASSERT_EQ(rpc3.exit_code, 0) << rpc3.output;
+  const control::Signals drive = control::read_signal_file((dir / "iter_1.h5").string(), "drive");
+  const control::Rpc3File file =
+      control::load_rpc3_file((dir / "rpc3" / "iter_1_drive.drv").string());
+  ASSERT_EQ(file.channels.size(), drive.channels.size());
+  EXPECT_DOUBLE_EQ(file.dt_s, 0.001);
+  const auto n = drive.samples.rows();
+  for (std::size_t c = 0; c < file.channels.size(); ++c) {
+    const auto& ch = file.channels[c];
+    EXPECT_EQ(ch.desc, drive.channels[c]);
+    EXPECT_EQ(ch.units, "m");
+    ASSERT_EQ(static_cast<std::size_t>(ch.values.size()),
+              control::rpc3_padded_samples(static_cast<std::size_t>(n)));
+    const Eigen::VectorXd stored = drive.samples.col(static_cast<Eigen::Index>(c));
+    EXPECT_TRUE(ch.values.head(n).cast<float>() == stored.cast<float>()) << ch.desc;
+    EXPECT_TRUE((ch.values.tail(ch.values.size() - n).array() ==
+                 static_cast<double>(static_cast<float>(stored[n - 1])))
+                    .all())
+        << "the padding holds the last value";
+  }
+  bool drive_type = false;
+  for (const auto& [key, value] : file.header) drive_type |= key == "TIME_TYPE" && value == "DRIVE";
+  EXPECT_TRUE(drive_type);
+
   const fs::path broken = copy_of_campaign("export-broken");
   std::ofstream(broken / "learn_0.h5") << "t_s,X1\n";
   const auto refused = run_process(std::string(SHAKECTL) + " results export " + broken.string());

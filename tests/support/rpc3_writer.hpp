@@ -27,11 +27,14 @@ struct Rpc3File {
   bool floating = false;    ///< FLOATING_POINT (else SHORT_INTEGER)
   bool big_endian = false;  ///< BINARY_IEEE_BIG_END (else BINARY_IEEE_LITTLE_END)
   bool pad_last_group = true;
+  bool half_frame = false;  ///< HALF_FRAMES 1: the last frame half full (FRAMES counts the whole)
+  bool with_data_type = true;  ///< false: no DATA_TYPE record (the readers' default applies)
   double dt_s = 0.005;
   int pts_per_frame = 256;
   int frames_per_group = 4;
   std::vector<Rpc3Channel> channels;
   std::vector<std::pair<std::string, std::string>> extra;  ///< more records (or replacements)
+  std::vector<std::string> omit;  ///< records left out (optional keys a writer does not give)
 
   /// int16 steps of channel c: its peak at 32000 counts.
   [[nodiscard]] double scale(std::size_t c) const {
@@ -40,11 +43,17 @@ struct Rpc3File {
     return peak > 0.0 ? peak / 32000.0 : 1.0;
   }
 
+  /// Whole frames (with half_frame: the frames before the half one).
   [[nodiscard]] int frames() const {
     std::size_t n = 0;
     for (const auto& c : channels) n = std::max(n, c.values.size());
-    return static_cast<int>((n + static_cast<std::size_t>(pts_per_frame) - 1) /
-                            static_cast<std::size_t>(pts_per_frame));
+    const auto per = static_cast<std::size_t>(pts_per_frame);
+    return static_cast<int>(half_frame ? n / per : (n + per - 1) / per);
+  }
+  /// Samples per channel the file holds.
+  [[nodiscard]] std::size_t samples() const {
+    return static_cast<std::size_t>(frames() * pts_per_frame +
+                                    (half_frame ? pts_per_frame / 2 : 0));
   }
 
   [[nodiscard]] std::string bytes() const {
@@ -58,14 +67,14 @@ struct Rpc3File {
         {"NUM_HEADER_BLOCKS", ""},
         {"NUM_PARAMS", ""},
         {"FILE_TYPE", "TIME_HISTORY"},
-        {"DATA_TYPE", floating ? "FLOATING_POINT" : "SHORT_INTEGER"},
+        {"DATA_TYPE", with_data_type ? (floating ? "FLOATING_POINT" : "SHORT_INTEGER") : ""},
         {"TIME_TYPE", "RESPONSE"},
         {"DELTA_T", fmt(dt_s)},
         {"CHANNELS", std::to_string(channels.size())},
         {"PTS_PER_FRAME", std::to_string(pts_per_frame)},
         {"PTS_PER_GROUP", std::to_string(pts_per_frame * frames_per_group)},
         {"FRAMES", std::to_string(frames())},
-        {"HALF_FRAMES", "0"},
+        {"HALF_FRAMES", half_frame ? "1" : "0"},
         {"INT_FULL_SCALE", "32768"},
         {"REPEATS", "1"}};
     for (std::size_t c = 0; c < channels.size(); ++c) {
@@ -83,6 +92,13 @@ struct Rpc3File {
         it->second = record.second;
       }
     }
+    records.erase(std::remove_if(records.begin() + 3, records.end(),
+                                 [&](const auto& r) {
+                                   return (r.first == "DATA_TYPE" && r.second.empty()) ||
+                                          std::find(omit.begin(), omit.end(), r.first) !=
+                                              omit.end();
+                                 }),
+                  records.end());
     const std::size_t blocks = (records.size() + 3) / 4;
     if (records[1].second.empty()) records[1].second = std::to_string(blocks);
     if (records[2].second.empty()) records[2].second = std::to_string(records.size());
@@ -93,7 +109,7 @@ struct Rpc3File {
       std::memcpy(&out[i * 128 + 32], records[i].second.data(),
                   std::min<std::size_t>(96, records[i].second.size()));
     }
-    const std::size_t samples = static_cast<std::size_t>(frames() * pts_per_frame);
+    const std::size_t samples = this->samples();
     const std::size_t per_group = static_cast<std::size_t>(pts_per_frame * frames_per_group);
     for (std::size_t start = 0; start < samples; start += per_group) {
       const std::size_t n = pad_last_group ? per_group : std::min(per_group, samples - start);
