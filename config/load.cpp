@@ -1,5 +1,7 @@
 #include "config/load.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -61,7 +63,16 @@ LoadResult load_rig_config(const std::string& path) {
     return result;
   };
   std::ifstream in(path, std::ios::binary);
-  if (!in) return refuse("cannot open the file");
+  if (!in) {
+    std::error_code cwd_error;
+    const auto cwd = std::filesystem::current_path(cwd_error);
+    const bool relative = std::filesystem::path(path).is_relative();
+    const int why = errno;
+    return refuse(std::string("cannot open the file: ") + std::strerror(why) +
+                  (relative ? " (relative to the working directory " +
+                                  (cwd_error ? std::string("?") : cwd.string()) + ")"
+                            : ""));
+  }
   // A rig file is a few kB: a FIFO or /dev/zero would never end, a huge file is no rig.
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return refuse("not a regular file");

@@ -35,6 +35,14 @@ SocketLimits socket_limits(const config::DaemonConfig& d) {
   return l;
 }
 
+/// A place the daemon could not use, with the option that picks another (a newcomer running the
+/// shipped config as a user meets /run/shaketabled first).
+[[noreturn]] void rethrow_with_option(const std::exception& e, const char* option,
+                                      const std::string& place) {
+  throw std::runtime_error(std::string(e.what()) + " (" + option + " picks another place than " +
+                           place + ")");
+}
+
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;
 constexpr int kExitConfig = 2;
@@ -60,18 +68,33 @@ int run_daemon(const Options& options) {
   if (options.data_dir) rig.daemon.data_dir = *options.data_dir;
   try {
     // Before the session opens a board: a second daemon on the same socket changes nothing.
-    const InstanceLock instance(rig.daemon.socket_path);
+    const InstanceLock instance = [&] {
+      try {
+        return InstanceLock(rig.daemon.socket_path);
+      } catch (const std::runtime_error& e) {
+        if (std::string(e.what()).rfind("another shaketabled", 0) == 0) throw;
+        rethrow_with_option(e, "--socket PATH", rig.daemon.socket_path);
+      }
+    }();
     const std::string previous_exit = read_previous_exit(rig.daemon.data_dir);
     const int signal_fd = block_termination_signals();  // before any thread starts
     RigSession session(rig, options.virtual_time);
     DaemonCore core(session, rig.daemon.data_dir);
     core.set_previous_exit(previous_exit);
-    SocketServer server(
-        rig.daemon.socket_path, rig.daemon.socket_group,
-        [&core](ConnectionId c, const PeerCredentials& p, std::string_view line) {
-          return core.handle(c, p, line);
-        },
-        [&core](ConnectionId c) { core.on_close(c); }, socket_limits(rig.daemon));
+    const auto make_server = [&] {
+      try {
+        return std::make_unique<SocketServer>(
+            rig.daemon.socket_path, rig.daemon.socket_group,
+            [&core](ConnectionId c, const PeerCredentials& p, std::string_view line) {
+              return core.handle(c, p, line);
+            },
+            [&core](ConnectionId c) { core.on_close(c); }, socket_limits(rig.daemon));
+      } catch (const std::system_error& e) {
+        rethrow_with_option(e, "--socket PATH", rig.daemon.socket_path);
+      }
+    };
+    const std::unique_ptr<SocketServer> server_holder = make_server();
+    SocketServer& server = *server_holder;
     Telemetry telemetry(session, server);
     core.attach(server, telemetry);
 
@@ -82,7 +105,11 @@ int run_daemon(const Options& options) {
       return kExitFailure;  // the server's destructor removes the socket; no folder was made
     }
     // Only a start that succeeded makes the data folder (a refused one leaves nothing behind).
-    std::filesystem::create_directories(rig.daemon.data_dir);
+    try {
+      std::filesystem::create_directories(rig.daemon.data_dir);
+    } catch (const std::filesystem::filesystem_error& e) {
+      rethrow_with_option(e, "--data-dir DIR", rig.daemon.data_dir);
+    }
     // The key of the seals on run files (control/io/file_seal.hpp), before any job writes one.
     use_file_seal(control::FileSeal::load_or_create(
         (std::filesystem::path(rig.daemon.data_dir) / ".file-seal-key").string()));

@@ -77,7 +77,9 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
     out.source = path;
   } else {
     if (!channel) {
-      throw std::runtime_error(path + ": an AT2 file needs 'channel' (one of the rig's channels)");
+      throw std::runtime_error(
+          path +
+          ": an AT2 file needs 'channel' (one of the rig's channels; shakectl: --channel CH)");
     }
     if (std::find(names.begin(), names.end(), *channel) == names.end()) {
       throw std::runtime_error(path + ": channel '" + *channel + "' is not one of the rig's " +

@@ -94,6 +94,37 @@ TEST(CheckConfig, ARefusedStartLeavesNoSocketAndMakesNoFolder) {
   EXPECT_FALSE(std::filesystem::exists(dir / "data"));
 }
 
+// What a newcomer meets first (issue 25): the shipped config's /run/shaketabled does not exist
+// for a user, and a data folder it cannot make; each says which option picks another place.
+TEST(CheckConfig, ASocketOrDataFolderItCannotUseNamesTheOptionThatPicksAnother) {
+  const auto dir = fresh_dir("places");
+  std::ifstream in(SHAKE_SOURCE_DIR "/config/sim-bare.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string rig = text.str();
+  const auto at = rig.find("  socket_group:");
+  if (at != std::string::npos) rig.erase(at, rig.find('\n', at) + 1 - at);
+  std::ofstream(dir / "rig.yaml") << rig;
+  const std::string config = "--virtual-time --config " + (dir / "rig.yaml").string();
+  auto r = run_process(daemon(config + " --socket /nonexistent-shake-dir/s.sock --data-dir " +
+                              (dir / "data").string()));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(
+      r.output.find("No such file or directory (errno 2) (--socket PATH picks another place than "
+                    "/nonexistent-shake-dir/s.sock)"),
+      std::string::npos)
+      << r.output;
+  std::ofstream(dir / "file") << "a file, not a folder";
+  r = run_process(daemon(config + " --socket " + (dir / "s.sock").string() + " --data-dir " +
+                         (dir / "file" / "data").string()));
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("(--data-dir DIR picks another place than " +
+                          (dir / "file" / "data").string() + ")"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "s.sock"));
+}
+
 TEST(CheckConfig, UnknownArgumentIsAUsageError) {
   const auto r = run_process(daemon("--config x.yaml --frobnicate"));
   EXPECT_EQ(r.exit_code, 2);

@@ -1,6 +1,8 @@
 // Broken configurations: every message names the file, the line and the key path.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "config/config_text.hpp"
 #include "config/did_you_mean.hpp"
 #include "config/load.hpp"
@@ -172,10 +174,10 @@ TEST(ConfigErrors, TwentyThousandChannelsAreOneErrorTheCapNotOnePerPair) {
   // The trial: 20,000 channels took 11.9 s of pairwise checks (100,000: over 30 s, 400 MB).
   // The cap is checked first and alone: one error, not 19,999 duplicates.
   std::string many;
-  for (int i = 0; i < 20000; ++i) many += "  - {name: C" + std::to_string(i) + ", table: 0, dof: x}\n";
-  const std::string text =
-      replace_once(sim_text(), "  - {name: Z2, table: 1, dof: z}\n",
-                   "  - {name: Z2, table: 1, dof: z}\n" + many);
+  for (int i = 0; i < 20000; ++i)
+    many += "  - {name: C" + std::to_string(i) + ", table: 0, dof: x}\n";
+  const std::string text = replace_once(sim_text(), "  - {name: Z2, table: 1, dof: z}\n",
+                                        "  - {name: Z2, table: 1, dof: z}\n" + many);
   const auto errors = errors_of(text);
   ASSERT_EQ(errors.size(), 1u) << errors.front().str();
   EXPECT_NE(errors.front().str().find("at most 8 controlled channels are supported, got 20006"),
@@ -202,7 +204,17 @@ TEST(ConfigErrors, YamlSyntaxErrorHasItsLine) {
 TEST(ConfigErrors, MissingFileIsNamed) {
   const auto r = load_rig_config("/nonexistent/rig.yaml");
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.errors[0].str(), "/nonexistent/rig.yaml: cannot open the file");
+  EXPECT_EQ(r.errors[0].str(),
+            "/nonexistent/rig.yaml: cannot open the file: No such file or directory");
+  // A relative path: the working directory it was looked for in (issue 25, a newcomer's
+  // `--config config/sim.yaml` from another folder).
+  const auto relative = load_rig_config("no-such-dir/rig.yaml");
+  ASSERT_FALSE(relative.ok());
+  EXPECT_NE(relative.errors[0].str().find("No such file or directory (relative to the working "
+                                          "directory " +
+                                          std::filesystem::current_path().string() + ")"),
+            std::string::npos)
+      << relative.errors[0].str();
 }
 
 TEST(ConfigErrors, GeometryThatCannotReachAllDofs) {
