@@ -5,10 +5,11 @@
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$root/.ci/sanitizer-env.sh"
+# The fuzz targets' replays (label fuzz_replay) are not built here: the fuzz stage, before
+# this one in the same tree, runs each libFuzzer program over the same seeds, regressions and
+# pending inputs under the same sanitizers first.
 asan_build test_config test_plant_sim test_hal test_control test_daemon test_integration test_cli \
-  test_daemon_process shaketabled shakectl fuzz_replay_at2 fuzz_replay_rpc3 fuzz_replay_reference_csv \
-  fuzz_replay_frf_csv fuzz_replay_state_file fuzz_replay_config fuzz_replay_request \
-  fuzz_replay_campaign_folder fuzz_replay_shakectl_args fuzz_replay_commands
+  test_daemon_process shaketabled shakectl
 cd "$asan_dir"
 # Left out under ASan (each runs in the normal stage): the closed-loop iteration studies, the
 # no-false-trip drives and the full-length real-record campaigns (RealRecord, ShippedRecord,
@@ -50,4 +51,4 @@ slow+='RigResonance\.SpecimenAddsTheLoadedModeInsideTheBandBelowTheOilColumn|'
 slow+='CampaignReport\.(ATruncatedRunFileIsNamed|AMissingRunFileIsNamedAndNoReportIsMade|'
 slow+='AfterTheCampaignItsReferenceStaysLoaded|WithoutATerminalTheCampaignPrintsALinePerRun)|'
 slow+='.*_NOT_BUILT)'
-ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE 'realclock|comedi_emulated'
+ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE 'realclock|comedi_emulated|fuzz_replay'

@@ -28,17 +28,26 @@ shake_fuzz_coverage(shake_socket SOURCES lib/line_framer.cpp)
 shake_folder_sources(jobs_sources jobs)
 shake_library(jobs FOLDERS daemon/jobs SOURCES ${jobs_sources}
               PUBLIC shake::station shake::control nlohmann_json::nlohmann_json)
-# The campaign-folder fuzzer: what --resume reads back.
-shake_fuzz_coverage(shake_jobs SOURCES jobs/campaign_record.cpp jobs/campaign_summary.cpp
-                    jobs/run_files.cpp)
+# summary.json's provenance: the version and the git revision this tree was configured from.
+execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} rev-parse --short=12 HEAD
+                OUTPUT_VARIABLE shake_git_revision OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET RESULT_VARIABLE shake_git_status)
+if(NOT shake_git_status EQUAL 0 OR shake_git_revision STREQUAL "")
+  set(shake_git_revision unknown)
+endif()
+set_source_files_properties(jobs/provenance.cpp TARGET_DIRECTORY shake_jobs PROPERTIES
+  COMPILE_DEFINITIONS "SHAKE_VERSION=\"${PROJECT_VERSION}\";SHAKE_GIT_REVISION=\"${shake_git_revision}\"")
+# The campaign-folder and command fuzzers: what --resume reads back, the jobs it starts (the
+# whole target: single sources out of their unity batches cost the stage more to compile than
+# the counters cost the ASan tests at run time).
+shake_fuzz_coverage(shake_jobs)
 shake_folder_sources(core_sources core)
 shake_library(daemon FOLDERS daemon/core daemon/options.hpp SOURCES options.cpp ${core_sources}
   PUBLIC shake::jobs shake::socket shake::protocol shake::config spdlog::spdlog
          PkgConfig::libsystemd
   PRIVATE CLI11::CLI11)
-# The command fuzzer: the handlers after parsing.
-shake_fuzz_coverage(shake_daemon SOURCES core/daemon_core.cpp core/immediate_commands.cpp
-                    core/file_commands.cpp core/job_commands.cpp core/valve_command.cpp)
+# The command fuzzer: the handlers after parsing (the whole target, as for shake_jobs).
+shake_fuzz_coverage(shake_daemon)
 
 add_executable(shaketabled shaketabled_main.cpp)
 target_link_libraries(shaketabled PRIVATE shake::daemon)
@@ -49,14 +58,23 @@ install(TARGETS shaketabled RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR} COMPONE
 # shakectl: the daemon's commands from the protocol table, and the offline groups (one file
 # per group in shakectl/).
 shake_folder_sources(shakectl_sources shakectl)
-add_executable(shakectl ${shakectl_sources})
-target_include_directories(shakectl PRIVATE ${PROJECT_BINARY_DIR}/include/shakectl)
 file(MAKE_DIRECTORY ${PROJECT_BINARY_DIR}/include/shakectl/daemon)
 if(NOT EXISTS ${PROJECT_BINARY_DIR}/include/shakectl/daemon/shakectl)
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/shakectl
        ${PROJECT_BINARY_DIR}/include/shakectl/daemon/shakectl SYMBOLIC)
 endif()
-target_link_libraries(shakectl PRIVATE shake::control shake::protocol CLI11::CLI11)
+# Its argument parsers, compiled once for shakectl and the shakectl_args fuzz target.
+set(shakectl_parsers ${CMAKE_CURRENT_SOURCE_DIR}/shakectl/socket_cli.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/shakectl/arguments.cpp)
+list(REMOVE_ITEM shakectl_sources ${shakectl_parsers})
+add_library(shake_shakectl_parsers OBJECT ${shakectl_parsers})
+target_include_directories(shake_shakectl_parsers PUBLIC ${PROJECT_BINARY_DIR}/include/shakectl)
+target_link_libraries(shake_shakectl_parsers PUBLIC shake::build_flags shake::control
+                      shake::protocol CLI11::CLI11)
+shake_fuzz_coverage(shake_shakectl_parsers)
+add_executable(shakectl ${shakectl_sources})
+target_link_libraries(shakectl PRIVATE shake_shakectl_parsers shake::control shake::protocol
+                      CLI11::CLI11)
 # `shakectl report` carries its matplotlib script (a header made from the .py at configure time).
 set(report_script ${CMAKE_CURRENT_SOURCE_DIR}/shakectl/report/campaign_report.py)
 file(READ ${report_script} REPORT_SCRIPT)

@@ -19,10 +19,8 @@ set(fuzz_libs_request shake::socket shake::protocol)
 set(fuzz_libs_campaign_folder shake::jobs PkgConfig::hdf5)
 # The command handlers: a whole daemon core on the simulated rig.
 set(fuzz_libs_commands shake::daemon)
-# shakectl is a program, not a library: its argument parsers are built into the target.
-set(fuzz_libs_shakectl_args shake::protocol shake::control CLI11::CLI11)
-set(fuzz_sources_shakectl_args ${PROJECT_SOURCE_DIR}/daemon/shakectl/socket_cli.cpp
-    ${PROJECT_SOURCE_DIR}/daemon/shakectl/arguments.cpp)
+# shakectl's argument parsers (an object library of daemon/CMakeLists.txt).
+set(fuzz_libs_shakectl_args shake_shakectl_parsers)
 
 # Real files each target also replays, besides its own folder.
 set(fuzz_files_at2 ${PROJECT_SOURCE_DIR}/data/ground_motions
