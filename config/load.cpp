@@ -27,6 +27,7 @@ LoadResult parse_rig_config(const std::string& yaml_text, const std::string& nam
   report_duplicate_keys(ctx, top);
   RigConfig rig;
   rig.source_file = name;
+  rig.source_text = yaml_text;
   MapReader reader(ctx, top, "");
   if (reader.valid()) {
     read_rig(reader, rig);

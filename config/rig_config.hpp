@@ -423,6 +423,7 @@ struct DaemonConfig {
 
 struct RigConfig {
   std::string source_file;  ///< file it was loaded from
+  std::string source_text;  ///< that file's text as loaded (a campaign keeps a copy)
   std::string name;
   double fs_hz = 1000.0;
   double gravity_mps2 = 9.80665;

@@ -226,6 +226,7 @@ DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::It
   spec.iterations = r.iterations;
   spec.gain = r.gain;
   spec.learning_gain = r.learning_gain;
+  spec.started_by = c.identity().user;
   spec.out_dir = data_path("iterate-" + timestamp() + "-" + std::to_string(++serial_));
   protocol::CampaignRequest as_campaign;
   as_campaign.out = spec.out_dir;
@@ -253,6 +254,7 @@ DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::Ca
                [this, who, request = r](const RunTicket& ticket) -> JobResult {
                  CampaignSpec spec;
                  spec.out_dir = request.out;
+                 spec.started_by = who.user;
                  // The whole campaign reads and writes as the peer: its files, its folder.
                  const PeerRights as_peer(who);
                  return run_campaign(std::move(spec), request, ticket);

@@ -19,6 +19,7 @@
 #include "daemon/jobs/campaign_probe.hpp"
 #include "daemon/jobs/campaign_record.hpp"
 #include "daemon/jobs/identify_job.hpp"
+#include "daemon/jobs/provenance.hpp"
 #include "daemon/jobs/run_files.hpp"
 #include "daemon/jobs/write_check.hpp"
 
@@ -94,6 +95,7 @@ CampaignSummary new_summary(const config::RigConfig& rig, const CampaignSpec& s,
   out.method = s.method;
   out.gain = rig.iteration.gain;
   out.learning_gain = rig.iteration.learning_gain;
+  out.secant_first_gain = rig.iteration.secant_first_gain;
   out.frf_source = frf_source;
   out.frf_path = frf_path;
   out.reference_source = s.reference_source;
@@ -102,6 +104,7 @@ CampaignSummary new_summary(const config::RigConfig& rig, const CampaignSpec& s,
   out.requested_iterations = s.iterations;
   out.metrics_band_hz = rig.iteration.band_hz;
   out.probe_hz = probe_line_hz(rig, s.reference.g.rows());
+  out.provenance = provenance_now(rig, s.started_by);
   return out;
 }
 
@@ -248,6 +251,7 @@ CampaignOutcome Campaign::run_in(Context& ctx, const CampaignSpec& spec) {
     throw CampaignCannotStore(*why + ": nothing was played");
   }
   write_file_atomically(ctx.path("campaign.json"), spec_to_json(spec).dump(2) + "\n");
+  if (!rig_.source_text.empty()) write_file_atomically(ctx.path(kConfigCopy), rig_.source_text);
   write_reference_file(ctx.path("reference.h5"), spec.reference);
 
   const auto stage = [&](const std::string& name, double f) {

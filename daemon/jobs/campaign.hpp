@@ -46,6 +46,7 @@ struct CampaignSpec {
   /// the one below ended with (DriveIterator::carry_from). Lower levels' runs are written as
   /// level<i>_iter_<k>_*.csv, the full level's under the usual names.
   std::vector<double> levels;
+  std::string started_by;  ///< the user who asked for it (summary.json's provenance)
 };
 
 /// The levels a campaign plays: spec.levels checked (throws std::invalid_argument naming the

@@ -162,8 +162,6 @@ json to_json(const CampaignSummary& s) {
             {"channels", s.channels},
             {"fs_hz", s.fs_hz},
             {"method", config::iteration_method_name(s.method)},
-            {"gain", s.gain},
-            {"learning_gain", s.learning_gain},
             {"frf", {{"source", s.frf_source}, {"path", s.frf_path}}},
             {"reference",
              {{"source", s.reference_source},
@@ -175,6 +173,18 @@ json to_json(const CampaignSummary& s) {
             {"probe_hz", s.probe_hz},
             {"iterations", iterations},
             {"result", campaign_result_name(s.result)}};
+  // Only the gain the method uses (a secant campaign's unused `gain: 0.5` misled readers).
+  switch (s.method) {
+    case config::IterationMethod::Traditional:
+      j["gain"] = s.gain;
+      break;
+    case config::IterationMethod::Adaptive:
+      j["learning_gain"] = s.learning_gain;
+      break;
+    case config::IterationMethod::Secant:
+      j["secant_first_gain"] = s.secant_first_gain;
+      break;
+  }
   // Derived (never read back): table runs to reach each worst-channel rmse_rel, null if not.
   json runs_to = json::object();
   for (double t : kTableRunThresholds) {
@@ -194,6 +204,7 @@ json to_json(const CampaignSummary& s) {
     j["interrupted_runs"] = runs;
   }
   if (s.resumed > 0) j["resumed"] = s.resumed;
+  if (!s.provenance.is_null()) j["provenance"] = s.provenance;
   if (!s.levels.empty()) {
     json levels = json::array();
     for (const LevelSummary& l : s.levels) {
@@ -228,8 +239,9 @@ CampaignSummary summary_of(const json& j, const std::string& path) {
     throw config::InputError(config::Diagnostic{path, 0, 0, "method", "unknown method " + method});
   }
   s.method = *parsed;
-  s.gain = field<double>(j, "gain", path, "");
-  s.learning_gain = field<double>(j, "learning_gain", path, "");
+  s.gain = optional_field<double>(j, "gain", 0.0, path, "");
+  s.learning_gain = optional_field<double>(j, "learning_gain", 0.0, path, "");
+  s.secant_first_gain = optional_field<double>(j, "secant_first_gain", 0.0, path, "");
   const json frf = field<json>(j, "frf", path, "");
   s.frf_source = optional_field<std::string>(frf, "source", std::string("file"), path, "frf.");
   s.frf_path = optional_field<std::string>(frf, "path", std::string(""), path, "frf.");
@@ -276,6 +288,10 @@ CampaignSummary summary_of(const json& j, const std::string& path) {
   }
   s.reason = optional_field<std::string>(j, "reason", std::string(""), path, "");
   s.resumed = optional_field<int>(j, "resumed", 0, path, "");
+  s.provenance = optional_field<json>(j, "provenance", json(), path, "");
+  if (!s.provenance.is_null() && !s.provenance.is_object()) {
+    throw config::InputError(config::Diagnostic{path, 0, 0, "provenance", "must be an object"});
+  }
   const json levels = optional_field<json>(j, "levels", json::array(), path, "");
   for (std::size_t i = 0; i < levels.size(); ++i) {
     const std::string where = "levels[" + std::to_string(i) + "].";

@@ -80,8 +80,11 @@ struct CampaignSummary {
   std::vector<std::string> channels;
   double fs_hz = 0;
   config::IterationMethod method = config::IterationMethod::Adaptive;
+  /// The method's own gain, the others 0 and left out of summary.json: `gain` (traditional
+  /// alpha), `learning_gain` (adaptive), `secant_first_gain` (secant's first step).
   double gain = 0;
   double learning_gain = 0;
+  double secant_first_gain = 0;
   std::string frf_source;  ///< identified | file
   std::string frf_path;
   std::string reference_source;
@@ -97,6 +100,8 @@ struct CampaignSummary {
   CampaignResult result = CampaignResult::Running;
   std::string reason;
   int resumed = 0;
+  /// Where the record came from (provenance.hpp); null in folders from before it.
+  nlohmann::json provenance;
 };
 
 /// The figure of merit of a method: cumulative table runs (identification excluded) at the first

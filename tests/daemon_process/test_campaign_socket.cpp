@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <regex>
 #include <set>
 
+#include "control/io/sha256.hpp"
 #include "control/io/signal_file.hpp"
 #include "daemon_process.hpp"
 
@@ -28,8 +30,10 @@ void expect_campaign_folder(const fs::path& out, const std::string& method, int 
   EXPECT_EQ(s["channels"], json({"X1", "Y1", "Z1", "X2", "Y2", "Z2"}));
   EXPECT_EQ(s["fs_hz"], 1000.0);
   EXPECT_EQ(s["method"], method);
-  EXPECT_TRUE(s["gain"].is_number());
-  EXPECT_TRUE(s["learning_gain"].is_number());
+  // Only the gain the method uses.
+  EXPECT_EQ(s.contains("gain"), method == "traditional") << s.dump();
+  EXPECT_EQ(s.contains("learning_gain"), method == "adaptive") << s.dump();
+  EXPECT_EQ(s.contains("secant_first_gain"), method == "secant") << s.dump();
   EXPECT_EQ(s["frf"]["source"], frf_source);
   EXPECT_TRUE(s["frf"]["path"].is_string());
   EXPECT_TRUE(s["result"] == "completed" || s["result"] == "converged") << s["result"];
@@ -141,7 +145,22 @@ TEST(DaemonCampaign, AWholeCampaignWithShakectl) {
   EXPECT_EQ(r.output.find('\r'), std::string::npos) << "no progress bar without a terminal";
   expect_campaign_folder(d.dir() / "camp", "traditional", 2, "identified");
   EXPECT_TRUE(fs::exists(d.dir() / "saved_frf.csv"));
-  EXPECT_EQ(json::parse(read_file(d.dir() / "camp" / "summary.json"))["gain"], 0.5);
+  const json summary = json::parse(read_file(d.dir() / "camp" / "summary.json"));
+  EXPECT_EQ(summary["gain"], 0.5);
+  // Provenance (issue 25): the folder says what made it, and keeps the configuration it ran with.
+  const json& p = summary["provenance"];
+  EXPECT_EQ(p["software"]["name"], "shaketable") << p.dump();
+  EXPECT_FALSE(p["software"]["version"].get<std::string>().empty());
+  EXPECT_FALSE(p["software"]["git_revision"].get<std::string>().empty());
+  EXPECT_TRUE(std::regex_match(p["started_utc"].get<std::string>(),
+                               std::regex(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)")))
+      << p.dump();
+  EXPECT_FALSE(p["host"].get<std::string>().empty());
+  EXPECT_FALSE(p["user"].get<std::string>().empty());
+  EXPECT_EQ(p["rig"], "two 6-DOF tables, bare (simulated)");
+  EXPECT_EQ(p["config"]["file"], d.rig());
+  EXPECT_EQ(read_file(d.dir() / "camp" / "config.yaml"), read_file(d.rig()));
+  EXPECT_EQ(p["config"]["sha256"], control::sha256_hex(read_file(d.rig())));
 
   // The folder read back offline.
   const auto shown =
