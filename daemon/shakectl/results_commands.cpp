@@ -83,6 +83,28 @@ int show(const std::vector<std::string>& args) {
     }
     std::printf("   worst %.1f\n", 100 * worst(e["rmse_rel"]));
   }
+  // Beyond the control band, for the last run (older folders have no such keys): what the
+  // band-limited RMSE does not show, the record's own peak and its response spectrum.
+  if (!s["iterations"].empty()) {
+    const json& last = s["iterations"].back();
+    const std::pair<const char*, const char*> rows[] = {
+        {"rmse_rel_broadband", "broadband relative RMSE, %"},
+        {"peak_err_rel", "peak against the reference's, %"},
+        {"psa_share_outside_10pct", "PSA (5 %) periods outside +-10 %, %"}};
+    bool header = false;
+    for (const auto& [key, label] : rows) {
+      if (!last.contains(key) || !last[key].is_array() || last[key].empty()) continue;
+      if (!header) {
+        std::printf("last run (k = %d), beyond the control band:\n", last["k"].get<int>());
+        header = true;
+      }
+      std::printf("  %-38s", label);
+      for (const auto& v : last[key]) {
+        std::printf(" %+8.1f", 100 * v.get<double>());
+      }
+      std::printf("\n");
+    }
+  }
   // Written by campaigns since issue 15; older folders have no such key.
   if (s.contains("table_runs_to") && s["table_runs_to"].is_object()) {
     std::printf("table runs to reach (worst channel):");

@@ -383,6 +383,32 @@ TEST(ShakectlResults, AQuietChannelShowsItsAbsoluteErrorAndTheCoherenceWarningsS
                                                       << r.output;
 }
 
+// What the band-limited RMSE hides (issue 25: a 0.462 g peak against a 0.379 g target behind
+// 0.9 % in band): the last run's broadband RMSE, peak error and response-spectrum check.
+TEST(ShakectlResults, TheLastRunsMetricsBeyondTheBandAreShown) {
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "beyond-band";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "summary.json") << R"J({"schema": "shaketable.campaign.v1",
+    "channels": ["X1", "Z1"], "method": "secant", "result": "completed",
+    "frf": {"source": "identified", "path": "frf.csv"},
+    "iterations": [{"k": 0, "table_runs": 1, "rmse_abs_g": [0.002, 0.001], "rmse_rel": [0.009, 0.02],
+                    "rmse_rel_broadband": [0.031, 0.044], "peak_err_rel": [0.219, -0.05],
+                    "psa_share_outside_10pct": [0.12, 0.0]}]})J";
+  const auto r = run_process(std::string(SHAKECTL) + " results show " + dir.string());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("last run (k = 0), beyond the control band:"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("broadband relative RMSE, %                 +3.1     +4.4"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("peak against the reference's, %           +21.9     -5.0"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("PSA (5 %) periods outside +-10 %, %       +12.0     +0.0"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST(ShakectlFrf, PerturbRotatesThePhaseAndCheckComparesWithTheRig) {
   const std::string in = temp("frf_in.csv"), out = temp("frf_out.csv");
   write_one_channel_frf(in);
