@@ -107,10 +107,13 @@ TEST(CheckBeforeRunsAsAnotherUser, FoldersThePeerCannotWriteAreRefusedAndALaterF
     if (request(c, {{"cmd", "subscribe"}})["ok"] != true) _exit(11);
     if (request(c, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"] != true) _exit(12);
     // 1. The campaign folder: root's.
-    Outcome o = ask(c, {{"cmd", "campaign"}, {"reference", ref}, {"identify", true},
-                        {"iterations", 1}, {"out", theirs.string()}});
-    if (o.played || error_message(o.reply).find("cannot write there: Permission denied") ==
-                        std::string::npos) {
+    Outcome o = ask(c, {{"cmd", "campaign"},
+                        {"reference", ref},
+                        {"identify", true},
+                        {"iterations", 1},
+                        {"out", theirs.string()}});
+    if (o.played ||
+        error_message(o.reply).find("cannot write there: Permission denied") == std::string::npos) {
       _exit(13);
     }
     // 2. A campaign into its own folder whose FRF goes to a folder of its own, made
@@ -152,6 +155,62 @@ TEST(CheckBeforeRunsAsAnotherUser, FoldersThePeerCannotWriteAreRefusedAndALaterF
   EXPECT_EQ(summary["result"], "failed") << summary.dump(2);
   EXPECT_NE(summary["reason"].get<std::string>().find("frf.csv"), std::string::npos)
       << summary.dump(2);
+}
+
+// The resume of a campaign folder the peer cannot write (root's, 0755) plays nothing: the
+// writability check runs with the peer's rights before the first run, as for a new campaign.
+TEST(CheckBeforeRunsAsAnotherUser, TheResumeOfAFolderThePeerCannotWritePlaysNothing) {
+  const auto nobody = nobody_if_root();
+  if (!nobody) GTEST_SKIP() << kNeedsNobody;
+  DaemonProcess d(test_rig_text("  socket_group: " + nobody->group +
+                                "\n  motion_users: [root, nobody]\n  motion_groups: []\n"));
+  ASSERT_EQ(chmod(d.dir().c_str(), 0755), 0);
+  const std::string ref = d.make_reference(3.0);
+  const fs::path camp = d.dir() / "roots-campaign";
+  {
+    // Root's campaign, stopped in its first control run (after the FRF): one a resume goes on with.
+    UnixClient root(d.socket());
+    ASSERT_EQ(request(root, {{"cmd", "hydraulics"}, {"state", "on"}})["ok"], true);
+    ASSERT_EQ(request(root, {{"cmd", "subscribe"}})["ok"], true);
+    bool stopped = false;
+    const json r = request(
+        root,
+        {{"cmd", "campaign"},
+         {"reference", ref},
+         {"identify", true},
+         {"iterations", 3},
+         {"out", camp.string()}},
+        [&](const json& e) {
+          if (!stopped && e.value("event", "") == "progress" && e.value("stage", "") == "iter_0") {
+            UnixClient other(d.socket());
+            stopped = request(other, {{"cmd", "stop"}})["ok"] == true;
+          }
+        });
+    ASSERT_TRUE(stopped) << r.dump();
+    ASSERT_EQ(error_code(r), "campaign_aborted") << r.dump();
+  }
+  ASSERT_EQ(chmod(camp.c_str(), 0755), 0);
+  const std::string before = read_file(camp / "summary.json");
+  const pid_t child = fork();
+  if (child == 0) {
+    if (!become(*nobody)) _exit(10);
+    UnixClient c(d.socket());
+    if (request(c, {{"cmd", "subscribe"}})["ok"] != true) _exit(11);
+    const Outcome o = ask(c, {{"cmd", "campaign"}, {"resume", true}, {"out", camp.string()}});
+    if (o.played) _exit(12);
+    if (error_message(o.reply).find("cannot write there: Permission denied") == std::string::npos) {
+      std::fprintf(stderr, "%s\n", o.reply.dump().c_str());
+      _exit(13);
+    }
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0)
+      << "10 setuid, 11 subscribe, 12 the resume played, 13 not refused as unwritable\n"
+      << d.log();
+  EXPECT_EQ(read_file(camp / "summary.json"), before) << "the folder is left as it was";
 }
 
 }  // namespace
