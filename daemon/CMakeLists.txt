@@ -37,17 +37,19 @@ if(NOT shake_git_status EQUAL 0 OR shake_git_revision STREQUAL "")
 endif()
 set_source_files_properties(jobs/provenance.cpp TARGET_DIRECTORY shake_jobs PROPERTIES
   COMPILE_DEFINITIONS "SHAKE_VERSION=\"${PROJECT_VERSION}\";SHAKE_GIT_REVISION=\"${shake_git_revision}\"")
-# The campaign-folder and command fuzzers: what --resume reads back, the jobs it starts (the
-# whole target: single sources out of their unity batches cost the stage more to compile than
-# the counters cost the ASan tests at run time).
-shake_fuzz_coverage(shake_jobs)
+# The campaign-folder fuzzer: what --resume reads back. Only these sources: coverage (with
+# its comparison hooks) in the whole of shake_jobs and shake_daemon made the ASan tests, which
+# share the tree, take 208 s against 111 s.
+shake_fuzz_coverage(shake_jobs SOURCES jobs/campaign_record.cpp jobs/campaign_summary.cpp
+                    jobs/run_files.cpp)
 shake_folder_sources(core_sources core)
 shake_library(daemon FOLDERS daemon/core daemon/options.hpp SOURCES options.cpp ${core_sources}
   PUBLIC shake::jobs shake::socket shake::protocol shake::config spdlog::spdlog
          PkgConfig::libsystemd
   PRIVATE CLI11::CLI11)
-# The command fuzzer: the handlers after parsing (the whole target, as for shake_jobs).
-shake_fuzz_coverage(shake_daemon)
+# The command fuzzer: the handlers after parsing (these sources only, as for shake_jobs).
+shake_fuzz_coverage(shake_daemon SOURCES core/daemon_core.cpp core/immediate_commands.cpp
+                    core/file_commands.cpp core/job_commands.cpp core/valve_command.cpp)
 
 add_executable(shaketabled shaketabled_main.cpp)
 target_link_libraries(shaketabled PRIVATE shake::daemon)
