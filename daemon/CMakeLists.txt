@@ -38,8 +38,8 @@ endif()
 set_source_files_properties(jobs/provenance.cpp TARGET_DIRECTORY shake_jobs PROPERTIES
   COMPILE_DEFINITIONS "SHAKE_VERSION=\"${PROJECT_VERSION}\";SHAKE_GIT_REVISION=\"${shake_git_revision}\"")
 # The campaign-folder fuzzer: what --resume reads back. Only these sources: coverage (with
-# its comparison hooks) in the whole of shake_jobs and shake_daemon made the ASan tests, which
-# share the tree, take 208 s against 111 s.
+# its comparison hooks) in the whole of shake_jobs and shake_daemon went with the ASan tests,
+# which share the tree, taking 208 s against 111 s (on a host also slower then: TSan 1.3x).
 shake_fuzz_coverage(shake_jobs SOURCES jobs/campaign_record.cpp jobs/campaign_summary.cpp
                     jobs/run_files.cpp)
 shake_folder_sources(core_sources core)
