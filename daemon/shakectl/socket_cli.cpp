@@ -45,6 +45,17 @@ const CLI::Validator& utf8_check() {
   return v;
 }
 
+/// A path names a file: an empty one is a usage error (std::filesystem::absolute throws on
+/// it, and shakectl died in std::terminate; found by fuzz_shakectl_args).
+const CLI::Validator& path_check() {
+  static const CLI::Validator v(
+      [](std::string& input) -> std::string {
+        return input.empty() ? "is empty: give a file's path" : std::string();
+      },
+      "PATH");
+  return v;
+}
+
 CLI::Option* add_field(CLI::App& sub, const protocol::FieldSpec& f, FieldInput& in) {
   const bool positional = f.positional >= 0;
   const std::string name =
@@ -76,6 +87,7 @@ CLI::Option* add_field(CLI::App& sub, const protocol::FieldSpec& f, FieldInput& 
       f.cli_sets != nullptr) {
     o->check(utf8_check());
   }
+  if (f.type == FieldType::Path || f.cli_sets != nullptr) o->check(path_check());
   if (f.metavar != nullptr && f.type != FieldType::Boolean) o->type_name(f.metavar);
   if (f.metavar != nullptr && f.cli_sets != nullptr) o->type_name(f.metavar);
   if (!f.choices.empty()) {

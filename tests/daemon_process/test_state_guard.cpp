@@ -39,6 +39,13 @@ TEST(DaemonStateGuard, MotionBeforeHydraulicsOnIsRefusedNamingTheState) {
   const auto not_utf8 = d.ctl("load-frf \"$(printf '/tmp/\\377.csv')\"");
   EXPECT_EQ(not_utf8.exit_code, 2) << not_utf8.output;
   EXPECT_NE(not_utf8.output.find("is not valid UTF-8"), std::string::npos) << not_utf8.output;
+  // An empty path likewise (before: std::filesystem::absolute threw, std::terminate).
+  for (const char* args : {"load-frf ''", "campaign --resume ''"}) {
+    const auto empty = d.ctl(args);
+    EXPECT_EQ(empty.exit_code, 2) << args << ": " << empty.output;
+    EXPECT_NE(empty.output.find("is empty: give a file's path"), std::string::npos)
+        << args << ": " << empty.output;
+  }
   EXPECT_EQ(run_process(std::string(SHAKECTL) + " --socket " + (d.dir() / "none.sock").string() +
                         " status")
                 .exit_code,
