@@ -43,6 +43,7 @@ LoadResult parse_rig_config(const std::string& yaml_text, const std::string& nam
     read_channels(reader, rig.channels);
     read_identification(reader, rig.identification);
     read_iteration(reader, rig.iteration);
+    read_recording(reader, rig.recording);
     read_daemon(reader, rig.daemon);
     read_safety(reader, rig, rig.safety);
     reader.finish();

@@ -295,6 +295,13 @@ void read_iteration(MapReader& top, IterationConfig& it) {
   });
 }
 
+void read_recording(MapReader& top, RecordingConfig& r) {
+  with_section(top, "recording", kOpt, [&](MapReader& m) {
+    m.boolean("actuator_signals", r.actuator_signals, kOpt);
+    m.integer("actuator_every", r.actuator_every, 1, 1000, kOpt);
+  });
+}
+
 void read_daemon(MapReader& top, DaemonConfig& d) {
   with_section(top, "daemon", kOpt, [&](MapReader& m) {
     m.string("socket_path", d.socket_path, kOpt);

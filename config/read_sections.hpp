@@ -25,6 +25,7 @@ void read_safety(MapReader& top, const RigConfig& rig, SafetyConfig& s);
 void read_channels(MapReader& top, std::vector<ChannelConfig>& channels);
 void read_identification(MapReader& top, IdentificationConfig& id);
 void read_iteration(MapReader& top, IterationConfig& it);
+void read_recording(MapReader& top, RecordingConfig& r);
 void read_daemon(MapReader& top, DaemonConfig& d);
 
 /// Each element of the sequence under `key`, as a MapReader with path `key[i]`.

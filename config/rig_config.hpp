@@ -252,8 +252,8 @@ struct ComediLoopback {
   std::string output;
   enum class Output : std::uint8_t { Valve, SupplyPressure };
   Output output_kind = Output::Valve;
-  int valve = 0;         ///< Output::Valve: the actuator's index (its valve_outputs entry)
-  ComediChannel input;   ///< device, subdevice, channel, range, aref (its scale is unused)
+  int valve = 0;              ///< Output::Valve: the actuator's index (its valve_outputs entry)
+  ComediChannel input;        ///< device, subdevice, channel, range, aref (its scale is unused)
   double tolerance_v = 0.02;  ///< largest |read - written| that passes
   int line = 0;
   bool operator==(const ComediLoopback&) const = default;
@@ -421,6 +421,15 @@ struct DaemonConfig {
   bool operator==(const DaemonConfig&) const = default;
 };
 
+/// What a campaign keeps of each run besides the iterated channels (daemon/jobs/run_files.hpp).
+struct RecordingConfig {
+  /// Every actuator's displacement and command, load pressure and valve command, and the
+  /// supply pressure, in each run's HDF5 file.
+  bool actuator_signals = true;
+  int actuator_every = 1;  ///< keep every n-th sample of them (1: the loop rate)
+  bool operator==(const RecordingConfig&) const = default;
+};
+
 struct RigConfig {
   std::string source_file;  ///< file it was loaded from
   std::string source_text;  ///< that file's text as loaded (a campaign keeps a copy)
@@ -440,6 +449,7 @@ struct RigConfig {
   std::vector<ChannelConfig> channels;
   IdentificationConfig identification;
   IterationConfig iteration;
+  RecordingConfig recording;
   DaemonConfig daemon;
 
   /// Total actuator count over all tables.

@@ -168,6 +168,11 @@ iteration:
   secant_band_hz: 1.0            # lines sharing one model error (docs/iteration.md)
   secant_first_gain: 1.0         # first step, before any secant pair
 
+recording:                         # what each run's HDF5 file keeps besides the channels
+  actuator_signals: true           # actuator displacements and commands, load and supply
+                                   # pressures, valve commands
+  actuator_every: 1                # every n-th sample of them (1: the loop rate)
+
 daemon:
   socket_path: /run/shaketabled/shaketabled.sock
   # no socket_group: the socket is its owner's only (0600), and the user who starts the

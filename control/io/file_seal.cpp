@@ -13,7 +13,7 @@
 namespace shake::control {
 namespace {
 
-constexpr std::string_view kMagic = "shaketable-seal-v1 ";
+constexpr std::string_view kMagic = kSealMagic;
 constexpr std::size_t kHexDigits = 16;
 
 std::uint64_t rotl(std::uint64_t x, int b) {
@@ -132,11 +132,18 @@ FileSeal FileSeal::load_or_create(const std::string& path) {
 }
 
 std::string FileSeal::sealed(std::string_view image) const {
-  const std::string line = std::string(kMagic) + hex(siphash24(key_, image)) + "\n";
   std::string file(kSealBytes, '\0');
-  std::memcpy(file.data(), line.data(), line.size());
   file.append(image);
+  seal_in_place(file);
   return file;
+}
+
+void FileSeal::seal_in_place(std::string& file) const {
+  if (file.size() < kSealBytes) throw std::invalid_argument("seal_in_place: no room for the seal");
+  const std::string_view image = std::string_view(file).substr(kSealBytes);
+  const std::string line = std::string(kMagic) + hex(siphash24(key_, image)) + "\n";
+  std::memset(file.data(), 0, kSealBytes);
+  std::memcpy(file.data(), line.data(), line.size());
 }
 
 std::string FileSeal::why_not_sealed(std::string_view file) const {

@@ -24,6 +24,8 @@ namespace shake::control {
 
 /// The user block's size: the seal's room, and where the HDF5 file proper begins.
 inline constexpr std::size_t kSealBytes = 512;
+/// How a sealed file begins (then the MAC in hex and a newline).
+inline constexpr std::string_view kSealMagic = "shaketable-seal-v1 ";
 
 /// SipHash-2-4 of `bytes` under the 128-bit `key` (Aumasson and Bernstein, 2012).
 std::uint64_t siphash24(const std::array<std::uint8_t, 16>& key, std::string_view bytes);
@@ -41,6 +43,9 @@ class FileSeal {
   /// The file of `image` (an HDF5 file made with a kSealBytes user block, whose image, as
   /// H5Fget_file_image gives it, starts after the block): its seal block, then the image.
   [[nodiscard]] std::string sealed(std::string_view image) const;
+  /// The same in place: `file` holds kSealBytes (any bytes) and then the image; its first
+  /// kSealBytes become the seal block (no copy of a large image).
+  void seal_in_place(std::string& file) const;
   /// Empty when `file` carries a seal of this key over the rest of it; else why not.
   [[nodiscard]] std::string why_not_sealed(std::string_view file) const;
 

@@ -38,6 +38,7 @@ NoiseRun measure_noise(const config::RigConfig& rig, TablePlayer& player,
   if (samples_played != nullptr) *samples_played = r.samples_played;
   NoiseRun run;
   run.response_g = std::move(r.response_g);
+  run.actuators = std::move(r.actuators);
   if (outcome == RunOutcome::Completed) run.floor = noise_floor_of(rig, run.response_g);
   return run;
 }
@@ -83,6 +84,7 @@ IdentifyResult identify_rig(const config::RigConfig& rig, TablePlayer& player,
     result.interrupted_stage = "noise";
     result.interrupted_samples = played;
     result.interrupted_response_g = result.noise.response_g.topRows(played);
+    result.interrupted_actuators = std::move(result.noise.actuators);
     return result;
   }
   result.excitation = control::make_excitation(control::excitation_spec_from_rig(rig));
@@ -95,9 +97,11 @@ IdentifyResult identify_rig(const config::RigConfig& rig, TablePlayer& player,
     result.interrupted_stage = "excitation";
     result.interrupted_samples = r.samples_played;
     result.interrupted_response_g = r.response_g.topRows(r.samples_played);
+    result.interrupted_actuators = std::move(r.actuators);
     return result;
   }
   result.response_g = std::move(r.response_g);
+  result.actuators = std::move(r.actuators);
   result.frf = estimate_rig_frf(rig, result.excitation.displacement_m, result.response_g);
   control::CoherenceGateSpec gate;
   gate.threshold = rig.identification.coherence_min;

@@ -16,6 +16,7 @@ namespace shake::daemon {
 
 struct NoiseRun {
   Eigen::MatrixXd response_g;  ///< samples x channels, drive held at zero
+  ActuatorRecord actuators;    ///< what the actuators did meanwhile (config `recording`)
   control::NoiseFloor floor;
 };
 
@@ -25,9 +26,11 @@ struct IdentifyResult {
   std::string interrupted_stage;
   std::int64_t interrupted_samples = 0;
   Eigen::MatrixXd interrupted_response_g;
+  ActuatorRecord interrupted_actuators;
   NoiseRun noise;
   control::Excitation excitation;
   Eigen::MatrixXd response_g;  ///< of the excitation run
+  ActuatorRecord actuators;    ///< of the excitation run
   control::Frf frf;
   control::CoherenceGateResult gate;
   [[nodiscard]] bool ok() const { return outcome == RunOutcome::Completed && gate.passed; }

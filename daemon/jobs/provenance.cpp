@@ -23,6 +23,30 @@ std::string git_revision() {
   return SHAKE_GIT_REVISION;
 }
 
+namespace {
+
+void flatten(const nlohmann::json& j, const std::string& path,
+             std::vector<std::pair<std::string, std::string>>& out) {
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) flatten(value, path + "." + key, out);
+  } else if (j.is_string()) {
+    out.emplace_back(path, j.get<std::string>());
+  } else {
+    out.emplace_back(path, j.dump());  // numbers, booleans and lists as JSON text
+  }
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> provenance_attributes(
+    const nlohmann::json& provenance) {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (provenance.is_null()) return out;
+  out.emplace_back("provenance", provenance.dump());
+  flatten(provenance, "provenance", out);
+  return out;
+}
+
 nlohmann::json provenance_now(const config::RigConfig& rig, const std::string& user) {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
   std::tm utc{};

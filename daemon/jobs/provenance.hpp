@@ -7,6 +7,8 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "config/rig_config.hpp"
 
@@ -18,6 +20,12 @@ inline constexpr const char* kConfigCopy = "config.yaml";
 /// The software's version and the git revision it was configured from ("unknown" outside git).
 std::string software_version();
 std::string git_revision();
+
+/// `provenance` as a run file's root attributes: each leaf as text under its dotted path
+/// (`provenance.software.git_revision`), and the whole object as JSON (`provenance`), so that
+/// h5py's attrs and MATLAB's h5readatt read each one alone. Null: none.
+std::vector<std::pair<std::string, std::string>> provenance_attributes(
+    const nlohmann::json& provenance);
 
 /// `provenance` for a campaign started now by `user` on `rig` (its config text as loaded).
 nlohmann::json provenance_now(const config::RigConfig& rig, const std::string& user);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <mutex>
+#include <stdexcept>
 
 #include "config/diagnostic.hpp"
 #include "control/io/signal_file.hpp"
@@ -40,15 +41,39 @@ std::string run_file_name(const std::string& run) {
 void write_run_file(const std::string& path, const std::string& run,
                     const std::vector<std::string>& channels, double fs_hz,
                     const Eigen::MatrixXd& drive, Samples drive_samples,
-                    const Eigen::Ref<const Eigen::MatrixXd>& response_g, Samples response_samples) {
+                    const Eigen::Ref<const Eigen::MatrixXd>& response_g, Samples response_samples,
+                    const RunFileExtras& extras) {
   const auto format = [](Samples s) {
     return s == Samples::Exact ? SampleFormat::Float64 : SampleFormat::Float32;
   };
   std::vector<control::SignalDataset> sets;
   if (drive.size() > 0) sets.push_back({"drive", "m", format(drive_samples), drive});
   sets.push_back({"response", "g", format(response_samples), response_g});
+  // The actuators' record as it is, 32-bit floats (a run cut short: the rows it filled).
+  const ActuatorRecord* rec = extras.actuators;
+  if (rec != nullptr && rec->rows() > 0) {
+    if (static_cast<std::size_t>(rec->displacement_m.cols()) != extras.actuator_names.size()) {
+      throw std::invalid_argument(path + ": the actuator record has " +
+                                  std::to_string(rec->displacement_m.cols()) + " columns for " +
+                                  std::to_string(extras.actuator_names.size()) + " actuators");
+    }
+    const Eigen::Index rows = extras.samples < 0 ? rec->rows() : rec->rows_for(extras.samples);
+    static const Eigen::MatrixXd kNone;
+    const auto& names = extras.actuator_names;
+    const double rate = fs_hz / rec->every;
+    const auto set = [&](const char* name, const char* unit, const ActuatorRecord::Rows& m,
+                         std::vector<std::string> columns) {
+      sets.push_back(
+          {name, unit, SampleFormat::Float32, kNone, std::move(columns), rate, &m, rows});
+    };
+    set("actuator_displacement", "m", rec->displacement_m, names);
+    set("actuator_command", "m", rec->command_m, names);
+    set("load_pressure", "Pa", rec->load_pressure_pa, names);
+    set("valve_command", "1", rec->valve, names);
+    set("supply_pressure", "Pa", rec->supply_pressure_pa, {"supply"});
+  }
   const control::FileSeal seal = file_seal();
-  control::write_signal_file(path, run, channels, fs_hz, sets, &seal);
+  control::write_signal_file(path, run, channels, fs_hz, sets, &seal, extras.attributes);
 }
 
 void write_reference_file(const std::string& path, const control::Reference& reference) {

@@ -40,7 +40,12 @@ std::optional<std::string> short_of_space(const std::string& dir, std::uintmax_t
 std::uintmax_t campaign_bytes_needed(const config::RigConfig& rig, std::int64_t reference_samples,
                                      int iterations, std::size_t levels, bool identifies) {
   const auto channels = static_cast<std::uintmax_t>(rig.channels.size());
-  const auto per_sample = channels * 2 * sizeof(double);  // drive and response
+  auto per_sample = channels * 2 * sizeof(double);  // drive and response
+  if (rig.recording.actuator_signals) {             // four floats per actuator and the supply's
+    const auto actuators = static_cast<std::uintmax_t>(rig.actuator_count());
+    const auto every = static_cast<std::uintmax_t>(std::max(rig.recording.actuator_every, 1));
+    per_sample += ((4 * actuators + 1) * sizeof(float) + every - 1) / every;
+  }
   const auto samples = static_cast<std::uintmax_t>(std::max<std::int64_t>(reference_samples, 0));
   // Each control run k = 0..N and its learning run (adaptive, secant), per level.
   const auto runs = static_cast<std::uintmax_t>(2 * (std::max(iterations, 0) + 1)) *

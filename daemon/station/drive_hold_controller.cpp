@@ -78,8 +78,34 @@ bool DriveHoldController::stopping() const noexcept {
   return run_ != nullptr && (m == ServoMode::FadeOut || m == ServoMode::Hold);
 }
 
-void DriveHoldController::record() noexcept {
+void DriveHoldController::record_actuators(const control::servo::SensorView& sensors,
+                                           std::span<const double> valve,
+                                           double supply_pa) noexcept {
+  ActuatorRecord& rec = run_->actuators;
+  if (rec.rows() == 0 || run_index_ % rec.every != 0) return;
+  const auto row = static_cast<Eigen::Index>(run_index_ / rec.every);
+  if (row >= rec.rows()) return;
+  for (int t = 0; t < law_.tables(); ++t) {
+    const auto& k = law_.kinematics(t);
+    const int first = law_.model().offset[static_cast<std::size_t>(t)];
+    // The strokes of the DOF reference, as the estimator reads strokes (q = P l): J q_ref.
+    const control::servo::ActuatorVector command = k.jacobian * law_.telemetry(t).q_ref;
+    for (int j = 0; j < k.actuators; ++j) {
+      const auto a = static_cast<std::size_t>(first + j);
+      const auto c = static_cast<Eigen::Index>(a);
+      rec.displacement_m(row, c) = static_cast<float>(sensors.displacement_m[a]);
+      rec.command_m(row, c) = static_cast<float>(command(j));
+      rec.load_pressure_pa(row, c) = static_cast<float>(sensors.pressure_pa[a]);
+      rec.valve(row, c) = static_cast<float>(valve[a]);
+    }
+  }
+  rec.supply_pressure_pa(row, 0) = static_cast<float>(supply_pa);
+}
+
+void DriveHoldController::record(const control::servo::SensorView& sensors,
+                                 std::span<const double> valve, double supply_pa) noexcept {
   if (run_ == nullptr) return;
+  record_actuators(sensors, valve, supply_pa);
   const auto i = static_cast<Eigen::Index>(run_index_);
   for (int c = 0; c < channels_.count; ++c) {
     const auto& tel = law_.telemetry(channels_.table[static_cast<std::size_t>(c)]);

@@ -13,8 +13,9 @@
 //   tick(sensors, valve)  the run's command at its index, if a run plays (else the last one:
 //                         the fade-out after a run's last sample starts from it) -> the law's
 //                         tick -> a command for every valve
-//   record()              after the safety supervisor and the write: the run's response
-//                         sample (the law's estimate of each channel's table DOF); at its last
+//   record(...)           after the safety supervisor and the write: the run's response
+//                         sample (the law's estimate of each channel's table DOF) and, every
+//                         n-th sample, its actuators' (readings, J q_ref, valves); at its last
 //                         sample the run ends Completed and the law fades out to hold; a run
 //                         a stop faded out ends Stopped once back at hold. A run that ends
 //                         while a fault is latched ends Faulted.
@@ -62,7 +63,10 @@ class DriveHoldController {
   void trip(config::TripAction action) noexcept;
 
   void tick(const control::servo::SensorView& sensors, std::span<double> valve) noexcept;
-  void record() noexcept;
+  /// `sensors` and `valve` (the commands written), `supply_pa`: the tick's, for the run's
+  /// actuator record.
+  void record(const control::servo::SensorView& sensors, std::span<const double> valve,
+              double supply_pa) noexcept;
 
   /// The run being played (nullptr: none). RT thread only.
   [[nodiscard]] const PlayRun* run() const noexcept { return run_; }
@@ -70,6 +74,8 @@ class DriveHoldController {
   [[nodiscard]] std::int64_t run_index() const noexcept { return run_index_; }
 
  private:
+  void record_actuators(const control::servo::SensorView& sensors, std::span<const double> valve,
+                        double supply_pa) noexcept;
   /// Publishes the run's outcome and lets go of it (the owner may free it from then on).
   void end_run(RunOutcome outcome) noexcept;
   /// A stop was received: the run plays on through the law's fade-out.

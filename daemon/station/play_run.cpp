@@ -18,6 +18,16 @@ const char* run_outcome_name(RunOutcome o) {
   return "?";
 }
 
+ActuatorRecord::ActuatorRecord(Eigen::Index samples, int actuators, int every_n)
+    : every(std::max(every_n, 1)) {
+  const Eigen::Index rows = actuators > 0 ? (samples + every - 1) / every : 0;
+  displacement_m = Rows::Zero(rows, actuators);
+  command_m = displacement_m;
+  load_pressure_pa = displacement_m;
+  valve = displacement_m;
+  supply_pressure_pa = Rows::Zero(rows, 1);
+}
+
 PlayRun::PlayRun(std::uint32_t run_id, RunKind run_kind, Eigen::MatrixXd drive_signal,
                  const config::RigConfig& rig, RunTicket run_ticket)
     : id(run_id),
@@ -26,6 +36,8 @@ PlayRun::PlayRun(std::uint32_t run_id, RunKind run_kind, Eigen::MatrixXd drive_s
       drive_m(std::move(drive_signal)),
       drive(drive_m, rig.channels, static_cast<int>(rig.tables.size()), rig.fs_hz),
       response_g(Eigen::MatrixXd::Zero(drive_m.rows(), drive_m.cols())),
-      feedback_m(Eigen::MatrixXd::Zero(drive_m.rows(), drive_m.cols())) {}
+      feedback_m(Eigen::MatrixXd::Zero(drive_m.rows(), drive_m.cols())),
+      actuators(drive_m.rows(), rig.recording.actuator_signals ? rig.actuator_count() : 0,
+                rig.recording.actuator_every) {}
 
 }  // namespace shake::daemon

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -24,17 +25,38 @@ using control::RunKind;
 enum class RunOutcome : std::uint8_t { Pending, Completed, Stopped, Aborted, Faulted };
 const char* run_outcome_name(RunOutcome o);
 
+/// What the actuators did during a run (config `recording`), every `every`-th sample, in
+/// floats (a 16-bit ADC resolves 256 times less). Empty when not recorded.
+struct ActuatorRecord {
+  /// Rows in C order, as the run file stores them (written without a copy).
+  using Rows = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  int every = 1;
+  Rows displacement_m;      ///< rows x actuators: measured stroke
+  Rows command_m;           ///< J q_ref: the stroke the servo asked of each actuator
+  Rows load_pressure_pa;    ///< measured load pressure
+  Rows valve;               ///< valve command, -1..1 of rated flow
+  Rows supply_pressure_pa;  ///< rows x 1
+  /// Rows for `samples` at `every` for `actuators` (0: nothing recorded).
+  explicit ActuatorRecord(Eigen::Index samples = 0, int actuators = 0, int every = 1);
+  [[nodiscard]] Eigen::Index rows() const { return displacement_m.rows(); }
+  /// The rows that `samples` recorded samples filled.
+  [[nodiscard]] Eigen::Index rows_for(std::int64_t samples) const {
+    return std::min<Eigen::Index>(rows(), (samples + every - 1) / every);
+  }
+};
+
 struct PlayRun {
   PlayRun(std::uint32_t run_id, RunKind run_kind, Eigen::MatrixXd drive_m,
           const config::RigConfig& rig, RunTicket run_ticket = {});
 
   const std::uint32_t id;
   const RunKind kind;
-  const RunTicket ticket;  ///< the job's: a stop or abort since then refuses the run
-  const Eigen::MatrixXd drive_m;            ///< samples x channels, as played
+  const RunTicket ticket;         ///< the job's: a stop or abort since then refuses the run
+  const Eigen::MatrixXd drive_m;  ///< samples x channels, as played
   const control::servo::DriveBuffer drive;  ///< the same, per table DOF, with derivatives
   Eigen::MatrixXd response_g;               ///< samples x channels: table acceleration, g
   Eigen::MatrixXd feedback_m;               ///< samples x channels: table displacement, m
+  ActuatorRecord actuators;                 ///< every actuator (config `recording`)
   std::atomic<std::int64_t> progress{0};    ///< samples recorded so far
   std::atomic<RunOutcome> outcome{RunOutcome::Pending};
 

@@ -247,6 +247,7 @@ PlayResult RigSession::play(RunKind kind, const Eigen::MatrixXd& drive_m, const 
   result.samples_played = run->progress.load(std::memory_order_acquire);
   result.response_g = std::move(run->response_g);
   result.feedback_m = std::move(run->feedback_m);
+  result.actuators = std::move(run->actuators);
   return result;
 }
 

@@ -41,6 +41,7 @@ struct PlayResult {
   RunOutcome outcome = RunOutcome::Pending;
   Eigen::MatrixXd response_g;  ///< samples x channels (zeros past the point reached)
   Eigen::MatrixXd feedback_m;  ///< samples x channels
+  ActuatorRecord actuators;    ///< every actuator, when the config records them
   std::int64_t samples_played = 0;
 };
 

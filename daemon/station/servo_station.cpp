@@ -309,7 +309,7 @@ void ServoStation::operator()(const rt::TickInfo& info) noexcept {
   safety_.track(valve, info.tick, causes());
 
   // What the tick did, for the run being played and the offset being tested.
-  drive_.record();
+  drive_.record(view, valve, sensors_.supply_pressure_pa);
   open_loop_.record(info.tick, sensors_);
   push_sample(info.tick);
   publish_status(info.tick);

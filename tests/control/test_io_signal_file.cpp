@@ -5,6 +5,7 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -76,6 +77,34 @@ TEST_F(SignalFile, DoublesComeBackExactlyAndFloatsToTheirPrecision) {
   EXPECT_LE(worst, 6e-8) << "32-bit floats: 2^-24 relative";
   EXPECT_GT(worst, 0.0) << "the response is stored as 32-bit floats";
   EXPECT_EQ(signal_file_datasets(path), (std::vector<std::string>{"drive", "response"}));
+}
+
+TEST_F(SignalFile, ADatasetOfOtherColumnsAndRateAndTheRootsAttributesComeBack) {
+  const std::string path = (dir_ / "iter_2.h5").string();
+  const Eigen::MatrixXd valves = drive_.topRows(5000).leftCols(2);
+  write_signal_file(path, "iter_2", channels_, 1000.0,
+                    {{"response", "g", SampleFormat::Float32, response_},
+                     {"valve_command", "1", SampleFormat::Float32, valves, {"A1", "A2"}, 250.0}},
+                    nullptr, {{"provenance.rig", "two tables"}, {"provenance.user", "ana"}});
+  const Signals v = read_signal_file(path, "valve_command");
+  EXPECT_EQ(v.channels, (std::vector<std::string>{"A1", "A2"}));
+  EXPECT_EQ(v.fs_hz, 250.0);
+  EXPECT_EQ(v.samples.rows(), 5000);
+  EXPECT_EQ(read_signal_file(path, "response").channels, channels_);
+  const FileAttributes attrs = signal_file_attributes(path);
+  const auto has = [&](const std::string& k, const std::string& v2) {
+    return std::find(attrs.begin(), attrs.end(), std::make_pair(k, v2)) != attrs.end();
+  };
+  EXPECT_TRUE(has("provenance.rig", "two tables"));
+  EXPECT_TRUE(has("provenance.user", "ana"));
+  EXPECT_TRUE(has("schema", "shaketable.run.v1"));
+  EXPECT_TRUE(has("run", "iter_2"));
+  // A dataset whose width is not its names', or an attribute of the layout's, is refused.
+  EXPECT_THROW(write_signal_file(path, "iter_2", channels_, 1000.0,
+                                 {{"valve_command", "1", SampleFormat::Float32, valves, {"A1"}}}),
+               std::invalid_argument);
+  EXPECT_THROW(write_signal_file(path, "iter_2", channels_, 1000.0, {}, nullptr, {{"run", "x"}}),
+               std::invalid_argument);
 }
 
 TEST_F(SignalFile, IsAFractionOfTheCsvItReplaces) {

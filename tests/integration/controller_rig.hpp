@@ -79,10 +79,14 @@ class ControllerRig {
     write();
     track();
   }
+  /// The drive/hold controller's record() of this tick, as the station calls it.
+  void record(daemon::DriveHoldController& c) noexcept {
+    c.record(view(), valve(), sensors_.supply_pressure_pa);
+  }
   /// A whole tick of the drive/hold controller: tick(), then its record().
   void step(daemon::DriveHoldController& c) noexcept {
     tick(c);
-    c.record();
+    record(c);
   }
   /// A whole tick of the open-loop controller: tick(), then its record() of that tick.
   void step(daemon::OpenLoopController& c) noexcept {
@@ -108,7 +112,7 @@ class ControllerRig {
     });
     write();
     track();
-    drive.record();
+    record(drive);
     open.record(t, sensors_);
   }
   /// `seconds` of whole ticks of `controller`.

@@ -94,6 +94,51 @@ TEST(RigSession, HydraulicsOnThenAPlayRecordsTheResponse) {
   EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Off);
 }
 
+TEST(RigSession, APlayRecordsEveryActuatorAtTheConfiguredThinning) {
+  auto rig = test::shipped_rig();
+  rig.recording.actuator_every = 2;
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
+  SessionPlayer player(session, session.ticket());
+  const double amp = 0.01;
+  const Eigen::MatrixXd drive = sine_drive(rig, 2.0, amp, 2.0, 0);
+  const PlayResult r = player.play(RunKind::Play, drive, [](double) {});
+  ASSERT_EQ(r.outcome, RunOutcome::Completed);
+  const ActuatorRecord& a = r.actuators;
+  ASSERT_EQ(a.every, 2);
+  ASSERT_EQ(a.rows(), (drive.rows() + 1) / 2);
+  ASSERT_EQ(a.displacement_m.cols(), rig.actuator_count());
+  // The strokes follow the servo's command of them; the X drive moves the horizontal
+  // actuators of table 1.
+  // (Ranges: the hold pose is where the table settled, not zero.)
+  const auto range = [](const Eigen::MatrixXf& m) {
+    return (m.colwise().maxCoeff() - m.colwise().minCoeff()).maxCoeff();
+  };
+  const double follow = (a.displacement_m - a.command_m).cwiseAbs().maxCoeff();
+  const double moved = range(a.command_m.leftCols(8));
+  EXPECT_GT(moved, 0.3 * amp);
+  EXPECT_LT(follow, 0.1 * moved);
+  // Table 2's horizontal actuators stay put (its verticals rise from the hold's sag to the
+  // drive's zero, as table 1's do).
+  EXPECT_LT(range(a.command_m.rightCols(4)), 0.01 * moved);
+  EXPECT_GT(a.valve.leftCols(8).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LE(a.valve.cwiseAbs().maxCoeff(), 1.0);
+  EXPECT_GT(a.load_pressure_pa.cwiseAbs().maxCoeff(), 1e4) << "the actuators carry the table";
+  EXPECT_GT(a.supply_pressure_pa.minCoeff(), 0.9 * rig.hydraulics.supply_pressure_pa);
+  session.shutdown();
+
+  rig.recording.actuator_signals = false;
+  RigSession quiet(rig, true);
+  ASSERT_TRUE(quiet.start().ok());
+  ASSERT_EQ(quiet.hydraulics_on(quiet.ticket()).result, HydraulicsOn::Result::Reached);
+  SessionPlayer p2(quiet, quiet.ticket());
+  const PlayResult none = p2.play(RunKind::Play, drive, [](double) {});
+  ASSERT_EQ(none.outcome, RunOutcome::Completed);
+  EXPECT_EQ(none.actuators.rows(), 0) << "recording.actuator_signals: false keeps none";
+  quiet.shutdown();
+}
+
 TEST(RigSession, AnIdleVirtualTimeDaemonDoesNotAdvanceTime) {
   RigSession session(test::shipped_rig(), true);
   ASSERT_TRUE(session.start().ok());

@@ -202,7 +202,7 @@ TEST(SafetySupervisorOnRig, TheMonitorsWarningsAndATripLatchAndAreFollowedToRest
     const auto v = r.valve();
     std::copy(v.begin(), v.end(), applied.begin());
     r.track();  // s.track(valve, t, no station causes)
-    drive.record();
+    r.record(drive);
     events += drain(s);
   };
   {
@@ -263,7 +263,7 @@ void play_with_a_lying_sensor(ControllerRig& r, double amplitude_m, double hz, i
     const auto v = r.valve();
     std::copy(v.begin(), v.end(), applied.begin());
     r.track();
-    drive.record();
+    r.record(drive);
     drain(s);
   };
   r.backend().set_supply_pressure_target(cfg.hydraulics.supply_pressure_pa);
