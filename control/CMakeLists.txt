@@ -31,4 +31,4 @@ file(GLOB reference_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/refere
 list(REMOVE_ITEM reference_sources ${CMAKE_CURRENT_SOURCE_DIR}/reference/synthetic_earthquake.cpp)
 shake_fuzz_coverage(shake_control SOURCES ${reference_sources} identify/frf_csv.cpp
   identify/frf_check.cpp identify/impedance.cpp iterate/state_file.cpp io/text_file.cpp
-  io/csv_table.cpp io/shuffle_deflate.cpp io/signal_file.cpp)
+  io/csv_table.cpp io/shuffle_deflate.cpp io/signal_file.cpp io/hdf5_file.cpp)

@@ -50,6 +50,13 @@ const RunPlan& DriveIterator::next_run() {
   plan.kind = core_.next_kind();
   plan.iteration = core_.iteration();
   fft_.inverse(core_.planned_drive(), plan.drive);
+  // At rest at both ends: the fade from hold into the drive and back then moves nothing.
+  const Eigen::Index last = plan.drive.rows() - 1;
+  plan.rest_offset_m = Eigen::VectorXd::Zero(plan.drive.cols());
+  if (last > 0) {
+    plan.rest_offset_m = 0.5 * (plan.drive.row(0) + plan.drive.row(last)).transpose();
+    plan.drive.rowwise() -= plan.rest_offset_m.transpose();
+  }
   plan.limits = limits_.check(plan.drive);
   if (!plan.limits.ok()) {
     if (settings_.scale_to_limits) {
@@ -80,12 +87,12 @@ void DriveIterator::set_scale_to_limits(bool scale) {
   plan_.reset();
 }
 
-void DriveIterator::save_state(const std::string& path) const {
-  iterate::save_state(core_.state(), path);
+void DriveIterator::save_state(const std::string& path, const FileSeal* seal) const {
+  iterate::save_state(core_.state(), path, StateEncoding::Hdf5, seal);
 }
 
-void DriveIterator::load_state(const std::string& path) {
-  IterationState st = iterate::load_state(path);
+void DriveIterator::load_state(const std::string& path, const FileSeal* seal) {
+  IterationState st = iterate::load_state(path, seal);
   const auto fail = [&](const std::string& key, const std::string& message) {
     throw config::InputError(config::Diagnostic{path, 0, 0, key, message});
   };

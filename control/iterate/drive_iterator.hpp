@@ -21,14 +21,23 @@
 #include "control/signal/fft.hpp"
 #include "control/signal/spectra.hpp"
 
+namespace shake::control {
+class FileSeal;
+}
+
 namespace shake::control::iterate {
 
 struct RunPlan {
   RunKind kind = RunKind::Control;
-  int iteration = 0;     ///< k of D_k (control) or Dh_k (learning)
-  TimeSignals drive;     ///< samples x channels, m (rad for rotations), as it is to be played
-  LimitReport limits;    ///< of the unscaled drive
-  double scale = 1.0;    ///< applied to the drive (< 1 only with scale_to_limits)
+  int iteration = 0;   ///< k of D_k (control) or Dh_k (learning)
+  TimeSignals drive;   ///< samples x channels, m (rad for rotations), as it is to be played
+  LimitReport limits;  ///< of the unscaled drive
+  double scale = 1.0;  ///< applied to the drive (< 1 only with scale_to_limits)
+  /// Per channel, the constant taken off the drive so that it starts and ends at the table's
+  /// rest position (zero), m: the in-band lines of a circular drive sum to the same value at
+  /// both ends, rarely zero (6.65 mm on a Chi-Chi X record). A constant is the DC line alone,
+  /// which no method iterates and which moves no acceleration: the response is unchanged.
+  Eigen::VectorXd rest_offset_m;
   bool refused = false;  ///< a limit is exceeded and scaling was not asked for
   std::string refusal;   ///< why, naming run, channel, quantity and margin
 };
@@ -68,11 +77,12 @@ class DriveIterator {
   [[nodiscard]] const LineFlags& frozen() const { return core_.frozen(); }
   [[nodiscard]] Eigen::Index samples() const { return fft_.samples(); }
 
-  /// Atomic write of the campaign state (state_file.hpp).
-  void save_state(const std::string& path) const;
+  /// Atomic write of the campaign state (state_file.hpp: HDF5, sealed with `seal` if given).
+  void save_state(const std::string& path, const FileSeal* seal = nullptr) const;
   /// Resumes from a file written for the same reference and method; throws config::InputError
   /// naming the file and the mismatch, and leaves the iterator unchanged then.
-  void load_state(const std::string& path);
+  /// An HDF5 state must carry `seal` when one is given.
+  void load_state(const std::string& path, const FileSeal* seal = nullptr);
 
  private:
   RealFft fft_;

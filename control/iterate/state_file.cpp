@@ -1,15 +1,19 @@
 #include "control/iterate/state_file.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "config/diagnostic.hpp"
 #include "control/io/atomic_write.hpp"
+#include "control/io/file_seal.hpp"
 #include "control/io/shuffle_deflate.hpp"
 #include "control/io/text_file.hpp"
+#include "control/iterate/state_hdf5.hpp"
 
 namespace shake::control::iterate {
 
@@ -103,7 +107,14 @@ void check_enum(Reader& in, const Eigen::Array<Enum, Eigen::Dynamic, 1>& a, int 
 
 }  // namespace
 
-void save_state(const IterationState& st, const std::string& path, StateEncoding encoding) {
+void save_state(const IterationState& st, const std::string& path, StateEncoding encoding,
+                const FileSeal* seal) {
+  if (encoding == StateEncoding::Hdf5) {
+    std::string bytes = state_hdf5_image(st, path, seal != nullptr, seal ? kSealBytes : 0);
+    if (seal != nullptr) seal->seal_in_place(bytes);
+    write_file_atomically(path, bytes);
+    return;
+  }
   Writer out;
   out.raw(kMagic, sizeof(kMagic));
   out.pod(static_cast<std::uint32_t>(kStateFileVersion));
@@ -154,8 +165,16 @@ void save_state(const IterationState& st, const std::string& path, StateEncoding
   write_file_atomically(path, std::string_view(packed.data().data(), packed.data().size()));
 }
 
-IterationState load_state(const std::string& path) {
+IterationState load_state(const std::string& path, const FileSeal* seal) {
   remove_stale_temporaries(path);
+  // An HDF5 state (sealed or not) or a binary one of an earlier version, by its first bytes.
+  std::string head(kSealBytes + 8, '\0');
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(std::max<std::streamsize>(in.gcount(), 0)));
+  }
+  if (looks_like_hdf5(head) || head.rfind(kSealMagic, 0) == 0) return read_state_hdf5(path, seal);
   return parse_state(read_text_file(path, kMaxStateFileBytes), path);
 }
 

@@ -1,6 +1,12 @@
 // Writing an iteration campaign's state to disk and reading it back (daemon restarts).
 //
-// Format (version 2), native little-endian: "SHKITER\0", u32 version, u32 byte-order mark
+// The state is written in HDF5 (state_hdf5.hpp: schema shaketable.state.v1, HDF5's shuffle,
+// deflate and checksum filters, sealed as the run files are when a seal is given), which
+// MATLAB and h5py read. The binary layouts below are those of earlier campaign folders
+// (state.bin): load_state still reads them, and save_state writes them on request (Packed,
+// Raw) for the tests of that reader.
+//
+// Binary format (version 2), native little-endian: "SHKITER\0", u32 version, u32 byte-order mark
 // 0x01020304, the header (method, next run kind, counters, channels, lines), the spectra,
 // impedance and per-line arrays of IterationState in declaration order, for the secant method
 // then i32 band_lines, U, planned U and the bands' two sums, and a trailing FNV-1a
@@ -22,25 +28,32 @@
 
 #include "control/iterate/iteration_state.hpp"
 
+namespace shake::control {
+class FileSeal;
+}
+
 namespace shake::control::iterate {
 
 /// 2: the secant method; 3: its per-line fits; 4: their prior (reads 1 to 3 too: a version 2
 /// secant state resumes with no per-line correction, a version 3 one with the FRF as prior).
+/// The HDF5 state carries the same number as its `version`.
 inline constexpr unsigned kStateFileVersion = 4;
 
 /// Largest state file read (8 channels on 2^20 lines, 1.3 GB, is beyond any campaign here;
 /// 6 channels of a 60 s record at 1 kHz are ~25 MB).
 inline constexpr std::size_t kMaxStateFileBytes = std::size_t{1} << 30;
 
-enum class StateEncoding { Packed, Raw };
+enum class StateEncoding { Hdf5, Packed, Raw };
 
-/// Throws std::system_error naming the path when the file cannot be written.
+/// Throws std::system_error naming the path when the file cannot be written. An HDF5 state
+/// is sealed with `seal` when given (control/io/file_seal.hpp).
 void save_state(const IterationState& state, const std::string& path,
-                StateEncoding encoding = StateEncoding::Packed);
+                StateEncoding encoding = StateEncoding::Hdf5, const FileSeal* seal = nullptr);
 
 /// Throws config::InputError naming the file and the field for a missing, truncated, corrupt,
-/// foreign or newer-version file.
-IterationState load_state(const std::string& path);
+/// foreign or newer-version file, and an HDF5 state whose seal does not hold when `seal` is
+/// given (a binary state of an earlier version has no seal: its own checksum is checked).
+IterationState load_state(const std::string& path, const FileSeal* seal = nullptr);
 
 /// Same from the bytes of a file; `name` stands for the file in messages.
 IterationState parse_state(std::string_view bytes, const std::string& name);

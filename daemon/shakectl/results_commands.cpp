@@ -66,6 +66,9 @@ int show(const std::vector<std::string>& args) {
   for (const auto& w : s.value("identification_warnings", json::array())) {
     std::printf("coherence warning: %s\n", w.is_string() ? w.get<std::string>().c_str() : "?");
   }
+  for (const auto& w : s.value("reference_warnings", json::array())) {
+    std::printf("reference warning: %s\n", w.is_string() ? w.get<std::string>().c_str() : "?");
+  }
   std::printf("%4s %10s", "k", "table runs");
   for (const auto& c : s["channels"]) std::printf(" %9s", c.get<std::string>().c_str());
   std::printf("   relative RMSE, %%; a quiet channel (zero reference): its absolute error, g\n");
@@ -92,6 +95,21 @@ int show(const std::vector<std::string>& args) {
         {"peak_err_rel", "peak against the reference's, %"},
         {"psa_share_outside_10pct", "PSA (5 %) periods outside +-10 %, %"}};
     bool header = false;
+    // The floor the noise alone leaves (noise_check.hpp): the RMSE a channel cannot go below.
+    if (s.contains("noise_floor") && s["noise_floor"].is_array()) {
+      std::printf("last run (k = %d), beyond the control band:\n", last["k"].get<int>());
+      header = true;
+      std::printf("  %-38s", "noise floor (noise / reference RMS), %");
+      for (const auto& c : s["noise_floor"]) {
+        const json f = c.is_object() ? c.value("floor_rel", json(nullptr)) : json(nullptr);
+        if (f.is_number()) {
+          std::printf(" %8.2f", 100 * f.get<double>());
+        } else {
+          std::printf(" %8s", "quiet");
+        }
+      }
+      std::printf("\n");
+    }
     for (const auto& [key, label] : rows) {
       if (!last.contains(key) || !last[key].is_array() || last[key].empty()) continue;
       if (!header) {
@@ -193,7 +211,10 @@ int export_csv(const std::vector<std::string>& args) {
   std::vector<fs::path> files;
   if (fs::is_directory(dir)) {
     for (const auto& e : fs::directory_iterator(dir)) {
-      if (e.path().extension() == ".h5") files.push_back(e.path());
+      // Run files only: the iteration state (state.h5, level<i>_state.h5) is no signal.
+      const std::string stem = e.path().stem().string();
+      const bool state = stem == "state" || (stem.size() > 6 && stem.ends_with("_state"));
+      if (e.path().extension() == ".h5" && !state) files.push_back(e.path());
     }
   }
   if (files.empty()) throw std::runtime_error(dir.string() + ": no run files (*.h5)");

@@ -143,6 +143,35 @@ TEST(IterateDriveIterator, SecantConvergesThroughTheFftDespiteA150DegreeErrorInT
   EXPECT_LT(worst[2], 1e-6);
 }
 
+TEST(IterateDriveIterator, EveryDriveStartsAndEndsAtRestWithTheResponseUnchanged) {
+  CircularRig rig;
+  const TimeSignals r = reference(rig.fft, 3);
+  for (const auto method : {config::IterationMethod::Adaptive, config::IterationMethod::Secant,
+                            config::IterationMethod::Traditional}) {
+    config::RigConfig cfg = shipped_rig();
+    cfg.iteration.method = method;
+    DriveIterator it(cfg, r, impedance(rig.h, cplx(0.8, 0.1)));
+    double moved = 0.0;
+    for (int run = 0; run < 4; ++run) {
+      const RunPlan& plan = it.next_run();
+      ASSERT_FALSE(plan.refused) << plan.refusal;
+      const double peak = plan.drive.cwiseAbs().maxCoeff();
+      moved = std::max(moved, plan.rest_offset_m.cwiseAbs().maxCoeff() / peak);
+      for (Eigen::Index c = 0; c < kChannels; ++c) {
+        EXPECT_LT(std::abs(plan.drive(0, c)), 0.01 * peak) << "run " << run << " channel " << c;
+        EXPECT_LT(std::abs(plan.drive(kSamples - 1, c)), 0.01 * peak)
+            << "run " << run << " channel " << c;
+      }
+      // The offset is the DC line alone: the rig's response to it is nil.
+      TimeSignals offset = TimeSignals::Zero(kSamples, kChannels);
+      offset.rowwise() += plan.rest_offset_m.transpose();
+      EXPECT_LT(rig.respond(offset).cwiseAbs().maxCoeff(), 1e-12);
+      it.record_response(rig.respond(plan.drive));
+    }
+    EXPECT_GT(moved, 0.05) << "the ends of these drives were off rest before the offset";
+  }
+}
+
 TEST(IterateDriveIterator, TraditionalDivergesOnTheSameError) {
   CircularRig rig;
   const TimeSignals r = reference(rig.fft, 2);

@@ -77,11 +77,14 @@ struct Campaign {
   }
 };
 
-TEST_F(IterateStateFile, RoundTripIsExactAndTheCampaignResumes) {
+class IterateStateEncodings : public IterateStateFile,
+                              public ::testing::WithParamInterface<StateEncoding> {};
+
+TEST_P(IterateStateEncodings, RoundTripIsExactAndTheCampaignResumes) {
   Campaign c;
   c.play(4);  // control, learning, control, learning: a learning run is next-but-one
-  save_state(c.it.state(), path("state.bin"));
-  const IterationState loaded = load_state(path("state.bin"));
+  save_state(c.it.state(), path("state"), GetParam());
+  const IterationState loaded = load_state(path("state"));
   const IterationState& st = c.it.state();
   EXPECT_EQ(loaded.method, st.method);
   EXPECT_EQ(loaded.next_kind, st.next_kind);
@@ -107,6 +110,11 @@ TEST_F(IterateStateFile, RoundTripIsExactAndTheCampaignResumes) {
   // Only the target file remains: the temporary was renamed over it.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()), 1);
 }
+
+// HDF5 (what campaigns write) and the two binary layouts of earlier folders (still read).
+INSTANTIATE_TEST_SUITE_P(Every, IterateStateEncodings,
+                         ::testing::Values(StateEncoding::Hdf5, StateEncoding::Packed,
+                                           StateEncoding::Raw));
 
 TEST_F(IterateStateFile, AVersion3SecantStateResumesWithTheFrfAsItsPrior) {
   // Version 3 kept six rows of per-line fits; version 4 adds the band fit's prior (D0's gain
@@ -173,7 +181,7 @@ TEST_F(IterateStateFile, OverwritingKeepsAValidFile) {
 TEST_F(IterateStateFile, CorruptTruncatedForeignAndNewerFilesAreRefused) {
   Campaign c;
   c.play(2);
-  save_state(c.it.state(), path("good.bin"));
+  save_state(c.it.state(), path("good.bin"), StateEncoding::Packed);  // an earlier version's
   const std::vector<char> good = read(path("good.bin"));
 
   std::vector<char> flipped = good;

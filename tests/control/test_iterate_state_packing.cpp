@@ -1,4 +1,4 @@
-// The packed iteration state (state_file.hpp's StateEncoding::Packed, the default): the same
+// The packed iteration state of earlier versions (state_file.hpp's StateEncoding::Packed): the same
 // state as the raw file, a fraction of its size when lines are empty (outside the band), and
 // damaged packing named before anything is allocated from it.
 #include <gtest/gtest.h>
@@ -76,7 +76,7 @@ class StatePacking : public ::testing::Test {
 TEST_F(StatePacking, PackedIsTheRawStateInAFractionOfTheBytes) {
   const IterationState st = band_limited_state();
   save_state(st, path("raw.bin"), StateEncoding::Raw);
-  save_state(st, path("packed.bin"));
+  save_state(st, path("packed.bin"), StateEncoding::Packed);
   const auto raw = fs::file_size(path("raw.bin")), packed = fs::file_size(path("packed.bin"));
   // Drive, planned and impedance are 70 % of the raw bytes and zero outside the band; the
   // noise-like spectra (6 % of the raw bytes zeroed) keep about 90 % of theirs.
@@ -90,7 +90,7 @@ TEST_F(StatePacking, PackedIsTheRawStateInAFractionOfTheBytes) {
 }
 
 TEST_F(StatePacking, TheVersionWordSaysPackedAndWhichImage) {
-  save_state(band_limited_state(), path("packed.bin"));
+  save_state(band_limited_state(), path("packed.bin"), StateEncoding::Packed);
   const std::string bytes = read_text_file(path("packed.bin"));
   std::uint32_t version = 0;
   std::memcpy(&version, bytes.data() + 8, 4);
@@ -98,7 +98,7 @@ TEST_F(StatePacking, TheVersionWordSaysPackedAndWhichImage) {
 }
 
 TEST_F(StatePacking, ATruncatedOrDamagedPackingIsNamed) {
-  save_state(band_limited_state(), path("packed.bin"));
+  save_state(band_limited_state(), path("packed.bin"), StateEncoding::Packed);
   const std::string good = read_text_file(path("packed.bin"));
   write_file_atomically(path("short.bin"), good.substr(0, good.size() / 2));
   EXPECT_NE(error_of(path("short.bin")).find("checksum: the file is corrupt or truncated"),
@@ -112,7 +112,7 @@ TEST_F(StatePacking, ATruncatedOrDamagedPackingIsNamed) {
 }
 
 TEST_F(StatePacking, AnAnnouncedSizeBeyondAnyStateIsRefusedBeforeAllocating) {
-  save_state(band_limited_state(), path("packed.bin"));
+  save_state(band_limited_state(), path("packed.bin"), StateEncoding::Packed);
   std::string bytes = read_text_file(path("packed.bin"));
   const std::uint64_t huge = std::uint64_t{1} << 40;
   std::memcpy(bytes.data() + 16, &huge, 8);  // after magic, version word, byte-order mark
@@ -123,7 +123,7 @@ TEST_F(StatePacking, AnAnnouncedSizeBeyondAnyStateIsRefusedBeforeAllocating) {
 }
 
 TEST_F(StatePacking, AnnouncedAndPackedSizesMustAgree) {
-  save_state(band_limited_state(), path("packed.bin"));
+  save_state(band_limited_state(), path("packed.bin"), StateEncoding::Packed);
   std::string bytes = read_text_file(path("packed.bin"));
   std::uint64_t size = 0;
   std::memcpy(&size, bytes.data() + 16, 8);

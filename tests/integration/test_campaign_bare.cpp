@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "config/diagnostic.hpp"
+#include "control/iterate/state_file.hpp"
 #include "control/reference/synthetic_earthquake.hpp"
 #include "daemon/jobs/campaign.hpp"
 #include "daemon/jobs/table_player.hpp"
@@ -43,7 +44,7 @@ TEST(CampaignOnBareTables, AnAdaptiveCampaignWritesTheCampaignFolder) {
   EXPECT_GT(events, 0);
 
   for (const char* f : {"summary.json", "reference.h5", "noise.h5", "identify.h5", "frf.csv",
-                        "iter_0.h5", "learn_0.h5", "iter_3.h5", "state.bin", "campaign.json"}) {
+                        "iter_0.h5", "learn_0.h5", "iter_3.h5", "state.h5", "campaign.json"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   // The last control run ends the campaign: no learning run after it (a wasted table run).
@@ -161,8 +162,14 @@ TEST(CampaignOnBareTables, ACampaignWithLevelsResumesAtTheLevelAndRunWhereItStop
     EXPECT_EQ(o.summary.levels[0].table_runs, 3);
     EXPECT_EQ(o.summary.levels[1].table_runs, 1);
   }
-  EXPECT_TRUE(fs::exists(out / "level0_state.bin"));
-  EXPECT_TRUE(fs::exists(out / "state.bin"));
+  EXPECT_TRUE(fs::exists(out / "level0_state.h5"));
+  EXPECT_TRUE(fs::exists(out / "state.h5"));
+  // The full level's state as an earlier version wrote it (state.bin, its binary layout): a
+  // folder of that version resumes too; the lower level's HDF5 state is read as it is.
+  namespace it = control::iterate;
+  it::save_state(it::load_state((out / "state.h5").string()), (out / "state.bin").string(),
+                 it::StateEncoding::Packed);
+  fs::remove(out / "state.h5");
   std::vector<int> resumed_runs;
   SessionPlayer player(session, session.ticket());
   Campaign campaign(rig, player, [&](const std::string& kind, nlohmann::json body) {
