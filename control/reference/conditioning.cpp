@@ -89,8 +89,10 @@ void check_records(const RecordSet& records, const ConditioningSpec& spec) {
 }
 
 /// Steps 1-4 for records that share dt and length, as one multi-channel block (the resampling
-/// kernel is then evaluated once for all of them).
-TimeSignals prepare(const std::vector<const Record*>& group, const ConditioningSpec& spec) {
+/// kernel is then evaluated once for all of them); `energy` gets each record's energy after
+/// its baseline, on the similitude's time.
+TimeSignals prepare(const std::vector<const Record*>& group, const ConditioningSpec& spec,
+                    Eigen::VectorXd& energy) {
   const Record& first = *group.front();
   if (!(first.dt_s > 0.0) || first.g.size() < 2) {
     throw std::invalid_argument("condition: record " + first.source + " has no samples or no dt");
@@ -100,14 +102,18 @@ TimeSignals prepare(const std::vector<const Record*>& group, const ConditioningS
     a.col(static_cast<Eigen::Index>(c)) = group[c]->g * group[c]->scale;
   detrend(a);
   const double fs_in = std::sqrt(spec.similitude_scale) / first.dt_s;
+  energy = a.colwise().squaredNorm().transpose() / fs_in;
   if (std::abs(fs_in - spec.fs_hz) > 1e-9 * spec.fs_hz) a = resample(a, fs_in, spec.fs_hz);
   cosine_taper(a, samples(spec.taper_s, spec.fs_hz));
   return a;
 }
 
-/// Motion of every record at fs, tapered, batching records of equal dt and length.
-std::vector<Eigen::VectorXd> prepare_all(const RecordSet& records, const ConditioningSpec& spec) {
+/// Motion of every record at fs, tapered, batching records of equal dt and length; `energy`
+/// as prepare() gives it, per record.
+std::vector<Eigen::VectorXd> prepare_all(const RecordSet& records, const ConditioningSpec& spec,
+                                         std::vector<double>& energy) {
   std::vector<Eigen::VectorXd> motion(records.size());
+  energy.assign(records.size(), 0.0);
   std::vector<bool> done(records.size(), false);
   for (std::size_t i = 0; i < records.size(); ++i) {
     if (done[i]) continue;
@@ -121,9 +127,12 @@ std::vector<Eigen::VectorXd> prepare_all(const RecordSet& records, const Conditi
         done[j] = true;
       }
     }
-    const TimeSignals a = prepare(group, spec);
-    for (std::size_t k = 0; k < members.size(); ++k)
+    Eigen::VectorXd group_energy;
+    const TimeSignals a = prepare(group, spec, group_energy);
+    for (std::size_t k = 0; k < members.size(); ++k) {
       motion[members[k]] = a.col(static_cast<Eigen::Index>(k));
+      energy[members[k]] = group_energy(static_cast<Eigen::Index>(k));
+    }
   }
   return motion;
 }
@@ -141,13 +150,19 @@ Conditioned condition(const RecordSet& records, const ConditioningSpec& spec) {
   check_spec(spec);
   check_records(records, spec);
   const auto m = static_cast<Eigen::Index>(records.size());
-  const std::vector<Eigen::VectorXd> motion = prepare_all(records, spec);
+  std::vector<double> energy_in;
+  const std::vector<Eigen::VectorXd> motion = prepare_all(records, spec, energy_in);
   Conditioned out;
   Eigen::Index longest = 0;
   for (std::size_t i = 0; i < records.size(); ++i) {
     const Record& r = records[i];
     longest = std::max(longest, samples(r.delay_s, spec.fs_hz) + motion[i].size());
-    out.channels.push_back({r.channel, (r.g * r.scale).cwiseAbs().maxCoeff()});
+    ChannelSummary summary;
+    summary.channel = r.channel;
+    summary.source = r.source;
+    summary.dt_s = r.dt_s;
+    summary.raw_peak_g = (r.g * r.scale).cwiseAbs().maxCoeff();
+    out.channels.push_back(summary);
   }
   const Eigen::Index lead = samples(spec.lead_s, spec.fs_hz);
   TimeSignals a = TimeSignals::Zero(lead + longest + lead, m);
@@ -164,6 +179,9 @@ Conditioned condition(const RecordSet& records, const ConditioningSpec& spec) {
     auto& summary = out.channels[static_cast<std::size_t>(c)];
     const double peak = a.col(c).cwiseAbs().maxCoeff();
     const auto i = static_cast<std::size_t>(c);
+    const double kept = a.col(c).squaredNorm() / spec.fs_hz;  // before step 8's scaling
+    summary.energy_removed =
+        energy_in[i] > 0.0 ? std::clamp(1.0 - kept / energy_in[i], 0.0, 1.0) : 0.0;
     if (i < spec.target_peak_g.size() && spec.target_peak_g[i] > 0.0 && peak > 0.0) {
       summary.scale = spec.target_peak_g[i] / peak;
       a.col(c) *= summary.scale;
@@ -177,6 +195,24 @@ Conditioned condition(const RecordSet& records, const ConditioningSpec& spec) {
   for (std::size_t c = 0; c < vd.size(); ++c) {
     out.channels[c].pgv_mps = vd[c][0];
     out.channels[c].pgd_m = vd[c][1];
+  }
+  return out;
+}
+
+std::vector<std::string> conditioning_warnings(const Conditioned& c, const ConditioningSpec& spec) {
+  std::vector<std::string> out;
+  for (const ChannelSummary& s : c.channels) {
+    if (!(s.energy_removed > kEnergyRemovedWarnShare)) continue;
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "%s (%s): the conditioning removed %.0f %% of the record's energy (more than "
+                  "%.0f %%): the band %g-%g Hz leaves much of its motion out. Check the "
+                  "record's DT (%g s, %g Hz: a DT 10 times too small puts the motion 10 times "
+                  "higher in frequency) and the band",
+                  s.channel.c_str(), s.source.c_str(), 100.0 * s.energy_removed,
+                  100.0 * kEnergyRemovedWarnShare, spec.band_hz[0], spec.band_hz[1], s.dt_s,
+                  s.dt_s > 0.0 ? 1.0 / s.dt_s : 0.0);
+    out.emplace_back(text);
   }
   return out;
 }

@@ -40,13 +40,23 @@ struct ConditioningSpec {
 /// The band-pass of step 6: flat on [lo + lo/2, 0.9 hi], nothing outside [lo, hi].
 BandPassSpec inside_band(const std::array<double, 2>& band_hz);
 
+/// A channel whose conditioning removed more than this share of its record's energy (after
+/// the baseline) lost much of its motion: a wrong DT (a record read 10 times too fast puts
+/// its motion above the band) or a band that leaves the record's content out.
+inline constexpr double kEnergyRemovedWarnShare = 0.2;
+
 struct ChannelSummary {
   std::string channel;
+  std::string source;       ///< the record's file
+  double dt_s = 0.0;        ///< the record's sample interval
   double raw_peak_g = 0.0;  ///< as loaded (times Record::scale)
   double peak_g = 0.0;      ///< after conditioning
   double scale = 1.0;       ///< factor of step 8
   double pgv_mps = 0.0;     ///< by integration of the conditioned record
   double pgd_m = 0.0;
+  /// Share of the record's energy (integral of a^2 dt after its mean and trend, on the
+  /// similitude's time) that resampling, taper and band-pass removed, in [0, 1].
+  double energy_removed = 0.0;
 };
 
 struct Conditioned {
@@ -55,6 +65,10 @@ struct Conditioned {
 };
 
 Conditioned condition(const RecordSet& records, const ConditioningSpec& spec);
+
+/// One line per channel whose conditioning removed more than kEnergyRemovedWarnShare of its
+/// energy, naming the channel, its file, the share, the band and the record's DT.
+std::vector<std::string> conditioning_warnings(const Conditioned& c, const ConditioningSpec& spec);
 
 /// Peak |v| (m/s) and |d| (m) of every channel of an acceleration reference (g), by the
 /// trapezoidal rule from rest.

@@ -296,6 +296,9 @@ JobResult DaemonCore::Impl::run_campaign(CampaignSpec spec,
       }
       spec.reference = std::move(loaded.reference);
       spec.reference_source = loaded.source;
+      spec.reference_conditioning = std::move(loaded.conditioning);
+      spec.reference_warnings = std::move(loaded.warnings);
+      for (const auto& w : spec.reference_warnings) spdlog::warn("campaign reference: {}", w);
       if (request.frf) {
         load_rig_frf(rig, *request.frf);
         spec.frf_path = fs::absolute(*request.frf).string();

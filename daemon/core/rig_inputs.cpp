@@ -55,6 +55,31 @@ LoadedReference checked(LoadedReference out, const config::RigConfig& rig) {
   return out;
 }
 
+/// What condition() did, for the record: the steps' settings and each channel's figures.
+nlohmann::json conditioning_record(const control::Conditioned& c,
+                                   const control::ConditioningSpec& spec) {
+  nlohmann::json channels = nlohmann::json::array();
+  for (const auto& s : c.channels) {
+    channels.push_back({{"channel", s.channel},
+                        {"source", s.source},
+                        {"dt_s", s.dt_s},
+                        {"raw_peak_g", s.raw_peak_g},
+                        {"peak_g", s.peak_g},
+                        {"energy_removed", s.energy_removed}});
+  }
+  return {{"applied", true},
+          {"steps",
+           "scale, mean and trend removed, similitude time scaling, resampling, "
+           "cosine taper, lead-in/out, zero-phase band-pass, baseline correction, "
+           "target peaks"},
+          {"fs_hz", spec.fs_hz},
+          {"band_hz", spec.band_hz},
+          {"similitude_scale", spec.similitude_scale},
+          {"taper_s", spec.taper_s},
+          {"lead_s", spec.lead_s},
+          {"channels", channels}};
+}
+
 }  // namespace
 
 LoadedReference load_rig_reference(const config::RigConfig& rig, const std::string& path,
@@ -71,6 +96,8 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
       out.reference = std::move(*ready);
       out.source = path;
       out.conditioned_here = false;
+      out.conditioning = {{"applied", false},
+                          {"why", "a conditioned reference: the rig's channels at its rate"}};
       return checked(std::move(out), rig);
     }
     records = control::records_from_csv(path, names);
@@ -99,7 +126,10 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
   spec.fs_hz = rig.fs_hz;
   spec.band_hz = rig.iteration.band_hz;
   spec.lead_s = std::max(rig.iteration.lead_s, 1.0);
-  out.reference = control::condition(records, spec).reference;
+  control::Conditioned done = control::condition(records, spec);
+  out.warnings = control::conditioning_warnings(done, spec);
+  out.conditioning = conditioning_record(done, spec);
+  out.reference = std::move(done.reference);
   return checked(std::move(out), rig);
 }
 

@@ -7,8 +7,11 @@
 // (config::InputError for a bad file) whose text names the file and, where known, the line.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "config/rig_config.hpp"
 #include "control/identify/frf.hpp"
@@ -22,6 +25,10 @@ struct LoadedReference {
   bool conditioned_here = true;  ///< false: the file was a conditioned reference already
   bool fits = true;              ///< stroke, velocity, acceleration within the limits
   std::string fit_report;        ///< one line per channel
+  /// What was done to it (summary.json's provenance.reference.conditioning), and what the
+  /// conditioning warns of (control/reference/conditioning.hpp: energy it removed).
+  nlohmann::json conditioning;
+  std::vector<std::string> warnings;
 };
 
 /// A CSV maps its columns onto the rig's channels; an AT2 drives `channel` (others quiet).
@@ -30,6 +37,5 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
 
 /// An FRF CSV that fits the rig's channels and band.
 control::Frf load_rig_frf(const config::RigConfig& rig, const std::string& path);
-
 
 }  // namespace shake::daemon

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "config/diagnostic.hpp"
+#include "control/identify/coherence_gate.hpp"
 #include "control/identify/frf_check.hpp"
 #include "control/identify/frf_csv.hpp"
 #include "control/identify/frf_interpolate.hpp"
@@ -19,6 +20,7 @@
 #include "daemon/jobs/campaign_probe.hpp"
 #include "daemon/jobs/campaign_record.hpp"
 #include "daemon/jobs/identify_job.hpp"
+#include "daemon/jobs/noise_check.hpp"
 #include "daemon/jobs/provenance.hpp"
 #include "daemon/jobs/run_files.hpp"
 #include "daemon/jobs/write_check.hpp"
@@ -63,14 +65,25 @@ struct Campaign::Context {
     summary_written = true;
   }
   bool summary_written = false;  ///< a summary.json of this campaign is on disk
+  /// What every run file of the campaign keeps besides its channels: the provenance on its
+  /// root, and `rec` of the run (its first `samples`; -1: all).
+  [[nodiscard]] RunFileExtras extras(const ActuatorRecord& rec, std::int64_t samples = -1) const {
+    RunFileExtras e;
+    e.attributes = provenance_attributes(summary.provenance);
+    e.actuator_names = config::actuator_names(rig);
+    e.actuators = &rec;
+    e.samples = samples;
+    return e;
+  }
   /// Keeps the samples of a run that did not complete, and lists it in the summary.
   void keep_interrupted(const std::string& name, RunOutcome outcome, std::int64_t samples,
-                        const Eigen::MatrixXd& response_g) {
+                        const Eigen::MatrixXd& response_g, const ActuatorRecord& actuators) {
     if (samples <= 0) return;
     const std::string outcome_name = run_outcome_name(outcome);
     const std::string file = run_file_name(name + "_" + outcome_name);
     write_run_file(path(file), name + "_" + outcome_name, config::channel_names(rig), rig.fs_hz, {},
-                   Samples::Float32, response_g.topRows(samples));
+                   Samples::Float32, response_g.topRows(samples), Samples::Float32,
+                   extras(actuators, samples));
     summary.interrupted_runs.push_back({name, outcome_name, samples, file});
   }
 };
@@ -105,7 +118,38 @@ CampaignSummary new_summary(const config::RigConfig& rig, const CampaignSpec& s,
   out.metrics_band_hz = rig.iteration.band_hz;
   out.probe_hz = probe_line_hz(rig, s.reference.g.rows());
   out.provenance = provenance_now(rig, s.started_by);
+  out.provenance["reference"] = {{"source", s.reference_source},
+                                 {"conditioning", s.reference_conditioning}};
+  out.reference_warnings = s.reference_warnings;
   return out;
+}
+
+/// The FRF a campaign iterates with, for the record: where from, what it covers, and how well
+/// its coherence holds (the gate's findings: the same for a file as for an identification).
+nlohmann::json frf_record(const control::Frf& frf, const std::string& source,
+                          const std::string& path, const std::vector<std::string>& findings) {
+  double lowest = 1.0;
+  for (Eigen::Index l = 0; l < frf.f_hz.size(); ++l) {
+    if (frf.f_hz(l) < frf.band_hz[0] || frf.f_hz(l) > frf.band_hz[1]) continue;
+    lowest = std::min(lowest, frf.coherence.col(l).minCoeff());
+  }
+  return {{"source", source},
+          {"path", path},
+          {"rig", frf.rig},
+          {"fs_hz", frf.fs_hz},
+          {"segment", frf.segment},
+          {"band_hz", frf.band_hz},
+          {"lowest_coherence_in_band", lowest},
+          {"coherence_warnings", findings}};
+}
+
+/// The gate's findings on an FRF from a file, as identification would have found them.
+std::vector<std::string> coherence_findings(const control::Frf& frf, const config::RigConfig& rig) {
+  control::CoherenceGateSpec gate;
+  gate.threshold = rig.identification.coherence_min;
+  gate.band_hz = rig.identification.band_hz;
+  gate.refuse = false;
+  return control::check_coherence(frf, gate).findings;
 }
 
 /// Campaign runs' file names: level<i>_ before those of a lower level.
@@ -113,8 +157,12 @@ std::string level_prefix(std::size_t index, bool last) {
   return last ? std::string() : "level" + std::to_string(index) + "_";
 }
 
-/// The iterator state of a level: state.bin for the full level, level<i>_state.bin below it.
+/// The iterator state of a level: state.h5 for the full level, level<i>_state.h5 below it
+/// (state.bin, level<i>_state.bin: a folder of an earlier version, still resumed).
 std::string state_file_name(std::size_t index, bool last) {
+  return level_prefix(index, last) + "state.h5";
+}
+std::string legacy_state_file_name(std::size_t index, bool last) {
   return level_prefix(index, last) + "state.bin";
 }
 
@@ -262,6 +310,12 @@ CampaignOutcome Campaign::run_in(Context& ctx, const CampaignSpec& spec) {
     ctx.frf = control::load_frf_csv(*spec.frf_path);
     control::require_frf_fits_rig(ctx.frf, rig_, *spec.frf_path);
     ctx.summary = new_summary(ctx.rig, spec, "file", fs::absolute(*spec.frf_path).string());
+    ctx.summary.identification_warnings = coherence_findings(ctx.frf, rig_);
+    for (const auto& w : ctx.summary.identification_warnings) {
+      spdlog::warn("campaign {}: FRF {}: {}", spec.out_dir, *spec.frf_path, w);
+    }
+    ctx.summary.provenance["frf"] =
+        frf_record(ctx.frf, "file", ctx.summary.frf_path, ctx.summary.identification_warnings);
     if (!spec.levels.empty()) {
       for (double l : levels) ctx.summary.levels.push_back(LevelSummary{l, 0, {}, {}});
     }
@@ -270,11 +324,11 @@ CampaignOutcome Campaign::run_in(Context& ctx, const CampaignSpec& spec) {
     std::int64_t played = 0;
     NoiseRun noise = measure_noise(rig_, player_, stage, outcome, &played);
     if (outcome != RunOutcome::Completed) {
-      ctx.keep_interrupted("noise", outcome, played, noise.response_g);
+      ctx.keep_interrupted("noise", outcome, played, noise.response_g, noise.actuators);
       return finish(ctx, result_of(outcome), "noise run ended early");
     }
     write_run_file(ctx.path("noise.h5"), "noise", channels, rig_.fs_hz, {}, Samples::Float32,
-                   noise.response_g, Samples::Exact);
+                   noise.response_g, Samples::Exact, ctx.extras(noise.actuators));
     ctx.noise = noise.floor;
   } else {
     ctx.summary = new_summary(ctx.rig, spec, "identified", ctx.path("frf.csv"));
@@ -285,15 +339,20 @@ CampaignOutcome Campaign::run_in(Context& ctx, const CampaignSpec& spec) {
     IdentifyResult id = identify_rig(rig_, player_, stage);
     if (id.outcome != RunOutcome::Completed) {
       ctx.keep_interrupted(id.interrupted_stage == "noise" ? "noise" : "identify", id.outcome,
-                           id.interrupted_samples, id.interrupted_response_g);
+                           id.interrupted_samples, id.interrupted_response_g,
+                           id.interrupted_actuators);
       return finish(ctx, result_of(id.outcome), "identification ended early");
     }
     if (!id.gate.passed) return finish(ctx, CampaignResult::Fault, id.gate.message());
+    // The FRF's record first: every run file carries the provenance of the whole campaign.
+    ctx.summary.provenance["frf"] =
+        frf_record(id.frf, "identified", ctx.path("frf.csv"), id.gate.findings);
     write_run_file(ctx.path("noise.h5"), "noise", channels, rig_.fs_hz, {}, Samples::Float32,
-                   id.noise.response_g, Samples::Exact);
+                   id.noise.response_g, Samples::Exact, ctx.extras(id.noise.actuators));
     // The random excitation is not played again: 32-bit floats (its DAC is 16-bit).
     write_run_file(ctx.path("identify.h5"), "identify", channels, rig_.fs_hz,
-                   id.excitation.displacement_m, Samples::Float32, id.response_g);
+                   id.excitation.displacement_m, Samples::Float32, id.response_g, Samples::Float32,
+                   ctx.extras(id.actuators));
     ctx.frf = std::move(id.frf);
     ctx.noise = std::move(id.noise.floor);
     ctx.summary.identification_warnings = id.gate.findings;
@@ -301,7 +360,27 @@ CampaignOutcome Campaign::run_in(Context& ctx, const CampaignSpec& spec) {
     if (spec.save_frf) control::save_frf_csv(*spec.save_frf, ctx.frf);
   }
   control::save_frf_csv(ctx.path("frf.csv"), ctx.frf);  // atomically
+  check_noise_floor(ctx);
   return iterate(ctx);
+}
+
+void Campaign::check_noise_floor(Context& ctx) {
+  const auto channels =
+      noise_against_reference(ctx.noise, ctx.spec.reference, ctx.rig.iteration.band_hz);
+  json floor = json::array();
+  for (const auto& c : channels) {
+    floor.push_back({{"channel", c.channel},
+                     {"noise_rms_g", c.noise_rms_g},
+                     {"reference_rms_g", c.reference_rms_g},
+                     {"floor_rel", c.reference_rms_g > 0.0 ? json(c.floor_rel()) : json(nullptr)}});
+  }
+  ctx.summary.noise_floor = floor;
+  for (const auto& w : noise_warnings(channels, kNoiseWarnShare)) {
+    spdlog::warn("campaign {}: {}", ctx.spec.out_dir, w);
+    ctx.summary.reference_warnings.push_back(w);
+    if (events_) events_("warning", {{"text", w}});
+  }
+  ctx.write_summary();
 }
 
 CampaignOutcome Campaign::resume(const std::string& out_dir) {
@@ -377,8 +456,12 @@ CampaignOutcome Campaign::iterate(Context& ctx) {
     // Resume: a level that saved its state goes on from it (a finished lower level plays
     // nothing more); a level that had not yet saved starts from the one below.
     const std::string state = ctx.path(state_file_name(i, level.last));
+    const std::string legacy = ctx.path(legacy_state_file_name(i, level.last));
     if (fs::exists(state)) {
-      it->load_state(state);
+      const control::FileSeal seal = file_seal();
+      it->load_state(state, &seal);
+    } else if (fs::exists(legacy)) {  // an earlier version's binary state: its checksum holds it
+      it->load_state(legacy);
     } else if (lower) {
       it->carry_from(*lower, levels[i] / levels[i - 1]);
     }
@@ -435,14 +518,15 @@ std::optional<CampaignOutcome> Campaign::iterate_level(Context& ctx,
       if (events_) events_("progress", {{"stage", name}, {"fraction", f}});
     });
     if (r.outcome != RunOutcome::Completed) {
-      ctx.keep_interrupted(name, r.outcome, r.samples_played, r.response_g);
+      ctx.keep_interrupted(name, r.outcome, r.samples_played, r.response_g, r.actuators);
       return finish(ctx, result_of(r.outcome),
                     std::string("run ") + name + " " + run_outcome_name(r.outcome));
     }
     // A control drive is exact (`play` plays the last one again); a learning drive is not
     // played again.
     write_run_file(ctx.path(run_file_name(name)), name, channels, fs_hz, plan.drive,
-                   control_run ? Samples::Exact : Samples::Float32, r.response_g);
+                   control_run ? Samples::Exact : Samples::Float32, r.response_g, Samples::Float32,
+                   ctx.extras(r.actuators));
     it.record_response(r.response_g);
     if (level_summary != nullptr) level_summary->table_runs = it.table_runs();
 
@@ -462,7 +546,8 @@ std::optional<CampaignOutcome> Campaign::iterate_level(Context& ctx,
         events_("iteration", body);
       }
     }
-    it.save_state(ctx.path(state_file_name(level.index, level.last)));
+    const control::FileSeal seal = file_seal();
+    it.save_state(ctx.path(state_file_name(level.index, level.last)), &seal);
 
     if (control_run && iters.size() >= 2 &&
         iters.back().mean_rmse_rel() > kDivergenceFactor * iters.front().mean_rmse_rel()) {

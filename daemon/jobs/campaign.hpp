@@ -9,8 +9,9 @@
 //   aborted or faulted: its samples up to the end, listed in summary.json's
 //   interrupted_runs): the signals of each run, HDF5 (daemon/jobs/run_files.hpp)
 //   frf.csv              the Welch-grid FRF used (identified, or a copy of the file given)
-//   campaign.json        what was asked (for --resume);  state.bin  the iterator state
-//   (level<i>_state.bin: a lower level's, campaign --levels)
+//   campaign.json        what was asked (for --resume);  state.h5  the iterator state, HDF5
+//   (control/iterate/state_hdf5.hpp; level<i>_state.h5: a lower level's, campaign --levels;
+//   state.bin: an earlier version's, still resumed)
 // Every file is written atomically after its run, so a SIGKILL loses at most the run in
 // progress; resume() continues from the last completed run.
 #pragma once
@@ -47,6 +48,10 @@ struct CampaignSpec {
   /// level<i>_iter_<k>_*.csv, the full level's under the usual names.
   std::vector<double> levels;
   std::string started_by;  ///< the user who asked for it (summary.json's provenance)
+  /// How the reference was conditioned (rig_inputs.hpp) and what that warned of: kept in
+  /// summary.json (provenance.reference, reference_warnings).
+  nlohmann::json reference_conditioning;
+  std::vector<std::string> reference_warnings;
 };
 
 /// The levels a campaign plays: spec.levels checked (throws std::invalid_argument naming the
@@ -91,6 +96,9 @@ class Campaign {
   /// Runs `body`; when it throws after a summary was written, the summary says `failed`.
   static CampaignOutcome guarded(Context& ctx, const std::function<CampaignOutcome()>& body);
   CampaignOutcome iterate(Context& ctx);
+  /// The reference against the noise run, per channel: summary.json's noise_floor, and a
+  /// warning for each channel the noise alone keeps above kNoiseWarnShare.
+  void check_noise_floor(Context& ctx);
   /// Plays one level to its end: an outcome when the campaign ends there (the last level, or
   /// a divergence, stop or fault), nothing when the next level is due.
   std::optional<CampaignOutcome> iterate_level(Context& ctx, control::iterate::DriveIterator& it,

@@ -195,6 +195,8 @@ json to_json(const CampaignSummary& s) {
   j["table_runs_to"] = runs_to;
   if (!s.reason.empty()) j["reason"] = s.reason;
   if (!s.identification_warnings.empty()) j["identification_warnings"] = s.identification_warnings;
+  if (!s.reference_warnings.empty()) j["reference_warnings"] = s.reference_warnings;
+  if (!s.noise_floor.is_null()) j["noise_floor"] = s.noise_floor;
   if (!s.interrupted_runs.empty()) {
     json runs = json::array();
     for (const auto& r : s.interrupted_runs) {
@@ -268,6 +270,12 @@ CampaignSummary summary_of(const json& j, const std::string& path) {
   }
   s.identification_warnings = optional_field<std::vector<std::string>>(
       j, "identification_warnings", std::vector<std::string>{}, path, "");
+  s.reference_warnings = optional_field<std::vector<std::string>>(
+      j, "reference_warnings", std::vector<std::string>{}, path, "");
+  s.noise_floor = optional_field<json>(j, "noise_floor", json(), path, "");
+  if (!s.noise_floor.is_null() && !s.noise_floor.is_array()) {
+    throw config::InputError(config::Diagnostic{path, 0, 0, "noise_floor", "must be a list"});
+  }
   for (const auto& r : optional_field<json>(j, "interrupted_runs", json::array(), path, "")) {
     if (!r.is_object()) {
       throw config::InputError(

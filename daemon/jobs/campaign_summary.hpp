@@ -93,9 +93,14 @@ struct CampaignSummary {
   int requested_iterations = 0;
   std::array<double, 2> metrics_band_hz{};
   double probe_hz = 0;  ///< the run grid's line nearest iteration.probe_hz (0: not kept)
-  std::vector<IterationEntry> iterations;  ///< at full level (the last level)
-  std::vector<LevelSummary> levels;        ///< empty unless the campaign had levels
-  std::vector<std::string> identification_warnings;
+  std::vector<IterationEntry> iterations;            ///< at full level (the last level)
+  std::vector<LevelSummary> levels;                  ///< empty unless the campaign had levels
+  std::vector<std::string> identification_warnings;  ///< of the FRF used (identified or file)
+  /// What the reference's conditioning and the rig's noise floor warn of (noise_check.hpp).
+  std::vector<std::string> reference_warnings;
+  /// Per channel: {channel, noise_rms_g, reference_rms_g, floor_rel} of the noise run in the
+  /// control band (noise_check.hpp); null in folders from before it.
+  nlohmann::json noise_floor;
   std::vector<InterruptedRun> interrupted_runs;
   CampaignResult result = CampaignResult::Running;
   std::string reason;

@@ -297,6 +297,7 @@ int build(const std::vector<std::string>& args) {
         100.0 * (before - kept) / before);
   }
   // The reference at a band, as this command builds it: the fit advice builds it again so.
+  std::vector<std::string> warnings;  // of the conditioning at the band asked for
   const control::ReferenceBuilder make = [&](std::array<double, 2> band) {
     control::Reference built;
     if (a.flag("synthetic")) {
@@ -306,12 +307,15 @@ int build(const std::vector<std::string>& args) {
     } else {
       control::ConditioningSpec at = spec;
       at.band_hz = band;
-      built = control::condition(records, at).reference;
+      control::Conditioned done = control::condition(records, at);
+      if (band == spec.band_hz) warnings = control::conditioning_warnings(done, at);
+      built = std::move(done.reference);
     }
     built.g *= amplitude_scale;  // one factor for every channel: the ratios kept
     return built;
   };
   const control::Reference ref = make(spec.band_hz);
+  for (const auto& w : warnings) std::printf("warning: %s\n", w.c_str());
   const auto check = control::check_motion(ref, rig);
   std::fputs(check.report().c_str(), stdout);
   if (!check.fits()) {

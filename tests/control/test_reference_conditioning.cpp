@@ -78,6 +78,37 @@ TEST(ReferenceConditioning, ElCentroToTargetPeakBandLimitedAndAtRestAtBothEnds) 
   EXPECT_LT(above, 1e-8 * total);
 }
 
+TEST(ReferenceConditioning, ARecordReadTenTimesTooFastLosesItsEnergyAndIsWarnedOf) {
+  // El Centro as recorded keeps its energy in the 0.1-20 Hz band; with its DT 10 times too
+  // small its motion sits at 10 times the frequencies, mostly above the band.
+  RecordSet records{to_record(load_at2(kDir + "/elcentro1940_IELC180.AT2"))};
+  records[0].channel = "X1";
+  ConditioningSpec spec;
+  const Conditioned right = condition(records, spec);
+  EXPECT_LT(right.channels[0].energy_removed, 0.05) << right.channels[0].energy_removed;
+  EXPECT_TRUE(conditioning_warnings(right, spec).empty());
+
+  records[0].dt_s /= 10.0;
+  const Conditioned fast = condition(records, spec);
+  EXPECT_GT(fast.channels[0].energy_removed, kEnergyRemovedWarnShare);
+  const auto warnings = conditioning_warnings(fast, spec);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0].rfind("X1 (" + records[0].source + "): the conditioning removed ", 0), 0u)
+      << warnings[0];
+  EXPECT_NE(warnings[0].find("Check the record's DT (0.001 s, 1000 Hz"), std::string::npos)
+      << warnings[0];
+}
+
+TEST(ReferenceConditioning, TheShareRemovedIsTheEnergyOutsideTheBand) {
+  // Closed form: equal sines at 2 Hz (in band) and 60 Hz (above it): half the energy goes.
+  Record r = sine_record(0.001, 20.0, 2.0, 0.3);
+  r.g += sine_record(0.001, 20.0, 60.0, 0.3).g;
+  ConditioningSpec spec;
+  spec.taper_s = 0.0;
+  const Conditioned c = condition({r}, spec);
+  EXPECT_NEAR(c.channels[0].energy_removed, 0.5, 0.02);
+}
+
 TEST(ReferenceConditioning, SimilitudeScaleShrinksTimeBySqrtScale) {
   ConditioningSpec spec;
   spec.similitude_scale = 4.0;  // 1:4 specimen: twice as fast

@@ -17,7 +17,7 @@ namespace {
 void expect_campaign_folder(const fs::path& out, const std::string& method, int iterations,
                             const std::string& frf_source) {
   for (const char* f :
-       {"summary.json", "campaign.json", "reference.h5", "noise.h5", "frf.csv", "state.bin"}) {
+       {"summary.json", "campaign.json", "reference.h5", "noise.h5", "frf.csv", "state.h5"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   if (frf_source == "identified") {
@@ -161,6 +161,41 @@ TEST(DaemonCampaign, AWholeCampaignWithShakectl) {
   EXPECT_EQ(p["config"]["file"], d.rig());
   EXPECT_EQ(read_file(d.dir() / "camp" / "config.yaml"), read_file(d.rig()));
   EXPECT_EQ(p["config"]["sha256"], control::sha256_hex(read_file(d.rig())));
+  // The reference's and the FRF's record; the noise floor per channel against the reference.
+  EXPECT_EQ(p["reference"]["source"], (d.dir() / "ref.csv").string()) << p.dump();
+  EXPECT_EQ(p["reference"]["conditioning"]["applied"], false) << "ref.csv is conditioned";
+  EXPECT_EQ(p["frf"]["source"], "identified");
+  EXPECT_EQ(p["frf"]["coherence_warnings"],
+            summary.value("identification_warnings", json::array()));
+  ASSERT_EQ(summary["noise_floor"].size(), 6u) << summary.dump();
+  for (const auto& c : summary["noise_floor"]) {
+    EXPECT_GT(c["noise_rms_g"].get<double>(), 0.0) << c.dump();
+    EXPECT_GT(c["reference_rms_g"].get<double>(), c["noise_rms_g"].get<double>()) << c.dump();
+  }
+  // Each run file keeps what every actuator did, and the same provenance on its root.
+  for (const char* run : {"noise.h5", "identify.h5", "iter_2.h5"}) {
+    const std::string file = (d.dir() / "camp" / run).string();
+    const auto sets = control::signal_file_datasets(file);
+    for (const char* set : {"actuator_displacement", "actuator_command", "load_pressure",
+                            "valve_command", "supply_pressure"}) {
+      EXPECT_NE(std::find(sets.begin(), sets.end(), set), sets.end()) << run << " " << set;
+    }
+    const control::Signals valves = control::read_signal_file(file, "valve_command");
+    EXPECT_EQ(valves.channels.size(), 16u) << run;
+    EXPECT_EQ(valves.fs_hz, 1000.0) << run;
+    const control::FileAttributes attrs = control::signal_file_attributes(file);
+    const auto attr = [&](const std::string& key) {
+      for (const auto& [k, v] : attrs) {
+        if (k == key) return v;
+      }
+      return std::string("(missing)");
+    };
+    EXPECT_EQ(attr("provenance.software.git_revision"),
+              p["software"]["git_revision"].get<std::string>())
+        << run;
+    EXPECT_EQ(attr("provenance.config.sha256"), p["config"]["sha256"].get<std::string>()) << run;
+    EXPECT_EQ(json::parse(attr("provenance")), p) << run;
+  }
 
   // The folder read back offline.
   const auto shown =
