@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 
@@ -10,6 +11,8 @@
 #include "control/io/signal_file.hpp"
 #include "control/io/text_file.hpp"
 #include "control/metrics/response_spectrum.hpp"
+#include "control/metrics/run_metrics.hpp"
+#include "control/signal/band_pass.hpp"
 #include "control/signal/welch.hpp"
 
 namespace shake::daemon::shakectl {
@@ -77,6 +80,9 @@ Eigen::MatrixXd read_signals(const fs::path& file, const std::string& name,
   return out;
 }
 
+constexpr double kGravity = 9.80665;
+constexpr Eigen::Index kBuckets = 1500;  ///< a trace's min/max pairs: about a plot's width
+
 json to_list(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return json(std::vector<double>(v.data(), v.data() + v.size()));
 }
@@ -93,11 +99,50 @@ json rounded(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return out;
 }
 
+/// Per bucket of `v` (samples first..last of it, `buckets` of them), the bucket's start time,
+/// its least and its greatest sample: a screen-sized trace that keeps every peak (a 150 s
+/// record at 1 kHz in 1500 buckets is 4500 numbers a signal, not 150 000).
+json envelope(const Eigen::Ref<const Eigen::VectorXd>& v, double fs_hz, Eigen::Index first,
+              Eigen::Index last, Eigen::Index buckets) {
+  const Eigen::Index n = std::max<Eigen::Index>(last - first, 1);
+  buckets = std::clamp<Eigen::Index>(buckets, 1, n);
+  Eigen::VectorXd t(buckets), lo(buckets), hi(buckets);
+  for (Eigen::Index b = 0; b < buckets; ++b) {
+    const Eigen::Index a = first + b * n / buckets, e = first + (b + 1) * n / buckets;
+    const auto part = v.segment(a, std::max<Eigen::Index>(e - a, 1));
+    t(b) = static_cast<double>(a) / fs_hz;
+    lo(b) = part.minCoeff();
+    hi(b) = part.maxCoeff();
+  }
+  return {{"t_s", rounded(t)}, {"min", rounded(lo)}, {"max", rounded(hi)}};
+}
+
+/// The Arias intensity's 5 % and 95 % times of `a` (samples), as sample indices.
+std::array<Eigen::Index, 2> arias_window(const Eigen::Ref<const Eigen::VectorXd>& a) {
+  const double total = a.squaredNorm();
+  if (!(total > 0.0)) return {0, a.size()};
+  double sum = 0.0;
+  std::array<Eigen::Index, 2> out{0, a.size()};
+  bool started = false;
+  for (Eigen::Index i = 0; i < a.size(); ++i) {
+    sum += a(i) * a(i);
+    if (!started && sum >= 0.05 * total) {
+      out[0] = i;
+      started = true;
+    }
+    if (sum >= 0.95 * total) {
+      out[1] = std::max(i + 1, out[0] + 1);
+      break;
+    }
+  }
+  return out;
+}
+
 json frf_data(const fs::path& file, const std::vector<std::string>& channels) {
   const std::string path = file.string();
   if (!fs::exists(file)) throw bad(path, "", "missing from the campaign folder");
   const control::Frf frf = control::load_frf_csv(path);
-  json out = {{"f_hz", to_list(frf.f_hz)}, {"diag", json::array()}};
+  json out = {{"f_hz", to_list(frf.f_hz)}, {"band_hz", frf.band_hz}, {"diag", json::array()}};
   for (const auto& name : channels) {
     const auto o = std::find(frf.outputs.begin(), frf.outputs.end(), name);
     const auto i = std::find(frf.inputs.begin(), frf.inputs.end(), name);
@@ -106,13 +151,19 @@ json frf_data(const fs::path& file, const std::vector<std::string>& channels) {
     }
     const auto r = static_cast<Eigen::Index>(o - frf.outputs.begin());
     const auto c = static_cast<Eigen::Index>(i - frf.inputs.begin());
+    // Acceleration per commanded acceleration: |H| (g per m of drive) over w^2 / g, which
+    // takes the double integrator's w^2 rise off and leaves the servo's own dynamics (1 at
+    // low frequency for a table that follows its command).
     Eigen::VectorXd mag(frf.f_hz.size()), phase(frf.f_hz.size());
     for (Eigen::Index l = 0; l < frf.f_hz.size(); ++l) {
-      mag(l) = std::abs(frf.h[l](r, c));
-      phase(l) = std::arg(frf.h[l](r, c)) * 180.0 / M_PI;
+      const double w = 2.0 * M_PI * frf.f_hz(l);
+      mag(l) = w > 0.0 ? std::abs(frf.h[l](r, c)) * kGravity / (w * w) : 0.0;
+      // H of displacement to acceleration carries -w^2 (180 degrees): the phase of the
+      // acceleration ratio, 0 for a table that follows.
+      phase(l) = std::arg(-frf.h[l](r, c)) * 180.0 / M_PI;
     }
     out["diag"].push_back({{"channel", name},
-                           {"magnitude", rounded(mag)},
+                           {"accel_ratio", rounded(mag)},
                            {"phase_deg", rounded(phase)},
                            {"coherence", rounded(frf.coherence.row(r).transpose())}});
   }
@@ -137,7 +188,11 @@ json campaign_report_data(const std::string& dir_name) {
               std::to_string(response.rows()) + " samples, the reference " +
                   std::to_string(reference.rows()));
   }
-  const Eigen::MatrixXd error = reference - response;
+  // The error as the table counts it: the response in the control band (metrics_band_pass).
+  const auto band = summary.value("metrics_band_hz", std::array<double, 2>{0.1, 20.0});
+  const Eigen::MatrixXd in_band =
+      control::band_pass(response, fs_hz, control::metrics::metrics_band_pass(band));
+  const Eigen::MatrixXd error = reference - in_band;
   const json frf = frf_data(dir / "frf.csv", channels);
 
   control::WelchOptions welch;
@@ -153,14 +208,24 @@ json campaign_report_data(const std::string& dir_name) {
         control::metrics::pseudo_acceleration_spectrum(reference.col(c), fs_hz, periods, 0.05);
     const Eigen::VectorXd achieved =
         control::metrics::pseudo_acceleration_spectrum(response.col(c), fs_hz, periods, 0.05);
+    const Eigen::Index rows = reference.rows();
+    const auto strong = arias_window(reference.col(c));
+    json trace = {
+        {"whole",
+         {{"reference", envelope(reference.col(c), fs_hz, 0, rows, kBuckets)},
+          {"achieved", envelope(response.col(c), fs_hz, 0, rows, kBuckets)},
+          {"error", envelope(error.col(c), fs_hz, 0, rows, kBuckets)}}},
+        {"strong",
+         {{"reference", envelope(reference.col(c), fs_hz, strong[0], strong[1], kBuckets)},
+          {"achieved", envelope(response.col(c), fs_hz, strong[0], strong[1], kBuckets)}}},
+        {"arias_5_95_s",
+         {static_cast<double>(strong[0]) / fs_hz, static_cast<double>(strong[1]) / fs_hz}}};
     channels_out.push_back(
         {{"name", channels[static_cast<std::size_t>(c)]},
          {"reference_rms_g",
           std::sqrt(reference.col(c).squaredNorm() /
                     static_cast<double>(std::max<Eigen::Index>(1, reference.rows())))},
-         {"reference_g", rounded(reference.col(c))},
-         {"response_g", rounded(response.col(c))},
-         {"error_g", rounded(error.col(c))},
+         {"trace", trace},
          {"error_psd_g2_per_hz", rounded(error_psd.row(c).transpose())},
          {"reference_psd_g2_per_hz", rounded(reference_psd.row(c).transpose())},
          {"psa_target_g", rounded(target)},

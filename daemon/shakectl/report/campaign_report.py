@@ -71,21 +71,38 @@ def rmse_plots(d, out_dir, written):
     save(fig, out_dir, "rmse_table_runs.png", written)
 
 
+def envelope_plot(ax, trace, color, label, width, zorder):
+    """A min/max trace (its two bounds, filled between): the achieved broad beneath, the
+    reference thin on top, so that both show where they agree and where they part."""
+    t, lo, hi = trace["t_s"], trace["min"], trace["max"]
+    ax.fill_between(t, lo, hi, color=color, alpha=0.5, lw=0, zorder=zorder)
+    ax.plot(t, hi, lw=width, color=color, label=label, zorder=zorder)
+    ax.plot(t, lo, lw=width, color=color, zorder=zorder)
+
+
 def time_plots(d, out_dir, written):
-    fs = d["fs_hz"]
+    lo_hz, hi_hz = d["summary"].get("metrics_band_hz", [0.1, 20])
     for ch in d["channels"]:
-        n = len(ch["reference_g"])
-        t = [i / fs for i in range(n)]
-        fig, ax = figure(1200, 600, 2, 1, sharex=True)
-        ax[0][0].plot(t, ch["reference_g"], lw=0.8, label="reference")
-        ax[0][0].plot(t, ch["response_g"], lw=0.8, alpha=0.8, label="achieved")
-        ax[0][0].set(ylabel="acceleration, g",
-                     title=f"{ch['name']}: reference and achieved, iteration {d['last_k']}")
-        ax[0][0].legend(fontsize=8)
-        ax[1][0].plot(t, ch["error_g"], lw=0.8, color="tab:red")
-        ax[1][0].set(xlabel="time, s", ylabel="error, g", title="error (reference - achieved)")
-        for a in (ax[0][0], ax[1][0]):
-            a.grid(True, alpha=0.3)
+        tr = ch["trace"]
+        t0, t1 = tr["arias_5_95_s"]
+        fig = plt.figure(figsize=(1200 / DPI, 600 / DPI), dpi=DPI)
+        grid = fig.add_gridspec(2, 2, width_ratios=[3, 2])
+        whole = fig.add_subplot(grid[0, 0])
+        zoom = fig.add_subplot(grid[0, 1])
+        err = fig.add_subplot(grid[1, :], sharex=whole)
+        for ax, part in ((whole, tr["whole"]), (zoom, tr["strong"])):
+            envelope_plot(ax, part["achieved"], "tab:orange", "achieved", 2.2, 2)
+            envelope_plot(ax, part["reference"], "navy", "reference", 0.7, 3)
+            ax.set(ylabel="acceleration, g")
+            ax.grid(True, alpha=0.3)
+        whole.axvspan(t0, t1, color="0.92", zorder=0)
+        whole.set(title=f"{ch['name']}: reference and achieved, iteration {d['last_k']}")
+        whole.legend(fontsize=8, loc="upper right")
+        zoom.set(title=f"strong motion (Arias 5-95 %, {t0:.1f}-{t1:.1f} s)", xlabel="time, s")
+        envelope_plot(err, tr["whole"]["error"], "tab:red", "error", 0.8, 2)
+        err.set(xlabel="time, s", ylabel="error, g",
+                title=f"error in the control band {lo_hz:g}-{hi_hz:g} Hz (as the RMSE table)")
+        err.grid(True, alpha=0.3)
         fig.tight_layout()
         save(fig, out_dir, f"time_{ch['name']}.png", written)
 
@@ -111,23 +128,29 @@ def error_spectra(d, out_dir, written):
 
 
 def frf_plot(d, out_dir, written):
+    import numpy as np  # with matplotlib
+
     frf = d["frf"]
     f = frf["f_hz"]
+    band = frf.get("band_hz") or d["summary"].get("metrics_band_hz", [0.1, 20])
     source = d["summary"]["frf"].get("source", "file")
+    keep = [i for i, x in enumerate(f) if band[0] <= x <= band[1]]
+    fb = [f[i] for i in keep]
     fig, ax = figure(1200, 900, 3, 1, sharex=True)
     for e in frf["diag"]:
-        line, = ax[0][0].semilogy(f, e["magnitude"], lw=0.9, label=e["channel"])
-        ax[1][0].plot(f, e["phase_deg"], lw=0.9, color=line.get_color())
-        ax[2][0].plot(f, e["coherence"], lw=0.9, color=line.get_color())
-    lo, hi = d["summary"].get("metrics_band_hz", [0.1, 20])
-    ax[0][0].set(ylabel="|H_ii|, g/m",
-                 title=f"FRF used ({source}): diagonal, with the multiple coherence")
-    ax[1][0].set(ylabel="phase, degrees", ylim=(-180, 180))
-    ax[2][0].set(ylabel="coherence", ylim=(0, 1.05), xlabel="frequency, Hz",
-                 xlim=(0, min(f[-1], 1.5 * hi)))
+        line, = ax[0][0].semilogy(fb, [e["accel_ratio"][i] for i in keep], lw=0.9,
+                                  label=e["channel"])
+        phase = np.degrees(np.unwrap(np.radians([e["phase_deg"][i] for i in keep])))
+        ax[1][0].plot(fb, phase, lw=0.9, color=line.get_color())
+        ax[2][0].plot(fb, [e["coherence"][i] for i in keep], lw=0.9, color=line.get_color())
+    ax[0][0].set(ylabel="|a_table / a_command|",
+                 title=f"FRF used ({source}), diagonal as acceleration per commanded "
+                       f"acceleration, over its identified band {band[0]:g}-{band[1]:g} Hz")
+    ax[1][0].set(ylabel="phase, degrees (unwrapped)")
+    ax[2][0].set(ylabel="multiple coherence", ylim=(0, 1.05), xlabel="frequency, Hz",
+                 xlim=(band[0], band[1]))
     for a in (ax[0][0], ax[1][0], ax[2][0]):
-        a.grid(True, alpha=0.3)
-        a.axvspan(lo, hi, color="0.93", zorder=0)
+        a.grid(True, which="both", alpha=0.3)
     ax[0][0].legend(fontsize=8, ncol=3)
     fig.tight_layout()
     save(fig, out_dir, "frf.png", written)
@@ -157,6 +180,8 @@ def response_spectra(d, out_dir, written):
 
 def probe_plot(d, out_dir, written):
     s = d["summary"]
+    if s.get("method") == "secant":
+        return  # its step has no alpha_k (the model error per band is fitted instead)
     its = [e for e in s["iterations"] if "probe" in e]
     fig, ax = figure(1200, 450, 1, 3)
     if its:
@@ -186,6 +211,61 @@ def probe_plot(d, out_dir, written):
     save(fig, out_dir, "probe_line.png", written)
 
 
+CAPTIONS = {
+    "rmse_iterations.png": "Relative and absolute RMSE of each channel in the control band, per "
+                           "control iteration (k = 0 is the response to D0 = J0 R).",
+    "rmse_table_runs.png": "Relative RMSE against the table runs spent (learning runs counted, "
+                           "identification not): what a campaign costs the specimen.",
+    "error_spectra.png": "Error spectra of the last iteration against the reference's (dotted), "
+                         "Welch; grey: the control band the iteration corrects.",
+    "frf.png": "The FRF the campaign iterated with, its diagonal as table acceleration per "
+               "commanded acceleration (the double integrator's rise taken off), unwrapped "
+               "phase and multiple coherence, over its identified band.",
+    "response_spectra.png": "5 %-damped pseudo-acceleration spectra of the reference and of the "
+                            "last response, with the +-10 % band of the usual acceptance check.",
+    "probe_line.png": "The complex gain alpha_k and the impedance diagonal at the probe line, "
+                      "per iteration (the paper's Figs. 15-17).",
+}
+
+
+def caption(name):
+    if name.startswith("time_"):
+        ch = name[len("time_"):-len(".png")]
+        return (f"{ch}: reference (thin, dark) over achieved (broad, orange), min/max envelopes over the "
+                f"whole record and over its strong motion (Arias 5-95 %, shaded on the left); "
+                f"below, the error in the control band, the one the RMSE table counts.")
+    return CAPTIONS.get(name, name)
+
+
+def items(title, lines):
+    if not lines:
+        return f"<h2>{html.escape(title)}</h2><p>none</p>"
+    return (f"<h2>{html.escape(title)}</h2><ul>" +
+            "".join(f"<li>{html.escape(str(w))}</li>" for w in lines) + "</ul>")
+
+
+def last_run_table(d):
+    s = d["summary"]
+    last = s["iterations"][-1]
+    rows = [("band-limited relative RMSE, %", last.get("rmse_rel")),
+            ("broadband relative RMSE, %", last.get("rmse_rel_broadband")),
+            ("peak against the reference's, %", last.get("peak_err_rel")),
+            ("PSA (5 %) periods outside +-10 %, %", last.get("psa_share_outside_10pct"))]
+    floor = s.get("noise_floor")
+    if isinstance(floor, list) and floor:
+        rows.append(("noise floor (noise / reference RMS), %",
+                     [c.get("floor_rel") for c in floor]))
+    out = ["<table><tr><th></th>" +
+           "".join(f"<th>{html.escape(c['name'])}</th>" for c in d["channels"]) + "</tr>"]
+    for label, values in rows:
+        if not isinstance(values, list):
+            continue
+        cells = "".join(f"<td>{100 * v:+.1f}</td>" if isinstance(v, (int, float)) else
+                        "<td>quiet</td>" for v in values)
+        out.append(f"<tr><th>{html.escape(label)}</th>{cells}</tr>")
+    return "".join(out) + "</table>"
+
+
 def page(d, out_dir, written):
     s = d["summary"]
     names = [c["name"] for c in d["channels"]]
@@ -199,32 +279,45 @@ def page(d, out_dir, written):
                 cells.append(f"{100 * e['rmse_rel'][c]:.1f} % ({e['rmse_abs_g'][c]:.4f} g)")
         rows.append(f"<tr><td>{e['k']}</td><td>{e['table_runs']}</td>" +
                     "".join(f"<td>{x}</td>" for x in cells) + "</tr>")
-    warnings = s.get("identification_warnings", [])
-    warn_html = ("<ul>" + "".join(f"<li>{html.escape(w)}</li>" for w in warnings) + "</ul>"
-                 if warnings else "<p>none</p>")
+    runs_to = s.get("table_runs_to", {})
+    reach = ", ".join(f"{t}: {runs_to.get(t) if runs_to.get(t) is not None else 'not reached'}"
+                      for t in ("10%", "5%", "3%"))
+    prov = s.get("provenance") or {}
+    soft = prov.get("software", {})
     images = []
     for name in written:
         with open(os.path.join(out_dir, name), "rb") as f:
             data = base64.b64encode(f.read()).decode("ascii")
         images.append(f'<figure><img alt="{name}" src="data:image/png;base64,{data}">'
-                      f"<figcaption>{name}</figcaption></figure>")
+                      f"<figcaption><b>{html.escape(name)}</b>: "
+                      f"{html.escape(caption(name))}</figcaption></figure>")
     reason = f" ({html.escape(s['reason'])})" if s.get("reason") else ""
+    ref_source = (prov.get("reference") or {}).get("source", s.get("reference", {}).get("source", ""))
     text = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>Campaign {html.escape(d['folder'])}</title>
 <style>body{{font-family:sans-serif;margin:2em;max-width:1250px}}
 table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 8px;text-align:right}}
-img{{max-width:100%}}figure{{margin:1em 0}}</style></head><body>
+img{{max-width:100%}}figure{{margin:1em 0}}figcaption{{color:#333;font-size:90%}}</style>
+</head><body>
 <h1>Campaign report</h1>
 <p>{html.escape(d['folder'])}: method {html.escape(s['method'])}, FRF
 {html.escape(s['frf'].get('source', ''))} {html.escape(s['frf'].get('path', ''))},
 result <b>{html.escape(s.get('result', ''))}</b>{reason}; {len(s['iterations'])} control runs,
-reference {html.escape(str(s.get('reference', {}).get('source', '')))}.</p>
+reference {html.escape(str(ref_source))}.</p>
+<p id="provenance">Started {html.escape(str(prov.get('started_utc', 'unknown')))} on
+{html.escape(str(prov.get('host', 'unknown')))} by {html.escape(str(prov.get('user', 'unknown')))};
+rig {html.escape(str(prov.get('rig', 'unknown')))}; {html.escape(str(soft.get('name', 'shaketable')))}
+{html.escape(str(soft.get('version', 'unknown')))} (git {html.escape(str(soft.get('git_revision', 'unknown')))}).</p>
+<p id="runs-to">Table runs to reach a worst channel of 10 / 5 / 3 %: {html.escape(reach)}.</p>
 <h2>RMSE per channel (control band)</h2>
 <p>Relative to the reference RMS, with the absolute error; a quiet channel (zero reference)
 shows its absolute error only.</p>
 <table><tr><th>k</th><th>table runs</th>{''.join(f'<th>{html.escape(n)}</th>' for n in names)}</tr>
 {''.join(rows)}</table>
-<h2>Identification: coherence warnings</h2>{warn_html}
+<h2>The last run beyond the control band</h2>
+{last_run_table(d)}
+{items("Identification: coherence warnings of the FRF used", s.get("identification_warnings", []))}
+{items("Reference warnings (conditioning, noise floor)", s.get("reference_warnings", []))}
 <h2>Plots</h2>
 {''.join(images)}
 </body></html>
