@@ -10,6 +10,7 @@ packages=(cmake g++ ninja-build pkg-config libeigen3-dev libfftw3-dev libcomedi-
           libhdf5-dev zlib1g-dev  # campaign run files (HDF5), compressed iteration state
           python3-matplotlib  # shakectl report
           python3-h5py  # tests: h5py reads the campaign's run files
+          chromium  # tests: the campaign report in a real browser (headless)
           clang-14 libclang-rt-14-dev llvm-14  # fuzz stage: libFuzzer, llvm-symbolizer
           dpkg-dev lintian mmdebstrap)  # the Debian package: shlibdeps, lintian, install test
 

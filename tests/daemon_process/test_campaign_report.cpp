@@ -7,6 +7,9 @@
 #include <cstdint>
 #include <fstream>
 #include <map>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "config/diagnostic.hpp"
 #include "control/io/signal_file.hpp"
@@ -141,6 +144,40 @@ TEST_F(CampaignReport, EveryPlotIsMadeAtItsSizeAndThePageHoldsThemAll) {
   }
   EXPECT_EQ(page.find("http"), std::string::npos) << "the page needs no network";
   EXPECT_NE(page.find("Identification: coherence warnings"), std::string::npos);
+  // Every figure says what it shows; the page says when, where, with what, and how fast.
+  std::size_t captions = 0;
+  for (auto at = page.find("<figcaption><b>"); at != std::string::npos;
+       at = page.find("<figcaption><b>", at + 1)) {
+    const auto end = page.find("</figcaption>", at);
+    EXPECT_GT(end - at, 80u) << page.substr(at, end - at) << ": a caption is a sentence";
+    ++captions;
+  }
+  EXPECT_EQ(captions, expected.size());
+  const json s0 = json::parse(read_file(campaign() / "summary.json"));
+  const json& prov = s0["provenance"];
+  for (const std::string& v :
+       {prov["started_utc"].get<std::string>(), prov["rig"].get<std::string>(),
+        prov["software"]["version"].get<std::string>(),
+        prov["software"]["git_revision"].get<std::string>()}) {
+    EXPECT_NE(page.find(v), std::string::npos) << v << " is not on the page";
+  }
+  EXPECT_NE(page.find("Table runs to reach a worst channel of 10 / 5 / 3 %: 10%: "),
+            std::string::npos);
+  for (const char* row :
+       {"broadband relative RMSE, %", "peak against the reference&#x27;s, %",
+        "PSA (5 %) periods outside +-10 %, %", "noise floor (noise / reference RMS), %"}) {
+    EXPECT_NE(page.find(row), std::string::npos) << row;
+  }
+  // The data the plots are drawn from is screen-sized: min/max envelopes of 1500 buckets a
+  // trace, whatever the record's length (a 150 s record at 1 kHz once made 30 MB).
+  const json data = json::parse(read_file(out / "report_data.json"));
+  for (const auto& ch : data["channels"]) {
+    EXPECT_LE(ch["trace"]["whole"]["achieved"]["max"].size(), 1500u);
+    EXPECT_LE(ch["trace"]["strong"]["reference"]["min"].size(), 1500u);
+    const auto window = ch["trace"]["arias_5_95_s"];
+    EXPECT_LT(window[0].get<double>(), window[1].get<double>());
+  }
+  EXPECT_LT(fs::file_size(out / "report_data.json"), 3'000'000u);
   // The probe line the plots need is in summary.json: alpha_k and diag J_k per entry.
   const json s = json::parse(read_file(campaign() / "summary.json"));
   EXPECT_NEAR(s["probe_hz"].get<double>(), 14.947,
@@ -151,6 +188,70 @@ TEST_F(CampaignReport, EveryPlotIsMadeAtItsSizeAndThePageHoldsThemAll) {
     EXPECT_EQ(e["probe"]["impedance_diag"].size(), 6u);
   }
   EXPECT_NE(s["iterations"][1]["probe"]["alpha"], json({0.0, 0.0})) << "the step's alpha_1";
+}
+
+/// What headless Chromium (Debian's) made of a page: the body's data-figures ("12 of 12",
+/// the page's own count of decoded figures) and every console line (a console message or an
+/// uncaught error: Chromium logs both as CONSOLE).
+struct BrowserLoad {
+  int exit_code = -1;
+  std::string figures;
+  std::vector<std::string> console;
+  std::string log;
+};
+
+BrowserLoad load_in_chromium(const fs::path& page, const fs::path& work) {
+  BrowserLoad out;
+  fs::create_directories(work);
+  const fs::path dom = work / "dom.html", log = work / "chromium.log";
+  // No sandbox: the tests may run as root, where Chromium refuses its sandbox. The file is
+  // all the page needs; the profile stays in the test's folder.
+  // In parentheses: run_process adds its own 2>&1, which must not take the log's place.
+  const std::string command =
+      "(timeout 120 chromium --headless --no-sandbox --disable-gpu --no-first-run "
+      "--disable-background-networking --disable-extensions --enable-logging=stderr --v=0 "
+      "--user-data-dir=" +
+      (work / "profile").string() + " --virtual-time-budget=10000 --dump-dom file://" +
+      page.string() + " > " + dom.string() + " 2> " + log.string() + ")";
+  out.exit_code = run_process(command).exit_code;
+  const std::string text = read_file(dom);
+  const std::string key = "data-figures=\"";
+  if (const auto at = text.find(key); at != std::string::npos) {
+    out.figures = text.substr(at + key.size(), text.find('"', at + key.size()) - at - key.size());
+  }
+  out.log = read_file(log);
+  std::istringstream lines(out.log);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find(":CONSOLE") != std::string::npos) out.console.push_back(line);
+  }
+  return out;
+}
+
+TEST_F(CampaignReport, HeadlessChromiumLoadsEveryFigureWithNoConsoleError) {
+  if (!fs::exists("/usr/bin/chromium")) {
+    FAIL() << "chromium is not installed (.ci/install-deps.sh installs it): the test of the "
+              "report in a real browser cannot run";
+  }
+  const fs::path dir = copy_of_campaign("browser");
+  ASSERT_EQ(report(dir).exit_code, 0);
+  const fs::path page = dir / "report" / "index.html";
+  const BrowserLoad good = load_in_chromium(page, dir / "good");
+  ASSERT_EQ(good.exit_code, 0) << good.log;
+  EXPECT_EQ(good.figures, "12 of 12") << good.log;
+  EXPECT_TRUE(good.console.empty()) << good.console.front();
+
+  // The same checks catch a figure that does not decode and a script error.
+  std::string broken = read_file(page);
+  const auto image = broken.find("base64,") + 7;
+  broken.replace(image, 64, std::string(64, '!'));
+  const auto end = broken.rfind("</body>");
+  broken.insert(end, "<script>undefined_function();</script>");
+  std::ofstream(dir / "report" / "broken.html") << broken;
+  const BrowserLoad bad = load_in_chromium(dir / "report" / "broken.html", dir / "bad");
+  EXPECT_EQ(bad.figures, "11 of 12") << bad.log;
+  ASSERT_EQ(bad.console.size(), 1u) << bad.log;
+  EXPECT_NE(bad.console[0].find("undefined_function is not defined"), std::string::npos)
+      << bad.console[0];
 }
 
 TEST_F(CampaignReport, AMissingRunFileIsNamedAndNoReportIsMade) {

@@ -320,6 +320,17 @@ shows its absolute error only.</p>
 {items("Reference warnings (conditioning, noise floor)", s.get("reference_warnings", []))}
 <h2>Plots</h2>
 {''.join(images)}
+<script>
+// How many figures the browser decoded, on the body (data-figures="12 of 12"): what the
+// browser test reads. Inline, like everything on the page: it opens with no network.
+window.addEventListener("load", function () {{
+  var images = document.images, decoded = 0;
+  for (var i = 0; i < images.length; i++) {{
+    if (images[i].complete && images[i].naturalWidth > 0) decoded++;
+  }}
+  document.body.setAttribute("data-figures", decoded + " of " + images.length);
+}});
+</script>
 </body></html>
 """
     path = os.path.join(out_dir, "index.html")
