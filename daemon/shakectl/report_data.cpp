@@ -4,15 +4,18 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
 #include <filesystem>
 
 #include "config/diagnostic.hpp"
 #include "control/identify/frf_csv.hpp"
+#include "control/identify/frf_interpolate.hpp"
 #include "control/io/signal_file.hpp"
 #include "control/io/text_file.hpp"
 #include "control/metrics/response_spectrum.hpp"
 #include "control/metrics/run_metrics.hpp"
 #include "control/signal/band_pass.hpp"
+#include "control/signal/fft.hpp"
 #include "control/signal/welch.hpp"
 
 namespace shake::daemon::shakectl {
@@ -170,6 +173,64 @@ json frf_data(const fs::path& file, const std::vector<std::string>& channels) {
   return out;
 }
 
+/// The model error the last control run measures, per line of the control band: the scalar
+/// g with y = g u in the least-squares sense over all channels, y the run's response and u what
+/// the FRF used says its drive gives (H D); 1 where the FRF is right. Eq. 13's radius
+/// |1 - alpha g| of the fixed real gain alpha: above 1 the traditional iteration with that gain
+/// diverges at the line. Lines where the drive is 1000 times below its strongest line are left
+/// out (g is the noise's there).
+json model_error_data(const fs::path& dir, const json& summary,
+                      const std::vector<std::string>& channels, double fs_hz,
+                      const std::string& frf_path) {
+  const int k = summary["iterations"].back()["k"].get<int>();
+  const fs::path run = dir / ("iter_" + std::to_string(k) + ".h5");
+  const Eigen::MatrixXd drive = read_signals(run, "drive", channels, fs_hz);
+  const Eigen::MatrixXd response = read_signals(run, "response", channels, fs_hz);
+  if (response.rows() != drive.rows()) {
+    throw bad(run.string(), "", "its drive and response differ in length");
+  }
+  const control::Frf frf = control::load_frf_csv(frf_path);
+  const Eigen::Index n = drive.rows();
+  control::RealFft fft(n, drive.cols());
+  control::Spectra d, c;
+  fft.forward(drive, d);
+  fft.forward(response, c);
+  const control::LineMatrices h = control::interpolate_frf(frf, n, fs_hz);
+  const auto band = summary.value("metrics_band_hz", std::array<double, 2>{0.1, 20.0});
+  const double alpha = summary.value("gain", 0.5);
+  std::vector<Eigen::Index> lines;
+  std::vector<double> strength;
+  for (Eigen::Index l = 0; l < d.cols(); ++l) {
+    const double fl = control::line_frequency_hz(l, n, fs_hz);
+    if (fl < band[0] || fl > band[1]) continue;
+    lines.push_back(l);
+    strength.push_back((h[l] * d.col(l)).squaredNorm());
+  }
+  const double strongest =
+      strength.empty() ? 0.0 : *std::max_element(strength.begin(), strength.end());
+  std::vector<double> f, g_abs, g_deg, radius;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (!(strength[i] > 1e-6 * strongest)) continue;  // |u| 1000 times below the strongest
+    const Eigen::Index l = lines[i];
+    const Eigen::VectorXcd u = h[l] * d.col(l);
+    const std::complex<double> g = u.dot(c.col(l)) / strength[i];  // u^H y / u^H u
+    f.push_back(control::line_frequency_hz(l, n, fs_hz));
+    g_abs.push_back(std::abs(g));
+    g_deg.push_back(std::arg(g) * 180.0 / M_PI);
+    radius.push_back(std::abs(1.0 - alpha * g));
+  }
+  const auto list = [](const std::vector<double>& v) {
+    return rounded(
+        Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())));
+  };
+  return {{"run", k},
+          {"alpha", alpha},
+          {"f_hz", list(f)},
+          {"gain", list(g_abs)},
+          {"phase_deg", list(g_deg)},
+          {"radius", list(radius)}};
+}
+
 }  // namespace
 
 json campaign_report_data(const std::string& dir_name) {
@@ -231,19 +292,21 @@ json campaign_report_data(const std::string& dir_name) {
          {"psa_target_g", rounded(target)},
          {"psa_achieved_g", rounded(achieved)}});
   }
-  return {{"folder", fs::absolute(dir).string()},
-          {"summary", summary},
-          {"last_k", last_k},
-          {"fs_hz", fs_hz},
-          {"psd_f_hz",
-           to_list(Eigen::VectorXd::LinSpaced(error_psd.cols(), 0.0,
-                                              static_cast<double>(error_psd.cols() - 1) * fs_hz /
-                                                  static_cast<double>(welch.segment)))},
-          {"psd_segment", welch.segment},
-          {"periods_s", to_list(periods)},
-          {"damping", 0.05},
-          {"frf", frf},
-          {"channels", channels_out}};
+  return {
+      {"folder", fs::absolute(dir).string()},
+      {"summary", summary},
+      {"last_k", last_k},
+      {"fs_hz", fs_hz},
+      {"psd_f_hz",
+       to_list(Eigen::VectorXd::LinSpaced(error_psd.cols(), 0.0,
+                                          static_cast<double>(error_psd.cols() - 1) * fs_hz /
+                                              static_cast<double>(welch.segment)))},
+      {"psd_segment", welch.segment},
+      {"periods_s", to_list(periods)},
+      {"damping", 0.05},
+      {"frf", frf},
+      {"model_error", model_error_data(dir, summary, channels, fs_hz, (dir / "frf.csv").string())},
+      {"channels", channels_out}};
 }
 
 }  // namespace shake::daemon::shakectl

@@ -4,6 +4,8 @@
 // file gets a message that names it, and no report.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <map>
@@ -130,7 +132,8 @@ TEST_F(CampaignReport, EveryPlotIsMadeAtItsSizeAndThePageHoldsThemAll) {
   std::map<std::string, std::pair<std::uint32_t, std::uint32_t>> expected = {
       {"rmse_iterations.png", {1200, 450}},   {"rmse_table_runs.png", {800, 450}},
       {"error_spectra.png", {1000, 600}},     {"frf.png", {1200, 900}},
-      {"response_spectra.png", {1200, 1200}}, {"probe_line.png", {1200, 450}}};
+      {"response_spectra.png", {1200, 1200}}, {"probe_line.png", {1200, 450}},
+      {"model_error.png", {1200, 600}}};
   for (const char* c : {"X1", "Y1", "Z1", "X2", "Y2", "Z2"}) {
     expected[std::string("time_") + c + ".png"] = {1200, 600};
   }
@@ -237,7 +240,7 @@ TEST_F(CampaignReport, HeadlessChromiumLoadsEveryFigureWithNoConsoleError) {
   const fs::path page = dir / "report" / "index.html";
   const BrowserLoad good = load_in_chromium(page, dir / "good");
   ASSERT_EQ(good.exit_code, 0) << good.log;
-  EXPECT_EQ(good.figures, "12 of 12") << good.log;
+  EXPECT_EQ(good.figures, "13 of 13") << good.log;
   EXPECT_TRUE(good.console.empty()) << good.console.front();
 
   // The same checks catch a figure that does not decode and a script error.
@@ -248,10 +251,49 @@ TEST_F(CampaignReport, HeadlessChromiumLoadsEveryFigureWithNoConsoleError) {
   broken.insert(end, "<script>undefined_function();</script>");
   std::ofstream(dir / "report" / "broken.html") << broken;
   const BrowserLoad bad = load_in_chromium(dir / "report" / "broken.html", dir / "bad");
-  EXPECT_EQ(bad.figures, "11 of 12") << bad.log;
+  EXPECT_EQ(bad.figures, "12 of 13") << bad.log;
   ASSERT_EQ(bad.console.size(), 1u) << bad.log;
   EXPECT_NE(bad.console[0].find("undefined_function is not defined"), std::string::npos)
       << bad.console[0];
+}
+
+/// The median of `values` at the lines of `f_hz` in [lo, hi].
+double median_in(const json& f_hz, const json& values, double lo, double hi) {
+  std::vector<double> v;
+  for (std::size_t i = 0; i < f_hz.size(); ++i) {
+    const double f = f_hz[i].get<double>();
+    if (f >= lo && f <= hi) v.push_back(values[i].get<double>());
+  }
+  if (v.empty()) return std::nan("");
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+TEST_F(CampaignReport, TheModelErrorIsOneForTheFrfTheRigGaveAndShowsAPhaseFlip) {
+  // The campaign's FRF was identified on this rig: g = 1 over the band, Eq. 13's radius
+  // |1 - 0.5 g| = 0.5.
+  const fs::path dir = copy_of_campaign("model_error");
+  ASSERT_EQ(report(dir).exit_code, 0);
+  const json m = json::parse(read_file(dir / "report" / "report_data.json"))["model_error"];
+  EXPECT_NEAR(median_in(m["f_hz"], m["gain"], 2.0, 18.0), 1.0, 0.05) << m.dump();
+  EXPECT_NEAR(median_in(m["f_hz"], m["radius"], 2.0, 18.0), 0.5, 0.05);
+  EXPECT_NEAR(median_in(m["f_hz"], m["phase_deg"], 2.0, 18.0), 0.0, 5.0);
+  // The same run against an FRF turned by 180 degrees on 5-15 Hz: there the model is wrong by
+  // -1 (|arg g| = 180), the radius 1.5, and a fixed gain diverges.
+  const fs::path frf = dir / "frf.csv";
+  ASSERT_EQ(run_process(std::string(SHAKECTL) + " frf perturb " + frf.string() + " " +
+                        frf.string() + " --phase-deg 180 --band 5:15")
+                .exit_code,
+            0);
+  fs::remove_all(dir / "report");
+  ASSERT_EQ(report(dir).exit_code, 0);
+  const json w = json::parse(read_file(dir / "report" / "report_data.json"))["model_error"];
+  std::vector<double> flipped;
+  for (const auto& p : w["phase_deg"]) flipped.push_back(std::abs(p.get<double>()));
+  json abs_phase = flipped;
+  EXPECT_NEAR(median_in(w["f_hz"], abs_phase, 6.0, 14.0), 180.0, 5.0) << w.dump();
+  EXPECT_NEAR(median_in(w["f_hz"], w["radius"], 6.0, 14.0), 1.5, 0.05);
+  EXPECT_NEAR(median_in(w["f_hz"], w["radius"], 16.0, 18.0), 0.5, 0.05) << "outside it, as before";
 }
 
 TEST_F(CampaignReport, AMissingRunFileIsNamedAndNoReportIsMade) {

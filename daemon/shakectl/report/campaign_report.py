@@ -156,6 +156,30 @@ def frf_plot(d, out_dir, written):
     save(fig, out_dir, "frf.png", written)
 
 
+def model_error_plot(d, out_dir, written):
+    m = d.get("model_error")
+    if not m or not m["f_hz"]:
+        return  # no line of the band carries drive
+    fig, ax = figure(1200, 600, 2, 1, sharex=True)
+    ax[0][0].plot(m["f_hz"], m["gain"], lw=0.8, label="|g|")
+    ax[0][0].plot(m["f_hz"], m["radius"], lw=0.8, color="tab:red",
+                  label=f"Eq. 13 radius |1 - alpha g|, alpha = {m['alpha']:g}")
+    ax[0][0].axhline(1.0, color="0.3", lw=0.8, ls="--")
+    ax[0][0].set(ylabel="gain, radius",
+                 title=f"model error g that run k = {m['run']} measures against the FRF used "
+                       f"(1: the FRF is right; radius above 1: a fixed gain diverges there)")
+    ax[0][0].legend(fontsize=8)
+    ax[1][0].plot(m["f_hz"], m["phase_deg"], lw=0.8)
+    ax[1][0].axhline(90, color="0.3", lw=0.8, ls="--")
+    ax[1][0].axhline(-90, color="0.3", lw=0.8, ls="--")
+    ax[1][0].set(xlabel="frequency, Hz", ylabel="arg g, degrees", ylim=(-180, 180))
+    for a in ax[0]:
+        a.grid(True, alpha=0.3)
+    ax[1][0].grid(True, alpha=0.3)
+    fig.tight_layout()
+    save(fig, out_dir, "model_error.png", written)
+
+
 def response_spectra(d, out_dir, written):
     chans = d["channels"]
     rows = math.ceil(len(chans) / 2)
@@ -221,6 +245,11 @@ CAPTIONS = {
     "frf.png": "The FRF the campaign iterated with, its diagonal as table acceleration per "
                "commanded acceleration (the double integrator's rise taken off), unwrapped "
                "phase and multiple coherence, over its identified band.",
+    "model_error.png": "The model error g per line of the control band: the last control run's "
+                       "response against what the FRF used predicts of its drive (1: the FRF "
+                       "is right), and Eq. 13's "
+                       "radius |1 - alpha g| of a fixed real gain: above 1 (beyond 90 degrees "
+                       "of phase error), the traditional iteration diverges at that line.",
     "response_spectra.png": "5 %-damped pseudo-acceleration spectra of the reference and of the "
                             "last response, with the +-10 % band of the usual acceptance check.",
     "probe_line.png": "The complex gain alpha_k and the impedance diagonal at the probe line, "
@@ -350,6 +379,7 @@ def main():
     time_plots(d, out_dir, written)
     error_spectra(d, out_dir, written)
     frf_plot(d, out_dir, written)
+    model_error_plot(d, out_dir, written)
     response_spectra(d, out_dir, written)
     probe_plot(d, out_dir, written)
     page(d, out_dir, written)
