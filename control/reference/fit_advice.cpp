@@ -29,22 +29,35 @@ bool fits_at(const ReferenceBuilder& build, const config::RigConfig& rig,
 
 std::string FitAdvice::report() const {
   char line[300];
-  std::string out;
   std::snprintf(line, sizeof line,
-                "fits with every channel scaled by %#.2g (--amplitude-scale %#.2g: the ratios "
-                "between channels kept, %.0f %% margin)",
+                "every channel scaled by %#.2g (--amplitude-scale %#.2g: the ratios between "
+                "channels kept, %.0f %% margin)",
                 amplitude_scale, amplitude_scale, 100.0 * margin);
-  out += line;
-  if (high_pass_hz > 0.0) {
-    std::snprintf(line, sizeof line, " or with a high-pass at %.2f Hz (--band %.2f:%g)",
-                  high_pass_hz, high_pass_hz, high_band_hz);
-    out += line;
+  std::string scale = line;
+  if (!scale_into_noise.empty()) {
+    std::string names;
+    for (const auto& n : scale_into_noise) names += (names.empty() ? "" : ", ") + n;
+    scale += ", which puts " + names +
+             " within the measured noise (the relative RMSE the "
+             "noise alone leaves)";
   }
-  return out + "\n";
+  std::string high_pass;
+  if (high_pass_hz > 0.0) {
+    std::snprintf(line, sizeof line, "a high-pass at %.2f Hz (--band %.2f:%g)", high_pass_hz,
+                  high_pass_hz, high_band_hz);
+    high_pass = line;
+  }
+  if (high_pass.empty()) return "fits with " + scale + "\n";
+  if (!scale_into_noise.empty()) {
+    return "fits with " + high_pass +
+           ", which keeps every channel above the noise floor, or with " + scale + "\n";
+  }
+  return "fits with " + scale + " or with " + high_pass + "\n";
 }
 
 FitAdvice advise_fit(const MotionCheck& check, const config::RigConfig& rig,
-                     const ReferenceBuilder& build, std::array<double, 2> band_hz, double margin) {
+                     const ReferenceBuilder& build, std::array<double, 2> band_hz, double margin,
+                     const std::vector<ChannelNoise>* noise) {
   if (!(margin >= 0.0 && margin < 0.5)) throw std::invalid_argument("advise_fit: margin");
   FitAdvice advice;
   advice.margin = margin;
@@ -60,6 +73,15 @@ FitAdvice advise_fit(const MotionCheck& check, const config::RigConfig& rig,
   if (worst <= 0.0) return advice;
   // Everything is linear in the amplitude: worst x scale is the tightest share.
   advice.amplitude_scale = floor_2_digits((1.0 - margin) / std::max(worst, 1.0));
+  if (noise != nullptr) {
+    for (const ChannelNoise& c : *noise) {  // the noise stays; the reference shrinks
+      const double scaled = c.floor_rel() / advice.amplitude_scale;
+      if (!(c.reference_rms_g > 0.0) || !(scaled > kNoiseWarnShare)) continue;
+      char text[64];
+      std::snprintf(text, sizeof text, "%s (%.1f %%)", c.channel.c_str(), 100.0 * scaled);
+      advice.scale_into_noise.emplace_back(text);
+    }
+  }
 
   if (stroke_binds && accelerations_fit) {
     double lo = std::max(band_hz[0], 0.01), hi = 0.5 * band_hz[1];

@@ -16,11 +16,11 @@
 #include "control/io/text_file.hpp"
 #include "control/iterate/drive_iterator.hpp"
 #include "control/metrics/run_metrics.hpp"
+#include "control/reference/noise_check.hpp"
 #include "daemon/jobs/atomic_file.hpp"
 #include "daemon/jobs/campaign_probe.hpp"
 #include "daemon/jobs/campaign_record.hpp"
 #include "daemon/jobs/identify_job.hpp"
-#include "daemon/jobs/noise_check.hpp"
 #include "daemon/jobs/provenance.hpp"
 #include "daemon/jobs/run_files.hpp"
 #include "daemon/jobs/write_check.hpp"
@@ -366,7 +366,7 @@ CampaignOutcome Campaign::run_in(Context& ctx, const CampaignSpec& spec) {
 
 void Campaign::check_noise_floor(Context& ctx) {
   const auto channels =
-      noise_against_reference(ctx.noise, ctx.spec.reference, ctx.rig.iteration.band_hz);
+      control::noise_against_reference(ctx.noise, ctx.spec.reference, ctx.rig.iteration.band_hz);
   json floor = json::array();
   for (const auto& c : channels) {
     floor.push_back({{"channel", c.channel},
@@ -375,7 +375,7 @@ void Campaign::check_noise_floor(Context& ctx) {
                      {"floor_rel", c.reference_rms_g > 0.0 ? json(c.floor_rel()) : json(nullptr)}});
   }
   ctx.summary.noise_floor = floor;
-  for (const auto& w : noise_warnings(channels, kNoiseWarnShare)) {
+  for (const auto& w : control::noise_warnings(channels, control::kNoiseWarnShare)) {
     spdlog::warn("campaign {}: {}", ctx.spec.out_dir, w);
     ctx.summary.reference_warnings.push_back(w);
     if (events_) events_("warning", {{"text", w}});

@@ -96,10 +96,10 @@ struct CampaignSummary {
   std::vector<IterationEntry> iterations;            ///< at full level (the last level)
   std::vector<LevelSummary> levels;                  ///< empty unless the campaign had levels
   std::vector<std::string> identification_warnings;  ///< of the FRF used (identified or file)
-  /// What the reference's conditioning and the rig's noise floor warn of (noise_check.hpp).
+  /// What the reference's conditioning and the rig's noise floor warn of (control/reference/noise_check.hpp).
   std::vector<std::string> reference_warnings;
   /// Per channel: {channel, noise_rms_g, reference_rms_g, floor_rel} of the noise run in the
-  /// control band (noise_check.hpp); null in folders from before it.
+  /// control band (control/reference/noise_check.hpp); null in folders from before it.
   nlohmann::json noise_floor;
   std::vector<InterruptedRun> interrupted_runs;
   CampaignResult result = CampaignResult::Running;

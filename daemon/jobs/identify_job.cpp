@@ -17,13 +17,6 @@ control::WelchOptions welch_of(const config::RigConfig& rig) {
 }
 }  // namespace
 
-control::NoiseFloor noise_floor_of(const config::RigConfig& rig, const Eigen::MatrixXd& quiet_g) {
-  control::WelchOptions w = welch_of(rig);
-  // A short quiet record still gets a floor: shorten the segment to fit at least 2 of them.
-  while (w.segment > 64 && quiet_g.rows() < 2 * w.segment) w.segment /= 2;
-  return control::measure_noise_floor(quiet_g, rig.fs_hz, w, config::channel_names(rig));
-}
-
 NoiseRun measure_noise(const config::RigConfig& rig, TablePlayer& player,
                        const StageProgress& progress, RunOutcome& outcome,
                        std::int64_t* samples_played) {

@@ -10,6 +10,7 @@
 #include "control/identify/excitation.hpp"
 #include "control/identify/frf.hpp"
 #include "control/identify/noise_floor.hpp"
+#include "control/reference/noise_check.hpp"
 #include "daemon/jobs/table_player.hpp"
 
 namespace shake::daemon {
@@ -45,7 +46,7 @@ NoiseRun measure_noise(const config::RigConfig& rig, TablePlayer& player,
                        std::int64_t* samples_played = nullptr);
 
 /// Noise floor (Welch PSD) from a quiet record, with the rig's Welch settings.
-control::NoiseFloor noise_floor_of(const config::RigConfig& rig, const Eigen::MatrixXd& quiet_g);
+using control::noise_floor_of;
 
 /// The expected |FFT| of the background noise of an n-sample run, per channel and line
 /// (the iteration's noise floor): |N(f)| = sqrt(n fs S(f) / 2) for a one-sided PSD S.

@@ -5,14 +5,17 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <optional>
 
 #include "config/diagnostic.hpp"
 #include "config/load.hpp"
+#include "control/io/signal_file.hpp"
 #include "control/io/text_file.hpp"
 #include "control/reference/channel_map.hpp"
 #include "control/reference/conditioning.hpp"
 #include "control/reference/fit_advice.hpp"
 #include "control/reference/motion_check.hpp"
+#include "control/reference/noise_check.hpp"
 #include "control/reference/record_file.hpp"
 #include "control/reference/record_window.hpp"
 #include "control/reference/reference_csv.hpp"
@@ -46,6 +49,9 @@ constexpr const char* kUsage =
     "               --window arias:LO:HI (the records' Arias significant duration, e.g.\n"
     "               arias:5:95) | --window START:END (s): trim to it, keeping the taper\n"
     "               --force (write even if it does not fit; allow S < 1)\n"
+    "               --noise NOISE.h5 (a campaign's noise run: each channel's reference\n"
+    "               against the rig's noise floor, and fit advice that keeps every channel\n"
+    "               above it)\n"
     "      each --channel names a channel once\n"
     "      writes the conditioned reference (t_s, one column per rig channel, g at fs) and\n"
     "      checks stroke, velocity and acceleration against the rig's limits; a reference\n"
@@ -213,11 +219,46 @@ double similitude_scale(const Arguments& a) {
   return s;
 }
 
+/// The reference's channels against the noise of the run file `file` (a campaign's noise.h5:
+/// the rig's channels at its rate), printed per channel with a warning for each the noise
+/// alone keeps above control::kNoiseWarnShare.
+std::vector<control::ChannelNoise> noise_of(const std::string& file, const config::RigConfig& rig,
+                                            const control::Reference& ref) {
+  const control::Signals quiet = control::read_signal_file(file, "response");
+  if (quiet.channels != ref.channels || std::abs(quiet.fs_hz - rig.fs_hz) > 1e-6 * rig.fs_hz) {
+    char rates[80];
+    std::snprintf(rates, sizeof rates, "%g Hz|%g Hz", quiet.fs_hz, rig.fs_hz);
+    const std::string both = rates;
+    throw config::InputError(config::Diagnostic{
+        file, 0, 0, "response",
+        "channels " + config::name_list(quiet.channels) + " at " + both.substr(0, both.find('|')) +
+            ", the rig's " + config::name_list(ref.channels) + " at " +
+            both.substr(both.find('|') + 1) + ": not a noise run of this rig"});
+  }
+  const auto channels = control::noise_against_reference(
+      control::noise_floor_of(rig, quiet.samples), ref, rig.iteration.band_hz);
+  std::printf("noise floor (%s, %g-%g Hz):", file.c_str(), rig.iteration.band_hz[0],
+              rig.iteration.band_hz[1]);
+  for (const auto& c : channels) {
+    if (c.reference_rms_g > 0.0) {
+      std::printf(" %s %s g (%.1f %%)", c.channel.c_str(), significant(c.noise_rms_g).c_str(),
+                  100.0 * c.floor_rel());
+    } else {
+      std::printf(" %s %s g (quiet)", c.channel.c_str(), significant(c.noise_rms_g).c_str());
+    }
+  }
+  std::printf("\n");
+  for (const auto& w : control::noise_warnings(channels, control::kNoiseWarnShare)) {
+    std::printf("warning: %s\n", w.c_str());
+  }
+  return channels;
+}
+
 int build(const std::vector<std::string>& args) {
   const Arguments a(
       args,
       {"config", "out", "map", "channel", "csv", "seed", "band", "scale", "similitude-scale",
-       "peak-g", "peak", "amplitude-scale", "lead-s", "taper-s", "duration-s", "window"},
+       "peak-g", "peak", "amplitude-scale", "lead-s", "taper-s", "duration-s", "window", "noise"},
       {"synthetic", "force"});
   if (!a.value("config") || !a.value("out"))
     throw UsageError("reference build needs --config and --out");
@@ -316,10 +357,16 @@ int build(const std::vector<std::string>& args) {
   };
   const control::Reference ref = make(spec.band_hz);
   for (const auto& w : warnings) std::printf("warning: %s\n", w.c_str());
+  // The rig's noise floor, from a campaign's noise run (its noise.h5), against each channel.
+  std::optional<std::vector<control::ChannelNoise>> noise;
+  if (const auto file = a.value("noise")) noise = noise_of(*file, rig, ref);
   const auto check = control::check_motion(ref, rig);
   std::fputs(check.report().c_str(), stdout);
   if (!check.fits()) {
-    std::fputs(control::advise_fit(check, rig, make, spec.band_hz).report().c_str(), stdout);
+    std::fputs(control::advise_fit(check, rig, make, spec.band_hz, 0.05, noise ? &*noise : nullptr)
+                   .report()
+                   .c_str(),
+               stdout);
   }
   if (!check.fits() && !a.flag("force")) {
     std::fprintf(stderr,

@@ -95,7 +95,7 @@ int show(const std::vector<std::string>& args) {
         {"peak_err_rel", "peak against the reference's, %"},
         {"psa_share_outside_10pct", "PSA (5 %) periods outside +-10 %, %"}};
     bool header = false;
-    // The floor the noise alone leaves (noise_check.hpp): the RMSE a channel cannot go below.
+    // The floor the noise alone leaves (control/reference/noise_check.hpp): the RMSE a channel cannot go below.
     if (s.contains("noise_floor") && s["noise_floor"].is_array()) {
       std::printf("last run (k = %d), beyond the control band:\n", last["k"].get<int>());
       header = true;

@@ -11,10 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "config/rig_config.hpp"
 #include "control/identify/noise_floor.hpp"
 #include "control/reference/reference.hpp"
 
-namespace shake::daemon {
+namespace shake::control {
+
+/// The noise floor (Welch PSD, the rig's identification settings) of a quiet record of the
+/// rig's channels (samples x channels, g): a campaign's noise run.
+NoiseFloor noise_floor_of(const config::RigConfig& rig, const Eigen::MatrixXd& quiet_g);
 
 struct ChannelNoise {
   std::string channel;
@@ -26,8 +31,8 @@ struct ChannelNoise {
 };
 
 /// Per channel of `reference` (the floor must have the same channels).
-std::vector<ChannelNoise> noise_against_reference(const control::NoiseFloor& floor,
-                                                  const control::Reference& reference,
+std::vector<ChannelNoise> noise_against_reference(const NoiseFloor& floor,
+                                                  const Reference& reference,
                                                   const std::array<double, 2>& band_hz);
 
 /// One line per channel whose noise alone leaves more than `share` of relative RMSE (quiet
@@ -38,4 +43,4 @@ std::vector<std::string> noise_warnings(const std::vector<ChannelNoise>& channel
 /// that a warned channel cannot reach 5 %.
 inline constexpr double kNoiseWarnShare = 0.05;
 
-}  // namespace shake::daemon
+}  // namespace shake::control

@@ -1,19 +1,28 @@
-#include "daemon/jobs/noise_check.hpp"
+#include "control/reference/noise_check.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
 
-namespace shake::daemon {
+namespace shake::control {
+
+NoiseFloor noise_floor_of(const config::RigConfig& rig, const Eigen::MatrixXd& quiet_g) {
+  WelchOptions w;
+  w.segment = rig.identification.segment;
+  w.overlap = rig.identification.overlap;
+  // A short quiet record still gets a floor: shorten the segment to fit at least 2 of them.
+  while (w.segment > 64 && quiet_g.rows() < 2 * w.segment) w.segment /= 2;
+  return measure_noise_floor(quiet_g, rig.fs_hz, w, config::channel_names(rig));
+}
 
 double ChannelNoise::floor_rel() const {
   return reference_rms_g > 0.0 ? noise_rms_g / reference_rms_g
                                : std::numeric_limits<double>::infinity();
 }
 
-std::vector<ChannelNoise> noise_against_reference(const control::NoiseFloor& floor,
-                                                  const control::Reference& reference,
+std::vector<ChannelNoise> noise_against_reference(const NoiseFloor& floor,
+                                                  const Reference& reference,
                                                   const std::array<double, 2>& band_hz) {
   if (floor.channels != reference.channels) {
     throw std::invalid_argument("noise floor and reference have different channels");
@@ -52,4 +61,4 @@ std::vector<std::string> noise_warnings(const std::vector<ChannelNoise>& channel
   return out;
 }
 
-}  // namespace shake::daemon
+}  // namespace shake::control

@@ -5,14 +5,14 @@
 #include <cmath>
 #include <numbers>
 
-#include "daemon/jobs/noise_check.hpp"
+#include "control/reference/noise_check.hpp"
 
-namespace shake::daemon::noise_check_test {
+namespace shake::control::noise_check_test {
 namespace {
 
 /// A flat one-sided PSD `s` (g^2/Hz) on every channel, lines every 0.25 Hz up to 500 Hz.
-control::NoiseFloor flat_floor(const std::vector<std::string>& channels, double s) {
-  control::NoiseFloor f;
+NoiseFloor flat_floor(const std::vector<std::string>& channels, double s) {
+  NoiseFloor f;
   f.channels = channels;
   f.fs_hz = 1000.0;
   f.f_hz = Eigen::VectorXd::LinSpaced(2001, 0.0, 500.0);
@@ -21,7 +21,7 @@ control::NoiseFloor flat_floor(const std::vector<std::string>& channels, double 
 }
 
 TEST(NoiseCheck, TheFloorIsThePsdOverTheBandAgainstTheReferencesRms) {
-  control::Reference ref;
+  Reference ref;
   ref.channels = {"X1", "Z1", "Y1"};
   ref.fs_hz = 1000.0;
   ref.g = Eigen::MatrixXd::Zero(20000, 3);
@@ -47,7 +47,7 @@ TEST(NoiseCheck, TheFloorIsThePsdOverTheBandAgainstTheReferencesRms) {
 }
 
 TEST(NoiseCheck, ChannelsThatDifferAreRefused) {
-  control::Reference ref;
+  Reference ref;
   ref.channels = {"X1"};
   ref.g = Eigen::MatrixXd::Zero(10, 1);
   EXPECT_THROW(noise_against_reference(flat_floor({"Y1"}, 1e-8), ref, {0.1, 20.0}),
@@ -55,4 +55,4 @@ TEST(NoiseCheck, ChannelsThatDifferAreRefused) {
 }
 
 }  // namespace
-}  // namespace shake::daemon::noise_check_test
+}  // namespace shake::control::noise_check_test
