@@ -7,7 +7,10 @@
 //      the rest of the input describes a well-formed HDF5 file with hostile content (a
 //      dataset's rank, shape, type and values, attributes missing, mistyped or lying about
 //      the channels, fs_hz and unit), which libhdf5 writes; an accepted signal is finite, one
-//      column per channel.
+//      column per channel;
+//   4  state.h5      -> load_state, then the spectral core resumed from it: a well-formed
+//      state of 1-6 channels and a few lines of any method, its counts, method, datasets'
+//      shapes and types then changed as the input says, sealed again as the daemon's own.
 // Every refusal must be a config::InputError naming the file. Raw bytes are not handed to
 // libhdf5: it is not memory-safe on a forged file (this target's first run found a crafted
 // global heap overrunning a buffer in H5HG_read, kept in campaign_folder/libhdf5/), which is
@@ -20,9 +23,12 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "control/iterate/spectral_iteration.hpp"
+#include "control/iterate/state_file.hpp"
 #include "daemon/jobs/campaign.hpp"
 #include "daemon/jobs/campaign_record.hpp"
 #include "daemon/jobs/campaign_summary.hpp"
@@ -215,12 +221,125 @@ void signal_file(const std::string& description, bool reference) {
   unlink(path.c_str());
 }
 
+/// A state of the input's method, channels and lines, with values from it.
+control::iterate::IterationState small_state(Bytes& in) {
+  using namespace control::iterate;
+  IterationState st;
+  st.method = static_cast<config::IterationMethod>(in.next() % 3);
+  const Eigen::Index n = 1 + in.next() % 6, lines = 1 + in.next() % 24;
+  const auto spectra = [&](Eigen::Index rows, Eigen::Index cols) {
+    control::Spectra x(rows, cols);
+    for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = {(in.next() - 128) / 64.0, 0.0};
+    return x;
+  };
+  st.reference = spectra(n, lines);
+  if (in.next() % 2 == 0) st.noise_floor = spectra(n, lines).cwiseAbs().cast<control::cplx>();
+  st.drive = spectra(n, lines);
+  st.response = spectra(n, lines);
+  st.planned = spectra(n, lines);
+  st.impedance = control::LineMatrices(n, n, lines);
+  st.impedance.data() = spectra(n, n * lines);
+  st.alpha = Eigen::VectorXcd::Constant(lines, {0.5, 0.0});
+  st.active = LineFlags::Constant(lines, 1);
+  st.frozen = LineFlags::Zero(lines);
+  st.gain_source = Eigen::Array<GainSource, Eigen::Dynamic, 1>::Constant(lines, GainSource::None);
+  st.broyden =
+      Eigen::Array<BroydenOutcome, Eigen::Dynamic, 1>::Constant(lines, BroydenOutcome::None);
+  st.has_response = in.next() % 2 == 0;
+  if (st.method == config::IterationMethod::Secant) {
+    st.band_lines = static_cast<std::int32_t>(1 + in.next() % lines);
+    const Eigen::Index bands = (lines + st.band_lines - 1) / st.band_lines;
+    st.model_input = spectra(n, lines);
+    st.model_planned = spectra(n, lines);
+    st.band_uu = control::LineMatrices(n, n, bands);
+    st.band_yu = control::LineMatrices(n, n, bands);
+    st.line_fit = neutral_line_fit(lines);
+  }
+  return st;
+}
+
+/// The changes the input makes to a state file on disk: counts, the method, datasets gone or
+/// of another shape or type.
+void tamper(Bytes& in, const std::string& path) {
+  const H5 file{H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose};
+  if (file.id < 0) fuzz::violated("the state file written cannot be opened");
+  const char* counts[] = {"version",       "next_kind", "has_response", "iteration",
+                          "learning_runs", "channels",  "lines",        "band_lines"};
+  const char* sets[] = {"reference", "noise_floor", "drive",      "response",    "planned",
+                        "impedance", "alpha",       "active",     "gain_source", "broyden",
+                        "band_uu",   "line_fit",    "model_input"};
+  for (int change = in.next() % 4; change > 0; --change) {
+    switch (in.next() % 4) {
+      case 0: {  // a count of any value (the attribute made again: its type too may change)
+        const char* name = counts[in.next() % 8];
+        H5Adelete(file.id, name);
+        std::int64_t v = 0;
+        for (int i = 0; i < 4; ++i) v = (v << 8) | in.next();
+        if (in.next() % 4 == 0) v = -v;
+        const H5 space{H5Screate(H5S_SCALAR), H5Sclose};
+        const H5 attr{H5Acreate2(file.id, name, in.next() % 5 == 0 ? H5T_IEEE_F64LE : H5T_STD_I64LE,
+                                 space.id, H5P_DEFAULT, H5P_DEFAULT),
+                      H5Aclose};
+        H5Awrite(attr.id, H5T_NATIVE_INT64, &v);
+        break;
+      }
+      case 1:
+        H5Adelete(file.id, "method");
+        string_attribute(file.id, "method", in.next() % 2 ? in.text() : "secant");
+        break;
+      case 2:
+        H5Ldelete(file.id, sets[in.next() % 13], H5P_DEFAULT);
+        break;
+      default: {  // a dataset of the input's rank, shape and type in place of one
+        const char* name = sets[in.next() % 13];
+        H5Ldelete(file.id, name, H5P_DEFAULT);
+        const int rank = 1 + in.next() % 3;
+        const hsize_t dims[3] = {static_cast<hsize_t>(in.next() % 30),
+                                 static_cast<hsize_t>(in.next() % 7),
+                                 static_cast<hsize_t>(in.next() % 7)};
+        const hid_t types[] = {H5T_IEEE_F64LE, H5T_STD_U8LE, H5T_STD_I32LE};
+        const H5 space{H5Screate_simple(rank, dims, nullptr), H5Sclose};
+        const H5 set{H5Dcreate2(file.id, name, types[in.next() % 3], space.id, H5P_DEFAULT,
+                                H5P_DEFAULT, H5P_DEFAULT),
+                     H5Dclose};
+        break;
+      }
+    }
+  }
+}
+
+void state_file(const std::string& description) {
+  using namespace control::iterate;
+  Bytes in(description);
+  const IterationState st = small_state(in);
+  const control::FileSeal seal = daemon::file_seal();
+  const std::string path = std::string(kFolder) + "-" + std::to_string(getpid()) + "-state.h5";
+  save_state(st, path, StateEncoding::Hdf5, &seal);
+  tamper(in, path);
+  std::string bytes;
+  {
+    std::ifstream f(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  }
+  if (bytes.size() <= control::kSealBytes) fuzz::violated("a state file without its image");
+  seal.seal_in_place(bytes);  // sealed again, as the daemon's own
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  fuzz::refusals_allowed([&] {
+    IterationState loaded = load_state(path, &seal);
+    if (loaded.channels() < 1 || loaded.lines() < 1) fuzz::violated("an empty state accepted");
+    config::IterationConfig settings = fuzz::shipped_rig().iteration;
+    settings.method = loaded.method;
+    SpectralIteration resumed(std::move(loaded), settings);
+  });
+  unlink(path.c_str());
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const std::string rest = fuzz::as_text(data + 1, size - 1);
-  switch (data[0] % 4) {
+  switch (data[0] % 5) {
     case 0:
       campaign_json(rest);
       break;
@@ -230,8 +349,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 2:
       signal_file(rest, true);
       break;
-    default:
+    case 3:
       signal_file(rest, false);
+      break;
+    default:
+      state_file(rest);
       break;
   }
   return 0;
