@@ -50,5 +50,9 @@ slow+='CampaignOnBareTables\.ACampaignWithLevelsResumes|ServoOnRig\.EachTranslat
 slow+='RigResonance\.SpecimenAddsTheLoadedModeInsideTheBandBelowTheOilColumn|'
 slow+='CampaignReport\.(ATruncatedRunFileIsNamed|AMissingRunFileIsNamedAndNoReportIsMade|'
 slow+='AfterTheCampaignItsReferenceStaysLoaded|WithoutATerminalTheCampaignPrintsALinePerRun)|'
+# The report in a browser and its model error, and reference build's noise floor: shakectl's
+# report and conditioning code under ASan stays in EveryPlotIsMade and the fit-advice tests;
+# these add Chromium, two more reports and El Centro conditioned a dozen times (6-15 s each).
+slow+='CampaignReport\.(HeadlessChromium|TheModelError)|ReferenceNoiseFloor\.|'
 slow+='.*_NOT_BUILT)'
 ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE 'realclock|comedi_emulated|fuzz_replay'

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The size of a campaign folder: the simulated rig in virtual time, a synthetic record of
 # DURATION s of strong motion (default 20: a 22 s reference), identification and ITERATIONS
-# adaptive iterations (default 3). Prints the size of each file and the total.
+# adaptive iterations (default 3). Prints the size of each file and the total, then the size
+# of the campaign's report (`shakectl report`: its page and the data its plots are drawn from).
 #   bench/campaign_folder_size.sh [DURATION_S] [ITERATIONS]   (build dir: $SHAKE_BUILD_DIR or build)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -32,3 +33,7 @@ for name in sorted(os.listdir(d)):
 print(f"{total / 1e6:9.3f} MB  total: reference {s['reference']['duration_s']:.1f} s, "
       f"{len(s['iterations']) - 1} iterations after D0, result {s['result']}")
 PY
+"$build/daemon/shakectl" report "$work/campaign" > /dev/null
+for f in report_data.json index.html; do
+  printf '%9.3f MB  report/%s\n' "$(stat -c %s "$work/campaign/report/$f" | awk '{print $1 / 1e6}')" "$f"
+done

@@ -45,8 +45,10 @@ void write_dataset(hid_t file, const SignalDataset& d,
   if (dims[0] > 0 && dims[1] > 0) {
     const hsize_t chunk[2] = {std::min(dims[0], kChunkSamples), dims[1]};
     check(H5Pset_chunk(dcpl.get(), 2, chunk), path, "set the chunk size");
-    check(H5Pset_shuffle(dcpl.get()), path, "set the shuffle filter");
-    check(H5Pset_deflate(dcpl.get(), kDeflateLevel), path, "set the deflate filter");
+    if (d.compress) {
+      check(H5Pset_shuffle(dcpl.get()), path, "set the shuffle filter");
+      check(H5Pset_deflate(dcpl.get(), kDeflateLevel), path, "set the deflate filter");
+    }
   }
   const hid_t file_type =
       d.format == SampleFormat::Float32 || d.floats ? H5T_IEEE_F32LE : H5T_IEEE_F64LE;

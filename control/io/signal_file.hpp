@@ -44,6 +44,10 @@ struct SignalDataset {
   /// in the file's own order, written as they are (no copy).
   const FloatRows* floats = nullptr;
   Eigen::Index float_rows = -1;
+  /// Shuffled and deflated (level 1). Off for sensor noise in floats, which deflate packs by a
+  /// quarter at 70 times the time of a plain write (120 s of 16 actuators' four signals:
+  /// 22.9 MB in 0.71 s against 30.7 MB in 0.01 s).
+  bool compress = true;
   [[nodiscard]] Eigen::Index cols() const { return floats ? floats->cols() : samples.cols(); }
   [[nodiscard]] Eigen::Index rows() const {
     if (floats == nullptr) return samples.rows();

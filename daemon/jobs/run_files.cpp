@@ -63,8 +63,9 @@ void write_run_file(const std::string& path, const std::string& run,
     const double rate = fs_hz / rec->every;
     const auto set = [&](const char* name, const char* unit, const ActuatorRecord::Rows& m,
                          std::vector<std::string> columns) {
+      // Not deflated: sensor noise packs by a quarter at 70 times the time (signal_file.hpp).
       sets.push_back(
-          {name, unit, SampleFormat::Float32, kNone, std::move(columns), rate, &m, rows});
+          {name, unit, SampleFormat::Float32, kNone, std::move(columns), rate, &m, rows, false});
     };
     set("actuator_displacement", "m", rec->displacement_m, names);
     set("actuator_command", "m", rec->command_m, names);
