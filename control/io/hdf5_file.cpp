@@ -179,17 +179,22 @@ std::vector<std::string> Hdf5Reader::strings_attribute(hid_t object, const char*
   return out;
 }
 
-double Hdf5Reader::double_attribute(hid_t object, const char* name,
-                                    const std::string& where) const {
-  const std::string key = where.empty() ? name : where + "." + name;
+bool Hdf5Reader::read_scalar(hid_t object, const char* name, const std::string& key,
+                             H5T_class_t kind, hid_t memory_type, void* out) const {
   if (H5Aexists(object, name) <= 0) fail(key, "missing attribute");
   const Hdf5Handle attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
   const Hdf5Handle space(H5Aget_space(attr.get()), H5Sclose);
   const Hdf5Handle type(H5Aget_type(attr.get()), H5Tclose);
+  return H5Tget_class(type.get()) == kind && H5Sget_simple_extent_type(space.get()) == H5S_SCALAR &&
+         H5Aread(attr.get(), memory_type, out) >= 0;
+}
+
+double Hdf5Reader::double_attribute(hid_t object, const char* name,
+                                    const std::string& where) const {
+  const std::string key = where.empty() ? name : where + "." + name;
   double value = 0;
-  if (H5Tget_class(type.get()) != H5T_FLOAT ||
-      H5Sget_simple_extent_type(space.get()) != H5S_SCALAR ||
-      H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &value) < 0 || !std::isfinite(value)) {
+  if (!read_scalar(object, name, key, H5T_FLOAT, H5T_NATIVE_DOUBLE, &value) ||
+      !std::isfinite(value)) {
     fail(key, "not a finite number");
   }
   return value;
@@ -198,14 +203,8 @@ double Hdf5Reader::double_attribute(hid_t object, const char* name,
 std::int64_t Hdf5Reader::int_attribute(hid_t object, const char* name,
                                        const std::string& where) const {
   const std::string key = where.empty() ? name : where + "." + name;
-  if (H5Aexists(object, name) <= 0) fail(key, "missing attribute");
-  const Hdf5Handle attr(H5Aopen(object, name, H5P_DEFAULT), H5Aclose);
-  const Hdf5Handle space(H5Aget_space(attr.get()), H5Sclose);
-  const Hdf5Handle type(H5Aget_type(attr.get()), H5Tclose);
   std::int64_t value = 0;
-  if (H5Tget_class(type.get()) != H5T_INTEGER ||
-      H5Sget_simple_extent_type(space.get()) != H5S_SCALAR ||
-      H5Aread(attr.get(), H5T_NATIVE_INT64, &value) < 0) {
+  if (!read_scalar(object, name, key, H5T_INTEGER, H5T_NATIVE_INT64, &value)) {
     fail(key, "not an integer");
   }
   return value;

@@ -91,6 +91,10 @@ class Hdf5Reader {
 
  private:
   hid_t open(const FileSeal* seal);
+  /// Attribute `name` read into `out` when it is a scalar of class `kind` (fails naming `key`
+  /// when it is missing).
+  bool read_scalar(hid_t object, const char* name, const std::string& key, H5T_class_t kind,
+                   hid_t memory_type, void* out) const;
   std::string path_;
   std::string bytes_;
   Hdf5Handle fapl_;

@@ -30,10 +30,6 @@ using Handle = Hdf5Handle;
 
 // ---- writing ---------------------------------------------------------------------------------
 
-void check(herr_t status, const std::string& path, const std::string& what) {
-  hdf5_check(status, path, what);
-}
-
 void write_dataset(hid_t file, const SignalDataset& d,
                    const std::vector<std::string>& file_channels, double fs_hz,
                    const std::string& path) {
@@ -44,10 +40,10 @@ void write_dataset(hid_t file, const SignalDataset& d,
   H5Pset_obj_track_times(dcpl.get(), false);
   if (dims[0] > 0 && dims[1] > 0) {
     const hsize_t chunk[2] = {std::min(dims[0], kChunkSamples), dims[1]};
-    check(H5Pset_chunk(dcpl.get(), 2, chunk), path, "set the chunk size");
+    hdf5_check(H5Pset_chunk(dcpl.get(), 2, chunk), path, "set the chunk size");
     if (d.compress) {
-      check(H5Pset_shuffle(dcpl.get()), path, "set the shuffle filter");
-      check(H5Pset_deflate(dcpl.get(), kDeflateLevel), path, "set the deflate filter");
+      hdf5_check(H5Pset_shuffle(dcpl.get()), path, "set the shuffle filter");
+      hdf5_check(H5Pset_deflate(dcpl.get(), kDeflateLevel), path, "set the deflate filter");
     }
   }
   const hid_t file_type =
@@ -59,14 +55,15 @@ void write_dataset(hid_t file, const SignalDataset& d,
   // HDF5's C order: a sample's channels side by side.
   if (d.floats != nullptr) {  // its first rows, contiguous in C order
     if (dims[0] > 0 && dims[1] > 0) {
-      check(H5Dwrite(set.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.floats->data()),
-            path, "write " + d.name);
+      hdf5_check(
+          H5Dwrite(set.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, d.floats->data()),
+          path, "write " + d.name);
     }
   } else {
     const RowMajor rows = d.samples;
     if (rows.size() > 0) {
-      check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()),
-            path, "write " + d.name);
+      hdf5_check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()),
+                 path, "write " + d.name);
     }
   }
   write_string_attribute(set.get(), "unit", d.unit, path);
