@@ -1,5 +1,7 @@
 #include "daemon/station/drive_hold_controller.hpp"
 
+#include <algorithm>
+
 namespace shake::daemon {
 
 using config::TripAction;
@@ -85,19 +87,17 @@ void DriveHoldController::record_actuators(const control::servo::SensorView& sen
   if (rec.rows() == 0 || run_index_ % rec.every != 0) return;
   const auto row = static_cast<Eigen::Index>(run_index_ / rec.every);
   if (row >= rec.rows()) return;
+  // Copies only: the strokes the reference asks for (J q_ref) are computed off this thread.
   for (int t = 0; t < law_.tables(); ++t) {
-    const auto& k = law_.kinematics(t);
-    const int first = law_.model().offset[static_cast<std::size_t>(t)];
-    // The strokes of the DOF reference, as the estimator reads strokes (q = P l): J q_ref.
-    const control::servo::ActuatorVector command = k.jacobian * law_.telemetry(t).q_ref;
-    for (int j = 0; j < k.actuators; ++j) {
-      const auto a = static_cast<std::size_t>(first + j);
-      const auto c = static_cast<Eigen::Index>(a);
-      rec.displacement_m(row, c) = static_cast<float>(sensors.displacement_m[a]);
-      rec.command_m(row, c) = static_cast<float>(command(j));
-      rec.load_pressure_pa(row, c) = static_cast<float>(sensors.pressure_pa[a]);
-      rec.valve(row, c) = static_cast<float>(valve[a]);
-    }
+    const auto& q_ref = law_.telemetry(t).q_ref;
+    for (int d = 0; d < 6; ++d) rec.reference_dof(row, 6 * t + d) = static_cast<float>(q_ref(d));
+  }
+  const auto actuators = std::min(valve.size(), static_cast<std::size_t>(rec.valve.cols()));
+  for (std::size_t a = 0; a < actuators; ++a) {
+    const auto c = static_cast<Eigen::Index>(a);
+    rec.displacement_m(row, c) = static_cast<float>(sensors.displacement_m[a]);
+    rec.load_pressure_pa(row, c) = static_cast<float>(sensors.pressure_pa[a]);
+    rec.valve(row, c) = static_cast<float>(valve[a]);
   }
   rec.supply_pressure_pa(row, 0) = static_cast<float>(supply_pa);
 }

@@ -15,10 +15,10 @@
 //                         tick -> a command for every valve
 //   record(...)           after the safety supervisor and the write: the run's response
 //                         sample (the law's estimate of each channel's table DOF) and, every
-//                         n-th sample, its actuators' (readings, J q_ref, valves); at its last
-//                         sample the run ends Completed and the law fades out to hold; a run
-//                         a stop faded out ends Stopped once back at hold. A run that ends
-//                         while a fault is latched ends Faulted.
+//                         n-th sample, its actuators' (readings, valves) and each table's DOF
+//                         reference; at its last sample the run ends Completed and the law fades
+//                         out to hold; a run a stop faded out ends Stopped once back at hold. A run
+//                         that ends while a fault is latched ends Faulted.
 // Switching (the station's commands and requests, at the start of a tick; trips in the tick):
 //   arm()         Off -> Hold at the measured pose, unless a fault is latched (bumpless: the
 //                 law's filters ran while off, and its first output is the null of Off)

@@ -31,19 +31,30 @@ struct ActuatorRecord {
   /// Rows in C order, as the run file stores them (written without a copy).
   using Rows = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   int every = 1;
-  Rows displacement_m;      ///< rows x actuators: measured stroke
-  Rows command_m;           ///< J q_ref: the stroke the servo asked of each actuator
+  Rows displacement_m;  ///< rows x actuators: measured stroke
+  /// rows x (6 x tables): the DOF reference each table's servo followed (q_ref, after the
+  /// fades), which the servo thread copies.
+  Rows reference_dof;
+  /// rows x actuators: the strokes it asked for, J q_ref, filled from reference_dof off the
+  /// servo thread once the run ended (fill_actuator_command).
+  Rows command_m;
   Rows load_pressure_pa;    ///< measured load pressure
   Rows valve;               ///< valve command, -1..1 of rated flow
   Rows supply_pressure_pa;  ///< rows x 1
-  /// Rows for `samples` at `every` for `actuators` (0: nothing recorded).
-  explicit ActuatorRecord(Eigen::Index samples = 0, int actuators = 0, int every = 1);
+  /// Rows for `samples` at `every` for `actuators` on `tables` (0 actuators: nothing).
+  explicit ActuatorRecord(Eigen::Index samples = 0, int actuators = 0, int tables = 0,
+                          int every = 1);
   [[nodiscard]] Eigen::Index rows() const { return displacement_m.rows(); }
   /// The rows that `samples` recorded samples filled.
   [[nodiscard]] Eigen::Index rows_for(std::int64_t samples) const {
     return std::min<Eigen::Index>(rows(), (samples + every - 1) / every);
   }
 };
+
+/// Fills rec.command_m's first `rows` rows with the strokes the servo asked of each actuator:
+/// J q_ref of each table of `rig`, as the estimator reads strokes (q = P l). Not for the servo
+/// thread (it runs once a run ended, into the buffer allocated with the run).
+void fill_actuator_command(ActuatorRecord& rec, const config::RigConfig& rig, Eigen::Index rows);
 
 struct PlayRun {
   PlayRun(std::uint32_t run_id, RunKind run_kind, Eigen::MatrixXd drive_m,

@@ -248,6 +248,7 @@ PlayResult RigSession::play(RunKind kind, const Eigen::MatrixXd& drive_m, const 
   result.response_g = std::move(run->response_g);
   result.feedback_m = std::move(run->feedback_m);
   result.actuators = std::move(run->actuators);
+  fill_actuator_command(result.actuators, rig_, result.actuators.rows_for(result.samples_played));
   return result;
 }
 

@@ -115,13 +115,15 @@ TEST(RigSession, APlayRecordsEveryActuatorAtTheConfiguredThinning) {
   const auto range = [](const Eigen::MatrixXf& m) {
     return (m.colwise().maxCoeff() - m.colwise().minCoeff()).maxCoeff();
   };
-  const double follow = (a.displacement_m - a.command_m).cwiseAbs().maxCoeff();
-  const double moved = range(a.command_m.leftCols(8));
+  const ActuatorRecord::Rows& command = a.command_m;  // filled once the run ended
+  ASSERT_EQ(a.reference_dof.cols(), 12);
+  const double follow = (a.displacement_m - command).cwiseAbs().maxCoeff();
+  const double moved = range(command.leftCols(8));
   EXPECT_GT(moved, 0.3 * amp);
   EXPECT_LT(follow, 0.1 * moved);
   // Table 2's horizontal actuators stay put (its verticals rise from the hold's sag to the
   // drive's zero, as table 1's do).
-  EXPECT_LT(range(a.command_m.rightCols(4)), 0.01 * moved);
+  EXPECT_LT(range(command.rightCols(4)), 0.01 * moved);
   EXPECT_GT(a.valve.leftCols(8).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_LE(a.valve.cwiseAbs().maxCoeff(), 1.0);
   EXPECT_GT(a.load_pressure_pa.cwiseAbs().maxCoeff(), 1e4) << "the actuators carry the table";
