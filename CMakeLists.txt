@@ -72,6 +72,8 @@ shake_require_package(nlohmann_json nlohmann-json3-dev 3)
 shake_require_package(Threads libc6-dev)
 shake_require_package(CLI11 libcli11-dev)
 shake_require_package(ZLIB zlib1g-dev)
+# shaketable-web: Boost.Beast and Asio (header-only).
+shake_require_package(Boost libboost-dev 1.74)
 shake_require_pkgconfig(fftw3 libfftw3-dev)
 shake_require_pkgconfig(comedilib libcomedi-dev)
 shake_require_pkgconfig(libsystemd libsystemd-dev)

@@ -84,3 +84,28 @@ configure_file(shakectl/report_script.hpp.in
                ${PROJECT_BINARY_DIR}/include/shakectl/generated/report_script.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${report_script})
 install(TARGETS shakectl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
+
+# shaketable-web: the operator's console, a client of the socket like shakectl (web/). Its page
+# (web/page/) is compiled in: it serves itself, with no network and no files to install.
+set(web_page_files index.html console.js console.css vendor/uPlot.iife.min.js
+    vendor/uPlot.min.css vendor/LICENSE.uPlot)
+list(TRANSFORM web_page_files PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/web/page/ OUTPUT_VARIABLE web_page_paths)
+list(JOIN web_page_files "," web_page_list)
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp
+          -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/web/page -DFILES=${web_page_list}
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${web_page_paths} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the console's page" VERBATIM)
+shake_folder_sources(web_sources web)
+list(FILTER web_sources EXCLUDE REGEX "shaketable_web_main\\.cpp$")
+add_library(shake_web STATIC ${web_sources} ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
+add_library(shake::web ALIAS shake_web)
+target_include_directories(shake_web PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(shake_web PUBLIC BOOST_BEAST_USE_STD_STRING_VIEW)
+target_link_libraries(shake_web PUBLIC shake::build_flags Boost::headers nlohmann_json::nlohmann_json
+                      spdlog::spdlog Threads::Threads crypt PRIVATE CLI11::CLI11)
+add_executable(shaketable-web web/shaketable_web_main.cpp)
+target_link_libraries(shaketable-web PRIVATE shake::web)
+install(TARGETS shaketable-web RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)

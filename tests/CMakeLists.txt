@@ -60,6 +60,8 @@ shake_add_test_dir(control shake::control shake::test_support)
 # test_io_signal_file writes a foreign HDF5 file of its own.
 target_link_libraries(test_control PRIVATE PkgConfig::hdf5)
 shake_add_test_dir(daemon shake::daemon shake::test_support)
+shake_add_test_dir(web shake::web)
+shake_glue_test(test_web)
 shake_glue_test(test_daemon)
 set(shake_one_process_suites_integration ClosedLoop RealRecord FlexibleDeck Every/FlexibleDeckRecord)
 shake_add_test_dir(integration shake::daemon shake::test_support)

@@ -13,6 +13,7 @@
 #include "daemon/core/daemon_core_impl.hpp"
 #include "daemon/core/fault_detail_of.hpp"
 #include "daemon/core/loop_status_of.hpp"
+#include "daemon/core/permissions.hpp"
 #include "daemon/core/servo_settings.hpp"
 #include "daemon/core/signal_select.hpp"
 #include "daemon/core/telemetry.hpp"
@@ -74,6 +75,14 @@ DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::St
     const std::lock_guard lock(mutex_);
     r.last_job = last_job_;
   }
+  if (c.peer != nullptr) {
+    r.client = protocol::ClientInfo{c.peer->user, static_cast<std::uint32_t>(c.peer->uid),
+                                    may_move(*c.peer, now.rig->daemon)};
+  }
+  r.data_dir = now.rig->daemon.data_dir;
+  r.fs_hz = session_.rig().fs_hz;
+  r.channels = config::channel_names(session_.rig());
+  r.actuators = config::actuator_names(session_.rig());
   return reply_ok(c.id, r);
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <string_view>
 
 namespace shake::daemon {
@@ -15,7 +16,9 @@ char* write_float(float v, char* first) {
 }
 
 /// Pressures go out in MPa, the unit of `status` and of docs/protocol.md (the record holds Pa).
-float mpa(float pa) { return static_cast<float>(static_cast<double>(pa) / 1e6); }
+float mpa(float pa) {
+  return static_cast<float>(static_cast<double>(pa) / 1e6);
+}
 
 }  // namespace
 
@@ -37,6 +40,8 @@ double SignalRef::value(const SampleRecord& r) const {
       return r.response_g[index];
     case Kind::Error:
       return static_cast<double>(r.drive_m[index]) - static_cast<double>(r.feedback_m[index]);
+    case Kind::Reference:
+      return r.reference_g[index];
     case Kind::Supply:
       return static_cast<double>(r.supply_pressure_pa) / 1e6;
     case Kind::ServoMode:
@@ -66,6 +71,8 @@ char* SignalRef::write_json(const SampleRecord& r, char* first) const {
       return write_float(r.response_g[index], first);
     case Kind::Error:  // exact in double, then kept at the precision of what was recorded
       return write_float(static_cast<float>(value(r)), first);
+    case Kind::Reference:  // null outside a control run
+      return write_float(r.reference_g[index], first);
     case Kind::Supply:
       return write_float(mpa(r.supply_pressure_pa), first);
     case Kind::ServoMode:
@@ -100,13 +107,25 @@ SignalLookup find_signal(const config::RigConfig& rig, const std::string& name) 
     if (what == "feedback") return {SignalRef{K::Feedback, c}, ""};
     if (what == "response") return {SignalRef{K::Response, c}, ""};
     if (what == "error") return {SignalRef{K::Error, c}, ""};
-    return {std::nullopt,
-            "signal '" + name + "': a channel has .drive, .feedback, .response, .error"};
+    if (what == "reference") return {SignalRef{K::Reference, c}, ""};
+    return {std::nullopt, "signal '" + name +
+                              "': a channel has .drive, .feedback, .response, .error, .reference"};
   }
   return {std::nullopt, "unknown signal '" + name +
                             "': <actuator>.displacement|pressure|acceleration|valve, "
-                            "<channel>.drive|feedback|response|error, supply_pressure, "
+                            "<channel>.drive|feedback|response|error|reference, supply_pressure, "
                             "servo_mode, run_index"};
+}
+
+void fill_reference(SampleRecord& r, const RunTarget* target) {
+  const bool has = target != nullptr && r.run_id == target->run_id && r.run_index >= 0 &&
+                   r.run_index < target->g.rows();
+  const auto channels = static_cast<Eigen::Index>(r.reference_g.size());
+  for (Eigen::Index c = 0; c < channels; ++c) {
+    r.reference_g[static_cast<std::size_t>(c)] =
+        has && c < target->g.cols() ? target->g(static_cast<Eigen::Index>(r.run_index), c)
+                                    : std::numeric_limits<float>::quiet_NaN();
+  }
 }
 
 }  // namespace shake::daemon

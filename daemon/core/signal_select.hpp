@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "config/rig_config.hpp"
+#include "daemon/station/rig_session.hpp"
 #include "daemon/station/station_types.hpp"
 
 namespace shake::daemon {
@@ -26,6 +27,7 @@ struct SignalRef {
     Feedback,
     Response,
     Error,
+    Reference,  ///< the control run's reference acceleration (g), null outside one
     Supply,
     ServoMode,
     RunIndex
@@ -48,5 +50,9 @@ struct SignalLookup {
   std::string error;
 };
 SignalLookup find_signal(const config::RigConfig& rig, const std::string& name);
+
+/// r.reference_g from `target`, the target of the run playing (RigSession::run_target): its row
+/// at r.run_index when r belongs to that run, NaN otherwise (the telemetry thread, per record).
+void fill_reference(SampleRecord& r, const RunTarget* target);
 
 }  // namespace shake::daemon

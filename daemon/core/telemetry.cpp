@@ -138,10 +138,12 @@ void Telemetry::refresh_rooms() {
 std::size_t Telemetry::drain(std::size_t max_records) {
   rt::Sequenced<SampleRecord> s;
   std::size_t n = 0;
+  const std::shared_ptr<const RunTarget> target = session_.run_target();
   while (n < max_records && session_.samples().pop(s)) {
     if (have_seq_ && s.seq > last_seq_ + 1) gaps_.fetch_add(s.seq - last_seq_ - 1);
     last_seq_ = s.seq;
     have_seq_ = true;
+    fill_reference(s.value, target.get());
     feed(s.value);
     ++n;
   }

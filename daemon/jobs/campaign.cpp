@@ -514,9 +514,12 @@ std::optional<CampaignOutcome> Campaign::iterate_level(Context& ctx,
     }
     const std::string name = prefix + (control_run ? "iter_" : "learn_") + std::to_string(k);
     if (events_) events_("run", {{"kind", control_run ? "control" : "learning"}, {"k", k}});
-    const PlayResult r = player_.play(plan.kind, plan.drive, [&](double f) {
-      if (events_) events_("progress", {{"stage", name}, {"fraction", f}});
-    });
+    const PlayResult r = player_.play(
+        plan.kind, plan.drive,
+        [&](double f) {
+          if (events_) events_("progress", {{"stage", name}, {"fraction", f}});
+        },
+        control_run ? &ref_g : nullptr);
     if (r.outcome != RunOutcome::Completed) {
       ctx.keep_interrupted(name, r.outcome, r.samples_played, r.response_g, r.actuators);
       return finish(ctx, result_of(r.outcome),

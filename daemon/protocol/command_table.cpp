@@ -134,9 +134,10 @@ std::vector<CommandSpec> make_table() {
                 "`duration_s` of rig time (or of wall time + 0.5 s while the rig stands still) or "
                 "at SIGTERM; at most 8 streams per connection (`too_many_streams`). Signals: "
                 "`<actuator>.displacement|pressure|acceleration|valve`, "
-                "`<channel>.drive|feedback|response|error`, `supply_pressure`, `servo_mode`, "
-                "`run_index`; units m, MPa (pressures, as in `status`), g, valve command "
-                "(-1..1)"});
+                "`<channel>.drive|feedback|response|error|reference`, `supply_pressure`, "
+                "`servo_mode`, `run_index`; units m, MPa (pressures, as in `status`), g, valve "
+                "command (-1..1); `.reference` is the acceleration a control run of a campaign "
+                "is meant to reproduce at that sample, `null` outside one"});
   t.push_back(
       {.id = Command::Hydraulics,
        .name = "hydraulics",
@@ -216,18 +217,18 @@ std::vector<CommandSpec> make_table() {
                         "pre-run limit check (`limits_exceeded`): `{\"outcome\", \"samples\", "
                         "\"response\"}` (a CSV in data_dir; a run that ended early keeps its "
                         "samples in `..._response_<outcome>.csv`)"});
-  t.push_back({.id = Command::Iterate,
-               .name = "iterate",
-               .help = "iterate the drive of the loaded reference",
-               .access = Access::MotionUsers,
-               .moves_table = true,
-               .execution = Execution::Job,
-               .allowed = kArmed,
-               .needs = kNeedsArmed,
-               .fields = {iterations_field(true), method_field(), gain_field(),
-                          learning_gain_field()},
-               .reply = "a campaign of the loaded reference with the current FRF into "
-                        "`data_dir/iterate-<time>-<n>/`; reply as `campaign`"});
+  t.push_back(
+      {.id = Command::Iterate,
+       .name = "iterate",
+       .help = "iterate the drive of the loaded reference",
+       .access = Access::MotionUsers,
+       .moves_table = true,
+       .execution = Execution::Job,
+       .allowed = kArmed,
+       .needs = kNeedsArmed,
+       .fields = {iterations_field(true), method_field(), gain_field(), learning_gain_field()},
+       .reply = "a campaign of the loaded reference with the current FRF into "
+                "`data_dir/iterate-<time>-<n>/`; reply as `campaign`"});
   t.push_back(
       {.id = Command::Campaign,
        .name = "campaign",
@@ -407,12 +408,14 @@ std::vector<CommandSpec> make_table() {
                 "the force fight or the actuator's load pressure is half way to its trip limit "
                 "(`ended`): `{\"actuator\", \"offset\", "
                 "\"seconds\", \"outcome\", \"displacement_change_mm\", \"velocity_mm_s\", "
-                "\"pressure_change_mpa\", \"max_internal_pressure_mpa\", \"ended\": \"time\"|\"force_fight\"|"
+                "\"pressure_change_mpa\", \"max_internal_pressure_mpa\", \"ended\": "
+                "\"time\"|\"force_fight\"|"
                 "\"load_pressure\", \"moved\": "
                 "\"extends\"|\"retracts\"|\"still\", \"polarity\": \"as commanded\"|"
                 "\"inverted\"|\"unclear\", \"evidence\": \"load_pressure\"|\"displacement\"|"
                 "\"none\"}` (polarity from the load pressure when it changed 0.5 MPa or more, "
-                "else from a displacement of 0.1 mm or more; no polarity for offset 0); `stop` fades the offset out, `abort` ramps it to "
+                "else from a displacement of 0.1 mm or more; no polarity for offset 0); `stop` "
+                "fades the offset out, `abort` ramps it to "
                 "null; `run_ended` when stopped, aborted or faulted (a stop between the two halves "
                 "skips the reversal), `wrong_state` when the servo thread refused it"});
   return t;
@@ -489,7 +492,9 @@ std::span<const CommandSpec> command_table() {
   return table;
 }
 
-const CommandSpec& spec_of(Command c) { return command_table()[static_cast<std::size_t>(c)]; }
+const CommandSpec& spec_of(Command c) {
+  return command_table()[static_cast<std::size_t>(c)];
+}
 
 const CommandSpec* find_command(std::string_view name) {
   for (const auto& c : command_table()) {
@@ -521,9 +526,9 @@ std::string markdown_table() {
     const char* runs = c.execution == Execution::Immediate ? "socket thread"
                        : c.execution == Execution::Files   ? "file thread"
                                                            : "job thread";
-    out += "| `" + std::string(c.name) + "`" + (c.moves_table ? " (moves the table)" : "") +
-           " | " + escape_pipes(field_cell(c)) + " | " + who + " | " + states + " | " + runs +
-           " | " + escape_pipes(c.help) + ": " + escape_pipes(c.reply) + " |\n";
+    out += "| `" + std::string(c.name) + "`" + (c.moves_table ? " (moves the table)" : "") + " | " +
+           escape_pipes(field_cell(c)) + " | " + who + " | " + states + " | " + runs + " | " +
+           escape_pipes(c.help) + ": " + escape_pipes(c.reply) + " |\n";
   }
   return out;
 }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "daemon/protocol/fault_detail.hpp"
 #include "daemon/protocol/job_events.hpp"
@@ -157,6 +158,23 @@ struct CurrentDrive {
   }
 };
 
+/// Who asked: what the daemon knows of the connection's peer (SO_PEERCRED).
+struct ClientInfo {
+  std::string user{};
+  std::uint32_t uid = 0;
+  bool motion = false;
+
+  bool operator==(const ClientInfo&) const = default;
+  static constexpr const char* kTypeName = "ClientInfo";
+  static constexpr auto fields() {
+    using enum Presence;
+    return std::tuple{field("user", &ClientInfo::user, Required, "the peer's login name"),
+                      field("uid", &ClientInfo::uid, Required, "the peer's uid"),
+                      field("motion", &ClientInfo::motion, Required,
+                            "the peer may send the commands that move the table")};
+  }
+};
+
 struct StatusReply {
   std::string state{};
   std::string hydraulics{};
@@ -182,6 +200,11 @@ struct StatusReply {
   std::optional<CurrentFrf> frf{};
   std::optional<CurrentDrive> drive{};
   std::optional<JobEvent> last_job{};
+  std::optional<ClientInfo> client{};
+  std::string data_dir{};
+  double fs_hz = 0;
+  std::vector<std::string> channels{};
+  std::vector<std::string> actuators{};
 
   bool operator==(const StatusReply&) const = default;
   static constexpr const char* kTypeName = "StatusReply";
@@ -218,7 +241,14 @@ struct StatusReply {
         field("frf", &S::frf, Nullable, "the FRF in use"),
         field("drive", &S::drive, Nullable, "the drive `play` plays"),
         field("last_job", &S::last_job, Nullable,
-              "how the last job ended, as its `job` event said")};
+              "how the last job ended, as its `job` event said"),
+        field("client", &S::client, Optional,
+              "the connection's peer and whether it may move the table"),
+        field("data_dir", &S::data_dir, Always,
+              "where campaigns and responses go (daemon.data_dir)"),
+        field("fs_hz", &S::fs_hz, Always, "the servo loop's rate (rig.fs_hz)"),
+        field("channels", &S::channels, Always, "the iterated channels, in the order of the rig"),
+        field("actuators", &S::actuators, Always, "the actuators, in the order of the rig")};
   }
 };
 

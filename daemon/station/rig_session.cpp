@@ -232,8 +232,14 @@ RunOutcome RigSession::play(PlayRun& run, const std::function<void(double)>& pro
   return outcome;
 }
 
+std::shared_ptr<const RunTarget> RigSession::run_target() const {
+  const std::lock_guard lock(target_mutex_);
+  return target_;
+}
+
 PlayResult RigSession::play(RunKind kind, const Eigen::MatrixXd& drive_m, const RunTicket& ticket,
-                            const std::function<void(double)>& progress) {
+                            const std::function<void(double)>& progress,
+                            const Eigen::MatrixXd* target_g) {
   PlayResult result;
   if (const auto cancelled = cancellation(ticket)) {
     // Refused before a run is built; the station would refuse it by its ticket as well.
@@ -243,7 +249,17 @@ PlayResult RigSession::play(RunKind kind, const Eigen::MatrixXd& drive_m, const 
     return result;
   }
   auto run = std::make_unique<PlayRun>(next_run_id_.fetch_add(1), kind, drive_m, rig_, ticket);
+  if (target_g != nullptr && target_g->rows() == drive_m.rows() &&
+      target_g->cols() == drive_m.cols()) {
+    auto target = std::make_shared<RunTarget>(RunTarget{run->id, target_g->cast<float>()});
+    const std::lock_guard lock(target_mutex_);
+    target_ = std::move(target);
+  }
   result.outcome = play(*run, progress);
+  {
+    const std::lock_guard lock(target_mutex_);
+    target_.reset();
+  }
   result.samples_played = run->progress.load(std::memory_order_acquire);
   result.response_g = std::move(run->response_g);
   result.feedback_m = std::move(run->feedback_m);

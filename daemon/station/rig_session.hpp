@@ -45,6 +45,13 @@ struct PlayResult {
   std::int64_t samples_played = 0;
 };
 
+/// What a run is meant to reproduce, for the live view: the reference of a control run,
+/// samples x channels in g, aligned with the run's samples.
+struct RunTarget {
+  std::uint32_t run_id = 0;
+  Eigen::MatrixXf g;
+};
+
 class RigSession {
  public:
   /// Configures the backend (no valve moves); throws std::runtime_error with the reason.
@@ -70,9 +77,11 @@ class RigSession {
   /// Plays `run` to its end (or until stopped, aborted or faulted); `progress` is called with
   /// the fraction done from this thread about every 1 % of the run.
   RunOutcome play(PlayRun& run, const std::function<void(double)>& progress = {});
-  /// Builds the run (off the RT path) and plays it under `ticket`.
+  /// Builds the run (off the RT path) and plays it under `ticket`. `target_g` (samples x
+  /// channels, g), when given, is what the run is meant to reproduce: run_target() while it plays.
   PlayResult play(RunKind kind, const Eigen::MatrixXd& drive_m, const RunTicket& ticket,
-                  const std::function<void(double)>& progress = {});
+                  const std::function<void(double)>& progress = {},
+                  const Eigen::MatrixXd* target_g = nullptr);
   /// How long open_loop() lets the hold settle before the offset, at most.
   static constexpr double kOpenLoopSettleS = 2.0;
   /// Commissioning: valve `actuator` (global index) at `offset` for `seconds` with every other
@@ -113,6 +122,8 @@ class RigSession {
   [[nodiscard]] rt::LoopEventRing& loop_events() { return runner_->events(); }
   [[nodiscard]] const config::RigConfig& rig() const { return rig_; }
   [[nodiscard]] bool virtual_time() const { return virtual_time_; }
+  /// The target of the run playing, if it has one (the telemetry's `<channel>.reference`).
+  [[nodiscard]] std::shared_ptr<const RunTarget> run_target() const;
 
  private:
   void post(const StationCommand& c);
@@ -136,6 +147,8 @@ class RigSession {
   std::mutex post_mutex_;  ///< the job thread and shutdown (main thread) take turns posting
   std::atomic<HydraulicsState> hydraulics_{HydraulicsState::Off};
   std::atomic<std::uint32_t> next_run_id_{1};
+  mutable std::mutex target_mutex_;
+  std::shared_ptr<const RunTarget> target_;
   bool started_ = false;
 };
 

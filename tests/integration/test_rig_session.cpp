@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/core/signal_select.hpp"
 #include "daemon/jobs/table_player.hpp"
 #include "daemon/station/rig_session.hpp"
 #include "sim_servo_loop.hpp"
@@ -306,6 +307,68 @@ TEST(RigSession, MotionNeedsPressureAndASensorFaultLatches) {
   EXPECT_EQ(s.fault, FaultCode::SensorInvalid);
   EXPECT_EQ(s.fault_actuator, rig.actuator_index("T1_X1"));
   EXPECT_EQ(s.servo_mode, control::servo::ServoMode::Off);
+}
+
+TEST(RigSession, AControlRunsTargetIsPublishedWhileItPlaysAndMapsEachRecordToItsSample) {
+  // The live view's `<channel>.reference`: the run carries what it is meant to reproduce, the
+  // telemetry thread reads it by run id and sample index; the servo thread never touches it.
+  const auto rig = test::shipped_rig();
+  RigSession session(rig, /*virtual_time=*/true);
+  ASSERT_TRUE(session.start().ok());
+  ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
+  EXPECT_EQ(session.run_target(), nullptr);
+  const Eigen::MatrixXd drive = sine_drive(rig, 1.0, 0.002, 2.0, 0);
+  Eigen::MatrixXd target = Eigen::MatrixXd::Random(drive.rows(), drive.cols());
+  std::shared_ptr<const RunTarget> seen;
+  const PlayResult r = session.play(
+      RunKind::Control, drive, session.ticket(),
+      [&](double) {
+        if (!seen) seen = session.run_target();
+      },
+      &target);
+  ASSERT_EQ(r.outcome, RunOutcome::Completed);
+  ASSERT_NE(seen, nullptr);
+  EXPECT_EQ(seen->g.rows(), drive.rows());
+  EXPECT_EQ(session.run_target(), nullptr) << "cleared once the run ended";
+
+  SampleRecord rec;
+  rec.run_id = seen->run_id;
+  rec.run_index = 123;
+  fill_reference(rec, seen.get());
+  for (Eigen::Index c = 0; c < drive.cols(); ++c) {
+    EXPECT_FLOAT_EQ(rec.reference_g[static_cast<std::size_t>(c)],
+                    static_cast<float>(target(123, c)));
+  }
+  EXPECT_TRUE(std::isnan(rec.reference_g[static_cast<std::size_t>(drive.cols())]))
+      << "a channel the rig does not have";
+  for (const auto& [id, index] : {std::pair<std::uint32_t, std::int64_t>{seen->run_id + 1, 123},
+                                  {seen->run_id, -1},
+                                  {seen->run_id, drive.rows()}}) {
+    rec.run_id = id;
+    rec.run_index = index;
+    fill_reference(rec, seen.get());
+    EXPECT_TRUE(std::isnan(rec.reference_g[0])) << id << " " << index;
+  }
+  fill_reference(rec, nullptr);
+  EXPECT_TRUE(std::isnan(rec.reference_g[0]));
+
+  const auto found = find_signal(rig, "X1.reference");
+  ASSERT_TRUE(found.ref) << found.error;
+  rec.run_id = seen->run_id;
+  rec.run_index = 7;
+  fill_reference(rec, seen.get());
+  EXPECT_FLOAT_EQ(static_cast<float>(found.ref->value(rec)), static_cast<float>(target(7, 0)));
+  std::array<char, SignalRef::kMaxJsonChars> text{};
+  rec.run_index = -1;
+  fill_reference(rec, seen.get());
+  const char* end = found.ref->write_json(rec, text.data());
+  const auto written = static_cast<std::size_t>(end - text.data());
+  EXPECT_EQ(std::string(text.data(), written), "null") << "outside a control run";
+  // A play without a target (noise, excitation, learning runs) publishes none.
+  const PlayResult plain = session.play(RunKind::Play, drive, session.ticket(),
+                                        [&](double) { EXPECT_EQ(session.run_target(), nullptr); });
+  EXPECT_EQ(plain.outcome, RunOutcome::Completed);
+  session.shutdown();
 }
 
 }  // namespace

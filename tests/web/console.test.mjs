@@ -1,0 +1,254 @@
+// shaketable-web in a real browser (Debian's Chromium, headless, driven by playwright-core)
+// against shaketabled on the simulated rig in virtual time. Screenshots go to $SHAKE_WEB_OUT.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import http from 'node:http';
+import net from 'node:net';
+import path from 'node:path';
+import * as h from './harness.mjs';
+
+let daemon;
+let konsole;
+let chrome;
+let ref;
+
+before(async () => {
+  daemon = await h.startDaemon();
+  ref = h.reference(daemon.dir);
+  h.shakectl(daemon.socket, 'hydraulics', 'on');
+  konsole = await h.startConsole(daemon.socket);
+  chrome = await h.browser();
+});
+
+after(async () => {
+  await chrome?.close();
+  konsole?.proc.kill('SIGTERM');
+  daemon?.proc.kill('SIGTERM');
+});
+
+const status = () => h.request(daemon.socket, { cmd: 'status' });
+const ACHIEVED = [0x33, 0x99, 0xff];  // the achieved trace's colour (console.js)
+const REFERENCE = [0x11, 0x11, 0x11];
+
+async function startCampaign(page, name, iterations) {
+  await page.fill('#c-reference', ref);
+  await page.fill('#c-iterations', String(iterations));
+  await page.selectOption('#c-method', 'adaptive');
+  await page.fill('#c-out', path.join(daemon.data, name));
+  await page.click('#campaign-form button[type=submit]');
+  await h.until('the campaign to run', async () => (await status()).job === 'campaign', { timeout: 20000 });
+}
+
+test('the operator page loads with no console error, draws real samples and shows the campaign', async () => {
+  const page = await h.openPage(chrome, konsole.url);
+  const first = await h.shown(page);
+  assert.equal(first.role, 'operator');
+  assert.equal(first.motion, true, 'the daemon lets this user move the table');
+  assert.equal(await page.isVisible('#motion-panel'), true);
+  assert.equal(page.url(), konsole.base + '/', 'the token is gone from the address');
+
+  await startCampaign(page, 'web1', 2);
+  // A control run: both traces drawn, the reference over the achieved.
+  await h.until('a control run on the scopes', async () => {
+    const st = await status();
+    return st.ok && st.run && (await page.evaluate(() => {
+      const s = window.shaketableConsole.scopes.channels;
+      return s && s.min[0].some((v) => v !== null);
+    }));
+  }, { timeout: 60000 });
+  await h.sleep(600);  // a few frames and a redraw
+  const blue = await h.tracePixels(page, '#channel-scopes canvas', ACHIEVED);
+  const dark = await h.tracePixels(page, '#channel-scopes canvas', REFERENCE);
+  assert.ok(blue.slice(0, 6).every((n) => n > 100), `achieved traces drawn: ${blue}`);
+  assert.ok(dark.slice(0, 6).every((n) => n > 20), `reference traces drawn: ${dark}`);
+  await page.screenshot({ path: path.join(h.out, 'console-campaign-running.png'), fullPage: true });
+
+  // What the page shows is what the daemon says.
+  const st = await status();
+  const header = await page.evaluate(() => ({
+    state: document.getElementById('state').textContent,
+    hydraulics: document.getElementById('hydraulics').textContent,
+    supply: parseFloat(document.getElementById('supply').textContent),
+    rig: document.getElementById('rig').textContent,
+  }));
+  assert.equal(header.rig, st.rig);
+  assert.equal(header.hydraulics, st.hydraulics);
+  assert.ok(Math.abs(header.supply - st.supply_pressure_mpa) < 0.5, `${header.supply} against ${st.supply_pressure_mpa}`);
+  const [supplyLo, supplyHi] = JSON.parse(await page.getAttribute('#channel-scopes .scope:last-child .values', 'data-last'))[0];
+  assert.ok(Math.abs(supplyLo - st.supply_pressure_mpa) < 0.5 && Math.abs(supplyHi - st.supply_pressure_mpa) < 0.5,
+    `the supply scope ${supplyLo}..${supplyHi} MPa against the status' ${st.supply_pressure_mpa}`);
+  assert.match(await page.textContent('#lost'), /samples lost by the daemon's stream/);
+
+  // The campaign's iterations as they come, then its report from the page.
+  await h.until('the campaign to end', async () => (await status()).job === null, { timeout: 120000 });
+  await h.until('the page to show 3 iterations', async () => (await h.shown(page)).iterations === 3);
+  assert.match(await page.textContent('#runs-to'), /table runs to 10 \/ 5 \/ 3 %: \d+/);
+  const rows = await page.$$eval('#iterations tbody tr', (trs) => trs.length);
+  assert.equal(rows, 3);
+  await h.until('web1 among the past campaigns', async () =>
+    (await page.$$eval('#campaigns tbody tr td:first-child', (tds) => tds.map((t) => t.textContent))).includes('web1'));
+  await page.screenshot({ path: path.join(h.out, 'console-campaign-done.png'), fullPage: true });
+  const [report] = await Promise.all([page.context().waitForEvent('page'), page.click('#report-link a')]);
+  await report.waitForLoadState('load', { timeout: 120000 });
+  assert.match(await report.title(), /web1|campaign/i);
+  await h.until('the report figures', () => report.evaluate(() => document.body.dataset.figures !== undefined), { timeout: 120000 });
+  await report.screenshot({ path: path.join(h.out, 'report-from-console.png') });
+  assert.deepEqual(page.errors, [], 'no console error on the page');
+});
+
+test('Stop during a campaign brings the rig to rest and the page shows it', async () => {
+  const page = await h.openPage(chrome, konsole.url);
+  await startCampaign(page, 'web-stopped', 5);
+  await h.until('a run playing', async () => (await status()).run, { timeout: 30000 });
+  await page.click('#stop');
+  await h.until('the campaign to end', async () => (await status()).job === null, { timeout: 60000 });
+  const st = await status();
+  assert.equal(st.servo_mode, 'hold');
+  assert.equal(st.state, 'armed');
+  await h.until('the page to show the table at rest', async () => {
+    const s = await h.shown(page);
+    return s.status.state === 'armed' && s.status.job === null &&
+      (await page.textContent('#state')) === 'armed' && (await page.textContent('#job')) === 'none';
+  });
+  const job = await page.evaluate(() => window.shaketableConsole.lastJob);
+  assert.equal(job.reply.result, 'aborted', JSON.stringify(job));
+  assert.match(await page.textContent('#last-job'), /campaign ended: aborted/);
+  assert.deepEqual(page.errors, []);
+});
+
+test('a viewer sees no motion controls, can stop, and a forged motion request is refused', async () => {
+  const viewer = await h.openPage(chrome, konsole.base + '/');
+  const v = await h.shown(viewer);
+  assert.equal(v.role, 'viewer');
+  assert.equal(await viewer.isVisible('#motion-panel'), false);
+  assert.equal(await viewer.isVisible('#stop'), true);
+  assert.equal(await viewer.isVisible('#abort'), true);
+  await viewer.screenshot({ path: path.join(h.out, 'console-viewer.png'), fullPage: true });
+
+  const before = await status();
+  // The page's own request with its CSRF token: refused, the viewer has not the token.
+  const forged = await viewer.evaluate(() => window.shaketableCommand({ cmd: 'hydraulics', state: 'off' }));
+  assert.equal(forged.status, 403);
+  assert.match(forged.reply.error, /token/);
+  // Without the CSRF token, and from no browser at all.
+  const noCsrf = await viewer.evaluate(async () => (await fetch('/api/command', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' }, body: '{"cmd":"stop"}' })).status);
+  assert.equal(noCsrf, 403);
+  const bare = await fetch(konsole.base + '/api/command', { method: 'POST',
+    headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ cmd: 'hydraulics', state: 'off' }) });
+  assert.equal(bare.status, 401);
+  // A wrong token logs nobody in.
+  const wrong = await fetch(konsole.base + '/?token=' + 'f'.repeat(48), { redirect: 'manual' });
+  assert.equal(wrong.status, 403);
+  const after = await status();
+  assert.equal(after.hydraulics, before.hydraulics, 'nothing changed');
+  assert.equal(after.state, before.state);
+
+  // Stop is for anyone.
+  const stop = await viewer.evaluate(() => window.shaketableCommand({ cmd: 'stop' }));
+  assert.equal(stop.status, 200);
+  assert.equal(stop.reply.ok, true);
+  // The two refusals above are the page's only errors (Chromium logs a 403 as one).
+  assert.equal(viewer.errors.length, 2, viewer.errors.join('\n'));
+  assert.ok(viewer.errors.every((e) => /status of 403/.test(e)), viewer.errors.join('\n'));
+  assert.match(konsole.log(), /POST \/api\/command 403 viewer [0-9a-f]{8}: 'hydraulics' needs an operator/);
+});
+
+function upgrade(headers) {
+  return new Promise((resolve) => {
+    const req = http.request({ host: '127.0.0.1', port: konsole.port, path: '/ws', headers: {
+      Connection: 'Upgrade', Upgrade: 'websocket', 'Sec-WebSocket-Version': '13',
+      'Sec-WebSocket-Key': 'dGhlIHNhbXBsZSBub25jZQ==', ...headers } });
+    req.on('upgrade', (res, socket) => { socket.destroy(); resolve(res.statusCode); });
+    req.on('response', (res) => { res.resume(); resolve(res.statusCode); });
+    req.end();
+  });
+}
+
+async function viewerCookie() {
+  const res = await fetch(konsole.base + '/');
+  return res.headers.get('set-cookie').split(';')[0];
+}
+
+test('a WebSocket from a foreign Origin, or a foreign Host, is refused', async () => {
+  const cookie = await viewerCookie();
+  assert.match(cookie, /^shaketable_session=[0-9a-f]{32}$/);
+  assert.equal(await upgrade({ Cookie: cookie, Origin: 'http://evil.example' }), 403);
+  assert.equal(await upgrade({ Cookie: cookie }), 403, 'no Origin: no browser page of ours');
+  assert.equal(await upgrade({ Origin: konsole.base }), 401, 'no session');
+  assert.equal(await upgrade({ Cookie: cookie, Origin: konsole.base }), 101, 'the page itself');
+  const rebound = await new Promise((resolve) => {
+    http.get({ host: '127.0.0.1', port: konsole.port, path: '/', headers: { Host: `evil.example:${konsole.port}` } },
+      (res) => { res.resume(); resolve(res.statusCode); });
+  });
+  assert.equal(rebound, 421);
+  const cors = await fetch(konsole.base + '/api/status', { method: 'OPTIONS', headers: { Origin: 'http://evil.example' } });
+  assert.equal(cors.headers.get('access-control-allow-origin'), null);
+  assert.match(konsole.log(), /WebSocket from a foreign Origin http:\/\/evil\.example/);
+});
+
+test('a tab that stops reading does not grow the console\'s memory', async () => {
+  const cookie = await viewerCookie();
+  // A WebSocket that asks for every scope, then never reads a byte.
+  const stalled = net.createConnection(konsole.port, '127.0.0.1');
+  await new Promise((r) => stalled.on('connect', r));
+  stalled.write(`GET /ws HTTP/1.1\r\nHost: ${konsole.host}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n` +
+    `Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nOrigin: ${konsole.base}\r\nCookie: ${cookie}\r\n\r\n`);
+  const payload = Buffer.from('{"actuators":true}');
+  const mask = Buffer.from([1, 2, 3, 4]);
+  const frame = Buffer.concat([Buffer.from([0x81, 0x80 | payload.length]), mask,
+    Buffer.from(payload.map((b, i) => b ^ mask[i % 4]))]);
+  await h.sleep(200);
+  stalled.write(frame);
+  stalled.pause();  // reads nothing from here on: the kernel's buffers fill, then the console's queue
+
+  const page = await h.openPage(chrome, konsole.url);
+  const rss0 = h.rssKiB(konsole.proc.pid);
+  await startCampaign(page, 'web-stalled', 2);
+  let peak = rss0;
+  await h.until('the campaign to end', async () => {
+    peak = Math.max(peak, h.rssKiB(konsole.proc.pid));
+    return (await status()).job === null;
+  }, { timeout: 120000, every: 100 });
+  const frames = (await h.shown(page)).frames;
+  console.log(`console RSS ${rss0} kB before, ${peak} kB at most with a stalled tab; the reading page got ${frames} frames`);
+  assert.ok(peak - rss0 < 24 * 1024, `grew ${peak - rss0} kB`);
+  assert.ok(frames > 10, 'the tab that reads is served meanwhile');
+  stalled.destroy();
+});
+
+test('ten tabs at once cost the servo loop no missed period', async () => {
+  // On the real clock: the loop's periods are real there. The host's own misses (this kernel
+  // is not PREEMPT_RT; opening a browser stalls it) are measured first, with the console
+  // serving no tab, over as long a window.
+  const real = await h.startDaemon({ virtualTime: false });
+  const con = await h.startConsole(real.socket);
+  const loop = async () => (await h.request(real.socket, { cmd: 'status' })).loop;
+  const WINDOW_MS = 3000;
+  try {
+    await h.sleep(1000);  // past the daemon's start
+    const a0 = await loop();
+    await h.sleep(WINDOW_MS);
+    const a1 = await loop();
+    const pages = await Promise.all(Array.from({ length: 10 },
+      (_, i) => h.openPage(chrome, i === 0 ? con.url : con.base + '/')));
+    await pages[0].check('#show-actuators');
+    await h.sleep(1000);  // the tabs' start is over: now they only stream and draw
+    const b0 = await loop();
+    await h.sleep(WINDOW_MS);
+    const b1 = await loop();
+    const frames = await Promise.all(pages.map(async (p) => (await h.shown(p)).frames));
+    const without = a1.missed - a0.missed;
+    const withTabs = b1.missed - b0.missed;
+    console.log(`servo loop over ${WINDOW_MS / 1000} s: ${without} missed of ${a1.ticks - a0.ticks} ticks ` +
+      `without a tab, ${withTabs} of ${b1.ticks - b0.ticks} with ten tabs streaming (wake-up p99 ` +
+      `${b1.wakeup_us.p99} us); frames per tab ${frames}`);
+    assert.ok(b1.ticks - b0.ticks > 0.9 * WINDOW_MS, 'the loop ran on the real clock');
+    assert.ok(withTabs <= without, `${withTabs} missed periods with ten tabs, ${without} without`);
+    assert.ok(frames.every((f) => f > 5), `every tab got frames: ${frames}`);
+    for (const p of pages) await p.context().close();
+  } finally {
+    con.proc.kill('SIGTERM');
+    real.proc.kill('SIGTERM');
+  }
+});

@@ -1,0 +1,138 @@
+// What the browser tests start: shaketabled on the simulated rig, shaketable-web beside it, and
+// Debian's Chromium (playwright-core drives it); and how they read the daemon directly.
+import { spawn, execFileSync } from 'node:child_process';
+import { mkdtempSync, existsSync, readFileSync, mkdirSync } from 'node:fs';
+import net from 'node:net';
+import os from 'node:os';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+
+export const source = process.env.SHAKE_SOURCE_DIR;
+export const build = process.env.SHAKE_BUILD_DIR;
+export const out = process.env.SHAKE_WEB_OUT || path.join(build, 'tests', 'web-console');
+mkdirSync(out, { recursive: true });
+const bin = (name) => path.join(build, 'daemon', name);
+
+export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+export async function until(what, check, { timeout = 60000, every = 50 } = {}) {
+  const end = Date.now() + timeout;
+  for (;;) {
+    const v = await check();
+    if (v) return v;
+    if (Date.now() > end) throw new Error(`timed out waiting for ${what}`);
+    await sleep(every);
+  }
+}
+
+/// shaketabled on config/sim.yaml in a fresh folder (virtual time unless told otherwise).
+export async function startDaemon({ virtualTime = true } = {}) {
+  const dir = mkdtempSync(path.join(os.tmpdir(), 'shaketable-web-test-'));
+  const socket = path.join(dir, 's.sock');
+  const args = ['--config', path.join(source, 'config', 'sim.yaml'), '--socket', socket,
+    '--data-dir', path.join(dir, 'data'), '--log-level', 'warn'];
+  if (virtualTime) args.push('--virtual-time');
+  const proc = spawn(bin('shaketabled'), args, { stdio: ['ignore', 'ignore', 'pipe'] });
+  let log = '';
+  proc.stderr.on('data', (d) => { log += d; });
+  await until('the daemon socket', () => existsSync(socket) || proc.exitCode !== null, { timeout: 20000 });
+  if (proc.exitCode !== null) throw new Error(`shaketabled exited: ${log}`);
+  return { dir, socket, data: path.join(dir, 'data'), proc, log: () => log };
+}
+
+/// One request on a connection of its own, the reply parsed.
+export function request(socket, body) {
+  return new Promise((resolve, reject) => {
+    const c = net.createConnection(socket);
+    let buf = '';
+    c.on('connect', () => c.write(JSON.stringify({ id: 1, ...body }) + '\n'));
+    c.on('data', (d) => {
+      buf += d;
+      const nl = buf.indexOf('\n');
+      if (nl >= 0) { c.destroy(); resolve(JSON.parse(buf.slice(0, nl))); }
+    });
+    c.on('error', reject);
+  });
+}
+
+export function shakectl(socket, ...args) {
+  return execFileSync(bin('shakectl'), socket ? ['--socket', socket, ...args] : args, { encoding: 'utf8' });
+}
+
+/// An 8 s synthetic reference of the shipped rig, written as shakectl builds it.
+export function reference(dir) {
+  const file = path.join(dir, 'ref.csv');
+  shakectl(null, 'reference', 'build', '--config', path.join(source, 'config', 'sim.yaml'),
+    '--synthetic', '--seed', '1', '--duration-s', '8', '--out', file);
+  return file;
+}
+
+/// shaketable-web on a free loopback port; resolves once it printed its address.
+export async function startConsole(socket, extra = []) {
+  const proc = spawn(bin('shaketable-web'), ['--socket', socket, '--listen', '127.0.0.1:0', ...extra],
+    { stdio: ['ignore', 'pipe', 'pipe'] });
+  let log = '';
+  proc.stderr.on('data', (d) => { log += d; });
+  let stdout = '';
+  const line = await new Promise((resolve, reject) => {
+    proc.stdout.on('data', (d) => {
+      stdout += d;
+      const m = stdout.match(/^console: (http:\/\/\S+)\n/m);
+      if (m) resolve(m[1]);
+    });
+    proc.on('exit', (code) => reject(new Error(`shaketable-web exited ${code}: ${log}`)));
+  });
+  const url = new URL(line);
+  return { proc, url: line, base: `${url.protocol}//${url.host}`, host: url.host, port: Number(url.port),
+    token: url.searchParams.get('token'), log: () => log };
+}
+
+export function rssKiB(pid) {
+  const m = readFileSync(`/proc/${pid}/status`, 'utf8').match(/VmRSS:\s+(\d+) kB/);
+  return Number(m[1]);
+}
+
+export function cpuSeconds(pid) {
+  const f = readFileSync(`/proc/${pid}/stat`, 'utf8').split(') ')[1].split(' ');
+  return (Number(f[11]) + Number(f[12])) / 100;  // utime + stime, clock ticks of 10 ms
+}
+
+export async function browser() {
+  return chromium.launch({ executablePath: process.env.SHAKE_CHROMIUM || '/usr/bin/chromium',
+    args: ['--no-sandbox', '--disable-gpu'] });
+}
+
+/// A page that records every console error and uncaught exception in `errors`.
+export async function openPage(b, url, { viewport = { width: 1400, height: 1000 } } = {}) {
+  const context = await b.newContext({ viewport });
+  const page = await context.newPage();
+  page.errors = [];
+  page.on('console', (m) => { if (m.type() === 'error') page.errors.push(m.text()); });
+  page.on('pageerror', (e) => page.errors.push(String(e)));
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready="yes"]', { timeout: 20000 });
+  return page;
+}
+
+export const shown = (page) => page.evaluate(() => {
+  const c = window.shaketableConsole;
+  return { role: c.session.role, motion: c.motion, status: c.status, frames: c.frames,
+    scopes: Object.fromEntries(Object.entries(c.scopes).map(([k, s]) => [k, { samples: s.samples, lostDaemon: s.lostDaemon }])),
+    iterations: c.iterations.length, lastReply: c.lastReply };
+});
+
+/// Pixels of each canvas under `selector` drawn in a trace's colour (r, g, b within 40 of it):
+/// 0 when no sample of that trace was drawn (the axes and grid are grey and black).
+export const tracePixels = (page, selector, [r, g, b]) => page.evaluate(({ sel, rgb }) => {
+  const counts = [];
+  for (const canvas of document.querySelectorAll(sel)) {
+    const { data } = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height);
+    let n = 0;
+    for (let i = 0; i < data.length; i += 4) {
+      if (Math.abs(data[i] - rgb[0]) < 40 && Math.abs(data[i + 1] - rgb[1]) < 40 &&
+          Math.abs(data[i + 2] - rgb[2]) < 40 && data[i + 3] > 200) ++n;
+    }
+    counts.push(n);
+  }
+  return counts;
+}, { sel: selector, rgb: [r, g, b] });
