@@ -51,7 +51,7 @@ install(FILES 60-shaketable.rules DESTINATION lib/udev/rules.d COMPONENT runtime
 
 # Manual pages and the changelog, compressed as Debian keeps them (gzip -9n: no timestamp).
 find_program(SHAKE_GZIP gzip REQUIRED)
-foreach(page man/shaketabled.8 man/shakectl.1 changelog)
+foreach(page man/shaketabled.8 man/shakectl.1 man/shaketable-web.1 changelog)
   get_filename_component(name ${page} NAME)
   set(gz ${CMAKE_CURRENT_BINARY_DIR}/${name}.gz)
   add_custom_command(OUTPUT ${gz} COMMAND ${SHAKE_GZIP} -9nc ${CMAKE_CURRENT_SOURCE_DIR}/${page} > ${gz}
@@ -61,7 +61,7 @@ endforeach()
 add_custom_target(shake_packaging_files ALL DEPENDS ${compressed})
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/shaketabled.8.gz
         DESTINATION ${CMAKE_INSTALL_MANDIR}/man8 COMPONENT runtime)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/shakectl.1.gz
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/shakectl.1.gz ${CMAKE_CURRENT_BINARY_DIR}/shaketable-web.1.gz
         DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 COMPONENT runtime)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/changelog.gz copyright ${PROJECT_SOURCE_DIR}/README.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT runtime)
@@ -79,8 +79,8 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "real-time control of electro-hydraulic sh
 set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "A Linux daemon (shaketabled) that runs the servo loop of a shaking-table rig\n\
 through Comedi DAQ boards or a simulated rig of the same tables, with FRF\n\
 identification and drive iteration (time waveform replication: traditional,\n\
-adaptive and secant methods), and its operator's tool shakectl. It runs under\n\
-systemd as an unprivileged user.")
+adaptive and secant methods), its operator's tool shakectl and its web\n\
+console shaketable-web. It runs under systemd as an unprivileged user.")
 set(CPACK_GENERATOR DEB)
 set(CPACK_SET_DESTDIR ON)  # absolute /etc paths land in the package, not on this machine
 set(CPACK_INSTALL_PREFIX /usr)

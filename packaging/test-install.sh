@@ -43,10 +43,11 @@ check "the package is installed (version $version)" \
   sh -c "chroot '$root' dpkg-query -W -f='\${Status} \${Version}' shaketable | grep -qx 'install ok installed $version'"
 
 # Files where a lab looks for them.
-for f in /usr/sbin/shaketabled /usr/bin/shakectl /usr/lib/systemd/system/shaketabled.service \
+for f in /usr/sbin/shaketabled /usr/bin/shakectl /usr/bin/shaketable-web /usr/lib/systemd/system/shaketabled.service \
          /usr/lib/sysusers.d/shaketable.conf /usr/lib/udev/rules.d/60-shaketable.rules \
          /etc/shaketable/rig.yaml /etc/shaketable/examples/comedi-example.yaml \
          /usr/share/man/man8/shaketabled.8.gz /usr/share/man/man1/shakectl.1.gz \
+         /usr/share/man/man1/shaketable-web.1.gz \
          /usr/share/doc/shaketable/copyright /usr/share/doc/shaketable/README.md \
          /usr/share/doc/shaketable/docs/operator-guide.md; do
   check "$f" test -s "$root$f"
@@ -54,7 +55,7 @@ done
 check "no headers or static libraries (the development component)" \
   sh -c "! chroot '$root' dpkg -L shaketable | grep -E '\\.(a|hpp)\$|/include/|/cmake/'"
 check "the programs are stripped (symbols in the -dbgsym package)" \
-  sh -c "! readelf -S '$root/usr/sbin/shaketabled' '$root/usr/bin/shakectl' | grep -qE '\\.debug_|\\.symtab'"
+  sh -c "! readelf -S '$root/usr/sbin/shaketabled' '$root/usr/bin/shakectl' '$root/usr/bin/shaketable-web' | grep -qE '\\.debug_|\\.symtab'"
 check "the configuration files are conffiles" \
   sh -c "chroot '$root' dpkg-query -W -f='\${Conffiles}' shaketable | grep -q /etc/shaketable/rig.yaml"
 
@@ -86,6 +87,8 @@ check "shakectl builds a synthetic reference offline" \
   --seed 1 --duration-s 2 --out /tmp/ref.csv
 check "shakectl without a daemon says it cannot connect (exit 3)" \
   sh -c "chroot '$root' /usr/bin/shakectl --socket /run/none.sock status; test \$? -eq 3"
+check "shaketable-web refuses a wide bind without --public (exit 2)" \
+  sh -c "chroot '$root' /usr/bin/shaketable-web --socket /run/none.sock --listen 192.0.2.1:8080; test \$? -eq 2"
 
 # Removal keeps the data and the accounts; purge removes the configuration.
 mkdir -p "$root/var/lib/shaketabled/campaign"

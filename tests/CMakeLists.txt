@@ -115,3 +115,17 @@ if(NOT (SHAKE_SANITIZE_ADDRESS OR SHAKE_SANITIZE_THREAD OR SHAKE_FUZZ))
 endif()
 
 add_subdirectory(fuzz)
+
+# tests/web: shaketable-web in Debian's Chromium (playwright-core and uPlot from
+# tests/web/package-lock.json, installed by .ci/install-deps.sh). One process: the daemon,
+# the console and the browser are started once for all of its checks.
+find_program(SHAKE_NODE node REQUIRED)
+set(web_env SHAKE_SOURCE_DIR=${PROJECT_SOURCE_DIR} SHAKE_BUILD_DIR=${PROJECT_BINARY_DIR}
+    SHAKE_WEB_OUT=${CMAKE_CURRENT_BINARY_DIR}/web-console)
+add_test(NAME WebConsole.InChromium
+         COMMAND ${SHAKE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/web/console.test.mjs)
+add_test(NAME WebConsole.VendoredUplotIsTheLockedPackage
+         COMMAND ${SHAKE_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/web/vendored.test.mjs)
+set_tests_properties(WebConsole.InChromium WebConsole.VendoredUplotIsTheLockedPackage PROPERTIES
+                     ENVIRONMENT "${web_env}" LABELS web TIMEOUT 300)
+set_tests_properties(WebConsole.InChromium PROPERTIES COST 900)

@@ -30,13 +30,26 @@ const status = () => h.request(daemon.socket, { cmd: 'status' });
 const ACHIEVED = [0x33, 0x99, 0xff];  // the achieved trace's colour (console.js)
 const REFERENCE = [0x11, 0x11, 0x11];
 
-async function startCampaign(page, name, iterations) {
+async function startCampaign(page, name, iterations, frf = '') {
   await page.fill('#c-reference', ref);
+  await page.fill('#c-frf', frf);
   await page.fill('#c-iterations', String(iterations));
   await page.selectOption('#c-method', 'adaptive');
   await page.fill('#c-out', path.join(daemon.data, name));
   await page.click('#campaign-form button[type=submit]');
   await h.until('the campaign to run', async () => (await status()).job === 'campaign', { timeout: 20000 });
+}
+
+/// The last campaign's drive, played twice from the page's button (one run each).
+async function playTwice(page) {
+  for (let i = 0; i < 2; ++i) {
+    const before = (await status()).last_job;
+    await page.click('button[data-cmd*="play"]');
+    await h.until('the play to end', async () => {
+      const st = await status();
+      return st.job === null && JSON.stringify(st.last_job) !== JSON.stringify(before);
+    }, { timeout: 60000 });
+  }
 }
 
 test('the operator page loads with no console error, draws real samples and shows the campaign', async () => {
@@ -204,12 +217,12 @@ test('a tab that stops reading does not grow the console\'s memory', async () =>
 
   const page = await h.openPage(chrome, konsole.url);
   const rss0 = h.rssKiB(konsole.proc.pid);
-  await startCampaign(page, 'web-stalled', 2);
   let peak = rss0;
-  await h.until('the campaign to end', async () => {
-    peak = Math.max(peak, h.rssKiB(konsole.proc.pid));
-    return (await status()).job === null;
-  }, { timeout: 120000, every: 100 });
+  const sampling = setInterval(() => { peak = Math.max(peak, h.rssKiB(konsole.proc.pid)); }, 50);
+  // Seven runs (with web1's FRF: no identification) of the actuators' 48 signals at 1 kHz.
+  await startCampaign(page, 'web-stalled', 3, path.join(daemon.data, 'web1', 'frf.csv'));
+  await h.until('the campaign to end', async () => (await status()).job === null, { timeout: 120000 });
+  clearInterval(sampling);
   const frames = (await h.shown(page)).frames;
   console.log(`console RSS ${rss0} kB before, ${peak} kB at most with a stalled tab; the reading page got ${frames} frames`);
   assert.ok(peak - rss0 < 24 * 1024, `grew ${peak - rss0} kB`);
@@ -217,38 +230,26 @@ test('a tab that stops reading does not grow the console\'s memory', async () =>
   stalled.destroy();
 });
 
-test('ten tabs at once cost the servo loop no missed period', async () => {
-  // On the real clock: the loop's periods are real there. The host's own misses (this kernel
-  // is not PREEMPT_RT; opening a browser stalls it) are measured first, with the console
-  // serving no tab, over as long a window.
-  const real = await h.startDaemon({ virtualTime: false });
-  const con = await h.startConsole(real.socket);
-  const loop = async () => (await h.request(real.socket, { cmd: 'status' })).loop;
-  const WINDOW_MS = 3000;
-  try {
-    await h.sleep(1000);  // past the daemon's start
-    const a0 = await loop();
-    await h.sleep(WINDOW_MS);
-    const a1 = await loop();
-    const pages = await Promise.all(Array.from({ length: 10 },
-      (_, i) => h.openPage(chrome, i === 0 ? con.url : con.base + '/')));
-    await pages[0].check('#show-actuators');
-    await h.sleep(1000);  // the tabs' start is over: now they only stream and draw
-    const b0 = await loop();
-    await h.sleep(WINDOW_MS);
-    const b1 = await loop();
-    const frames = await Promise.all(pages.map(async (p) => (await h.shown(p)).frames));
-    const without = a1.missed - a0.missed;
-    const withTabs = b1.missed - b0.missed;
-    console.log(`servo loop over ${WINDOW_MS / 1000} s: ${without} missed of ${a1.ticks - a0.ticks} ticks ` +
-      `without a tab, ${withTabs} of ${b1.ticks - b0.ticks} with ten tabs streaming (wake-up p99 ` +
-      `${b1.wakeup_us.p99} us); frames per tab ${frames}`);
-    assert.ok(b1.ticks - b0.ticks > 0.9 * WINDOW_MS, 'the loop ran on the real clock');
-    assert.ok(withTabs <= without, `${withTabs} missed periods with ten tabs, ${without} without`);
-    assert.ok(frames.every((f) => f > 5), `every tab got frames: ${frames}`);
-    for (const p of pages) await p.context().close();
-  } finally {
-    con.proc.kill('SIGTERM');
-    real.proc.kill('SIGTERM');
-  }
+test('ten tabs at once are all served while the daemon\'s telemetry keeps up', async () => {
+  // What the console costs the servo loop on the real clock is measured by
+  // bench/web_console.sh (missed periods with 0, 1, 10 and 50 browsers); here, that ten tabs
+  // each get their frames and the daemon's sample ring drops nothing for them.
+  const gaps0 = (await status()).samples.gaps;
+  const t0 = Date.now();
+  const pages = await Promise.all(Array.from({ length: 10 },
+    (_, i) => h.openPage(chrome, i === 0 ? konsole.url : konsole.base + '/')));
+  const t1 = Date.now();
+  await pages[0].check('#show-actuators');
+  await playTwice(pages[0]);
+  console.log(`ten tabs opened in ${t1 - t0} ms, played in ${Date.now() - t1} ms`);
+  const frames = await Promise.all(pages.map(async (p) => (await h.shown(p)).frames));
+  const st = await status();
+  console.log(`ten tabs: frames per tab ${frames}; sample ring gaps ${st.samples.gaps - gaps0}`);
+  assert.ok(frames.every((f) => f >= 3), `every tab got frames: ${frames}`);
+  assert.equal(st.samples.gaps - gaps0, 0, 'the telemetry thread kept up');
+  assert.ok(await pages[0].evaluate(() => window.shaketableConsole.scopes.actuators?.samples > 0),
+    'the actuators\' scopes, on demand');
+  await pages[0].screenshot({ path: path.join(h.out, 'console-actuators.png'), fullPage: true });
+  for (const p of pages) assert.deepEqual(p.errors, []);
+  await Promise.all(pages.map((p) => p.context().close()));
 });

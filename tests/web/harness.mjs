@@ -1,7 +1,8 @@
 // What the browser tests start: shaketabled on the simulated rig, shaketable-web beside it, and
 // Debian's Chromium (playwright-core drives it); and how they read the daemon directly.
 import { spawn, execFileSync } from 'node:child_process';
-import { mkdtempSync, existsSync, readFileSync, mkdirSync } from 'node:fs';
+import { mkdtempSync, existsSync, readFileSync, mkdirSync, writeFileSync, chmodSync } from 'node:fs';
+import assert from 'node:assert/strict';
 import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
@@ -25,14 +26,24 @@ export async function until(what, check, { timeout = 60000, every = 50 } = {}) {
   }
 }
 
-/// shaketabled on config/sim.yaml in a fresh folder (virtual time unless told otherwise).
-export async function startDaemon({ virtualTime = true } = {}) {
+/// shaketabled on config/sim.yaml in a fresh folder (virtual time unless told otherwise; with
+/// `cpu`, its servo thread pinned to that CPU).
+export async function startDaemon({ virtualTime = true, cpu = null, taskset = null } = {}) {
   const dir = mkdtempSync(path.join(os.tmpdir(), 'shaketable-web-test-'));
   const socket = path.join(dir, 's.sock');
-  const args = ['--config', path.join(source, 'config', 'sim.yaml'), '--socket', socket,
+  let config = path.join(source, 'config', 'sim.yaml');
+  if (cpu !== null) {
+    const text = readFileSync(config, 'utf8');
+    assert.match(text, /^  cpu: -1 /m);
+    config = path.join(dir, 'rig.yaml');
+    writeFileSync(config, text.replace(/^  cpu: -1 /m, `  cpu: ${cpu} `));
+  }
+  const args = ['--config', config, '--socket', socket,
     '--data-dir', path.join(dir, 'data'), '--log-level', 'warn'];
   if (virtualTime) args.push('--virtual-time');
-  const proc = spawn(bin('shaketabled'), args, { stdio: ['ignore', 'ignore', 'pipe'] });
+  const proc = taskset === null
+    ? spawn(bin('shaketabled'), args, { stdio: ['ignore', 'ignore', 'pipe'] })
+    : spawn('taskset', ['-c', taskset, bin('shaketabled'), ...args], { stdio: ['ignore', 'ignore', 'pipe'] });
   let log = '';
   proc.stderr.on('data', (d) => { log += d; });
   await until('the daemon socket', () => existsSync(socket) || proc.exitCode !== null, { timeout: 20000 });
@@ -67,10 +78,13 @@ export function reference(dir) {
   return file;
 }
 
-/// shaketable-web on a free loopback port; resolves once it printed its address.
-export async function startConsole(socket, extra = []) {
-  const proc = spawn(bin('shaketable-web'), ['--socket', socket, '--listen', '127.0.0.1:0', ...extra],
-    { stdio: ['ignore', 'pipe', 'pipe'] });
+/// shaketable-web on a free loopback port (with `taskset`, on those CPUs); resolves once it
+/// printed its address.
+export async function startConsole(socket, extra = [], { taskset = null } = {}) {
+  const args = ['--socket', socket, '--listen', '127.0.0.1:0', ...extra];
+  const proc = taskset === null
+    ? spawn(bin('shaketable-web'), args, { stdio: ['ignore', 'pipe', 'pipe'] })
+    : spawn('taskset', ['-c', taskset, bin('shaketable-web'), ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
   let log = '';
   proc.stderr.on('data', (d) => { log += d; });
   let stdout = '';
@@ -97,9 +111,19 @@ export function cpuSeconds(pid) {
   return (Number(f[11]) + Number(f[12])) / 100;  // utime + stime, clock ticks of 10 ms
 }
 
-export async function browser() {
-  return chromium.launch({ executablePath: process.env.SHAKE_CHROMIUM || '/usr/bin/chromium',
-    args: ['--no-sandbox', '--disable-gpu'] });
+const CHROMIUM = process.env.SHAKE_CHROMIUM || '/usr/bin/chromium';
+
+/// Headless Chromium; with `cpus` (e.g. "1"), confined to those CPUs at the lowest priority,
+/// as browsers on a control-room PC would be beside the target PC's servo loop.
+export async function browser({ cpus = null } = {}) {
+  let executablePath = CHROMIUM;
+  if (cpus !== null) {
+    const dir = mkdtempSync(path.join(os.tmpdir(), 'shaketable-web-chromium-'));
+    executablePath = path.join(dir, 'chromium');
+    writeFileSync(executablePath, `#!/bin/sh\nexec taskset -c ${cpus} nice -n 19 ${CHROMIUM} "$@"\n`);
+    chmodSync(executablePath, 0o755);
+  }
+  return chromium.launch({ executablePath, args: ['--no-sandbox', '--disable-gpu'] });
 }
 
 /// A page that records every console error and uncaught exception in `errors`.
