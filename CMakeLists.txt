@@ -8,6 +8,7 @@ option(SHAKE_SANITIZE_ADDRESS "Build with AddressSanitizer + UndefinedBehaviorSa
 option(SHAKE_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 option(SHAKE_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
 option(SHAKE_FUZZ "Also build the libFuzzer programs of tests/fuzz (clang; ASan + UBSan)" OFF)
+option(SHAKE_FUZZ_REPLAY "Build the fuzz targets' replay programs as CTest tests (fuzz_replay.*)" ON)
 # Build speed (docs/development.md, "Build time"): each target's sources compiled in batches,
 # so that the headers (Eigen, nlohmann-json, spdlog, gtest) are parsed and their templates
 # instantiated once per batch instead of once per file; lld and ccache where present.

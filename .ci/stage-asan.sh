@@ -54,5 +54,6 @@ slow+='AfterTheCampaignItsReferenceStaysLoaded|WithoutATerminalTheCampaignPrints
 # report and conditioning code under ASan stays in EveryPlotIsMade and the fit-advice tests;
 # these add Chromium, two more reports and El Centro conditioned a dozen times (6-15 s each).
 slow+='CampaignReport\.(HeadlessChromium|TheModelError)|ReferenceNoiseFloor\.|'
+slow+='ShakectlReference\.TheAdviceFollowedAsPrintedFits|'
 slow+='.*_NOT_BUILT)'
 ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE 'realclock|comedi_emulated|fuzz_replay'

@@ -32,7 +32,11 @@ exclude='^Daemon(Campaign\.|Shutdown\.|StateGuard\.StatusFromASecondClient|'
 exclude+='RunControl\.(IdentifyThenIterate|StopEndsTheCampaign)|Soak\.|FaultInjection|FaultDuringPlay|'
 exclude+='Monitor\.FiftyStalled|'
 # A whole campaign, then its tampered copies resumed (the readers' logic, in the normal stage).
-exclude+='ResumeChecks\.)|'
+exclude+='ResumeChecks\.|'
+# A whole campaign over the socket as another user (24-29 s each under TSan, the stage's
+# longest after the in-process campaign); the peer's rights are the file thread's, which the
+# short tests run, and are checked in the normal and asan stages.
+exclude+='Safety\.(FilesARequestNamesAreOpenedWithThePeersRights|AnUnprivilegedDaemonWithOnlySetuidAndSetgidOpensFilesWithThePeersRights))|'
 # One whole campaign under TSan (the adaptive one: job, servo and socket threads together);
 # resuming at a level is the same threads, and its logic runs in the other stages.
 exclude+='CampaignOnBareTables\.ACampaignWithLevelsResumes'

@@ -17,9 +17,10 @@ set(owns_socket "daemon/lib/")
 set(owns_jobs "daemon/jobs/")
 set(owns_core "daemon/core/;daemon/options.;daemon/shaketabled_main.cpp")
 set(owns_shakectl "daemon/shakectl/")
+set(owns_web "daemon/web/")
 # most specific first: a path belongs to the first module whose prefix it starts with
 set(modules config_model config servo control plant_sim hal rt station protocol socket jobs
-    core shakectl)
+    core shakectl web)
 
 # module: the modules it may include (itself always)
 set(may_config_model "")
@@ -35,6 +36,8 @@ set(may_socket "config_model;config;protocol;rt")
 set(may_jobs "config_model;config;servo;control;plant_sim;hal;rt;station")
 set(may_core "config_model;config;servo;control;plant_sim;hal;rt;station;protocol;socket;jobs")
 set(may_shakectl "config_model;config;servo;control;protocol")
+# shaketable-web: a client of the socket's JSON lines, like socat; none of the daemon's code.
+set(may_web "")
 
 function(module_of path out)
   foreach(m IN LISTS modules)

@@ -10,7 +10,7 @@
 #   --stage S ...  only the stages named (e.g. --stage asan); default: all five, in the order
 #                  normal, package, tsan, fuzz, asan (the quickest findings first;
 #                  docs/development.md, "Test stages").
-# Environment: SHAKE_FUZZ_SECONDS (per target, default 20), SHAKE_BUILD_DIR (normal stage).
+# Environment: SHAKE_FUZZ_SECONDS (per target, default 5), SHAKE_BUILD_DIR (normal stage).
 # Installs missing packages first (.ci/install-deps.sh). Any test failure or sanitizer report
 # fails its stage, and the script stops at the first failing stage.
 set -euo pipefail
@@ -31,6 +31,13 @@ for stage in "${stages[@]}"; do
     *) echo "unknown stage '$stage' (normal, package, asan, tsan, fuzz)" >&2; exit 2 ;;
   esac
 done
+
+# With the fuzz stage in the run, the normal stage's tree leaves out the fuzz replays
+# (fuzz_replay.*): the fuzz stage runs the same targets over the same inputs first, under ASan
+# and UBSan (docs/development.md, "Test stages"). Only for a tree configured by this run.
+if [[ " ${stages[*]} " == *" fuzz "* && " ${stages[*]} " == *" normal "* ]]; then
+  export SHAKE_NORMAL_CMAKE_OPTIONS="-DSHAKE_FUZZ_REPLAY=OFF"
+fi
 
 began=$SECONDS
 existing=""

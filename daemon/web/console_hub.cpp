@@ -259,6 +259,23 @@ void ConsoleHub::detach(ClientSink* c) {
   update_scopes();
 }
 
+json ConsoleHub::stats() const {
+  json pages = json::array();
+  for (const ClientSink* c : clients_) pages.push_back(c->stats());
+  json scopes = json::object();
+  for (const auto& [name, s] :
+       {std::pair{"channels", &channels_}, std::pair{"actuators", &actuators_}}) {
+    if (s->envelope) {
+      scopes[name] = {{"open", s->link != nullptr},
+                      {"lost_daemon", s->envelope->lost_daemon()},
+                      {"dropped_console", s->envelope->dropped_buckets()}};
+    }
+  }
+  return {{"pages", std::move(pages)},
+          {"scopes", std::move(scopes)},
+          {"daemon_connected", daemon_connected()}};
+}
+
 bool ConsoleHub::console_may_move() const {
   const auto client = status_.find("client");
   return client != status_.end() && client->is_object() && client->value("motion", false);

@@ -35,6 +35,8 @@ class ClientSink {
   virtual ~ClientSink() = default;
   virtual void deliver(const std::shared_ptr<const std::string>& message, Delivery how) = 0;
   [[nodiscard]] virtual bool wants_actuators() const = 0;
+  /// What its queue holds and has dropped ({peer, role, queued_bytes, dropped_frames, ...}).
+  [[nodiscard]] virtual nlohmann::json stats() const = 0;
 };
 
 class ConsoleHub {
@@ -68,6 +70,8 @@ class ConsoleHub {
                std::function<void(const nlohmann::json&)> done);
 
   [[nodiscard]] std::size_t clients() const { return clients_.size(); }
+  /// Every page's queue, and the scopes' losses: the console's own health (GET /api/stats).
+  [[nodiscard]] nlohmann::json stats() const;
   [[nodiscard]] const WebOptions& options() const { return options_; }
 
  private:

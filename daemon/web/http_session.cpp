@@ -237,6 +237,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       finish(json_response(http::status::ok, ctx_.hub.status()), "", session);
       return;
     }
+    if (path == "/api/stats") {
+      finish(json_response(http::status::ok, ctx_.hub.stats()), "", session);
+      return;
+    }
     if (path == "/api/campaigns") {
       ctx_.hub.refresh_campaigns();
       finish(json_response(http::status::ok, ctx_.hub.campaigns()), "", session);

@@ -28,6 +28,12 @@ class WsSession final : public ClientSink, public std::enable_shared_from_this<W
 
   void start(http::request<http::string_body> request) {
     beast::get_lowest_layer(ws_).expires_never();
+    // A fixed kernel send buffer (the kernel doubles it): what a tab cannot take piles up in
+    // this session's queue, where it is bounded and counted, not in up to 4 MB of socket
+    // buffer autotuned per tab.
+    beast::error_code ignored;
+    beast::get_lowest_layer(ws_).socket().set_option(
+        asio::socket_base::send_buffer_size(static_cast<int>(kWsSocketBuffer)), ignored);
     websocket::stream_base::timeout t{};
     t.handshake_timeout = std::chrono::seconds(10);
     // A tab that answers no ping for this long is gone (or stopped reading): closed.
@@ -60,6 +66,7 @@ class WsSession final : public ClientSink, public std::enable_shared_from_this<W
     const bool droppable = how == Delivery::Droppable;
     if (droppable && queued_ > kWsDroppableBytes) {
       ++dropped_;
+      ++dropped_total_;
       return;
     }
     if (is_status && pending_status_ >= 0) {
@@ -81,6 +88,15 @@ class WsSession final : public ClientSink, public std::enable_shared_from_this<W
   }
 
   [[nodiscard]] bool wants_actuators() const override { return actuators_; }
+  [[nodiscard]] json stats() const override {
+    return {{"peer", peer_},
+            {"role", role_name(session_.role)},
+            {"session", session_.short_id()},
+            {"queued_bytes", queued_},
+            {"queued_messages", queue_.size()},
+            {"dropped_frames", dropped_total_},
+            {"actuators", actuators_}};
+  }
 
  private:
   struct Item {
@@ -152,8 +168,9 @@ class WsSession final : public ClientSink, public std::enable_shared_from_this<W
   beast::flat_buffer in_;
   std::deque<Item> queue_;
   std::size_t queued_ = 0;
-  int pending_status_ = -1;  ///< index in queue_ of the status that may still be replaced
-  std::uint64_t dropped_ = 0;
+  int pending_status_ = -1;    ///< index in queue_ of the status that may still be replaced
+  std::uint64_t dropped_ = 0;  ///< since the page was last told
+  std::uint64_t dropped_total_ = 0;
   bool writing_ = false;
   bool closing_ = false;
   bool attached_ = false;

@@ -14,6 +14,7 @@ namespace shake::web {
 
 inline constexpr std::size_t kWsDroppableBytes = 1U << 20U;
 inline constexpr std::size_t kWsReliableBytes = 2U << 20U;
+inline constexpr std::size_t kWsSocketBuffer = 256U << 10U;
 
 void start_ws_session(ServerContext& ctx, boost::beast::tcp_stream stream,
                       boost::beast::http::request<boost::beast::http::string_body> request,

@@ -40,9 +40,9 @@ async function startCampaign(page, name, iterations, frf = '') {
   await h.until('the campaign to run', async () => (await status()).job === 'campaign', { timeout: 20000 });
 }
 
-/// The last campaign's drive, played twice from the page's button (one run each).
-async function playTwice(page) {
-  for (let i = 0; i < 2; ++i) {
+/// The last campaign's drive, played `times` from the page's button (one run each).
+async function play(page, times) {
+  for (let i = 0; i < times; ++i) {
     const before = (await status()).last_job;
     await page.click('button[data-cmd*="play"]');
     await h.until('the play to end', async () => {
@@ -75,6 +75,7 @@ test('the operator page loads with no console error, draws real samples and show
   assert.ok(blue.slice(0, 6).every((n) => n > 100), `achieved traces drawn: ${blue}`);
   assert.ok(dark.slice(0, 6).every((n) => n > 20), `reference traces drawn: ${dark}`);
   await page.screenshot({ path: path.join(h.out, 'console-campaign-running.png'), fullPage: true });
+  await page.screenshot({ path: path.join(h.out, 'console.png') });  // the README's picture
 
   // What the page shows is what the daemon says.
   const st = await status();
@@ -202,7 +203,8 @@ test('a WebSocket from a foreign Origin, or a foreign Host, is refused', async (
 
 test('a tab that stops reading does not grow the console\'s memory', async () => {
   const cookie = await viewerCookie();
-  // A WebSocket that asks for every scope, then never reads a byte.
+  // A WebSocket that asks for every scope, then never reads a byte: the kernel's buffers fill,
+  // then the console's queue for it, which must stop at its bound and drop scope frames.
   const stalled = net.createConnection(konsole.port, '127.0.0.1');
   await new Promise((r) => stalled.on('connect', r));
   stalled.write(`GET /ws HTTP/1.1\r\nHost: ${konsole.host}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n` +
@@ -213,20 +215,34 @@ test('a tab that stops reading does not grow the console\'s memory', async () =>
     Buffer.from(payload.map((b, i) => b ^ mask[i % 4]))]);
   await h.sleep(200);
   stalled.write(frame);
-  stalled.pause();  // reads nothing from here on: the kernel's buffers fill, then the console's queue
+  stalled.pause();
+  // Beside it, a reader of the same feed: what the stalled one would have queued.
+  const reader = await h.feedReader(konsole, cookie);
+  reader.send('{"actuators":true}');
 
   const page = await h.openPage(chrome, konsole.url);
   const rss0 = h.rssKiB(konsole.proc.pid);
   let peak = rss0;
   const sampling = setInterval(() => { peak = Math.max(peak, h.rssKiB(konsole.proc.pid)); }, 50);
-  // Seven runs (with web1's FRF: no identification) of the actuators' 48 signals at 1 kHz.
-  await startCampaign(page, 'web-stalled', 3, path.join(daemon.data, 'web1', 'frf.csv'));
+  // Eleven runs (with web1's FRF: no identification) of the actuators' 48 signals.
+  await startCampaign(page, 'web-stalled', 5, path.join(daemon.data, 'web1', 'frf.csv'));
   await h.until('the campaign to end', async () => (await status()).job === null, { timeout: 120000 });
   clearInterval(sampling);
+  const stats = await (await fetch(konsole.base + '/api/stats', { headers: { Cookie: cookie } })).json();
+  const stalledStats = stats.pages.reduce((a, b) => (b.queued_bytes > a.queued_bytes ? b : a));
   const frames = (await h.shown(page)).frames;
-  console.log(`console RSS ${rss0} kB before, ${peak} kB at most with a stalled tab; the reading page got ${frames} frames`);
-  assert.ok(peak - rss0 < 24 * 1024, `grew ${peak - rss0} kB`);
+  console.log(`console RSS ${rss0} kB before, ${peak} kB at most; the stalled tab: ` +
+    `${stalledStats.queued_bytes} bytes queued, ${stalledStats.dropped_frames} frames dropped; ` +
+    `a reader of the same feed got ${reader.bytes} bytes; the reading page ${frames} frames`);
+  // The console's socket buffer (2 x 256 KiB), the stalled reader's (at most 6 MB, Linux's
+  // tcp_rmem; 128 KiB while it reads nothing) and the 1 MiB queue hold less than this.
+  assert.ok(reader.bytes > 3e6, `${reader.bytes} bytes: more than the buffers and the queue hold`);
+  assert.ok(stalledStats.dropped_frames > 0, 'the stalled tab\'s scope frames were dropped');
+  assert.ok(stalledStats.queued_bytes < 3 * 1024 * 1024, `${stalledStats.queued_bytes} bytes queued`);
+  // Its queue's bounds (1 MiB of frames, 2 MiB of events) and the console's own working set.
+  assert.ok(peak - rss0 < 6 * 1024, `grew ${peak - rss0} kB`);
   assert.ok(frames > 10, 'the tab that reads is served meanwhile');
+  reader.close();
   stalled.destroy();
 });
 
@@ -240,7 +256,10 @@ test('ten tabs at once are all served while the daemon\'s telemetry keeps up', a
     (_, i) => h.openPage(chrome, i === 0 ? konsole.url : konsole.base + '/')));
   const t1 = Date.now();
   await pages[0].check('#show-actuators');
-  await playTwice(pages[0]);
+  // Plays until every tab has its frames (in virtual time a play is over in a fraction of a
+  // second), five at most.
+  const framesOf = () => Promise.all(pages.map(async (p) => (await h.shown(p)).frames));
+  for (let i = 0; i < 5 && !(await framesOf()).every((f) => f >= 3); ++i) await play(pages[0], 1);
   console.log(`ten tabs opened in ${t1 - t0} ms, played in ${Date.now() - t1} ms`);
   const frames = await Promise.all(pages.map(async (p) => (await h.shown(p)).frames));
   const st = await status();
@@ -249,7 +268,7 @@ test('ten tabs at once are all served while the daemon\'s telemetry keeps up', a
   assert.equal(st.samples.gaps - gaps0, 0, 'the telemetry thread kept up');
   assert.ok(await pages[0].evaluate(() => window.shaketableConsole.scopes.actuators?.samples > 0),
     'the actuators\' scopes, on demand');
-  await pages[0].screenshot({ path: path.join(h.out, 'console-actuators.png'), fullPage: true });
+  await pages[0].locator('#scopes').screenshot({ path: path.join(h.out, 'console-actuators.png') });
   for (const p of pages) assert.deepEqual(p.errors, []);
   await Promise.all(pages.map((p) => p.context().close()));
 });

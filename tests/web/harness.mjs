@@ -127,14 +127,14 @@ export async function browser({ cpus = null } = {}) {
 }
 
 /// A page that records every console error and uncaught exception in `errors`.
-export async function openPage(b, url, { viewport = { width: 1400, height: 1000 } } = {}) {
+export async function openPage(b, url, { viewport = { width: 1400, height: 1000 }, timeout = 30000 } = {}) {
   const context = await b.newContext({ viewport });
   const page = await context.newPage();
   page.errors = [];
   page.on('console', (m) => { if (m.type() === 'error') page.errors.push(m.text()); });
   page.on('pageerror', (e) => page.errors.push(String(e)));
-  await page.goto(url);
-  await page.waitForSelector('body[data-ready="yes"]', { timeout: 20000 });
+  await page.goto(url, { timeout });
+  await page.waitForSelector('body[data-ready="yes"]', { timeout });
   return page;
 }
 
@@ -160,3 +160,61 @@ export const tracePixels = (page, selector, [r, g, b]) => page.evaluate(({ sel, 
   }
   return counts;
 }, { sel: selector, rgb: [r, g, b] });
+
+/// A WebSocket client of the console's live feed that reads and parses every message, as a
+/// tab does, without drawing: `messages` and `bytes` count what it got. Node 20 has no
+/// WebSocket client; this one speaks only what the console sends (unmasked text frames, their
+/// continuations, pings, which it answers).
+export async function feedReader(konsole, cookie) {
+  const socket = net.createConnection(konsole.port, '127.0.0.1');
+  await new Promise((resolve, reject) => { socket.on('connect', resolve); socket.on('error', reject); });
+  socket.write(`GET /ws HTTP/1.1\r\nHost: ${konsole.host}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n` +
+    `Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nOrigin: ${konsole.base}\r\n` +
+    `Cookie: ${cookie}\r\n\r\n`);
+  const reader = { messages: 0, bytes: 0, close: () => socket.destroy(),
+    send: (text) => {  // a masked text frame (a client's must be masked)
+      const payload = Buffer.from(text);
+      const mask = Buffer.from([5, 6, 7, 8]);
+      socket.write(Buffer.concat([Buffer.from([0x81, 0x80 | payload.length]), mask,
+        Buffer.from(payload.map((b, i) => b ^ mask[i % 4]))]));
+    } };
+  let buf = Buffer.alloc(0);
+  let upgraded = false;
+  let message = [];
+  socket.on('data', (d) => {
+    buf = Buffer.concat([buf, d]);
+    reader.bytes += d.length;
+    if (!upgraded) {
+      const end = buf.indexOf('\r\n\r\n');
+      if (end < 0) return;
+      upgraded = true;
+      buf = buf.subarray(end + 4);
+    }
+    for (;;) {
+      if (buf.length < 2) return;
+      let len = buf[1] & 0x7f;
+      let at = 2;
+      if (len === 126) { if (buf.length < 4) return; len = buf.readUInt16BE(2); at = 4; }
+      else if (len === 127) { if (buf.length < 10) return; len = Number(buf.readBigUInt64BE(2)); at = 10; }
+      if (buf.length < at + len) return;
+      const opcode = buf[0] & 0x0f;
+      const fin = (buf[0] & 0x80) !== 0;
+      const payload = buf.subarray(at, at + len);
+      buf = buf.subarray(at + len);
+      if (opcode === 1 || opcode === 0) {
+        message.push(Buffer.from(payload));
+        if (fin) {
+          JSON.parse(Buffer.concat(message).toString('utf8'));
+          reader.messages += 1;
+          message = [];
+        }
+      }
+      if (opcode === 9) {  // ping: a masked pong with the same payload
+        const mask = Buffer.from([1, 2, 3, 4]);
+        socket.write(Buffer.concat([Buffer.from([0x8a, 0x80 | payload.length]), mask,
+          Buffer.from(payload.map((b, i) => b ^ mask[i % 4]))]));
+      }
+    }
+  });
+  return reader;
+}

@@ -240,16 +240,20 @@ function draw() {
     for (const { plot, group, values } of scope.plots) {
       const data = [scope.t];
       const shown = [];
+      const last = [];
       for (const m of group.members) {
         data.push(scope.max[m], scope.min[m]);
-        const last = scope.max[m].length - 1;
-        const lo = scope.min[m][last];
-        const hi = scope.max[m][last];
+        // The newest bucket with a value (a hole, samples lost, shows as a break, not here).
+        let i = scope.max[m].length - 1;
+        while (i >= 0 && scope.max[m][i] === null) --i;
+        const lo = i >= 0 ? scope.min[m][i] : null;
+        const hi = i >= 0 ? scope.max[m][i] : null;
+        last.push([lo, hi]);
         shown.push(`${scope.signals[m]} ${lo === null ? 'null' : fmt(lo, 4)} .. ${hi === null ? 'null' : fmt(hi, 4)}`);
       }
       plot.setData(data);
       values.textContent = shown.join('  |  ');
-      values.dataset.last = JSON.stringify(group.members.map((m) => [scope.min[m][scope.min[m].length - 1], scope.max[m][scope.max[m].length - 1]]));
+      values.dataset.last = JSON.stringify(last);
     }
   }
   const lost = Object.entries(state.scopes).map(([name, s]) =>
