@@ -18,4 +18,9 @@ if [[ ! -f "$build/CMakeCache.txt" ]]; then
     -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
     "${options[@]}"
 fi
+# A full test run leaves the benchmarks out of build/ (tests/run.sh); a build of named targets
+# (the demo's tune_servo, the bench scripts') puts them back first.
+if [[ ${#targets[@]} -gt 0 ]] && grep -q '^SHAKE_BUILD_BENCH:BOOL=OFF' "$build/CMakeCache.txt"; then
+  cmake -S "$root" -B "$build" -DSHAKE_BUILD_BENCH=ON > /dev/null
+fi
 cmake --build "$build" -j "$(nproc)" ${targets[@]+--target "${targets[@]}"}

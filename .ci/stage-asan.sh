@@ -56,4 +56,6 @@ slow+='AfterTheCampaignItsReferenceStaysLoaded|WithoutATerminalTheCampaignPrints
 slow+='CampaignReport\.(HeadlessChromium|TheModelError)|ReferenceNoiseFloor\.|'
 slow+='ShakectlReference\.TheAdviceFollowedAsPrintedFits|'
 slow+='.*_NOT_BUILT)'
-ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE 'realclock|comedi_emulated|fuzz_replay'
+# Label web: shaketable-web and its browser tests are the normal stage's (its HTTP parsing is
+# Boost.Beast's; Chromium under ASan would be slow and is not ours).
+ctest --output-on-failure -j "$(nproc)" --timeout 900 -E "$slow" -LE 'realclock|comedi_emulated|fuzz_replay|web'

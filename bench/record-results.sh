@@ -43,7 +43,7 @@ for n in "$@"; do
   [[ -n ${about[$n]:-} ]] || { echo "unknown results '$n' (--list)" >&2; exit 2; }
 done
 
-"$root/.ci/build.sh"
+"$root/.ci/build.sh" -- all  # all, the benchmarks among them (.ci/build.sh)
 for n in "$@"; do
   case $n in
     tune-servo)

@@ -32,11 +32,13 @@ for stage in "${stages[@]}"; do
   esac
 done
 
-# With the fuzz stage in the run, the normal stage's tree leaves out the fuzz replays
-# (fuzz_replay.*): the fuzz stage runs the same targets over the same inputs first, under ASan
-# and UBSan (docs/development.md, "Test stages"). Only for a tree configured by this run.
-if [[ " ${stages[*]} " == *" fuzz "* && " ${stages[*]} " == *" normal "* ]]; then
-  export SHAKE_NORMAL_CMAKE_OPTIONS="-DSHAKE_FUZZ_REPLAY=OFF"
+# A run of all five stages (CI's) keeps within CI's 25 minutes by leaving two things out of
+# the normal stage's tree, when this run configures it (docs/development.md, "Test stages"):
+# the fuzz replays (fuzz_replay.*), which the fuzz stage runs first over the same inputs under
+# ASan and UBSan, and the benchmark programs, which no test runs (the bench scripts and a
+# `--quick` run build them).
+if [[ ${#stages[@]} -eq 5 ]]; then
+  export SHAKE_NORMAL_CMAKE_OPTIONS="-DSHAKE_FUZZ_REPLAY=OFF -DSHAKE_BUILD_BENCH=OFF"
 fi
 
 began=$SECONDS
@@ -46,13 +48,47 @@ for d in build build-asan build-tsan; do
 done
 "$root/.ci/install-deps.sh"
 times=("| packages | $((SECONDS - began)) s |")
+# The package stage, mostly waiting on apt and dpkg in a fresh Debian root, runs beside the
+# tsan stage's build when both are in the run; its output follows the tsan stage's, and a
+# failure of it fails the run there.
+beside=""
+package_pid=""
+if [[ " ${stages[*]} " == *" package "* && " ${stages[*]} " == *" tsan "* ]]; then
+  beside=$(mktemp -d)
+fi
+trap '[[ -n $package_pid ]] && kill "$package_pid" 2>/dev/null || true' EXIT
+finish_package() {
+  [[ -n $package_pid ]] || return 0
+  wait "$package_pid" || true
+  package_pid=""
+  local status took
+  read -r status took < "$beside/result"
+  echo "=== stage package (beside the tsan stage) ===" >&2
+  cat "$beside/log" >&2
+  rm -rf "$beside"
+  if ((status != 0)); then
+    echo "=== stage package failed (exit $status) ===" >&2
+    exit "$status"
+  fi
+  echo "=== stage package passed in $took s (beside tsan) ===" >&2
+  times+=("| package (beside tsan) | $took s |")
+}
 for stage in "${stages[@]}"; do
   start=$SECONDS
+  if [[ -n $beside && $stage == package ]]; then
+    echo "=== stage package (beside the tsan stage) ===" >&2
+    ( s=$SECONDS; status=0; "$root/.ci/stage-package.sh" > "$beside/log" 2>&1 || status=$?
+      echo "$status $((SECONDS - s))" > "$beside/result" ) &
+    package_pid=$!
+    continue
+  fi
   echo "=== stage $stage ===" >&2
   "$root/.ci/stage-$stage.sh"
   echo "=== stage $stage passed in $((SECONDS - start)) s ===" >&2
   times+=("| $stage | $((SECONDS - start)) s |")
+  if [[ $stage == tsan ]]; then finish_package; fi
 done
+finish_package
 times+=("| all | $((SECONDS - began)) s |")
 # The stage times as a table; with SHAKE_STAGE_TIMES=FILE also into FILE, with the date, the
 # machine and the command (docs/results/test-stages.md is written so).

@@ -45,8 +45,11 @@ export async function startDaemon({ virtualTime = true, cpu = null, taskset = nu
     ? spawn(bin('shaketabled'), args, { stdio: ['ignore', 'ignore', 'pipe'] })
     : spawn('taskset', ['-c', taskset, bin('shaketabled'), ...args], { stdio: ['ignore', 'ignore', 'pipe'] });
   let log = '';
+  let failed = null;
+  proc.on('error', (e) => { failed = e; });
   proc.stderr.on('data', (d) => { log += d; });
-  await until('the daemon socket', () => existsSync(socket) || proc.exitCode !== null, { timeout: 20000 });
+  await until('the daemon socket', () => existsSync(socket) || proc.exitCode !== null || failed, { timeout: 20000 });
+  if (failed) throw failed;
   if (proc.exitCode !== null) throw new Error(`shaketabled exited: ${log}`);
   return { dir, socket, data: path.join(dir, 'data'), proc, log: () => log };
 }
@@ -94,6 +97,7 @@ export async function startConsole(socket, extra = [], { taskset = null } = {}) 
       const m = stdout.match(/^console: (http:\/\/\S+)\n/m);
       if (m) resolve(m[1]);
     });
+    proc.on('error', reject);  // e.g. not built in this tree
     proc.on('exit', (code) => reject(new Error(`shaketable-web exited ${code}: ${log}`)));
   });
   const url = new URL(line);
