@@ -55,6 +55,12 @@ slow+='AfterTheCampaignItsReferenceStaysLoaded|WithoutATerminalTheCampaignPrints
 # these add Chromium, two more reports and El Centro conditioned a dozen times (6-15 s each).
 slow+='CampaignReport\.(HeadlessChromium|TheModelError)|ReferenceNoiseFloor\.|'
 slow+='ShakectlReference\.TheAdviceFollowedAsPrintedFits|'
+# The in-process campaign (21 s here; the tsan and normal stages run it) and the peer-rights
+# check through a daemon started as a system user (10 s; the same rights code runs as root in
+# FilesARequestNamesAreOpenedWithThePeersRights): a campaign's code stays under ASan in
+# CampaignReportFolder, through the daemon process.
+slow+='CampaignOnBareTables\.AnAdaptiveCampaignWritesTheCampaignFolder|'
+slow+='DaemonSafety\.AnUnprivilegedDaemonWithOnlySetuidAndSetgidOpensFilesWithThePeersRights|'
 slow+='.*_NOT_BUILT)'
 # Label web: shaketable-web and its browser tests are the normal stage's (its HTTP parsing is
 # Boost.Beast's; Chromium under ASan would be slow and is not ours).

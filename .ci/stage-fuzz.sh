@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzz stage: builds the libFuzzer targets of tests/fuzz with clang (ASan + UBSan, assertions
 # on) in build-asan/, the asan stage's tree (.ci/sanitizer-env.sh), and runs each for
-# SHAKE_FUZZ_SECONDS (default 5: ten targets two at a time fuzz for 25 s; 6 until the web console came, 10 until
+# SHAKE_FUZZ_SECONDS (default 4: ten targets two at a time fuzz for 20 s; 6 until the web console came, 10 until
 # the stages together came near CI's 25 minutes, 20 with seven targets) over its seeds, the inputs that once crashed and the
 # project's real files, one target per core at a time. New inputs go to
 # build-asan/fuzz/corpus/ (kept between runs, so coverage accumulates); a crash, hang
@@ -17,7 +17,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$root/.ci/sanitizer-env.sh"
-seconds=${SHAKE_FUZZ_SECONDS:-5}
+seconds=${SHAKE_FUZZ_SECONDS:-4}
 asan_build fuzzers
 dir="$asan_dir/fuzz"
 programs="$asan_dir/tests/fuzz"

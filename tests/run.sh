@@ -10,7 +10,7 @@
 #   --stage S ...  only the stages named (e.g. --stage asan); default: all five, in the order
 #                  normal, package, tsan, fuzz, asan (the quickest findings first;
 #                  docs/development.md, "Test stages").
-# Environment: SHAKE_FUZZ_SECONDS (per target, default 5), SHAKE_BUILD_DIR (normal stage).
+# Environment: SHAKE_FUZZ_SECONDS (per target, default 4), SHAKE_BUILD_DIR (normal stage).
 # Installs missing packages first (.ci/install-deps.sh). Any test failure or sanitizer report
 # fails its stage, and the script stops at the first failing stage.
 set -euo pipefail
