@@ -69,10 +69,8 @@ class ConsoleHub {
   void command(nlohmann::json body, const std::string& who,
                std::function<void(const nlohmann::json&)> done);
 
-  [[nodiscard]] std::size_t clients() const { return clients_.size(); }
   /// Every page's queue, and the scopes' losses: the console's own health (GET /api/stats).
   [[nodiscard]] nlohmann::json stats() const;
-  [[nodiscard]] const WebOptions& options() const { return options_; }
 
  private:
   struct ScopeLink {

@@ -36,7 +36,6 @@ class DaemonLink : public std::enable_shared_from_this<DaemonLink> {
   void send(nlohmann::json request, ReplyHandler reply);
   void close();
   [[nodiscard]] bool open() const { return open_; }
-  [[nodiscard]] std::size_t pending() const { return waiting_.size(); }
 
  private:
   void read_next();

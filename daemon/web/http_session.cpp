@@ -182,7 +182,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (path == "/" || path == "/index.html") {
       Response res;
       if (const auto token = query_value(req.target(), "token")) {
-        if (!constant_time_equal(*token, ctx_.sessions.login_token())) {
+        Session* logged_in = ctx_.sessions.login_with_token(*token);
+        if (logged_in == nullptr) {
           finish(
               text(http::status::forbidden, "wrong token: use the address the console printed\n"),
               "wrong token", session);
@@ -190,8 +191,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
         }
         // A fresh session (never the one the browser came with), then the address without
         // the token, so that it stays out of the history and of any Referer.
-        Session& fresh = ctx_.sessions.create();
-        fresh.role = Role::Operator;
+        Session& fresh = *logged_in;
         res = text(http::status::see_other, "");
         res.set(http::field::location, "/");
         res.set(http::field::set_cookie, cookie_header(fresh));
@@ -378,8 +378,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       });
       return;
     }
-    Session& fresh = ctx_.sessions.create();
-    fresh.role = Role::Operator;
+    Session& fresh = ctx_.sessions.create_operator();
     Response res = json_response(http::status::ok, {{"role", "operator"}, {"csrf", fresh.csrf}});
     res.set(http::field::set_cookie, cookie_header(fresh));
     finish(std::move(res), "logged in with the password", &fresh);

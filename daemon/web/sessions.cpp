@@ -73,10 +73,15 @@ Session* Sessions::find(const std::string& id) {
   return &order_.front();
 }
 
-bool Sessions::login_with_token(Session& s, const std::string& token) const {
-  if (!constant_time_equal(token, token_)) return false;
+Session& Sessions::create_operator() {
+  Session& s = create();
   s.role = Role::Operator;
-  return true;
+  return s;
+}
+
+Session* Sessions::login_with_token(const std::string& token) {
+  if (!constant_time_equal(token, token_)) return nullptr;
+  return &create_operator();
 }
 
 }  // namespace shake::web

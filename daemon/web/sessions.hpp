@@ -39,8 +39,11 @@ class Sessions {
   Session& create();
   /// The session of cookie value `id` (and marks it recently used), or nullptr.
   Session* find(const std::string& id);
-  /// Makes `s` an operator when `token` is the console's; false (unchanged) otherwise.
-  bool login_with_token(Session& s, const std::string& token) const;
+  /// A fresh operator session (never the one the browser came with) when `token` is the
+  /// console's; nullptr otherwise.
+  Session* login_with_token(const std::string& token);
+  /// A fresh operator session, for a password the caller checked.
+  Session& create_operator();
   [[nodiscard]] std::size_t size() const { return by_id_.size(); }
 
  private:

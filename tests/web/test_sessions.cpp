@@ -22,11 +22,14 @@ TEST(ConsoleSessions, ANewSessionIsAViewerWithItsOwnCsrfToken) {
 TEST(ConsoleSessions, OnlyTheConsolesTokenMakesAnOperator) {
   Sessions sessions(random_hex(24));
   Session& s = sessions.create();
-  EXPECT_FALSE(sessions.login_with_token(s, "wrong"));
-  EXPECT_FALSE(sessions.login_with_token(s, ""));
+  EXPECT_EQ(sessions.login_with_token("wrong"), nullptr);
+  EXPECT_EQ(sessions.login_with_token(""), nullptr);
   EXPECT_EQ(s.role, Role::Viewer);
-  EXPECT_TRUE(sessions.login_with_token(s, sessions.login_token()));
-  EXPECT_EQ(s.role, Role::Operator);
+  Session* op = sessions.login_with_token(sessions.login_token());
+  ASSERT_NE(op, nullptr);
+  EXPECT_EQ(op->role, Role::Operator);
+  EXPECT_NE(op->id, s.id) << "a fresh session, not the one the browser came with";
+  EXPECT_EQ(s.role, Role::Viewer);
 }
 
 TEST(ConsoleSessions, TheLeastRecentlyUsedIsForgottenPastTheBound) {
