@@ -51,7 +51,7 @@ MonitorStream::MonitorStream(MonitorSpec request, double fs_hz)
   request_.decimation = std::max<std::uint64_t>(1, request_.decimation);
 }
 
-void MonitorStream::feed(const SampleRecord& r, std::size_t& room) {
+void MonitorStream::feed(const SampleRecord& r, std::size_t& room, const RunTarget* target) {
   const std::uint64_t dec = request_.decimation;
   if (!started_) {
     started_ = true;
@@ -78,7 +78,7 @@ void MonitorStream::feed(const SampleRecord& r, std::size_t& room) {
   }
   const std::size_t before = batch_.size();
   if (gap_.samples() > 0) write_gap();
-  write_sample(r);
+  write_sample(r, target);
   room -= batch_.size() - before;
 }
 
@@ -101,7 +101,7 @@ void MonitorStream::write_gap() {
   gap_ = Gap{};
 }
 
-void MonitorStream::write_sample(const SampleRecord& r) {
+void MonitorStream::write_sample(const SampleRecord& r, const RunTarget* target) {
   // Written in place: room for the longest line, then cut to what was written (one bounds
   // check per line instead of one per value).
   const std::size_t before = batch_.size();
@@ -114,7 +114,7 @@ void MonitorStream::write_sample(const SampleRecord& r) {
   p = std::copy(kValuesKey.begin(), kValuesKey.end(), p);
   for (std::size_t i = 0; i < request_.signals.size(); ++i) {
     if (i > 0) *p++ = ',';
-    p = request_.signals[i].write_json(r, p);
+    p = request_.signals[i].write_json(r, target, p);
   }
   p = std::copy(kSampleTail.begin(), kSampleTail.end(), p);
   batch_.resize(static_cast<std::size_t>(p - batch_.data()));

@@ -57,7 +57,7 @@ class MonitorStream {
   /// One record; records come in tick order, and ticks missing since the previous one were
   /// dropped by the ring. `room` is what the connection may still take (shared by all its
   /// streams): a line is written only within it, and what is written is taken off it.
-  void feed(const SampleRecord& r, std::size_t& room);
+  void feed(const SampleRecord& r, std::size_t& room, const RunTarget* target = nullptr);
 
   /// Every grid tick of the duration is written or counted.
   [[nodiscard]] bool rig_done() const { return end_tick_ && next_tick_ >= *end_tick_; }
@@ -78,7 +78,7 @@ class MonitorStream {
 
   void lose(std::uint64_t from_tick, std::uint64_t samples, bool by_ring);
   void write_gap();
-  void write_sample(const SampleRecord& r);
+  void write_sample(const SampleRecord& r, const RunTarget* target);
 
   MonitorSpec request_;
   double fs_hz_;

@@ -22,7 +22,7 @@ float mpa(float pa) {
 
 }  // namespace
 
-double SignalRef::value(const SampleRecord& r) const {
+double SignalRef::value(const SampleRecord& r, const RunTarget* target) const {
   switch (kind) {
     case Kind::Displacement:
       return r.displacement_m[index];
@@ -41,7 +41,7 @@ double SignalRef::value(const SampleRecord& r) const {
     case Kind::Error:
       return static_cast<double>(r.drive_m[index]) - static_cast<double>(r.feedback_m[index]);
     case Kind::Reference:
-      return r.reference_g[index];
+      return reference_at(r, target, index);
     case Kind::Supply:
       return static_cast<double>(r.supply_pressure_pa) / 1e6;
     case Kind::ServoMode:
@@ -52,7 +52,7 @@ double SignalRef::value(const SampleRecord& r) const {
   return 0.0;
 }
 
-char* SignalRef::write_json(const SampleRecord& r, char* first) const {
+char* SignalRef::write_json(const SampleRecord& r, const RunTarget* target, char* first) const {
   char* const last = first + kMaxJsonChars;
   switch (kind) {
     case Kind::Displacement:
@@ -72,7 +72,7 @@ char* SignalRef::write_json(const SampleRecord& r, char* first) const {
     case Kind::Error:  // exact in double, then kept at the precision of what was recorded
       return write_float(static_cast<float>(value(r)), first);
     case Kind::Reference:  // null outside a control run
-      return write_float(r.reference_g[index], first);
+      return write_float(reference_at(r, target, index), first);
     case Kind::Supply:
       return write_float(mpa(r.supply_pressure_pa), first);
     case Kind::ServoMode:
@@ -117,15 +117,12 @@ SignalLookup find_signal(const config::RigConfig& rig, const std::string& name) 
                             "servo_mode, run_index"};
 }
 
-void fill_reference(SampleRecord& r, const RunTarget* target) {
+float reference_at(const SampleRecord& r, const RunTarget* target, std::size_t channel) {
+  const auto c = static_cast<Eigen::Index>(channel);
   const bool has = target != nullptr && r.run_id == target->run_id && r.run_index >= 0 &&
-                   r.run_index < target->g.rows();
-  const auto channels = static_cast<Eigen::Index>(r.reference_g.size());
-  for (Eigen::Index c = 0; c < channels; ++c) {
-    r.reference_g[static_cast<std::size_t>(c)] =
-        has && c < target->g.cols() ? target->g(static_cast<Eigen::Index>(r.run_index), c)
-                                    : std::numeric_limits<float>::quiet_NaN();
-  }
+                   r.run_index < target->g.rows() && c < target->g.cols();
+  return has ? target->g(static_cast<Eigen::Index>(r.run_index), c)
+             : std::numeric_limits<float>::quiet_NaN();
 }
 
 }  // namespace shake::daemon

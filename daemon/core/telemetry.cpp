@@ -143,21 +143,20 @@ std::size_t Telemetry::drain(std::size_t max_records) {
     if (have_seq_ && s.seq > last_seq_ + 1) gaps_.fetch_add(s.seq - last_seq_ - 1);
     last_seq_ = s.seq;
     have_seq_ = true;
-    fill_reference(s.value, target.get());
-    feed(s.value);
+    feed(s.value, target.get());
     ++n;
   }
   return n;
 }
 
-void Telemetry::feed(const SampleRecord& r) {
+void Telemetry::feed(const SampleRecord& r, const RunTarget* target) {
   records_.fetch_add(1, std::memory_order_relaxed);
   float peak = 0;
   for (float v : r.valve) peak = std::max(peak, std::abs(v));
   last_max_valve_.store(peak, std::memory_order_relaxed);
   for (Active& a : monitors_) {
     if (a.gone) continue;
-    a.stream.feed(r, *a.room);
+    a.stream.feed(r, *a.room, target);
     if (a.stream.batch().size() >= kBatchBytes) send_batch(a);
   }
 }

@@ -70,7 +70,7 @@ class Telemetry {
   void take_ops();
   void refresh_rooms();
   std::size_t drain(std::size_t max_records);
-  void feed(const SampleRecord& r);
+  void feed(const SampleRecord& r, const RunTarget* target);
   void flush_monitors(bool final_pass);
   void drain_loop_events();
   void forget(ConnectionId id);

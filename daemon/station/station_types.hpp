@@ -110,9 +110,6 @@ struct SampleRecord {
   std::array<float, kMaxChannels> drive_m{};     ///< reference followed (after fades)
   std::array<float, kMaxChannels> feedback_m{};  ///< measured table DOF displacement
   std::array<float, kMaxChannels> response_g{};  ///< measured table DOF acceleration
-  /// The acceleration the run is meant to reproduce (g), NaN when it has none: filled by the
-  /// telemetry thread from the run's target (RigSession::run_target), never by the servo thread.
-  std::array<float, kMaxChannels> reference_g{};
 };
 
 }  // namespace shake::daemon

@@ -334,34 +334,30 @@ TEST(RigSession, AControlRunsTargetIsPublishedWhileItPlaysAndMapsEachRecordToIts
   SampleRecord rec;
   rec.run_id = seen->run_id;
   rec.run_index = 123;
-  fill_reference(rec, seen.get());
   for (Eigen::Index c = 0; c < drive.cols(); ++c) {
-    EXPECT_FLOAT_EQ(rec.reference_g[static_cast<std::size_t>(c)],
+    EXPECT_FLOAT_EQ(reference_at(rec, seen.get(), static_cast<std::size_t>(c)),
                     static_cast<float>(target(123, c)));
   }
-  EXPECT_TRUE(std::isnan(rec.reference_g[static_cast<std::size_t>(drive.cols())]))
+  EXPECT_TRUE(std::isnan(reference_at(rec, seen.get(), static_cast<std::size_t>(drive.cols()))))
       << "a channel the rig does not have";
   for (const auto& [id, index] : {std::pair<std::uint32_t, std::int64_t>{seen->run_id + 1, 123},
                                   {seen->run_id, -1},
                                   {seen->run_id, drive.rows()}}) {
     rec.run_id = id;
     rec.run_index = index;
-    fill_reference(rec, seen.get());
-    EXPECT_TRUE(std::isnan(rec.reference_g[0])) << id << " " << index;
+    EXPECT_TRUE(std::isnan(reference_at(rec, seen.get(), 0))) << id << " " << index;
   }
-  fill_reference(rec, nullptr);
-  EXPECT_TRUE(std::isnan(rec.reference_g[0]));
+  EXPECT_TRUE(std::isnan(reference_at(rec, nullptr, 0)));
 
   const auto found = find_signal(rig, "X1.reference");
   ASSERT_TRUE(found.ref) << found.error;
   rec.run_id = seen->run_id;
   rec.run_index = 7;
-  fill_reference(rec, seen.get());
-  EXPECT_FLOAT_EQ(static_cast<float>(found.ref->value(rec)), static_cast<float>(target(7, 0)));
+  EXPECT_FLOAT_EQ(static_cast<float>(found.ref->value(rec, seen.get())),
+                  static_cast<float>(target(7, 0)));
   std::array<char, SignalRef::kMaxJsonChars> text{};
   rec.run_index = -1;
-  fill_reference(rec, seen.get());
-  const char* end = found.ref->write_json(rec, text.data());
+  const char* end = found.ref->write_json(rec, seen.get(), text.data());
   const auto written = static_cast<std::size_t>(end - text.data());
   EXPECT_EQ(std::string(text.data(), written), "null") << "outside a control run";
   // A play without a target (noise, excitation, learning runs) publishes none.

@@ -3,7 +3,6 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import http from 'node:http';
-import net from 'node:net';
 import path from 'node:path';
 import * as h from './harness.mjs';
 
@@ -205,16 +204,9 @@ test('a tab that stops reading does not grow the console\'s memory', async () =>
   const cookie = await viewerCookie();
   // A WebSocket that asks for every scope, then never reads a byte: the kernel's buffers fill,
   // then the console's queue for it, which must stop at its bound and drop scope frames.
-  const stalled = net.createConnection(konsole.port, '127.0.0.1');
-  await new Promise((r) => stalled.on('connect', r));
-  stalled.write(`GET /ws HTTP/1.1\r\nHost: ${konsole.host}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n` +
-    `Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nOrigin: ${konsole.base}\r\nCookie: ${cookie}\r\n\r\n`);
-  const payload = Buffer.from('{"actuators":true}');
-  const mask = Buffer.from([1, 2, 3, 4]);
-  const frame = Buffer.concat([Buffer.from([0x81, 0x80 | payload.length]), mask,
-    Buffer.from(payload.map((b, i) => b ^ mask[i % 4]))]);
+  const stalled = await h.rawSocket(konsole, cookie);
   await h.sleep(200);
-  stalled.write(frame);
+  stalled.write(h.maskedFrame(1, '{"actuators":true}'));
   stalled.pause();
   // Beside it, a reader of the same feed: what the stalled one would have queued.
   const reader = await h.feedReader(konsole, cookie);
@@ -271,4 +263,39 @@ test('ten tabs at once are all served while the daemon\'s telemetry keeps up', a
   await pages[0].locator('#scopes').screenshot({ path: path.join(h.out, 'console-actuators.png') });
   for (const p of pages) assert.deepEqual(p.errors, []);
   await Promise.all(pages.map((p) => p.context().close()));
+});
+
+test('a latched fault shows its text on the page, and reset from the page clears it', async () => {
+  // A rig of its own whose emergency stop is pressed at 1 s of rig time, for half a second.
+  const rig = await h.startDaemon({ faults: '[{time_s: 1, duration_s: 0.5, kind: estop}]' });
+  const own = await h.startConsole(rig.socket);
+  try {
+    const rigStatus = () => h.request(rig.socket, { cmd: 'status' });
+    // The button trips the pressure's first stage: `hydraulics on` fails, and the fault latches.
+    assert.throws(() => h.shakectl(rig.socket, 'hydraulics', 'on'), /low pressure not reached/);
+    await h.until('the fault to latch', async () => (await rigStatus()).state === 'fault', { timeout: 30000 });
+    const page = await h.openPage(chrome, own.url);
+    await h.until('the fault banner', () => page.isVisible('#fault'));
+    const latched = await rigStatus();
+    assert.equal(latched.fault, 'estop', JSON.stringify(latched));
+    assert.match(await page.textContent('#fault-text'),
+      new RegExp(`^fault estop: ${latched.fault_detail.action}`));
+    assert.equal(await page.isVisible('#reset'), true, 'reset is offered to a motion user');
+    await h.until('the button released', async () => (await rigStatus()).fault_detail?.cause_present === false);
+    await h.until('the page to offer the reset', async () => /cleared: reset$/.test(await page.textContent('#fault-text')));
+    assert.doesNotMatch(await page.textContent('#fault-text'), /against/, 'an e-stop has no measured figure');
+    await page.screenshot({ path: path.join(h.out, 'console-fault.png'), fullPage: true });
+
+    await page.click('#reset');
+    await h.until('the fault to clear', async () => (await rigStatus()).fault === null);
+    await h.until('the banner to go', async () => !(await page.isVisible('#fault')));
+    await page.click('text=Hydraulics on');
+    await h.until('the rig armed again, on the page too', async () =>
+      (await rigStatus()).state === 'armed' && (await page.textContent('#state')) === 'armed');
+    assert.deepEqual(page.errors, []);
+    await page.context().close();
+  } finally {
+    own.proc.kill('SIGTERM');
+    rig.proc.kill('SIGTERM');
+  }
 });

@@ -27,16 +27,24 @@ export async function until(what, check, { timeout = 60000, every = 50 } = {}) {
 }
 
 /// shaketabled on config/sim.yaml in a fresh folder (virtual time unless told otherwise; with
-/// `cpu`, its servo thread pinned to that CPU).
-export async function startDaemon({ virtualTime = true, cpu = null, taskset = null } = {}) {
+/// `cpu`, its servo thread pinned to that CPU; with `faults`, the rig's `faults:` list, e.g.
+/// '[{time_s: 5, kind: estop}]').
+export async function startDaemon({ virtualTime = true, cpu = null, taskset = null, faults = null } = {}) {
   const dir = mkdtempSync(path.join(os.tmpdir(), 'shaketable-web-test-'));
   const socket = path.join(dir, 's.sock');
   let config = path.join(source, 'config', 'sim.yaml');
-  if (cpu !== null) {
-    const text = readFileSync(config, 'utf8');
-    assert.match(text, /^  cpu: -1 /m);
+  if (cpu !== null || faults !== null) {
+    let text = readFileSync(config, 'utf8');
+    if (cpu !== null) {
+      assert.match(text, /^  cpu: -1 /m);
+      text = text.replace(/^  cpu: -1 /m, `  cpu: ${cpu} `);
+    }
+    if (faults !== null) {
+      assert.match(text, /^    faults: \[\] /m);
+      text = text.replace(/^    faults: \[\] /m, `    faults: ${faults} `);
+    }
     config = path.join(dir, 'rig.yaml');
-    writeFileSync(config, text.replace(/^  cpu: -1 /m, `  cpu: ${cpu} `));
+    writeFileSync(config, text);
   }
   const args = ['--config', config, '--socket', socket,
     '--data-dir', path.join(dir, 'data'), '--log-level', 'warn'];
@@ -165,23 +173,32 @@ export const tracePixels = (page, selector, [r, g, b]) => page.evaluate(({ sel, 
   return counts;
 }, { sel: selector, rgb: [r, g, b] });
 
-/// A WebSocket client of the console's live feed that reads and parses every message, as a
-/// tab does, without drawing: `messages` and `bytes` count what it got. Node 20 has no
-/// WebSocket client; this one speaks only what the console sends (unmasked text frames, their
-/// continuations, pings, which it answers).
-export async function feedReader(konsole, cookie) {
+/// A client's WebSocket frame: `opcode` (1 text, 0xa pong), masked as a client's must be.
+export function maskedFrame(opcode, payload) {
+  const data = Buffer.from(payload);
+  const mask = Buffer.from([1, 2, 3, 4]);
+  return Buffer.concat([Buffer.from([0x80 | opcode, 0x80 | data.length]), mask,
+    Buffer.from(data.map((b, i) => b ^ mask[i % 4]))]);
+}
+
+/// A raw WebSocket connection to the console's /ws, upgraded as the page's own would be.
+export async function rawSocket(konsole, cookie) {
   const socket = net.createConnection(konsole.port, '127.0.0.1');
   await new Promise((resolve, reject) => { socket.on('connect', resolve); socket.on('error', reject); });
   socket.write(`GET /ws HTTP/1.1\r\nHost: ${konsole.host}\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n` +
     `Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nOrigin: ${konsole.base}\r\n` +
     `Cookie: ${cookie}\r\n\r\n`);
+  return socket;
+}
+
+/// A WebSocket client of the console's live feed that reads and parses every message, as a
+/// tab does, without drawing: `messages` and `bytes` count what it got. Node 20 has no
+/// WebSocket client; this one speaks only what the console sends (unmasked text frames, their
+/// continuations, pings, which it answers).
+export async function feedReader(konsole, cookie) {
+  const socket = await rawSocket(konsole, cookie);
   const reader = { messages: 0, bytes: 0, close: () => socket.destroy(),
-    send: (text) => {  // a masked text frame (a client's must be masked)
-      const payload = Buffer.from(text);
-      const mask = Buffer.from([5, 6, 7, 8]);
-      socket.write(Buffer.concat([Buffer.from([0x81, 0x80 | payload.length]), mask,
-        Buffer.from(payload.map((b, i) => b ^ mask[i % 4]))]));
-    } };
+    send: (text) => socket.write(maskedFrame(1, text)) };
   let buf = Buffer.alloc(0);
   let upgraded = false;
   let message = [];
@@ -213,11 +230,7 @@ export async function feedReader(konsole, cookie) {
           message = [];
         }
       }
-      if (opcode === 9) {  // ping: a masked pong with the same payload
-        const mask = Buffer.from([1, 2, 3, 4]);
-        socket.write(Buffer.concat([Buffer.from([0x8a, 0x80 | payload.length]), mask,
-          Buffer.from(payload.map((b, i) => b ^ mask[i % 4]))]));
-      }
+      if (opcode === 9) socket.write(maskedFrame(0xa, payload));  // ping: pong, same payload
     }
   });
   return reader;

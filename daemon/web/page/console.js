@@ -65,7 +65,8 @@ function showStatus(st) {
   $('fault').hidden = !f;
   if (f) {
     $('fault-text').textContent = `fault ${f.fault}: ${f.action}` + (f.actuator ? ` (${f.actuator})` : '') +
-      `, ${fmt(f.value, 4)} against ${fmt(f.limit, 4)}` + (f.cause_present ? ', still present' : ', cleared: reset');
+      (f.limit ? `, ${fmt(f.value, 4)} against ${fmt(f.limit, 4)}` : '') +  // an e-stop has no figure
+      (f.cause_present ? ', still present' : ', cleared: reset');
   }
   if (!st.job) $('progress').textContent = '-';
 }
@@ -160,9 +161,10 @@ function showCampaigns(rows) {
 function scopeGroups(frame) {
   if (frame.scope === 'channels') {
     const groups = [];
+    const units = (state.status && state.status.channel_units) || [];
     for (let i = 0; i + 1 < frame.signals.length; i += 2) {
-      // achieved first (broad), the reference over it (thin, dark)
-      groups.push({ title: frame.signals[i].replace('.reference', ''), unit: 'g', members: [i + 1, i],
+      // achieved first (broad), the reference over it (thin, dark); a rotation's in rad/s^2
+      groups.push({ title: frame.signals[i].replace('.reference', ''), unit: units[i / 2] || 'g', members: [i + 1, i],
         names: ['achieved', 'reference'], colors: ['#39f', '#111'], widths: [2.5, 1] });
     }
     groups.push({ title: 'supply pressure', unit: 'MPa', members: [frame.signals.length - 1], names: ['supply'], colors: ['#393'] });
