@@ -1,18 +1,34 @@
 // The FRF a rig's own identification measures: a fresh session on `rig`, pressurised, the
 // identification job as a campaign runs it. For the tests that then iterate with it, or with
 // it on another rig (a bare-table FRF with the specimen on).
+//
+// An identification is the longest part of the suites that iterate with one (120 s of rig
+// time), and eight test processes of a run identify the same few shipped rigs. So the FRF of a
+// shipped rig (as loaded, its friction feed-forward aside) is kept in the build folder under a
+// key of the test program's own file and the rig: the first process to need it identifies,
+// the others read what it measured, and a rebuilt program identifies afresh. Whether it came
+// from the cache or not, the caller gets the FRF as read back from its file.
 #pragma once
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 
+#include "config/load.hpp"
+#include "control/identify/frf_csv.hpp"
+#include "control/io/sha256.hpp"
 #include "daemon/jobs/identify_job.hpp"
 #include "daemon/jobs/table_player.hpp"
 #include "daemon/station/rig_session.hpp"
 
 namespace shake::test {
 
-inline control::Frf identified_frf(const config::RigConfig& rig) {
+inline control::Frf identify_afresh(const config::RigConfig& rig) {
   daemon::RigSession session(rig, true);
   if (!session.start().ok())
     throw std::runtime_error(rig.source_file + ": the session did not start");
@@ -25,6 +41,41 @@ inline control::Frf identified_frf(const config::RigConfig& rig) {
     throw std::runtime_error(rig.source_file + ": identification did not complete");
   }
   return std::move(id.frf);
+}
+
+/// The cache key of `rig`'s identification, or "" when `rig` is not its file as loaded (with
+/// any friction feed-forward): a rig changed otherwise is identified afresh every time.
+inline std::string identification_key(const config::RigConfig& rig) {
+  if (rig.source_file.empty()) return "";
+  const config::LoadResult loaded = config::load_rig_config(rig.source_file);
+  if (!loaded.ok()) return "";
+  config::RigConfig as_loaded = *loaded.rig;
+  as_loaded.servo.friction_compensation = rig.servo.friction_compensation;
+  if (!(as_loaded == rig)) return "";
+  std::array<char, 4096> exe{};
+  const ssize_t n = readlink("/proc/self/exe", exe.data(), exe.size() - 1);
+  struct stat st {};
+  if (n <= 0 || stat(exe.data(), &st) != 0) return "";
+  std::array<char, 160> stamp{};
+  std::snprintf(stamp.data(), stamp.size(), "%lld %lld.%09ld %.17g %.17g",
+                static_cast<long long>(st.st_size), static_cast<long long>(st.st_mtim.tv_sec),
+                st.st_mtim.tv_nsec, rig.servo.friction_compensation.coulomb_n,
+                rig.servo.friction_compensation.smoothing_mps);
+  return control::sha256_hex(std::string(exe.data()) + '\n' + stamp.data() + '\n' + rig.source_text)
+      .substr(0, 32);
+}
+
+inline control::Frf identified_frf(const config::RigConfig& rig) {
+  const std::string key = identification_key(rig);
+  if (key.empty()) return identify_afresh(rig);
+  const std::filesystem::path cached =
+      std::filesystem::path(SHAKE_BINARY_DIR) / "tests" / "identified-frf" / (key + ".frf.csv");
+  if (!std::filesystem::exists(cached)) {
+    const control::Frf frf = identify_afresh(rig);
+    std::filesystem::create_directories(cached.parent_path());
+    control::save_frf_csv(cached.string(), frf);  // atomically: a reader never sees half
+  }
+  return control::load_frf_csv(cached.string());
 }
 
 }  // namespace shake::test
