@@ -252,7 +252,13 @@ void read_channels(MapReader& top, std::vector<ChannelConfig>& channels) {
     ChannelConfig ch;
     c.string("name", ch.name);
     c.integer("table", ch.table, 0, 63);
-    c.choice("dof", ch.dof, {{"x", Dof::X}, {"y", Dof::Y}, {"z", Dof::Z}});
+    c.choice("dof", ch.dof,
+             {{"x", Dof::X},
+              {"y", Dof::Y},
+              {"z", Dof::Z},
+              {"rx", Dof::Roll},
+              {"ry", Dof::Pitch},
+              {"rz", Dof::Yaw}});
     channels.push_back(ch);
   });
 }
@@ -262,6 +268,7 @@ void read_identification(MapReader& top, IdentificationConfig& id) {
     m.pair("band_hz", id.band_hz, positive(10000.0), kOpt);
     m.number("duration_s", id.duration_s, in(1.0, 3600.0), kOpt);
     m.number("excitation_rms_g", id.excitation_rms_g, positive(5.0), kOpt);
+    m.number("excitation_rms_radps2", id.excitation_rms_radps2, positive(50.0), kOpt);
     m.number("fade_s", id.fade_s, non_negative(60.0), kOpt);
     m.number("noise_duration_s", id.noise_duration_s, in(0.0, 600.0), kOpt);
     m.integer("segment", id.segment, 64, 1 << 20, kOpt);

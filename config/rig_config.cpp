@@ -7,6 +7,10 @@ const char* dof_name(Dof d) {
   return kNames[static_cast<int>(d)];
 }
 
+const char* channel_unit(Dof d) {
+  return is_rotation(d) ? "rad/s^2" : "g";
+}
+
 const char* iteration_method_name(IterationMethod m) {
   switch (m) {
     case IterationMethod::Adaptive:

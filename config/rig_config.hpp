@@ -24,6 +24,12 @@ using Vec3 = std::array<double, 3>;
 enum class Dof : std::uint8_t { X = 0, Y = 1, Z = 2, Roll = 3, Pitch = 4, Yaw = 5 };
 inline constexpr int kDofs = 6;
 const char* dof_name(Dof d);
+/// Roll, pitch and yaw: their channels are angular accelerations in rad/s^2, not g.
+constexpr bool is_rotation(Dof d) {
+  return static_cast<int>(d) >= 3;
+}
+/// The unit of a channel of DOF `d` in references, drives' responses and files: "g" or "rad/s^2".
+const char* channel_unit(Dof d);
 
 // ---- hydraulics ---------------------------------------------------------------------------
 
@@ -347,31 +353,34 @@ struct RealtimeConfig {
 };
 
 /// What the servo thread is sized for (its buffers are fixed at compile time; the loader
-/// refuses a rig beyond them rather than let the excess be silently ignored).
+/// refuses a rig beyond them rather than let the excess be silently ignored). Channels: every
+/// degree of freedom of the largest array.
 inline constexpr int kMaxRigTables = 4;
-inline constexpr int kMaxRigChannels = 8;
+inline constexpr int kMaxRigChannels = 6 * kMaxRigTables;
 inline constexpr int kMaxRigActuators = 32;
 inline constexpr int kMaxTableActuators = 16;
 
-/// A controlled (iterated) channel: the acceleration of one table DOF, in g.
+/// A controlled (iterated) channel: the acceleration of one table DOF, in g for a translation
+/// and in rad/s^2 for a rotation (channel_unit()).
 struct ChannelConfig {
-  std::string name;  ///< "X1"
+  std::string name;  ///< "X1", "RX1"
   int table = 0;     ///< index into RigConfig::tables
-  Dof dof = Dof::X;  ///< translational DOF
+  Dof dof = Dof::X;  ///< in the config, x y z rx ry rz
   bool operator==(const ChannelConfig&) const = default;
 };
 
 struct IdentificationConfig {
   std::array<double, 2> band_hz{0.1, 20.0};
   double duration_s = 120.0;
-  double excitation_rms_g = 0.05;     ///< acceleration-equivalent RMS per channel
-  double fade_s = 2.0;                ///< fade in/out of the excitation
-  double noise_duration_s = 10.0;     ///< background-noise run (outputs held)
-  int segment = 4096;                 ///< Welch segment length, samples
-  double overlap = 0.5;               ///< Welch overlap fraction (0..0.9)
-  double coherence_min = 0.8;         ///< multiple coherence gate in band
-  bool refuse_low_coherence = false;  ///< refuse (true) or warn (false) below the gate
-  double rcond = 1e-3;                ///< SVD threshold of the regularised inverse
+  double excitation_rms_g = 0.05;      ///< acceleration-equivalent RMS per translation channel
+  double excitation_rms_radps2 = 0.3;  ///< angular acceleration RMS per rotation channel
+  double fade_s = 2.0;                 ///< fade in/out of the excitation
+  double noise_duration_s = 10.0;      ///< background-noise run (outputs held)
+  int segment = 4096;                  ///< Welch segment length, samples
+  double overlap = 0.5;                ///< Welch overlap fraction (0..0.9)
+  double coherence_min = 0.8;          ///< multiple coherence gate in band
+  bool refuse_low_coherence = false;   ///< refuse (true) or warn (false) below the gate
+  double rcond = 1e-3;                 ///< SVD threshold of the regularised inverse
   std::uint64_t seed = 7;
   bool operator==(const IdentificationConfig&) const = default;
 };

@@ -36,6 +36,7 @@ ExcitationSpec excitation_spec_from_rig(const config::RigConfig& rig) {
   s.duration_s = id.duration_s;
   s.band_hz = id.band_hz;
   s.rms_g = id.excitation_rms_g;
+  s.rms_radps2 = id.excitation_rms_radps2;
   s.fade_s = id.fade_s;
   s.gravity_mps2 = rig.gravity_mps2;
   s.limits = rig.limits;
@@ -79,10 +80,14 @@ Excitation make_excitation(const ExcitationSpec& spec) {
     for (Eigen::Index c = 0; c < m; ++c) A(c, k) = shape * complex_normal(normal, rng);
   }
   // Scale each channel's acceleration to the RMS (Parseval on the one-sided spectrum).
+  const auto rotation = [&](Eigen::Index c) {
+    return config::is_rotation(spec.dofs[static_cast<std::size_t>(c)]);
+  };
   for (Eigen::Index c = 0; c < m; ++c) {
     const double ms =
         2.0 * A.row(c).squaredNorm() / (static_cast<double>(n) * static_cast<double>(n));
-    if (ms > 0.0) A.row(c) *= spec.rms_g * spec.gravity_mps2 / std::sqrt(ms);
+    const double rms = rotation(c) ? spec.rms_radps2 : spec.rms_g * spec.gravity_mps2;
+    if (ms > 0.0) A.row(c) *= rms / std::sqrt(ms);
   }
   Spectra D(m, fft.lines());
   D.col(0).setZero();
@@ -95,13 +100,17 @@ Excitation make_excitation(const ExcitationSpec& spec) {
   fade(out.displacement_m, static_cast<Eigen::Index>(std::llround(spec.fade_s * spec.fs_hz)));
   out.peaks = drive_peaks(out.displacement_m, spec.fs_hz, spec.gravity_mps2);
   for (Eigen::Index c = 0; c < m; ++c) {
-    const auto axis = static_cast<std::size_t>(spec.dofs[static_cast<std::size_t>(c)]);
-    if (axis > 2) throw std::invalid_argument("make_excitation: channels are translations");
     DrivePeaks& p = out.peaks[static_cast<std::size_t>(c)];
-    const double ratio = std::max({p.displacement_m / spec.limits.displacement_m[axis],
-                                   p.velocity_mps / spec.limits.velocity_mps[axis],
-                                   p.acceleration_g / spec.limits.acceleration_g[axis]}) /
-                         spec.limit_margin;
+    if (rotation(c)) {  // drive_peaks divided its angular acceleration by g
+      p.acceleration_g *= spec.gravity_mps2;
+    }
+    const auto axis = static_cast<std::size_t>(spec.dofs[static_cast<std::size_t>(c)]) % 3;
+    const double ratio =
+        (rotation(c) ? p.displacement_m / spec.limits.rotation_rad
+                     : std::max({p.displacement_m / spec.limits.displacement_m[axis],
+                                 p.velocity_mps / spec.limits.velocity_mps[axis],
+                                 p.acceleration_g / spec.limits.acceleration_g[axis]})) /
+        spec.limit_margin;
     if (ratio <= 1.0) continue;
     out.displacement_m.col(c) /= ratio;
     p.displacement_m /= ratio, p.velocity_mps /= ratio, p.acceleration_g /= ratio;

@@ -11,7 +11,9 @@
 // while every line of the band still gets energy. Each channel is scaled to the requested
 // acceleration RMS, D(f) = -A(f) g / (2 pi f)^2, and faded in and out with raised-cosine ramps.
 // If a channel's displacement, velocity or acceleration peak exceeds the rig's limit (times
-// `limit_margin`), that channel is scaled down to fit and a note says so.
+// `limit_margin`), that channel is scaled down to fit and a note says so. A rotation's channel
+// is designed the same way in rad/s^2 (its drive in rad), to `rms_radps2`, and is bounded by
+// the angle limit (limits.rotation_rad) alone.
 #pragma once
 
 #include <array>
@@ -30,7 +32,8 @@ struct ExcitationSpec {
   double fs_hz = 1000.0;
   double duration_s = 120.0;
   std::array<double, 2> band_hz{0.1, 20.0};
-  double rms_g = 0.05;  ///< acceleration RMS per channel (before the fades)
+  double rms_g = 0.05;      ///< acceleration RMS per translation channel (before the fades)
+  double rms_radps2 = 0.3;  ///< angular acceleration RMS per rotation channel
   double fade_s = 2.0;
   double corner_hz = 1.5;  ///< flat displacement below, flat acceleration above
   double gravity_mps2 = 9.80665;
@@ -41,9 +44,9 @@ struct ExcitationSpec {
 
 /// Peaks of one channel of a displacement drive (central differences).
 struct DrivePeaks {
-  double displacement_m = 0.0;
-  double velocity_mps = 0.0;
-  double acceleration_g = 0.0;
+  double displacement_m = 0.0;  ///< rad for a rotation's channel
+  double velocity_mps = 0.0;    ///< rad/s
+  double acceleration_g = 0.0;  ///< rad/s^2
 };
 
 struct Excitation {

@@ -34,8 +34,9 @@
 
 namespace shake::control::iterate {
 
-/// Largest channel count the per-line kernels handle without heap temporaries.
-inline constexpr Eigen::Index kMaxChannels = 16;
+/// Largest channel count the per-line kernels handle without heap temporaries: every channel a
+/// rig may have.
+inline constexpr Eigen::Index kMaxChannels = config::kMaxRigChannels;
 
 /// Per-line norms that the thresholds use; fixed for a campaign.
 struct LineScales {

@@ -98,8 +98,10 @@ TimeSignals prepare(const std::vector<const Record*>& group, const ConditioningS
     throw std::invalid_argument("condition: record " + first.source + " has no samples or no dt");
   }
   TimeSignals a(first.g.size(), static_cast<Eigen::Index>(group.size()));
+  // Froude similitude keeps accelerations and angles: an angular acceleration scales by S.
   for (std::size_t c = 0; c < group.size(); ++c)
-    a.col(static_cast<Eigen::Index>(c)) = group[c]->g * group[c]->scale;
+    a.col(static_cast<Eigen::Index>(c)) =
+        group[c]->g * group[c]->scale * (group[c]->angular ? spec.similitude_scale : 1.0);
   detrend(a);
   const double fs_in = std::sqrt(spec.similitude_scale) / first.dt_s;
   energy = a.colwise().squaredNorm().transpose() / fs_in;

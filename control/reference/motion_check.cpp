@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 #include "control/signal/integrate.hpp"
@@ -21,6 +22,7 @@ Peaks peaks_of(const TimeSignals& a_g, double fs_hz, double gravity) {
 }
 
 double ratio_of(const Peaks& p, const ChannelFit& f) {
+  if (f.rotation) return p.d / f.limit_displacement_m;
   return std::max({p.a / f.limit_g, p.v / f.limit_velocity_mps, p.d / f.limit_displacement_m});
 }
 
@@ -41,10 +43,17 @@ std::string MotionCheck::report() const {
   std::string out;
   char line[400];
   for (const auto& c : channels) {
-    std::snprintf(line, sizeof line,
-                  "%s: peak %.3f g / %.3f m/s / %.4f m (limits %.3f g / %.3f m/s / %.4f m)",
-                  c.channel.c_str(), c.peak_g, c.peak_velocity_mps, c.peak_displacement_m,
-                  c.limit_g, c.limit_velocity_mps, c.limit_displacement_m);
+    if (c.rotation) {
+      std::snprintf(line, sizeof line,
+                    "%s: peak %.3f rad/s^2 / %.4f rad/s / %.5f rad (limit %.5f rad)",
+                    c.channel.c_str(), c.peak_g, c.peak_velocity_mps, c.peak_displacement_m,
+                    c.limit_displacement_m);
+    } else {
+      std::snprintf(line, sizeof line,
+                    "%s: peak %.3f g / %.3f m/s / %.4f m (limits %.3f g / %.3f m/s / %.4f m)",
+                    c.channel.c_str(), c.peak_g, c.peak_velocity_mps, c.peak_displacement_m,
+                    c.limit_g, c.limit_velocity_mps, c.limit_displacement_m);
+    }
     out += line;
     if (c.fits()) {
       std::snprintf(line, sizeof line, ": fits (%.1f %% of the tightest limit)\n",
@@ -65,14 +74,20 @@ MotionCheck check_motion(const Reference& reference, const config::RigConfig& ri
   const double fs = reference.fs_hz, gravity = rig.gravity_mps2;
   for (std::size_t c = 0; c < reference.channels.size(); ++c) {
     const auto& channel = find_channel(rig, reference.channels[c]);
-    const auto axis = static_cast<std::size_t>(channel.dof);
     ChannelFit fit;
     fit.channel = channel.name;
-    fit.limit_g = rig.limits.acceleration_g[axis];
-    fit.limit_velocity_mps = rig.limits.velocity_mps[axis];
-    fit.limit_displacement_m = rig.limits.displacement_m[axis];
+    fit.rotation = config::is_rotation(channel.dof);
+    if (fit.rotation) {
+      fit.limit_g = fit.limit_velocity_mps = std::numeric_limits<double>::infinity();
+      fit.limit_displacement_m = rig.limits.rotation_rad;
+    } else {
+      const auto axis = static_cast<std::size_t>(channel.dof);
+      fit.limit_g = rig.limits.acceleration_g[axis];
+      fit.limit_velocity_mps = rig.limits.velocity_mps[axis];
+      fit.limit_displacement_m = rig.limits.displacement_m[axis];
+    }
     const TimeSignals a = reference.g.col(static_cast<Eigen::Index>(c));
-    const Peaks p = peaks_of(a, fs, gravity);
+    const Peaks p = peaks_of(a, fs, fit.rotation ? 1.0 : gravity);
     fit.peak_g = p.a, fit.peak_velocity_mps = p.v, fit.peak_displacement_m = p.d;
     fit.worst_ratio = ratio_of(p, fit);
     check.channels.push_back(fit);

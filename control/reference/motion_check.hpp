@@ -2,8 +2,10 @@
 //
 // For each channel (a table translation, limits by its axis from rig.limits):
 //     v(t) = int a g dt,  d(t) = int v dt     (trapezoidal, from rest)
-// and the peaks |a|, |v|, |d| against the limits. When a channel does not fit, the check
-// says by how much; what would fit is fit_advice.hpp's.
+// and the peaks |a|, |v|, |d| against the limits. A rotation's channel is in rad/s^2 and is
+// integrated as it is; its limit is the angle, limits.rotation_rad (the rig states no angular
+// rate or acceleration limit, and its limits.valve_command check bounds them). When a channel does
+// not fit, the check says by how much; what would fit is fit_advice.hpp's.
 #pragma once
 
 #include <string>
@@ -16,6 +18,7 @@ namespace shake::control {
 
 struct ChannelFit {
   std::string channel;
+  bool rotation = false;  ///< then the fields are in rad/s^2, rad/s, rad (velocity unlimited)
   double peak_g = 0.0, peak_velocity_mps = 0.0, peak_displacement_m = 0.0;
   double limit_g = 0.0, limit_velocity_mps = 0.0, limit_displacement_m = 0.0;
   double worst_ratio = 0.0;  ///< max(peak / limit) over the three; <= 1 fits

@@ -104,6 +104,7 @@ RecordSet parse_reference_csv(const std::string& text, const std::string& name,
     r.source = name + ":" + t.header[c];
     r.dt_s = dt;
     r.units = units;
+    r.per_unit = per_unit;
     r.g = col;
     records.push_back(std::move(r));
   }

@@ -82,6 +82,9 @@ DaemonCore::Impl::Reply DaemonCore::Impl::on(const Caller& c, const protocol::St
   r.data_dir = now.rig->daemon.data_dir;
   r.fs_hz = session_.rig().fs_hz;
   r.channels = config::channel_names(session_.rig());
+  for (const auto& ch : session_.rig().channels) {
+    r.channel_units.emplace_back(config::channel_unit(ch.dof));
+  }
   r.actuators = config::actuator_names(session_.rig());
   return reply_ok(c.id, r);
 }

@@ -48,6 +48,17 @@ std::optional<control::Reference> as_conditioned(const control::RecordSet& recor
   return ref;
 }
 
+/// The records of the rig's rotations hold rad/s^2 (control::take_as_rotation).
+control::RecordSet with_rotations(control::RecordSet records, const config::RigConfig& rig) {
+  for (auto& r : records) {
+    const auto it =
+        std::find_if(rig.channels.begin(), rig.channels.end(),
+                     [&](const config::ChannelConfig& c) { return c.name == r.channel; });
+    if (it != rig.channels.end() && config::is_rotation(it->dof)) control::take_as_rotation(r);
+  }
+  return records;
+}
+
 LoadedReference checked(LoadedReference out, const config::RigConfig& rig) {
   const auto check = control::check_motion(out.reference, rig);
   out.fits = check.fits();
@@ -92,7 +103,8 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
   LoadedReference out;
   if (csv) {
     if (channel) throw std::runtime_error(path + ": 'channel' is for an AT2 file, not a CSV");
-    if (auto ready = as_conditioned(control::load_reference_csv(path), names, rig.fs_hz)) {
+    if (auto ready = as_conditioned(with_rotations(control::load_reference_csv(path), rig), names,
+                                    rig.fs_hz)) {
       out.reference = std::move(*ready);
       out.source = path;
       out.conditioned_here = false;
@@ -100,7 +112,7 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
                           {"why", "a conditioned reference: the rig's channels at its rate"}};
       return checked(std::move(out), rig);
     }
-    records = control::records_from_csv(path, names);
+    records = with_rotations(control::records_from_csv(path, names), rig);
     out.source = path;
   } else {
     if (!channel) {
@@ -108,9 +120,15 @@ LoadedReference load_rig_reference(const config::RigConfig& rig, const std::stri
           path +
           ": an AT2 file needs 'channel' (one of the rig's channels; shakectl: --channel CH)");
     }
-    if (std::find(names.begin(), names.end(), *channel) == names.end()) {
+    const auto it = std::find(names.begin(), names.end(), *channel);
+    if (it == names.end()) {
       throw std::runtime_error(path + ": channel '" + *channel + "' is not one of the rig's " +
                                config::name_list(names));
+    }
+    if (config::is_rotation(rig.channels[static_cast<std::size_t>(it - names.begin())].dof)) {
+      throw std::runtime_error(path + ": channel '" + *channel +
+                               "' is a rotation (rad/s^2), and an AT2 record is a translation's "
+                               "acceleration; give a rotation's record as a CSV column");
     }
     std::vector<control::ChannelSource> sources;
     for (const auto& n : names) {

@@ -104,6 +104,7 @@ CampaignSummary new_summary(const config::RigConfig& rig, const CampaignSpec& s,
                             const std::string& frf_source, const std::string& frf_path) {
   CampaignSummary out;
   out.channels = config::channel_names(rig);
+  for (const auto& c : rig.channels) out.channel_units.emplace_back(config::channel_unit(c.dof));
   out.fs_hz = rig.fs_hz;
   out.method = s.method;
   out.gain = rig.iteration.gain;

@@ -160,6 +160,7 @@ json to_json(const CampaignSummary& s) {
   for (const auto& e : s.iterations) iterations.push_back(to_json(e));
   json j = {{"schema", kSchema},
             {"channels", s.channels},
+            {"channel_units", s.channel_units},
             {"fs_hz", s.fs_hz},
             {"method", config::iteration_method_name(s.method)},
             {"frf", {{"source", s.frf_source}, {"path", s.frf_path}}},
@@ -234,6 +235,7 @@ CampaignSummary summary_of(const json& j, const std::string& path) {
   }
   CampaignSummary s;
   s.channels = field<std::vector<std::string>>(j, "channels", path, "");
+  s.channel_units = optional_field<std::vector<std::string>>(j, "channel_units", {}, path, "");
   s.fs_hz = field<double>(j, "fs_hz", path, "");
   const auto method = field<std::string>(j, "method", path, "");
   const auto parsed = config::iteration_method_from_name(method);

@@ -78,6 +78,9 @@ struct LevelSummary {
 
 struct CampaignSummary {
   std::vector<std::string> channels;
+  /// Each channel's unit, "g" or "rad/s^2" (a rotation): the unit of its reference, response
+  /// and `rmse_abs_g` (named for the translations it was first). Empty in an older folder.
+  std::vector<std::string> channel_units;
   double fs_hz = 0;
   config::IterationMethod method = config::IterationMethod::Adaptive;
   /// The method's own gain, the others 0 and left out of summary.json: `gain` (traditional
@@ -96,7 +99,8 @@ struct CampaignSummary {
   std::vector<IterationEntry> iterations;            ///< at full level (the last level)
   std::vector<LevelSummary> levels;                  ///< empty unless the campaign had levels
   std::vector<std::string> identification_warnings;  ///< of the FRF used (identified or file)
-  /// What the reference's conditioning and the rig's noise floor warn of (control/reference/noise_check.hpp).
+  /// What the reference's conditioning and the rig's noise floor warn of
+  /// (control/reference/noise_check.hpp).
   std::vector<std::string> reference_warnings;
   /// Per channel: {channel, noise_rms_g, reference_rms_g, floor_rel} of the noise run in the
   /// control band (control/reference/noise_check.hpp); null in folders from before it.

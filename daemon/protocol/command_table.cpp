@@ -125,19 +125,21 @@ std::vector<CommandSpec> make_table() {
                    .range = Range{0, 1e6, true},
                    .cli = "duration",
                    .metavar = "S"}},
-       .reply = "`{\"signals\", \"rate_hz\", \"decimation\"}`, then `{\"event\": \"sample\", "
-                "\"tick\", \"t_s\", \"values\": [...]}` on the grid of every `decimation`-th tick "
-                "from the first (floats in their shortest form, `servo_mode` and `run_index` "
-                "integers, non-finite `null`); samples lost are counted in `gap` events (below); "
-                "`{\"event\": \"monitor_end\", \"samples\", \"lost\", \"lost_ring\", "
-                "\"lost_client\", \"gaps\", \"reason\": \"duration\"|\"shutdown\"}` after "
-                "`duration_s` of rig time (or of wall time + 0.5 s while the rig stands still) or "
-                "at SIGTERM; at most 8 streams per connection (`too_many_streams`). Signals: "
-                "`<actuator>.displacement|pressure|acceleration|valve`, "
-                "`<channel>.drive|feedback|response|error|reference`, `supply_pressure`, "
-                "`servo_mode`, `run_index`; units m, MPa (pressures, as in `status`), g, valve "
-                "command (-1..1); `.reference` is the acceleration a control run of a campaign "
-                "is meant to reproduce at that sample, `null` outside one"});
+       .reply =
+           "`{\"signals\", \"rate_hz\", \"decimation\"}`, then `{\"event\": \"sample\", "
+           "\"tick\", \"t_s\", \"values\": [...]}` on the grid of every `decimation`-th tick "
+           "from the first (floats in their shortest form, `servo_mode` and `run_index` "
+           "integers, non-finite `null`); samples lost are counted in `gap` events (below); "
+           "`{\"event\": \"monitor_end\", \"samples\", \"lost\", \"lost_ring\", "
+           "\"lost_client\", \"gaps\", \"reason\": \"duration\"|\"shutdown\"}` after "
+           "`duration_s` of rig time (or of wall time + 0.5 s while the rig stands still) or "
+           "at SIGTERM; at most 8 streams per connection (`too_many_streams`). Signals: "
+           "`<actuator>.displacement|pressure|acceleration|valve`, "
+           "`<channel>.drive|feedback|response|error|reference`, `supply_pressure`, "
+           "`servo_mode`, `run_index`; units m, MPa (pressures, as in `status`), g, valve "
+           "command (-1..1), and for a rotation's channel rad and rad/s^2 "
+           "(`status.channel_units`); `.reference` is the acceleration a control run of a campaign "
+           "is meant to reproduce at that sample, `null` outside one"});
   t.push_back(
       {.id = Command::Hydraulics,
        .name = "hydraulics",

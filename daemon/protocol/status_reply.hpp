@@ -204,6 +204,7 @@ struct StatusReply {
   std::string data_dir{};
   double fs_hz = 0;
   std::vector<std::string> channels{};
+  std::vector<std::string> channel_units{};
   std::vector<std::string> actuators{};
 
   bool operator==(const StatusReply&) const = default;
@@ -248,6 +249,8 @@ struct StatusReply {
               "where campaigns and responses go (daemon.data_dir)"),
         field("fs_hz", &S::fs_hz, Always, "the servo loop's rate (rig.fs_hz)"),
         field("channels", &S::channels, Always, "the iterated channels, in the order of the rig"),
+        field("channel_units", &S::channel_units, Always,
+              "each channel's unit: g, or rad/s^2 for a rotation"),
         field("actuators", &S::actuators, Always, "the actuators, in the order of the rig")};
   }
 };

@@ -15,6 +15,9 @@ struct ChannelMap {
   int count = 0;
   std::array<int, kMaxChannels> table{};
   std::array<int, kMaxChannels> dof{};
+  /// The servo's DOF acceleration (m/s^2, rad/s^2) to the channel's unit: 1/g for a
+  /// translation, 1 for a rotation (its channel is in rad/s^2).
+  std::array<double, kMaxChannels> response_scale{};
 
   /// Non-RT: the rig's channels (at most kMaxChannels).
   static ChannelMap from_config(const config::RigConfig& rig) {
@@ -24,6 +27,7 @@ struct ChannelMap {
       const auto k = static_cast<std::size_t>(c);
       m.table[k] = rig.channels[k].table;
       m.dof[k] = static_cast<int>(rig.channels[k].dof);
+      m.response_scale[k] = config::is_rotation(rig.channels[k].dof) ? 1.0 : 1.0 / rig.gravity_mps2;
     }
     return m;
   }

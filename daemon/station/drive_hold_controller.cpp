@@ -10,10 +10,7 @@ using control::servo::ServoMode;
 DriveHoldController::DriveHoldController(const config::RigConfig& rig,
                                          control::servo::ServoController& law,
                                          const SafetySupervisor& safety)
-    : law_(law),
-      safety_(safety),
-      channels_(ChannelMap::from_config(rig)),
-      gravity_(rig.gravity_mps2) {}
+    : law_(law), safety_(safety), channels_(ChannelMap::from_config(rig)) {}
 
 void DriveHoldController::arm() noexcept {
   if (!safety_.latched() && law_.mode() == ServoMode::Off) law_.arm();
@@ -110,7 +107,7 @@ void DriveHoldController::record(const control::servo::SensorView& sensors,
   for (int c = 0; c < channels_.count; ++c) {
     const auto& tel = law_.telemetry(channels_.table[static_cast<std::size_t>(c)]);
     const int dof = channels_.dof[static_cast<std::size_t>(c)];
-    run_->response_g(i, c) = tel.a(dof) / gravity_;
+    run_->response_g(i, c) = tel.a(dof) * channels_.response_scale[static_cast<std::size_t>(c)];
     run_->feedback_m(i, c) = tel.q(dof);
   }
   ++run_index_;

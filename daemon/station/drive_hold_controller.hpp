@@ -84,7 +84,6 @@ class DriveHoldController {
   control::servo::ServoController& law_;
   const SafetySupervisor& safety_;
   const ChannelMap channels_;
-  const double gravity_;
   control::servo::RigCommand command_{};
   PlayRun* run_ = nullptr;
   std::int64_t run_index_ = 0;

@@ -217,7 +217,7 @@ void ServoStation::push_sample(std::uint64_t tick) noexcept {
     const int dof = channels_.dof[k];
     r.drive_m[k] = static_cast<float>(tel.q_ref(dof));
     r.feedback_m[k] = static_cast<float>(tel.q(dof));
-    r.response_g[k] = static_cast<float>(tel.a(dof) / rig_.gravity_mps2);
+    r.response_g[k] = static_cast<float>(tel.a(dof) * channels_.response_scale[k]);
   }
   samples_.push(r);
 }

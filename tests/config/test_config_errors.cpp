@@ -160,14 +160,14 @@ TEST(ConfigErrors, AComediRigNeedsItsSupplyTransducer) {
 }
 
 TEST(ConfigErrors, MoreChannelsThanTheServoThreadRecordsAreRefused) {
-  // The servo thread records 8 channels; a ninth would read zeros and the iteration would
-  // grow its drive for ever.
-  const std::string text =
-      replace_once(sim_text(), "  - {name: Z2, table: 1, dof: z}\n",
-                   "  - {name: Z2, table: 1, dof: z}\n  - {name: XA, table: 0, dof: x}\n"
-                   "  - {name: YA, table: 0, dof: y}\n  - {name: ZA, table: 0, dof: z}\n");
+  // The servo thread records 24 channels (every DOF of four tables); a 25th would read zeros
+  // and the iteration would grow its drive for ever.
+  std::string more;
+  for (int i = 0; i < 19; ++i) more += "  - {name: C" + std::to_string(i) + ", table: 0, dof: x}\n";
+  const std::string text = replace_once(sim_text(), "  - {name: Z2, table: 1, dof: z}\n",
+                                        "  - {name: Z2, table: 1, dof: z}\n" + more);
   expect_error(errors_of(text), "channels", line_of(text, "{name: X1"),
-               "at most 8 controlled channels are supported, got 9");
+               "at most 24 controlled channels are supported, got 25");
 }
 
 TEST(ConfigErrors, TwentyThousandChannelsAreOneErrorTheCapNotOnePerPair) {
@@ -180,7 +180,7 @@ TEST(ConfigErrors, TwentyThousandChannelsAreOneErrorTheCapNotOnePerPair) {
                                         "  - {name: Z2, table: 1, dof: z}\n" + many);
   const auto errors = errors_of(text);
   ASSERT_EQ(errors.size(), 1u) << errors.front().str();
-  EXPECT_NE(errors.front().str().find("at most 8 controlled channels are supported, got 20006"),
+  EXPECT_NE(errors.front().str().find("at most 24 controlled channels are supported, got 20006"),
             std::string::npos)
       << errors.front().str();
 }

@@ -55,6 +55,27 @@ INSTANTIATE_TEST_SUITE_P(All, ShippedConfig,
                          ::testing::Values("sim.yaml", "sim-bare.yaml", "sim-flexible.yaml",
                                            "comedi-example.yaml", "comedi-emulated.yaml"));
 
+TEST(ShippedConfigs, SixDofIsSimWithEveryDegreeOfFreedomOfBothTablesIterated) {
+  RigConfig six = load_ok("sim-6dof.yaml");
+  const RigConfig sim = load_ok("sim.yaml");
+  ASSERT_EQ(six.channels.size(), 12u);
+  const char* names[] = {"X1", "Y1", "Z1", "RX1", "RY1", "RZ1",
+                         "X2", "Y2", "Z2", "RX2", "RY2", "RZ2"};
+  for (std::size_t i = 0; i < 12; ++i) {
+    EXPECT_EQ(six.channels[i].name, names[i]);
+    EXPECT_EQ(six.channels[i].table, static_cast<int>(i / 6));
+    EXPECT_EQ(static_cast<int>(six.channels[i].dof), static_cast<int>(i % 6));
+    EXPECT_STREQ(channel_unit(six.channels[i].dof), i % 6 < 3 ? "g" : "rad/s^2");
+  }
+  // Nothing else differs: the same rig, the same specimen, the same servo.
+  six.channels = sim.channels;
+  six.name = sim.name;
+  six.identification.excitation_rms_radps2 = sim.identification.excitation_rms_radps2;
+  six.source_file = sim.source_file;
+  six.source_text = sim.source_text;
+  EXPECT_TRUE(six == sim);
+}
+
 TEST(ShippedConfigs, SimCarriesTheSpecimenAndBareDoesNot) {
   const RigConfig sim = load_ok("sim.yaml");
   const RigConfig bare = load_ok("sim-bare.yaml");

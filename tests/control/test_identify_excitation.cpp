@@ -89,5 +89,35 @@ TEST(IdentifyExcitation, AnOversizedRequestIsScaledToTheLimitsWithANote) {
   }
 }
 
+TEST(IdentifyExcitation, ARotationsChannelHasItsAngularRmsAndStaysWithinTheAngleLimit) {
+  // sim-6dof.yaml: twelve channels, the rotations' drives in rad, designed in rad/s^2.
+  const auto rig = shake::test::shipped_rig("sim-6dof.yaml");
+  ExcitationSpec spec = excitation_spec_from_rig(rig);
+  ASSERT_EQ(spec.channels.size(), 12u);
+  EXPECT_DOUBLE_EQ(spec.rms_radps2, rig.identification.excitation_rms_radps2);
+  const Excitation ex = make_excitation(spec);
+  EXPECT_TRUE(ex.notes.empty()) << ex.notes.front();
+  const TimeSignals a = acceleration_g(ex.displacement_m, spec.fs_hz, 1.0);  // SI
+  for (Eigen::Index c = 0; c < 12; ++c) {
+    const bool rotation = shake::config::is_rotation(spec.dofs[static_cast<std::size_t>(c)]);
+    const auto mid = a.col(c).segment(4000, 112000);
+    const double rms = std::sqrt(mid.squaredNorm() / 112000.0);
+    const double want = rotation ? spec.rms_radps2 : spec.rms_g * spec.gravity_mps2;
+    EXPECT_NEAR(rms, want, 0.05 * want) << spec.channels[static_cast<std::size_t>(c)];
+    const DrivePeaks& p = ex.peaks[static_cast<std::size_t>(c)];
+    if (rotation) {
+      EXPECT_LT(p.displacement_m, 0.8 * rig.limits.rotation_rad);
+      EXPECT_NEAR(p.acceleration_g, a.col(c).cwiseAbs().maxCoeff(), 1e-9) << "in rad/s^2";
+    }
+  }
+  // Too much: scaled to 80 % of the angle limit, with a note.
+  spec.duration_s = 20.0;
+  spec.rms_radps2 = 5.0;
+  const Excitation big = make_excitation(spec);
+  ASSERT_EQ(big.notes.size(), 6u);
+  EXPECT_NE(big.notes[0].find("channel RX1: excitation scaled by"), std::string::npos);
+  EXPECT_NEAR(big.peaks[3].displacement_m, 0.8 * rig.limits.rotation_rad, 1e-12);
+}
+
 }  // namespace
 }  // namespace identify_excitation_test

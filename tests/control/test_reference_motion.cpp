@@ -51,6 +51,29 @@ TEST(ReferenceMotionCheck, SinePeaksMatchTheClosedForm) {
       << check.report();
 }
 
+TEST(ReferenceMotionCheck, ARotationIsInRadiansAndBoundByTheAngleLimit) {
+  // sim-6dof.yaml's RX1: an angular acceleration in rad/s^2, integrated without g; its limit is
+  // limits.rotation_rad (0.02 rad). 0.5 rad/s^2 at 1 Hz turns the table 0.0127 rad.
+  const auto rig = shake::test::shipped_rig("sim-6dof.yaml");
+  const double f = 1.0, amp = 0.5, w = 2.0 * std::numbers::pi * f;
+  const MotionCheck check = check_motion(sine_reference("RX1", f, amp), rig);
+  const ChannelFit& c = check.channels[0];
+  EXPECT_TRUE(c.rotation);
+  EXPECT_NEAR(c.peak_g, amp, 0.005 * amp) << "rad/s^2, as given";
+  EXPECT_NEAR(c.peak_velocity_mps, amp / w, 0.02 * amp / w);
+  EXPECT_NEAR(c.peak_displacement_m, amp / (w * w), 0.05 * amp / (w * w));
+  EXPECT_NEAR(c.worst_ratio, c.peak_displacement_m / rig.limits.rotation_rad, 1e-12);
+  EXPECT_TRUE(check.fits()) << check.report();
+  EXPECT_TRUE(std::regex_search(
+      check.report(),
+      std::regex(R"(RX1: peak 0\.[45]\d\d rad/s\^2 / \d\.\d{4} rad/s / \d\.\d{5} rad )"
+                 R"(\(limit 0\.02000 rad\): fits)")))
+      << check.report();
+  // Twice as much at half the frequency: 8 times the angle, past the limit.
+  const MotionCheck over = check_motion(sine_reference("RX1", 0.5, 1.0), rig);
+  EXPECT_FALSE(over.fits()) << over.report();
+}
+
 TEST(ReferenceMotionCheck, TooMuchStrokeSaysByHowMuch) {
   // 0.3 g at 0.5 Hz needs 0.30 m of stroke: three times the 0.10 m limit.
   const Reference ref = sine_reference("Y1", 0.5, 0.3);

@@ -46,6 +46,10 @@ TEST(NoAllocation, SimBackendCyclesAllocateNothingOnceActive) {
   expect_cycles_allocate_nothing("sim.yaml");
 }
 
+TEST(NoAllocation, TwelveChannelsAllocateNothing) {
+  expect_cycles_allocate_nothing("sim-6dof.yaml");
+}
+
 TEST(NoAllocation, TheFlexibleDecksModesAllocateNothing) {
   // Its modal products are fixed-capacity Eigen types (plant_sim/deck_modes.hpp).
   expect_cycles_allocate_nothing("sim-flexible.yaml");

@@ -95,6 +95,35 @@ TEST(RigSession, HydraulicsOnThenAPlayRecordsTheResponse) {
   EXPECT_EQ(session.status().servo_mode, control::servo::ServoMode::Off);
 }
 
+TEST(RigSession, ARollChannelRecordsItsAngularAccelerationInRadiansPerSecondSquared) {
+  // sim-6dof.yaml's RX1 (table 1's roll) and the monitor's RX1.response: the second derivative
+  // of the angle, in rad/s^2 and not divided by g as a translation's is.
+  const auto rig = test::shipped_rig("sim-6dof.yaml");
+  RigSession session(rig, true);
+  ASSERT_TRUE(session.start().ok());
+  ASSERT_EQ(session.hydraulics_on(session.ticket()).result, HydraulicsOn::Result::Reached);
+  SessionPlayer player(session, session.ticket());
+  const double amp = 0.004, f = 1.0, w = 2 * std::numbers::pi * f;  // rad
+  const int rx1 = 3;
+  ASSERT_EQ(rig.channels[rx1].name, "RX1");
+  const Eigen::MatrixXd drive = sine_drive(rig, 4.0, amp, f, rx1);
+  const PlayResult r = player.play(RunKind::Play, drive, [](double) {});
+  ASSERT_EQ(r.outcome, RunOutcome::Completed);
+  // The table rolls (the shipped rotation loop, kp alone, follows 1 Hz at about 0.6).
+  EXPECT_GT(r.feedback_m.col(rx1).cwiseAbs().maxCoeff(), 0.3 * amp);
+  std::complex<double> acc = 0, angle = 0;
+  for (Eigen::Index i = 0; i < drive.rows(); ++i) {
+    const std::complex<double> p = std::polar(1.0, -w * static_cast<double>(i) / rig.fs_hz);
+    acc += r.response_g(i, rx1) * p;
+    angle += r.feedback_m(i, rx1) * p;
+  }
+  EXPECT_NEAR(std::abs(acc / angle), w * w, 0.05 * w * w);
+  EXPECT_NEAR(std::abs(std::arg(-acc / angle)), 0.0, 0.05);
+  // The translations stay near rest: a 0.4 m lever would give 0.006 g.
+  EXPECT_LT(r.response_g.col(0).cwiseAbs().maxCoeff(), 0.05);
+  session.shutdown();
+}
+
 TEST(RigSession, APlayRecordsEveryActuatorAtTheConfiguredThinning) {
   auto rig = test::shipped_rig();
   rig.recording.actuator_every = 2;
