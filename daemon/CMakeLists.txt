@@ -100,11 +100,11 @@ add_custom_command(
   COMMENT "Embedding the console's page" VERBATIM)
 shake_folder_sources(web_sources web)
 list(FILTER web_sources EXCLUDE REGEX "shaketable_web_main\\.cpp$")
-# Two halves. What runs for every sample and message (the daemon's lines parsed, envelopes,
-# the hub) is optimised: at -O0 the console took 15.6 % of a core with ten tabs against 3.5 %.
-# Boost.Beast's HTTP and WebSocket sessions are not, like the glue tests (tests/CMakeLists.txt):
-# their templates made the build's largest batch, 62 s of CPU at -O2 against 21 s at -O0
-# (clang 14), for code that copies buffers to sockets.
+# Two libraries: what runs for every sample and message (the daemon's lines parsed, envelopes,
+# the hub, the rules) and Boost.Beast's HTTP and WebSocket sessions. Both are optimised: with
+# the sessions at -O0 (their templates cost 62 s of CPU at -O2 against 21 s, clang 14) the
+# console took 7-9 % of a core with 1-50 browsers against 3-5 %, beside the servo loop
+# (docs/results/web-console-load.md).
 set(web_session_sources ${web_sources})
 list(FILTER web_session_sources INCLUDE REGEX "/(http_session|ws_session|report_runner)\\.cpp$")
 list(REMOVE_ITEM web_sources ${web_session_sources})
@@ -117,10 +117,6 @@ target_link_libraries(shake_web_core PUBLIC shake::build_flags Boost::headers
 add_library(shake_web STATIC ${web_session_sources} ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
 add_library(shake::web ALIAS shake_web)
 target_link_libraries(shake_web PUBLIC shake_web_core)
-target_compile_options(shake_web PRIVATE -O0)
-set_target_properties(shake_web PROPERTIES SHAKE_NO_FORTIFY ON)
 add_executable(shaketable-web web/shaketable_web_main.cpp)
-target_compile_options(shaketable-web PRIVATE -O0)
-set_target_properties(shaketable-web PROPERTIES SHAKE_NO_FORTIFY ON)
 target_link_libraries(shaketable-web PRIVATE shake::web)
 install(TARGETS shaketable-web RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
