@@ -390,7 +390,8 @@ namespace {
 // The kernels are specialised for 1..6 channels and bounded-dynamic above: both paths must give
 // the closed-form result (one channel, and nine channels through the dynamic path).
 TEST(IterateAdaptive, FixedAndDynamicChannelCountsAgreeWithTheClosedForm) {
-  for (const Eigen::Index n : {Eigen::Index{1}, Eigen::Index{9}}) {
+  // 24: every channel a rig may have (four tables' six DOFs), the kernels' stack bound.
+  for (const Eigen::Index n : {Eigen::Index{1}, Eigen::Index{9}, Eigen::Index{24}}) {
     std::mt19937_64 rng(40 + static_cast<std::uint64_t>(n));
     testing::LinearPlant plant{testing::random_near_identity(n, 50, rng, 0.3)};
     LineMatrices j0 = testing::inverse(plant.h);

@@ -75,6 +75,21 @@ TEST(IterateSecant, ExactFrfEndsInOneStep) {
   EXPECT_LT(it.error().norm(), 1e-10 * r.norm());
 }
 
+TEST(IterateSecant, ExactFrfEndsInOneStepAtTwelveAndTwentyFourChannels) {
+  // The rigs of issue 27: every DOF of two and of four tables (the kernels' stack bound).
+  for (const Eigen::Index n : {Eigen::Index{12}, Eigen::Index{24}}) {
+    std::mt19937_64 rng(70 + static_cast<std::uint64_t>(n));
+    LinearPlant plant{testing::random_near_identity(n, 60, rng, 0.3)};
+    plant.disturbance = testing::random_spectra(n, 60, rng, 0.2);
+    const Spectra r = testing::random_spectra(n, 60, rng);
+    SpectralIteration it(r, testing::inverse(plant.h), secant_settings());
+    play(it, plant);
+    EXPECT_NEAR(it.error().norm(), plant.disturbance.norm(), 1e-9 * r.norm()) << "n " << n;
+    play(it, plant);
+    EXPECT_LT(it.error().norm(), 1e-10 * r.norm()) << "n " << n;
+  }
+}
+
 TEST(IterateSecant, FirstStepIsTraditionalWithTheFirstGain) {
   // Before any secant pair the model error is taken as I: D1 = D0 + g0 J0 E0, the traditional
   // step of alpha = g0 (noise-free, so the Wiener weight is 1). The model error here is a

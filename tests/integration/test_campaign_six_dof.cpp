@@ -43,8 +43,8 @@ control::Reference translations_with_quiet_rotations(const config::RigConfig& ri
 // 0.19 to 0.041 rad/s^2 (95 to 21 times its noise floor). Issue 27's goal, 5 % within four runs
 // after D0's, is not met: table 2's yaw is identified with a multiple coherence under 0.8 on 37
 // of the band's 81 lines (0.16 at 17.3 Hz, at the specimen's mode), at 120 s and at 240 s of
-// excitation and with no friction, and the secant method and traditional alpha 1, whose first
-// step inverts that FRF in full, make the rotations grow tenfold at 17 Hz in their first step
+// excitation and with no actuator friction, and the secant method and traditional alpha 0.5
+// (steps of the whole inverse) make the rotations grow tenfold at 17 Hz in their first step
 // and stop as `diverged` (docs/iteration.md, "Twelve channels").
 TEST(CampaignSixDof, TwelveChannelsConvergeWithTheAdaptiveMethodAndTheQuietRotationsFall) {
   const auto rig = test::shipped_rig("sim-6dof.yaml");

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
 
+#include "config/load.hpp"
 #include "control/servo/drive_buffer.hpp"
 #include "control/tuning/loop_stability.hpp"
 #include "daemon/jobs/servo_response.hpp"
@@ -67,6 +69,39 @@ TEST(ServoOnRig, EachTranslationHasTheDocumentedBandwidth) {
                 b.peaking_db);
     EXPECT_GE(b.bandwidth_hz, 10.0) << config::dof_name(dof);
     EXPECT_LE(b.peaking_db, 3.0) << config::dof_name(dof);
+  }
+}
+
+TEST(ServoOnRig, TheBandwidthsAtTwoAndFourKilohertzAreThoseAtOne) {
+  // rig.fs_hz sets the servo's discretisation (its filters and derivatives are in seconds),
+  // the plant's tick and the safety monitor's times; the closed loop must not depend on it.
+  const auto at = [](double fs_hz, config::Dof dof) {
+    // sim.yaml at that rate, loaded as the daemon loads it (the derived settings follow).
+    const auto base = test::shipped_rig();
+    std::string text = base.source_text;
+    const auto key = text.find("fs_hz: 1000 ");
+    EXPECT_NE(key, std::string::npos);
+    text.replace(key, 12, "fs_hz: " + std::to_string(static_cast<int>(fs_hz)) + " ");
+    const auto loaded = config::parse_rig_config(text, base.source_file);
+    EXPECT_TRUE(loaded.ok());
+    const config::RigConfig rig = *loaded.rig;
+    EXPECT_DOUBLE_EQ(rig.fs_hz, fs_hz);
+    daemon::DofResponseSpec spec;
+    spec.dof = dof;
+    spec.f_hz = {1, 2, 4, 6, 8, 10, 11, 12, 13, 14, 16, 18, 20, 22, 24, 28};  // z: -3 dB near 25 Hz
+    return daemon::bandwidth_of(daemon::measure_dof_response(rig, spec));
+  };
+  for (auto dof : {config::Dof::X, config::Dof::Z}) {
+    const auto one = at(1000, dof);
+    for (const double fs : {2000.0, 4000.0}) {
+      const auto b = at(fs, dof);
+      std::printf("%s at %.0f Hz: bandwidth %.2f Hz (%.2f at 1 kHz), peaking %.2f dB (%.2f)\n",
+                  config::dof_name(dof), fs, b.bandwidth_hz, one.bandwidth_hz, b.peaking_db,
+                  one.peaking_db);
+      EXPECT_NEAR(b.bandwidth_hz, one.bandwidth_hz, 0.05 * one.bandwidth_hz)
+          << config::dof_name(dof) << " at " << fs << " Hz";
+      EXPECT_NEAR(b.peaking_db, one.peaking_db, 1.0) << config::dof_name(dof) << " at " << fs;
+    }
   }
 }
 
