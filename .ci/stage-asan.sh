@@ -46,7 +46,11 @@ slow+='DaemonRunControl\.(IdentifyThenIterate|StopEndsTheCampaign)|ShakectlInter
 # the report's (12-13 s each here: the campaign's files read under ASan). The bandwidth sweep
 # and the specimen's resonance are long runs of the plant and servo that the stability and
 # bare-resonance tests run in short (13-19 s each here).
-slow+='CampaignOnBareTables\.ACampaignWithLevelsResumes|ServoOnRig\.EachTranslationHasTheDocumentedBandwidth|'
+slow+='CampaignOnBareTables\.ACampaignWithLevelsResumes|ServoOnRig\.(EachTranslationHasTheDocumentedBandwidth|TheBandwidthsAtTwoAndFourKilohertzAreThoseAtOne)|'
+# The twelve-channel campaign (11 s) and the bandwidths at three rates (6 s): their kernels at
+# 12 and 24 channels and the servo at every rate run under ASan in test_control's and the
+# rig session's shorter tests.
+slow+='CampaignSixDof\.|'
 slow+='RigResonance\.SpecimenAddsTheLoadedModeInsideTheBandBelowTheOilColumn|'
 slow+='CampaignReport\.(ATruncatedRunFileIsNamed|AMissingRunFileIsNamedAndNoReportIsMade|'
 slow+='AfterTheCampaignItsReferenceStaysLoaded|WithoutATerminalTheCampaignPrintsALinePerRun)|'
