@@ -26,6 +26,11 @@ sanitizer_build() {
 # minutes for one Eigen-heavy file under ASan; clang -O1 builds the stage in CI's budget.
 # Assertions stay on (no -DNDEBUG), Eigen's bounds checks included.
 asan_dir="$root/build-asan"
+# What the asan stage runs; the fuzz stage builds them with its own targets when tests/run.sh
+# runs both (SHAKE_FUZZ_BUILDS_ASAN_TESTS=1): one build graph keeps both cores busy where two
+# builds one after the other each end on one long file.
+asan_test_targets=(test_config test_plant_sim test_hal test_control test_daemon test_integration
+                   test_cli test_daemon_process shaketabled shakectl)
 asan_build() {
   sanitizer_build "$asan_dir" -DSHAKE_SANITIZE_ADDRESS=ON -DSHAKE_FUZZ=ON \
     -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \

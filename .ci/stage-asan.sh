@@ -8,8 +8,7 @@ source "$root/.ci/sanitizer-env.sh"
 # The fuzz targets' replays (label fuzz_replay) are not built here: the fuzz stage, before
 # this one in the same tree, runs each libFuzzer program over the same seeds, regressions and
 # pending inputs under the same sanitizers first.
-asan_build test_config test_plant_sim test_hal test_control test_daemon test_integration test_cli \
-  test_daemon_process shaketabled shakectl
+asan_build "${asan_test_targets[@]}"
 cd "$asan_dir"
 # Left out under ASan (each runs in the normal stage): the closed-loop iteration studies, the
 # no-false-trip drives and the full-length real-record campaigns (RealRecord, ShippedRecord,

@@ -18,7 +18,11 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$root/.ci/sanitizer-env.sh"
 seconds=${SHAKE_FUZZ_SECONDS:-4}
-asan_build fuzzers
+if [[ ${SHAKE_FUZZ_BUILDS_ASAN_TESTS:-} == 1 ]]; then
+  asan_build fuzzers "${asan_test_targets[@]}"
+else
+  asan_build fuzzers
+fi
 dir="$asan_dir/fuzz"
 programs="$asan_dir/tests/fuzz"
 

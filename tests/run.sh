@@ -41,6 +41,12 @@ if [[ ${#stages[@]} -eq 5 ]]; then
   export SHAKE_NORMAL_CMAKE_OPTIONS="-DSHAKE_FUZZ_REPLAY=OFF -DSHAKE_BUILD_BENCH=OFF"
 fi
 
+# With both in the run, the fuzz stage builds the asan stage's programs too (one build of the
+# tree they share: .ci/sanitizer-env.sh).
+if [[ " ${stages[*]} " == *" fuzz "* && " ${stages[*]} " == *" asan "* ]]; then
+  export SHAKE_FUZZ_BUILDS_ASAN_TESTS=1
+fi
+
 began=$SECONDS
 existing=""
 for d in build build-asan build-tsan; do
