@@ -119,6 +119,10 @@ for stage in "${stages[@]}"; do
     tsan_build_pid=$!
     set +m
     "$root/.ci/stage-normal.sh" test
+    # The tests that time the wall clock, once nothing runs beside them (a 4 ms scan clock
+    # missed its 8 ms watchdog beside the build).
+    finish_tsan_build
+    "$root/.ci/stage-normal.sh" realclock
   elif [[ -n $tsan_beside && $stage == tsan ]]; then
     finish_tsan_build
     "$root/.ci/stage-tsan.sh" test
