@@ -55,36 +55,14 @@ done
 "$root/.ci/install-deps.sh"
 times=("| packages | $((SECONDS - began)) s |")
 # The package stage, mostly waiting on apt and dpkg in a fresh Debian root, runs beside the
-# rest of the tsan stage when both are in the run; its output follows the tsan stage's, and a
+# tsan stage's build when both are in the run; its output follows the tsan stage's, and a
 # failure of it fails the run there.
 beside=""
 package_pid=""
 if [[ " ${stages[*]} " == *" package "* && " ${stages[*]} " == *" tsan "* ]]; then
   beside=$(mktemp -d)
 fi
-# The tsan stage's build runs beside the normal stage's tests when both are in the run: those
-# tests keep 1.5 of the 2 cores busy (many wait on sockets, child processes and the browser),
-# and the build, at nice 10, takes what they leave. Its log and status are the tsan stage's.
-tsan_build_pid=""
-tsan_beside=""
-if [[ " ${stages[*]} " == *" normal "* && " ${stages[*]} " == *" tsan "* ]]; then
-  tsan_beside=$(mktemp -d)
-fi
-trap '[[ -n $package_pid ]] && kill "$package_pid" 2>/dev/null; [[ -n $tsan_build_pid ]] && kill -- -"$tsan_build_pid" 2>/dev/null; true' EXIT
-finish_tsan_build() {
-  [[ -n $tsan_build_pid ]] || return 0
-  wait "$tsan_build_pid" || true
-  tsan_build_pid=""
-  local status
-  read -r status < "$tsan_beside/result"
-  echo "--- the tsan stage's build (beside the normal stage's tests) ---" >&2
-  cat "$tsan_beside/log" >&2
-  rm -rf "$tsan_beside"
-  if ((status != 0)); then
-    echo "=== stage tsan failed in its build (exit $status) ===" >&2
-    exit "$status"
-  fi
-}
+trap '[[ -n $package_pid ]] && kill "$package_pid" 2>/dev/null || true' EXIT
 finish_package() {
   [[ -n $package_pid ]] || return 0
   wait "$package_pid" || true
@@ -111,24 +89,7 @@ for stage in "${stages[@]}"; do
     continue
   fi
   echo "=== stage $stage ===" >&2
-  if [[ -n $tsan_beside && $stage == normal ]]; then
-    "$root/.ci/stage-normal.sh" build
-    set -m  # its own process group: a failing run stops the whole build
-    ( status=0; nice -n 10 "$root/.ci/stage-tsan.sh" build > "$tsan_beside/log" 2>&1 || status=$?
-      echo "$status" > "$tsan_beside/result" ) &
-    tsan_build_pid=$!
-    set +m
-    "$root/.ci/stage-normal.sh" test
-    # The tests that time the wall clock, once nothing runs beside them (a 4 ms scan clock
-    # missed its 8 ms watchdog beside the build).
-    finish_tsan_build
-    "$root/.ci/stage-normal.sh" realclock
-  elif [[ -n $tsan_beside && $stage == tsan ]]; then
-    finish_tsan_build
-    "$root/.ci/stage-tsan.sh" test
-  else
-    "$root/.ci/stage-$stage.sh"
-  fi
+  "$root/.ci/stage-$stage.sh"
   echo "=== stage $stage passed in $((SECONDS - start)) s ===" >&2
   times+=("| $stage | $((SECONDS - start)) s |")
   if [[ $stage == tsan ]]; then finish_package; fi
