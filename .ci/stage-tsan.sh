@@ -1,22 +1,17 @@
 #!/usr/bin/env bash
 # ThreadSanitizer stage: the tests whose code runs on more than one thread (RT runner, rings,
 # station and rig session, socket server, the daemon process), in build-tsan/.
-# Usage: stage-tsan.sh [build|test] (default: both; tests/run.sh builds beside the normal tests).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 source "$root/.ci/sanitizer-env.sh"
 dir="$root/build-tsan"
-part=${1:-all}
 # clang at -O1 with line tables only: against gcc 12 at -O2 -g1 on the same machine, the stage's
 # build took 169 s against 249 s and its tests 83 s against 106 s. (The no-allocation guard
 # counts through the sanitizer's allocator hooks, so clang's TSan runtime, which defines
 # operator new itself, links with it.)
-if [[ $part != test ]]; then
-  sanitizer_build "$dir" -DSHAKE_SANITIZE_THREAD=ON -DCMAKE_CXX_COMPILER=clang++-14 \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -- \
-    test_threads test_daemon_process shaketabled shakectl
-fi
-[[ $part == build ]] && exit 0
+sanitizer_build "$dir" -DSHAKE_SANITIZE_THREAD=ON -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" -- \
+  test_threads test_daemon_process shaketabled shakectl
 cd "$dir"
 # Threads: the no-allocation guard (that it counts under TSan too), the RT runner and its rings,
 # the station and rig session, the bare-table campaign through the servo thread (test_threads:
