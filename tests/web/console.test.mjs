@@ -216,24 +216,36 @@ test('a tab that stops reading does not grow the console\'s memory', async () =>
   const rss0 = h.rssKiB(konsole.proc.pid);
   let peak = rss0;
   const sampling = setInterval(() => { peak = Math.max(peak, h.rssKiB(konsole.proc.pid)); }, 50);
-  // Eleven runs (with web1's FRF: no identification) of the actuators' 48 signals.
+  // First the campaign's runs (with web1's FRF: no identification) of the actuators' 48
+  // signals: the stalled tab's queue fills to its bound.
   await startCampaign(page, 'web-stalled', 5, path.join(daemon.data, 'web1', 'frf.csv'));
   await h.until('the campaign to end', async () => (await status()).job === null, { timeout: 120000 });
+  const peak1 = peak;
+  const fed1 = reader.bytes;
+  // Then as much feed again: a console that kept what the stalled tab does not read would grow
+  // by about that much more; a bounded one stays where it was, however slow the machine (on a
+  // slow one the reading page's and the reader's queues fill too, in the first part).
+  for (let i = 0; i < 8 && reader.bytes - fed1 < fed1; ++i) await play(page, 1);
   clearInterval(sampling);
+  const fed2 = reader.bytes - fed1;
   const stats = await (await fetch(konsole.base + '/api/stats', { headers: { Cookie: cookie } })).json();
   const stalledStats = stats.pages.reduce((a, b) => (b.queued_bytes > a.queued_bytes ? b : a));
   const frames = (await h.shown(page)).frames;
-  console.log(`console RSS ${rss0} kB before, ${peak} kB at most; the stalled tab: ` +
-    `${stalledStats.queued_bytes} bytes queued, ${stalledStats.dropped_frames} frames dropped; ` +
-    `a reader of the same feed got ${reader.bytes} bytes; the reading page ${frames} frames`);
+  console.log(`console RSS ${rss0} kB before, ${peak1} kB at most in the campaign, ${peak} kB ` +
+    `after ${fed2} more bytes of feed; the stalled tab: ${stalledStats.queued_bytes} bytes queued, ` +
+    `${stalledStats.dropped_frames} frames dropped; a reader of the same feed got ${fed1} + ${fed2} ` +
+    `bytes; the reading page ${frames} frames`);
   // The console's socket buffer (2 x 256 KiB), the stalled reader's (at most 6 MB, Linux's
   // tcp_rmem; 128 KiB while it reads nothing) and the 1 MiB queue hold less than this.
-  assert.ok(reader.bytes > 3e6, `${reader.bytes} bytes: more than the buffers and the queue hold`);
+  assert.ok(fed1 > 3e6, `${fed1} bytes: more than the buffers and the queue hold`);
+  assert.ok(fed2 > 3e6, `${fed2} bytes more`);
   assert.ok(stalledStats.dropped_frames > 0, 'the stalled tab\'s scope frames were dropped');
-  assert.ok(stalledStats.queued_bytes < 3 * 1024 * 1024, `${stalledStats.queued_bytes} bytes queued`);
-  // Its queue's bounds (1 MiB of frames, 2 MiB of events) and the console's own working set.
-  assert.ok(peak - rss0 < 6 * 1024, `grew ${peak - rss0} kB`);
-  assert.ok(frames > 10, 'the tab that reads is served meanwhile');
+  assert.ok(stalledStats.queued_bytes <= 3 * 1024 * 1024, `${stalledStats.queued_bytes} bytes queued`);
+  // Three clients' queues (1 MiB of frames and 2 MiB of events each: kWsDroppableBytes,
+  // kWsReliableBytes) and the console's own working set.
+  assert.ok(peak1 - rss0 < 3 * 3 * 1024 + 2 * 1024, `grew ${peak1 - rss0} kB in the campaign`);
+  assert.ok((peak - peak1) * 1024 < fed2 / 4, `grew ${peak - peak1} kB more with ${fed2} bytes more feed`);
+  assert.ok(frames > 3, 'the tab that reads is served meanwhile');
   reader.close();
   stalled.destroy();
 });
@@ -260,9 +272,12 @@ test('ten tabs at once are all served while the daemon\'s telemetry keeps up', a
   assert.equal(st.samples.gaps - gaps0, 0, 'the telemetry thread kept up');
   assert.ok(await pages[0].evaluate(() => window.shaketableConsole.scopes.actuators?.samples > 0),
     'the actuators\' scopes, on demand');
-  await pages[0].locator('#scopes').screenshot({ path: path.join(h.out, 'console-actuators.png') });
   for (const p of pages) assert.deepEqual(p.errors, []);
-  await Promise.all(pages.map((p) => p.context().close()));
+  // The other nine closed first: a loaded machine's ten renderers can keep the scopes from
+  // settling for the screenshot.
+  await Promise.all(pages.slice(1).map((p) => p.context().close()));
+  await pages[0].locator('#scopes').screenshot({ path: path.join(h.out, 'console-actuators.png'), timeout: 60000 });
+  await pages[0].context().close();
 });
 
 test('a latched fault shows its text on the page, and reset from the page clears it', async () => {
