@@ -104,9 +104,10 @@ servo:                           # three-variable control per DOF (valve units p
   arm_ramp_s: 1.0
   velocity_filter_hz: 200
   acceleration_filter_hz: 250     # low-pass of the acceleration feedback
-  # The actuators' Coulomb friction (actuator.coulomb_friction_n: on a real rig, measured):
+  # The actuators' Coulomb friction as `shakectl friction` measured it on sim.yaml's loaded
+  # rig (median of the 16 actuators, 496.5 N; docs/servo.md, "Friction feed-forward"):
   # its feed-forward gives the oil of each reversal as the command reverses (docs/configuration.md).
-  friction_compensation: {coulomb_n: 500, smoothing_mps: 0.002}
+  friction_compensation: {coulomb_n: 497, smoothing_mps: 0.002}
 
 limits:                          # peaks a drive may reach, checked before every run
   displacement_m: [0.10, 0.10, 0.08]

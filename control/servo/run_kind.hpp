@@ -14,6 +14,7 @@ enum class RunKind : std::uint8_t {
   Play = 2,            ///< `play`: the current drive once
   Noise = 3,           ///< identification: the table holds still, the background is recorded
   Identification = 4,  ///< identification: random excitation
+  Friction = 5,        ///< `friction`: the slow triangles that measure the actuators' friction
 };
 
 constexpr const char* run_kind_name(RunKind k) {
@@ -28,6 +29,8 @@ constexpr const char* run_kind_name(RunKind k) {
       return "noise";
     case RunKind::Identification:
       return "identification";
+    case RunKind::Friction:
+      return "friction";
   }
   return "?";
 }

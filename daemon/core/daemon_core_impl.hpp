@@ -6,6 +6,7 @@
 //   file_commands.cpp       save-frf, load-frf, load-reference (file thread)
 //   job_commands.cpp        hydraulics, identify, play, iterate, campaign, reset (job thread)
 //   valve_command.cpp       valve (job thread, commissioning)
+//   friction_command.cpp    friction (job thread, tuning)
 #pragma once
 
 #include <Eigen/Core>
@@ -104,6 +105,8 @@ class DaemonCore::Impl {
   JobResult pressurised(const char* stage, const HydraulicsOn& r);
   // commissioning (valve_command.cpp)
   Reply on(const Caller& c, const protocol::ValveRequest& r);
+  // tuning (friction_command.cpp)
+  Reply on(const Caller& c, const protocol::FrictionRequest& r);
 
   /// Runs `work` on `thread` (the job or file thread) with the ticket of this moment; its
   /// result is the reply to `c`. Refuses with `busy` when that thread has a job.

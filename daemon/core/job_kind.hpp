@@ -6,17 +6,18 @@
 namespace shake::daemon {
 
 enum class JobKind : std::uint8_t {
-  HydraulicsOn,    ///< state pressurising
-  HydraulicsOff,   ///< state depressurising (also after an abort, and what reset starts with)
-  Reset,           ///< depressurises, then clears the fault once its cause is gone
-  Identify,        ///< running / computing
-  Play,            ///< running / computing
-  Iterate,         ///< running / computing
-  Campaign,        ///< running / computing
-  LoadReference,   ///< file thread
-  LoadFrf,         ///< file thread
-  SaveFrf,         ///< file thread
-  Valve,           ///< running: an open-loop valve offset (commissioning)
+  HydraulicsOn,   ///< state pressurising
+  HydraulicsOff,  ///< state depressurising (also after an abort, and what reset starts with)
+  Reset,          ///< depressurises, then clears the fault once its cause is gone
+  Identify,       ///< running / computing
+  Play,           ///< running / computing
+  Iterate,        ///< running / computing
+  Campaign,       ///< running / computing
+  LoadReference,  ///< file thread
+  LoadFrf,        ///< file thread
+  SaveFrf,        ///< file thread
+  Valve,          ///< running: an open-loop valve offset (commissioning)
+  Friction,       ///< running / computing: the friction triangles
 };
 
 /// The name status and events give a job ("hydraulics" for both directions).
@@ -43,6 +44,8 @@ constexpr const char* job_name(JobKind k) {
       return "save-frf";
     case JobKind::Valve:
       return "valve";
+    case JobKind::Friction:
+      return "friction";
   }
   return "?";
 }
@@ -50,7 +53,7 @@ constexpr const char* job_name(JobKind k) {
 /// Jobs that play table runs (the state is running or computing while they work).
 constexpr bool plays_runs(JobKind k) {
   return k == JobKind::Identify || k == JobKind::Play || k == JobKind::Iterate ||
-         k == JobKind::Campaign;
+         k == JobKind::Campaign || k == JobKind::Friction;
 }
 
 }  // namespace shake::daemon

@@ -103,6 +103,20 @@ struct ToReply {
     return protocol::LoadFrfReply{.path = f.path, .lines = f.lines, .outputs = f.outputs};
   }
   ReplyBody operator()(const FrfSaved& f) const { return protocol::SaveFrfReply{f.path}; }
+  ReplyBody operator()(const FrictionDone& f) const {
+    protocol::FrictionReply r{.coulomb_n = f.result.coulomb_n,
+                              .viscous_nspm = f.result.viscous_nspm,
+                              .set = friction_set_line(f.result.coulomb_n)};
+    for (const ActuatorFriction& a : f.result.actuators) {
+      if (!a.fit.ok()) continue;
+      r.actuators.push_back({.actuator = a.actuator,
+                             .dof = config::dof_name(a.run),
+                             .coulomb_n = a.fit.coulomb_n,
+                             .viscous_nspm = a.fit.viscous_nspm,
+                             .residual_n = a.fit.residual_rms_n});
+    }
+    return r;
+  }
   ReplyBody operator()(const ValveDone& v) const {
     const OpenLoopVerdict& verdict = v.verdict;
     protocol::ValveReply r{.actuator = v.actuator,
@@ -195,8 +209,9 @@ std::string without_file_content(std::string_view message) {
   if (key_end != std::string_view::npos) {
     const std::string_view key = rest.substr(0, key_end);
     const bool schema_key =
-        !key.empty() && key.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                              "0123456789_.[]") == std::string_view::npos;
+        !key.empty() && key.find_first_not_of(
+                            "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                            "0123456789_.[]") == std::string_view::npos;
     out += schema_key ? std::string(key) : std::string("...");
     out += ": ";
     rest = rest.substr(key_end + 2);

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "daemon/jobs/campaign_summary.hpp"
+#include "daemon/jobs/friction_job.hpp"
 #include "daemon/jobs/open_loop_verdict.hpp"
 #include "daemon/protocol/error_code.hpp"
 #include "daemon/protocol/reply_envelope.hpp"
@@ -91,17 +92,21 @@ struct FrfLoaded {
 struct FrfSaved {
   std::string path;
 };
+/// `friction`: what the triangles measured (a failure replies as JobFailed).
+struct FrictionDone {
+  FrictionResult result;
+};
 
-using JobResult =
-    std::variant<JobFailed, HydraulicsOnDone, HydraulicsOffDone, IdentifyDone, PlayDone,
-                 CampaignDone, ResetDone, ReferenceLoaded, FrfLoaded, FrfSaved, ValveDone>;
+using JobResult = std::variant<JobFailed, HydraulicsOnDone, HydraulicsOffDone, IdentifyDone,
+                               PlayDone, CampaignDone, ResetDone, ReferenceLoaded, FrfLoaded,
+                               FrfSaved, ValveDone, FrictionDone>;
 
 /// The reply's own fields, as the protocol types them (without id, ok and error).
 using ReplyBody =
     std::variant<protocol::NoFields, protocol::HydraulicsReply, protocol::IdentifyReply,
                  protocol::PlayReply, protocol::CampaignReply, protocol::ResetReply,
                  protocol::LoadReferenceReply, protocol::LoadFrfReply, protocol::SaveFrfReply,
-                 protocol::ValveReply>;
+                 protocol::ValveReply, protocol::FrictionReply>;
 
 /// The error a result replies with, if it is not a success.
 std::optional<protocol::Error> error_of(const JobResult& r);

@@ -81,6 +81,10 @@ double* locate(config::RigConfig& rig, const std::vector<std::string>& p, Range&
     if (p[1] == "arm_ramp_s") return pick(range, {0, 60, false}, &rig.servo.arm_ramp_s);
     return nullptr;
   }
+  // What `friction` measures, fed forward (the loader's range).
+  if (p.size() == 3 && servo && p[1] == "friction_compensation" && p[2] == "coulomb_n") {
+    return pick(range, {0, 1e5, false}, &rig.servo.friction_compensation.coulomb_n);
+  }
   if (p.empty() || p[0] != "limits") return nullptr;
   auto& l = rig.limits;
   if (p.size() == 3) {
@@ -102,7 +106,8 @@ SettingChange apply_setting(config::RigConfig& rig, const std::string& path, dou
   if (field == nullptr) {
     change.error = "unknown setting '" + path +
                    "': servo.gains.<dof>.<kp|kv|ka|ff_v|ff_a>, servo.force_balance_gain, "
-                   "servo.valve_limit, servo.arm_ramp_s, limits.<displacement_m|velocity_mps|"
+                   "servo.valve_limit, servo.arm_ramp_s, servo.friction_compensation.coulomb_n, "
+                   "limits.<displacement_m|velocity_mps|"
                    "acceleration_g>.<x|y|z>, limits.rotation_rad, limits.valve_command";
     return change;
   }

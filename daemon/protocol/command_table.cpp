@@ -180,7 +180,8 @@ std::vector<CommandSpec> make_table() {
                    .type = FT::String,
                    .required = true,
                    .help = "servo.gains.<dof>.<kp|kv|ka|ff_v|ff_a>, servo.force_balance_gain, "
-                           "servo.valve_limit, servo.arm_ramp_s, limits.<quantity>.<axis>, "
+                           "servo.valve_limit, servo.arm_ramp_s, "
+                           "servo.friction_compensation.coulomb_n, limits.<quantity>.<axis>, "
                            "limits.rotation_rad, limits.valve_command",
                    .positional = 0,
                    .metavar = "PATH"},
@@ -420,6 +421,27 @@ std::vector<CommandSpec> make_table() {
                 "fades the offset out, `abort` ramps it to "
                 "null; `run_ended` when stopped, aborted or faulted (a stop between the two halves "
                 "skips the reversal), `wrong_state` when the servo thread refused it"});
+  t.push_back({.id = Command::Friction,
+               .name = "friction",
+               .help = "measure the actuators' friction: slow triangles in each iterated "
+                       "translation",
+               .access = Access::MotionUsers,
+               .moves_table = true,
+               .execution = Execution::Job,
+               .allowed = kArmed,
+               .needs = kNeedsArmed,
+               .fields = {},
+               .reply = "each translation the channels iterate plays two cycles of a 10 mm "
+                        "triangle at 10 mm/s and two at 30 mm/s (a quarter of the displacement "
+                        "limit on a smaller rig); each actuator's force over the steady parts "
+                        "gives its Coulomb and viscous friction: `{\"coulomb_n\", "
+                        "\"viscous_nspm\", \"actuators\": [{\"actuator\", \"dof\", "
+                        "\"coulomb_n\", \"viscous_nspm\", \"residual_n\"}], \"set\"}`, "
+                        "the medians over the actuators and the `set` line that feeds them "
+                        "forward; nothing changes until the operator sets it; `run_ended` when "
+                        "stopped, aborted or faulted, `limits_exceeded` (nothing played) when "
+                        "a triangle exceeds the limits, `friction_unfit` when no actuator's "
+                        "record could be fitted"});
   return t;
 }
 

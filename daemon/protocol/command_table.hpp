@@ -36,8 +36,9 @@ enum class Command : std::uint8_t {
   LoadFrf,
   LoadReference,
   Valve,
+  Friction,
 };
-inline constexpr int kCommandCount = 16;
+inline constexpr int kCommandCount = 17;
 
 /// `valve`'s bounds: a wrong polarity at these moves a table millimetres, not into its stops.
 inline constexpr double kMaxOpenLoopOffset = 0.05;
@@ -58,7 +59,7 @@ const char* field_type_name(FieldType t);  ///< "a string", "an integer", ...
 /// in (`hydraulics on` needs what `hydraulics off` does not).
 struct Choice {
   const char* value;
-  StateSet allowed{};          ///< empty: the command's own
+  StateSet allowed{};           ///< empty: the command's own
   const char* needs = nullptr;  ///< what to do first, when refused (nullptr: the command's)
 };
 

@@ -62,6 +62,8 @@ const char* error_code_name(ErrorCode code) {
       return "campaign_aborted";
     case ErrorCode::CampaignFault:
       return "campaign_fault";
+    case ErrorCode::FrictionUnfit:
+      return "friction_unfit";
     case ErrorCode::Internal:
       return "internal";
   }

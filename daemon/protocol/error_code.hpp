@@ -23,8 +23,8 @@ enum class ErrorCode : std::uint8_t {
   BadFile,  ///< missing, unreadable (with the peer's rights) or invalid file
   PermissionDenied,
   WrongState,
-  Busy,       ///< another job is running (nothing else)
-  QueueFull,  ///< the servo thread's mailbox for this kind of change is full: try again
+  Busy,                ///< another job is running (nothing else)
+  QueueFull,           ///< the servo thread's mailbox for this kind of change is full: try again
   TooManyStreams,      ///< this connection has its monitor streams open already
   TooManyConnections,  ///< the daemon serves its connections already (then it closes)
   ShuttingDown,
@@ -41,6 +41,7 @@ enum class ErrorCode : std::uint8_t {
   CampaignDiverged,
   CampaignAborted,
   CampaignFault,
+  FrictionUnfit,  ///< `friction`: no actuator's record could be fitted
   Internal,
 };
 

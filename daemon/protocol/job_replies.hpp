@@ -176,4 +176,47 @@ struct ValveReply {
   }
 };
 
+/// `friction`: one actuator's fit.
+struct FrictionActuator {
+  std::string actuator{};
+  std::string dof{};
+  double coulomb_n = 0;
+  double viscous_nspm = 0;
+  double residual_n = 0;
+
+  bool operator==(const FrictionActuator&) const = default;
+  static constexpr const char* kTypeName = "FrictionActuator";
+  static constexpr auto fields() {
+    using enum Presence;
+    using A = FrictionActuator;
+    return std::tuple{
+        field("actuator", &A::actuator, Required, "the actuator"),
+        field("dof", &A::dof, Required, "the triangle it was measured in (x, y or z)"),
+        field("coulomb_n", &A::coulomb_n, Required, "its Coulomb friction, N"),
+        field("viscous_nspm", &A::viscous_nspm, Required, "its viscous friction, N s/m"),
+        field("residual_n", &A::residual_n, Required, "the fit's RMS residual, N")};
+  }
+};
+
+/// `friction`: the actuators' friction and the feed-forward it gives.
+struct FrictionReply {
+  double coulomb_n = 0;
+  double viscous_nspm = 0;
+  std::vector<FrictionActuator> actuators{};
+  std::string set{};
+
+  bool operator==(const FrictionReply&) const = default;
+  static constexpr const char* kTypeName = "FrictionReply";
+  static constexpr auto fields() {
+    using enum Presence;
+    using R = FrictionReply;
+    return std::tuple{
+        field("coulomb_n", &R::coulomb_n, Required, "the median Coulomb friction, N"),
+        field("viscous_nspm", &R::viscous_nspm, Required, "the median viscous friction, N s/m"),
+        field("actuators", &R::actuators, Required, "each actuator a triangle moved"),
+        field("set", &R::set, Required,
+              "the `set` that feeds the median forward (servo.friction_compensation.coulomb_n)")};
+  }
+};
+
 }  // namespace shake::protocol

@@ -10,7 +10,9 @@
 namespace shake::protocol {
 namespace {
 
-Error error(ErrorCode code, std::string message) { return Error{code, std::move(message)}; }
+Error error(ErrorCode code, std::string message) {
+  return Error{code, std::move(message)};
+}
 
 bool has_type(const json& v, FieldType t) {
   switch (t) {
@@ -75,8 +77,10 @@ std::optional<Error> check_value(const CommandSpec& spec, const FieldSpec& f, co
     }
     if (path.front() != '/') {
       return error(ErrorCode::BadValue,
-                   where + " must be an absolute path (the daemon's working directory is not "
-                           "the client's), got " + v.dump());
+                   where +
+                       " must be an absolute path (the daemon's working directory is not "
+                       "the client's), got " +
+                       v.dump());
     }
   }
   if (!f.choices.empty()) {
@@ -96,8 +100,8 @@ std::optional<Error> check_value(const CommandSpec& spec, const FieldSpec& f, co
       return error(ErrorCode::BadValue,
                    where + " must be in " + f.range->describe() + ", got " + v.dump());
     }
-    if (f.type == FieldType::Integer && (x < std::numeric_limits<int>::min() ||
-                                         x > std::numeric_limits<int>::max())) {
+    if (f.type == FieldType::Integer &&
+        (x < std::numeric_limits<int>::min() || x > std::numeric_limits<int>::max())) {
       return error(ErrorCode::BadValue, where + " is out of range: " + v.dump());
     }
   }
@@ -229,6 +233,8 @@ Request build(Command c, const json& j) {
     case Command::Valve:
       return ValveRequest{j.at("actuator").get<std::string>(), j.at("offset").get<double>(),
                           opt_number(j, "seconds")};
+    case Command::Friction:
+      return FrictionRequest{};
   }
   return StatusRequest{};
 }
@@ -247,8 +253,8 @@ ParseResult parse_request(std::string_view line) {
     // {"cmd":"status","cmd":"hydraulics",...} would be the last one's: refused, as the config
     // loader refuses a key given twice.
     if (request.is_object() && request.contains("id")) parsed.id = request["id"];
-    parsed.result = error(ErrorCode::BadField, "field '" + duplicate +
-                                                   "' is given twice in the request; give it once");
+    parsed.result = error(ErrorCode::BadField,
+                          "field '" + duplicate + "' is given twice in the request; give it once");
     return parsed;
   }
   if (!request.is_object()) {

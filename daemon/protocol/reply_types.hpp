@@ -17,7 +17,7 @@ namespace shake::protocol {
 using ReplyTypes =
     std::tuple<StatusReply, SubscribeReply, MonitorReply, HydraulicsReply, SetReply, IdentifyReply,
                PlayReply, CampaignReply, CampaignReply, StopReply, AbortReply, ResetReply,
-               SaveFrfReply, LoadFrfReply, LoadReferenceReply, ValveReply>;
+               SaveFrfReply, LoadFrfReply, LoadReferenceReply, ValveReply, FrictionReply>;
 static_assert(std::tuple_size_v<ReplyTypes> == kCommandCount);
 
 template <Command C>

@@ -70,6 +70,7 @@ struct ToJson {
     j["offset"] = r.offset;
     put(j, "seconds", r.seconds);
   }
+  void operator()(const FrictionRequest&) const {}
 };
 
 }  // namespace
@@ -80,7 +81,9 @@ json to_json(const Request& r) {
   return j;
 }
 
-const char* method_name(IterationMethod m) { return config::iteration_method_name(m); }
+const char* method_name(IterationMethod m) {
+  return config::iteration_method_name(m);
+}
 
 std::optional<IterationMethod> method_from_name(const std::string& name) {
   return config::iteration_method_from_name(name);

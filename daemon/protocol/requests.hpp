@@ -78,16 +78,19 @@ struct ValveRequest {
   double offset = 0;
   std::optional<double> seconds;
 };
+struct FrictionRequest {};
 
 /// Index i holds the request of Command(i).
 using Request =
     std::variant<StatusRequest, SubscribeRequest, MonitorRequest, HydraulicsRequest, SetRequest,
                  IdentifyRequest, PlayRequest, IterateRequest, CampaignRequest, StopRequest,
                  AbortRequest, ResetRequest, SaveFrfRequest, LoadFrfRequest, LoadReferenceRequest,
-                 ValveRequest>;
+                 ValveRequest, FrictionRequest>;
 static_assert(std::variant_size_v<Request> == kCommandCount);
 
-inline Command command_of(const Request& r) { return static_cast<Command>(r.index()); }
+inline Command command_of(const Request& r) {
+  return static_cast<Command>(r.index());
+}
 
 /// The request as it goes on the wire (without "id"): what a client sends.
 json to_json(const Request& r);

@@ -132,6 +132,21 @@ void print_identify(const ReplyOf<Command::Identify>& r) {
   print_warnings(r.warnings);
 }
 
+/// Each actuator's fit, then the medians and the `set` that feeds them forward.
+void print_friction(const ReplyOf<Command::Friction>& r) {
+  std::printf("friction: ok, %zu actuators\n", r.actuators.size());
+  std::printf("  %-12s %-4s %12s %16s %12s\n", "actuator", "dof", "coulomb N", "viscous N s/m",
+              "residual N");
+  for (const auto& a : r.actuators) {
+    std::printf("  %-12s %-4s %12.0f %16.0f %12.0f\n", a.actuator.c_str(), a.dof.c_str(),
+                a.coulomb_n, a.viscous_nspm, a.residual_n);
+  }
+  std::printf("  median: Coulomb %.0f N, viscous %.0f N s/m\n", r.coulomb_n, r.viscous_nspm);
+  std::printf("  to feed it forward now: shakectl %s\n", r.set.c_str());
+  std::printf("  and in the rig's config: servo.friction_compensation.coulomb_n: %.0f\n",
+              r.coulomb_n);
+}
+
 /// A campaign that ended badly replies with its fields beside the error.
 bool carries_campaign(const protocol::ErrorDetail& e) {
   using protocol::ErrorCode;
@@ -152,6 +167,7 @@ void print_reply(const std::string& cmd, const json& r) {
     return print_campaign(cmd, decode<ReplyOf<Command::Campaign>>(r));
   }
   if (cmd == "identify") return print_identify(decode<ReplyOf<Command::Identify>>(r));
+  if (cmd == "friction") return print_friction(decode<ReplyOf<Command::Friction>>(r));
   std::printf("%s: ok", cmd.c_str());
   for (auto it = r.begin(); it != r.end(); ++it) {
     if (it.key() == "id" || it.key() == "ok") continue;

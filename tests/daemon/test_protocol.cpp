@@ -257,7 +257,7 @@ TEST(Protocol, TheTableIsInCommandOrderAndComplete) {
 }
 
 TEST(Protocol, StateRulesNameTheStateAndWhatIsNeeded) {
-  for (const char* job : {"identify", "play", "iterate", "campaign"}) {
+  for (const char* job : {"identify", "play", "iterate", "campaign", "friction"}) {
     const ParsedRequest r = request_of(full_request(*find_command(job)).dump());
     EXPECT_FALSE(state_refusal(r, DaemonState::Armed)) << job;
     for (auto s : {DaemonState::Idle, DaemonState::Pressurising, DaemonState::Running,
@@ -358,7 +358,8 @@ TEST(Protocol, TheCommandTablesReplyTextNamesOnlyFieldsTheTypesHave) {
   for (const auto& c : command_table()) {
     std::set<std::string> names{"event", "id", "ok", "error"};
     add_names(names, std::type_identity<EventTypes>());
-    add_names(names, std::type_identity<std::tuple<CampaignLevel, FaultDetail>>());
+    add_names(names,
+              std::type_identity<std::tuple<CampaignLevel, FaultDetail, FrictionActuator>>());
     const auto add_reply = [&]<std::size_t... I>(std::index_sequence<I...>) {
       ((I == static_cast<std::size_t>(c.id)
             ? add_names(names,
