@@ -49,6 +49,8 @@ std::vector<RigText> reference_rigs() {
   // The example of sim.yaml's comment: what a fault's keys are is read from it.
   top["backend"]["sim"]["faults"] = YAML::Load(
       "[{time_s: 5, kind: sensor_dropout, actuator: T1_X1, sensor: displacement, mode: nan}]");
+  // No shipped rig's simulator differs from its file: an empty plant_scale reads its keys.
+  top["backend"]["sim"]["plant_scale"] = YAML::Node(YAML::NodeType::Map);
   // No shipped rig bounds `set` itself: an empty gain_max reads its keys, each left derived.
   if (!top["servo"]) throw std::logic_error("sim.yaml has no servo section");
   if (!top["servo"]["gain_max"]) top["servo"]["gain_max"] = YAML::Node(YAML::NodeType::Map);

@@ -39,6 +39,7 @@ void read_plausibility(MapReader& m, PlausibilityConfig& p) {
   m.number("kinematic_hz", p.kinematic_hz, in(0.01, 50.0), kOpt);
   m.number("flow_mps", p.flow_mps, positive(100.0), kOpt);
   m.number("flow_gain_tolerance", p.flow_gain_tolerance, in(0.0, 10.0), kOpt);
+  m.number("valve_bandwidth_tolerance", p.valve_bandwidth_tolerance, in(0.0, 0.9), kOpt);
   read_action(m, "valve_action", p.valve_action);
   m.number("isolation_s", p.isolation_s, in(0.0, 1.0), kOpt);
   m.number("flow_filter_hz", p.flow_filter_hz, in(0.1, 1000.0), kOpt);

@@ -167,6 +167,14 @@ void read_backend(MapReader& top, BackendConfig& b) {
         read_fault(f, e);
         b.sim.faults.push_back(e);
       });
+      with_section(s, "plant_scale", kOpt, [&](MapReader& p) {
+        PlantScaleConfig& k = b.sim.plant_scale;
+        p.number("friction", k.friction, non_negative(10.0), kOpt);
+        p.number("bulk_modulus", k.bulk_modulus, positive(10.0), kOpt);
+        p.number("specimen_mass", k.specimen_mass, positive(10.0), kOpt);
+        p.number("valve_bandwidth", k.valve_bandwidth, positive(10.0), kOpt);
+        p.number("accelerometer_gain", k.accelerometer_gain, in(0.5, 2.0), kOpt);
+      });
     });
     const Need comedi_need = b.kind == BackendKind::Comedi ? kReq : kOpt;
     with_section(m.when("`kind` is `comedi`"), "comedi", comedi_need,

@@ -179,10 +179,23 @@ struct FaultEvent {
   bool operator==(const FaultEvent&) const = default;
 };
 
+/// The simulated rig as it differs from the rest of its file: a truth the controller is not told
+/// (the servo, the limits and the iteration read the file's values), for testing the controller
+/// on a rig that is not its model. Each a factor on the file's value; 1 is the file.
+struct PlantScaleConfig {
+  double friction = 1.0;            ///< actuator.coulomb_friction_n and viscous_friction_nspm
+  double bulk_modulus = 1.0;        ///< hydraulics.bulk_modulus_pa
+  double specimen_mass = 1.0;       ///< specimen.mass_kg (its inertia with it)
+  double valve_bandwidth = 1.0;     ///< actuator.valve.natural_frequency_hz
+  double accelerometer_gain = 1.0;  ///< what every accelerometer reads of its acceleration
+  bool operator==(const PlantScaleConfig&) const = default;
+};
+
 struct SimBackendConfig {
   int substeps = 10;       ///< integrator steps per servo tick
   std::uint64_t seed = 1;  ///< sensor-noise seed: same seed, bit-identical outputs
   std::vector<FaultEvent> faults;
+  PlantScaleConfig plant_scale;
   bool operator==(const SimBackendConfig&) const = default;
 };
 

@@ -62,6 +62,10 @@ struct PlausibilityConfig {
   double flow_mps = 0.04;                 ///< actuator velocity against the valve's flow ...
   double flow_gain_tolerance = 0.1;       ///< ... plus this fraction of the velocity expected
   double flow_filter_hz = 20;             ///< low-pass of the flow residual
+  /// How much slower than actuator.valve.natural_frequency_hz a healthy valve may be (its
+  /// bandwidth falls with amplitude and supply pressure): the flow test also allows what a
+  /// valve that slow would give beside the modelled one.
+  double valve_bandwidth_tolerance = 0.3;
   /// A valve whose flow no longer follows its command (regression slope of the residual on the
   /// modelled flow velocity below -flow_response_slope over flow_response_window_s), judged
   /// where that velocity moved at least flow_response_min_mps (standard deviation).

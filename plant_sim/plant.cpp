@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "plant_sim/plant_truth.hpp"
 #include "plant_sim/static_equilibrium.hpp"
 
 namespace shake::plant {
 
 namespace {
 RigParams make_params(const config::RigConfig& rig, const PlantOptions& o) {
-  RigParams p = RigParams::from_config(rig);
+  RigParams p = RigParams::from_config(simulated_truth(rig));
   p.hold_platforms = o.hold_platforms;
   return p;
 }
@@ -24,7 +25,8 @@ Plant::Plant(const config::RigConfig& rig, PlantOptions options)
       supply_target_pa_(options.initial_supply_pa),
       schedule_(rig.backend.sim.faults),
       faults_(params_.actuator_count()),
-      sensors_(rig.sensors, params_.actuator_count(), rig.backend.sim.seed) {
+      sensors_(rig.sensors, params_.actuator_count(), rig.backend.sim.seed,
+               rig.backend.sim.plant_scale.accelerometer_gain) {
   const double mean = 0.5 * (rig.hydraulics.supply_pressure_pa + rig.hydraulics.return_pressure_pa);
   x_ = rest_state(params_, mean, options.initial_supply_pa);
   dx_.resize(x_.size());

@@ -10,8 +10,10 @@ constexpr std::size_t kind_index(config::SensorKind k) {
 }
 }  // namespace
 
-SensorModel::SensorModel(const config::SensorsConfig& s, int actuators, std::uint64_t seed)
+SensorModel::SensorModel(const config::SensorsConfig& s, int actuators, std::uint64_t seed,
+                         double accelerometer_gain)
     : noise_(seed), last_(static_cast<std::size_t>(3 * actuators), 0.0) {
+  gain_[kind_index(config::SensorKind::Acceleration)] = accelerometer_gain;
   const config::SensorChannelConfig* ch[3] = {&s.displacement, &s.pressure, &s.acceleration};
   for (std::size_t k = 0; k < 3; ++k) {
     adc_[k] = Converter{ch[k]->range, ch[k]->bits};
@@ -22,7 +24,7 @@ SensorModel::SensorModel(const config::SensorsConfig& s, int actuators, std::uin
 double SensorModel::read(int actuator, config::SensorKind kind, double truth, FaultState& faults) {
   const std::size_t k = kind_index(kind);
   const SensorFault& f = faults.sensor(actuator, kind);
-  const double noisy = truth + f.bias + noise_rms_[k] * noise_.normal();
+  const double noisy = gain_[k] * truth + f.bias + noise_rms_[k] * noise_.normal();
   double& last = last_[static_cast<std::size_t>(actuator) * 3 + k];
   if (f.dropout) {
     switch (f.mode) {

@@ -34,7 +34,10 @@ struct SensorOutputs {
 
 class SensorModel {
  public:
-  SensorModel(const config::SensorsConfig& sensors, int actuators, std::uint64_t seed);
+  /// `accelerometer_gain`: what each accelerometer reads of its acceleration (a sensor whose
+  /// calibration is off: backend.sim.plant_scale).
+  SensorModel(const config::SensorsConfig& sensors, int actuators, std::uint64_t seed,
+              double accelerometer_gain = 1.0);
 
   /// Samples state x whose derivative is dx (for the accelerations). RT-safe.
   void sample(const RigParams& p, const Eigen::VectorXd& x, const Eigen::VectorXd& dx,
@@ -45,6 +48,7 @@ class SensorModel {
 
   std::array<Converter, 3> adc_;
   std::array<double, 3> noise_rms_{};
+  std::array<double, 3> gain_{1.0, 1.0, 1.0};
   NoiseSource noise_;
   std::vector<double> last_;  // [actuator * 3 + kind]: the previous reading, for stuck dropouts
 };

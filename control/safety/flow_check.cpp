@@ -43,28 +43,35 @@ FlowConstants FlowConstants::from_config(const config::RigConfig& rig, double st
   const double w = 2.0 * std::numbers::pi * a.valve.natural_frequency_hz;
   const double dt = 1.0 / rig.fs_hz;
   // Zero-order-hold discretisation: the responses to each initial state and to a unit command.
-  for (int j = 0; j < 2; ++j) {
-    double s[2] = {j == 0 ? 1.0 : 0.0, j == 1 ? 1.0 : 0.0};
-    spool_step(w, a.valve.damping_ratio, dt, 0.0, s);
-    c.phi[0][j] = s[0];
-    c.phi[1][j] = s[1];
-  }
-  double s[2] = {0, 0};
-  spool_step(w, a.valve.damping_ratio, dt, 1.0, s);
-  c.gamma[0] = s[0];
-  c.gamma[1] = s[1];
+  const auto discretise = [&](double wn, double to_phi[2][2], double to_gamma[2]) {
+    for (int j = 0; j < 2; ++j) {
+      double s[2] = {j == 0 ? 1.0 : 0.0, j == 1 ? 1.0 : 0.0};
+      spool_step(wn, a.valve.damping_ratio, dt, 0.0, s);
+      to_phi[0][j] = s[0];
+      to_phi[1][j] = s[1];
+    }
+    double s[2] = {0, 0};
+    spool_step(wn, a.valve.damping_ratio, dt, 1.0, s);
+    to_gamma[0] = s[0];
+    to_gamma[1] = s[1];
+  };
+  discretise(w, c.phi, c.gamma);
+  discretise(w * (1.0 - rig.safety.plausibility.valve_bandwidth_tolerance), c.phi_slow,
+             c.gamma_slow);
   return c;
 }
 
 void FlowCheck::configure(const FlowConstants& c, double filter_alpha, double window_alpha) {
   c_ = c;
-  residual_.alpha = expected_.alpha = flow_.alpha = filter_alpha;
+  residual_.alpha = expected_.alpha = flow_.alpha = spread_.alpha = filter_alpha;
   window_alpha_ = window_alpha;
   reset();
 }
 
 void FlowCheck::reset() noexcept {
   xv_ = xv_rate_ = 0;
+  slow_xv_ = slow_rate_ = 0;
+  spread_.reset();
   primed_ = false;
   residual_.reset();
   expected_.reset();
@@ -86,12 +93,20 @@ double FlowCheck::update(double u_applied, double p_load, double ps, double v) n
   const double x = c_.phi[0][0] * xv_ + c_.phi[0][1] * xv_rate_ + c_.gamma[0] * u;
   xv_rate_ = c_.phi[1][0] * xv_ + c_.phi[1][1] * xv_rate_ + c_.gamma[1] * u;
   xv_ = x;
+  const double xs =
+      c_.phi_slow[0][0] * slow_xv_ + c_.phi_slow[0][1] * slow_rate_ + c_.gamma_slow[0] * u;
+  slow_rate_ = c_.phi_slow[1][0] * slow_xv_ + c_.phi_slow[1][1] * slow_rate_ + c_.gamma_slow[1] * u;
+  slow_xv_ = xs;
   const double dp_dt = primed_ ? (p_load - previous_p_) * c_.fs : 0.0;
   previous_p_ = p_load;
   primed_ = true;
-  const double opening = std::clamp(xv_, -1.0, 1.0);
-  const double drop = std::max(0.0, ps - c_.tank_pa - std::copysign(1.0, opening) * p_load);
-  const double flow = c_.kq * opening * std::sqrt(drop);
+  const auto orifice = [&](double spool) {
+    const double opening = std::clamp(spool, -1.0, 1.0);
+    const double drop = std::max(0.0, ps - c_.tank_pa - std::copysign(1.0, opening) * p_load);
+    return c_.kq * opening * std::sqrt(drop);
+  };
+  const double flow = orifice(xv_);
+  spread_.step((flow - orifice(slow_xv_)) / c_.area);
   const double expected = (flow - c_.leakage * p_load - c_.compliance * dp_dt) / c_.area;
   expected_.step(expected);
   const double f = flow_.step(flow / c_.area);

@@ -21,6 +21,8 @@
 // configure.
 #pragma once
 
+#include <cmath>
+
 #include "config/rig_config.hpp"
 #include "control/safety/filters.hpp"
 
@@ -36,6 +38,9 @@ struct FlowConstants {
   // spool: s(k+1) = phi s(k) + gamma u(k), s = [xv, xv']
   double phi[2][2] = {{1, 0}, {0, 1}};
   double gamma[2] = {0, 0};
+  // the same spool at the slowest bandwidth the test allows (valve_bandwidth_tolerance)
+  double phi_slow[2][2] = {{1, 0}, {0, 1}};
+  double gamma_slow[2] = {0, 0};
 
   static FlowConstants from_config(const config::RigConfig& rig, double stroke_m);
 };
@@ -51,6 +56,9 @@ class FlowCheck {
   [[nodiscard]] double residual() const noexcept { return residual_.y; }
   /// The velocity the command should give, low-passed as the residual is.
   [[nodiscard]] double expected() const noexcept { return expected_.y; }
+  /// How far that velocity would be off were the valve as slow as the tolerance allows
+  /// (|modelled - slow|, low-passed as the residual is): the model's own error bound.
+  [[nodiscard]] double bandwidth_spread() const noexcept { return std::abs(spread_.y); }
   [[nodiscard]] double spool() const noexcept { return xv_; }
   /// Regression slope of the residual on the modelled flow velocity over the window: -1 when
   /// the spool is stuck, near 0 when the valve follows its command.
@@ -62,10 +70,12 @@ class FlowCheck {
  private:
   FlowConstants c_;
   double xv_ = 0, xv_rate_ = 0;
+  double slow_xv_ = 0, slow_rate_ = 0;  ///< the slowest healthy spool's state
   double previous_p_ = 0;
   bool primed_ = false;
   LowPass residual_;
   LowPass expected_;
+  LowPass spread_;
   LowPass flow_;  ///< the modelled spool's flow velocity, filtered as the residual is
   /// Exponentially weighted means and (co)variances of the filtered flow f and residual r.
   double window_alpha_ = 0;

@@ -15,8 +15,10 @@ void SafetyMonitor::check_valves(const Readings& r, bool live) noexcept {
     const bool readable = std::isfinite(r.pressure_pa[k]) && std::isfinite(r.supply_pa);
     const double res =
         readable ? flow_[k].update(r.valve[k], r.pressure_pa[k], r.supply_pa, velocity_[k]) : 0.0;
-    // Beyond an absolute floor, the valve's flow-gain tolerance of what it should give.
-    const double allowed = p.flow_mps + p.flow_gain_tolerance * std::abs(flow_[k].expected());
+    // Beyond an absolute floor, the valve's flow-gain tolerance of what it should give, and
+    // what a healthy valve at the slow end of its bandwidth would give beside the model.
+    const double allowed = p.flow_mps + p.flow_gain_tolerance * std::abs(flow_[k].expected()) +
+                           flow_[k].bandwidth_spread();
     // Below that floor (small motion), the flow's response to the valve's own command.
     const bool excited = flow_[k].response_excitation() >= p.flow_response_min_mps;
     const double slope = flow_[k].response_slope();

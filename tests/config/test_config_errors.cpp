@@ -94,6 +94,18 @@ TEST(ConfigErrors, FrictionCompensationOutOfRange) {
   expect_error(errors, "servo.friction_compensation.smoothing_mps", line, "must be in");
 }
 
+TEST(ConfigErrors, PlantScaleOutOfRangeNamesItsKey) {
+  const std::string text =
+      replace_once(sim_text(), "    seed: 1\n",
+                   "    seed: 1\n    plant_scale: {friction: -1, bulk_modulus: 0, "
+                   "accelerometer_gain: 3}\n");
+  const auto errors = errors_of(text);
+  const int line = line_of(text, "plant_scale:");
+  expect_error(errors, "backend.sim.plant_scale.friction", line, "must be in [0, 10]");
+  expect_error(errors, "backend.sim.plant_scale.bulk_modulus", line, "must be in");
+  expect_error(errors, "backend.sim.plant_scale.accelerometer_gain", line, "[0.5, 2]");
+}
+
 TEST(ConfigErrors, DuplicateChannelName) {
   const std::string text =
       replace_once(sim_text(), "{name: Y2, table: 1, dof: y}", "{name: X2, table: 1, dof: y}");

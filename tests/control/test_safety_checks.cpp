@@ -161,6 +161,37 @@ TEST(SafetyFlow, SteadyMotionObeysTheOrificeLaw) {
   EXPECT_NEAR(back.expected(), (-kq * u * std::sqrt(ps + pl) - c.leakage * pl) / 0.0075, 1e-9);
 }
 
+// A valve 30 % slower than its datasheet (safety.plausibility.valve_bandwidth_tolerance): the
+// flow check's residual against the datasheet's model stays within the spread it allows for
+// that; a valve that follows the model exactly leaves a residual of nothing.
+TEST(SafetyFlow, AValveAtTheSlowEndOfItsBandwidthStaysWithinTheSpreadAllowedForIt) {
+  const auto rig = test::shipped_rig();
+  ASSERT_DOUBLE_EQ(rig.safety.plausibility.valve_bandwidth_tolerance, 0.3);
+  auto slow_rig = rig;
+  slow_rig.actuator.valve.natural_frequency_hz *= 0.7;
+  slow_rig.safety.plausibility.valve_bandwidth_tolerance = 0.0;
+  const double alpha = std::exp(-2 * std::numbers::pi * 20.0 / 1000.0);  // flow_filter_hz
+  FlowCheck check, truth;
+  check.configure(FlowConstants::from_config(rig, 0.25), alpha, 0.95);
+  // The slow valve's own model, its expected velocity as the piston's: what it really does.
+  truth.configure(FlowConstants::from_config(slow_rig, 0.25), 0.0, 0.95);
+  double worst = 0, spread = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const double t = k * 1e-3;
+    const double u = 0.3 * std::sin(2 * std::numbers::pi * 12.0 * t) +
+                     0.1 * std::sin(2 * std::numbers::pi * 40.0 * t);
+    truth.update(u, 4e6, 25e6, 0.0);
+    const double v = truth.expected();
+    const double r = check.update(u, 4e6, 25e6, v);
+    if (k > 200) {
+      worst = std::max(worst, std::abs(r) - check.bandwidth_spread());
+      spread = std::max(spread, check.bandwidth_spread());
+    }
+  }
+  EXPECT_GT(spread, 0.02) << "12 and 40 Hz commands: the two spools part by tens of mm/s";
+  EXPECT_LT(worst, 0.05 * spread) << "the residual is the spread, give or take the filter";
+}
+
 TEST(SafetyFlow, CompressingTheOilTakesItsShareOfTheFlow) {
   const auto rig = test::shipped_rig();
   const auto c = FlowConstants::from_config(rig, 0.25);

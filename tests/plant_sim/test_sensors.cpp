@@ -30,9 +30,15 @@ Readings sample(Plant& plant) {
 }
 
 // A short run with some valve motion, every reading of every tick.
-std::vector<Readings> run(std::uint64_t seed) {
+std::vector<Readings> run(std::uint64_t seed, config::PlantScaleConfig scale = {},
+                          bool noise = true) {
   config::RigConfig rig = test::shipped_rig("sim.yaml");
   rig.backend.sim.seed = seed;
+  rig.backend.sim.plant_scale = scale;
+  if (!noise) {
+    for (auto* c : {&rig.sensors.displacement, &rig.sensors.pressure, &rig.sensors.acceleration})
+      c->noise_rms = 0;
+  }
   Plant plant(rig, {.initial_supply_pa = 25e6});
   plant.set_supply_target(25e6);
   std::vector<double> u(16, 0.0);
@@ -142,6 +148,23 @@ TEST(Sensors, NoiseSourceIsStandardNormal) {
   }
   EXPECT_NEAR(s / count, 0.0, 0.01);
   EXPECT_NEAR(s2 / count, 1.0, 0.01);
+}
+
+// backend.sim.plant_scale.accelerometer_gain: every accelerometer reads that much of what it
+// feels; the motion and the other sensors are the same (without noise, to see it exactly).
+TEST(Sensors, AnAccelerometerGainScalesTheAccelerationsOnly) {
+  const auto a = run(1, {}, false), b = run(1, {.accelerometer_gain = 1.05}, false);
+  double ab = 0, aa = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].d, b[k].d);
+    EXPECT_EQ(a[k].p, b[k].p);
+    for (std::size_t i = 0; i < 16; ++i) {
+      ab += a[k].a[i] * b[k].a[i];
+      aa += a[k].a[i] * a[k].a[i];
+    }
+  }
+  ASSERT_GT(aa, 0.0);
+  EXPECT_NEAR(ab / aa, 1.05, 1e-3);  // the ADC's step (0.15 mg) against 0.1-g motion
 }
 
 }  // namespace
