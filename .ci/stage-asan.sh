@@ -50,6 +50,9 @@ slow+='CampaignOnBareTables\.ACampaignWithLevelsResumes|ServoOnRig\.(EachTransla
 # 12 and 24 channels and the servo at every rate run under ASan in test_control's and the
 # rig session's shorter tests.
 slow+='CampaignSixDof\.|'
+# The seven perturbed-plant campaigns (3 s each here, 25 s in all): the plant's scale and the
+# sensor gain run under ASan in test_plant_sim, the campaign's code in CampaignReportFolder.
+slow+='Issue27/PerturbedPlant\.|'
 slow+='RigResonance\.SpecimenAddsTheLoadedModeInsideTheBandBelowTheOilColumn|'
 slow+='CampaignReport\.(ATruncatedRunFileIsNamed|AMissingRunFileIsNamedAndNoReportIsMade|'
 slow+='AfterTheCampaignItsReferenceStaysLoaded|WithoutATerminalTheCampaignPrintsALinePerRun)|'
