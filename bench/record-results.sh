@@ -23,11 +23,13 @@ declare -A about=(
   [campaign-closed-loop]="The methods on the synthetic reference with three FRFs, as CTest ClosedLoop.* prints and asserts them (docs/iteration.md)."
   [flexible-specimen]="The flexible deck with the bare-table FRF, as CTest FlexibleDeck.* and FlexibleDeckRecord.* print and assert them (docs/iteration.md, \"A flexible specimen\")."
   [daemon-process]="status latency, stalled monitor clients and memory, as the daemon-process tests print them (docs/development.md, \"Daemon-process tests\")."
+  [scale]="What the controller costs as the rig grows: identification and one update step per channel count and record length, the servo law and safety monitor per tick at 1-4 kHz with 16 and 32 actuators, fitted exponents (docs/iteration.md, \"Cost as the rig grows\")."
+  [perturbed-plant]="The perturbed-plant campaigns as CTest PerturbedPlant.* prints and asserts them (docs/iteration.md, \"When the rig is not the model\")."
   [fuzz-stage]="Executions per fuzz target in one run of the fuzz stage at 60 s a target (docs/development.md, \"Bad input and fuzzing\")."
 )
 names=(tune-servo paper-table record-campaigns benchmarks campaign-folder-size
        secant-large-error vertical-floor iteration-study campaign-closed-loop flexible-specimen
-       daemon-process fuzz-stage)
+       daemon-process scale perturbed-plant fuzz-stage)
 
 if [[ $# -eq 0 ]]; then
   echo "usage: $0 NAME... | --list" >&2
@@ -77,6 +79,11 @@ for n in "$@"; do
     daemon-process)
       record "$n" --about "${about[$n]}" -- sh -c "$build/tests/daemon_process/test_daemon_process \
         --gtest_filter='DaemonStateGuard.*:DaemonMonitor.*' && $build/tests/daemon_process/test_daemon_realclock" ;;
+    scale)
+      record "$n" --about "${about[$n]}" -- bench_scale 3 ;;
+    perturbed-plant)
+      record "$n" --about "${about[$n]}" -- "$build/tests/test_integration" \
+        --gtest_filter='*PerturbedPlant.*:Friction*' ;;
     fuzz-stage)
       SHAKE_FUZZ_SECONDS=60 record "$n" --about "${about[$n]}" -- tests/run.sh --stage fuzz ;;
   esac
