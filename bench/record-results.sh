@@ -24,7 +24,7 @@ declare -A about=(
   [flexible-specimen]="The flexible deck with the bare-table FRF, as CTest FlexibleDeck.* and FlexibleDeckRecord.* print and assert them (docs/iteration.md, \"A flexible specimen\")."
   [daemon-process]="status latency, stalled monitor clients and memory, as the daemon-process tests print them (docs/development.md, \"Daemon-process tests\")."
   [scale]="What the controller costs as the rig grows: identification and one update step per channel count and record length, the servo law and safety monitor per tick at 1-4 kHz with 16 and 32 actuators, fitted exponents (docs/iteration.md, \"Cost as the rig grows\")."
-  [perturbed-plant]="The perturbed-plant campaigns as CTest PerturbedPlant.* prints and asserts them (docs/iteration.md, \"When the rig is not the model\")."
+  [perturbed-plant]="The perturbed-plant campaigns and the friction procedure as CTest PerturbedPlant.* and Friction* print and assert them (docs/iteration.md, \"When the rig is not the model\"; docs/servo.md, \"Friction feed-forward, measured on the rig\")."
   [fuzz-stage]="Executions per fuzz target in one run of the fuzz stage at 60 s a target (docs/development.md, \"Bad input and fuzzing\")."
 )
 names=(tune-servo paper-table record-campaigns benchmarks campaign-folder-size
