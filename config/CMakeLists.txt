@@ -4,7 +4,7 @@ shake_library(config_model FOLDERS config SOURCES rig_config.cpp safety_defaults
 
 # The shipped rigs, built in for the configuration reference (config_reference.hpp) so that
 # `shakectl config-reference` reads no file; CMake runs again when one changes.
-set(shipped_rigs sim.yaml sim-bare.yaml sim-flexible.yaml sim-6dof.yaml comedi-example.yaml
+set(shipped_rigs sim.yaml sim-bare.yaml sim-flexible.yaml sim-6dof.yaml sim-array4.yaml comedi-example.yaml
                  comedi-emulated.yaml)
 set(SHIPPED_RIGS "")
 foreach(rig IN LISTS shipped_rigs)

@@ -17,7 +17,7 @@ struct RigText {
   std::string text;
 };
 
-/// config/sim.yaml, sim-bare.yaml, sim-flexible.yaml, sim-6dof.yaml, comedi-example.yaml and
+/// config/sim.yaml, sim-bare.yaml, sim-flexible.yaml, sim-6dof.yaml, sim-array4.yaml, comedi-example.yaml and
 /// comedi-emulated.yaml as they were when CMake last ran (built in: no file is read).
 const std::vector<RigText>& shipped_rig_texts();
 

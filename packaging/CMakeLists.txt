@@ -41,7 +41,7 @@ string(PREPEND rig "# The configuration shaketabled.service starts with: the sim
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/rig.yaml "${rig}")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/sim.yaml)
 shake_install_config(shaketable ${CMAKE_CURRENT_BINARY_DIR}/rig.yaml)
-set(examples sim.yaml sim-bare.yaml sim-flexible.yaml sim-6dof.yaml comedi-example.yaml)
+set(examples sim.yaml sim-bare.yaml sim-flexible.yaml sim-6dof.yaml sim-array4.yaml comedi-example.yaml)
 list(TRANSFORM examples PREPEND ${PROJECT_SOURCE_DIR}/config/ OUTPUT_VARIABLE example_files)
 shake_install_config(shaketable/examples ${example_files})
 

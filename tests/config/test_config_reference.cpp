@@ -19,8 +19,9 @@ using shake::test::read_text;
 using shake::test::replace_once;
 using shake::test::shipped_config_path;
 
-const char* const kShipped[] = {"sim.yaml",      "sim-bare.yaml",       "sim-flexible.yaml",
-                                "sim-6dof.yaml", "comedi-example.yaml", "comedi-emulated.yaml"};
+const char* const kShipped[] = {
+    "sim.yaml",        "sim-bare.yaml",       "sim-flexible.yaml",   "sim-6dof.yaml",
+    "sim-array4.yaml", "comedi-example.yaml", "comedi-emulated.yaml"};
 
 std::string docs_page() {
   return read_text(std::string(SHAKE_SOURCE_DIR) + "/docs/configuration.md");

@@ -76,6 +76,37 @@ TEST(ShippedConfigs, SixDofIsSimWithEveryDegreeOfFreedomOfBothTablesIterated) {
   EXPECT_TRUE(six == sim);
 }
 
+// Four of sim-flexible.yaml's tables under one deck, every DOF iterated: the same actuators,
+// servo, limits and safety settings, so that what the array adds is only its size.
+TEST(ShippedConfigs, ArrayFourIsFourOfTheFlexibleRigsTablesWithEveryDofIterated) {
+  const RigConfig array = load_ok("sim-array4.yaml");
+  const RigConfig flexible = load_ok("sim-flexible.yaml");
+  ASSERT_EQ(array.tables.size(), 4u);
+  EXPECT_EQ(array.actuator_count(), 32);
+  ASSERT_EQ(array.channels.size(), 24u);
+  for (std::size_t i = 0; i < 24; ++i) {
+    EXPECT_EQ(array.channels[i].table, static_cast<int>(i / 6));
+    EXPECT_EQ(static_cast<int>(array.channels[i].dof), static_cast<int>(i % 6));
+  }
+  EXPECT_EQ(array.channels[9].name, "RX2");
+  for (std::size_t t = 0; t < 4; ++t) {
+    const auto& table = array.tables[t];
+    const auto& same = flexible.tables[t % 2];
+    EXPECT_EQ(table.platform, same.platform);
+    ASSERT_EQ(table.actuators.size(), same.actuators.size());
+    for (std::size_t a = 0; a < table.actuators.size(); ++a) {
+      EXPECT_EQ(table.actuators[a].position_m, same.actuators[a].position_m);
+      EXPECT_EQ(table.actuators[a].direction, same.actuators[a].direction);
+    }
+  }
+  EXPECT_EQ(array.actuator, flexible.actuator);
+  EXPECT_EQ(array.servo, flexible.servo);
+  EXPECT_EQ(array.limits, flexible.limits);
+  EXPECT_EQ(array.safety.plausibility, flexible.safety.plausibility);  // the rest is derived
+  ASSERT_TRUE(array.specimen && array.specimen->flexible);
+  EXPECT_EQ(array.specimen->table_bearings.size(), 4u);
+}
+
 TEST(ShippedConfigs, SimCarriesTheSpecimenAndBareDoesNot) {
   const RigConfig sim = load_ok("sim.yaml");
   const RigConfig bare = load_ok("sim-bare.yaml");

@@ -24,7 +24,7 @@ void expect_cycles_allocate_nothing(const std::string& file) {
   ASSERT_FALSE(b.activate().has_value());
   SensorFrame s;
   CommandFrame c;
-  c.actuators = 16;
+  c.actuators = rig.actuator_count();
   {
     test::NoAllocGuard guard("200 SimBackend read/write cycles");
     b.set_supply_pressure_target(25e6);
@@ -48,6 +48,10 @@ TEST(NoAllocation, SimBackendCyclesAllocateNothingOnceActive) {
 
 TEST(NoAllocation, TwelveChannelsAllocateNothing) {
   expect_cycles_allocate_nothing("sim-6dof.yaml");
+}
+
+TEST(NoAllocation, FourTablesAndThirtyTwoActuatorsAllocateNothing) {
+  expect_cycles_allocate_nothing("sim-array4.yaml");
 }
 
 TEST(NoAllocation, TheFlexibleDecksModesAllocateNothing) {

@@ -41,5 +41,27 @@ TEST(SafetyNoAlloc, TheStationTickWithTheMonitorAllocatesNothing) {
   EXPECT_GE(s.fault_record.rest_tick, 0) << "the ticks after the trip ran";
 }
 
+// Four tables, 32 actuators and 24 channels (sim-array4.yaml), every DOF of table 3 driven:
+// the station's tick, the monitor and the record of 24 channels allocate nothing either.
+TEST(SafetyNoAlloc, FourTablesAndTwentyFourChannelsAllocateNothing) {
+  const auto cfg = shipped_rig("sim-array4.yaml");
+  StationRig rig(cfg);
+  rig.hydraulics_on();
+  Eigen::MatrixXd drive = Eigen::MatrixXd::Zero(3000, 24);
+  for (Eigen::Index i = 0; i < drive.rows(); ++i) {
+    const double s = std::sin(2 * std::numbers::pi * 2.0 * static_cast<double>(i) / 1000.0);
+    for (Eigen::Index c = 12; c < 15; ++c) drive(i, c) = 0.005 * s;  // X3 Y3 Z3, m
+    for (Eigen::Index c = 15; c < 18; ++c) drive(i, c) = 0.001 * s;  // RX3 RY3 RZ3, rad
+  }
+  daemon::PlayRun run(1, daemon::RunKind::Play, drive, cfg);
+  rig.start(run);
+  {
+    NoAllocGuard guard("2000 station ticks of a 32-actuator, 24-channel rig");
+    for (int i = 0; i < 2000; ++i) rig.tick();
+  }
+  EXPECT_EQ(rig.status().fault, daemon::FaultCode::None);
+  EXPECT_GT(run.progress.load(), 0);
+}
+
 }  // namespace
 }  // namespace shake::test::safety_no_alloc_test
