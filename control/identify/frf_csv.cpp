@@ -7,10 +7,16 @@
 #include <sstream>
 
 #include "config/diagnostic.hpp"
+#include "config/rig_config.hpp"
 #include "control/io/atomic_write.hpp"
 #include "control/io/csv_table.hpp"
 
 namespace shake::control {
+
+// The FRF of a rig with every channel it may have fits a CSV table: frequency, the re and im
+// of each output-input pair, each output's coherence.
+static_assert(1 + 2 * config::kMaxRigChannels * config::kMaxRigChannels + config::kMaxRigChannels <=
+              static_cast<int>(kMaxCsvColumns));
 namespace {
 
 using config::Diagnostic;
@@ -219,10 +225,10 @@ Frf parse_frf_csv(const std::string& text, const std::string& name) {
     }
     if (declared != lines) {
       throw InputError(Diagnostic{name, t.row_lines.back(), 0, "lines",
-                                  std::to_string(lines) + " frequency lines where '# lines: " +
-                                      meta->value + "' (line " + std::to_string(meta->line) +
-                                      ") says " + std::to_string(declared) +
-                                      ": the file is cut short"});
+                                  std::to_string(lines) +
+                                      " frequency lines where '# lines: " + meta->value +
+                                      "' (line " + std::to_string(meta->line) + ") says " +
+                                      std::to_string(declared) + ": the file is cut short"});
     }
   }
   frf.band_hz = {frf.f_hz[0], frf.f_hz[lines - 1]};

@@ -17,8 +17,9 @@
 namespace shake::control {
 
 /// Bounds of a table: a reference of 2^22 samples (70 min at 1 kHz) by 8 channels, an FRF of
-/// 8 x 8 channels on 16385 lines, with room.
-inline constexpr std::size_t kMaxCsvColumns = 1024;
+/// 24 x 24 channels (the rig's cap: 1 + 2 x 24^2 + 24 = 1177 columns, frf_csv.cpp asserts it)
+/// on 16385 lines.
+inline constexpr std::size_t kMaxCsvColumns = 2048;
 inline constexpr std::size_t kMaxCsvCells = std::size_t{1} << 25;
 
 struct CsvMeta {

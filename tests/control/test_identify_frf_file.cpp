@@ -76,6 +76,31 @@ TEST(IdentifyFrfFile, SaveThenLoadIsExact) {
   std::filesystem::remove(path);
 }
 
+// A campaign on sim-array4.yaml writes a 24 x 24 FRF (1177 columns): it must load again.
+TEST(IdentifyFrfFile, TwentyFourChannelsSaveAndLoad) {
+  Frf frf;
+  for (int c = 0; c < 24; ++c) frf.inputs.push_back("C" + std::to_string(c + 1));
+  frf.outputs = frf.inputs;
+  frf.fs_hz = 1000.0;
+  frf.segment = 64;
+  frf.band_hz = {0.1, 20.0};
+  frf.rig = "four tables";
+  const Eigen::Index lines = 33;
+  frf.f_hz.resize(lines);
+  frf.h = LineMatrices(24, 24, lines);
+  frf.coherence = Eigen::MatrixXd::Constant(24, lines, 0.9);
+  for (Eigen::Index k = 0; k < lines; ++k) {
+    frf.f_hz[k] = line_frequency_hz(k, 64, 1000.0);
+    frf.h[k] = Eigen::MatrixXcd::Identity(24, 24) * cplx(1.0, 0.01 * static_cast<double>(k));
+  }
+  const std::string path = temp_path("twenty_four.csv");
+  save_frf_csv(path, frf);
+  const Frf back = load_frf_csv(path);
+  EXPECT_EQ(back.inputs, frf.inputs);
+  EXPECT_EQ(back.h.data(), frf.h.data());
+  std::filesystem::remove(path);
+}
+
 TEST(IdentifyFrfFile, HeaderOnlyFileInfersChannelsRateAndSegment) {
   const std::string text =
       "f_hz,H_A_A_re,H_A_A_im,H_A_B_re,H_A_B_im,coh_A\n"
