@@ -14,6 +14,11 @@ add_executable(tune_servo tune_servo.cpp)
 target_link_libraries(tune_servo PRIVATE shake::daemon)
 target_compile_definitions(tune_servo PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Four tables, 24 channels: identification and a campaign on sim-array4.yaml (issue 27).
+add_executable(array_campaign array_campaign.cpp)
+target_link_libraries(array_campaign PRIVATE shake::daemon)
+target_compile_definitions(array_campaign PRIVATE SHAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # Drive iteration on a real record, per line (issue 15's diagnosis and method comparison).
 add_executable(iteration_study iteration_study.cpp)
 target_link_libraries(iteration_study PRIVATE shake::daemon)

@@ -24,12 +24,13 @@ declare -A about=(
   [flexible-specimen]="The flexible deck with the bare-table FRF, as CTest FlexibleDeck.* and FlexibleDeckRecord.* print and assert them (docs/iteration.md, \"A flexible specimen\")."
   [daemon-process]="status latency, stalled monitor clients and memory, as the daemon-process tests print them (docs/development.md, \"Daemon-process tests\")."
   [scale]="What the controller costs as the rig grows: identification and one update step per channel count and record length, the servo law and safety monitor per tick at 1-4 kHz with 16 and 32 actuators, fitted exponents (docs/iteration.md, \"Cost as the rig grows\")."
+  [array-four]="Four tables under one flexible deck, 24 channels (config/sim-array4.yaml): identification, then the adaptive and the secant method, per table run (docs/iteration.md, \"Four tables\")."
   [perturbed-plant]="The perturbed-plant campaigns and the friction procedure as CTest PerturbedPlant.* and Friction* print and assert them (docs/iteration.md, \"When the rig is not the model\"; docs/servo.md, \"Friction feed-forward, measured on the rig\")."
   [fuzz-stage]="Executions per fuzz target in one run of the fuzz stage at 60 s a target (docs/development.md, \"Bad input and fuzzing\")."
 )
 names=(tune-servo paper-table record-campaigns benchmarks campaign-folder-size
        secant-large-error vertical-floor iteration-study campaign-closed-loop flexible-specimen
-       daemon-process scale perturbed-plant fuzz-stage)
+       daemon-process scale perturbed-plant array-four fuzz-stage)
 
 if [[ $# -eq 0 ]]; then
   echo "usage: $0 NAME... | --list" >&2
@@ -81,6 +82,8 @@ for n in "$@"; do
         --gtest_filter='DaemonStateGuard.*:DaemonMonitor.*' && $build/tests/daemon_process/test_daemon_realclock" ;;
     scale)
       record "$n" --about "${about[$n]}" -- bench_scale 3 ;;
+    array-four)
+      record "$n" --about "${about[$n]}" -- array_campaign 6 ;;
     perturbed-plant)
       record "$n" --about "${about[$n]}" -- "$build/tests/test_integration" \
         --gtest_filter='*PerturbedPlant.*:Friction*' ;;
