@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/moving_rig_readings.hpp"
 #include "bench/tick_timing.hpp"
 #include "config/load.hpp"
 #include "control/safety/safety_monitor.hpp"
@@ -28,54 +29,20 @@ int main(int argc, char** argv) {
   servo::ServoController servo(rig);
   safety::SafetyMonitor monitor(rig);
   const int n = rig.actuator_count();
-  const auto un = static_cast<std::size_t>(n);
-  std::vector<double> l(un), p(un), a(un), valve(un), applied(un);
-  std::vector<servo::TableKinematics> k;
-  for (const auto& t : rig.tables) k.push_back(servo::TableKinematics::from_config(t));
-  // The valve opening that gives velocity v (the flow model of control/safety/flow_check.hpp).
-  const double kq = rig.actuator.valve.rated_flow_lpm / 60000.0 /
-                    std::sqrt(rig.actuator.valve.rated_pressure_drop_pa);
-  const double ps = rig.hydraulics.supply_pressure_pa, area = rig.actuator.area_m2;
-  // Both tables 10 mm in x and y at 2 Hz from rest; readings and valve commands agree.
-  const auto read = [&](int tick) {
-    const double t = tick / rig.fs_hz, w = 2 * M_PI * 2.0;
-    servo::Vector6 q = servo::Vector6::Zero(), v = q, acc = q;
-    q(0) = q(1) = 0.01 * (1 - std::cos(w * t));
-    v(0) = v(1) = 0.01 * w * std::sin(w * t);
-    acc(0) = acc(1) = 0.01 * w * w * std::cos(w * t) / rig.gravity_mps2;
-    for (std::size_t tb = 0; tb < k.size(); ++tb) {
-      const servo::ActuatorVector lt = k[tb].jacobian * q, at = k[tb].jacobian * acc;
-      const servo::ActuatorVector vt = k[tb].jacobian * v;
-      for (int j = 0; j < k[tb].actuators; ++j) {
-        const auto i = tb * 8 + static_cast<std::size_t>(j);
-        l[i] = lt(j) + 1e-6 * std::sin(0.37 * tick + static_cast<double>(i));
-        a[i] = at(j) + 1e-3 * std::sin(0.91 * tick + static_cast<double>(i));
-        p[i] = 3e6 + 1e5 * std::sin(0.05 * tick + static_cast<double>(i));
-        applied[i] = vt(j) * area / (kq * std::sqrt(ps - std::copysign(1.0, vt(j)) * p[i]));
-      }
-    }
-  };
-  // The monitor reads `applied` (what the valves do), not the law's output: the law here holds
-  // a pose while the readings move, as no plant would let it.
-  safety::Readings r;
-  r.displacement_m = l;
-  r.pressure_pa = p;
-  r.acceleration_g = a;
-  r.valve = applied;
-  r.supply_target_pa = rig.hydraulics.supply_pressure_pa;
+  std::vector<double> valve(static_cast<std::size_t>(n));
+  shake::bench::MovingRigReadings moving(rig);
   const servo::RigCommand cmd{};
-  read(0);
-  servo.tick({l, p, a}, cmd, valve);
+  moving.read(0);
+  servo.tick(moving.sensors(), cmd, valve);
   servo.arm();
   std::vector<long long> monitor_t(static_cast<std::size_t>(ticks)), both_t(monitor_t.size());
   int trips = 0;
   for (int tick = 1; tick <= ticks; ++tick) {
-    read(tick);
-    r.supply_pa = rig.hydraulics.supply_pressure_pa + 1e4 * std::sin(0.13 * tick);
+    moving.read(tick);
     const long long start = now_ns();
-    servo.tick({l, p, a}, cmd, valve);
+    servo.tick(moving.sensors(), cmd, valve);
     const long long law = now_ns();
-    monitor.update(r, servo);
+    monitor.update(moving.readings(), servo);
     const long long end = now_ns();
     monitor_t[static_cast<std::size_t>(tick - 1)] = end - law;
     both_t[static_cast<std::size_t>(tick - 1)] = end - start;
@@ -83,8 +50,10 @@ int main(int argc, char** argv) {
       std::printf("tripped: %s at %d\n", safety::fault_name(monitor.trip()->code),
                   monitor.trip()->actuator);
   }
-  const double m50 = shake::bench::quantile_us(monitor_t, 0.5), m99 = shake::bench::quantile_us(monitor_t, 0.99);
-  const double b50 = shake::bench::quantile_us(both_t, 0.5), b99 = shake::bench::quantile_us(both_t, 0.99);
+  const double m50 = shake::bench::quantile_us(monitor_t, 0.5),
+               m99 = shake::bench::quantile_us(monitor_t, 0.99);
+  const double b50 = shake::bench::quantile_us(both_t, 0.5),
+               b99 = shake::bench::quantile_us(both_t, 0.99);
   std::printf(
       "safety monitor, %d actuators, %d ticks: median %.2f us, p99 %.2f us; servo law + monitor: "
       "median %.2f us, p99 %.2f us (target p99 <= 5 us); %d ticks tripped\n",

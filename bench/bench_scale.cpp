@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/moving_rig_readings.hpp"
 #include "bench/tick_timing.hpp"
 #include "config/load.hpp"
 #include "control/identify/h1_estimator.hpp"
@@ -181,49 +182,19 @@ TickCost tick_cost(int tables, double fs_hz, int ticks) {
   const auto rig = rig_of(tables, fs_hz);
   servo::ServoController law(rig);
   safety::SafetyMonitor monitor(rig);
-  const auto n = static_cast<std::size_t>(rig.actuator_count());
-  std::vector<double> l(n), p(n), a(n), valve(n), applied(n);
-  std::vector<servo::TableKinematics> k;
-  for (const auto& t : rig.tables) k.push_back(servo::TableKinematics::from_config(t));
-  const double kq = rig.actuator.valve.rated_flow_lpm / 60000.0 /
-                    std::sqrt(rig.actuator.valve.rated_pressure_drop_pa);
-  const double ps = rig.hydraulics.supply_pressure_pa, area = rig.actuator.area_m2;
-  const auto read = [&](int tick) {
-    const double t = tick / rig.fs_hz, w = 2 * M_PI * 2.0;
-    servo::Vector6 q = servo::Vector6::Zero(), v = q, acc = q;
-    q(0) = q(1) = 0.01 * (1 - std::cos(w * t));
-    v(0) = v(1) = 0.01 * w * std::sin(w * t);
-    acc(0) = acc(1) = 0.01 * w * w * std::cos(w * t) / rig.gravity_mps2;
-    for (std::size_t tb = 0; tb < k.size(); ++tb) {
-      const servo::ActuatorVector lt = k[tb].jacobian * q, at = k[tb].jacobian * acc;
-      const servo::ActuatorVector vt = k[tb].jacobian * v;
-      for (int j = 0; j < k[tb].actuators; ++j) {
-        const auto i = tb * 8 + static_cast<std::size_t>(j);
-        l[i] = lt(j) + 1e-6 * std::sin(0.37 * tick + static_cast<double>(i));
-        a[i] = at(j) + 1e-3 * std::sin(0.91 * tick + static_cast<double>(i));
-        p[i] = 3e6 + 1e5 * std::sin(0.05 * tick + static_cast<double>(i));
-        applied[i] = vt(j) * area / (kq * std::sqrt(ps - std::copysign(1.0, vt(j)) * p[i]));
-      }
-    }
-  };
-  safety::Readings r;
-  r.displacement_m = l;
-  r.pressure_pa = p;
-  r.acceleration_g = a;
-  r.valve = applied;
-  r.supply_target_pa = ps;
+  std::vector<double> valve(static_cast<std::size_t>(rig.actuator_count()));
+  shake::bench::MovingRigReadings moving(rig);
   const servo::RigCommand cmd{};
-  read(0);
-  law.tick({l, p, a}, cmd, valve);
+  moving.read(0);
+  law.tick(moving.sensors(), cmd, valve);
   law.arm();
   std::vector<long long> t(static_cast<std::size_t>(ticks));
   int trips = 0;
   for (int tick = 1; tick <= ticks; ++tick) {
-    read(tick);
-    r.supply_pa = ps + 1e4 * std::sin(0.13 * tick);
+    moving.read(tick);
     const long long start = now_ns();
-    law.tick({l, p, a}, cmd, valve);
-    monitor.update(r, law);
+    law.tick(moving.sensors(), cmd, valve);
+    monitor.update(moving.readings(), law);
     t[static_cast<std::size_t>(tick - 1)] = now_ns() - start;
     trips += monitor.trip() != nullptr ? 1 : 0;
   }
