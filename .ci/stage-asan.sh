@@ -55,7 +55,9 @@ slow+='CampaignSixDof\.|'
 slow+='Issue27/PerturbedPlant\.|'
 slow+='RigResonance\.SpecimenAddsTheLoadedModeInsideTheBandBelowTheOilColumn|'
 slow+='CampaignReport\.(ATruncatedRunFileIsNamed|AMissingRunFileIsNamedAndNoReportIsMade|'
-slow+='AfterTheCampaignItsReferenceStaysLoaded|WithoutATerminalTheCampaignPrintsALinePerRun)|'
+slow+='AfterTheCampaignItsReferenceStaysLoaded|WithoutATerminalTheCampaignPrintsALinePerRun|'
+# The report twice more with other units: the reading of channel_units is a line of C++.
+slow+='EachChannelIsInItsUnitAndAnOlderFolderInG)|'
 # The report in a browser and its model error, and reference build's noise floor: shakectl's
 # report and conditioning code under ASan stays in EveryPlotIsMade and the fit-advice tests;
 # these add Chromium, two more reports and El Centro conditioned a dozen times (6-15 s each).

@@ -237,6 +237,9 @@ json campaign_report_data(const std::string& dir_name) {
   const fs::path dir(dir_name);
   json summary = read_summary(dir);
   const auto channels = summary["channels"].get<std::vector<std::string>>();
+  // Each channel's unit (g, rad/s^2 for a rotation); a folder from before channel_units: g.
+  auto units = summary.value("channel_units", std::vector<std::string>{});
+  if (units.size() != channels.size()) units.assign(channels.size(), "g");
   const double fs_hz = summary["fs_hz"].get<double>();
   const int last_k = summary["iterations"].back()["k"].get<int>();
   const std::string last_run = "iter_" + std::to_string(last_k) + ".h5";
@@ -283,6 +286,7 @@ json campaign_report_data(const std::string& dir_name) {
          {static_cast<double>(strong[0]) / fs_hz, static_cast<double>(strong[1]) / fs_hz}}};
     channels_out.push_back(
         {{"name", channels[static_cast<std::size_t>(c)]},
+         {"unit", units[static_cast<std::size_t>(c)]},
          {"reference_rms_g",
           std::sqrt(reference.col(c).squaredNorm() /
                     static_cast<double>(std::max<Eigen::Index>(1, reference.rows())))},

@@ -296,6 +296,31 @@ TEST_F(CampaignReport, TheModelErrorIsOneForTheFrfTheRigGaveAndShowsAPhaseFlip) 
   EXPECT_NEAR(median_in(w["f_hz"], w["radius"], 16.0, 18.0), 0.5, 0.05) << "outside it, as before";
 }
 
+// Each channel's plots are labelled in its unit from summary.json's channel_units (rad/s^2 for
+// a rotation); a folder from before that field is in g. The figures are drawn with the units
+// mixed (the first channel relabelled as a rotation would be).
+TEST_F(CampaignReport, EachChannelIsInItsUnitAndAnOlderFolderInG) {
+  const fs::path dir = copy_of_campaign("units");
+  nlohmann::json summary = nlohmann::json::parse(read_file(dir / "summary.json"));
+  ASSERT_EQ(summary["channel_units"].size(), summary["channels"].size());
+  summary["channel_units"][0] = "rad/s^2";
+  std::ofstream(dir / "summary.json") << summary.dump();
+  auto r = report(dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  nlohmann::json data = nlohmann::json::parse(read_file(dir / "report" / "report_data.json"));
+  EXPECT_EQ(data["channels"][0]["unit"], "rad/s^2");
+  EXPECT_EQ(data["channels"][1]["unit"], "g");
+  EXPECT_TRUE(fs::exists(dir / "report" / "error_spectra.png"));
+
+  summary.erase("channel_units");
+  std::ofstream(dir / "summary.json") << summary.dump();
+  fs::remove_all(dir / "report");
+  r = report(dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  data = nlohmann::json::parse(read_file(dir / "report" / "report_data.json"));
+  for (const auto& ch : data["channels"]) EXPECT_EQ(ch["unit"], "g");
+}
+
 TEST_F(CampaignReport, AMissingRunFileIsNamedAndNoReportIsMade) {
   const fs::path dir = copy_of_campaign("missing-run");
   fs::remove(dir / "iter_1.h5");

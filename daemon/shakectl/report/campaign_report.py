@@ -38,6 +38,27 @@ def quiet(channel):
     return channel["reference_rms_g"] <= 1e-9
 
 
+def unit(ch):
+    """The channel's unit: g, or rad/s^2 for a rotation (older reports: g)."""
+    return ch.get("unit", "g")
+
+
+def quantity(ch):
+    return "angular acceleration" if unit(ch) != "g" else "acceleration"
+
+
+def units_of(chans):
+    """One unit for a plot of several channels, or what each is in."""
+    seen = sorted({unit(ch) for ch in chans})
+    return seen[0] if len(seen) == 1 else " or ".join(seen) + " (each channel's own)"
+
+
+def psd_unit(chans):
+    units = sorted({unit(ch) for ch in chans})
+    squared = [u + "^2" if u == "g" else f"({u})^2" for u in units]
+    return " or ".join(s + "/Hz" for s in squared)
+
+
 def rmse_plots(d, out_dir, written):
     s = d["summary"]
     its = s["iterations"]
@@ -48,7 +69,8 @@ def rmse_plots(d, out_dir, written):
         ax[0][0].plot(ks, [e["rmse_abs_g"][c] for e in its], "o-", label=ch["name"])
         if not quiet(ch):
             ax[0][1].plot(ks, [100 * e["rmse_rel"][c] for e in its], "o-", label=ch["name"])
-    ax[0][0].set(xlabel="iteration k", ylabel="RMSE, g", title="absolute RMSE (control band)")
+    ax[0][0].set(xlabel="iteration k", ylabel=f"RMSE, {units_of(d['channels'])}",
+                 title="absolute RMSE (control band)")
     ax[0][1].set(xlabel="iteration k", ylabel="RMSE, % of the reference RMS",
                  title="relative RMSE (quiet channels: absolute only)")
     for a in ax[0]:
@@ -93,14 +115,14 @@ def time_plots(d, out_dir, written):
         for ax, part in ((whole, tr["whole"]), (zoom, tr["strong"])):
             envelope_plot(ax, part["achieved"], "tab:orange", "achieved", 2.2, 2)
             envelope_plot(ax, part["reference"], "navy", "reference", 0.7, 3)
-            ax.set(ylabel="acceleration, g")
+            ax.set(ylabel=f"{quantity(ch)}, {unit(ch)}")
             ax.grid(True, alpha=0.3)
         whole.axvspan(t0, t1, color="0.92", zorder=0)
         whole.set(title=f"{ch['name']}: reference and achieved, iteration {d['last_k']}")
         whole.legend(fontsize=8, loc="upper right")
         zoom.set(title=f"strong motion (Arias 5-95 %, {t0:.1f}-{t1:.1f} s)", xlabel="time, s")
         envelope_plot(err, tr["whole"]["error"], "tab:red", "error", 0.8, 2)
-        err.set(xlabel="time, s", ylabel="error, g",
+        err.set(xlabel="time, s", ylabel=f"error, {unit(ch)}",
                 title=f"error in the control band {lo_hz:g}-{hi_hz:g} Hz (as the RMSE table)")
         err.grid(True, alpha=0.3)
         fig.tight_layout()
@@ -118,7 +140,7 @@ def error_spectra(d, out_dir, written):
     lo, hi = d["summary"].get("metrics_band_hz", [0.1, 20])
     ax[0][0].axvspan(lo, hi, color="0.9", zorder=0)
     ax[0][0].set(xlim=(0, min(d["fs_hz"] / 2, 2 * hi)), xlabel="frequency, Hz",
-                 ylabel="PSD, g^2/Hz",
+                 ylabel=f"PSD, {psd_unit(d['channels'])}",
                  title=f"error spectra, iteration {d['last_k']} (dotted: reference; "
                        f"grey: control band; Welch, {d['psd_segment']} samples)")
     ax[0][0].grid(True, which="both", alpha=0.3)
@@ -193,7 +215,7 @@ def response_spectra(d, out_dir, written):
         a.loglog(periods, target, lw=1.0, label="target")
         a.loglog(periods, ch["psa_achieved_g"], lw=1.0, label="achieved")
         a.set(title=f"{ch['name']}: {100 * d['damping']:.0f} %-damped PSA",
-              xlabel="period, s", ylabel="PSA, g")
+              xlabel="period, s", ylabel=f"PSA, {unit(ch)}")
         a.grid(True, which="both", alpha=0.3)
         a.legend(fontsize=8)
     for j in range(len(chans), rows * 2):
