@@ -19,21 +19,23 @@ using namespace shake::control;
 
 const std::vector<std::string> kNames{"X1", "Y1", "Z1", "X2", "Y2", "Z2"};
 
-Frf sample_frf() {
+/// An FRF of `names` x `names` on the lines of a `segment`-point Welch grid at 1 kHz.
+Frf sample_frf(const std::vector<std::string>& names = kNames, int segment = 256) {
   Frf frf;
-  frf.outputs = frf.inputs = kNames;
+  frf.outputs = frf.inputs = names;
   frf.fs_hz = 1000.0;
-  frf.segment = 256;
+  frf.segment = segment;
   frf.band_hz = {0.1, 20.0};
   frf.rig = "test rig, 13 t specimen";
-  const Eigen::Index lines = 129;
+  const auto n = static_cast<Eigen::Index>(names.size());
+  const Eigen::Index lines = segment / 2 + 1;
   frf.f_hz.resize(lines);
-  frf.h = LineMatrices(6, 6, lines);
-  frf.coherence.resize(6, lines);
+  frf.h = LineMatrices(n, n, lines);
+  frf.coherence.resize(n, lines);
   for (Eigen::Index k = 0; k < lines; ++k) {
-    frf.f_hz[k] = line_frequency_hz(k, 256, 1000.0);
-    for (Eigen::Index i = 0; i < 6; ++i) {
-      for (Eigen::Index j = 0; j < 6; ++j)
+    frf.f_hz[k] = line_frequency_hz(k, segment, 1000.0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index j = 0; j < n; ++j)
         // Diagonally dominant: invertible on every line, as an FRF that fits the rig must be.
         frf.h[k](i, j) = std::polar((i == j ? 1.0 : 0.1 / (1.0 + static_cast<double>(i + j))) /
                                         (1.0 + 0.01 * static_cast<double>(k)),
@@ -78,21 +80,9 @@ TEST(IdentifyFrfFile, SaveThenLoadIsExact) {
 
 // A campaign on sim-array4.yaml writes a 24 x 24 FRF (1177 columns): it must load again.
 TEST(IdentifyFrfFile, TwentyFourChannelsSaveAndLoad) {
-  Frf frf;
-  for (int c = 0; c < 24; ++c) frf.inputs.push_back("C" + std::to_string(c + 1));
-  frf.outputs = frf.inputs;
-  frf.fs_hz = 1000.0;
-  frf.segment = 64;
-  frf.band_hz = {0.1, 20.0};
-  frf.rig = "four tables";
-  const Eigen::Index lines = 33;
-  frf.f_hz.resize(lines);
-  frf.h = LineMatrices(24, 24, lines);
-  frf.coherence = Eigen::MatrixXd::Constant(24, lines, 0.9);
-  for (Eigen::Index k = 0; k < lines; ++k) {
-    frf.f_hz[k] = line_frequency_hz(k, 64, 1000.0);
-    frf.h[k] = Eigen::MatrixXcd::Identity(24, 24) * cplx(1.0, 0.01 * static_cast<double>(k));
-  }
+  std::vector<std::string> names;
+  for (int c = 0; c < 24; ++c) names.push_back("C" + std::to_string(c + 1));
+  const Frf frf = sample_frf(names, 64);
   const std::string path = temp_path("twenty_four.csv");
   save_frf_csv(path, frf);
   const Frf back = load_frf_csv(path);
