@@ -106,6 +106,14 @@ TEST(ConfigErrors, PlantScaleOutOfRangeNamesItsKey) {
   expect_error(errors, "backend.sim.plant_scale.accelerometer_gain", line, "[0.5, 2]");
 }
 
+TEST(ConfigErrors, ValveBandwidthToleranceOutOfRangeNamesItsKey) {
+  const std::string text =
+      replace_once(sim_text(), "    flow_gain_tolerance: 0.1\n",
+                   "    flow_gain_tolerance: 0.1\n    valve_bandwidth_tolerance: 0.95\n");
+  expect_error(errors_of(text), "safety.plausibility.valve_bandwidth_tolerance",
+               line_of(text, "valve_bandwidth_tolerance:"), "must be in [0, 0.9]");
+}
+
 TEST(ConfigErrors, DuplicateChannelName) {
   const std::string text =
       replace_once(sim_text(), "{name: Y2, table: 1, dof: y}", "{name: X2, table: 1, dof: y}");

@@ -57,8 +57,26 @@ TEST(ServoSettings, RefusesUnknownPathsAndValuesOutOfRangeWithoutChangingAnythin
   EXPECT_FALSE(apply_setting(rig, "servo.valve_limit", std::nan("")).error.empty());
   EXPECT_FALSE(apply_setting(rig, "limits.velocity_mps.w", 1).error.empty());
   EXPECT_FALSE(apply_setting(rig, "servo", 1).error.empty());
+  const auto friction = rig.servo.friction_compensation.coulomb_n;
+  EXPECT_NE(apply_setting(rig, "servo.friction_compensation.coulomb_n", -5)
+                .error.find("servo.friction_compensation.coulomb_n must be in [0, 100000]"),
+            std::string::npos);
+  EXPECT_NE(apply_setting(rig, "servo.friction_compensation.smoothing_mps", 0.01)
+                .error.find("unknown setting"),
+            std::string::npos)
+      << "only what `friction` measures is settable";
   EXPECT_EQ(rig.servo.gains[0].kp, kp);
   EXPECT_EQ(rig.servo.valve_limit, limit);
+  EXPECT_EQ(rig.servo.friction_compensation.coulomb_n, friction);
+}
+
+// What `friction` prints to feed forward is a path `set` takes, and it changes a servo setting.
+TEST(ServoSettings, TheFrictionFeedForwardIsAServoSetting) {
+  auto rig = bare_rig();
+  const SettingChange c = apply_setting(rig, "servo.friction_compensation.coulomb_n", 297);
+  ASSERT_TRUE(c.error.empty()) << c.error;
+  EXPECT_TRUE(c.servo);
+  EXPECT_EQ(rig.servo.friction_compensation.coulomb_n, 297.0);
 }
 
 TEST(SignalSelect, ResolvesActuatorChannelAndRigSignals) {
