@@ -6,7 +6,7 @@
 //                   the per-line update of the default method (secant) over the control band
 //                   (0.1-20 Hz), the inverse FFT of the next drive; and the heap the iteration
 //                   holds (mallinfo2 before and after it is made);
-// and per servo rate 1, 2, 4 kHz with 16 and 32 actuators (two and four of the shipped tables)
+// and per servo rate 1, 2, 4 kHz with 16 and 32 actuators (sim-bare.yaml and sim-array4.yaml)
 // the servo law and the safety monitor of one tick (bench_safety_monitor's readings), each tick
 // timed on its own: median, p99 and the p99's share of the period. Then the fitted exponents:
 // the update's slope in n (log-log, at 60 s) and in N (at 12 channels), and the identification's.
@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -156,21 +157,22 @@ UpdateCost update_cost(int n, Eigen::Index samples, shake::config::IterationMeth
   return cost;
 }
 
-/// `tables` of the shipped tables side by side, at `fs_hz`.
+/// The shipped rig of `tables` tables (sim-bare.yaml's two, sim-array4.yaml's four) at
+/// `fs_hz`, loaded as the daemon loads it, so that what follows from the rate (the servo's
+/// filters, the monitor's times) follows it here too.
 shake::config::RigConfig rig_of(int tables, double fs_hz) {
-  auto rig = shake::config::load_rig_config_or_throw(std::string(SHAKE_SOURCE_DIR) +
-                                                     "/config/sim-bare.yaml");
-  const auto two = rig.tables;
-  rig.tables.clear();
-  for (int t = 0; t < tables; ++t) {
-    auto table = two[static_cast<std::size_t>(t % 2)];
-    table.name = "T" + std::to_string(t + 1);
-    table.origin_m[0] += 12.0 * (t / 2);
-    for (auto& a : table.actuators) a.name = table.name + a.name.substr(a.name.find('_'));
-    rig.tables.push_back(table);
+  const std::string file = std::string(SHAKE_SOURCE_DIR) + "/config/" +
+                           (tables == 2 ? "sim-bare.yaml" : "sim-array4.yaml");
+  std::string text = shake::config::load_rig_config_or_throw(file).source_text;
+  const std::string rate = "fs_hz: 1000 ";
+  const auto at = text.find(rate);
+  if (at == std::string::npos) throw std::runtime_error(file + ": no '" + rate + "'");
+  text.replace(at, rate.size(), "fs_hz: " + std::to_string(static_cast<int>(fs_hz)) + " ");
+  const shake::config::LoadResult loaded = shake::config::parse_rig_config(text, file);
+  if (!loaded.ok() || loaded.rig->actuator_count() != 8 * tables) {
+    throw std::runtime_error(file + " at " + std::to_string(fs_hz) + " Hz does not load");
   }
-  rig.fs_hz = fs_hz;
-  return rig;
+  return *loaded.rig;
 }
 
 struct TickCost {
